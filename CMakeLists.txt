@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.18)
+project(emgyro VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Electromagnetic gyroscope torques and averaged predictor for physics engines")
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(EMGYRO_WITH_ODE "Build the ODE adapter (plugin/ode)" ON)
+option(EMGYRO_WITH_BULLET "Build the Bullet adapter (plugin/bullet) when Bullet float64 is found" ON)
+option(EMGYRO_BUILD_TESTS "Build the test suite (cmocka, ctest)" ON)
+option(EMGYRO_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(EMGYRO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EMGYRO_WERROR "Treat compiler warnings as errors" OFF)
+
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+
+# Warning flags for every target of the project (not for dependencies).
+set(EMGYRO_WARNINGS -Wall -Wextra -Wpedantic)
+if(EMGYRO_WERROR)
+  list(APPEND EMGYRO_WARNINGS -Werror)
+endif()
+if(EMGYRO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+
+# emgyro_warnings(target): apply the project's warning flags to a target.
+function(emgyro_warnings target)
+  target_compile_options(${target} PRIVATE ${EMGYRO_WARNINGS})
+endfunction()
+
+add_subdirectory(core)
+
+if(EMGYRO_WITH_ODE)
+  pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+  pkg_check_modules(CCD IMPORTED_TARGET ccd)
+  add_subdirectory(plugin/ode)
+endif()
+
+if(EMGYRO_WITH_BULLET)
+  pkg_check_modules(BULLET64 IMPORTED_TARGET bullet-float64)
+  if(BULLET64_FOUND)
+    add_subdirectory(plugin/bullet)
+  else()
+    message(STATUS "emgyro: bullet-float64 not found, the Bullet adapter is not built")
+  endif()
+endif()
+
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+add_subdirectory(scenes)
+
+if(EMGYRO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(EMGYRO_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
+  add_subdirectory(benchmarks)
+endif()
+
+# Package config: find_package(emgyro) gives emgyro::core.
+include(CMakePackageConfigHelpers)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/emgyroConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+configure_package_config_file(cmake/emgyroConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
+install(EXPORT emgyroTargets NAMESPACE emgyro:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
+configure_file(cmake/emgyro.pc.in ${CMAKE_CURRENT_BINARY_DIR}/emgyro.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgyro.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/emgyro)

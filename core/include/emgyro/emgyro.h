@@ -1,0 +1,22 @@
+/* emgyro/emgyro.h: the whole public core API in one include. */
+#ifndef EMGYRO_EMGYRO_H
+#define EMGYRO_EMGYRO_H
+
+#include "emgyro/status.h"
+#include "emgyro/rotation.h"
+#include "emgyro/model.h"
+#include "emgyro/torque.h"
+#include "emgyro/motion.h"
+#include "emgyro/rk4.h"
+#include "emgyro/oracle.h"
+
+/* Library version as "MAJOR.MINOR.PATCH"; a static string. */
+#ifdef __cplusplus
+extern "C" {
+#endif
+const char *emg_version(void);
+#ifdef __cplusplus
+}
+#endif
+
+#endif

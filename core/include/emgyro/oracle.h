@@ -1,0 +1,59 @@
+/* emgyro/oracle.h: invariants and the exact nutation bounds and period
+ * (PHYSICS.md section 4), computed from a state with no time stepping.
+ *
+ * Valid without dissipation or perturbation (I1 = I3 = tau3 = 0), for a
+ * vertical field and a Newtonian centre on the Z axis (p_psi and the
+ * quartic need a common vertical axis). The energy and C wz are invariant
+ * for any field direction.
+ */
+#ifndef EMGYRO_ORACLE_H
+#define EMGYRO_ORACLE_H
+
+#include "emgyro/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The three first integrals of the undamped motion. */
+typedef struct emg_invariants {
+    double energy;          /* J: (A(wx^2+wy^2) + C wz^2)/2 + k cos th + (N/2)(C-A) c_z^2,
+                               c_z the body-z component of the Newtonian direction
+                               (= cos th for a centre on the Z axis) */
+    double axial_momentum;  /* kg m^2/s: C wz */
+    double p_psi;           /* kg m^2/s: A (wx g1 + wy g2) + C wz g3 + (Q Bz l^2/2) sin^2 th,
+                               gamma = Z in body axes, Bz the field's Z component */
+} emg_invariants;
+
+/* Evaluate the invariants at `state`. */
+void emg_invariants_eval(const emg_model *model, const emg_state *state, emg_invariants *out);
+
+/* Exact nutation of the undamped motion from a state. */
+typedef struct emg_nutation {
+    double theta_min;   /* rad: smallest nutation angle reached */
+    double theta_max;   /* rad: largest nutation angle reached */
+    double u_min;       /* cos(theta_max) */
+    double u_max;       /* cos(theta_min) */
+    double period;      /* s: time from one theta_min to the next; 0 if theta is constant */
+    double poly[5];     /* coefficients of f(u) = sum poly[i] u^i, A^2 u'^2 = f(u) */
+} emg_nutation;
+
+/* Nutation bounds and period from the roots of the quartic
+ * f(u) = 2A (1-u^2)(E' - k u - n u^2) - (p_psi - b u - m (1-u^2))^2
+ * (u = cos theta, b = C wz, m = Q Bz l^2/2, n = N (C-A)/2, E' = E - b^2/2C)
+ * around u0 = cos(theta(0)). When the state is a turning point
+ * (theta' = 0) the known root u0 is divided out before solving. The period
+ * T = 2A \int du / sqrt(f) is evaluated with the substitution
+ * u = mid + half sin(s), whose integrand is smooth and periodic, by the
+ * trapezoid rule to full precision.
+ * Returns EMG_ERR_INVALID (field names the cause) when the model has
+ * damping, a perturbation, a non-vertical field or Newtonian direction;
+ * EMG_ERR_SINGULAR when the bounds cannot be bracketed (e.g. a state at
+ * theta = 0 with no nutation); EMG_OK otherwise. */
+emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out,
+                             emg_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,43 @@
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include "emgyro/emgyro.h"
+
+const char *emg_status_name(emg_status status)
+{
+    switch (status) {
+    case EMG_OK: return "EMG_OK";
+    case EMG_ERR_INVALID: return "EMG_ERR_INVALID";
+    case EMG_ERR_SINGULAR: return "EMG_ERR_SINGULAR";
+    case EMG_ERR_NONFINITE: return "EMG_ERR_NONFINITE";
+    case EMG_ERR_REFUSED: return "EMG_ERR_REFUSED";
+    case EMG_ERR_NOMEM: return "EMG_ERR_NOMEM";
+    case EMG_ERR_IO: return "EMG_ERR_IO";
+    case EMG_ERR_PARSE: return "EMG_ERR_PARSE";
+    case EMG_ERR_UNSUPPORTED: return "EMG_ERR_UNSUPPORTED";
+    }
+    return "EMG_ERR_UNKNOWN";
+}
+
+emg_status emg_fail(emg_error *err, emg_status status, const char *field, const char *fmt, ...)
+{
+    if (err) {
+        err->status = status;
+        snprintf(err->field, sizeof err->field, "%s", field ? field : "");
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err->message, sizeof err->message, fmt, ap);
+        va_end(ap);
+    }
+    return status;
+}
+
+void emg_error_clear(emg_error *err)
+{
+    if (!err) return;
+    err->status = EMG_OK;
+    err->field[0] = '\0';
+    err->message[0] = '\0';
+}
+
+const char *emg_version(void) { return "0.1.0"; }

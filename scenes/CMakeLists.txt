@@ -1,0 +1,29 @@
+# libemgyro_scenes: the scene loader, the engine interface and its engines,
+# and the `emgyro` command. Arrows: scenes -> plugin, core.
+add_library(emgyro_scenes STATIC
+  src/scene.c
+  src/engines.c
+  src/engine_rk4.c
+  src/engine_averaged.c)
+target_include_directories(emgyro_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(emgyro_scenes PUBLIC emgyro_core PRIVATE PkgConfig::CJSON)
+target_compile_definitions(emgyro_scenes PRIVATE
+  EMGYRO_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+if(TARGET emgyro_ode)
+  target_sources(emgyro_scenes PRIVATE src/engine_ode.c)
+  target_link_libraries(emgyro_scenes PUBLIC emgyro_ode)
+  target_compile_definitions(emgyro_scenes PUBLIC EMGYRO_HAVE_ODE=1)
+endif()
+if(TARGET emgyro_bullet)
+  target_sources(emgyro_scenes PRIVATE src/engine_bullet.cpp)
+  target_link_libraries(emgyro_scenes PUBLIC emgyro_bullet)
+  target_compile_definitions(emgyro_scenes PUBLIC EMGYRO_HAVE_BULLET=1)
+endif()
+emgyro_warnings(emgyro_scenes)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/CMakeLists.txt)
+  add_subdirectory(src/cli)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt AND TARGET emgyro_ode)
+  add_subdirectory(examples)
+endif()

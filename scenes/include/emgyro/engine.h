@@ -1,0 +1,70 @@
+/* emgyro/engine.h: one interface that every engine implements (rk4,
+ * averaged, ode, ode-quick, bullet), so the runner, the tests and the
+ * benchmarks drive them all the same way. A struct of named callbacks, each
+ * marked required or optional (MuJoCo's mjpPlugin is the model).
+ */
+#ifndef EMGYRO_ENGINE_H
+#define EMGYRO_ENGINE_H
+
+#include <stddef.h>
+#include "emgyro/scene.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Cost counters of an engine instance since create. */
+typedef struct emg_engine_stats {
+    long steps;               /* calls to step */
+    long torque_evals;        /* evaluations of the core's total torque, all gyros */
+} emg_engine_stats;
+
+/* An engine. Instances are opaque; one scene per instance. */
+typedef struct emg_engine {
+    const char *name;         /* required: "rk4", "averaged", "ode", "ode-quick", "bullet" */
+    const char *description;  /* required: one line for --help */
+    /* required: build an instance for `scene` (not retained: the instance
+     * copies what it needs). Returns EMG_OK and sets *instance_out, or an
+     * error with `err` filled and *instance_out NULL. */
+    emg_status (*create)(const emg_scene *scene, void **instance_out, emg_error *err);
+    /* required: advance every gyro by h [s] > 0. On failure (non-finite
+     * state, blow-up) returns an error naming the gyro, time and quantity. */
+    emg_status (*step)(void *instance, double h, emg_error *err);
+    /* required: state of gyro i (0-based) about its fixed point in the
+     * core's conventions (t, body-to-world quaternion, w_body).
+     * Returns EMG_ERR_INVALID for a bad index. */
+    emg_status (*read)(void *instance, int gyro, emg_state *state_out, emg_error *err);
+    /* optional (may be NULL): cost counters. */
+    void (*stats)(void *instance, emg_engine_stats *stats_out);
+    /* optional (may be NULL): a warning accumulated during stepping (e.g.
+     * Bullet's pi/4 rotation cap exceeded), or NULL if none. The string is
+     * owned by the instance. */
+    const char *(*warning)(void *instance);
+    /* required: free the instance. Accepts NULL. */
+    void (*destroy)(void *instance);
+} emg_engine;
+
+/* Number of engines built into this library. */
+int emg_engine_count(void);
+
+/* Engine number i (0 <= i < emg_engine_count()), or NULL. */
+const emg_engine *emg_engine_at(int i);
+
+/* The engine called `name`, or NULL if none is built in. */
+const emg_engine *emg_engine_find(const char *name);
+
+/* The engines (defined in their own files; NULL-free list in engines.c). */
+extern const emg_engine emg_engine_rk4;
+extern const emg_engine emg_engine_averaged;
+#ifdef EMGYRO_HAVE_ODE
+extern const emg_engine emg_engine_ode;
+extern const emg_engine emg_engine_ode_quick;
+#endif
+#ifdef EMGYRO_HAVE_BULLET
+extern const emg_engine emg_engine_bullet;
+#endif
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,1 @@
+/* Engines "ode" and "ode-quick": placeholder until the ODE adapter lands (issue 5). */
