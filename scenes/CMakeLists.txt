@@ -9,6 +9,15 @@ target_include_directories(emgyro_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(emgyro_scenes PUBLIC emgyro_core PRIVATE PkgConfig::CJSON)
 target_compile_definitions(emgyro_scenes PRIVATE
   EMGYRO_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# The built-in default scene is scenes/paper-fig3.json, embedded as bytes
+# (re-generated whenever the file changes).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/paper-fig3.json)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/paper-fig3.json EMGYRO_DEFAULT_SCENE_HEX HEX)
+string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," EMGYRO_DEFAULT_SCENE_HEX "${EMGYRO_DEFAULT_SCENE_HEX}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_fig3_json.inc.new "${EMGYRO_DEFAULT_SCENE_HEX}\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/generated/paper_fig3_json.inc.new
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_fig3_json.inc COPYONLY)
+target_include_directories(emgyro_scenes PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 if(TARGET emgyro_ode)
   target_sources(emgyro_scenes PRIVATE src/engine_ode.c)
   target_link_libraries(emgyro_scenes PUBLIC emgyro_ode)
