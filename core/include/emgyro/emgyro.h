@@ -9,6 +9,7 @@
 #include "emgyro/motion.h"
 #include "emgyro/rk4.h"
 #include "emgyro/oracle.h"
+#include "emgyro/averaged.h"
 
 /* Library version as "MAJOR.MINOR.PATCH"; a static string. */
 #ifdef __cplusplus
