@@ -41,32 +41,32 @@ emg_status emg_model_validate(const emg_model_def *def, emg_error *err)
         if (st) return st;
     }
     if (!(def->A > 0.0))
-        return emg_fail(err, EMG_ERR_INVALID, "A", "A = %.17g kg m^2 must be > 0 (moment of inertia about O)", def->A);
+        return emg_fail(err, EMG_ERR_INVALID, "A", "A = %.15g kg m^2 must be > 0 (moment of inertia about O)", def->A);
     if (!(def->C > 0.0))
-        return emg_fail(err, EMG_ERR_INVALID, "C", "C = %.17g kg m^2 must be > 0 (moment of inertia about O)", def->C);
+        return emg_fail(err, EMG_ERR_INVALID, "C", "C = %.15g kg m^2 must be > 0 (moment of inertia about O)", def->C);
     if (def->C > 2.0 * def->A)
         return emg_fail(err, EMG_ERR_INVALID, "C",
-                        "C = %.17g kg m^2 must be <= 2A = %.17g (no real body has C > 2A)", def->C, 2.0 * def->A);
+                        "C = %.15g kg m^2 must be <= 2A = %.15g (no real body has C > 2A)", def->C, 2.0 * def->A);
     if (!(def->mass > 0.0))
-        return emg_fail(err, EMG_ERR_INVALID, "mass", "mass = %.17g kg must be > 0", def->mass);
+        return emg_fail(err, EMG_ERR_INVALID, "mass", "mass = %.15g kg must be > 0", def->mass);
     {
         double a_cm = def->A - def->mass * def->com_offset * def->com_offset;
         /* triangle inequality at the centre of mass, with a relative slack of 1e-12 */
         if (!(a_cm > 0.0) || def->C > 2.0 * a_cm * (1.0 + 1e-12))
             return emg_fail(err, EMG_ERR_INVALID, "com_offset",
-                            "com_offset = %.17g m puts the centre of mass where no real body can be: the "
-                            "transverse inertia about it, A - m z_G^2 = %.17g kg m^2, must be > 0 and >= C/2 = %.17g "
-                            "(allowed: |com_offset| <= sqrt((A - C/2)/mass) = %.17g m)",
+                            "com_offset = %.15g m puts the centre of mass where no real body can be: the "
+                            "transverse inertia about it, A - m z_G^2 = %.15g kg m^2, must be > 0 and >= C/2 = %.15g "
+                            "(allowed: |com_offset| <= sqrt((A - C/2)/mass) = %.15g m)",
                             def->com_offset, a_cm, 0.5 * def->C,
                             def->A - 0.5 * def->C >= 0.0 ? sqrt((def->A - 0.5 * def->C) / def->mass) : 0.0);
     }
     if (def->gravity < 0.0)
         return emg_fail(err, EMG_ERR_INVALID, "gravity",
-                        "gravity = %.17g m/s^2 must be >= 0 (weight acts along -Z)", def->gravity);
+                        "gravity = %.15g m/s^2 must be >= 0 (weight acts along -Z)", def->gravity);
     if (def->I1 < 0.0)
-        return emg_fail(err, EMG_ERR_INVALID, "I1", "I1 = %.17g N m s must be >= 0 (dissipative)", def->I1);
+        return emg_fail(err, EMG_ERR_INVALID, "I1", "I1 = %.15g N m s must be >= 0 (dissipative)", def->I1);
     if (def->I3 < 0.0)
-        return emg_fail(err, EMG_ERR_INVALID, "I3", "I3 = %.17g N m s must be >= 0 (dissipative)", def->I3);
+        return emg_fail(err, EMG_ERR_INVALID, "I3", "I3 = %.15g N m s must be >= 0 (dissipative)", def->I3);
     switch (def->newtonian) {
     case EMG_NEWTONIAN_NONE:
     case EMG_NEWTONIAN_N:
@@ -74,7 +74,7 @@ emg_status emg_model_validate(const emg_model_def *def, emg_error *err)
     case EMG_NEWTONIAN_LAMBDA:
         if (!(def->newtonian_distance > 0.0))
             return emg_fail(err, EMG_ERR_INVALID, "newtonian_distance",
-                            "newtonian_distance = %.17g m must be > 0", def->newtonian_distance);
+                            "newtonian_distance = %.15g m must be > 0", def->newtonian_distance);
         break;
     default:
         return emg_fail(err, EMG_ERR_INVALID, "newtonian",

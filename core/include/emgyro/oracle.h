@@ -34,7 +34,8 @@ typedef struct emg_nutation {
     double theta_max;   /* rad: largest nutation angle reached */
     double u_min;       /* cos(theta_max) */
     double u_max;       /* cos(theta_min) */
-    double period;      /* s: time from one theta_min to the next; 0 if theta is constant */
+    double period;      /* s: time from one theta_min to the next; for steady precession
+                           (u_min = u_max) the small-nutation limit 2 pi A / sqrt(-q(u0)) */
     double poly[5];     /* coefficients of f(u) = sum poly[i] u^i, A^2 u'^2 = f(u) */
 } emg_nutation;
 

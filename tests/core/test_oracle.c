@@ -1,0 +1,197 @@
+/* The exact nutation bounds and period (roots of the quartic f(u), no time
+ * stepping) against the extremes and period of an RK4 trajectory. */
+#include <string.h>
+#include "emg_test.h"
+#include "emgyro/emgyro.h"
+
+typedef struct oracle_case {
+    const char *name;
+    double wz0, theta0, w_perp[2]; /* w_perp = (0, 0): a turning-point start */
+    double QBl2;                   /* Q B l^2, sign of Q */
+    double N;
+} oracle_case;
+
+static emg_model case_model(const oracle_case *c)
+{
+    emg_model_def d = emg_model_def_default();
+    d.A = 1.0;
+    d.C = 1.5;
+    d.mass = 1.0;
+    d.gravity = 9.81;
+    d.com_offset = 1.0 / 9.81; /* k = 1 */
+    d.charge = c->QBl2 / (0.25 * 2.0);
+    d.charge_offset = 0.5;
+    d.field_world[2] = 2.0;
+    if (c->N != 0.0) {
+        d.newtonian = EMG_NEWTONIAN_N;
+        d.newtonian_N = c->N;
+    }
+    emg_model m;
+    emg_error err;
+    if (emg_model_init(&m, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    return m;
+}
+
+static double u_of(const emg_state *s)
+{
+    double g[3];
+    emg_state_gamma(s, g);
+    return g[2];
+}
+
+static double du_of(const emg_state *s)
+{
+    double g[3];
+    emg_state_gamma(s, g);
+    return g[0] * s->w_body[1] - g[1] * s->w_body[0]; /* (gamma x w)_z = d gamma3/dt */
+}
+
+/* Refine a sign change of u' inside the step [s, s + h] by bisection on the
+ * length of one RK4 step from s (error of one sub-step ~ d^5). */
+static emg_state refine(const emg_model *m, const emg_state *s, double h)
+{
+    double lo = 0.0, hi = h, d0 = du_of(s);
+    emg_state mid = *s;
+    for (int it = 0; it < 60; ++it) {
+        double d = 0.5 * (lo + hi);
+        mid = *s;
+        if (d > 0.0) emg_rk4_step(m, &mid, d, NULL);
+        if ((du_of(&mid) > 0.0) == (d0 > 0.0))
+            lo = d;
+        else
+            hi = d;
+    }
+    return mid;
+}
+
+static void check_case(const oracle_case *c)
+{
+    emg_model m = case_model(c);
+    emg_state s;
+    const double e[3] = {0.0, c->theta0, 0.0}, w[3] = {c->w_perp[0], c->w_perp[1], c->wz0};
+    emg_state_from_euler(&s, 0.0, e, w, NULL);
+    emg_nutation nut;
+    emg_error err;
+    assert_int_equal(emg_nutation_eval(&m, &s, &nut, &err), EMG_OK);
+    print_message("%s: oracle theta in [%.15f, %.15f], period %.15f s\n", c->name, nut.theta_min, nut.theta_max,
+                  nut.period);
+    assert_true(nut.period > 0.0);
+    assert_true(nut.theta_max - nut.theta_min > 1e-4); /* a real nutation, not a fixed point */
+
+    const double h = nut.period / 400.0;
+    const long steps = (long)(3.3 * nut.period / h);
+    double u_hi = -2.0, u_lo = 2.0, t_first_max = -1.0, t_last_max = -1.0;
+    int maxima = 0;
+    for (long k = 0; k < steps; ++k) {
+        emg_state prev = s;
+        assert_int_equal(emg_rk4_step(&m, &s, h, NULL), EMG_OK);
+        double a = du_of(&prev), b = du_of(&s);
+        if (a != 0.0 && (a > 0.0) != (b > 0.0)) {
+            emg_state x = refine(&m, &prev, h);
+            double u = u_of(&x);
+            u_hi = fmax(u_hi, u);
+            u_lo = fmin(u_lo, u);
+            if (a > 0.0) { /* u maximum = theta minimum */
+                if (maxima == 0) t_first_max = x.t;
+                t_last_max = x.t;
+                ++maxima;
+            }
+        }
+    }
+    /* include the start: at a turning-point start u0 is one of the bounds */
+    emg_state s0;
+    emg_state_from_euler(&s0, 0.0, e, w, NULL);
+    u_hi = fmax(u_hi, u_of(&s0));
+    u_lo = fmin(u_lo, u_of(&s0));
+    print_message("%s: rk4    theta in [%.15f, %.15f], %d periods measured\n", c->name, acos(u_hi), acos(u_lo),
+                  maxima - 1);
+    EMG_ASSERT_NEAR(u_hi, nut.u_max, 1e-9);
+    EMG_ASSERT_NEAR(u_lo, nut.u_min, 1e-9);
+    EMG_ASSERT_NEAR(acos(u_hi), nut.theta_min, 1e-8);
+    EMG_ASSERT_NEAR(acos(u_lo), nut.theta_max, 1e-8);
+    assert_true(maxima >= 3);
+    double period = (t_last_max - t_first_max) / (double)(maxima - 1);
+    print_message("%s: rk4 period %.15f s (oracle %.15f s, rel. diff %.2e)\n", c->name, period, nut.period,
+                  fabs(period - nut.period) / nut.period);
+    EMG_ASSERT_NEAR(period, nut.period, 1e-9 * nut.period);
+}
+
+static void test_fast_top(void **unused)
+{
+    (void)unused;
+    const oracle_case cases[] = {
+        {"fast top, Q > 0, turning-point start", 20.0, 0.7, {0.0, 0.0}, 1.0, 1.5},
+        {"fast top, Q < 0, turning-point start", 20.0, 0.7, {0.0, 0.0}, -1.0, 1.5},
+        {"fast top, Q > 0, moving start", 20.0, 0.7, {0.4, -0.3}, 1.0, 0.0},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) check_case(&cases[i]);
+}
+
+static void test_slow_top(void **unused)
+{
+    (void)unused;
+    const oracle_case cases[] = {
+        {"slow top, Q > 0, moving start", 4.0, 0.7, {1.0, 0.5}, 2.0, 0.5},
+        {"slow top, Q < 0, moving start", 4.0, 0.7, {1.0, 0.5}, -2.0, 0.5},
+        {"slow top, Q < 0, turning-point start", 4.0, 1.1, {0.0, 0.0}, -1.5, 0.0},
+        {"slow top, Q > 0, turning-point start", 4.0, 1.1, {0.0, 0.0}, 3.0, 0.0},
+        /* theta' = wx cos(phi) - wy sin(phi) = 0 at phi = 0, but a fast precession psi' = wy / sin(theta)
+         * makes the top rise: u0 is the lower root of f, the other branch of the deflation */
+        {"slow top, Q > 0, fast-precession turning-point start (rises)", 4.0, 1.1, {0.0, 6.0}, 1.0, 0.5},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) check_case(&cases[i]);
+}
+
+static void test_period_limit_of_steady_precession(void **unused)
+{
+    (void)unused;
+    /* Without any torque, a top spinning exactly about its axis keeps it fixed: theta stays at
+     * theta0, f has a double root at u0, and both bounds must be theta0. */
+    emg_model_def d = emg_model_def_default();
+    d.gravity = 0.0;
+    emg_model m;
+    assert_int_equal(emg_model_init(&m, &d, NULL), EMG_OK);
+    emg_state s;
+    const double e[3] = {0.0, 0.6, 0.0}, w[3] = {0.0, 0.0, 10.0};
+    emg_state_from_euler(&s, 0.0, e, w, NULL);
+    emg_nutation nut;
+    assert_int_equal(emg_nutation_eval(&m, &s, &nut, NULL), EMG_OK);
+    EMG_ASSERT_NEAR(nut.theta_min, 0.6, 1e-12);
+    EMG_ASSERT_NEAR(nut.theta_max, 0.6, 1e-12);
+}
+
+static void test_refusals(void **unused)
+{
+    (void)unused;
+    const oracle_case c = {"x", 20.0, 0.7, {0.0, 0.0}, 1.0, 1.5};
+    emg_model m = case_model(&c);
+    emg_model_def d = m.def;
+    d.I3 = 0.1;
+    emg_model damped;
+    assert_int_equal(emg_model_init(&damped, &d, NULL), EMG_OK);
+    emg_state s;
+    const double e[3] = {0.0, 0.7, 0.0}, w[3] = {0.0, 0.0, 20.0};
+    emg_state_from_euler(&s, 0.0, e, w, NULL);
+    emg_nutation nut;
+    emg_error err;
+    assert_int_equal(emg_nutation_eval(&damped, &s, &nut, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "I3");
+    d = m.def;
+    d.field_world[1] = 0.5;
+    emg_model tilted;
+    assert_int_equal(emg_model_init(&tilted, &d, NULL), EMG_OK);
+    assert_int_equal(emg_nutation_eval(&tilted, &s, &nut, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "field_world");
+    assert_non_null(strstr(err.message, "vertical"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fast_top),
+        cmocka_unit_test(test_slow_top),
+        cmocka_unit_test(test_period_limit_of_steady_precession),
+        cmocka_unit_test(test_refusals),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
