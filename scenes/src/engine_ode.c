@@ -1,1 +1,198 @@
-/* Engines "ode" and "ode-quick": placeholder until the ODE adapter lands (issue 5). */
+/* Engines "ode" (dWorldStep) and "ode-quick" (dWorldQuickStep): every gyro
+ * of the scene built by emg_ode_build_gyro (body at its centre of mass, ball
+ * joint to the static world at its fixed point, gyroscopic mode on) in one
+ * ODE world per instance, its forces added by emg_ode_apply before each step.
+ *
+ * Weight: when every gyro of the scene has the same g, the world's gravity
+ * is (0, 0, -g) and applies it (EMG_ODE_WEIGHT_WORLD_GRAVITY); when they
+ * differ, one world gravity cannot serve them all, so the world's gravity is
+ * zero and each gyro's weight is added as a force at its centre of mass
+ * (EMG_ODE_WEIGHT_FORCE). The two are the same force; ODE adds gravity to
+ * the same accumulator inside the step.
+ *
+ * ODE initialization: each instance calls dInitODE2(0) in create and
+ * dCloseODE in destroy. ODE 0.16 counts these calls (nested pairs are
+ * allowed in its implementation, tested in tests/ode), so instances may
+ * coexist with each other and with a caller's own dInitODE2.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <math.h>
+#include <ode/ode.h>
+#include "emgyro/engine.h"
+#include "emgyro/ode.h"
+
+/* The ball joint's ERP and CFM (emg_ode_build_def defaults). */
+#define ENGINE_JOINT_ERP 0.2
+#define ENGINE_JOINT_CFM 1e-10
+/* dWorldQuickStep's iterations: enough for one ball joint per island to
+ * converge to the direct solver's answer at the steps the scenes use. */
+#define ENGINE_QUICK_ITERATIONS 50
+
+typedef struct ode_instance {
+    int quick;                /* 1: dWorldQuickStep */
+    int ode_initialized;      /* 1 after a successful dInitODE2 */
+    dWorldID world;           /* owned */
+    emg_ode_gyros *set;       /* owned */
+    int gyro_count;
+    int *index;               /* gyro_count attach indices */
+    double t;                 /* s */
+    emg_engine_stats stats;
+} ode_instance;
+
+static void ode_destroy(void *instance)
+{
+    ode_instance *self = instance;
+    if (!self) return;
+    emg_ode_gyros_destroy(self->set);
+    if (self->world) dWorldDestroy(self->world);
+    free(self->index);
+    if (self->ode_initialized) dCloseODE();
+    free(self);
+}
+
+static emg_status ode_create_common(const emg_scene *scene, int quick, void **instance_out, emg_error *err)
+{
+    const char *name = quick ? "ode-quick" : "ode";
+    *instance_out = NULL;
+    if (!scene || scene->gyro_count < 1 || !scene->gyros)
+        return emg_fail(err, EMG_ERR_INVALID, "gyros", "%s: the scene has no gyros (need at least 1)", name);
+    ode_instance *self = calloc(1, sizeof *self);
+    if (!self) return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: out of memory", name);
+    self->quick = quick;
+    if (!dInitODE2(0)) {
+        free(self);
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, "ode", "%s: dInitODE2 failed", name);
+    }
+    self->ode_initialized = 1;
+    emg_status st = emg_ode_check_build(err);
+    if (st != EMG_OK) {
+        ode_destroy(self);
+        return st;
+    }
+    self->gyro_count = scene->gyro_count;
+    self->index = calloc((size_t)scene->gyro_count, sizeof *self->index);
+    self->world = dWorldCreate();
+    if (!self->index || !self->world) {
+        ode_destroy(self);
+        return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: out of memory for %d gyros", name, scene->gyro_count);
+    }
+    double g0 = scene->gyros[0].model.def.gravity;
+    int same_g = 1;
+    for (int i = 1; i < scene->gyro_count; ++i)
+        if (scene->gyros[i].model.def.gravity != g0) same_g = 0;
+    dWorldSetGravity(self->world, 0, 0, same_g ? -g0 : 0.0);
+    dWorldSetQuickStepNumIterations(self->world, ENGINE_QUICK_ITERATIONS);
+    st = emg_ode_gyros_create(self->world, &self->set, err);
+    if (st != EMG_OK) {
+        ode_destroy(self);
+        return st;
+    }
+    for (int i = 0; i < scene->gyro_count; ++i) {
+        const emg_scene_gyro *sg = &scene->gyros[i];
+        emg_ode_build_def bd = emg_ode_build_def_default();
+        bd.model = &sg->model;
+        bd.state0 = sg->state0;
+        for (int k = 0; k < 3; ++k) bd.fixed_point_world[k] = sg->fixed_point[k];
+        bd.fixed = 1;
+        bd.joint_erp = ENGINE_JOINT_ERP;
+        bd.joint_cfm = ENGINE_JOINT_CFM;
+        dBodyID body = NULL;
+        dJointID joint = NULL;
+        st = emg_ode_build_gyro(self->world, &bd, &body, &joint, err);
+        if (st == EMG_OK) {
+            emg_ode_attach_def ad = emg_ode_attach_def_default();
+            ad.model = &sg->model;
+            ad.body = body;
+            ad.fixed = 1;
+            for (int k = 0; k < 3; ++k) ad.fixed_point_world[k] = sg->fixed_point[k];
+            ad.weight = same_g ? EMG_ODE_WEIGHT_WORLD_GRAVITY : EMG_ODE_WEIGHT_FORCE;
+            st = emg_ode_attach(self->set, &ad, &self->index[i], err);
+        }
+        if (st != EMG_OK) {
+            if (err) {
+                char msg[sizeof err->message];
+                snprintf(msg, sizeof msg, "%s: gyro %d: %.470s", name, i, err->message);
+                snprintf(err->message, sizeof err->message, "%s", msg);
+            }
+            ode_destroy(self);
+            return st;
+        }
+    }
+    self->t = scene->gyros[0].state0.t;
+    *instance_out = self;
+    return EMG_OK;
+}
+
+static emg_status ode_create(const emg_scene *scene, void **instance_out, emg_error *err)
+{
+    return ode_create_common(scene, 0, instance_out, err);
+}
+
+static emg_status ode_quick_create(const emg_scene *scene, void **instance_out, emg_error *err)
+{
+    return ode_create_common(scene, 1, instance_out, err);
+}
+
+static emg_status ode_step(void *instance, double h, emg_error *err)
+{
+    ode_instance *self = instance;
+    const char *name = self->quick ? "ode-quick" : "ode";
+    if (!(h > 0.0) || !isfinite(h))
+        return emg_fail(err, EMG_ERR_INVALID, "h", "%s: step h = %g s must be finite and > 0", name, h);
+    emg_status st = emg_ode_apply(self->set, self->t, err);
+    if (st != EMG_OK) return st;
+    int ok = self->quick ? dWorldQuickStep(self->world, h) : dWorldStep(self->world, h);
+    if (!ok)
+        return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: ODE could not allocate its step memory at t = %.17g s", name,
+                        self->t);
+    self->t += h;
+    self->stats.steps += 1;
+    self->stats.torque_evals += self->gyro_count;
+    for (int i = 0; i < self->gyro_count; ++i) {
+        emg_ode_reading r;
+        if (emg_ode_read(self->set, self->index[i], self->t, &r, NULL) != EMG_OK)
+            return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                            "%s: gyro %d's state is not finite at t = %.17g s (step h = %.17g s too large?)", name, i,
+                            self->t, h);
+    }
+    return EMG_OK;
+}
+
+static emg_status ode_read(void *instance, int gyro, emg_state *state_out, emg_error *err)
+{
+    ode_instance *self = instance;
+    const char *name = self->quick ? "ode-quick" : "ode";
+    if (gyro < 0 || gyro >= self->gyro_count)
+        return emg_fail(err, EMG_ERR_INVALID, "gyro", "%s: gyro index %d is out of range [0, %d)", name, gyro,
+                        self->gyro_count);
+    emg_ode_reading r;
+    emg_status st = emg_ode_read(self->set, self->index[gyro], self->t, &r, err);
+    if (st != EMG_OK) return st;
+    *state_out = r.state;
+    return EMG_OK;
+}
+
+static void ode_stats(void *instance, emg_engine_stats *stats_out) { *stats_out = ((ode_instance *)instance)->stats; }
+
+const emg_engine emg_engine_ode = {
+    .name = "ode",
+    .description = "ODE dWorldStep (first order, direct solver), ball joint at the fixed point, emgyro forces",
+    .create = ode_create,
+    .step = ode_step,
+    .read = ode_read,
+    .stats = ode_stats,
+    .warning = NULL,
+    .destroy = ode_destroy,
+};
+
+const emg_engine emg_engine_ode_quick = {
+    .name = "ode-quick",
+    .description = "ODE dWorldQuickStep (first order, iterative solver), ball joint at the fixed point, emgyro forces",
+    .create = ode_quick_create,
+    .step = ode_step,
+    .read = ode_read,
+    .stats = ode_stats,
+    .warning = NULL,
+    .destroy = ode_destroy,
+};

@@ -1,0 +1,15 @@
+# libemgyro_ode: the C adapter that applies the core's forces and torques to
+# ODE bodies (emgyro/ode.h). Arrows: plugin -> core.
+add_library(emgyro_ode src/ode.c)
+add_library(emgyro::ode ALIAS emgyro_ode)
+set_target_properties(emgyro_ode PROPERTIES OUTPUT_NAME emgyro_ode EXPORT_NAME ode
+  POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(emgyro_ode PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(emgyro_ode PUBLIC emgyro_core PkgConfig::ODE)
+emgyro_warnings(emgyro_ode)
+install(TARGETS emgyro_ode EXPORT emgyroTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES include/emgyro/ode.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/emgyro)

@@ -1,0 +1,200 @@
+/* emgyro/ode.h: the ODE adapter. Adds the electromagnetic gyro's forces and
+ * torques (PHYSICS.md sections 2 and 6) to bodies of an existing ODE world.
+ *
+ * In a few lines:
+ *
+ *     emg_ode_gyros *gyros;
+ *     emg_ode_gyros_create(world, &gyros, &err);          // once per world
+ *     emg_ode_attach_def def = emg_ode_attach_def_default();
+ *     def.model = &model; def.body = body;                 // per gyro body
+ *     def.fixed = 1; memcpy(def.fixed_point_world, O, sizeof O);
+ *     emg_ode_attach(gyros, &def, &index, &err);
+ *     for (;;) {                                            // each step
+ *         emg_ode_apply(gyros, t, &err);                   // BEFORE the step
+ *         dWorldStep(world, h);                            // or dWorldQuickStep
+ *         t += h;
+ *     }
+ *     emg_ode_gyros_destroy(gyros);                        // before the bodies go
+ *
+ * How each term acts (ODE clears its force accumulators after every step,
+ * so emg_ode_apply must be called before EVERY step):
+ * - weight: by the world's gravity (EMG_ODE_WEIGHT_WORLD_GRAVITY, the world's
+ *   gravity must be (0, 0, -g) for the model's g), or, when gyros in one
+ *   world have different g, as a force -m g Z at the centre of mass with the
+ *   body taken out of the world's gravity (EMG_ODE_WEIGHT_FORCE);
+ * - Lorentz: the force Q (v x B) at the charge's world position, v that
+ *   point's velocity from dBodyGetPointVel (dBodyAddForceAtPos);
+ * - Newtonian second-order term, dissipative torque, user perturbation:
+ *   couples (dBodyAddTorque); a couple is the same about every point.
+ *
+ * What ODE needs: double precision (emg_ode_check_build), the body origin at
+ * its centre of mass with the inertia about it (A_cm = A - m z_G^2, C_cm = C,
+ * symmetry axis = body z), gyroscopic mode on (dBodySetGyroscopicMode), and,
+ * for a gyro with a fixed point, a ball joint to the static world at O
+ * (emg_ode_build_gyro makes all of this from a model and a state).
+ *
+ * ODE initialization: this adapter never calls dInitODE2 or dCloseODE. The
+ * caller initializes ODE (dInitODE2(0), and dAllocateODEDataForThread in
+ * each thread that collides) before any emg_ode_* call and closes it after
+ * destroying every set, body and world.
+ *
+ * No globals: any number of sets (one per world is usual), any number of
+ * gyros per set; nothing is allocated in emg_ode_apply or emg_ode_read.
+ * A set is not thread-safe; different sets on different worlds may be used
+ * from different threads as far as ODE allows.
+ */
+#ifndef EMGYRO_ODE_H
+#define EMGYRO_ODE_H
+
+#include <ode/ode.h>
+#include "emgyro/model.h"
+#include "emgyro/oracle.h"
+#include "emgyro/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* A set of gyros attached to bodies of one ODE world. Opaque; owns copies
+ * of the attached models, never the ODE objects. */
+typedef struct emg_ode_gyros emg_ode_gyros;
+
+/* How a gyro's weight reaches the body. */
+typedef enum emg_ode_weight {
+    EMG_ODE_WEIGHT_WORLD_GRAVITY = 0, /* ODE's world gravity applies it inside the step; attach and apply
+                                         refuse a world gravity other than (0, 0, -g) (relative 1e-12) or a
+                                         body with gravity mode off */
+    EMG_ODE_WEIGHT_FORCE = 1          /* attach turns the body's gravity mode off (detach restores it) and
+                                         apply adds -m g Z [N, world] at the centre of mass: any world gravity */
+} emg_ode_weight;
+
+/* What to attach: fill from emg_ode_attach_def_default(). */
+typedef struct emg_ode_attach_def {
+    const emg_model *model;        /* required: validated model, copied at attach (perturb_ctx is not copied:
+                                      it must outlive the attachment) */
+    dBodyID body;                  /* required: the body; not owned, must outlive the attachment. Its mass
+                                      must be the model's: mass m, centre of mass at the body origin,
+                                      inertia diag(A - m z_G^2, A - m z_G^2, C) in body axes (relative 1e-9) */
+    int fixed;                     /* 1: the body turns about the fixed point O (a joint, e.g. from
+                                      emg_ode_build_gyro, holds it there); 0: a free body */
+    double fixed_point_world[3];   /* m, world: O, when fixed = 1 (ignored otherwise) */
+    emg_ode_weight weight;         /* how the weight acts (default EMG_ODE_WEIGHT_WORLD_GRAVITY) */
+} emg_ode_attach_def;
+
+/* Parameters for emg_ode_build_gyro: fill from emg_ode_build_def_default(). */
+typedef struct emg_ode_build_def {
+    const emg_model *model;        /* required: validated model (not retained) */
+    emg_state state0;              /* initial orientation (body to world) and w_body [rad/s, body] about O */
+    double fixed_point_world[3];   /* m, world: the fixed point O (for a free body: where O starts) */
+    int fixed;                     /* 1 (default): ball joint to the static world at O; 0: free body */
+    double joint_erp;              /* the ball joint's own ERP, in [0, 1] (default 0.2) */
+    double joint_cfm;              /* the ball joint's own CFM, >= 0 (default 1e-10) */
+} emg_ode_build_def;
+
+/* What emg_ode_read reports for one gyro, in the core's conventions. */
+typedef struct emg_ode_reading {
+    emg_state state;               /* t as given, body-to-world quaternion, w_body = R^T w_world [rad/s] */
+    double euler[3];               /* rad: z-x-z (psi, theta, phi) of state.q (emg_euler_from_quat) */
+    emg_invariants invariants;     /* energy, C wz, p_psi of `state` about O (emg_invariants_eval) */
+    double point_o_world[3];       /* m, world: where the body's point O is now (centre of mass - R (0,0,z_G)) */
+    double joint_drift;            /* m: |point_o_world - fixed_point_world| for a fixed gyro, 0 for a free one */
+} emg_ode_reading;
+
+/* Defaults: model and body NULL, fixed = 1 at the origin, weight by world gravity. */
+emg_ode_attach_def emg_ode_attach_def_default(void);
+
+/* Defaults: model NULL, identity orientation, w_body = 0, t = 0, O at the
+ * origin, fixed = 1, joint_erp = 0.2, joint_cfm = 1e-10. */
+emg_ode_build_def emg_ode_build_def_default(void);
+
+/* Check that the linked ODE is built in double precision
+ * (dCheckConfiguration("ODE_double_precision")). Returns EMG_OK, or
+ * EMG_ERR_UNSUPPORTED (field "ode") naming ODE's configuration string.
+ * emg_ode_gyros_create, emg_ode_attach, emg_ode_build_gyro and
+ * emg_ode_model_def_from_body call it. */
+emg_status emg_ode_check_build(emg_error *err);
+
+/* Create an empty set for `world` (not owned). Allocates; *set_out is NULL
+ * on failure. Returns EMG_OK, EMG_ERR_INVALID (NULL world or set_out),
+ * EMG_ERR_UNSUPPORTED (single-precision ODE) or EMG_ERR_NOMEM. */
+emg_status emg_ode_gyros_create(dWorldID world, emg_ode_gyros **set_out, emg_error *err);
+
+/* Detach every gyro (restoring gravity modes changed by EMG_ODE_WEIGHT_FORCE,
+ * so the bodies must still exist) and free the set. Accepts NULL. */
+void emg_ode_gyros_destroy(emg_ode_gyros *set);
+
+/* Attach a gyro: copies def->model and remembers def->body. *index_out (may
+ * be NULL) receives the gyro's index in the set, stable until it is
+ * detached (indices of detached gyros are reused). Allocates only when the
+ * set grows. Refuses with EMG_ERR_INVALID and `field` naming the cause: NULL
+ * set/def/model/body ("body"), a model that fails emg_model_validate
+ * ("model.<field>"), a body already in this set, a body whose mass does not
+ * match the model ("body.mass", "body.inertia", "body.com"), gyroscopic mode
+ * off ("body.gyroscopic_mode"), a non-finite fixed point, an unknown weight
+ * mode, or a world gravity other than (0,0,-g) in WORLD_GRAVITY mode
+ * ("world.gravity"); EMG_ERR_UNSUPPORTED for single-precision ODE;
+ * EMG_ERR_NOMEM. Nothing changes on failure. */
+emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int *index_out, emg_error *err);
+
+/* Detach gyro `index` (restores the body's gravity mode in FORCE mode).
+ * Returns EMG_ERR_INVALID for an index that is not attached. */
+emg_status emg_ode_detach(emg_ode_gyros *set, int index, emg_error *err);
+
+/* Number of gyros attached now. */
+int emg_ode_gyro_count(const emg_ode_gyros *set);
+
+/* Add, for the coming step, every attached gyro's forces and couples to its
+ * body's accumulators, evaluated at the bodies' current poses and
+ * velocities and at time t [s] (passed to the perturbation callback). Call
+ * once before every dWorldStep / dWorldQuickStep. No allocation. Checks
+ * first, then applies (all or nothing): EMG_ERR_NONFINITE (field
+ * "gyros[i]") if a body's pose or velocity is not finite, EMG_ERR_INVALID
+ * ("world.gravity" / "body.gravity_mode") if the world's gravity or a
+ * body's gravity mode no longer match a WORLD_GRAVITY gyro, or a non-finite t. */
+emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err);
+
+/* The core's torque about O [N m, body axes] that emg_ode_apply stands for
+ * at the body's current state, for the terms `terms` (an OR of emg_term):
+ * for a fixed gyro exactly emg_torque_terms at (q, w_body, t); for a free
+ * gyro the Newtonian term uses the inertia about the centre of mass. Used
+ * by tests and diagnostics. EMG_ERR_INVALID for a bad index. */
+emg_status emg_ode_model_torque(const emg_ode_gyros *set, int index, double t, unsigned terms,
+                                double torque_body[3], emg_error *err);
+
+/* Read gyro `index` at time t [s] into *out (see emg_ode_reading). No
+ * allocation. EMG_ERR_INVALID for a bad index, EMG_ERR_NONFINITE if the
+ * body's state is not finite (out is then left unwritten). */
+emg_status emg_ode_read(const emg_ode_gyros *set, int index, double t, emg_ode_reading *out, emg_error *err);
+
+/* The body of gyro `index`, or NULL for an index that is not attached. */
+dBodyID emg_ode_body(const emg_ode_gyros *set, int index);
+
+/* Build the paper's gyro in `world` from def: a body with its origin at the
+ * centre of mass O + R (0,0,z_G), mass m and inertia diag(A - m z_G^2,
+ * A - m z_G^2, C), orientation state0.q, angular velocity R w_body, linear
+ * velocity w_world x (centre of mass - O), gyroscopic mode on; and, when
+ * def->fixed, a ball joint between it and the static world at O with the
+ * joint's own ERP and CFM set (dJointSetBallParam: a ball joint copies the
+ * world's ERP/CFM at creation and ignores later dWorldSetERP/CFM). The world
+ * owns the body and joint (*joint_out NULL for a free body; joint_out may be
+ * NULL then). Does not attach: pass the body to emg_ode_attach. Returns
+ * EMG_ERR_INVALID naming the field (NULL world/def/model/body_out, invalid
+ * model, non-finite or zero quaternion, non-finite w_body or O, ERP outside
+ * [0,1], CFM < 0), EMG_ERR_UNSUPPORTED for single-precision ODE. Nothing
+ * is created on failure. */
+emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *def, dBodyID *body_out,
+                              dJointID *joint_out, emg_error *err);
+
+/* Fill def->A, def->C and def->mass from an ODE body's mass so that its
+ * point O lies at com_offset [m] (= z_G) below its centre of mass along the
+ * body z axis: A = I_xx + m z_G^2, C = I_zz, com_offset = z_G. Other fields
+ * of *def are left as they are. Refuses (EMG_ERR_INVALID, field "body.mass"
+ * / "body.inertia" / "body.com") a NULL body, a centre of mass away from the
+ * body origin or an inertia that is not diag(I, I, C) in body axes
+ * (relative 1e-9). The result still goes through emg_model_init. */
+emg_status emg_ode_model_def_from_body(dBodyID body, double com_offset, emg_model_def *def, emg_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
