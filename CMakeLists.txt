@@ -56,6 +56,11 @@ endif()
 
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 add_subdirectory(scenes)
+# The command lands at <build>/bin/emgyro, the path the README and scripts use.
+if(TARGET emgyro)
+  set_target_properties(emgyro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  install(TARGETS emgyro RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 
 if(EMGYRO_BUILD_TESTS)
   enable_testing()
