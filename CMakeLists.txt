@@ -82,6 +82,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
 install(EXPORT emgyroTargets NAMESPACE emgyro:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
+# The .pc file locates the prefix from its own folder, so `cmake --install --prefix P` works.
+file(RELATIVE_PATH EMGYRO_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
 configure_file(cmake/emgyro.pc.in ${CMAKE_CURRENT_BINARY_DIR}/emgyro.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgyro.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/emgyro)
