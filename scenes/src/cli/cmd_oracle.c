@@ -1,0 +1,111 @@
+/* emgyro oracle: invariants and exact nutation bounds and period per gyro,
+ * from the initial state alone (no time stepping). */
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "cli.h"
+
+static void oracle_help(FILE *f)
+{
+    fprintf(f,
+            "usage: emgyro oracle SCENE [--json]\n"
+            "\n"
+            "For every gyro of SCENE, from its initial state alone (PHYSICS.md section 4):\n"
+            "the energy [J], the axial momentum C wz and the vertical momentum p_psi\n"
+            "[kg m^2/s], and the exact nutation of the undamped motion: theta_min and\n"
+            "theta_max [rad] from the roots of the quartic f(u), u = cos(theta), and the\n"
+            "period [s] (from one theta_min to the next; 0 if theta is constant). The\n"
+            "nutation needs no damping, no perturbation and a vertical field and\n"
+            "Newtonian direction; for other gyros it says why it is not available.\n"
+            "--json prints one JSON document with the same numbers.\n");
+}
+
+int cli_cmd_oracle(int argc, char **argv)
+{
+    const char *scene_path = NULL;
+    int json = 0;
+    for (int i = 1; i < argc; ++i) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            oracle_help(stdout);
+            return CLI_EXIT_OK;
+        } else if (strcmp(argv[i], "--json") == 0) {
+            json = 1;
+        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+            fprintf(stderr, "emgyro oracle: unknown option \"%s\" (see emgyro oracle --help)\n", argv[i]);
+            return CLI_EXIT_USAGE;
+        } else if (!scene_path) {
+            scene_path = argv[i];
+        } else {
+            fprintf(stderr, "emgyro oracle: one scene only (got \"%s\" and \"%s\")\n", scene_path, argv[i]);
+            return CLI_EXIT_USAGE;
+        }
+    }
+    if (!scene_path) {
+        fprintf(stderr, "emgyro oracle: no scene file given (usage: emgyro oracle SCENE [--json])\n");
+        return CLI_EXIT_USAGE;
+    }
+    emg_scene scene;
+    if (cli_load_scene(scene_path, &scene) != 0) return CLI_EXIT_USAGE;
+
+    cJSON *root = json ? cJSON_CreateObject() : NULL;
+    cJSON *gyros = NULL;
+    if (json) {
+        cJSON_AddStringToObject(root, "scene", scene.name);
+        gyros = cJSON_AddArrayToObject(root, "gyros");
+    } else {
+        printf("scene %s: %d gyro%s (oracle from the initial state, no time stepping)\n", scene.name,
+               scene.gyro_count, scene.gyro_count == 1 ? "" : "s");
+    }
+    for (int g = 0; g < scene.gyro_count; ++g) {
+        const emg_scene_gyro *gy = &scene.gyros[g];
+        emg_invariants inv;
+        emg_invariants_eval(&gy->model, &gy->state0, &inv);
+        emg_nutation nut;
+        emg_error err;
+        emg_status st = emg_nutation_eval(&gy->model, &gy->state0, &nut, &err);
+        if (json) {
+            cJSON *o = cJSON_CreateObject();
+            cJSON_AddNumberToObject(o, "gyro", g);
+            cJSON_AddNumberToObject(o, "energy", inv.energy);
+            cJSON_AddNumberToObject(o, "axial_momentum", inv.axial_momentum);
+            cJSON_AddNumberToObject(o, "p_psi", inv.p_psi);
+            if (st == EMG_OK) {
+                cJSON *n = cJSON_AddObjectToObject(o, "nutation");
+                cJSON_AddNumberToObject(n, "theta_min", nut.theta_min);
+                cJSON_AddNumberToObject(n, "theta_max", nut.theta_max);
+                cJSON_AddNumberToObject(n, "period", nut.period);
+            } else {
+                cJSON_AddNullToObject(o, "nutation");
+                cJSON_AddStringToObject(o, "nutation_unavailable", err.message);
+            }
+            cJSON_AddItemToArray(gyros, o);
+        } else {
+            printf("gyro %d:\n", g);
+            printf("  energy          %.17g J\n", inv.energy);
+            printf("  axial_momentum  %.17g kg m^2/s\n", inv.axial_momentum);
+            printf("  p_psi           %.17g kg m^2/s\n", inv.p_psi);
+            if (st == EMG_OK) {
+                printf("  theta_min       %.17g rad\n", nut.theta_min);
+                printf("  theta_max       %.17g rad\n", nut.theta_max);
+                printf("  period          %.17g s\n", nut.period);
+            } else {
+                printf("  nutation        not available: %s\n", err.message);
+            }
+        }
+    }
+    int rc = CLI_EXIT_OK;
+    if (json) {
+        char *text = cJSON_Print(root);
+        if (!text || printf("%s\n", text) < 0) rc = CLI_EXIT_FAILURE;
+        cJSON_free(text);
+        cJSON_Delete(root);
+    }
+    if (fflush(stdout) != 0) {
+        fprintf(stderr, "emgyro oracle: cannot write to standard output\n");
+        rc = CLI_EXIT_FAILURE;
+    }
+    emg_scene_free(&scene);
+    return rc;
+}

@@ -1,0 +1,346 @@
+/* Shared pieces of the `emgyro` command: options, atomic outputs, progress
+ * bar, and the runner over the engine interface. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli.h"
+
+/* ---- option parsing ---------------------------------------------------- */
+
+int cli_take_value(int argc, char **argv, int *index, const char *name, const char **value)
+{
+    const char *arg = argv[*index];
+    size_t n = strlen(name);
+    if (strncmp(arg, name, n) != 0) return 0;
+    if (arg[n] == '=') {
+        *value = arg + n + 1;
+        *index += 1;
+        return 1;
+    }
+    if (arg[n] != '\0') return 0;
+    if (*index + 1 >= argc) {
+        fprintf(stderr, "emgyro: option %s needs a value\n", name);
+        return -1;
+    }
+    *value = argv[*index + 1];
+    *index += 2;
+    return 1;
+}
+
+int cli_parse_positive(const char *name, const char *text, int allow_zero, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v) || v < 0.0 || (!allow_zero && v == 0.0)) {
+        fprintf(stderr, "emgyro: %s = \"%s\" is not allowed (allowed: a finite number %s 0)\n", name, text,
+                allow_zero ? ">=" : ">");
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int cli_parse_long(const char *name, const char *text, long lo, long hi, long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (end == text || *end != '\0' || errno == ERANGE || v < lo || v > hi) {
+        fprintf(stderr, "emgyro: %s = \"%s\" is not allowed (allowed: a whole number from %ld to %ld)\n", name,
+                text, lo, hi);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int cli_load_scene(const char *path, emg_scene *scene_out)
+{
+    emg_error err;
+    if (emg_scene_load_file(path, scene_out, &err) != EMG_OK) {
+        fprintf(stderr, "emgyro: %s\n", err.message);
+        return -1;
+    }
+    return 0;
+}
+
+void cli_print_engines(FILE *f)
+{
+    for (int i = 0; i < emg_engine_count(); ++i) {
+        const emg_engine *e = emg_engine_at(i);
+        fprintf(f, "  %-10s %s\n", e->name, e->description);
+    }
+}
+
+int cli_parse_engines(const char *list, const emg_engine **out, int cap)
+{
+    int n = 0;
+    if (!list || strcmp(list, "all") == 0) {
+        for (int i = 0; i < emg_engine_count() && n < cap; ++i) out[n++] = emg_engine_at(i);
+        return n;
+    }
+    const char *p = list;
+    while (*p) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        char name[64];
+        if (len == 0 || len >= sizeof name) {
+            fprintf(stderr, "emgyro: --engines \"%s\": empty or too long engine name\n", list);
+            return -1;
+        }
+        memcpy(name, p, len);
+        name[len] = '\0';
+        const emg_engine *e = emg_engine_find(name);
+        if (!e) {
+            fprintf(stderr, "emgyro: --engines: unknown engine \"%s\"; the engines built in are:\n", name);
+            cli_print_engines(stderr);
+            return -1;
+        }
+        int dup = 0;
+        for (int i = 0; i < n; ++i) dup |= out[i] == e;
+        if (!dup) {
+            if (n >= cap) {
+                fprintf(stderr, "emgyro: --engines: at most %d engines\n", cap);
+                return -1;
+            }
+            out[n++] = e;
+        }
+        p += len;
+        if (*p == ',') ++p;
+    }
+    if (n == 0) {
+        fprintf(stderr, "emgyro: --engines: no engine named\n");
+        return -1;
+    }
+    return n;
+}
+
+/* ---- atomic output files ---------------------------------------------- */
+
+int cli_out_open(cli_out *out, const char *path)
+{
+    memset(out, 0, sizeof *out);
+    if (!path || strcmp(path, "-") == 0) {
+        out->f = stdout;
+        out->is_stdout = 1;
+        return 0;
+    }
+    if (strlen(path) == 0 || strlen(path) >= sizeof out->path) {
+        fprintf(stderr, "emgyro: cannot write \"%s\": empty or too long a path\n", path);
+        return -1;
+    }
+    snprintf(out->path, sizeof out->path, "%s", path);
+    snprintf(out->tmp_path, sizeof out->tmp_path, "%s.tmp-XXXXXX", path);
+    int fd = mkstemp(out->tmp_path);
+    if (fd < 0) {
+        fprintf(stderr, "emgyro: cannot write %s: %s\n", path, strerror(errno));
+        out->tmp_path[0] = '\0';
+        return -1;
+    }
+    out->f = fdopen(fd, "w");
+    if (!out->f) {
+        fprintf(stderr, "emgyro: cannot write %s: %s\n", path, strerror(errno));
+        close(fd);
+        remove(out->tmp_path);
+        out->tmp_path[0] = '\0';
+        return -1;
+    }
+    return 0;
+}
+
+int cli_out_commit(cli_out *out)
+{
+    if (out->is_stdout) {
+        int bad = fflush(stdout) != 0 || ferror(stdout);
+        out->f = NULL;
+        if (bad) {
+            fprintf(stderr, "emgyro: cannot write to standard output: %s\n", strerror(errno));
+            return -1;
+        }
+        return 0;
+    }
+    if (!out->f) return -1;
+    int bad = ferror(out->f);
+    bad |= fflush(out->f) != 0;
+    bad |= fsync(fileno(out->f)) != 0 && errno != EINVAL;
+    bad |= fclose(out->f) != 0;
+    out->f = NULL;
+    if (bad) {
+        fprintf(stderr, "emgyro: cannot write %s: %s\n", out->path, strerror(errno));
+        remove(out->tmp_path);
+        out->tmp_path[0] = '\0';
+        return -1;
+    }
+    /* mkstemp makes the file 0600; give it the usual permissions */
+    mode_t mask = umask(0);
+    umask(mask);
+    chmod(out->tmp_path, 0666 & ~mask);
+    if (rename(out->tmp_path, out->path) != 0) {
+        fprintf(stderr, "emgyro: cannot write %s: %s\n", out->path, strerror(errno));
+        remove(out->tmp_path);
+        out->tmp_path[0] = '\0';
+        return -1;
+    }
+    out->tmp_path[0] = '\0';
+    return 0;
+}
+
+void cli_out_abort(cli_out *out)
+{
+    if (out->is_stdout) {
+        fflush(stdout);
+        out->f = NULL;
+        return;
+    }
+    if (out->f) fclose(out->f);
+    out->f = NULL;
+    if (out->tmp_path[0]) remove(out->tmp_path);
+    out->tmp_path[0] = '\0';
+}
+
+/* ---- progress bar ------------------------------------------------------ */
+
+double cli_now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void cli_progress_start(cli_progress *p, const char *label)
+{
+    memset(p, 0, sizeof *p);
+    p->enabled = isatty(STDERR_FILENO);
+    p->start_s = cli_now_s();
+    snprintf(p->label, sizeof p->label, "%s", label);
+}
+
+void cli_progress_update(cli_progress *p, double fraction)
+{
+    if (!p || !p->enabled) return;
+    double now = cli_now_s();
+    if (now - p->start_s < 1.0 || now - p->last_draw_s < 0.1) return;
+    p->last_draw_s = now;
+    if (fraction < 0.0) fraction = 0.0;
+    if (fraction > 1.0) fraction = 1.0;
+    enum { WIDTH = 30 };
+    char bar[WIDTH + 1];
+    int filled = (int)(fraction * WIDTH);
+    for (int i = 0; i < WIDTH; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[WIDTH] = '\0';
+    fprintf(stderr, "\r%-24.24s [%s] %3d%% %6.1fs", p->label, bar, (int)(100.0 * fraction), now - p->start_s);
+    fflush(stderr);
+    p->drawn = 1;
+}
+
+void cli_progress_end(cli_progress *p)
+{
+    if (!p || !p->drawn) return;
+    fprintf(stderr, "\r%*s\r", 70, "");
+    fflush(stderr);
+    p->drawn = 0;
+}
+
+/* ---- the runner -------------------------------------------------------- */
+
+long cli_steps_for(double t_end, double h)
+{
+    double n = floor(t_end / h + 0.5);
+    if (n < 1.0) n = 1.0;
+    if (n > (double)LONG_MAX / 4) n = (double)LONG_MAX / 4;
+    return (long)n;
+}
+
+void cli_euler_unwrapped(const emg_state *state, double prev_euler[3])
+{
+    double e[3];
+    emg_euler_from_quat(state->q, e);
+    prev_euler[0] = emg_angle_unwrap(prev_euler[0], e[0]);
+    prev_euler[1] = e[1];
+    prev_euler[2] = emg_angle_unwrap(prev_euler[2], e[2]);
+}
+
+void cli_axis_world(const emg_state *state, double axis_world[3])
+{
+    static const double z_body[3] = {0.0, 0.0, 1.0};
+    emg_quat_rotate(state->q, z_body, axis_world);
+}
+
+static int state_finite(const emg_state *s)
+{
+    for (int i = 0; i < 4; ++i)
+        if (!isfinite(s->q[i])) return 0;
+    for (int i = 0; i < 3; ++i)
+        if (!isfinite(s->w_body[i])) return 0;
+    return 1;
+}
+
+static emg_status read_all(const emg_engine *engine, void *inst, int gyro_count, double t, emg_state *states,
+                           emg_error *err)
+{
+    for (int g = 0; g < gyro_count; ++g) {
+        emg_status st = engine->read(inst, g, &states[g], err);
+        if (st != EMG_OK) return st;
+        if (!state_finite(&states[g]))
+            return emg_fail(err, EMG_ERR_NONFINITE, "state", "%s: gyro %d has a non-finite state at t = %.17g s",
+                            engine->name, g, t);
+    }
+    return EMG_OK;
+}
+
+emg_status cli_run_engine(const emg_engine *engine, const emg_scene *scene, double h, long steps, long sample_every,
+                          cli_sample_fn *on_sample, void *ctx, cli_progress *progress, cli_run_info *info,
+                          emg_error *err)
+{
+    memset(info, 0, sizeof *info);
+    emg_error_clear(err);
+    int n = scene->gyro_count;
+    emg_state *states = malloc((size_t)n * sizeof *states);
+    if (!states) return emg_fail(err, EMG_ERR_NOMEM, NULL, "out of memory for %d states", n);
+    void *inst = NULL;
+    emg_status st = engine->create(scene, &inst, err);
+    if (st != EMG_OK || !inst) {
+        free(states);
+        if (st == EMG_OK) st = emg_fail(err, EMG_ERR_INVALID, NULL, "%s: create returned no instance", engine->name);
+        return st;
+    }
+    info->created = 1;
+    double t0 = cli_now_s();
+    st = read_all(engine, inst, n, 0.0, states, err);
+    if (st == EMG_OK && on_sample && on_sample(ctx, 0, 0.0, states, n, err) != 0) st = EMG_ERR_INVALID;
+    for (long k = 1; st == EMG_OK && k <= steps; ++k) {
+        st = engine->step(inst, h, err);
+        if (st != EMG_OK) break;
+        info->steps_done = k;
+        if (k % sample_every == 0 || k == steps) {
+            double t = (double)k * h;
+            st = read_all(engine, inst, n, t, states, err);
+            if (st != EMG_OK) break;
+            if (on_sample && on_sample(ctx, k, t, states, n, err) != 0) {
+                st = EMG_ERR_INVALID;
+                break;
+            }
+        }
+        if ((k & 1023) == 0) cli_progress_update(progress, (double)k / (double)steps);
+    }
+    info->wall_s = cli_now_s() - t0;
+    if (engine->stats) {
+        engine->stats(inst, &info->stats);
+        info->has_stats = 1;
+    }
+    if (engine->warning) {
+        const char *w = engine->warning(inst);
+        if (w) snprintf(info->warning, sizeof info->warning, "%s", w);
+    }
+    engine->destroy(inst);
+    free(states);
+    return st;
+}

@@ -1,0 +1,54 @@
+/* emgyro: run a scene, compare engines with RK4, measure convergence,
+ * print the exact oracle values. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: emgyro [COMMAND] [ARGS]\n"
+            "\n"
+            "The electromagnetic gyroscope (Ismail et al. 2012) in physics engines,\n"
+            "cross-validated against RK4 and the exact nutation oracle.\n"
+            "\n"
+            "commands:\n"
+            "  run SCENE       integrate a scene with one engine, CSV of the states\n"
+            "  compare SCENE   every engine against a converged RK4 reference, one row each\n"
+            "  converge SCENE  errors at H, H/2, ... and the observed order per engine\n"
+            "  oracle SCENE    invariants and exact nutation bounds and period per gyro\n"
+            "\n"
+            "With no command: the built-in default scene (paper-fig3, the paper's Figure 3)\n"
+            "through compare; prints the table and writes emgyro-default.png here.\n"
+            "\n"
+            "  emgyro COMMAND --help   help for one command\n"
+            "  emgyro --version        version\n"
+            "\n"
+            "Exit status: 0 success, 1 a run failed or an output could not be written,\n"
+            "2 bad command line or bad scene file.\n"
+            "\n"
+            "engines built in:\n");
+    cli_print_engines(f);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) return cli_cmd_default();
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
+        usage(stdout);
+        return CLI_EXIT_OK;
+    }
+    if (strcmp(cmd, "--version") == 0) {
+        printf("emgyro %s\n", emg_version());
+        return CLI_EXIT_OK;
+    }
+    if (strcmp(cmd, "run") == 0) return cli_cmd_run(argc - 1, argv + 1);
+    if (strcmp(cmd, "compare") == 0) return cli_cmd_compare(argc - 1, argv + 1);
+    if (strcmp(cmd, "converge") == 0) return cli_cmd_converge(argc - 1, argv + 1);
+    if (strcmp(cmd, "oracle") == 0) return cli_cmd_oracle(argc - 1, argv + 1);
+    fprintf(stderr, "emgyro: unknown command \"%s\" (commands: run, compare, converge, oracle; see emgyro --help)\n",
+            cmd);
+    return CLI_EXIT_USAGE;
+}
