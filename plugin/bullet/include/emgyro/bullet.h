@@ -1,0 +1,283 @@
+/* emgyro/bullet.h: the Bullet adapter (C++17). Adds the electromagnetic
+ * gyro's forces and torques (PHYSICS.md sections 2 and 6) to btRigidBody
+ * objects of an existing btDiscreteDynamicsWorld, once per INTERNAL substep
+ * of stepSimulation. The names and shapes mirror emgyro/ode.h.
+ *
+ * In a few lines:
+ *
+ *     emg_bullet_gyros *gyros;
+ *     emg_bullet_gyros_create(world, nullptr, &gyros, &err);   // once per world
+ *     emg_bullet_attach_def def = emg_bullet_attach_def_default();
+ *     def.model = &model; def.body = body;                      // per gyro body
+ *     memcpy(def.fixed_point_world, O, sizeof O);
+ *     emg_bullet_attach(gyros, &def, &index, &err);
+ *     world->stepSimulation(dt, max_substeps, h);               // any substeps
+ *     emg_bullet_status(gyros, &err);                           // after each step
+ *     emg_bullet_gyros_destroy(gyros);                          // before the bodies go
+ *
+ * How the substeps are handled (Bullet 2.8x/3.x btDiscreteDynamicsWorld):
+ * stepSimulation applies gravity to the force accumulators ONCE, runs its
+ * internal substeps, and clears the accumulators once at the end, so a force
+ * a pre-tick callback adds each substep would pile up, and an action's
+ * updateAction runs after the substep's integration (one substep late). The
+ * set therefore installs BOTH internal tick callbacks: the pre-tick one saves
+ * each gyro body's accumulated force and torque (gravity, the user's forces)
+ * and adds the gyro's forces evaluated at the substep's start state; the
+ * post-tick one restores the saved accumulators exactly. Every substep sees
+ * (gravity + user forces + this substep's gyro forces), whatever maxSubSteps
+ * is. Forces added to a gyro body DURING a substep (e.g. by an action) are
+ * dropped by that restore; forces added before stepSimulation act in every
+ * substep, as in plain Bullet.
+ *
+ * How each term acts:
+ * - weight: by Bullet's gravity (the world's, or the body's own, see
+ *   emg_bullet_weight); it must be (0, 0, -g) for the model's g: the
+ *   model's world frame IS Bullet's world frame, Z up;
+ * - Lorentz: the force Q (v x B) [N, world] at the charge's world position,
+ *   v that point's velocity (getVelocityInLocalPoint; applyForce);
+ * - Newtonian second-order term, dissipative torque, user perturbation:
+ *   couples (applyTorque); a couple is the same about every point.
+ *
+ * What Bullet needs: double precision (checked when the project is
+ * configured; emg_bullet_check_build at run time), the body origin at its
+ * centre of mass (Bullet has no offset centre of mass) with the inertia about
+ * it (A_cm = A - m z_G^2, C_cm = C, symmetry axis = body z), a gyroscopic
+ * flag (BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY is the right one), no
+ * Bullet damping, linear and angular factors (1,1,1), and a
+ * btPoint2PointConstraint to the static world at O (emg_bullet_build_gyro
+ * makes all of this from a model and a state). Attach switches the body's
+ * deactivation off (DISABLE_DEACTIVATION): a sleeping gyro would stop.
+ *
+ * Bullet's rotation cap: btTransformUtil::integrateTransform limits one
+ * substep's rotation to ANGULAR_MOTION_THRESHOLD = pi/4 rad. At
+ * |w| h > pi/4 the orientation Bullet computes is wrong (neither the
+ * rotation by |w| h nor by pi/4 about w). The post-tick callback detects
+ * every such substep with Bullet's own test; emg_bullet_warning describes it,
+ * and with EMG_BULLET_CAP_ERROR emg_bullet_status returns an error.
+ *
+ * No globals: the set is the world's user info (setWorldUserInfo), which
+ * setInternalTickCallback also sets. A world whose user info or tick
+ * callbacks are taken by the program: create the set with
+ * install_callbacks = 0 and call emg_bullet_pre_tick / emg_bullet_post_tick
+ * first and last from the program's own pre-tick and post-tick callbacks.
+ * A set is not thread-safe; nothing is allocated inside the callbacks.
+ */
+#ifndef EMGYRO_BULLET_H
+#define EMGYRO_BULLET_H
+
+#include <btBulletDynamicsCommon.h>
+#include "emgyro/model.h"
+#include "emgyro/oracle.h"
+#include "emgyro/status.h"
+
+/* The adapter passes doubles into btScalar: refuse a float build here too
+ * (the configure check refuses headers and libraries that disagree). */
+static_assert(sizeof(btScalar) == sizeof(double),
+              "emgyro's Bullet adapter needs Bullet's double precision (BT_USE_DOUBLE_PRECISION, "
+              "pkg-config bullet-float64)");
+
+extern "C" {
+
+/* A set of gyros attached to bodies of one btDiscreteDynamicsWorld. Opaque;
+ * owns copies of the attached models, never the Bullet objects. */
+typedef struct emg_bullet_gyros emg_bullet_gyros;
+
+/* How a gyro's weight reaches the body (Bullet applies it in both modes). */
+typedef enum emg_bullet_weight {
+    EMG_BULLET_WEIGHT_WORLD_GRAVITY = 0, /* the world's gravity, as Bullet gave it to the body at
+                                            addRigidBody / setGravity: attach and every pre-tick refuse a
+                                            body gravity other than (0, 0, -g) (relative 1e-12) */
+    EMG_BULLET_WEIGHT_BODY_GRAVITY = 1   /* attach gives the body its own gravity (0, 0, -g) and sets
+                                            BT_DISABLE_WORLD_GRAVITY (detach restores both): any world gravity */
+} emg_bullet_weight;
+
+/* What to do when a substep rotates a gyro body by more than Bullet's cap. */
+typedef enum emg_bullet_cap_policy {
+    EMG_BULLET_CAP_WARN = 0,   /* record it; emg_bullet_warning describes it, emg_bullet_status stays EMG_OK */
+    EMG_BULLET_CAP_ERROR = 1   /* record it; emg_bullet_status also returns EMG_ERR_INVALID (field "h") */
+} emg_bullet_cap_policy;
+
+/* Options of a set: fill from emg_bullet_gyros_def_default(). */
+typedef struct emg_bullet_gyros_def {
+    int install_callbacks;            /* 1 (default): install the set as the world's pre-tick and post-tick
+                                         callbacks and user info; 0: the program calls emg_bullet_pre_tick
+                                         and emg_bullet_post_tick itself */
+    emg_bullet_cap_policy cap_policy; /* default EMG_BULLET_CAP_WARN */
+    double t0;                        /* s: the time of the first substep (passed to perturbations), finite */
+} emg_bullet_gyros_def;
+
+/* What to attach: fill from emg_bullet_attach_def_default(). */
+typedef struct emg_bullet_attach_def {
+    const emg_model *model;        /* required: validated model, copied at attach (perturb_ctx is not copied:
+                                      it must outlive the attachment) */
+    btRigidBody *body;             /* required: a dynamic body already in the set's world; not owned, must
+                                      outlive the attachment. Mass m, inertia diag(A - m z_G^2, A - m z_G^2, C)
+                                      in body axes (relative 1e-9), centre of mass (= body origin) at
+                                      O + R (0,0,z_G) (within 1e-9 (1 + |z_G|) m) */
+    double fixed_point_world[3];   /* m, world: the fixed point O (a btPoint2PointConstraint holds it) */
+    emg_bullet_weight weight;      /* how the weight acts (default EMG_BULLET_WEIGHT_WORLD_GRAVITY) */
+} emg_bullet_attach_def;
+
+/* Parameters for emg_bullet_build_gyro: fill from emg_bullet_build_def_default(). */
+typedef struct emg_bullet_build_def {
+    const emg_model *model;        /* required: validated model (not retained) */
+    emg_state state0;              /* initial orientation (body to world) and w_body [rad/s, body] about O */
+    double fixed_point_world[3];   /* m, world: the fixed point O */
+    double joint_erp;              /* the point constraint's own ERP (BT_CONSTRAINT_ERP), in [0, 1] (default 0.2) */
+    double joint_cfm;              /* the point constraint's own CFM (BT_CONSTRAINT_CFM), >= 0 (default 0) */
+    int collision_group;           /* addRigidBody group (default 0) */
+    int collision_mask;            /* addRigidBody mask (default 0: the gyro collides with nothing) */
+} emg_bullet_build_def;
+
+/* The Bullet objects emg_bullet_build_gyro creates; the caller owns them
+ * (free with emg_bullet_destroy_gyro). */
+typedef struct emg_bullet_built {
+    btRigidBody *body;             /* the gyro body, added to the world */
+    btPoint2PointConstraint *joint;/* the constraint to the static world at O, added to the world */
+    btCollisionShape *shape;       /* a solid cylinder along body z with the body's inertia (for drawing) */
+} emg_bullet_built;
+
+/* What emg_bullet_read reports for one gyro, in the core's conventions. */
+typedef struct emg_bullet_reading {
+    emg_state state;               /* the set's time, body-to-world quaternion (w,x,y,z) from btQuaternion
+                                      (x,y,z,w), w_body = R^T w_world [rad/s] */
+    double euler[3];               /* rad: z-x-z (psi, theta, phi) of state.q (emg_euler_from_quat) */
+    emg_invariants invariants;     /* energy, C wz, p_psi of `state` about O (emg_invariants_eval) */
+    double point_o_world[3];       /* m, world: where the body's point O is now (centre of mass - R (0,0,z_G)) */
+    double joint_drift;            /* m: |point_o_world - fixed_point_world| */
+} emg_bullet_reading;
+
+/* Defaults: install_callbacks = 1, cap_policy = EMG_BULLET_CAP_WARN, t0 = 0. */
+emg_bullet_gyros_def emg_bullet_gyros_def_default(void);
+
+/* Defaults: model and body NULL, O at the origin, weight by world gravity. */
+emg_bullet_attach_def emg_bullet_attach_def_default(void);
+
+/* Defaults: model NULL, identity orientation, w_body = 0, t = 0, O at the
+ * origin, joint_erp = 0.2, joint_cfm = 0, collision group 0 and mask 0. */
+emg_bullet_build_def emg_bullet_build_def_default(void);
+
+/* Check at run time that Bullet is in double precision: btScalar is double
+ * in the headers, and a value the library computes (a sphere's inertia) has
+ * double's digits (1e-14 relative). A float library does not link against
+ * double headers at all (btScalar is in the mangled names; the configure
+ * check refuses that pair). Returns EMG_OK or EMG_ERR_UNSUPPORTED (field
+ * "bullet"). emg_bullet_gyros_create calls it. */
+emg_status emg_bullet_check_build(emg_error *err);
+
+/* Create an empty set for `world` (not owned; must outlive the set) with
+ * options `def` (NULL: defaults). Allocates; *set_out is NULL on failure.
+ * Returns EMG_OK, EMG_ERR_INVALID (NULL world or set_out; a non-finite t0,
+ * an unknown cap policy; install_callbacks = 1 on a world whose user info
+ * is already set, field "world.user_info"), EMG_ERR_UNSUPPORTED
+ * (emg_bullet_check_build) or EMG_ERR_NOMEM. */
+emg_status emg_bullet_gyros_create(btDiscreteDynamicsWorld *world, const emg_bullet_gyros_def *def,
+                                   emg_bullet_gyros **set_out, emg_error *err);
+
+/* Detach every gyro (restoring what attach changed on the bodies, so they
+ * must still exist), remove the callbacks it installed (setting the world's
+ * user info to NULL) and free the set. Accepts NULL. */
+void emg_bullet_gyros_destroy(emg_bullet_gyros *set);
+
+/* Attach a gyro: copies def->model and remembers def->body. *index_out (may
+ * be NULL) receives the gyro's index in the set, stable until it is
+ * detached (indices of detached gyros are reused). Refuses with
+ * EMG_ERR_INVALID and `field` naming the cause: NULL set/def/model/body
+ * ("body"), a model that fails emg_model_validate ("model.<field>"), a body
+ * already in this set or not a dynamic body of the set's world
+ * ("body.world"), a body whose mass does not match the model ("body.mass",
+ * "body.inertia", "body.com"), no gyroscopic flag ("body.flags"), Bullet
+ * damping ("body.damping"), linear or angular factors other than (1,1,1)
+ * ("body.linear_factor", "body.angular_factor"), a non-finite fixed point,
+ * an unknown weight mode, or in WORLD_GRAVITY mode a body gravity other than
+ * (0,0,-g) ("body.gravity"); EMG_ERR_NOMEM. Nothing changes on failure. */
+emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def *def, int *index_out,
+                             emg_error *err);
+
+/* Detach gyro `index` (restores the body's gravity and flags in BODY_GRAVITY
+ * mode and its activation state). Returns EMG_ERR_INVALID for an index that
+ * is not attached. */
+emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err);
+
+/* Number of gyros attached now. */
+int emg_bullet_gyro_count(const emg_bullet_gyros *set);
+
+/* The pre-tick work for one internal substep of dt [s]: for every gyro,
+ * save its body's accumulated force and torque, then add the gyro's forces
+ * evaluated at the body's current pose and velocity and at the set's time.
+ * Installed callbacks call it; a program with its own pre-tick callback
+ * calls it first thing in that callback. No allocation; problems (a
+ * non-finite body state, a gravity that no longer matches) are recorded
+ * for emg_bullet_status and the gyro is skipped for the substep. */
+void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt);
+
+/* The post-tick work for the same substep: restore every gyro body's saved
+ * accumulators, record substeps past Bullet's rotation cap
+ * (|w_world| dt > ANGULAR_MOTION_THRESHOLD), advance the set's time by dt.
+ * Call it last thing in a program's own post-tick callback. */
+void emg_bullet_post_tick(emg_bullet_gyros *set, double dt);
+
+/* The set's time [s]: t0 plus the substeps taken. */
+double emg_bullet_time(const emg_bullet_gyros *set);
+
+/* Set the set's time [s] (e.g. after resetting the bodies). EMG_ERR_INVALID if not finite. */
+emg_status emg_bullet_set_time(emg_bullet_gyros *set, double t, emg_error *err);
+
+/* The status of the substeps since the set was created or last cleared:
+ * EMG_OK; EMG_ERR_NONFINITE (field "gyros[i]", naming the time) if a body's
+ * state became non-finite; EMG_ERR_INVALID (field "body.gravity") if a
+ * WORLD_GRAVITY body's gravity stopped matching its model; with
+ * EMG_BULLET_CAP_ERROR, EMG_ERR_INVALID (field "h") if a substep exceeded
+ * the rotation cap, naming the gyro, the time, |w| h and the largest
+ * allowed substep pi / (4 |w|). The first problem is kept. */
+emg_status emg_bullet_status(const emg_bullet_gyros *set, emg_error *err);
+
+/* A one-line description of the rotation-cap substeps seen so far (count,
+ * first gyro and time, largest |w| h), or NULL if there were none. The
+ * string is owned by the set and valid until the next substep or clear. */
+const char *emg_bullet_warning(const emg_bullet_gyros *set);
+
+/* Number of (gyro, substep) pairs that exceeded the rotation cap so far. */
+long emg_bullet_cap_exceeded_count(const emg_bullet_gyros *set);
+
+/* Forget recorded problems and cap warnings (emg_bullet_status then returns EMG_OK). */
+void emg_bullet_clear_status(emg_bullet_gyros *set);
+
+/* The core's torque about O [N m, body axes] that the adapter stands for at
+ * the body's current state and the set's time, for the terms `terms` (an OR
+ * of emg_term): exactly emg_torque_terms at (t, q, w_body). Used by tests
+ * and diagnostics. EMG_ERR_INVALID for a bad index. */
+emg_status emg_bullet_model_torque(const emg_bullet_gyros *set, int index, unsigned terms,
+                                   double torque_body[3], emg_error *err);
+
+/* Read gyro `index` into *out (see emg_bullet_reading). No allocation.
+ * EMG_ERR_INVALID for a bad index, EMG_ERR_NONFINITE if the body's state is
+ * not finite (out is then left unwritten). */
+emg_status emg_bullet_read(const emg_bullet_gyros *set, int index, emg_bullet_reading *out,
+                           emg_error *err);
+
+/* The body of gyro `index`, or NULL for an index that is not attached. */
+btRigidBody *emg_bullet_body(const emg_bullet_gyros *set, int index);
+
+/* Build the paper's gyro in `world` from def: a body with its origin at the
+ * centre of mass O + R (0,0,z_G), mass m and inertia diag(A - m z_G^2,
+ * A - m z_G^2, C) (parallel axes), orientation state0.q, angular velocity
+ * R w_body, linear velocity w_world x (centre of mass - O), the implicit
+ * gyroscopic flag added to its flags, deactivation off, no damping; and a
+ * btPoint2PointConstraint between it and the static world at O with its own
+ * ERP and CFM (setParam BT_CONSTRAINT_ERP / BT_CONSTRAINT_CFM). Both are
+ * added to the world; *built_out owns them (emg_bullet_destroy_gyro). Does
+ * not attach: pass built_out->body to emg_bullet_attach. Returns
+ * EMG_ERR_INVALID naming the field (NULL world/def/model/built_out, invalid
+ * model, non-finite or zero quaternion, non-finite w_body or O, ERP outside
+ * [0,1], CFM < 0), EMG_ERR_NOMEM. Nothing is created on failure. */
+emg_status emg_bullet_build_gyro(btDiscreteDynamicsWorld *world, const emg_bullet_build_def *def,
+                                 emg_bullet_built *built_out, emg_error *err);
+
+/* Remove what emg_bullet_build_gyro made from `world` and delete it; zeroes
+ * *built. Detach the body first. Accepts a zeroed *built. */
+void emg_bullet_destroy_gyro(btDiscreteDynamicsWorld *world, emg_bullet_built *built);
+
+} /* extern "C" */
+
+#endif
