@@ -18,6 +18,8 @@ endif()
 
 include(CheckCXXSourceCompiles)
 include(CMakePushCheckState)
+# Re-run at every configure (a cached answer would outlive a change of Bullet).
+unset(EMGYRO_BULLET_PRECISION_MATCHES CACHE)
 cmake_push_check_state(RESET)
 set(CMAKE_REQUIRED_QUIET ON)
 set(CMAKE_REQUIRED_LIBRARIES PkgConfig::BULLET64)
