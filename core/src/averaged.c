@@ -313,6 +313,13 @@ emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_e
     double m = 0.5 * avg->qbl2;
     double gamma = (C - A) / A * sl.wz_int - avg->q_c * tau / A - u * dpsi +
                    s * s * (m * avg->K * sl.inv_d2 + 0.5 * avg->N * (C - A) * sl.inv_d);
+    /* the centre of the nutation drifts at O(eps^2): by the axial torque,
+     * theta_c(t) - theta_c(0) = (A s K / 2)(1/beta(t)^2 - 1/beta0^2) (p_psi and
+     * C wz change together, C wz by tau_z, p_psi by tau_z cos(theta), so the
+     * steady precession K/beta is reached by a change of theta), and by the
+     * damping, theta' = K s I1 / beta^2; through q = Q Bz l^2 cos(theta) both
+     * shift the nutation frequency by -Q Bz l^2 s (theta_c(t) - theta_c(0)) / A */
+    gamma += 0.5 * avg->qbl2 * s * s * avg->K * (sl.inv_d2 - tau / (avg->beta0 * avg->beta0));
     if (avg->qbl2 != 0.0 && avg->I1 != 0.0 && avg->K != 0.0)
         gamma += avg->qbl2 * avg->K * s * s * avg->I1 / A *
                  avg_drift_integral(C, avg->q, avg->I3, avg->tau3, avg->wz0, tau);

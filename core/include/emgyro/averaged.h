@@ -17,11 +17,17 @@
  *      X = K s / (C wz - q + i I1),
  *      c(t) = c0 exp(i \int n_free dt - I1 t / A),
  *      n_free = ((C-A) wz - q_c) / A - u psi' + s^2 (m psi' + N (C-A)/2) / (C wz - q),
+ *      + (Q Bz l^2 s / A) (theta_c(t) - theta_c(0)),
  *    with m = Q Bz l^2 / 2, psi' = K / (C wz - q), and q_c the Lorentz
  *    coefficient at the centre of the nutation, theta_c (see emg_avg). The
  *    term -u psi' is the slow rotation of the nutation amplitude of paper
  *    2.22; the s^2 (...) term is the first-order shift of the nutation
- *    frequency by the Lorentz and Newtonian torques (paper 2.23, mu_k).
+ *    frequency by the Lorentz and Newtonian torques (paper 2.23, mu_k); the
+ *    last term follows the O(eps^2)-rate drift of the nutation centre,
+ *    theta_c(t) - theta_c(0) = (A s K / 2)(1/beta(t)^2 - 1/beta0^2)
+ *    + K s I1 \int dt / beta^2 (axial torque and damping; beta = C wz - q),
+ *    through q. Without these, w_x and w_y are only O(eps) right over
+ *    1/eps when N, Q or the dissipation is present (docs/averaged-accuracy.md).
  *
  * Valid for the symmetric body (A != C) about a fixed point, with the field
  * and the Newtonian centre on the vertical Z axis, the built-in torques
@@ -78,7 +84,7 @@ typedef struct emg_avg {
     double psi0, theta0, phi0;/* rad: z-x-z Euler angles at t0 */
     double wz0;               /* rad/s: axial spin at t0 */
     double sin_theta0, cos_theta0;
-    double theta_c;           /* rad: centre of the nutation, theta0 - A s (psi'(0) - K/(C wz0 - q)) / (C wz0 - q)
+    double theta_c;           /* rad: centre of the nutation at t0, theta0 - A s (psi'(0) - K/(C wz0 - q)) / (C wz0 - q)
                                  (= theta0 when the start is a regular precession) */
     double c0[2];             /* rad/s: free (nutation) part of w_perp at t0, body axes, (re, im) */
     double beta0;             /* kg m^2/s: C wz0 - q */
