@@ -361,6 +361,35 @@ static void line_column(const char *text, size_t pos, int *line, int *column)
     *column = c;
 }
 
+/* 1 when the `len` bytes of `text` are all JSON white space (or NUL). */
+static int json_blank(const char *text, size_t len)
+{
+    for (size_t i = 0; i < len; ++i)
+        if (text[i] != ' ' && text[i] != '\t' && text[i] != '\n' && text[i] != '\r' && text[i] != '\0') return 0;
+    return 1;
+}
+
+/* Depth of [ and { nesting at byte `pos` of `text` (strings skipped). */
+static long json_depth_at(const char *text, size_t pos)
+{
+    long depth = 0;
+    int in_string = 0;
+    for (size_t i = 0; i < pos; ++i) {
+        char c = text[i];
+        if (in_string) {
+            if (c == '\\') ++i;
+            else if (c == '"') in_string = 0;
+        } else if (c == '"') {
+            in_string = 1;
+        } else if (c == '[' || c == '{') {
+            ++depth;
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return depth;
+}
+
 static emg_status load_root(const loader *ld, const cJSON *root, emg_scene *scene)
 {
     emg_status st;
@@ -459,11 +488,16 @@ emg_status emg_scene_load_string(const char *json, size_t len, const char *sourc
         for (size_t i = pos; i < len && k + 1 < sizeof near && json[i] != '\n'; ++i)
             near[k++] = (json[i] >= 32 && json[i] < 127) ? json[i] : '?';
         near[k] = '\0';
-        if (pos >= len)
+        /* cJSON reports running out of input at the last byte (len - 1) */
+        if (pos >= len || json_blank(json, len))
             return emg_fail(err, EMG_ERR_PARSE, "", "%.200s:%d:%d: malformed JSON: unexpected end of input",
                             ld.source, line, column);
-        return emg_fail(err, EMG_ERR_PARSE, "", "%.200s:%d:%d: malformed JSON: syntax error at \"%s\"", ld.source,
-                        line, column, near);
+        if (json_depth_at(json, pos) >= CJSON_NESTING_LIMIT)
+            return emg_fail(err, EMG_ERR_PARSE, "",
+                            "%.200s:%d:%d: malformed JSON: nested more than %d levels deep (the reader's limit)",
+                            ld.source, line, column, CJSON_NESTING_LIMIT);
+        return emg_fail(err, EMG_ERR_PARSE, "", "%.200s:%d:%d: malformed JSON: syntax error at \"%s\"%s", ld.source,
+                        line, column, near, pos + 1 >= len ? " (the end of the input: is it cut short?)" : "");
     }
     /* trailing garbage after the document */
     size_t pos = (size_t)(end - json);

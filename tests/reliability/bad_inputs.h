@@ -1,0 +1,186 @@
+/* bad_inputs.h: the table of bad inputs. Every row is one thing wrong with a
+ * scene or a command line, with what must come back: the loader's status,
+ * the error's field (loader rows), the exit status of `emgyro` and a
+ * substring of the message. Used by rel_test_scene_bad (loader rows, through
+ * emg_scene_load_string / emg_scene_load_file) and rel_test_cli_bad (every
+ * row, against the emgyro binary). */
+#ifndef BAD_INPUTS_H
+#define BAD_INPUTS_H
+
+#include "emgyro/status.h"
+#include "rel_scene.h"
+
+/* Inputs too big to write in a row: made by the tests in a temp folder. */
+typedef enum rel_special {
+    REL_PLAIN = 0,     /* the scene text of (where, key, value) */
+    REL_DIRECTORY,     /* the scene path is a directory */
+    REL_NO_FILE,       /* the scene path does not exist */
+    REL_HUGE_FILE,     /* a 100 MB file (a valid scene padded with spaces) */
+    REL_MANY_GYROS,    /* 10^6 gyros */
+    REL_DEEP_NESTING   /* 100000 nested arrays as the value of "gyros" */
+} rel_special;
+
+typedef struct bad_input {
+    const char *label;
+    rel_special special;
+    rel_where where;
+    const char *key;
+    const char *value;   /* JSON text; NULL removes the key */
+    emg_status status;   /* the loader's status; EMG_OK: the scene loads, the command line is what is bad */
+    const char *field;   /* the loader's err.field (NULL: not checked) */
+    const char *cli;     /* emgyro arguments; the scene path goes after the first word; {tmp} is the temp folder */
+    int exit_status;     /* of emgyro */
+    const char *needle;  /* substring of the message (err.message, or emgyro's stderr) */
+} bad_input;
+
+#define RUN "run --engine rk4"
+
+static const bad_input k_bad_inputs[] = {
+    /* ---- required keys missing ---- */
+    {"gyros missing", REL_PLAIN, REL_TOP, "gyros", NULL, EMG_ERR_PARSE, "gyros", RUN, 2,
+     "gyros: missing (required: an array of 1 to 100000 gyro objects)"},
+    {"A missing", REL_PLAIN, REL_GYRO, "A", NULL, EMG_ERR_PARSE, "gyros[0].A", RUN, 2, "gyros[0].A: missing"},
+    {"C missing", REL_PLAIN, REL_GYRO, "C", NULL, EMG_ERR_PARSE, "gyros[0].C", RUN, 2, "gyros[0].C: missing"},
+    {"mass missing", REL_PLAIN, REL_GYRO, "mass", NULL, EMG_ERR_PARSE, "gyros[0].mass", RUN, 2,
+     "gyros[0].mass: missing"},
+    {"newtonian lambda without distance", REL_PLAIN, REL_TOP, "newtonian", "{\"lambda\": 1}", EMG_ERR_PARSE,
+     "newtonian.distance", RUN, 2, "\"lambda\" and \"distance\" must be given together"},
+    {"newtonian empty", REL_PLAIN, REL_TOP, "newtonian", "{}", EMG_ERR_PARSE, "newtonian", RUN, 2,
+     "newtonian: empty"},
+    /* ---- wrong types ---- */
+    {"name a number", REL_PLAIN, REL_TOP, "name", "5", EMG_ERR_PARSE, "name", RUN, 2,
+     "name: 5 is a number, expected a string"},
+    {"description an array", REL_PLAIN, REL_TOP, "description", "[]", EMG_ERR_PARSE, "description", RUN, 2,
+     "expected a string"},
+    {"gravity a string", REL_PLAIN, REL_TOP, "gravity", "\"9.81\"", EMG_ERR_PARSE, "gravity", RUN, 2,
+     "gravity: \"9.81\" is a string, expected a number"},
+    {"magnetic_field a number", REL_PLAIN, REL_TOP, "magnetic_field", "0.05", EMG_ERR_PARSE, "magnetic_field", RUN,
+     2, "expected an array of 3 numbers"},
+    {"magnetic_field 2 elements", REL_PLAIN, REL_TOP, "magnetic_field", "[0, 0]", EMG_ERR_PARSE, "magnetic_field",
+     RUN, 2, "has 2 elements, expected an array of 3 numbers"},
+    {"magnetic_field element a string", REL_PLAIN, REL_TOP, "magnetic_field", "[0, \"a\", 0]", EMG_ERR_PARSE,
+     "magnetic_field[1]", RUN, 2, "magnetic_field[1]: \"a\" is a string, expected a number"},
+    {"newtonian a number", REL_PLAIN, REL_TOP, "newtonian", "3", EMG_ERR_PARSE, "newtonian", RUN, 2,
+     "expected an object"},
+    {"dt a string", REL_PLAIN, REL_TOP, "dt", "\"1e-3\"", EMG_ERR_PARSE, "dt", RUN, 2, "expected a number"},
+    {"t_end null", REL_PLAIN, REL_TOP, "t_end", "null", EMG_ERR_PARSE, "t_end", RUN, 2,
+     "t_end: null is null, expected a number"},
+    {"output_every a boolean", REL_PLAIN, REL_TOP, "output_every", "true", EMG_ERR_PARSE, "output_every", RUN, 2,
+     "is a boolean, expected a number"},
+    {"gyros an object", REL_PLAIN, REL_TOP, "gyros", "{}", EMG_ERR_PARSE, "gyros", RUN, 2,
+     "expected an array of gyro objects"},
+    {"gyro a number", REL_PLAIN, REL_TOP, "gyros", "[1]", EMG_ERR_PARSE, "gyros[0]", RUN, 2,
+     "gyros[0]: 1 is a number, expected an object"},
+    {"A a string", REL_PLAIN, REL_GYRO, "A", "\"1\"", EMG_ERR_PARSE, "gyros[0].A", RUN, 2, "expected a number"},
+    {"C an array", REL_PLAIN, REL_GYRO, "C", "[1.3]", EMG_ERR_PARSE, "gyros[0].C", RUN, 2, "expected a number"},
+    {"mass an object", REL_PLAIN, REL_GYRO, "mass", "{}", EMG_ERR_PARSE, "gyros[0].mass", RUN, 2,
+     "is an object, expected a number"},
+    {"com_offset a boolean", REL_PLAIN, REL_GYRO, "com_offset", "false", EMG_ERR_PARSE, "gyros[0].com_offset", RUN,
+     2, "expected a number"},
+    {"charge a string", REL_PLAIN, REL_GYRO, "charge", "\"big\"", EMG_ERR_PARSE, "gyros[0].charge", RUN, 2,
+     "expected a number"},
+    {"charge_offset null", REL_PLAIN, REL_GYRO, "charge_offset", "null", EMG_ERR_PARSE, "gyros[0].charge_offset",
+     RUN, 2, "expected a number"},
+    {"fixed_point a string", REL_PLAIN, REL_GYRO, "fixed_point", "\"origin\"", EMG_ERR_PARSE, "gyros[0].fixed_point",
+     RUN, 2, "expected an array of 3 numbers"},
+    {"euler 2 elements", REL_PLAIN, REL_GYRO, "euler", "[0, 0.5]", EMG_ERR_PARSE, "gyros[0].euler", RUN, 2,
+     "has 2 elements"},
+    {"w_body element a string", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, \"fast\"]", EMG_ERR_PARSE,
+     "gyros[0].w_body[2]", RUN, 2, "expected a number"},
+    {"damping a number", REL_PLAIN, REL_GYRO, "damping", "1", EMG_ERR_PARSE, "gyros[0].damping", RUN, 2,
+     "expected an object"},
+    {"damping.I1 a string", REL_PLAIN, REL_GYRO, "damping", "{\"I1\": \"x\"}", EMG_ERR_PARSE, "gyros[0].damping.I1",
+     RUN, 2, "expected a number"},
+    /* ---- unknown and duplicate keys ---- */
+    {"unknown top key", REL_PLAIN, REL_TOP, "gravty", "9.81", EMG_ERR_PARSE, "gravty", RUN, 2,
+     "unknown key \"gravty\" (allowed here: name, description, gravity"},
+    {"unknown gyro key", REL_PLAIN, REL_GYRO, "mas", "1", EMG_ERR_PARSE, "gyros[0].mas", RUN, 2,
+     "unknown key \"mas\""},
+    {"unknown damping key", REL_PLAIN, REL_GYRO, "damping", "{\"I2\": 1}", EMG_ERR_PARSE, "gyros[0].damping.I2",
+     RUN, 2, "unknown key \"I2\" (allowed here: I1, I3, tau3)"},
+    {"unknown newtonian key", REL_PLAIN, REL_TOP, "newtonian", "{\"M\": 1}", EMG_ERR_PARSE, "newtonian.M", RUN, 2,
+     "unknown key \"M\""},
+    {"duplicate key", REL_PLAIN, REL_GYRO, "A", "1.0, \"A\": 2.0", EMG_ERR_PARSE, "gyros[0].A", RUN, 2,
+     "appears twice"},
+    {"newtonian both forms", REL_PLAIN, REL_TOP, "newtonian", "{\"N\": 1, \"lambda\": 1, \"distance\": 2}",
+     EMG_ERR_PARSE, "newtonian", RUN, 2, "not both forms"},
+    /* ---- non-finite (JSON has no NaN: a literal that overflows a double) ---- */
+    {"A overflows", REL_PLAIN, REL_GYRO, "A", "1e999", EMG_ERR_INVALID, "gyros[0].A", RUN, 2,
+     "is not a finite number"},
+    {"gravity overflows", REL_PLAIN, REL_TOP, "gravity", "-1e999", EMG_ERR_INVALID, "gravity", RUN, 2,
+     "not a finite number"},
+    {"w_body overflows", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, 1e400]", EMG_ERR_INVALID, "gyros[0].w_body[2]", RUN,
+     2, "not a finite number"},
+    {"dt overflows", REL_PLAIN, REL_TOP, "dt", "1e400", EMG_ERR_INVALID, "dt", RUN, 2, "not a finite number"},
+    {"tau3 overflows", REL_PLAIN, REL_GYRO, "damping", "{\"tau3\": -1e309}", EMG_ERR_INVALID,
+     "gyros[0].damping.tau3", RUN, 2, "not a finite number"},
+    /* ---- zero or negative where not allowed ---- */
+    {"A zero", REL_PLAIN, REL_GYRO, "A", "0", EMG_ERR_INVALID, "gyros[0].A", RUN, 2, "must be > 0"},
+    {"A negative", REL_PLAIN, REL_GYRO, "A", "-1", EMG_ERR_INVALID, "gyros[0].A", RUN, 2, "A = -1 kg m^2 must be > 0"},
+    {"C zero", REL_PLAIN, REL_GYRO, "C", "0", EMG_ERR_INVALID, "gyros[0].C", RUN, 2, "must be > 0"},
+    {"mass zero", REL_PLAIN, REL_GYRO, "mass", "0", EMG_ERR_INVALID, "gyros[0].mass", RUN, 2,
+     "mass = 0 kg must be > 0"},
+    {"mass negative", REL_PLAIN, REL_GYRO, "mass", "-2", EMG_ERR_INVALID, "gyros[0].mass", RUN, 2, "must be > 0"},
+    {"gravity negative", REL_PLAIN, REL_TOP, "gravity", "-9.81", EMG_ERR_INVALID, "gravity", RUN, 2,
+     "-9.8100000000000005 m/s^2 is negative (allowed: >= 0"},
+    {"dt zero", REL_PLAIN, REL_TOP, "dt", "0", EMG_ERR_INVALID, "dt", RUN, 2, "dt: 0 s is not > 0"},
+    {"dt negative", REL_PLAIN, REL_TOP, "dt", "-1e-3", EMG_ERR_INVALID, "dt", RUN, 2, "is not > 0"},
+    {"t_end zero", REL_PLAIN, REL_TOP, "t_end", "0", EMG_ERR_INVALID, "t_end", RUN, 2, "t_end: 0 s is not > 0"},
+    {"t_end negative", REL_PLAIN, REL_TOP, "t_end", "-5", EMG_ERR_INVALID, "t_end", RUN, 2, "is not > 0"},
+    {"output_every zero", REL_PLAIN, REL_TOP, "output_every", "0", EMG_ERR_INVALID, "output_every", RUN, 2,
+     "0 is not a whole number >= 1"},
+    {"output_every fractional", REL_PLAIN, REL_TOP, "output_every", "2.5", EMG_ERR_INVALID, "output_every", RUN, 2,
+     "2.5 is not a whole number >= 1"},
+    {"I1 negative", REL_PLAIN, REL_GYRO, "damping", "{\"I1\": -0.1}", EMG_ERR_INVALID, "gyros[0].damping.I1", RUN, 2,
+     "I1 = -0.1 N m s must be >= 0"},
+    {"I3 negative", REL_PLAIN, REL_GYRO, "damping", "{\"I3\": -1}", EMG_ERR_INVALID, "gyros[0].damping.I3", RUN, 2,
+     "must be >= 0"},
+    {"newtonian distance zero", REL_PLAIN, REL_TOP, "newtonian", "{\"lambda\": 1, \"distance\": 0}", EMG_ERR_INVALID,
+     "newtonian.distance", RUN, 2, "0 m is not > 0"},
+    {"newtonian direction zero", REL_PLAIN, REL_TOP, "newtonian", "{\"N\": 1, \"direction\": [0, 0, 0]}",
+     EMG_ERR_INVALID, "newtonian.direction", RUN, 2, "has zero length"},
+    /* ---- out of range ---- */
+    {"C > 2A", REL_PLAIN, REL_GYRO, "C", "2.5", EMG_ERR_INVALID, "gyros[0].C", RUN, 2, "C = 2.5 kg m^2 must be <= 2A"},
+    {"com_offset far outside", REL_PLAIN, REL_GYRO, "com_offset", "2", EMG_ERR_INVALID, "gyros[0].com_offset", RUN,
+     2, "com_offset = 2 m puts the centre of mass"},
+    {"com_offset breaks A_cm >= C/2", REL_PLAIN, REL_GYRO, "com_offset", "-0.6", EMG_ERR_INVALID,
+     "gyros[0].com_offset", RUN, 2, "allowed: |com_offset| <= sqrt((A - C/2)/mass)"},
+    {"name empty", REL_PLAIN, REL_TOP, "name", "\"\"", EMG_ERR_INVALID, "name", RUN, 2,
+     "a name of 0 characters (allowed: 1 to 127)"},
+    {"name too long", REL_PLAIN, REL_TOP, "name",
+     "\"nnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnn"
+     "nnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnn\"",
+     EMG_ERR_INVALID, "name", RUN, 2, "a name of 158 characters (allowed: 1 to 127)"},
+    {"t_end / dt too many steps", REL_PLAIN, REL_TOP, "t_end", "1e7", EMG_ERR_INVALID, "t_end", RUN, 2,
+     "(allowed: at most 2000000000 steps)"},
+    {"gyros empty", REL_PLAIN, REL_TOP, "gyros", "[]", EMG_ERR_INVALID, "gyros", RUN, 2,
+     "0 gyros (allowed: 1 to 100000)"},
+    {"10^6 gyros", REL_MANY_GYROS, REL_NONE, NULL, NULL, EMG_ERR_INVALID, "gyros", RUN, 2,
+     "1000000 gyros (allowed: 1 to 100000)"},
+    /* ---- not a scene at all ---- */
+    {"empty file", REL_PLAIN, REL_RAW, NULL, "", EMG_ERR_PARSE, "", RUN, 2,
+     ":1:1: malformed JSON: unexpected end of input"},
+    {"only spaces", REL_PLAIN, REL_RAW, NULL, "  \n ", EMG_ERR_PARSE, "", RUN, 2, "unexpected end of input"},
+    {"top level an array", REL_PLAIN, REL_RAW, NULL, "[1, 2]", EMG_ERR_PARSE, "", RUN, 2,
+     "the top level is an array, expected an object"},
+    {"truncated", REL_PLAIN, REL_RAW, NULL, "{\"gyros\": [{\"A\": 1,", EMG_ERR_PARSE, "", RUN, 2,
+     "the end of the input: is it cut short?"},
+    {"single quotes", REL_PLAIN, REL_RAW, NULL, "{\n  'gyros': []\n}", EMG_ERR_PARSE, "", RUN, 2,
+     ":2:4: malformed JSON: syntax error at"},
+    {"trailing garbage", REL_PLAIN, REL_RAW, NULL, "{\"gyros\": []} x", EMG_ERR_PARSE, "", RUN, 2,
+     ":1:15: malformed JSON: text after the end of the top-level object"},
+    {"binary bytes", REL_PLAIN, REL_RAW, NULL, "\x01\xff\xfe{", EMG_ERR_PARSE, "", RUN, 2,
+     "malformed JSON: syntax error"},
+    {"deeply nested", REL_DEEP_NESTING, REL_NONE, NULL, NULL, EMG_ERR_PARSE, "", RUN, 2,
+     "malformed JSON: nested more than 1000 levels deep"},
+    {"100 MB file", REL_HUGE_FILE, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
+     "(the limit for a scene file)"},
+    {"a directory", REL_DIRECTORY, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
+     "is a directory, expected a scene file"},
+    {"no such file", REL_NO_FILE, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
+     "cannot open the scene file: No such file or directory"},
+};
+
+#define BAD_INPUT_COUNT ((int)(sizeof k_bad_inputs / sizeof k_bad_inputs[0]))
+
+#endif
