@@ -64,27 +64,33 @@ int main(int argc, char **argv)
     const char *dir = argc > 1 ? argv[1] : EMGYRO_SOURCE_SCENES;
     int n;
     const avg_case *cs = avg_cases(&n);
-    printf("### Orders: each case at eps and eps/2 over [0, T/eps], RK4 (400 steps per fastest period) as truth\n\n");
+    printf("### Orders: each case at eps, eps/2, eps/4 over [0, T/eps], RK4 (400 steps per fastest period) as "
+           "truth\n\n");
     printf("| case | eps | horizon [s] | RK4 steps | max err psi [rad] | ratio | max err theta [rad] | ratio | "
            "max rel err abs(w) | ratio | max err w_perp / wz | ratio | max rel err wz |\n");
     printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int i = 0; i < n; ++i) {
-        avg_errors e[2];
+        avg_errors e[3];
         emg_error err;
         int ok = 1;
-        for (int k = 0; k < 2 && ok; ++k)
-            ok = avg_case_run(&cs[i], k ? 0.5 : 1.0, 400, &e[k], &err) == EMG_OK;
+        double f = 1.0;
+        for (int k = 0; k < 3 && ok; ++k, f *= 0.5) ok = avg_case_run(&cs[i], f, 400, &e[k], &err) == EMG_OK;
         if (!ok) {
             printf("| %s | failed: %s |\n", cs[i].name, err.message);
             continue;
         }
-        for (int k = 0; k < 2; ++k) {
+        for (int k = 0; k < 3; ++k) {
+            char r[4][32] = {"", "", "", ""};
+            if (k > 0) {
+                snprintf(r[0], sizeof r[0], "%.2f", e[k - 1].psi / e[k].psi);
+                snprintf(r[1], sizeof r[1], "%.2f", e[k - 1].theta / e[k].theta);
+                snprintf(r[2], sizeof r[2], "%.2f", e[k - 1].w_norm_rel / e[k].w_norm_rel);
+                snprintf(r[3], sizeof r[3], "%.2f", e[k - 1].w_perp_rel / e[k].w_perp_rel);
+            }
             printf("| %s | %.4g | %.4g | %ld | %.3e | %s | %.3e | %s | %.3e | %s | %.3e | %s | %.1e |\n",
-                   k ? "" : cs[i].name, e[k].eps, e[k].horizon, e[k].steps, e[k].psi, "", e[k].theta, "",
-                   e[k].w_norm_rel, "", e[k].w_perp_rel, "", e[k].wz_rel);
+                   k ? "" : cs[i].name, e[k].eps, e[k].horizon, e[k].steps, e[k].psi, r[0], e[k].theta, r[1],
+                   e[k].w_norm_rel, r[2], e[k].w_perp_rel, r[3], e[k].wz_rel);
         }
-        printf("| | ratio | | | | **%.2f** | | **%.2f** | | **%.2f** | | **%.2f** | |\n", e[0].psi / e[1].psi,
-               e[0].theta / e[1].theta, e[0].w_norm_rel / e[1].w_norm_rel, e[0].w_perp_rel / e[1].w_perp_rel);
     }
     printf("\n### Shipped scenes: the predictor against RK4 (step dt/10) over the scene's t_end\n\n");
     printf("| scene[gyro] | eps | t_end [s] | max err psi [rad] | max err theta [rad] | max err axis [rad] | "

@@ -3,7 +3,7 @@
  * the observed orders from error ratios: psi and theta first order (ratio
  * in [1.6, 2.6]), |w| relative at least second order (ratio >= 3), the
  * transverse components w_x, w_y second order relative to wz (ratio in
- * [3.2, 5]), wz exact (1e-10 relative). */
+ * [3.2, 5]), wz exact (1e-10 relative); and again from eps/2 to eps/4. */
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -18,19 +18,24 @@
  * predictor errors of 1e-6 (|w|) to 1e-2 (angles). */
 #define AVG_TEST_STEPS_PER_PERIOD 400
 
-static void run_pair(const avg_case *c, avg_errors e[2])
+#define AVG_LEVELS 3 /* eps, eps/2, eps/4 */
+
+static void run_levels(const avg_case *c, avg_errors e[AVG_LEVELS])
 {
     emg_error err;
-    for (int k = 0; k < 2; ++k) {
-        emg_status st = avg_case_run(c, k ? 0.5 : 1.0, AVG_TEST_STEPS_PER_PERIOD, &e[k], &err);
-        if (st != EMG_OK) fail_msg("%s at f = %g: %s: %s", c->name, k ? 0.5 : 1.0, err.field, err.message);
+    double f = 1.0;
+    for (int k = 0; k < AVG_LEVELS; ++k, f *= 0.5) {
+        emg_status st = avg_case_run(c, f, AVG_TEST_STEPS_PER_PERIOD, &e[k], &err);
+        if (st != EMG_OK) fail_msg("%s at f = %g: %s: %s", c->name, f, err.field, err.message);
     }
-    printf("%-14s eps %.17g -> %.17g\n", c->name, e[0].eps, e[1].eps);
-    printf("  psi       %.17g %.17g ratio %.6g\n", e[0].psi, e[1].psi, e[0].psi / e[1].psi);
-    printf("  theta     %.17g %.17g ratio %.6g\n", e[0].theta, e[1].theta, e[0].theta / e[1].theta);
-    printf("  |w| rel   %.17g %.17g ratio %.6g\n", e[0].w_norm_rel, e[1].w_norm_rel, e[0].w_norm_rel / e[1].w_norm_rel);
-    printf("  w_perp/wz %.17g %.17g ratio %.6g\n", e[0].w_perp_rel, e[1].w_perp_rel, e[0].w_perp_rel / e[1].w_perp_rel);
-    printf("  wz rel    %.17g %.17g\n", e[0].wz_rel, e[1].wz_rel);
+    printf("%s\n", c->name);
+    for (int k = 0; k < AVG_LEVELS; ++k)
+        printf("  eps %.17g horizon %.17g s: psi %.17g theta %.17g |w|rel %.17g w_perp/wz %.17g wz rel %.17g\n",
+               e[k].eps, e[k].horizon, e[k].psi, e[k].theta, e[k].w_norm_rel, e[k].w_perp_rel, e[k].wz_rel);
+    for (int k = 0; k + 1 < AVG_LEVELS; ++k)
+        printf("  ratios eps/%d -> eps/%d: psi %.6g theta %.6g |w| %.6g w_perp %.6g\n", 1 << k, 2 << k,
+               e[k].psi / e[k + 1].psi, e[k].theta / e[k + 1].theta, e[k].w_norm_rel / e[k + 1].w_norm_rel,
+               e[k].w_perp_rel / e[k + 1].w_perp_rel);
 }
 
 static void check_orders(const char *name)
@@ -41,23 +46,26 @@ static void check_orders(const char *name)
     for (int i = 0; i < n; ++i)
         if (strcmp(cs[i].name, name) == 0) c = &cs[i];
     assert_non_null(c);
-    avg_errors e[2];
-    run_pair(c, e);
-    /* eps halves exactly: every small quantity was scaled by 1/2 */
-    assert_true(fabs(e[0].eps / e[1].eps - 2.0) < 1e-9);
-    /* the errors are real first-order errors, not zero or noise */
-    assert_true(e[0].psi > 1e-3 && e[0].theta > 1e-3);
-    double r_psi = e[0].psi / e[1].psi, r_theta = e[0].theta / e[1].theta;
-    double r_w = e[0].w_norm_rel / e[1].w_norm_rel, r_perp = e[0].w_perp_rel / e[1].w_perp_rel;
-    assert_true(r_psi >= 1.6 && r_psi <= 2.6);
-    assert_true(r_theta >= 1.6 && r_theta <= 2.6);
-    assert_true(r_w >= 3.0);
-    assert_true(r_perp >= 3.2 && r_perp <= 5.0);
-    /* first order in size too: the angle errors are a few eps at most */
-    assert_true(e[0].psi < 5.0 * e[0].eps && e[0].theta < 5.0 * e[0].eps);
-    /* w_perp to O(eps^2) relative to wz */
-    assert_true(e[0].w_perp_rel < 5.0 * e[0].eps * e[0].eps);
-    assert_true(e[0].wz_rel < 1e-10 && e[1].wz_rel < 1e-10);
+    avg_errors e[AVG_LEVELS];
+    run_levels(c, e);
+    for (int k = 0; k < AVG_LEVELS; ++k) {
+        /* the errors are real first-order errors, not zero or noise, and a
+         * few eps at most; w_perp to O(eps^2) relative to wz; wz exact */
+        assert_true(e[k].psi > 0.05 * e[k].eps && e[k].theta > 0.05 * e[k].eps);
+        assert_true(e[k].psi < 5.0 * e[k].eps && e[k].theta < 5.0 * e[k].eps);
+        assert_true(e[k].w_perp_rel < 5.0 * e[k].eps * e[k].eps);
+        assert_true(e[k].wz_rel < 1e-10);
+    }
+    for (int k = 0; k + 1 < AVG_LEVELS; ++k) {
+        /* eps halves exactly: every small quantity was scaled by 1/2 */
+        assert_true(fabs(e[k].eps / e[k + 1].eps - 2.0) < 1e-9);
+        double r_psi = e[k].psi / e[k + 1].psi, r_theta = e[k].theta / e[k + 1].theta;
+        double r_w = e[k].w_norm_rel / e[k + 1].w_norm_rel, r_perp = e[k].w_perp_rel / e[k + 1].w_perp_rel;
+        assert_true(r_psi >= 1.6 && r_psi <= 2.6);
+        assert_true(r_theta >= 1.6 && r_theta <= 2.6);
+        assert_true(r_w >= 3.0);
+        assert_true(r_perp >= 3.2 && r_perp <= 5.0);
+    }
 }
 
 static void test_gravity(void **state) { (void)state; check_orders("gravity"); }
@@ -68,9 +76,9 @@ static void test_resonance(void **state) { (void)state; check_orders("resonance-
 static void test_q_negative(void **state) { (void)state; check_orders("q-negative"); }
 
 /* The truth is converged: RK4 at the tests' resolution and at twice it
- * end in states that differ by less than 1e-9 (quaternion components) and
- * 1e-9 relative (w_body), far below the predictor's errors (1e-6 for |w|
- * up to 1e-2 for the angles). */
+ * end in states that differ by less than 1e-8 (quaternion components) and
+ * 1e-9 relative (w_body), far below the predictor's errors (1e-8 and more for |w|
+ * relative, 1e-3 and more for the angles). */
 static void test_truth_is_converged(void **state)
 {
     (void)state;
@@ -79,11 +87,11 @@ static void test_truth_is_converged(void **state)
     for (int i = 0; i < n; ++i) {
         avg_errors e;
         emg_error err;
-        assert_int_equal(avg_case_run(&cs[i], 0.5, AVG_TEST_STEPS_PER_PERIOD, &e, &err), EMG_OK);
+        assert_int_equal(avg_case_run(&cs[i], 0.25, AVG_TEST_STEPS_PER_PERIOD, &e, &err), EMG_OK);
         emg_state st[2];
         for (int k = 0; k < 2; ++k) {
             emg_model m;
-            assert_int_equal(avg_case_build(&cs[i], 0.5, &m, &st[k], &err), EMG_OK);
+            assert_int_equal(avg_case_build(&cs[i], 0.25, &m, &st[k], &err), EMG_OK);
             long steps = e.steps * (k + 1);
             assert_int_equal(emg_rk4_integrate(&m, &st[k], e.horizon / (double)steps, steps, &err), EMG_OK);
         }
@@ -91,9 +99,9 @@ static void test_truth_is_converged(void **state)
         for (int j = 0; j < 4; ++j) dq = fmax(dq, fabs(st[0].q[j] - st[1].q[j]));
         for (int j = 0; j < 3; ++j) dw = fmax(dw, fabs(st[0].w_body[j] - st[1].w_body[j]));
         dw /= emg_vec3_norm(st[1].w_body);
-        printf("%s (eps/2): RK4 truth change at the end, quaternion %.3g, w_body %.3g relative\n", cs[i].name, dq,
+        printf("%s (eps/4): RK4 truth change at the end, quaternion %.3g, w_body %.3g relative\n", cs[i].name, dq,
                dw);
-        assert_true(dq < 1e-9);
+        assert_true(dq < 1e-8);
         assert_true(dw < 1e-9);
     }
 }
