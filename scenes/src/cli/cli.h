@@ -130,6 +130,13 @@ void cli_euler_unwrapped(const emg_state *state, double prev_euler[3]);
 /* World-frame symmetry axis (R e_z) of a state. */
 void cli_axis_world(const emg_state *state, double axis_world[3]);
 
+/* ---- JSON ---------------------------------------------------------- */
+
+struct cJSON;
+/* Add `value` to JSON object `obj` under `key`, printed with %.17g (cJSON's
+ * own printer may drop the last digit); a non-finite value becomes null. */
+void cli_json_number(struct cJSON *obj, const char *key, double value);
+
 /* ---- subcommands ------------------------------------------------------- */
 
 int cli_cmd_run(int argc, char **argv);

@@ -565,26 +565,26 @@ static int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*he
 static void add_errors_json(cJSON *o, const errors *e)
 {
     cJSON *x = cJSON_AddObjectToObject(o, "max_error");
-    cJSON_AddNumberToObject(x, "axis_world", e->axis);
-    cJSON_AddNumberToObject(x, "theta", e->theta);
-    cJSON_AddNumberToObject(x, "psi", e->psi);
-    cJSON_AddNumberToObject(x, "w_norm", e->w_norm);
-    cJSON_AddNumberToObject(x, "w_body", e->w_body);
+    cli_json_number(x, "axis_world", e->axis);
+    cli_json_number(x, "theta", e->theta);
+    cli_json_number(x, "psi", e->psi);
+    cli_json_number(x, "w_norm", e->w_norm);
+    cli_json_number(x, "w_body", e->w_body);
     cJSON *d = cJSON_AddObjectToObject(o, "max_invariant_drift");
-    cJSON_AddNumberToObject(d, "energy", e->d_energy);
-    cJSON_AddNumberToObject(d, "axial_momentum", e->d_axial);
-    cJSON_AddNumberToObject(d, "p_psi", e->d_p_psi);
+    cli_json_number(d, "energy", e->d_energy);
+    cli_json_number(d, "axial_momentum", e->d_axial);
+    cli_json_number(d, "p_psi", e->d_p_psi);
 }
 
 static void add_reference_json(cJSON *root, const reference *ref)
 {
     cJSON *r = cJSON_AddObjectToObject(root, "reference");
     cJSON_AddStringToObject(r, "engine", "rk4");
-    cJSON_AddNumberToObject(r, "h", ref->h);
-    cJSON_AddNumberToObject(r, "halvings", ref->halvings);
-    cJSON_AddNumberToObject(r, "steps", (double)ref->steps);
-    cJSON_AddNumberToObject(r, "change_on_halving", ref->change);
-    cJSON_AddNumberToObject(r, "tolerance", ref->tol);
+    cli_json_number(r, "h", ref->h);
+    cli_json_number(r, "halvings", ref->halvings);
+    cli_json_number(r, "steps", (double)ref->steps);
+    cli_json_number(r, "change_on_halving", ref->change);
+    cli_json_number(r, "tolerance", ref->tol);
     cJSON_AddBoolToObject(r, "converged", ref->converged);
 }
 
@@ -686,12 +686,12 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         cJSON *root = cJSON_CreateObject();
         cJSON_AddStringToObject(root, "command", "compare");
         cJSON_AddStringToObject(root, "scene", scene->name);
-        cJSON_AddNumberToObject(root, "gyros", scene->gyro_count);
-        cJSON_AddNumberToObject(root, "dt", dt);
-        cJSON_AddNumberToObject(root, "t_end", t_end);
-        cJSON_AddNumberToObject(root, "scene_t_end", scene->t_end);
-        cJSON_AddNumberToObject(root, "every", (double)every);
-        cJSON_AddNumberToObject(root, "samples", (double)ref.tr.n);
+        cli_json_number(root, "gyros", scene->gyro_count);
+        cli_json_number(root, "dt", dt);
+        cli_json_number(root, "t_end", t_end);
+        cli_json_number(root, "scene_t_end", scene->t_end);
+        cli_json_number(root, "every", (double)every);
+        cli_json_number(root, "samples", (double)ref.tr.n);
         if (note) cJSON_AddStringToObject(root, "note", note);
         add_reference_json(root, &ref);
         cJSON *arr = cJSON_AddArrayToObject(root, "engines");
@@ -701,8 +701,8 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
             cJSON_AddStringToObject(e, "status", rows[r].ok ? "ok" : (rows[r].created ? "failed" : "unavailable"));
             if (!rows[r].ok) cJSON_AddStringToObject(e, "reason", rows[r].reason);
             if (rows[r].tr.n > 0) add_errors_json(e, &rows[r].err);
-            cJSON_AddNumberToObject(e, "steps", (double)rows[r].steps);
-            cJSON_AddNumberToObject(e, "wall_time_per_step", rows[r].wall_per_step_s);
+            cli_json_number(e, "steps", (double)rows[r].steps);
+            cli_json_number(e, "wall_time_per_step", rows[r].wall_per_step_s);
             if (rows[r].warning[0]) cJSON_AddStringToObject(e, "warning", rows[r].warning);
             cJSON_AddItemToArray(arr, e);
         }
@@ -855,9 +855,9 @@ int cli_cmd_converge(int argc, char **argv)
         root = cJSON_CreateObject();
         cJSON_AddStringToObject(root, "command", "converge");
         cJSON_AddStringToObject(root, "scene", scene.name);
-        cJSON_AddNumberToObject(root, "dt", H);
-        cJSON_AddNumberToObject(root, "t_end", t_end);
-        cJSON_AddNumberToObject(root, "levels", K);
+        cli_json_number(root, "dt", H);
+        cli_json_number(root, "t_end", t_end);
+        cli_json_number(root, "levels", K);
         add_reference_json(root, &ref);
         arr = cJSON_AddArrayToObject(root, "engines");
     } else {
@@ -898,15 +898,15 @@ int cli_cmd_converge(int argc, char **argv)
             double ow = have_prev ? log2(prev_w / row.err.w_body) : NAN;
             if (o.json) {
                 cJSON *l = cJSON_CreateObject();
-                cJSON_AddNumberToObject(l, "h", H / scale);
-                cJSON_AddNumberToObject(l, "err_axis_world", row.err.axis);
-                cJSON_AddNumberToObject(l, "err_w_body", row.err.w_body);
-                if (have_prev && isfinite(oa)) cJSON_AddNumberToObject(l, "order_axis_world", oa);
+                cli_json_number(l, "h", H / scale);
+                cli_json_number(l, "err_axis_world", row.err.axis);
+                cli_json_number(l, "err_w_body", row.err.w_body);
+                if (have_prev && isfinite(oa)) cli_json_number(l, "order_axis_world", oa);
                 else cJSON_AddNullToObject(l, "order_axis_world");
-                if (have_prev && isfinite(ow)) cJSON_AddNumberToObject(l, "order_w_body", ow);
+                if (have_prev && isfinite(ow)) cli_json_number(l, "order_w_body", ow);
                 else cJSON_AddNullToObject(l, "order_w_body");
-                cJSON_AddNumberToObject(l, "steps", (double)row.steps);
-                cJSON_AddNumberToObject(l, "wall_time_per_step", row.wall_per_step_s);
+                cli_json_number(l, "steps", (double)row.steps);
+                cli_json_number(l, "wall_time_per_step", row.wall_per_step_s);
                 cJSON_AddItemToArray(lv, l);
             } else {
                 char so[32] = "-", sw[32] = "-";

@@ -67,15 +67,15 @@ int cli_cmd_oracle(int argc, char **argv)
         emg_status st = emg_nutation_eval(&gy->model, &gy->state0, &nut, &err);
         if (json) {
             cJSON *o = cJSON_CreateObject();
-            cJSON_AddNumberToObject(o, "gyro", g);
-            cJSON_AddNumberToObject(o, "energy", inv.energy);
-            cJSON_AddNumberToObject(o, "axial_momentum", inv.axial_momentum);
-            cJSON_AddNumberToObject(o, "p_psi", inv.p_psi);
+            cli_json_number(o, "gyro", g);
+            cli_json_number(o, "energy", inv.energy);
+            cli_json_number(o, "axial_momentum", inv.axial_momentum);
+            cli_json_number(o, "p_psi", inv.p_psi);
             if (st == EMG_OK) {
                 cJSON *n = cJSON_AddObjectToObject(o, "nutation");
-                cJSON_AddNumberToObject(n, "theta_min", nut.theta_min);
-                cJSON_AddNumberToObject(n, "theta_max", nut.theta_max);
-                cJSON_AddNumberToObject(n, "period", nut.period);
+                cli_json_number(n, "theta_min", nut.theta_min);
+                cli_json_number(n, "theta_max", nut.theta_max);
+                cli_json_number(n, "period", nut.period);
             } else {
                 cJSON_AddNullToObject(o, "nutation");
                 cJSON_AddStringToObject(o, "nutation_unavailable", err.message);

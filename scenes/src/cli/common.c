@@ -10,6 +10,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cjson/cJSON.h>
+
 #include "cli.h"
 
 /* ---- option parsing ---------------------------------------------------- */
@@ -343,4 +345,17 @@ emg_status cli_run_engine(const emg_engine *engine, const emg_scene *scene, doub
     engine->destroy(inst);
     free(states);
     return st;
+}
+
+/* ---- JSON ---------------------------------------------------------- */
+
+void cli_json_number(cJSON *obj, const char *key, double value)
+{
+    if (!isfinite(value)) {
+        cJSON_AddNullToObject(obj, key);
+        return;
+    }
+    char text[32];
+    snprintf(text, sizeof text, "%.17g", value);
+    cJSON_AddRawToObject(obj, key, text);
 }
