@@ -1,0 +1,302 @@
+// Part "bullet": btDiscreteDynamicsWorld::stepSimulation with one internal
+// substep, for N gyros held by btPoint2PointConstraints
+// (emg_bullet_build_gyro + emg_bullet_attach), with and without the
+// adapter's per-substep work, interleaved in one run. Same method as the ODE
+// part (bench_ode.c): the set is created with install_callbacks = 0 and the
+// benchmark's own pre-tick and post-tick callbacks call emg_bullet_pre_tick /
+// emg_bullet_post_tick in "on" repetitions only, timing themselves in both
+// kinds; the adapter's cost is (callback time)_on - (callback time)_off of
+// the same pair, its overhead that over the "off" step time (stepSimulation
+// minus the callbacks). Writes bullet.csv and memory_bullet.csv.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <vector>
+
+#include "emgyro/bullet.h"
+#include "bench.h"
+
+namespace {
+
+const double kBulletH = 1e-3; // s: the step (= the one substep)
+
+struct TickContext {
+    emg_bullet_gyros *set = nullptr;
+    int on = 0;
+    double cb_ns = 0.0;        // time inside the two callbacks
+    long long cb_allocs = 0;   // allocations inside the two callbacks
+};
+
+void pre_tick(btDynamicsWorld *world, btScalar dt)
+{
+    TickContext *ctx = static_cast<TickContext *>(world->getWorldUserInfo());
+    bench_alloc_counts c0 = bench_alloc_now();
+    double t0 = bench_now_ns();
+    if (ctx->on) emg_bullet_pre_tick(ctx->set, dt);
+    double t1 = bench_now_ns();
+    bench_alloc_counts c1 = bench_alloc_now();
+    ctx->cb_ns += t1 - t0;
+    ctx->cb_allocs += c1.allocations - c0.allocations;
+}
+
+void post_tick(btDynamicsWorld *world, btScalar dt)
+{
+    TickContext *ctx = static_cast<TickContext *>(world->getWorldUserInfo());
+    bench_alloc_counts c0 = bench_alloc_now();
+    double t0 = bench_now_ns();
+    if (ctx->on) emg_bullet_post_tick(ctx->set, dt);
+    double t1 = bench_now_ns();
+    bench_alloc_counts c1 = bench_alloc_now();
+    ctx->cb_ns += t1 - t0;
+    ctx->cb_allocs += c1.allocations - c0.allocations;
+}
+
+struct BulletWorld {
+    btDefaultCollisionConfiguration *config = nullptr;
+    btCollisionDispatcher *dispatcher = nullptr;
+    btDbvtBroadphase *broadphase = nullptr;
+    btSequentialImpulseConstraintSolver *solver = nullptr;
+    btDiscreteDynamicsWorld *world = nullptr;
+    std::vector<emg_bullet_built> built;
+    TickContext ctx;
+    long long build_bytes = 0, build_allocs = 0, attach_bytes = 0, attach_allocs = 0;
+
+    ~BulletWorld()
+    {
+        emg_bullet_gyros_destroy(ctx.set);
+        for (emg_bullet_built &b : built) emg_bullet_destroy_gyro(world, &b);
+        delete world;
+        delete solver;
+        delete broadphase;
+        delete dispatcher;
+        delete config;
+    }
+};
+
+int build_world(BulletWorld &w, const emg_model *model, int n)
+{
+    emg_error err;
+    w.config = new btDefaultCollisionConfiguration();
+    w.dispatcher = new btCollisionDispatcher(w.config);
+    w.broadphase = new btDbvtBroadphase();
+    w.solver = new btSequentialImpulseConstraintSolver();
+    w.world = new btDiscreteDynamicsWorld(w.dispatcher, w.broadphase, w.solver, w.config);
+    w.world->setGravity(btVector3(0, 0, -model->def.gravity));
+    w.built.reserve(static_cast<size_t>(n));
+    bench_alloc_counts c0 = bench_alloc_now();
+    for (int i = 0; i < n; ++i) {
+        emg_bullet_build_def bd = emg_bullet_build_def_default();
+        bd.model = model;
+        bench_state(i, &bd.state0);
+        bd.fixed_point_world[0] = 2.0 * static_cast<double>(i % 100);
+        bd.fixed_point_world[1] = 2.0 * static_cast<double>(i / 100);
+        bd.fixed_point_world[2] = 0.0;
+        emg_bullet_built built{};
+        if (emg_bullet_build_gyro(w.world, &bd, &built, &err) != EMG_OK) {
+            std::fprintf(stderr, "emgyro_bench: bullet: build gyro %d: %s\n", i, err.message);
+            return 1;
+        }
+        w.built.push_back(built);
+    }
+    bench_alloc_counts c1 = bench_alloc_now();
+    emg_bullet_gyros_def sd = emg_bullet_gyros_def_default();
+    sd.install_callbacks = 0;
+    if (emg_bullet_gyros_create(w.world, &sd, &w.ctx.set, &err) != EMG_OK) {
+        std::fprintf(stderr, "emgyro_bench: bullet: %s\n", err.message);
+        return 1;
+    }
+    for (int i = 0; i < n; ++i) {
+        emg_bullet_attach_def ad = emg_bullet_attach_def_default();
+        ad.model = model;
+        ad.body = w.built[static_cast<size_t>(i)].body;
+        ad.fixed_point_world[0] = 2.0 * static_cast<double>(i % 100);
+        ad.fixed_point_world[1] = 2.0 * static_cast<double>(i / 100);
+        ad.fixed_point_world[2] = 0.0;
+        if (emg_bullet_attach(w.ctx.set, &ad, nullptr, &err) != EMG_OK) {
+            std::fprintf(stderr, "emgyro_bench: bullet: attach gyro %d: %s\n", i, err.message);
+            return 1;
+        }
+    }
+    bench_alloc_counts c2 = bench_alloc_now();
+    w.build_bytes = c1.live_bytes - c0.live_bytes;
+    w.build_allocs = c1.allocations - c0.allocations;
+    w.attach_bytes = c2.live_bytes - c1.live_bytes;
+    w.attach_allocs = c2.allocations - c1.allocations;
+    w.world->setInternalTickCallback(pre_tick, &w.ctx, true);
+    w.world->setInternalTickCallback(post_tick, &w.ctx, false);
+    return 0;
+}
+
+struct Rep {
+    double total_ns = 0.0, cb_ns = 0.0;
+    long long cb_allocs = 0, step_allocs = 0;
+};
+
+int run_rep(BulletWorld &w, int on, long steps, Rep &rep)
+{
+    rep = Rep();
+    w.ctx.on = on;
+    for (long k = 0; k < steps; ++k) {
+        w.ctx.cb_ns = 0.0;
+        w.ctx.cb_allocs = 0;
+        bench_alloc_counts c0 = bench_alloc_now();
+        double t0 = bench_now_ns();
+        int substeps = w.world->stepSimulation(kBulletH, 1, kBulletH);
+        double t1 = bench_now_ns();
+        bench_alloc_counts c1 = bench_alloc_now();
+        if (substeps != 1) {
+            std::fprintf(stderr, "emgyro_bench: bullet: stepSimulation took %d substeps, not 1\n", substeps);
+            return 1;
+        }
+        rep.total_ns += t1 - t0;
+        rep.cb_ns += w.ctx.cb_ns;
+        rep.cb_allocs += w.ctx.cb_allocs;
+        rep.step_allocs += (c1.allocations - c0.allocations) - w.ctx.cb_allocs;
+    }
+    emg_error err;
+    if (on && emg_bullet_status(w.ctx.set, &err) != EMG_OK) {
+        std::fprintf(stderr, "emgyro_bench: bullet: %s\n", err.message);
+        return 1;
+    }
+    return 0;
+}
+
+int bullet_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model, int n)
+{
+    const int reps = run->config->reps;
+    long steps = std::lround(run->config->gyro_steps / static_cast<double>(n));
+    if (steps < 2) steps = 2;
+    BulletWorld w;
+    if (build_world(w, model, n) != 0) return 1;
+    std::vector<double> off_step(static_cast<size_t>(reps)), on_step(off_step), apply(off_step), pct(off_step),
+        diff(off_step);
+    long long apply_allocs = 0, step_allocs = 0;
+    for (int r = -1; r < reps; ++r) {
+        Rep off, on;
+        int failed;
+        if (r >= 0 && r % 2 == 1)
+            failed = run_rep(w, 1, steps, on) | run_rep(w, 0, steps, off);
+        else
+            failed = run_rep(w, 0, steps, off) | run_rep(w, 1, steps, on);
+        if (failed) return 1;
+        if (r < 0) continue;
+        const double per = 1.0 / static_cast<double>(steps);
+        const size_t i = static_cast<size_t>(r);
+        off_step[i] = (off.total_ns - off.cb_ns) * per;
+        on_step[i] = (on.total_ns - on.cb_ns) * per;
+        apply[i] = (on.cb_ns - off.cb_ns) * per;
+        pct[i] = 100.0 * apply[i] / off_step[i];
+        diff[i] = 100.0 * (on.total_ns - off.total_ns) / off.total_ns;
+        apply_allocs += on.cb_allocs;
+        step_allocs += on.step_allocs + off.step_allocs;
+    }
+    bench_stats s_off = bench_stats_of(off_step.data(), reps), s_on = bench_stats_of(on_step.data(), reps);
+    bench_stats s_apply = bench_stats_of(apply.data(), reps), s_pct = bench_stats_of(pct.data(), reps);
+    bench_stats s_diff = bench_stats_of(diff.data(), reps);
+    const double apply_per_gyro = s_apply.median / n;
+    const double apply_allocs_per_step = static_cast<double>(apply_allocs) / (reps * static_cast<double>(steps));
+    const double step_allocs_per_step = static_cast<double>(step_allocs) / (2.0 * reps * static_cast<double>(steps));
+    const int alloc_active = bench_alloc_now().active;
+
+    char p[160];
+    std::snprintf(p, sizeof p, "bullet.stepSimulation.N%d", n);
+    bench_putf(run, static_cast<double>(steps), "%s.steps_per_rep", p);
+    bench_putf(run, reps, "%s.reps", p);
+    bench_put_statsf(run, s_off, "%s.step_off_ns", p);
+    bench_put_statsf(run, s_on, "%s.step_on_ns", p);
+    bench_put_statsf(run, s_apply, "%s.apply_ns", p);
+    bench_putf(run, s_off.median / n, "%s.step_off_ns_per_gyro", p);
+    bench_putf(run, apply_per_gyro, "%s.overhead_ns_per_gyro", p);
+    bench_putf(run, s_pct.median, "%s.overhead_pct", p);
+    bench_putf(run, s_pct.min, "%s.overhead_pct_min", p);
+    bench_putf(run, s_pct.max, "%s.overhead_pct_max", p);
+    bench_put_statsf(run, s_diff, "%s.total_diff_pct", p);
+    if (alloc_active) {
+        bench_putf(run, apply_allocs_per_step, "%s.apply_allocs_per_step", p);
+        bench_putf(run, step_allocs_per_step, "%s.step_allocs_per_step", p);
+    }
+    if (csv)
+        std::fprintf(csv,
+                     "stepSimulation,%d,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+                     "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                     n, steps, reps, s_off.median, s_off.min, s_off.max, s_on.median, s_on.min, s_on.max,
+                     s_apply.median, s_apply.min, s_apply.max, s_off.median / n, apply_per_gyro, s_pct.median,
+                     s_pct.min, s_pct.max, s_diff.median, alloc_active ? apply_allocs_per_step : NAN,
+                     alloc_active ? step_allocs_per_step : NAN);
+    std::printf("  %-15s N=%-6d %6ld steps x %2d: step %12.1f ns (%8.1f ns/gyro), apply %10.1f ns (%6.1f ns/gyro), "
+                "overhead %6.2f%% [%.2f, %.2f] (on-off totals %+.2f%%), allocs/step in apply %g\n",
+                "stepSimulation", n, steps, reps, s_off.median, s_off.median / n, s_apply.median, apply_per_gyro,
+                s_pct.median, s_pct.min, s_pct.max, s_diff.median, alloc_active ? apply_allocs_per_step : NAN);
+    if (alloc_active) {
+        const double attach_b = static_cast<double>(w.attach_bytes) / n;
+        const double attach_a = static_cast<double>(w.attach_allocs) / n;
+        const double build_b = static_cast<double>(w.build_bytes) / n;
+        const double build_a = static_cast<double>(w.build_allocs) / n;
+        bench_alloc_counts before = bench_alloc_now();
+        emg_bullet_gyros_destroy(w.ctx.set);
+        w.ctx.set = nullptr;
+        bench_alloc_counts after = bench_alloc_now();
+        const double kept = static_cast<double>(w.attach_bytes) - static_cast<double>(before.live_bytes - after.live_bytes);
+        bench_putf(run, attach_b, "memory.bullet.N%d.attach_bytes_per_gyro", n);
+        bench_putf(run, attach_a, "memory.bullet.N%d.attach_allocs_per_gyro", n);
+        bench_putf(run, build_b, "memory.bullet.N%d.bullet_body_constraint_bytes_per_gyro", n);
+        bench_putf(run, kept, "memory.bullet.N%d.bytes_kept_after_destroy", n);
+        if (mem_csv)
+            std::fprintf(mem_csv, "bullet,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", n, attach_b, attach_a, build_b,
+                         build_a, kept);
+        std::printf("  %-15s N=%-6d memory: %.1f bytes and %.3g allocations per attached gyro (set), "
+                    "%.1f bytes per Bullet body + constraint + shape\n", "", n, attach_b, attach_a, build_b);
+    }
+    return 0;
+}
+
+} // namespace
+
+extern "C" int bench_bullet_run(bench_run *run)
+{
+    emg_model model;
+    emg_error err;
+    if (bench_model(&model, &err) != EMG_OK) {
+        std::fprintf(stderr, "emgyro_bench: bullet: the benchmark model is invalid: %s\n", err.message);
+        return 1;
+    }
+    if (emg_bullet_check_build(&err) != EMG_OK) {
+        std::fprintf(stderr, "emgyro_bench: bullet: %s\n", err.message);
+        return 1;
+    }
+    char version[32];
+    std::snprintf(version, sizeof version, "%d", btGetVersion());
+    bench_put_str(run, "machine.bullet_version", version);
+    FILE *csv = bench_open_csv(run, "bullet.csv");
+    FILE *mem_csv = bench_open_csv(run, "memory_bullet.csv");
+    int failed = !csv || !mem_csv;
+    if (csv)
+        std::fprintf(csv, "stepper,N,steps_per_rep,reps,step_off_ns_median,step_off_ns_min,step_off_ns_max,"
+                          "step_on_ns_median,step_on_ns_min,step_on_ns_max,apply_ns_median,apply_ns_min,apply_ns_max,"
+                          "step_off_ns_per_gyro,overhead_ns_per_gyro,overhead_pct,overhead_pct_min,overhead_pct_max,"
+                          "total_diff_pct,apply_allocs_per_step,step_allocs_per_step\n");
+    if (mem_csv)
+        std::fprintf(mem_csv, "engine,N,attach_bytes_per_gyro,attach_allocs_per_gyro,engine_bytes_per_gyro,"
+                              "engine_allocs_per_gyro,bytes_kept_after_destroy\n");
+    std::printf("\n# bullet: stepSimulation(h, 1, h), N gyros with point constraints, h = %g s, plugin off/on "
+                "interleaved (%d reps after a warm-up)\n", kBulletH, run->config->reps);
+    try {
+        for (int n = 1; n <= run->config->max_gyros && !failed; n *= 10)
+            failed |= bullet_cell(run, csv, mem_csv, &model, n);
+    } catch (const std::bad_alloc &) {
+        std::fprintf(stderr, "emgyro_bench: bullet: out of memory\n");
+        failed = 1;
+    }
+    double rk4_ns, off, apply;
+    if (!failed && bench_get(run, "core.rk4_step.ns", &rk4_ns) && rk4_ns > 0.0 &&
+        bench_get(run, "bullet.stepSimulation.N1.step_off_ns", &off) &&
+        bench_get(run, "bullet.stepSimulation.N1.apply_ns", &apply)) {
+        bench_put(run, "ratio.bullet_step_over_rk4_step.stepSimulation.N1", (off + apply) / rk4_ns);
+        std::printf("  stepSimulation N=1: Bullet step (+ plugin) / RK4 step = %.3g\n", (off + apply) / rk4_ns);
+    }
+    failed |= bench_close_csv(run, csv, "bullet.csv", !failed);
+    failed |= bench_close_csv(run, mem_csv, "memory_bullet.csv", !failed);
+    return failed;
+}

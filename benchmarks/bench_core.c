@@ -1,0 +1,251 @@
+/* Part "core": torque evaluation per call (each term and the sum), one RK4
+ * step of one gyro, and the averaged predictor's closed-form evaluation at a
+ * far t against RK4 integrating to the same t. Writes core.csv and
+ * averaged.csv. */
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include "bench.h"
+
+#define STATE_RING 64   /* distinct states cycled through by the torque loops */
+
+typedef void torque_fn(const emg_model *model, const emg_state *state, double torque_body[3]);
+
+/* The loop and call overhead alone: same signature, does nothing useful. */
+static void torque_none(const emg_model *model, const emg_state *state, double torque_body[3])
+{
+    (void)model;
+    torque_body[0] = state->w_body[0];
+    torque_body[1] = 0.0;
+    torque_body[2] = 0.0;
+}
+
+static void csv_row(FILE *f, const char *figure, const char *unit, bench_stats s, long calls)
+{
+    if (f)
+        fprintf(f, "%s,%s,%.17g,%.17g,%.17g,%d,%ld\n", figure, unit, s.median, s.min, s.max, s.n, calls);
+}
+
+/* ns per call of fn over `calls` calls cycling through ring[], median of reps. */
+static bench_stats time_torque(const bench_run *run, torque_fn *fn_in, const emg_model *model,
+                               const emg_state ring[STATE_RING], long calls, double *values)
+{
+    torque_fn *volatile fn_slot = fn_in; /* loaded through volatile: never inlined or hoisted */
+    volatile double sink = 0.0;
+    int reps = run->config->reps;
+    for (int r = -1; r < reps; ++r) {
+        torque_fn *fn = fn_slot;
+        double acc = 0.0, out[3];
+        double t0 = bench_now_ns();
+        for (long i = 0; i < calls; ++i) {
+            fn(model, &ring[i & (STATE_RING - 1)], out);
+            acc += out[0] + out[1] + out[2];
+        }
+        double t1 = bench_now_ns();
+        sink += acc;
+        if (r >= 0) values[r] = (t1 - t0) / (double)calls;
+    }
+    (void)sink;
+    return bench_stats_of(values, reps);
+}
+
+static int bench_torque(bench_run *run, FILE *csv, const emg_model *model, double *values)
+{
+    emg_state ring[STATE_RING];
+    for (int i = 0; i < STATE_RING; ++i) {
+        const double euler[3] = {0.1 * i, 0.2 + 0.04 * i, 0.3 * i};
+        const double w[3] = {0.5 - 0.01 * i, 0.2 + 0.02 * i, 20.0 - 0.1 * i};
+        emg_state_from_euler(&ring[i], 0.001 * i, euler, w, NULL);
+    }
+    static const struct {
+        const char *name;
+        torque_fn *fn;
+    } terms[] = {
+        {"call_overhead", torque_none},      {"gravity", emg_torque_gravity},
+        {"newtonian", emg_torque_newtonian}, {"lorentz", emg_torque_lorentz},
+        {"dissipative", emg_torque_dissipative}, {"total", emg_torque_total},
+    };
+    long calls = run->config->smoke ? 100 : 200000;
+    printf("\n# core: torque evaluation per call (ns), %ld calls x %d reps\n", calls, run->config->reps);
+    for (size_t k = 0; k < sizeof terms / sizeof terms[0]; ++k) {
+        bench_stats s = time_torque(run, terms[k].fn, model, ring, calls, values);
+        char path[128];
+        snprintf(path, sizeof path, "core.torque.%s.ns", terms[k].name);
+        bench_put_stats(run, path, s);
+        csv_row(csv, path, "ns", s, calls);
+        printf("  %-14s median %8.2f  min %8.2f  max %8.2f\n", terms[k].name, s.median, s.min, s.max);
+    }
+    return 0;
+}
+
+/* ns per RK4 step of one gyro; returns the stats. */
+static bench_stats time_rk4_step(const bench_run *run, const emg_model *model, const emg_state *s0, double h,
+                                 long steps, double *values, int *failed)
+{
+    int reps = run->config->reps;
+    *failed = 0;
+    for (int r = -1; r < reps; ++r) {
+        emg_state s = *s0;
+        emg_error err;
+        double t0 = bench_now_ns();
+        emg_status st = emg_rk4_integrate(model, &s, h, steps, &err);
+        double t1 = bench_now_ns();
+        if (st != EMG_OK) {
+            fprintf(stderr, "emgyro_bench: core: RK4 failed: %s\n", err.message);
+            *failed = 1;
+            bench_stats none = {0, 0, 0, 0};
+            return none;
+        }
+        if (r >= 0) values[r] = (t1 - t0) / (double)steps;
+    }
+    return bench_stats_of(values, reps);
+}
+
+static int bench_rk4(bench_run *run, FILE *csv, const emg_model *model, double *values)
+{
+    emg_state s0;
+    bench_state(0, &s0);
+    long steps = run->config->smoke ? 10 : 20000;
+    int failed;
+    bench_stats s = time_rk4_step(run, model, &s0, 1e-3, steps, values, &failed);
+    if (failed) return 1;
+    bench_put_stats(run, "core.rk4_step.ns", s);
+    csv_row(csv, "core.rk4_step.ns", "ns", s, steps);
+    printf("\n# core: one RK4 step of one gyro (every term), h = 1e-3 s, %ld steps x %d reps\n", steps,
+           run->config->reps);
+    printf("  rk4_step       median %8.2f  min %8.2f  max %8.2f ns\n", s.median, s.min, s.max);
+    return 0;
+}
+
+/* The averaged predictor at t_far = the scene's t_end against RK4 with the
+ * scene's dt to the same t, and both against a fine RK4 (dt / 10). */
+static int bench_averaged_scene(bench_run *run, FILE *csv, const char *scene_name, double *values)
+{
+    emg_scene scene;
+    memset(&scene, 0, sizeof scene);
+    if (bench_load_scene(run, scene_name, &scene) != EMG_OK) return 1;
+    const emg_model *model = &scene.gyros[0].model;
+    const emg_state s0 = scene.gyros[0].state0;
+    double t_far = run->config->smoke ? 10.0 * scene.dt : scene.t_end;
+    long steps = lround(t_far / scene.dt);
+    int reps = run->config->reps;
+    emg_error err;
+    emg_avg avg;
+    emg_status st = emg_avg_init(&avg, model, &s0, t_far, &err);
+    if (st != EMG_OK) {
+        printf("  averaged on %s: skipped: the predictor refuses it (%s: %s)\n", scene_name,
+               emg_status_name(st), err.message);
+        bench_putf(run, 1.0, "core.averaged.%s.skipped", scene_name);
+        emg_scene_free(&scene);
+        return 0;
+    }
+    /* build cost */
+    for (int r = -1; r < reps; ++r) {
+        const long calls = run->config->smoke ? 2 : 2000;
+        double t0 = bench_now_ns();
+        for (long i = 0; i < calls; ++i) emg_avg_init(&avg, model, &s0, t_far, NULL);
+        double t1 = bench_now_ns();
+        if (r >= 0) values[r] = (t1 - t0) / (double)calls;
+    }
+    bench_stats s_init = bench_stats_of(values, reps);
+    /* evaluation at t_far */
+    emg_avg_sample sample;
+    volatile double sink = 0.0;
+    for (int r = -1; r < reps; ++r) {
+        const long calls = run->config->smoke ? 2 : 20000;
+        double t0 = bench_now_ns();
+        for (long i = 0; i < calls; ++i) {
+            emg_avg_eval(&avg, t_far * (1.0 - 1e-12 * (double)(i & 7)), &sample, NULL);
+            sink += sample.w_body[0];
+        }
+        double t1 = bench_now_ns();
+        if (r >= 0) values[r] = (t1 - t0) / (double)calls;
+    }
+    (void)sink;
+    bench_stats s_eval = bench_stats_of(values, reps);
+    st = emg_avg_eval(&avg, t_far, &sample, &err);
+    if (st != EMG_OK) {
+        fprintf(stderr, "emgyro_bench: core: averaged eval on %s failed: %s\n", scene_name, err.message);
+        emg_scene_free(&scene);
+        return 1;
+    }
+    /* RK4 to t_far with the scene's dt */
+    emg_state s_rk4 = s0;
+    for (int r = -1; r < reps; ++r) {
+        emg_state s = s0;
+        double t0 = bench_now_ns();
+        st = emg_rk4_integrate(model, &s, scene.dt, steps, &err);
+        double t1 = bench_now_ns();
+        if (st != EMG_OK) {
+            fprintf(stderr, "emgyro_bench: core: RK4 on %s failed: %s\n", scene_name, err.message);
+            emg_scene_free(&scene);
+            return 1;
+        }
+        if (r >= 0) values[r] = t1 - t0;
+        s_rk4 = s;
+    }
+    bench_stats s_rk = bench_stats_of(values, reps);
+    /* accuracy of both at t_far against RK4 with dt / 10 */
+    emg_state truth = s0;
+    st = emg_rk4_integrate(model, &truth, scene.dt / 10.0, 10 * steps, &err);
+    if (st != EMG_OK) {
+        fprintf(stderr, "emgyro_bench: core: RK4 truth on %s failed: %s\n", scene_name, err.message);
+        emg_scene_free(&scene);
+        return 1;
+    }
+    double err_avg = bench_axis_error(sample.state.q, truth.q);
+    double err_rk4 = bench_axis_error(s_rk4.q, truth.q);
+    double speedup = s_rk.median / s_eval.median;
+    double speedup_with_init = s_rk.median / (s_eval.median + s_init.median);
+    bench_putf(run, t_far, "core.averaged.%s.t_far_s", scene_name);
+    bench_putf(run, scene.dt, "core.averaged.%s.rk4_dt_s", scene_name);
+    bench_put_statsf(run, s_init, "core.averaged.%s.init_ns", scene_name);
+    bench_put_statsf(run, s_eval, "core.averaged.%s.eval_ns", scene_name);
+    bench_put_statsf(run, s_rk, "core.averaged.%s.rk4_to_t_far_ns", scene_name);
+    bench_putf(run, speedup, "core.averaged.%s.speedup_eval_over_rk4", scene_name);
+    bench_putf(run, speedup_with_init, "core.averaged.%s.speedup_init_eval_over_rk4", scene_name);
+    bench_putf(run, err_avg, "core.averaged.%s.axis_error_avg_rad", scene_name);
+    bench_putf(run, err_rk4, "core.averaged.%s.axis_error_rk4_rad", scene_name);
+    if (csv)
+        fprintf(csv, "%s,%.17g,%.17g,%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                scene_name, t_far, scene.dt, steps, s_init.median, s_init.min, s_init.max, s_eval.median, s_eval.min,
+                s_eval.max, s_rk.median, s_rk.min, s_rk.max, speedup, err_avg, err_rk4);
+    printf("  %-15s t = %5.2f s: init %8.1f ns, eval %8.1f ns; RK4 (%ld steps of %g s) %12.0f ns; "
+           "speed-up %.3g (with init %.3g); axis error at t: averaged %.3g rad, RK4 %.3g rad\n",
+           scene_name, t_far, s_init.median, s_eval.median, steps, scene.dt, s_rk.median, speedup,
+           speedup_with_init, err_avg, err_rk4);
+    emg_scene_free(&scene);
+    return 0;
+}
+
+int bench_core_run(bench_run *run)
+{
+    emg_model model;
+    emg_error err;
+    if (bench_model(&model, &err) != EMG_OK) {
+        fprintf(stderr, "emgyro_bench: core: the benchmark model is invalid: %s\n", err.message);
+        return 1;
+    }
+    double *values = calloc((size_t)run->config->reps, sizeof *values);
+    if (!values) return 1;
+    int failed = 0;
+    FILE *csv = bench_open_csv(run, "core.csv");
+    if (!csv) failed = 1;
+    if (csv) fprintf(csv, "figure,unit,median,min,max,reps,calls_per_rep\n");
+    failed |= bench_torque(run, csv, &model, values);
+    failed |= bench_rk4(run, csv, &model, values);
+    failed |= bench_close_csv(run, csv, "core.csv", !failed);
+
+    FILE *acsv = bench_open_csv(run, "averaged.csv");
+    if (!acsv) failed = 1;
+    if (acsv)
+        fprintf(acsv, "scene,t_far_s,rk4_dt_s,rk4_steps,init_ns_median,init_ns_min,init_ns_max,eval_ns_median,"
+                      "eval_ns_min,eval_ns_max,rk4_ns_median,rk4_ns_min,rk4_ns_max,speedup_eval_over_rk4,"
+                      "axis_error_avg_rad,axis_error_rk4_rad\n");
+    printf("\n# core: averaged predictor at a far t against RK4 to the same t (axis errors against RK4 at dt/10)\n");
+    failed |= bench_averaged_scene(run, acsv, "lagrange-top", values);
+    failed |= bench_averaged_scene(run, acsv, "lorentz-strong", values);
+    failed |= bench_close_csv(run, acsv, "averaged.csv", !failed);
+    free(values);
+    return failed;
+}

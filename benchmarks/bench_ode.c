@@ -1,0 +1,321 @@
+/* Part "ode": dWorldStep and dWorldQuickStep per step for N ball-jointed
+ * gyros (emg_ode_build_gyro + emg_ode_attach), with and without
+ * emg_ode_apply, interleaved in one run; the plugin's overhead per gyro and
+ * as a percentage of the step; memory per attached gyro and allocations in
+ * the apply path. Writes ode.csv and memory_ode.csv.
+ *
+ * Method. One world of N gyros per (stepper, N). Repetitions alternate
+ * "off" (step only) and "on" (emg_ode_apply, then the step), in the order
+ * off,on / on,off / off,on ... so that slow drifts of a shared machine hit
+ * both alike. Every step is timed in the same way in both kinds:
+ *   t0, [apply], t1, step, t2
+ * so t1 - t0 in an "off" repetition measures the timer alone; the apply
+ * cost of pair r is (t1 - t0)_on - (t1 - t0)_off, and its overhead is that
+ * over the "off" step time (t2 - t1)_off of the same pair. Figures are
+ * medians over the pairs, with min and max.
+ */
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include "bench.h"
+
+#ifdef EMGYRO_BENCH_HAVE_ODE
+#include <ode/ode.h>
+#include "emgyro/ode.h"
+
+#define ODE_H 1e-3             /* s: the step */
+#define ODE_QUICK_ITERATIONS 20 /* dWorldQuickStep iterations (ODE's default) */
+
+typedef struct ode_world {
+    dWorldID world;
+    emg_ode_gyros *set;
+    int n;
+    double t;
+    long long build_bytes, build_allocs;   /* bodies + joints (ODE) */
+    long long attach_bytes, attach_allocs; /* set create + N attaches (emgyro) */
+} ode_world;
+
+/* Sums over one repetition. */
+typedef struct ode_rep {
+    double apply_ns, step_ns;
+    long long apply_allocs, step_allocs;
+} ode_rep;
+
+static void ode_world_destroy(ode_world *w)
+{
+    if (w->set) emg_ode_gyros_destroy(w->set);
+    if (w->world) dWorldDestroy(w->world);
+    memset(w, 0, sizeof *w);
+}
+
+static int ode_world_build(ode_world *w, const emg_model *model, int n)
+{
+    emg_error err;
+    memset(w, 0, sizeof *w);
+    w->n = n;
+    w->world = dWorldCreate();
+    dWorldSetGravity(w->world, 0, 0, -model->def.gravity);
+    dWorldSetQuickStepNumIterations(w->world, ODE_QUICK_ITERATIONS);
+    dBodyID *bodies = malloc((size_t)n * sizeof *bodies);
+    if (!bodies) return 1;
+    bench_alloc_counts c0 = bench_alloc_now();
+    for (int i = 0; i < n; ++i) {
+        emg_ode_build_def bd = emg_ode_build_def_default();
+        bd.model = model;
+        bench_state(i, &bd.state0);
+        bd.fixed_point_world[0] = 2.0 * (double)(i % 100);
+        bd.fixed_point_world[1] = 2.0 * (double)(i / 100);
+        bd.fixed_point_world[2] = 0.0;
+        dJointID joint;
+        if (emg_ode_build_gyro(w->world, &bd, &bodies[i], &joint, &err) != EMG_OK) {
+            fprintf(stderr, "emgyro_bench: ode: build gyro %d: %s\n", i, err.message);
+            free(bodies);
+            return 1;
+        }
+    }
+    bench_alloc_counts c1 = bench_alloc_now();
+    if (emg_ode_gyros_create(w->world, &w->set, &err) != EMG_OK) {
+        fprintf(stderr, "emgyro_bench: ode: %s\n", err.message);
+        free(bodies);
+        return 1;
+    }
+    for (int i = 0; i < n; ++i) {
+        emg_ode_attach_def ad = emg_ode_attach_def_default();
+        ad.model = model;
+        ad.body = bodies[i];
+        ad.fixed = 1;
+        ad.fixed_point_world[0] = 2.0 * (double)(i % 100);
+        ad.fixed_point_world[1] = 2.0 * (double)(i / 100);
+        ad.fixed_point_world[2] = 0.0;
+        if (emg_ode_attach(w->set, &ad, NULL, &err) != EMG_OK) {
+            fprintf(stderr, "emgyro_bench: ode: attach gyro %d: %s\n", i, err.message);
+            free(bodies);
+            return 1;
+        }
+    }
+    bench_alloc_counts c2 = bench_alloc_now();
+    free(bodies);
+    w->build_bytes = c1.live_bytes - c0.live_bytes;
+    w->build_allocs = c1.allocations - c0.allocations;
+    w->attach_bytes = c2.live_bytes - c1.live_bytes;
+    w->attach_allocs = c2.allocations - c1.allocations;
+    return 0;
+}
+
+static int ode_rep_run(ode_world *w, int quick, int on, long steps, ode_rep *rep)
+{
+    emg_error err;
+    memset(rep, 0, sizeof *rep);
+    for (long k = 0; k < steps; ++k) {
+        bench_alloc_counts c0 = bench_alloc_now();
+        double t0 = bench_now_ns();
+        if (on && emg_ode_apply(w->set, w->t, &err) != EMG_OK) {
+            fprintf(stderr, "emgyro_bench: ode: apply at t = %.17g s: %s\n", w->t, err.message);
+            return 1;
+        }
+        double t1 = bench_now_ns();
+        bench_alloc_counts c1 = bench_alloc_now();
+        int ok = quick ? dWorldQuickStep(w->world, ODE_H) : dWorldStep(w->world, ODE_H);
+        double t2 = bench_now_ns();
+        bench_alloc_counts c2 = bench_alloc_now();
+        if (!ok) {
+            fprintf(stderr, "emgyro_bench: ode: the step failed (out of memory)\n");
+            return 1;
+        }
+        w->t += ODE_H;
+        rep->apply_ns += t1 - t0;
+        rep->step_ns += t2 - t1;
+        rep->apply_allocs += c1.allocations - c0.allocations;
+        rep->step_allocs += c2.allocations - c1.allocations;
+    }
+    return 0;
+}
+
+static long steps_for(const bench_run *run, int n)
+{
+    long steps = lround(run->config->gyro_steps / (double)n);
+    return steps < 2 ? 2 : steps;
+}
+
+/* One (stepper, N) cell of the sweep. */
+static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model, int quick, int n)
+{
+    const char *stepper = quick ? "dWorldQuickStep" : "dWorldStep";
+    int reps = run->config->reps;
+    long steps = steps_for(run, n);
+    ode_world w;
+    if (ode_world_build(&w, model, n) != 0) {
+        ode_world_destroy(&w);
+        return 1;
+    }
+    double *v = calloc((size_t)reps * 8, sizeof *v);
+    if (!v) {
+        ode_world_destroy(&w);
+        return 1;
+    }
+    double *off_step = v, *on_step = v + reps, *apply = v + 2 * reps, *pct = v + 3 * reps;
+    double *off_total = v + 4 * reps, *on_total = v + 5 * reps, *diff_pct = v + 6 * reps;
+    long long apply_allocs = 0, step_allocs = 0;
+    int failed = 0;
+    for (int r = -1; r < reps && !failed; ++r) {
+        ode_rep off, on;
+        int on_first = (r >= 0) && (r % 2 == 1);
+        if (on_first) {
+            failed |= ode_rep_run(&w, quick, 1, steps, &on);
+            failed |= ode_rep_run(&w, quick, 0, steps, &off);
+        } else {
+            failed |= ode_rep_run(&w, quick, 0, steps, &off);
+            failed |= ode_rep_run(&w, quick, 1, steps, &on);
+        }
+        if (r < 0) continue; /* warm-up: ODE sizes its step memory on the first steps */
+        const double per = 1.0 / (double)steps;
+        off_step[r] = off.step_ns * per;
+        on_step[r] = on.step_ns * per;
+        apply[r] = (on.apply_ns - off.apply_ns) * per;
+        pct[r] = 100.0 * apply[r] / off_step[r];
+        off_total[r] = (off.apply_ns + off.step_ns) * per;
+        on_total[r] = (on.apply_ns + on.step_ns) * per;
+        diff_pct[r] = 100.0 * (on_total[r] - off_total[r]) / off_total[r];
+        apply_allocs += on.apply_allocs;
+        step_allocs += on.step_allocs + off.step_allocs;
+    }
+    if (failed) {
+        free(v);
+        ode_world_destroy(&w);
+        return 1;
+    }
+    bench_stats s_off = bench_stats_of(off_step, reps), s_on = bench_stats_of(on_step, reps);
+    bench_stats s_apply = bench_stats_of(apply, reps), s_pct = bench_stats_of(pct, reps);
+    bench_stats s_diff = bench_stats_of(diff_pct, reps);
+    bench_stats s_off_total = bench_stats_of(off_total, reps), s_on_total = bench_stats_of(on_total, reps);
+    double apply_per_gyro = s_apply.median / (double)n;
+    double apply_allocs_per_step = (double)apply_allocs / ((double)reps * (double)steps);
+    double step_allocs_per_step = (double)step_allocs / (2.0 * (double)reps * (double)steps);
+    int alloc_active = bench_alloc_now().active;
+
+    char p[160];
+    snprintf(p, sizeof p, "ode.%s.N%d", stepper, n);
+    bench_putf(run, (double)steps, "%s.steps_per_rep", p);
+    bench_putf(run, (double)reps, "%s.reps", p);
+    bench_put_statsf(run, s_off, "%s.step_off_ns", p);
+    bench_put_statsf(run, s_on, "%s.step_on_ns", p);
+    bench_put_statsf(run, s_apply, "%s.apply_ns", p);
+    bench_putf(run, s_off.median / (double)n, "%s.step_off_ns_per_gyro", p);
+    bench_putf(run, apply_per_gyro, "%s.overhead_ns_per_gyro", p);
+    bench_putf(run, s_pct.median, "%s.overhead_pct", p);
+    bench_putf(run, s_pct.min, "%s.overhead_pct_min", p);
+    bench_putf(run, s_pct.max, "%s.overhead_pct_max", p);
+    bench_put_statsf(run, s_diff, "%s.total_diff_pct", p);
+    if (alloc_active) {
+        bench_putf(run, apply_allocs_per_step, "%s.apply_allocs_per_step", p);
+        bench_putf(run, step_allocs_per_step, "%s.step_allocs_per_step", p);
+    }
+    if (csv)
+        fprintf(csv,
+                "%s,%d,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+                "%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                stepper, n, steps, reps, s_off.median, s_off.min, s_off.max, s_on.median, s_on.min, s_on.max,
+                s_apply.median, s_apply.min, s_apply.max, s_off.median / (double)n, apply_per_gyro, s_pct.median,
+                s_pct.min, s_pct.max, s_diff.median, s_off_total.median, s_on_total.median,
+                alloc_active ? apply_allocs_per_step : NAN, alloc_active ? step_allocs_per_step : NAN);
+    printf("  %-15s N=%-6d %6ld steps x %2d: step %12.1f ns (%8.1f ns/gyro), apply %10.1f ns (%6.1f ns/gyro), "
+           "overhead %6.2f%% [%.2f, %.2f] (on-off totals %+.2f%%), allocs/step in apply %g\n",
+           stepper, n, steps, reps, s_off.median, s_off.median / (double)n, s_apply.median, apply_per_gyro,
+           s_pct.median, s_pct.min, s_pct.max, s_diff.median, alloc_active ? apply_allocs_per_step : NAN);
+
+    if (!quick && alloc_active) {
+        double attach_b = (double)w.attach_bytes / (double)n, attach_a = (double)w.attach_allocs / (double)n;
+        double build_b = (double)w.build_bytes / (double)n, build_a = (double)w.build_allocs / (double)n;
+        /* leak check: destroying the set gives back what create + attach took */
+        bench_alloc_counts before = bench_alloc_now();
+        emg_ode_gyros_destroy(w.set);
+        w.set = NULL;
+        bench_alloc_counts after = bench_alloc_now();
+        double returned = (double)(before.live_bytes - after.live_bytes);
+        bench_putf(run, attach_b, "memory.ode.N%d.attach_bytes_per_gyro", n);
+        bench_putf(run, attach_a, "memory.ode.N%d.attach_allocs_per_gyro", n);
+        bench_putf(run, build_b, "memory.ode.N%d.ode_body_joint_bytes_per_gyro", n);
+        bench_putf(run, (double)w.attach_bytes - returned, "memory.ode.N%d.bytes_kept_after_destroy", n);
+        if (mem_csv)
+            fprintf(mem_csv, "ode,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", n, attach_b, attach_a, build_b, build_a,
+                    (double)w.attach_bytes - returned);
+        printf("  %-15s N=%-6d memory: %.1f bytes and %.3g allocations per attached gyro (set), "
+               "%.1f bytes per ODE body + ball joint\n", "", n, attach_b, attach_a, build_b);
+    }
+    free(v);
+    ode_world_destroy(&w);
+    return 0;
+}
+
+int bench_ode_run(bench_run *run)
+{
+    emg_model model;
+    emg_error err;
+    if (bench_model(&model, &err) != EMG_OK) {
+        fprintf(stderr, "emgyro_bench: ode: the benchmark model is invalid: %s\n", err.message);
+        return 1;
+    }
+    if (!dInitODE2(0)) {
+        fprintf(stderr, "emgyro_bench: ode: dInitODE2 failed\n");
+        return 1;
+    }
+    bench_put_str(run, "machine.ode_configuration", dGetConfiguration());
+    if (emg_ode_check_build(&err) != EMG_OK) {
+        fprintf(stderr, "emgyro_bench: ode: %s\n", err.message);
+        dCloseODE();
+        return 1;
+    }
+    FILE *csv = bench_open_csv(run, "ode.csv");
+    FILE *mem_csv = bench_open_csv(run, "memory_ode.csv");
+    int failed = !csv || !mem_csv;
+    if (csv)
+        fprintf(csv, "stepper,N,steps_per_rep,reps,step_off_ns_median,step_off_ns_min,step_off_ns_max,"
+                     "step_on_ns_median,step_on_ns_min,step_on_ns_max,apply_ns_median,apply_ns_min,apply_ns_max,"
+                     "step_off_ns_per_gyro,overhead_ns_per_gyro,overhead_pct,overhead_pct_min,overhead_pct_max,"
+                     "total_diff_pct,total_off_ns_median,total_on_ns_median,apply_allocs_per_step,"
+                     "step_allocs_per_step\n");
+    if (mem_csv)
+        fprintf(mem_csv, "engine,N,attach_bytes_per_gyro,attach_allocs_per_gyro,engine_bytes_per_gyro,"
+                         "engine_allocs_per_gyro,bytes_kept_after_destroy\n");
+    printf("\n# ode: per step, N ball-jointed gyros, h = %g s, plugin off/on interleaved (%d reps after a warm-up)\n",
+           ODE_H, run->config->reps);
+    for (int quick = 0; quick <= 1 && !failed; ++quick)
+        for (int n = 1; n <= run->config->max_gyros && !failed; n *= 10)
+            failed |= ode_cell(run, csv, mem_csv, &model, quick, n);
+
+    /* RK4 against ODE for the same gyro (the benchmark model), same run */
+    double rk4_ns;
+    if (!failed && bench_get(run, "core.rk4_step.ns", &rk4_ns) && rk4_ns > 0.0) {
+        for (int quick = 0; quick <= 1; ++quick) {
+            const char *stepper = quick ? "dWorldQuickStep" : "dWorldStep";
+            for (int n = 1; n <= run->config->max_gyros; n *= 1000) {
+                double off, apply;
+                char k1[160], k2[160];
+                snprintf(k1, sizeof k1, "ode.%s.N%d.step_off_ns", stepper, n);
+                snprintf(k2, sizeof k2, "ode.%s.N%d.apply_ns", stepper, n);
+                if (!bench_get(run, k1, &off) || !bench_get(run, k2, &apply)) continue;
+                double with_plugin = (off + apply) / (double)n / rk4_ns;
+                double bare = off / (double)n / rk4_ns;
+                bench_putf(run, with_plugin, "ratio.ode_step_over_rk4_step.%s.N%d", stepper, n);
+                bench_putf(run, bare, "ratio.ode_bare_step_over_rk4_step.%s.N%d", stepper, n);
+                printf("  %s N=%d: ODE step (+ plugin) per gyro / RK4 step = %.3g (bare step %.3g)\n", stepper,
+                       n, with_plugin, bare);
+            }
+        }
+    }
+    failed |= bench_close_csv(run, csv, "ode.csv", !failed);
+    failed |= bench_close_csv(run, mem_csv, "memory_ode.csv", !failed);
+    dCloseODE();
+    return failed;
+}
+
+#else
+
+int bench_ode_run(bench_run *run)
+{
+    (void)run;
+    printf("\n# ode: skipped: the ODE adapter (emgyro_ode) is not built\n");
+    return 0;
+}
+
+#endif

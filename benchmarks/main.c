@@ -1,0 +1,388 @@
+/* emgyro_bench: every benchmark of issue 7 in one program.
+ *
+ *   emgyro_bench --out DIR [--smoke] [--parts core,ode,bullet,precision]
+ *                [--reps N] [--max-gyros N] [--gyro-steps X] [--scenes DIR]
+ *
+ * Writes DIR/<part>.csv, DIR/summary.json (a flat object: every figure under its
+ * dotted path, the median under the bare path, _min and _max beside it,
+ * and the machine under machine.*) and DIR/summary.md (the README table).
+ * Exit status 0, 1 if a part failed, 2 for a bad command line.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <sys/stat.h>
+#include <sys/utsname.h>
+#include <unistd.h>
+#include <cjson/cJSON.h>
+#include "bench.h"
+
+#ifndef EMGYRO_BENCH_SCENES_DIR
+#define EMGYRO_BENCH_SCENES_DIR "scenes"
+#endif
+#ifndef EMGYRO_BENCH_COMPILER
+#define EMGYRO_BENCH_COMPILER "unknown"
+#endif
+#ifndef EMGYRO_BENCH_FLAGS
+#define EMGYRO_BENCH_FLAGS "unknown"
+#endif
+#ifndef EMGYRO_BENCH_BUILD_TYPE
+#define EMGYRO_BENCH_BUILD_TYPE "unknown"
+#endif
+
+#ifndef EMGYRO_BENCH_HAVE_BULLET
+int bench_bullet_run(bench_run *run)
+{
+    (void)run;
+    printf("\n# bullet: skipped: the Bullet adapter (emgyro_bullet) is not built\n");
+    return 0;
+}
+#endif
+
+enum { PART_CORE = 1, PART_ODE = 2, PART_BULLET = 4, PART_PRECISION = 8, PART_ALL = 15 };
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: emgyro_bench --out DIR [options]\n"
+            "  --out DIR          folder for the CSV and JSON results (created if missing; its parent must exist)\n"
+            "  --smoke            tiny sizes and one repetition: checks that every benchmark runs\n"
+            "  --parts LIST       comma-separated subset of core,ode,bullet,precision (default: all)\n"
+            "  --reps N           repetitions per figure after a warm-up, 1..1000 (default 11; smoke 1)\n"
+            "  --max-gyros N      largest N of the ODE/Bullet sweeps N = 1, 10, ..., 1..100000 (default 10000; smoke 10)\n"
+            "  --gyro-steps X     gyro-steps per repetition in the sweeps, 1..1e9 (default 20000; smoke 4)\n"
+            "  --scenes DIR       folder with lagrange-top.json and lorentz-strong.json (default %s)\n",
+            EMGYRO_BENCH_SCENES_DIR);
+}
+
+static int parse_long(const char *opt, const char *text, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (errno || end == text || *end || v < lo || v > hi) {
+        fprintf(stderr, "emgyro_bench: %s '%s' must be an integer in [%ld, %ld]\n", opt, text, lo, hi);
+        return 0;
+    }
+    *out = v;
+    return 1;
+}
+
+static int parse_parts(const char *text, int *parts)
+{
+    *parts = 0;
+    char buf[256];
+    if (strlen(text) >= sizeof buf) {
+        fprintf(stderr, "emgyro_bench: --parts '%s' is too long\n", text);
+        return 0;
+    }
+    strcpy(buf, text);
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        if (strcmp(tok, "core") == 0) *parts |= PART_CORE;
+        else if (strcmp(tok, "ode") == 0) *parts |= PART_ODE;
+        else if (strcmp(tok, "bullet") == 0) *parts |= PART_BULLET;
+        else if (strcmp(tok, "precision") == 0) *parts |= PART_PRECISION;
+        else {
+            fprintf(stderr, "emgyro_bench: --parts: unknown part '%s' (allowed: core, ode, bullet, precision)\n", tok);
+            return 0;
+        }
+    }
+    if (!*parts) {
+        fprintf(stderr, "emgyro_bench: --parts '%s' names no part (allowed: core, ode, bullet, precision)\n", text);
+        return 0;
+    }
+    return 1;
+}
+
+static void read_cpu_model(char *out, size_t size)
+{
+    snprintf(out, size, "unknown");
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    if (!f) return;
+    char line[512];
+    while (fgets(line, sizeof line, f)) {
+        if (strncmp(line, "model name", 10) == 0) {
+            char *colon = strchr(line, ':');
+            if (colon) {
+                colon++;
+                while (*colon == ' ' || *colon == '\t') colon++;
+                colon[strcspn(colon, "\n")] = 0;
+                snprintf(out, size, "%s", colon);
+            }
+            break;
+        }
+    }
+    fclose(f);
+}
+
+static double read_loadavg(void)
+{
+    double load = -1.0;
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        if (fscanf(f, "%lf", &load) != 1) load = -1.0;
+        fclose(f);
+    }
+    return load;
+}
+
+/* Median cost of one bench_now_ns call [ns]. */
+static double timer_cost(void)
+{
+    double v[9];
+    for (int r = 0; r < 9; ++r) {
+        const int calls = 20000;
+        volatile double sink = 0.0;
+        double t0 = bench_now_ns();
+        for (int i = 0; i < calls; ++i) sink += bench_now_ns();
+        double t1 = bench_now_ns();
+        (void)sink;
+        v[r] = (t1 - t0) / calls;
+    }
+    return bench_stats_of(v, 9).median;
+}
+
+static void put_machine(bench_run *run)
+{
+    char cpu[256], text[512];
+    read_cpu_model(cpu, sizeof cpu);
+    bench_put_str(run, "machine.cpu", cpu);
+    bench_put(run, "machine.cores_online", (double)sysconf(_SC_NPROCESSORS_ONLN));
+    struct utsname u;
+    if (uname(&u) == 0) {
+        snprintf(text, sizeof text, "%s %s %s", u.sysname, u.release, u.machine);
+        bench_put_str(run, "machine.kernel", text);
+    }
+    bench_put_str(run, "machine.compiler", EMGYRO_BENCH_COMPILER);
+#ifdef __VERSION__
+    bench_put_str(run, "machine.compiler_version", __VERSION__);
+#endif
+    bench_put_str(run, "machine.flags", EMGYRO_BENCH_FLAGS);
+    bench_put_str(run, "machine.build_type", EMGYRO_BENCH_BUILD_TYPE);
+    bench_put_str(run, "machine.emgyro_version", emg_version());
+    time_t now = time(NULL);
+    struct tm tm_utc;
+    gmtime_r(&now, &tm_utc);
+    strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm_utc);
+    bench_put_str(run, "machine.date_utc", text);
+    bench_put(run, "machine.loadavg_1min_start", read_loadavg());
+    bench_put(run, "machine.timer_ns", run->timer_ns);
+    bench_put(run, "machine.alloc_hook", bench_alloc_now().active ? 1.0 : 0.0);
+    bench_put(run, "config.smoke", run->config->smoke);
+    bench_put(run, "config.reps", run->config->reps);
+    bench_put(run, "config.max_gyros", run->config->max_gyros);
+    bench_put(run, "config.gyro_steps", run->config->gyro_steps);
+}
+
+static double get_or_nan(const bench_run *run, const char *path)
+{
+    double v;
+    return bench_get(run, path, &v) ? v : (double)NAN;
+}
+
+static const char *str_of(const bench_run *run, const char *path)
+{
+    const cJSON *item = cJSON_GetObjectItemCaseSensitive((const cJSON *)run->summary, path);
+    return cJSON_IsString(item) ? item->valuestring : "?";
+}
+
+/* The README's table, from the summary. */
+static int write_markdown(const bench_run *run)
+{
+    FILE *f = bench_open_csv(run, "summary.md");
+    if (!f) return 1;
+    char k[256];
+    fprintf(f, "Machine: %s, %g cores online, %s, `%s` (%s), %s; load average at start %.2f.\n\n",
+            str_of(run, "machine.cpu"), get_or_nan(run, "machine.cores_online"), str_of(run, "machine.kernel"),
+            str_of(run, "machine.flags"), str_of(run, "machine.compiler"), str_of(run, "machine.date_utc"),
+            get_or_nan(run, "machine.loadavg_1min_start"));
+    fprintf(f, "| figure | median | min | max |\n|---|---:|---:|---:|\n");
+    static const char *const core_rows[][2] = {
+        {"core.torque.gravity.ns", "torque: weight (ns/call)"},
+        {"core.torque.newtonian.ns", "torque: Newtonian (ns/call)"},
+        {"core.torque.lorentz.ns", "torque: Lorentz (ns/call)"},
+        {"core.torque.dissipative.ns", "torque: dissipative (ns/call)"},
+        {"core.torque.total.ns", "torque: sum of all terms (ns/call)"},
+        {"core.torque.call_overhead.ns", "(loop + call of an empty function, ns)"},
+        {"core.rk4_step.ns", "RK4: one step of one gyro, every term (ns)"},
+    };
+    for (size_t i = 0; i < sizeof core_rows / sizeof core_rows[0]; ++i) {
+        double med = get_or_nan(run, core_rows[i][0]);
+        if (med != med) continue;
+        snprintf(k, sizeof k, "%s_min", core_rows[i][0]);
+        double mn = get_or_nan(run, k);
+        snprintf(k, sizeof k, "%s_max", core_rows[i][0]);
+        fprintf(f, "| %s | %.1f | %.1f | %.1f |\n", core_rows[i][1], med, mn, get_or_nan(run, k));
+    }
+    static const char *const scenes[] = {"lagrange-top", "lorentz-strong"};
+    for (int s = 0; s < 2; ++s) {
+        snprintf(k, sizeof k, "core.averaged.%s.speedup_eval_over_rk4", scenes[s]);
+        double sp = get_or_nan(run, k);
+        if (sp != sp) continue;
+        snprintf(k, sizeof k, "core.averaged.%s.eval_ns", scenes[s]);
+        double ev = get_or_nan(run, k);
+        snprintf(k, sizeof k, "core.averaged.%s.rk4_to_t_far_ns", scenes[s]);
+        double rk = get_or_nan(run, k);
+        snprintf(k, sizeof k, "core.averaged.%s.t_far_s", scenes[s]);
+        double tf = get_or_nan(run, k);
+        fprintf(f, "| averaged predictor on %s at t = %g s: eval %.0f ns vs RK4 %.3g ms: speed-up | %.3g | | |\n",
+                scenes[s], tf, ev, rk * 1e-6, sp);
+    }
+    static const char *const engines[][3] = {
+        {"ode", "dWorldStep", "ODE dWorldStep"},
+        {"ode", "dWorldQuickStep", "ODE dWorldQuickStep"},
+        {"bullet", "stepSimulation", "Bullet stepSimulation (1 substep)"},
+    };
+    int any = 0;
+    for (size_t e = 0; e < 3; ++e) {
+        for (int n = 1; n <= run->config->max_gyros; n *= 10) {
+            snprintf(k, sizeof k, "%s.%s.N%d.overhead_pct", engines[e][0], engines[e][1], n);
+            double pct = get_or_nan(run, k);
+            if (pct != pct) continue;
+            if (!any) {
+                fprintf(f, "\n| engine | N | step (ns/gyro) | plugin (ns/gyro) | overhead %% of the step [min, max] "
+                           "| on-off totals %% | allocations/step in apply |\n|---|---:|---:|---:|---:|---:|---:|\n");
+                any = 1;
+            }
+            char p[160];
+            snprintf(p, sizeof p, "%s.%s.N%d", engines[e][0], engines[e][1], n);
+            snprintf(k, sizeof k, "%s.step_off_ns_per_gyro", p);
+            double step = get_or_nan(run, k);
+            snprintf(k, sizeof k, "%s.overhead_ns_per_gyro", p);
+            double ov = get_or_nan(run, k);
+            snprintf(k, sizeof k, "%s.overhead_pct_min", p);
+            double mn = get_or_nan(run, k);
+            snprintf(k, sizeof k, "%s.overhead_pct_max", p);
+            double mx = get_or_nan(run, k);
+            snprintf(k, sizeof k, "%s.total_diff_pct", p);
+            double df = get_or_nan(run, k);
+            snprintf(k, sizeof k, "%s.apply_allocs_per_step", p);
+            double al = get_or_nan(run, k);
+            fprintf(f, "| %s | %d | %.1f | %.1f | %.2f [%.2f, %.2f] | %+.2f | %g |\n", engines[e][2], n, step, ov,
+                    pct, mn, mx, df, al);
+        }
+    }
+    fprintf(f, "\n");
+    static const char *const ratios[][2] = {
+        {"ratio.ode_step_over_rk4_step.dWorldStep.N1", "ODE dWorldStep + plugin, N = 1, per gyro / RK4 step"},
+        {"ratio.ode_step_over_rk4_step.dWorldStep.N1000", "ODE dWorldStep + plugin, N = 1000, per gyro / RK4 step"},
+        {"ratio.ode_step_over_rk4_step.dWorldQuickStep.N1", "ODE dWorldQuickStep + plugin, N = 1, per gyro / RK4 step"},
+        {"ratio.bullet_step_over_rk4_step.stepSimulation.N1", "Bullet stepSimulation + plugin, N = 1 / RK4 step"},
+        {"memory.ode.N1000.attach_bytes_per_gyro", "memory per attached gyro, ODE set, N = 1000 (bytes)"},
+        {"memory.bullet.N1000.attach_bytes_per_gyro", "memory per attached gyro, Bullet set, N = 1000 (bytes)"},
+    };
+    for (size_t i = 0; i < sizeof ratios / sizeof ratios[0]; ++i) {
+        double v = get_or_nan(run, ratios[i][0]);
+        if (v == v) fprintf(f, "- %s: %.3g (`%s`)\n", ratios[i][1], v, ratios[i][0]);
+    }
+    return bench_close_csv(run, f, "summary.md", 1);
+}
+
+static int write_summary(const bench_run *run)
+{
+    char *text = cJSON_Print((const cJSON *)run->summary);
+    if (!text) {
+        fprintf(stderr, "emgyro_bench: out of memory printing the summary\n");
+        return 1;
+    }
+    FILE *f = bench_open_csv(run, "summary.json");
+    int failed = 1;
+    if (f) {
+        fputs(text, f);
+        fputc('\n', f);
+        failed = bench_close_csv(run, f, "summary.json", 1);
+    }
+    free(text);
+    return failed;
+}
+
+int main(int argc, char **argv)
+{
+    bench_config cfg = {NULL, EMGYRO_BENCH_SCENES_DIR, 0, -1, -1, -1.0};
+    int parts = PART_ALL;
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        const char *val = (i + 1 < argc) ? argv[i + 1] : NULL;
+        long v;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        } else if (strcmp(a, "--smoke") == 0) {
+            cfg.smoke = 1;
+        } else if (strcmp(a, "--out") == 0 || strcmp(a, "--parts") == 0 || strcmp(a, "--reps") == 0 ||
+                   strcmp(a, "--max-gyros") == 0 || strcmp(a, "--gyro-steps") == 0 || strcmp(a, "--scenes") == 0) {
+            if (!val) {
+                fprintf(stderr, "emgyro_bench: %s needs a value\n", a);
+                usage(stderr);
+                return 2;
+            }
+            ++i;
+            if (strcmp(a, "--out") == 0) cfg.out_dir = val;
+            else if (strcmp(a, "--scenes") == 0) cfg.scenes_dir = val;
+            else if (strcmp(a, "--parts") == 0) {
+                if (!parse_parts(val, &parts)) return 2;
+            } else if (strcmp(a, "--reps") == 0) {
+                if (!parse_long(a, val, 1, 1000, &v)) return 2;
+                cfg.reps = (int)v;
+            } else if (strcmp(a, "--max-gyros") == 0) {
+                if (!parse_long(a, val, 1, 100000, &v)) return 2;
+                cfg.max_gyros = (int)v;
+            } else {
+                if (!parse_long(a, val, 1, 1000000000L, &v)) return 2;
+                cfg.gyro_steps = (double)v;
+            }
+        } else {
+            fprintf(stderr, "emgyro_bench: unknown argument '%s'\n", a);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (!cfg.out_dir) {
+        fprintf(stderr, "emgyro_bench: --out DIR is required\n");
+        usage(stderr);
+        return 2;
+    }
+    if (mkdir(cfg.out_dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "emgyro_bench: --out '%s': cannot create the folder: %s\n", cfg.out_dir, strerror(errno));
+        return 2;
+    }
+    struct stat sb;
+    if (stat(cfg.out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
+        fprintf(stderr, "emgyro_bench: --out '%s' is not a folder\n", cfg.out_dir);
+        return 2;
+    }
+    if (cfg.reps < 0) cfg.reps = cfg.smoke ? 1 : 11;
+    if (cfg.max_gyros < 0) cfg.max_gyros = cfg.smoke ? 10 : 10000;
+    if (cfg.gyro_steps < 0) cfg.gyro_steps = cfg.smoke ? 4 : 20000;
+
+    bench_run run;
+    memset(&run, 0, sizeof run);
+    run.config = &cfg;
+    run.summary = cJSON_CreateObject();
+    if (!run.summary) return 1;
+    run.timer_ns = timer_cost();
+    put_machine(&run);
+    printf("emgyro_bench: %s, %s, %s (%s); results in %s\n", str_of(&run, "machine.cpu"),
+           str_of(&run, "machine.compiler"), str_of(&run, "machine.flags"), str_of(&run, "machine.build_type"),
+           cfg.out_dir);
+    double t_start = bench_now_ns();
+    int failed = 0;
+    if (parts & PART_CORE) failed |= bench_core_run(&run);
+    if (parts & PART_ODE) failed |= bench_ode_run(&run);
+    if (parts & PART_BULLET) failed |= bench_bullet_run(&run);
+    if (parts & PART_PRECISION) failed |= bench_precision_run(&run);
+    bench_put(&run, "machine.loadavg_1min_end", read_loadavg());
+    bench_put(&run, "run.wall_s", (bench_now_ns() - t_start) * 1e-9);
+    bench_put(&run, "run.failed", failed);
+    failed |= write_summary(&run);
+    failed |= write_markdown(&run);
+    printf("\nemgyro_bench: %s in %.1f s; wrote %s/summary.json\n", failed ? "FAILED" : "done",
+           (bench_now_ns() - t_start) * 1e-9, cfg.out_dir);
+    cJSON_Delete(run.summary);
+    return failed ? 1 : 0;
+}

@@ -1,0 +1,36 @@
+# Work against precision (benchmarks/results/precision.csv, written by
+# emgyro_bench): for each scene, the error against the RK4 truth versus the
+# wall time of the run, one line per engine (steps from coarse to fine).
+# Left: max over the run of the world-frame symmetry axis angle error;
+# right: max over the run of |w_body error| (PHYSICS.md section 6).
+# Usage: gnuplot -e "csv='precision.csv'; png='precision.png'; engines='rk4 ode'; machine='...'" precision.gp
+if (!exists("csv")) csv = 'benchmarks/results/precision.csv'
+if (!exists("png")) png = 'benchmarks/results/precision.png'
+if (!exists("engines")) engines = 'rk4 averaged ode ode-quick bullet'
+if (!exists("machine")) machine = ''
+set datafile separator ','
+set terminal pngcairo size 1400,1000 enhanced font 'sans,10'
+set output png
+set logscale xy
+set format x '10^{%L}'
+set format y '10^{%L}'
+set grid
+set key bottom left
+set xlabel 'wall time of the run to t_{end} [s]'
+scenes = 'lagrange-top lorentz-strong'
+# column numbers in precision.csv
+c_scene = 1; c_engine = 2; c_wall = 6; c_axis = 10; c_w = 11
+set multiplot layout 2,2 title 'emgyro: error against RK4 truth vs wall time (one point per step size h; '.machine.')'
+do for [s in scenes] {
+  set title s.': max world-frame axis error'
+  set ylabel 'max axis error [rad]'
+  plot for [e in engines] csv every ::1 using \
+       ((strcol(c_scene) eq s && strcol(c_engine) eq e) ? column(c_wall) : NaN):(column(c_axis)) \
+       with linespoints lw 2 pt 7 title e
+  set title s.': max body angular velocity error'
+  set ylabel 'max |w_{body} error| [rad/s]'
+  plot for [e in engines] csv every ::1 using \
+       ((strcol(c_scene) eq s && strcol(c_engine) eq e) ? column(c_wall) : NaN):(column(c_w)) \
+       with linespoints lw 2 pt 7 title e
+}
+unset multiplot
