@@ -25,9 +25,11 @@
 /* The ball joint's ERP and CFM (emg_ode_build_def defaults). */
 #define ENGINE_JOINT_ERP 0.2
 #define ENGINE_JOINT_CFM 1e-10
-/* dWorldQuickStep's iterations: enough for one ball joint per island to
- * converge to the direct solver's answer at the steps the scenes use. */
-#define ENGINE_QUICK_ITERATIONS 50
+/* dWorldQuickStep's iterations (ODE's default, set explicitly): one ball
+ * joint per island converges to dWorldStep's answer (lorentz-strong, 2 s at
+ * h = 1e-3: axis error 0.0123115414407 with both; 10 iterations differ in
+ * the 8th digit, 5 in the 3rd). */
+#define ENGINE_QUICK_ITERATIONS 20
 
 typedef struct ode_instance {
     int quick;                /* 1: dWorldQuickStep */

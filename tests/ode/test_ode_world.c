@@ -6,7 +6,10 @@
  * - many gyros in one world evolve exactly as each alone;
  * - weight as a force (gyros with different g) equals weight by gravity;
  * - reading back a built body returns the state it was built from;
- * - engine instances coexist (ODE's dInitODE2/dCloseODE counting).
+ * - engine instances coexist (ODE's dInitODE2/dCloseODE counting);
+ * - ODE's implicit gyroscopic step damps a fast nutation at a rate
+ *   proportional to h (documented: on paper-fig3 at its own dt the
+ *   nutation is gone within a second).
  */
 #include "emg_test.h"
 #include "ode_test_util.h"
@@ -175,7 +178,7 @@ static void test_joint_drift(void **u)
             double d[2], hs[2] = {1e-3, 5e-4};
             for (int k = 0; k < 2; ++k) {
                 one_world w;
-                one_world_make(&w, &scene.gyros[0], quick ? 50 : 0);
+                one_world_make(&w, &scene.gyros[0], quick ? 20 : 0);
                 d[k] = run_one_world(&w, quick, hs[k], lround(10.0 / hs[k]));
                 one_world_free(&w);
                 printf("%s %s joint drift over 10 s at h = %.17g: %.17g m (%.17g h^2)\n", names[i],
@@ -443,6 +446,48 @@ static void test_engine_instances(void **u)
     emg_scene_free(&scene);
 }
 
+/* ODE's implicit gyroscopic integration damps the fast nutation
+ * numerically (like implicit Euler on an oscillator): on paper-fig3
+ * (wz = 100 rad/s, nutation 130 rad/s in space) the transverse spin
+ * |w_perp| (0.5 rad/s, almost all free nutation) decays as exp(-lambda t)
+ * with lambda proportional to h, while RK4 keeps it (within 1 %).
+ * Measured lambda over the first 0.5 s: 3.5 /s at h = 1e-3, 0.88 /s at
+ * h = 2.5e-4 (lambda / h = 3.5e3 /s^2). Consequence: at the scene's dt =
+ * 1e-3 ODE's error saturates at the nutation amplitude (about 4e-3 rad)
+ * and halving h hardly changes it; ODE is first order on paper-fig3 only
+ * for h below about 1e-4. */
+static void test_nutation_damped(void **u)
+{
+    (void)u;
+    emg_scene scene;
+    memset(&scene, 0, sizeof scene);
+    ode_test_load_scene("paper-fig3", &scene);
+    const emg_scene_gyro *g = &scene.gyros[0];
+    const double t_end = 0.5;
+    double wp0 = hypot(g->state0.w_body[0], g->state0.w_body[1]);
+    emg_state truth = g->state0;
+    assert_int_equal(emg_rk4_integrate(&g->model, &truth, 1e-5, lround(t_end / 1e-5), NULL), EMG_OK);
+    double wp_truth = hypot(truth.w_body[0], truth.w_body[1]);
+    printf("paper-fig3 RK4: |w_perp| %.17g -> %.17g over %.3g s\n", wp0, wp_truth, t_end);
+    EMG_ASSERT_IN(wp_truth / wp0, 0.99, 1.01);
+    double hs[3] = {1e-3, 5e-4, 2.5e-4}, lambda[3];
+    for (int i = 0; i < 3; ++i) {
+        one_world w;
+        one_world_make(&w, g, 0);
+        run_one_world(&w, 0, hs[i], lround(t_end / hs[i]));
+        emg_ode_reading r;
+        assert_int_equal(emg_ode_read(w.set, w.idx, t_end, &r, NULL), EMG_OK);
+        double wp = hypot(r.state.w_body[0], r.state.w_body[1]);
+        lambda[i] = -log(wp / wp_truth) / t_end;
+        printf("paper-fig3 ODE h=%.17g: |w_perp|(%.3g s) = %.17g, lambda = %.17g /s, lambda/h = %.17g\n", hs[i],
+               t_end, wp, lambda[i], lambda[i] / hs[i]);
+        EMG_ASSERT_IN(lambda[i] / hs[i], 2.5e3, 4.5e3);
+        one_world_free(&w);
+    }
+    for (int i = 0; i < 2; ++i) EMG_ASSERT_IN(lambda[i] / lambda[i + 1], 1.7, 2.3);
+    emg_scene_free(&scene);
+}
+
 int main(void)
 {
     dInitODE2(0);
@@ -454,6 +499,7 @@ int main(void)
         cmocka_unit_test(test_different_gravity),
         cmocka_unit_test(test_read_back),
         cmocka_unit_test(test_engine_instances),
+        cmocka_unit_test(test_nutation_damped),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     dCloseODE();

@@ -21,6 +21,8 @@ typedef struct ode_gyro {
     int saved_gravity_mode;     /* the body's gravity mode before attach (FORCE mode restores it) */
     double charge_from_com;     /* m: l - z_G, the charge on the body z axis from the centre of mass */
     double inertia_cm[3];       /* kg m^2: (A - m z_G^2, A - m z_G^2, C) */
+    int monitored;              /* 1 while `avg` is a running monitor */
+    emg_avg avg;                /* the averaged predictor of the monitor */
 } ode_gyro;
 
 struct emg_ode_gyros {
@@ -481,5 +483,59 @@ emg_status emg_ode_model_def_from_body(dBodyID body, double com_offset, emg_mode
     def->A = 0.5 * (ixx + iyy) + def->mass * com_offset * com_offset;
     def->C = izz;
     def->com_offset = com_offset;
+    return EMG_OK;
+}
+
+emg_status emg_ode_monitor_start(emg_ode_gyros *set, int index, double t0, double horizon,
+                                 const emg_avg_options *opts, emg_error *err)
+{
+    ode_gyro *g = gyro_at(set, index);
+    if (!g) return bad_index(set, index, "emg_ode_monitor_start", err);
+    if (!g->fixed)
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, "fixed",
+                        "emg_ode_monitor_start: gyro %d is a free body; the averaged predictor is about a fixed point",
+                        index);
+    if (!isfinite(t0))
+        return emg_fail(err, EMG_ERR_INVALID, "t0", "emg_ode_monitor_start: t0 = %g s is not finite", t0);
+    emg_state st;
+    if (!body_state(g, t0, &st))
+        return emg_fail(err, EMG_ERR_NONFINITE, "gyros", "emg_ode_monitor_start: gyro %d's body is not finite", index);
+    emg_avg avg;
+    emg_status s = emg_avg_init_with(&avg, &g->model, &st, horizon, opts, err);
+    if (s != EMG_OK) {
+        g->monitored = 0;
+        return s;
+    }
+    g->avg = avg;
+    g->monitored = 1;
+    return EMG_OK;
+}
+
+emg_status emg_ode_monitor_deviation(const emg_ode_gyros *set, int index, double t, emg_avg_deviation *out,
+                                     emg_error *err)
+{
+    const ode_gyro *g = gyro_at(set, index);
+    if (!g) return bad_index(set, index, "emg_ode_monitor_deviation", err);
+    if (!g->monitored)
+        return emg_fail(err, EMG_ERR_INVALID, "monitor",
+                        "emg_ode_monitor_deviation: gyro %d has no running monitor (call emg_ode_monitor_start)", index);
+    emg_state st;
+    if (!body_state(g, t, &st))
+        return emg_fail(err, EMG_ERR_NONFINITE, "gyros", "emg_ode_monitor_deviation: gyro %d's body is not finite",
+                        index);
+    return emg_avg_deviation_eval(&g->avg, &st, out, err);
+}
+
+const emg_avg *emg_ode_monitor_predictor(const emg_ode_gyros *set, int index)
+{
+    const ode_gyro *g = gyro_at(set, index);
+    return g && g->monitored ? &g->avg : NULL;
+}
+
+emg_status emg_ode_monitor_stop(emg_ode_gyros *set, int index, emg_error *err)
+{
+    ode_gyro *g = gyro_at(set, index);
+    if (!g) return bad_index(set, index, "emg_ode_monitor_stop", err);
+    g->monitored = 0;
     return EMG_OK;
 }

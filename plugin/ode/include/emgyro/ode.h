@@ -47,6 +47,7 @@
 #define EMGYRO_ODE_H
 
 #include <ode/ode.h>
+#include "emgyro/averaged.h"
 #include "emgyro/model.h"
 #include "emgyro/oracle.h"
 #include "emgyro/status.h"
@@ -165,6 +166,36 @@ emg_status emg_ode_model_torque(const emg_ode_gyros *set, int index, double t, u
  * allocation. EMG_ERR_INVALID for a bad index, EMG_ERR_NONFINITE if the
  * body's state is not finite (out is then left unwritten). */
 emg_status emg_ode_read(const emg_ode_gyros *set, int index, double t, emg_ode_reading *out, emg_error *err);
+
+/* Start comparing gyro `index` with the averaged predictor
+ * (emgyro/averaged.h): builds it (emg_avg_init_with, options `opts`, NULL
+ * for the defaults) from the body's state about O now, taken as time t0
+ * [s], valid on [t0, t0 + horizon] (horizon [s] >= 0), and keeps it in the
+ * set (no allocation; a running monitor is replaced). Returns EMG_OK;
+ * EMG_ERR_INVALID for a bad index; EMG_ERR_UNSUPPORTED (field "fixed") for
+ * a free gyro (the predictor is about a fixed point); EMG_ERR_NONFINITE for
+ * a non-finite body; otherwise the predictor's own refusal
+ * (EMG_ERR_REFUSED / EMG_ERR_INVALID, its field and reason), the monitor
+ * then left off. */
+emg_status emg_ode_monitor_start(emg_ode_gyros *set, int index, double t0, double horizon,
+                                 const emg_avg_options *opts, emg_error *err);
+
+/* The deviation of gyro `index`'s body, read at time t [s], from its
+ * averaged prediction at t (emg_avg_deviation_eval: angles, world axis
+ * angle, |w| and body w differences). No allocation. Returns EMG_OK;
+ * EMG_ERR_INVALID for a bad index, a gyro without a running monitor
+ * (field "monitor") or t outside the predictor's horizon; EMG_ERR_NONFINITE
+ * for a non-finite body. */
+emg_status emg_ode_monitor_deviation(const emg_ode_gyros *set, int index, double t, emg_avg_deviation *out,
+                                     emg_error *err);
+
+/* The predictor of gyro `index`'s running monitor (read-only, owned by the
+ * set, valid until the monitor stops or the gyro is detached), or NULL. */
+const emg_avg *emg_ode_monitor_predictor(const emg_ode_gyros *set, int index);
+
+/* Stop gyro `index`'s monitor (nothing if none runs). Returns
+ * EMG_ERR_INVALID for a bad index. Detach stops it too. */
+emg_status emg_ode_monitor_stop(emg_ode_gyros *set, int index, emg_error *err);
 
 /* The body of gyro `index`, or NULL for an index that is not attached. */
 dBodyID emg_ode_body(const emg_ode_gyros *set, int index);
