@@ -117,9 +117,8 @@ void test_attach_refusals(void **)
     ad.fixed_point_world[2] = NAN;
     f.expect_refused(ad, "fixed_point_world");
 
-    ad = f.def();
-    ad.weight = static_cast<emg_bullet_weight>(7);
-    f.expect_refused(ad, "weight");
+    // (An out-of-range emg_bullet_weight cannot be made in C++ without
+    // undefined behaviour, so attach's check of it is not exercised here.)
 
     const int flags = b->getFlags();
     b->setFlags(flags & ~BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);

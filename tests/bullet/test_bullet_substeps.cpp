@@ -64,20 +64,24 @@ void test_four_substeps_equal_four_steps(void **)
     emg_state s0;
     double O[3];
     all_terms_model(&model, &s0, O);
-    TestGyro a(model, s0, O), b(model, s0, O);
+    TestGyro a(model, s0, O), b(model, s0, O), c(model, s0, O);
     for (int i = 0; i < k_calls; ++i) {
         assert_int_equal(a.tw.world.stepSimulation(4 * k_h, 4, k_h), 4);
         for (int k = 0; k < 4; ++k) assert_int_equal(b.tw.world.stepSimulation(k_h, 1, k_h), 1);
+        // A larger maxSubSteps than needed changes nothing either.
+        assert_int_equal(c.tw.world.stepSimulation(4 * k_h, 10, k_h), 4);
     }
     emg_error err;
     assert_int_equal(emg_bullet_status(a.set, &err), EMG_OK);
     assert_int_equal(emg_bullet_status(b.set, &err), EMG_OK);
     EMG_ASSERT_NEAR(emg_bullet_time(a.set), emg_bullet_time(b.set), 1e-15);
     EMG_ASSERT_NEAR(emg_bullet_time(a.set), 4 * k_calls * k_h, 1e-12);
-    const double d = state_difference(a, b);
-    std::printf("substeps: max state difference (4h,4,h) vs 4 x (h,1,h) after %d substeps = %.17g\n",
-                4 * k_calls, d);
+    const double d = state_difference(a, b), d10 = state_difference(c, b);
+    std::printf("substeps: max state difference (4h,4,h) vs 4 x (h,1,h) after %d substeps = %.17g; "
+                "(4h,10,h) vs 4 x (h,1,h) = %.17g\n",
+                4 * k_calls, d, d10);
     EMG_ASSERT_NEAR(d, 0.0, 1e-12);
+    EMG_ASSERT_NEAR(d10, 0.0, 1e-12);
     // The motion is not trivial: the gyro moved.
     const emg_state sa = a.state();
     double z0[3], z1[3];
