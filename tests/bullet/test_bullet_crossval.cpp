@@ -78,6 +78,38 @@ void test_newtonian(void **) { check_scene("newtonian", 4, 25); }
 void test_lorentz_strong(void **) { check_scene("lorentz-strong", 11, 185); }
 void test_damped(void **) { check_scene("damped", 5, 75); }
 
+// The point constraint holds O to second order: Bullet solves it on
+// velocities and corrects the position error with ERP (0.2 here), so the
+// drift of O is O(h^2): ratio for h, h/2 in [3.4, 4.6], drift <= 15 h^2 over
+// 2 s (measured 9.8 h^2 on lagrange-top).
+double max_joint_drift(const emg_scene &scene, double h)
+{
+    TestGyro g(scene.gyros[0].model, scene.gyros[0].state0, scene.gyros[0].fixed_point);
+    double drift = 0;
+    const long steps = std::lround(k_t_end / h);
+    for (long i = 0; i < steps; ++i) {
+        assert_int_equal(g.tw.world.stepSimulation(h, 1, h), 1);
+        emg_bullet_reading r;
+        emg_error err;
+        assert_int_equal(emg_bullet_read(g.set, g.index, &r, &err), EMG_OK);
+        drift = std::fmax(drift, r.joint_drift);
+    }
+    return drift;
+}
+
+void test_joint_drift_second_order(void **)
+{
+    emg_scene scene;
+    load_scene("lagrange-top", &scene);
+    const double d1 = max_joint_drift(scene, k_h), d2 = max_joint_drift(scene, k_h / 2);
+    std::printf("joint drift: h %.17g m, h/2 %.17g m, ratio %.17g, drift/h^2 %.6g %.6g\n", d1, d2, d1 / d2,
+                d1 / (k_h * k_h), d2 / (k_h * k_h / 4));
+    EMG_ASSERT_IN(d1 / d2, 3.4, 4.6);
+    EMG_ASSERT_IN(d1, 0.0, 15 * k_h * k_h);
+    EMG_ASSERT_IN(d2, 0.0, 15 * k_h * k_h / 4);
+    emg_scene_free(&scene);
+}
+
 }  // namespace
 
 int main(void)
@@ -87,6 +119,7 @@ int main(void)
         cmocka_unit_test(test_newtonian),
         cmocka_unit_test(test_lorentz_strong),
         cmocka_unit_test(test_damped),
+        cmocka_unit_test(test_joint_drift_second_order),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
