@@ -74,6 +74,8 @@ static void test_lorentz(void **state) { (void)state; check_orders("lorentz"); }
 static void test_dissipative(void **state) { (void)state; check_orders("dissipative"); }
 static void test_resonance(void **state) { (void)state; check_orders("resonance-3/2"); }
 static void test_q_negative(void **state) { (void)state; check_orders("q-negative"); }
+static void test_all_terms_reversed_spin(void **state) { (void)state; check_orders("all-terms-wz<0"); }
+static void test_prolate(void **state) { (void)state; check_orders("prolate-C<A"); }
 
 /* The truth is converged: RK4 at the tests' resolution and at twice it
  * end in states that differ by less than 1e-8 (quaternion components) and
@@ -112,6 +114,7 @@ int main(void)
         cmocka_unit_test(test_gravity),     cmocka_unit_test(test_newtonian),
         cmocka_unit_test(test_lorentz),     cmocka_unit_test(test_dissipative),
         cmocka_unit_test(test_resonance),   cmocka_unit_test(test_q_negative),
+        cmocka_unit_test(test_all_terms_reversed_spin), cmocka_unit_test(test_prolate),
         cmocka_unit_test(test_truth_is_converged),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
