@@ -6,11 +6,14 @@
  * - many gyros in one world evolve exactly as each alone;
  * - weight as a force (gyros with different g) equals weight by gravity;
  * - reading back a built body returns the state it was built from;
+ * - every shipped scene runs in ode and ode-quick (what `emgyro compare` needs);
  * - engine instances coexist (ODE's dInitODE2/dCloseODE counting);
  * - ODE's implicit gyroscopic step damps a fast nutation at a rate
  *   proportional to h (documented: on paper-fig3 at its own dt the
  *   nutation is gone within a second).
  */
+#define _POSIX_C_SOURCE 200809L /* opendir */
+#include <dirent.h>
 #include "emg_test.h"
 #include "ode_test_util.h"
 #include "emgyro/ode.h"
@@ -488,6 +491,65 @@ static void test_nutation_damped(void **u)
     emg_scene_free(&scene);
 }
 
+/* Every shipped scene (the .json files in scenes/) builds and runs in both engines: 200
+ * steps at the scene's dt, every gyro finite with a unit quaternion and
+ * its symmetry axis within 0.01 rad of RK4's (measured: 7.5e-4 to 1.9e-3
+ * on the one-gyro scenes, 3.3e-3 on many-gyros, whose fast top spins at
+ * 60 rad/s). */
+static void test_every_shipped_scene(void **u)
+{
+    (void)u;
+    DIR *dir = opendir(EMGYRO_SCENES_DIR);
+    assert_non_null(dir);
+    struct dirent *de;
+    int count = 0;
+    const emg_engine *rk4 = emg_engine_find("rk4");
+    assert_non_null(rk4);
+    while ((de = readdir(dir)) != NULL) {
+        size_t len = strlen(de->d_name);
+        if (len < 6 || strcmp(de->d_name + len - 5, ".json") != 0) continue;
+        char name[256];
+        snprintf(name, sizeof name, "%.*s", (int)(len - 5), de->d_name);
+        emg_scene scene;
+        memset(&scene, 0, sizeof scene);
+        ode_test_load_scene(name, &scene);
+        ++count;
+        for (int e = 0; e < 2; ++e) {
+            const emg_engine *eng = emg_engine_find(e ? "ode-quick" : "ode");
+            void *inst = NULL, *ref = NULL;
+            emg_error err;
+            if (eng->create(&scene, &inst, &err) != EMG_OK) fail_msg("%s on %s: %s", eng->name, name, err.message);
+            assert_int_equal(rk4->create(&scene, &ref, &err), EMG_OK);
+            for (int k = 0; k < 200; ++k) {
+                if (eng->step(inst, scene.dt, &err) != EMG_OK) fail_msg("%s on %s: %s", eng->name, name, err.message);
+                assert_int_equal(rk4->step(ref, scene.dt, &err), EMG_OK);
+            }
+            double worst = 0.0;
+            for (int i = 0; i < scene.gyro_count; ++i) {
+                emg_state s, r;
+                assert_int_equal(eng->read(inst, i, &s, &err), EMG_OK);
+                assert_int_equal(rk4->read(ref, i, &r, &err), EMG_OK);
+                double qn = sqrt(s.q[0] * s.q[0] + s.q[1] * s.q[1] + s.q[2] * s.q[2] + s.q[3] * s.q[3]);
+                EMG_ASSERT_NEAR(qn, 1.0, 1e-12);
+                EMG_ASSERT_NEAR(s.t, r.t, 1e-12);
+                double a[3], b[3];
+                ode_test_axis(&s, a);
+                ode_test_axis(&r, b);
+                worst = fmax(worst, ode_test_dist3(a, b));
+            }
+            printf("%s %s: %d gyros, dt %.17g, axis error after 200 steps %.17g\n", name, eng->name, scene.gyro_count,
+                   scene.dt, worst);
+            EMG_ASSERT_IN(worst, 0.0, 0.01);
+            eng->destroy(inst);
+            rk4->destroy(ref);
+        }
+        emg_scene_free(&scene);
+    }
+    closedir(dir);
+    printf("%d shipped scenes\n", count);
+    assert_true(count >= 8);
+}
+
 int main(void)
 {
     dInitODE2(0);
@@ -500,6 +562,7 @@ int main(void)
         cmocka_unit_test(test_read_back),
         cmocka_unit_test(test_engine_instances),
         cmocka_unit_test(test_nutation_damped),
+        cmocka_unit_test(test_every_shipped_scene),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     dCloseODE();
