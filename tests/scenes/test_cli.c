@@ -5,6 +5,8 @@
 #include "cli_proc.h"
 
 #include <math.h>
+#include <signal.h>
+#include <time.h>
 
 #include <cjson/cJSON.h>
 
@@ -601,6 +603,38 @@ static void test_error_paths(void **state)
     }
 }
 
+/* An interrupted run (SIGINT while writing --csv) leaves no file at all:
+ * neither the final name nor the temporary one. */
+static void test_interrupt_leaves_no_file(void **state)
+{
+    (void)state;
+    char path[1024], out_csv[4096];
+    scene_path(path, sizeof path, "paper-fig3");
+    scratch_file(out_csv, sizeof out_csv, "interrupted.csv");
+    fflush(NULL);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        int fd = open("/dev/null", O_WRONLY);
+        dup2(fd, 1);
+        dup2(fd, 2);
+        /* 3e7 steps: far longer than the test waits */
+        execl(EMGYRO_CLI_EXE, EMGYRO_CLI_EXE, "run", path, "--dt", "1e-5", "--csv", out_csv, (char *)NULL);
+        _exit(127);
+    }
+    int seen = 0;
+    for (int i = 0; i < 500 && !seen; ++i) {
+        seen = dir_count_matching(g_scratch, "interrupted.csv.tmp-") > 0;
+        if (!seen) nanosleep(&(struct timespec){0, 10000000L}, NULL);
+    }
+    assert_true(seen); /* the temporary file exists while it runs */
+    assert_int_equal(kill(pid, SIGINT), 0);
+    int status = 0;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT);
+    assert_int_equal(dir_count_matching(g_scratch, "interrupted.csv"), 0);
+}
+
 /* `emgyro` with no arguments, in an empty folder: the paper-fig3
  * comparison table, and emgyro-default.png written there and announced. */
 static void test_default_command(void **state)
@@ -638,7 +672,8 @@ int main(void)
         cmocka_unit_test(test_oracle_json),          cmocka_unit_test(test_oracle_agrees_with_run),
         cmocka_unit_test(test_compare_json),         cmocka_unit_test(test_compare_engine_refuses),
         cmocka_unit_test(test_converge_json),        cmocka_unit_test(test_compare_plot),
-        cmocka_unit_test(test_error_paths),          cmocka_unit_test(test_default_command),
+        cmocka_unit_test(test_error_paths),          cmocka_unit_test(test_interrupt_leaves_no_file),
+        cmocka_unit_test(test_default_command),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -70,6 +70,18 @@ int cli_out_commit(cli_out *out);
  * zeroed cli_out. */
 void cli_out_abort(cli_out *out);
 
+/* Remove the temporary files registered below when the command is killed
+ * by SIGINT, SIGTERM or SIGHUP, then die of that signal (so an interrupted
+ * run leaves no partial file under any name). Call once, first thing. The
+ * registry is the one piece of process-wide state of the command: a signal
+ * handler has no context pointer. */
+void cli_cleanup_install(void);
+
+/* Register / unregister a temporary file for removal on a fatal signal
+ * (at most 8 at a time; more are silently not registered). */
+void cli_cleanup_add(const char *path);
+void cli_cleanup_remove(const char *path);
+
 /* ---- progress bar ------------------------------------------------------ */
 
 /* A progress bar on stderr, drawn only when stderr is a terminal and only

@@ -393,6 +393,7 @@ static int draw_plot(const char *png_path, const char *csv_path, const emg_scene
         cli_out_abort(&png);
         return -1;
     }
+    cli_cleanup_add(script_path);
     FILE *f = fdopen(fd, "w");
     int G = scene->gyro_count;
     int gshow = G < 4 ? G : 4; /* at most 4 gyros in the plot */
@@ -449,6 +450,7 @@ static int draw_plot(const char *png_path, const char *csv_path, const emg_scene
     if (fclose(f) != 0) {
         fprintf(stderr, "emgyro: cannot write the gnuplot script %s\n", script_path);
         remove(script_path);
+        cli_cleanup_remove(script_path);
         cli_out_abort(&png);
         return -1;
     }
@@ -461,6 +463,7 @@ static int draw_plot(const char *png_path, const char *csv_path, const emg_scene
         }
     }
     remove(script_path);
+    cli_cleanup_remove(script_path);
     struct stat sb;
     if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || stat(png.tmp_path, &sb) != 0 ||
         sb.st_size == 0) {
@@ -477,6 +480,7 @@ static int draw_plot(const char *png_path, const char *csv_path, const emg_scene
         cli_out_abort(&png);
         return -1;
     }
+    cli_cleanup_remove(png.tmp_path);
     return 0;
 }
 

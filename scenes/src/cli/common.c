@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -127,6 +128,49 @@ int cli_parse_engines(const char *list, const emg_engine **out, int cap)
 
 /* ---- atomic output files ---------------------------------------------- */
 
+enum { CLEANUP_SLOTS = 8 };
+typedef struct cleanup_slot {
+    volatile sig_atomic_t used;
+    char path[4300];
+} cleanup_slot;
+/* The registry of temporary files to remove on a fatal signal (see cli.h). */
+static cleanup_slot g_cleanup[CLEANUP_SLOTS];
+
+static void cleanup_on_signal(int sig)
+{
+    for (int i = 0; i < CLEANUP_SLOTS; ++i)
+        if (g_cleanup[i].used) unlink(g_cleanup[i].path);
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+void cli_cleanup_install(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = cleanup_on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+}
+
+void cli_cleanup_add(const char *path)
+{
+    for (int i = 0; i < CLEANUP_SLOTS; ++i)
+        if (!g_cleanup[i].used) {
+            snprintf(g_cleanup[i].path, sizeof g_cleanup[i].path, "%s", path);
+            g_cleanup[i].used = 1;
+            return;
+        }
+}
+
+void cli_cleanup_remove(const char *path)
+{
+    for (int i = 0; i < CLEANUP_SLOTS; ++i)
+        if (g_cleanup[i].used && strcmp(g_cleanup[i].path, path) == 0) g_cleanup[i].used = 0;
+}
+
 int cli_out_open(cli_out *out, const char *path)
 {
     memset(out, 0, sizeof *out);
@@ -144,14 +188,18 @@ int cli_out_open(cli_out *out, const char *path)
     int fd = mkstemp(out->tmp_path);
     if (fd < 0) {
         fprintf(stderr, "emgyro: cannot write %s: %s\n", path, strerror(errno));
+        cli_cleanup_remove(out->tmp_path);
         out->tmp_path[0] = '\0';
         return -1;
     }
+    cli_cleanup_add(out->tmp_path);
     out->f = fdopen(fd, "w");
     if (!out->f) {
         fprintf(stderr, "emgyro: cannot write %s: %s\n", path, strerror(errno));
         close(fd);
         remove(out->tmp_path);
+        cli_cleanup_remove(out->tmp_path);
+        cli_cleanup_remove(out->tmp_path);
         out->tmp_path[0] = '\0';
         return -1;
     }
@@ -178,6 +226,7 @@ int cli_out_commit(cli_out *out)
     if (bad) {
         fprintf(stderr, "emgyro: cannot write %s: %s\n", out->path, strerror(errno));
         remove(out->tmp_path);
+        cli_cleanup_remove(out->tmp_path);
         out->tmp_path[0] = '\0';
         return -1;
     }
@@ -188,9 +237,11 @@ int cli_out_commit(cli_out *out)
     if (rename(out->tmp_path, out->path) != 0) {
         fprintf(stderr, "emgyro: cannot write %s: %s\n", out->path, strerror(errno));
         remove(out->tmp_path);
+        cli_cleanup_remove(out->tmp_path);
         out->tmp_path[0] = '\0';
         return -1;
     }
+    cli_cleanup_remove(out->tmp_path);
     out->tmp_path[0] = '\0';
     return 0;
 }
@@ -205,6 +256,7 @@ void cli_out_abort(cli_out *out)
     if (out->f) fclose(out->f);
     out->f = NULL;
     if (out->tmp_path[0]) remove(out->tmp_path);
+    cli_cleanup_remove(out->tmp_path);
     out->tmp_path[0] = '\0';
 }
 
