@@ -221,7 +221,8 @@ static void test_limit_N_zero(void **state)
 }
 
 /* The series/direct crossovers of the stable forms (x = I3 t / C = 0.5,
- * y = 0.1) are continuous to rounding. */
+ * y = 0.1) are continuous to rounding (1e-12 relative steps of I3 and tau3
+ * move the result by less than 1e-10). */
 static void test_crossovers_continuous(void **state)
 {
     (void)state;
@@ -234,6 +235,18 @@ static void test_crossovers_continuous(void **state)
     predict(&d, t, &hi);
     double diff = sample_diff(&lo, &hi);
     printf("across x = 0.5: %.3g\n", diff);
+    assert_true(diff < 1e-10);
+    /* y = t h(x) (tau3 - q I3 / C) / D0 = 0.1 at t: solve for tau3 */
+    d = base_def();
+    const double C = d.C, u = cos(k_euler0[1]), q = 5.0 * u, d0 = C * k_w0[2] - q;
+    const double x = d.I3 * t / C, hx = expm1(x) / x;
+    const double tau3_cross = 0.1 * d0 / (t * hx) + q * d.I3 / C;
+    d.tau3 = tau3_cross * (1.0 - 1e-12);
+    predict(&d, t, &lo);
+    d.tau3 = tau3_cross * (1.0 + 1e-12);
+    predict(&d, t, &hi);
+    diff = sample_diff(&lo, &hi);
+    printf("across y = 0.1: %.3g\n", diff);
     assert_true(diff < 1e-10);
 }
 
