@@ -20,4 +20,11 @@ target_compile_definitions(rel_test_replay_scene PRIVATE _POSIX_C_SOURCE=200809L
   REL_SEED_DIR="${REL_SCENE_SEEDS}" REL_MIN_SEEDS=${rel_scene_seed_count}
   REL_REGRESSION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/regressions/fuzz_scene_loader")
 
+# The bad-input table against the emgyro command of this build.
+if(TARGET emgyro)
+  emgyro_add_test(rel_test_cli_bad SOURCES test_cli_bad.c LIBS emgyro_core LABELS reliability TIMEOUT 600)
+  target_compile_definitions(rel_test_cli_bad PRIVATE _POSIX_C_SOURCE=200809L EMGYRO_BIN="$<TARGET_FILE:emgyro>")
+  add_dependencies(rel_test_cli_bad emgyro)
+endif()
+
 add_subdirectory(fuzz)

@@ -653,6 +653,11 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     double dt = o->have_dt ? o->dt : scene->dt;
     double t_end = o->have_t_end ? o->t_end : scene->t_end;
     long every = o->have_every ? o->every : scene->output_every;
+    if (dt > t_end) {
+        fprintf(stderr, "emgyro compare: the step dt = %.17g s is larger than t_end = %.17g s (allowed: dt <= t_end)\n",
+                dt, t_end);
+        return CLI_EXIT_USAGE;
+    }
     if (t_end / dt > 2e9) {
         fprintf(stderr, "emgyro compare: t_end / dt = %.17g steps is too many (allowed: at most 2e9)\n", t_end / dt);
         return CLI_EXIT_USAGE;
@@ -836,6 +841,12 @@ int cli_cmd_converge(int argc, char **argv)
     double t_end = o.have_t_end ? o.t_end : scene.t_end;
     long every = o.have_every ? o.every : scene.output_every;
     int K = (int)o.levels;
+    if (H > t_end) {
+        fprintf(stderr, "emgyro converge: the step dt = %.17g s is larger than t_end = %.17g s (allowed: dt <= t_end)\n",
+                H, t_end);
+        emg_scene_free(&scene);
+        return CLI_EXIT_USAGE;
+    }
     if (t_end / H * ldexp(1.0, K - 1) > 2e9) {
         fprintf(stderr, "emgyro converge: t_end / (H / 2^(K-1)) = %.3g steps is too many (allowed: at most 2e9)\n",
                 t_end / H * ldexp(1.0, K - 1));

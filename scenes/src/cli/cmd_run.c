@@ -108,6 +108,12 @@ int cli_cmd_run(int argc, char **argv)
         emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }
+    if (dt > t_end) {
+        fprintf(stderr, "emgyro run: the step dt = %.17g s is larger than t_end = %.17g s (allowed: dt <= t_end)\n", dt,
+                t_end);
+        emg_scene_free(&scene);
+        return CLI_EXIT_USAGE;
+    }
     if (t_end / dt > 2e9) {
         fprintf(stderr, "emgyro run: --t-end / --dt = %.17g steps is too many (allowed: at most 2e9)\n", t_end / dt);
         emg_scene_free(&scene);
