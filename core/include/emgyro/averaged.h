@@ -16,8 +16,8 @@
  *      w_perp = i X exp(-i phi) + c(t),
  *      X = K s / (C wz - q + i I1),
  *      c(t) = c0 exp(i \int n_free dt - I1 t / A),
- *      n_free = ((C-A) wz - q_c) / A - u psi' + s^2 (m psi' + N (C-A)/2) / (C wz - q),
- *      + (Q Bz l^2 s / A) (theta_c(t) - theta_c(0)),
+ *      n_free = ((C-A) wz - q_c) / A - u psi' + s^2 (m psi' + N (C-A)/2) / (C wz - q)
+ *               + (Q Bz l^2 s / A) (theta_c(t) - theta_c(0)),
  *    with m = Q Bz l^2 / 2, psi' = K / (C wz - q), and q_c the Lorentz
  *    coefficient at the centre of the nutation, theta_c (see emg_avg). The
  *    term -u psi' is the slow rotation of the nutation amplitude of paper
@@ -35,8 +35,8 @@
  * and no user perturbation. The resonant case C/A = j/i needs nothing
  * special for these torques (PHYSICS.md section 5). Accuracy (tested against
  * RK4, docs/averaged-accuracy.md): psi and theta to O(eps) on
- * t in [0, O(1/(eps nu))], |w| to O(eps^2) relative, w_x and w_y to O(eps^2)
- * relative to wz, wz to rounding.
+ * t in [0, O(1/(eps nu))], w_x and w_y to O(eps^2) relative to wz, hence
+ * |w| to O(eps^3) relative (measured), wz to rounding.
  */
 #ifndef EMGYRO_AVERAGED_H
 #define EMGYRO_AVERAGED_H
