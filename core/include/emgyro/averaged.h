@@ -27,7 +27,7 @@
  *    theta_c(t) - theta_c(0) = (A s K / 2)(1/beta(t)^2 - 1/beta0^2)
  *    + K s I1 \int dt / beta^2 (axial torque and damping; beta = C wz - q),
  *    through q. Without these, w_x and w_y are only O(eps) right over
- *    1/eps when N, Q or the dissipation is present (docs/averaged-accuracy.md).
+ *    1/eps when N or Q is present (docs/averaged-accuracy.md).
  *
  * Valid for the symmetric body (A != C) about a fixed point, with the field
  * and the Newtonian centre on the vertical Z axis, the built-in torques
