@@ -400,6 +400,8 @@ static int draw_plot(const char *png_path, const char *csv_path, const emg_scene
     fprintf(f, "set terminal pngcairo size 1200,1600 enhanced font 'Sans,11'\nset output ");
     gp_quoted(f, png.tmp_path);
     fprintf(f, "\nset datafile separator ','\nset key outside right top\nset grid\nset xrange [0:%.17g]\n", t_end);
+    /* the same plot width in every panel, whatever the key's width */
+    fprintf(f, "set lmargin at screen 0.08\nset rmargin at screen %s\n", G > 1 ? "0.60" : "0.80");
     fprintf(f, "set multiplot layout 4,1 title ");
     char title[512];
     snprintf(title, sizeof title, "%s: engines against the RK4 reference (h = %.3g s), t = 0 to %g s%s", scene->name,
