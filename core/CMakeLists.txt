@@ -11,6 +11,14 @@ if(UNIX)
   target_link_libraries(emgyro_core PUBLIC m)
 endif()
 emgyro_warnings(emgyro_core)
+# PIC code may not inline one public function into another (ELF semantic
+# interposition): emg_quat_rotate's emg_vec3_cross calls stayed calls, and
+# the torques cost 3x more (benchmarks/: torque total 256 -> 85 ns, RK4
+# step 1387 -> 467 ns). Nobody interposes libemgyro's own symbols, and the
+# results are bit-identical (-std=c11 keeps FP contraction off).
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(emgyro_core PRIVATE -fno-semantic-interposition)
+endif()
 install(TARGETS emgyro_core EXPORT emgyroTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

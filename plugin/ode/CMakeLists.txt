@@ -9,6 +9,10 @@ target_include_directories(emgyro_ode PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(emgyro_ode PUBLIC emgyro_core PkgConfig::ODE)
 emgyro_warnings(emgyro_ode)
+# As in core/: let PIC code inline its own public helpers (apply path speed).
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(emgyro_ode PRIVATE -fno-semantic-interposition)
+endif()
 install(TARGETS emgyro_ode EXPORT emgyroTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
