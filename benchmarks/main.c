@@ -31,6 +31,12 @@
 #ifndef EMGYRO_BENCH_FLAGS
 #define EMGYRO_BENCH_FLAGS "unknown"
 #endif
+#ifndef EMGYRO_BENCH_CXX_FLAGS
+#define EMGYRO_BENCH_CXX_FLAGS "unknown"
+#endif
+#ifndef EMGYRO_BENCH_CXX_COMPILER
+#define EMGYRO_BENCH_CXX_COMPILER "unknown"
+#endif
 #ifndef EMGYRO_BENCH_BUILD_TYPE
 #define EMGYRO_BENCH_BUILD_TYPE "unknown"
 #endif
@@ -163,6 +169,8 @@ static void put_machine(bench_run *run)
     bench_put_str(run, "machine.compiler_version", __VERSION__);
 #endif
     bench_put_str(run, "machine.flags", EMGYRO_BENCH_FLAGS);
+    bench_put_str(run, "machine.cxx_compiler", EMGYRO_BENCH_CXX_COMPILER);
+    bench_put_str(run, "machine.cxx_flags", EMGYRO_BENCH_CXX_FLAGS);
     bench_put_str(run, "machine.build_type", EMGYRO_BENCH_BUILD_TYPE);
     bench_put_str(run, "machine.emgyro_version", emg_version());
     time_t now = time(NULL);
@@ -283,22 +291,41 @@ static int write_markdown(const bench_run *run)
     return bench_close_csv(run, f, "summary.md", 1);
 }
 
+/* Print a JSON string (escaped by cJSON) to f; 0 on success. */
+static int print_json_string(FILE *f, const char *text)
+{
+    cJSON *item = cJSON_CreateString(text);
+    char *quoted = item ? cJSON_PrintUnformatted(item) : NULL;
+    cJSON_Delete(item);
+    if (!quoted) return 1;
+    fputs(quoted, f);
+    cJSON_free(quoted);
+    return 0;
+}
+
+/* summary.json: the flat object, one figure per line, numbers with %.17g
+ * (cJSON's own printer keeps only 15 digits when they read back within its
+ * tolerance). A non-finite number is written as null. */
 static int write_summary(const bench_run *run)
 {
-    char *text = cJSON_Print((const cJSON *)run->summary);
-    if (!text) {
-        fprintf(stderr, "emgyro_bench: out of memory printing the summary\n");
-        return 1;
-    }
     FILE *f = bench_open_csv(run, "summary.json");
-    int failed = 1;
-    if (f) {
-        fputs(text, f);
-        fputc('\n', f);
-        failed = bench_close_csv(run, f, "summary.json", 1);
+    if (!f) return 1;
+    int failed = 0;
+    fputs("{\n", f);
+    for (const cJSON *item = ((const cJSON *)run->summary)->child; item; item = item->next) {
+        fputs("  ", f);
+        failed |= print_json_string(f, item->string);
+        fputs(": ", f);
+        if (cJSON_IsString(item))
+            failed |= print_json_string(f, item->valuestring);
+        else if (isfinite(item->valuedouble))
+            fprintf(f, "%.17g", item->valuedouble);
+        else
+            fputs("null", f);
+        fputs(item->next ? ",\n" : "\n", f);
     }
-    free(text);
-    return failed;
+    fputs("}\n", f);
+    return bench_close_csv(run, f, "summary.json", !failed) | failed;
 }
 
 int main(int argc, char **argv)
