@@ -10,6 +10,11 @@
  * (EMG_ODE_WEIGHT_FORCE). The two are the same force; ODE adds gravity to
  * the same accumulator inside the step.
  *
+ * Reproducibility: "ode" is deterministic. "ode-quick" visits constraint
+ * rows in an order shuffled by ODE's process-wide random generator, so two
+ * runs of the same scene in one process may differ at the 1e-13 level
+ * (tests/ode/test_ode_world.c measures it).
+ *
  * ODE initialization: each instance calls dInitODE2(0) in create and
  * dCloseODE in destroy. ODE 0.16 counts these calls (nested pairs are
  * allowed in its implementation, tested in tests/ode), so instances may

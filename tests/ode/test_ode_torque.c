@@ -114,6 +114,12 @@ static void apply_one(const emg_model *model, emg_ode_weight weight, unsigned ex
     double about_o_world[3] = {tq[0] + rxf[0], tq[1] + rxf[1], tq[2] + rxf[2]};
     emg_quat_rotate_inv(bd.state0.q, about_o_world, ode_about_o_body);
     emg_torque_terms(model, &bd.state0, expect_terms, core_body);
+    /* the adapter's own account of the torque it stands for: the core's, at the body's state */
+    double diag[3], full[3];
+    assert_int_equal(emg_ode_model_torque(set, idx, t, EMG_TERM_ALL, diag, &err), EMG_OK);
+    emg_torque_terms(model, &bd.state0, EMG_TERM_ALL, full);
+    for (int i = 0; i < 3; ++i) EMG_ASSERT_NEAR(diag[i], full[i], 1e-13 * (1.0 + emg_vec3_norm(full)));
+    assert_int_equal(emg_ode_model_torque(set, idx + 1, t, EMG_TERM_ALL, diag, &err), EMG_ERR_INVALID);
     emg_ode_gyros_destroy(set);
     dWorldDestroy(world);
 }

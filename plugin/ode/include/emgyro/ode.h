@@ -156,9 +156,12 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err);
 
 /* The core's torque about O [N m, body axes] that emg_ode_apply stands for
  * at the body's current state, for the terms `terms` (an OR of emg_term):
- * for a fixed gyro exactly emg_torque_terms at (q, w_body, t); for a free
- * gyro the Newtonian term uses the inertia about the centre of mass. Used
- * by tests and diagnostics. EMG_ERR_INVALID for a bad index. */
+ * for a fixed gyro exactly emg_torque_terms at (q, w_body, t). For a free
+ * gyro the Newtonian term is the couple apply adds (inertia about the
+ * centre of mass), and the weight and Lorentz terms are those of a body
+ * turning about O at rest (apply uses the charge's true velocity): a
+ * diagnostic only. EMG_ERR_INVALID for a bad index, EMG_ERR_NONFINITE for
+ * a non-finite body. */
 emg_status emg_ode_model_torque(const emg_ode_gyros *set, int index, double t, unsigned terms,
                                 double torque_body[3], emg_error *err);
 
