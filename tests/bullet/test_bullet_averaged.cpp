@@ -20,11 +20,11 @@ void test_monitor_matches_truth(void **)
     TestGyro g(model, scene.gyros[0].state0, O);
     emg_error err;
     emg_avg_deviation dev;
-    assert_int_equal(emg_bullet_avg_deviation(g.set, g.index, &dev, &err), EMG_ERR_INVALID);
+    assert_int_equal(emg_bullet_monitor_deviation(g.set, g.index, &dev, &err), EMG_ERR_INVALID);
     assert_string_equal(err.field, "monitor");
 
     const double h = 1e-3, t_end = 2.0;
-    assert_int_equal(emg_bullet_avg_start(g.set, g.index, t_end, nullptr, &err), EMG_OK);
+    assert_int_equal(emg_bullet_monitor_start(g.set, g.index, t_end, nullptr, &err), EMG_OK);
     emg_avg avg;
     assert_int_equal(emg_avg_init(&avg, &model, &scene.gyros[0].state0, t_end, &err), EMG_OK);
     emg_state truth = scene.gyros[0].state0;
@@ -34,7 +34,7 @@ void test_monitor_matches_truth(void **)
         assert_int_equal(g.tw.world.stepSimulation(h, 1, h), 1);
         assert_int_equal(emg_rk4_integrate(&model, &truth, h / 16, 16, &err), EMG_OK);
         emg_avg_deviation d_bullet, d_truth;
-        if (emg_bullet_avg_deviation(g.set, g.index, &d_bullet, &err) != EMG_OK) fail_msg("%s", err.message);
+        if (emg_bullet_monitor_deviation(g.set, g.index, &d_bullet, &err) != EMG_OK) fail_msg("%s", err.message);
         assert_int_equal(emg_avg_deviation_eval(&avg, &truth, &d_truth, &err), EMG_OK);
         EMG_ASSERT_NEAR(d_bullet.t, truth.t, 1e-12);
         max_dev = std::fmax(max_dev, std::fabs(d_truth.d_axis));
@@ -47,6 +47,11 @@ void test_monitor_matches_truth(void **)
     assert_true(max_dev > 1e-4);   // the prediction is only O(eps): the deviation is real
     EMG_ASSERT_IN(max_diff, 0.0, 5 * h);
     EMG_ASSERT_IN(max_wdiff, 0.0, 85 * h);
+    assert_non_null(emg_bullet_monitor_predictor(g.set, g.index));
+    assert_int_equal(emg_bullet_monitor_stop(g.set, g.index, &err), EMG_OK);
+    assert_null(emg_bullet_monitor_predictor(g.set, g.index));
+    assert_int_equal(emg_bullet_monitor_deviation(g.set, g.index, &dev, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "monitor");
     emg_scene_free(&scene);
 }
 

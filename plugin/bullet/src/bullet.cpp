@@ -30,7 +30,7 @@ struct Gyro {
     bool applied = false;
     btVector3 saved_force{0, 0, 0};
     btVector3 saved_torque{0, 0, 0};
-    // The averaged predictor's monitor (emg_bullet_avg_start).
+    // The averaged predictor's monitor (emg_bullet_monitor_start).
     bool has_avg = false;
     emg_avg avg{};
 };
@@ -547,16 +547,16 @@ btRigidBody *emg_bullet_body(const emg_bullet_gyros *set, int index)
     return g ? g->body : nullptr;
 }
 
-emg_status emg_bullet_avg_start(emg_bullet_gyros *set, int index, double horizon, const emg_avg_options *opts,
-                                emg_error *err)
+emg_status emg_bullet_monitor_start(emg_bullet_gyros *set, int index, double horizon,
+                                    const emg_avg_options *opts, emg_error *err)
 {
     if (!gyro_at(set, index))
-        return emg_fail(err, EMG_ERR_INVALID, "index", "emg_bullet_avg_start: gyro %d is not attached", index);
+        return emg_fail(err, EMG_ERR_INVALID, "index", "emg_bullet_monitor_start: gyro %d is not attached", index);
     Gyro &g = set->gyros[static_cast<size_t>(index)];
     g.has_avg = false;
     if (!body_state_finite(g.body))
         return emg_fail(err, EMG_ERR_NONFINITE, "body",
-                        "emg_bullet_avg_start: gyro %d's pose or velocity is not finite", index);
+                        "emg_bullet_monitor_start: gyro %d's pose or velocity is not finite", index);
     const emg_state s = body_state(g.body, set->t);
     emg_status st = emg_avg_init_with(&g.avg, &g.model, &s, horizon, opts, err);
     if (st != EMG_OK) return st;
@@ -564,21 +564,35 @@ emg_status emg_bullet_avg_start(emg_bullet_gyros *set, int index, double horizon
     return EMG_OK;
 }
 
-emg_status emg_bullet_avg_deviation(const emg_bullet_gyros *set, int index, emg_avg_deviation *out,
-                                    emg_error *err)
+emg_status emg_bullet_monitor_deviation(const emg_bullet_gyros *set, int index, emg_avg_deviation *out,
+                                        emg_error *err)
 {
     const Gyro *g = gyro_at(set, index);
-    if (!g) return emg_fail(err, EMG_ERR_INVALID, "index", "emg_bullet_avg_deviation: gyro %d is not attached", index);
+    if (!g) return emg_fail(err, EMG_ERR_INVALID, "index", "emg_bullet_monitor_deviation: gyro %d is not attached", index);
     if (!g->has_avg)
         return emg_fail(err, EMG_ERR_INVALID, "monitor",
-                        "emg_bullet_avg_deviation: gyro %d has no averaged monitor (call emg_bullet_avg_start)", index);
-    if (!out) return emg_fail(err, EMG_ERR_INVALID, "out", "emg_bullet_avg_deviation: out is NULL");
+                        "emg_bullet_monitor_deviation: gyro %d has no averaged monitor (call emg_bullet_monitor_start)", index);
+    if (!out) return emg_fail(err, EMG_ERR_INVALID, "out", "emg_bullet_monitor_deviation: out is NULL");
     if (!body_state_finite(g->body))
         return emg_fail(err, EMG_ERR_NONFINITE, "body",
-                        "emg_bullet_avg_deviation: gyro %d's pose or velocity is not finite at t = %.17g s", index,
+                        "emg_bullet_monitor_deviation: gyro %d's pose or velocity is not finite at t = %.17g s", index,
                         set->t);
     const emg_state s = body_state(g->body, set->t);
     return emg_avg_deviation_eval(&g->avg, &s, out, err);
+}
+
+const emg_avg *emg_bullet_monitor_predictor(const emg_bullet_gyros *set, int index)
+{
+    const Gyro *g = gyro_at(set, index);
+    return g && g->has_avg ? &g->avg : nullptr;
+}
+
+emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg_error *err)
+{
+    if (!gyro_at(set, index))
+        return emg_fail(err, EMG_ERR_INVALID, "index", "emg_bullet_monitor_stop: gyro %d is not attached", index);
+    set->gyros[static_cast<size_t>(index)].has_avg = false;
+    return EMG_OK;
 }
 
 emg_status emg_bullet_build_gyro(btDiscreteDynamicsWorld *world, const emg_bullet_build_def *def,

@@ -263,20 +263,30 @@ btRigidBody *emg_bullet_body(const emg_bullet_gyros *set, int index);
 /* Start the averaged predictor's live monitor for gyro `index`: build the
  * predictor (emg_avg_init_with, `opts` NULL for the defaults) from the
  * gyro's current state and the set's time, valid for `horizon` [s] >= 0.
- * Replaces a monitor started before. Returns EMG_ERR_INVALID for a bad
- * index, and otherwise what emg_avg_init_with returns (EMG_ERR_REFUSED,
+ * Mirrors emg_ode_monitor_start (the set keeps the time, so there is no
+ * t0 argument). Replaces a running monitor; no allocation. Returns
+ * EMG_ERR_INVALID for a bad index, EMG_ERR_NONFINITE for a non-finite
+ * body, and otherwise what emg_avg_init_with returns (EMG_ERR_REFUSED,
  * field naming the cause, when the predictor's assumptions fail; the gyro
  * then has no monitor). */
-emg_status emg_bullet_avg_start(emg_bullet_gyros *set, int index, double horizon, const emg_avg_options *opts,
-                                emg_error *err);
+emg_status emg_bullet_monitor_start(emg_bullet_gyros *set, int index, double horizon,
+                                    const emg_avg_options *opts, emg_error *err);
 
 /* The deviation of gyro `index`'s current state (at the set's time) from
  * its averaged prediction (emg_avg_deviation_eval): angles [rad], |w| and
  * w_body [rad/s]. Returns EMG_ERR_INVALID for a bad index or a gyro without
  * a monitor (field "monitor"), or a time outside the predictor's horizon;
  * EMG_ERR_NONFINITE for a non-finite body state. */
-emg_status emg_bullet_avg_deviation(const emg_bullet_gyros *set, int index, emg_avg_deviation *out,
-                                    emg_error *err);
+emg_status emg_bullet_monitor_deviation(const emg_bullet_gyros *set, int index, emg_avg_deviation *out,
+                                        emg_error *err);
+
+/* The predictor of gyro `index`'s running monitor (read-only, owned by the
+ * set, valid until the monitor stops or the gyro is detached), or NULL. */
+const emg_avg *emg_bullet_monitor_predictor(const emg_bullet_gyros *set, int index);
+
+/* Stop gyro `index`'s monitor (nothing if none runs). Returns
+ * EMG_ERR_INVALID for a bad index. Detach stops it too. */
+emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg_error *err);
 
 /* Build the paper's gyro in `world` from def: a body with its origin at the
  * centre of mass O + R (0,0,z_G), mass m and inertia diag(A - m z_G^2,
