@@ -223,6 +223,29 @@ void test_built_body(void **)
     assert_ptr_equal(emg_bullet_body(f.set, index), b);
 }
 
+// A body whose state became non-finite is reported (EMG_ERR_NONFINITE,
+// field "gyros[i]") and skipped; reading it is refused.
+void test_nonfinite_reported(void **)
+{
+    Fixture f;
+    emg_bullet_attach_def ad = f.def();
+    int index;
+    emg_error err;
+    assert_int_equal(emg_bullet_attach(f.set, &ad, &index, &err), EMG_OK);
+    f.tw.world.stepSimulation(1e-3, 1, 1e-3);
+    assert_int_equal(emg_bullet_status(f.set, &err), EMG_OK);
+    f.built.body->setAngularVelocity(btVector3(NAN, 0, 0));
+    f.tw.world.stepSimulation(1e-3, 1, 1e-3);
+    assert_int_equal(emg_bullet_status(f.set, &err), EMG_ERR_NONFINITE);
+    assert_string_equal(err.field, "gyros[0]");
+    std::printf("non-finite: %s\n", err.message);
+    emg_bullet_reading r;
+    assert_int_equal(emg_bullet_read(f.set, index, &r, &err), EMG_ERR_NONFINITE);
+    emg_bullet_clear_status(f.set);
+    f.built.body->setAngularVelocity(btVector3(0, 0, 1));
+    assert_int_equal(emg_bullet_status(f.set, &err), EMG_OK);
+}
+
 }  // namespace
 
 int main(void)
@@ -230,7 +253,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_check_build),     cmocka_unit_test(test_create_refusals),
         cmocka_unit_test(test_attach_refusals), cmocka_unit_test(test_build_refusals),
-        cmocka_unit_test(test_built_body),
+        cmocka_unit_test(test_built_body),      cmocka_unit_test(test_nonfinite_reported),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
