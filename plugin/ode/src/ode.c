@@ -21,6 +21,7 @@ typedef struct ode_gyro {
     int saved_gravity_mode;     /* the body's gravity mode before attach (FORCE mode restores it) */
     double charge_from_com;     /* m: l - z_G, the charge on the body z axis from the centre of mass */
     double inertia_cm[3];       /* kg m^2: (A - m z_G^2, A - m z_G^2, C) */
+    emg_state scratch;          /* the body's state read by the check pass of emg_ode_apply */
     int monitored;              /* 1 while `avg` is a running monitor */
     emg_avg avg;                /* the averaged predictor of the monitor */
 } ode_gyro;
@@ -308,10 +309,9 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
     if (!isfinite(t)) return emg_fail(err, EMG_ERR_INVALID, "t", "emg_ode_apply: t = %g s is not finite", t);
     /* check everything first: all or nothing */
     for (int i = 0; i < set->capacity; ++i) {
-        const ode_gyro *g = &set->gyros[i];
+        ode_gyro *g = &set->gyros[i];
         if (!g->used) continue;
-        emg_state st;
-        if (!body_state(g, t, &st))
+        if (!body_state(g, t, &g->scratch))
             return emg_fail(err, EMG_ERR_NONFINITE, "gyros", "emg_ode_apply: gyro %d's body has a non-finite pose or "
                             "velocity at t = %.17g s", i, t);
         if (g->weight == EMG_ODE_WEIGHT_WORLD_GRAVITY) {
@@ -326,8 +326,7 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
     for (int i = 0; i < set->capacity; ++i) {
         const ode_gyro *g = &set->gyros[i];
         if (!g->used) continue;
-        emg_state st;
-        body_state(g, t, &st);
+        const emg_state st = g->scratch;
         double couple_body[3], couple_world[3];
         couples_body(g, &st, EMG_TERM_ALL, couple_body);
         emg_quat_rotate(st.q, couple_body, couple_world);
