@@ -3,7 +3,8 @@
 # (Debian 12). Installs only what is missing; needs root (or sudo).
 set -euo pipefail
 packages=(build-essential cmake pkg-config libode-dev libccd-dev libbullet-dev
-          libcmocka-dev libcjson-dev gnuplot-nox)
+          libcmocka-dev libcjson-dev gnuplot-nox
+          clang libclang-rt-14-dev valgrind)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
