@@ -238,6 +238,23 @@ static void test_run_paper_spin(void **state)
         EMG_ASSERT_NEAR(c.v[3][4], wz, 1e-9 * wz);
         double wn = sqrt(c.v[3][2] * c.v[3][2] + c.v[3][3] * c.v[3][3] + c.v[3][4] * c.v[3][4]);
         EMG_ASSERT_NEAR(wn, w_end[i], 0.05);
+        /* phi is unwrapped step by step even with rows 100 s apart: it is
+         * the slow phase int wz dt - cos(theta0) (psi - psi0) (PHYSICS.md
+         * section 5, O(eps) accurate) to well within pi, i.e. no lost turn */
+        double C = d->C, I3 = d->I3, wz0 = scene.gyros[0].state0.w_body[2];
+        double int_wz = ws * t + (wz0 - ws) * C / I3 * (1.0 - exp(-I3 * t / C));
+        double phi_slow = scene.gyros[0].euler0[2] + int_wz - cos(scene.gyros[0].euler0[1]) *
+                                                                 (c.v[3][5] - scene.gyros[0].euler0[0]);
+        EMG_ASSERT_NEAR(c.v[3][7], phi_slow, 1.0);
+        /* and it equals the dense run's last row */
+        proc_result dense;
+        run_ok(&dense, (const char *[]){"run", path, "--every", "10", NULL});
+        const char *last = dense.out + strlen(dense.out) - 1;
+        while (last > dense.out && last[-1] != '\n') --last;
+        const char *sparse_last = r.out + strlen(r.out) - 1;
+        while (sparse_last > r.out && sparse_last[-1] != '\n') --sparse_last;
+        assert_string_equal(last, sparse_last);
+        proc_free(&dense);
         free(c.v);
         proc_free(&r);
         emg_scene_free(&scene);

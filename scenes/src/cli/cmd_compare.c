@@ -17,6 +17,7 @@
 extern char **environ;
 
 #define MAX_ENGINES 16
+#define M_PI_VALUE 3.14159265358979323846
 /* Largest number of stored samples (states) of one trajectory. */
 #define MAX_STORED_STATES 40000000L
 
@@ -113,7 +114,7 @@ static double traj_diff(const traj *a, const traj *b)
 typedef struct errors {
     double axis;     /* max |axis_world - axis_ref| (unit vectors; ~ angle, rad) */
     double theta;    /* rad */
-    double psi;      /* rad, both unwrapped */
+    double psi;      /* rad: |psi - psi_ref| reduced modulo 2 pi to [0, pi] */
     double w_norm;   /* rad/s: max ||w| - |w_ref|| */
     double w_body;   /* rad/s: max |w_body - w_body_ref| */
     double d_energy; /* J: max |E - E_ref| */
@@ -146,7 +147,8 @@ static void errors_eval(const emg_scene *scene, const traj *e, const traj *ref, 
             emg_invariants_eval(m, sr, &ir);
             out->axis = fmax(out->axis, emg_vec3_norm(dz));
             out->theta = fmax(out->theta, fabs(pe[1] - pr[1]));
-            out->psi = fmax(out->psi, fabs(pe[0] - pr[0]));
+            /* modulo 2 pi: robust to a wrap that sparse samples miss in one of the two */
+            out->psi = fmax(out->psi, fabs(remainder(pe[0] - pr[0], 2.0 * M_PI_VALUE)));
             out->w_norm = fmax(out->w_norm, fabs(emg_vec3_norm(se->w_body) - emg_vec3_norm(sr->w_body)));
             out->w_body = fmax(out->w_body, emg_vec3_norm(dw));
             out->d_energy = fmax(out->d_energy, fabs(ie.energy - ir.energy));

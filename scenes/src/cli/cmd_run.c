@@ -17,7 +17,7 @@ static void run_help(FILE *f)
             "  t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n"
             "\n"
             "t [s]; w [rad/s] in body axes; z-x-z Euler angles [rad] with psi and phi\n"
-            "continuous (unwrapped, starting from the scene's angles); energy [J],\n"
+            "continuous (unwrapped step by step, starting from the scene's angles); energy [J],\n"
             "axial momentum C wz and p_psi [kg m^2/s] as in PHYSICS.md section 4 (the\n"
             "core's emg_invariants_eval). Every number with %%.17g. FILE defaults to\n"
             "standard output; a file is written to a temporary name and renamed when\n"
@@ -31,15 +31,20 @@ typedef struct run_ctx {
     FILE *f;
     const emg_scene *scene;
     double *prev_euler; /* 3 per gyro */
+    long every;         /* steps between rows */
+    long steps;         /* the last step (always a row) */
 } run_ctx;
 
+/* Called at every step: psi and phi are unwrapped step by step (so they
+ * stay continuous however sparse the rows), a row is written every
+ * `every` steps and at the last. */
 static int on_row(void *ctx_, long step, double t, const emg_state *states, int gyro_count, emg_error *err)
 {
     run_ctx *ctx = ctx_;
-    (void)step;
+    for (int g = 0; g < gyro_count; ++g) cli_euler_unwrapped(&states[g], &ctx->prev_euler[3 * g]);
+    if (step % ctx->every != 0 && step != ctx->steps) return 0;
     for (int g = 0; g < gyro_count; ++g) {
         double *e = &ctx->prev_euler[3 * g];
-        cli_euler_unwrapped(&states[g], e);
         emg_invariants inv;
         emg_invariants_eval(&ctx->scene->gyros[g].model, &states[g], &inv);
         const double *w = states[g].w_body;
@@ -126,7 +131,7 @@ int cli_cmd_run(int argc, char **argv)
         emg_scene_free(&scene);
         return CLI_EXIT_FAILURE;
     }
-    run_ctx ctx = {out.f, &scene, malloc(3 * sizeof(double) * (size_t)scene.gyro_count)};
+    run_ctx ctx = {out.f, &scene, malloc(3 * sizeof(double) * (size_t)scene.gyro_count), every, steps};
     if (!ctx.prev_euler) {
         fprintf(stderr, "emgyro run: out of memory\n");
         cli_out_abort(&out);
@@ -141,7 +146,7 @@ int cli_cmd_run(int argc, char **argv)
     cli_progress_start(&progress, label);
     cli_run_info info;
     emg_error err;
-    emg_status st = cli_run_engine(engine, &scene, dt, steps, every, on_row, &ctx, &progress, &info, &err);
+    emg_status st = cli_run_engine(engine, &scene, dt, steps, 1, on_row, &ctx, &progress, &info, &err);
     cli_progress_end(&progress);
     free(ctx.prev_euler);
     int rc = CLI_EXIT_OK;
