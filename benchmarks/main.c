@@ -59,7 +59,7 @@ static void usage(FILE *f)
             "  --out DIR          folder for the CSV and JSON results (created if missing; its parent must exist)\n"
             "  --smoke            tiny sizes and one repetition: checks that every benchmark runs\n"
             "  --parts LIST       comma-separated subset of core,ode,bullet,precision (default: all)\n"
-            "  --reps N           repetitions per figure after a warm-up, 1..1000 (default 11; smoke 1)\n"
+            "  --reps N           repetitions per figure after a warm-up, 1..1000 (default 15; smoke 1)\n"
             "  --max-gyros N      largest N of the ODE/Bullet sweeps N = 1, 10, ..., 1..100000 (default 10000; smoke 10)\n"
             "  --gyro-steps X     gyro-steps per repetition in the sweeps, 1..1e9 (default 20000; smoke 4)\n"
             "  --scenes DIR       folder with lagrange-top.json and lorentz-strong.json (default %s)\n",
@@ -193,6 +193,22 @@ static double get_or_nan(const bench_run *run, const char *path)
     return bench_get(run, path, &v) ? v : (double)NAN;
 }
 
+/* Issue 7's targets, judged on this run's figures: the plugin's overhead at
+ * most 2 % of dWorldStep at N = 1000, and an RK4 step at least 5 times
+ * cheaper than ODE's step (with the plugin) for the same gyro. */
+static void put_targets(bench_run *run)
+{
+    double pct, ratio;
+    bench_put(run, "targets.plugin_overhead_pct_max", 2.0);
+    bench_put(run, "targets.ode_step_over_rk4_step_min", 5.0);
+    if (bench_get(run, "ode.dWorldStep.N1000.overhead_pct", &pct))
+        bench_put(run, "targets.ode.dWorldStep.N1000.overhead_met", pct <= 2.0 ? 1.0 : 0.0);
+    if (bench_get(run, "ratio.ode_step_over_rk4_step.dWorldStep.N1", &ratio))
+        bench_put(run, "targets.ode.dWorldStep.N1.rk4_ratio_met", ratio >= 5.0 ? 1.0 : 0.0);
+    if (bench_get(run, "ratio.ode_step_over_rk4_step.dWorldStep.N1000", &ratio))
+        bench_put(run, "targets.ode.dWorldStep.N1000.rk4_ratio_met", ratio >= 5.0 ? 1.0 : 0.0);
+}
+
 static const char *str_of(const bench_run *run, const char *path)
 {
     const cJSON *item = cJSON_GetObjectItemCaseSensitive((const cJSON *)run->summary, path);
@@ -288,6 +304,14 @@ static int write_markdown(const bench_run *run)
         double v = get_or_nan(run, ratios[i][0]);
         if (v == v) fprintf(f, "- %s: %.3g (`%s`)\n", ratios[i][1], v, ratios[i][0]);
     }
+    double met = get_or_nan(run, "targets.ode.dWorldStep.N1000.overhead_met");
+    if (met == met)
+        fprintf(f, "- target: plugin overhead <= 2 %% of dWorldStep at N = 1000: %s (%.3g %%)\n", met ? "met" : "NOT met",
+                get_or_nan(run, "ode.dWorldStep.N1000.overhead_pct"));
+    met = get_or_nan(run, "targets.ode.dWorldStep.N1.rk4_ratio_met");
+    if (met == met)
+        fprintf(f, "- target: RK4 step >= 5x cheaper than ODE's step for the same gyro (N = 1): %s (%.3g x)\n",
+                met ? "met" : "NOT met", get_or_nan(run, "ratio.ode_step_over_rk4_step.dWorldStep.N1"));
     return bench_close_csv(run, f, "summary.md", 1);
 }
 
@@ -383,7 +407,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "emgyro_bench: --out '%s' is not a folder\n", cfg.out_dir);
         return 2;
     }
-    if (cfg.reps < 0) cfg.reps = cfg.smoke ? 1 : 11;
+    if (cfg.reps < 0) cfg.reps = cfg.smoke ? 1 : 15;
     if (cfg.max_gyros < 0) cfg.max_gyros = cfg.smoke ? 10 : 10000;
     if (cfg.gyro_steps < 0) cfg.gyro_steps = cfg.smoke ? 4 : 20000;
 
@@ -403,6 +427,7 @@ int main(int argc, char **argv)
     if (parts & PART_ODE) failed |= bench_ode_run(&run);
     if (parts & PART_BULLET) failed |= bench_bullet_run(&run);
     if (parts & PART_PRECISION) failed |= bench_precision_run(&run);
+    put_targets(&run);
     bench_put(&run, "machine.loadavg_1min_end", read_loadavg());
     bench_put(&run, "run.wall_s", (bench_now_ns() - t_start) * 1e-9);
     bench_put(&run, "run.failed", failed);
