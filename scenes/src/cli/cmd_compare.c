@@ -822,7 +822,9 @@ static void converge_help(FILE *f)
             "against an RK4 reference refined from H/2^K until halving changes it by less\n"
             "than TOL (default 1e-10). Per engine and step: the maximum error in the world-\n"
             "frame symmetry axis and in body w [rad/s] (PHYSICS.md section 6), and the\n"
-            "observed order log2(e(h)/e(h/2)) of each. --json prints one JSON document.\n"
+            "observed order log2(e(h)/e(h/2)) of each. Choose H so that the finest errors\n"
+            "stay well above the reference's own error (about TOL/15), or the last orders\n"
+            "measure the reference. --json prints one JSON document.\n"
             "\n"
             "engines:\n");
     cli_print_engines(f);
