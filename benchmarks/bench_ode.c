@@ -13,6 +13,12 @@
  * cost of pair r is (t1 - t0)_on - (t1 - t0)_off, and its overhead is that
  * over the "off" step time (t2 - t1)_off of the same pair. Figures are
  * medians over the pairs, with min and max.
+ *
+ * A third kind of repetition, "lean", applies the same forces with a
+ * benchmark-only reference (lean_apply below: one pass, world frame, ODE's
+ * own rotation matrix, constants folded at set-up) to show what the apply
+ * path can cost; the run checks first that it adds the same forces and
+ * torques as emg_ode_apply (ode.lean_reference.max_rel_diff).
  */
 #include <stdlib.h>
 #include <string.h>
@@ -26,9 +32,71 @@
 #define ODE_H 1e-3             /* s: the step */
 #define ODE_QUICK_ITERATIONS 20 /* dWorldQuickStep iterations (ODE's default) */
 
+/* The benchmark-only reference apply: the same forces as emg_ode_apply for
+ * a fixed gyro with its weight by world gravity and no perturbation,
+ * written for speed. World frame throughout (e_z = the body's symmetry axis,
+ * ODE's rotation matrix column 2):
+ *   dissipative  -I1 (w - wz e_z) + (-I3 wz + tau3) e_z,  wz = w . e_z
+ *   Newtonian    N c x (I_O c) = N (C - A) (e_z . c) (c x e_z)
+ *   Lorentz      Q (v_Q x B) at r_Q = p + (l - z_G) e_z, v_Q = v + w x (r_Q - p). */
+typedef struct lean_gyro {
+    dBodyID body;
+    double I1, I3, tau3;      /* N m s, N m s, N m */
+    double n_c_minus_a;       /* N (C - A) [kg m^2 s^-2] */
+    double dir[3];            /* unit O -> Newtonian centre, world */
+    double q_b[3];            /* Q B [C T], world */
+    double charge_from_com;   /* m: l - z_G along e_z */
+} lean_gyro;
+
+static void lean_init(lean_gyro *g, dBodyID body, const emg_model *model)
+{
+    g->body = body;
+    g->I1 = model->def.I1;
+    g->I3 = model->def.I3;
+    g->tau3 = model->def.tau3;
+    g->n_c_minus_a = model->N * (model->def.C - model->def.A);
+    for (int k = 0; k < 3; ++k) {
+        g->dir[k] = model->newtonian_dir_world[k];
+        g->q_b[k] = model->def.charge * model->field_world[k];
+    }
+    g->charge_from_com = model->def.charge_offset - model->def.com_offset;
+}
+
+/* Returns 0, or 1 if a body's state is not finite (nothing is added for it). */
+static int lean_apply(const lean_gyro *gyros, int n)
+{
+    int bad = 0;
+    for (int i = 0; i < n; ++i) {
+        const lean_gyro *g = &gyros[i];
+        const dReal *R = dBodyGetRotation(g->body), *w = dBodyGetAngularVel(g->body);
+        const dReal *p = dBodyGetPosition(g->body), *v = dBodyGetLinearVel(g->body);
+        const double ez[3] = {R[2], R[6], R[10]};
+        if (!isfinite(w[0] + w[1] + w[2] + p[0] + p[1] + p[2] + v[0] + v[1] + v[2] + ez[0] + ez[1] + ez[2])) {
+            bad = 1;
+            continue;
+        }
+        const double wz = w[0] * ez[0] + w[1] * ez[1] + w[2] * ez[2];
+        const double cz = g->dir[0] * ez[0] + g->dir[1] * ez[1] + g->dir[2] * ez[2];
+        const double c_x_ez[3] = {g->dir[1] * ez[2] - g->dir[2] * ez[1], g->dir[2] * ez[0] - g->dir[0] * ez[2],
+                                  g->dir[0] * ez[1] - g->dir[1] * ez[0]};
+        const double kn = g->n_c_minus_a * cz, axial = -g->I3 * wz + g->tau3;
+        double t[3];
+        for (int k = 0; k < 3; ++k) t[k] = -g->I1 * (w[k] - wz * ez[k]) + axial * ez[k] + kn * c_x_ez[k];
+        dBodyAddTorque(g->body, t[0], t[1], t[2]);
+        const double r[3] = {g->charge_from_com * ez[0], g->charge_from_com * ez[1], g->charge_from_com * ez[2]};
+        const double vq[3] = {v[0] + w[1] * r[2] - w[2] * r[1], v[1] + w[2] * r[0] - w[0] * r[2],
+                              v[2] + w[0] * r[1] - w[1] * r[0]};
+        const double *b = g->q_b;
+        dBodyAddForceAtPos(g->body, vq[1] * b[2] - vq[2] * b[1], vq[2] * b[0] - vq[0] * b[2],
+                           vq[0] * b[1] - vq[1] * b[0], p[0] + r[0], p[1] + r[1], p[2] + r[2]);
+    }
+    return bad;
+}
+
 typedef struct ode_world {
     dWorldID world;
     emg_ode_gyros *set;
+    lean_gyro *lean;          /* n entries, owned: the reference apply's gyros */
     int n;
     double t;
     long long build_bytes, build_allocs;   /* bodies + joints (ODE) */
@@ -45,6 +113,7 @@ static void ode_world_destroy(ode_world *w)
 {
     if (w->set) emg_ode_gyros_destroy(w->set);
     if (w->world) dWorldDestroy(w->world);
+    free(w->lean);
     memset(w, 0, sizeof *w);
 }
 
@@ -94,6 +163,12 @@ static int ode_world_build(ode_world *w, const emg_model *model, int n)
         }
     }
     bench_alloc_counts c2 = bench_alloc_now();
+    w->lean = malloc((size_t)n * sizeof *w->lean);
+    if (!w->lean) {
+        free(bodies);
+        return 1;
+    }
+    for (int i = 0; i < n; ++i) lean_init(&w->lean[i], bodies[i], model);
     free(bodies);
     w->build_bytes = c1.live_bytes - c0.live_bytes;
     w->build_allocs = c1.allocations - c0.allocations;
@@ -102,15 +177,73 @@ static int ode_world_build(ode_world *w, const emg_model *model, int n)
     return 0;
 }
 
-static int ode_rep_run(ode_world *w, int quick, int on, long steps, ode_rep *rep)
+/* |a - b| / |a| for 3-vectors (|a - b| if a = 0). */
+static double rel_diff3(const double *a, const dReal *b)
+{
+    double d2 = 0.0, a2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        d2 += (a[k] - (double)b[k]) * (a[k] - (double)b[k]);
+        a2 += a[k] * a[k];
+    }
+    return a2 > 0.0 ? sqrt(d2 / a2) : sqrt(d2);
+}
+
+/* Check that lean_apply adds what emg_ode_apply adds, at the current state:
+ * *max_rel_diff receives the largest relative difference of a body's force
+ * or torque. Leaves every accumulator at zero. Returns 0, or 1 on failure. */
+static int lean_check(ode_world *w, double *max_rel_diff)
+{
+    emg_error err;
+    double *saved = malloc((size_t)w->n * 6 * sizeof *saved);
+    if (!saved) return 1;
+    for (int i = 0; i < w->n; ++i) {
+        dBodySetForce(w->lean[i].body, 0, 0, 0);
+        dBodySetTorque(w->lean[i].body, 0, 0, 0);
+    }
+    if (emg_ode_apply(w->set, w->t, &err) != EMG_OK) {
+        fprintf(stderr, "emgyro_bench: ode: apply: %s\n", err.message);
+        free(saved);
+        return 1;
+    }
+    for (int i = 0; i < w->n; ++i) {
+        const dReal *f = dBodyGetForce(w->lean[i].body), *t = dBodyGetTorque(w->lean[i].body);
+        for (int k = 0; k < 3; ++k) {
+            saved[6 * i + k] = (double)f[k];
+            saved[6 * i + 3 + k] = (double)t[k];
+        }
+        dBodySetForce(w->lean[i].body, 0, 0, 0);
+        dBodySetTorque(w->lean[i].body, 0, 0, 0);
+    }
+    int failed = lean_apply(w->lean, w->n);
+    double worst = 0.0;
+    for (int i = 0; i < w->n; ++i) {
+        double df = rel_diff3(&saved[6 * i], dBodyGetForce(w->lean[i].body));
+        double dt = rel_diff3(&saved[6 * i + 3], dBodyGetTorque(w->lean[i].body));
+        if (!(df <= worst)) worst = df;
+        if (!(dt <= worst)) worst = dt;
+        dBodySetForce(w->lean[i].body, 0, 0, 0);
+        dBodySetTorque(w->lean[i].body, 0, 0, 0);
+    }
+    free(saved);
+    *max_rel_diff = worst;
+    return failed;
+}
+
+enum { MODE_OFF = 0, MODE_ON = 1, MODE_LEAN = 2 };
+
+static int ode_rep_run(ode_world *w, int quick, int mode, long steps, ode_rep *rep)
 {
     emg_error err;
     memset(rep, 0, sizeof *rep);
     for (long k = 0; k < steps; ++k) {
         bench_alloc_counts c0 = bench_alloc_now();
         double t0 = bench_now_ns();
-        if (on && emg_ode_apply(w->set, w->t, &err) != EMG_OK) {
+        if (mode == MODE_ON && emg_ode_apply(w->set, w->t, &err) != EMG_OK) {
             fprintf(stderr, "emgyro_bench: ode: apply at t = %.17g s: %s\n", w->t, err.message);
+            return 1;
+        }
+        if (mode == MODE_LEAN && lean_apply(w->lean, w->n) != 0) {
+            fprintf(stderr, "emgyro_bench: ode: a body is not finite at t = %.17g s\n", w->t);
             return 1;
         }
         double t1 = bench_now_ns();
@@ -148,36 +281,37 @@ static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *m
         ode_world_destroy(&w);
         return 1;
     }
-    double *v = calloc((size_t)reps * 8, sizeof *v);
+    double *v = calloc((size_t)reps * 10, sizeof *v);
     if (!v) {
         ode_world_destroy(&w);
         return 1;
     }
     double *off_step = v, *on_step = v + reps, *apply = v + 2 * reps, *pct = v + 3 * reps;
     double *off_total = v + 4 * reps, *on_total = v + 5 * reps, *diff_pct = v + 6 * reps;
+    double *lean = v + 7 * reps, *lean_pct = v + 8 * reps;
+    double lean_rel_diff = 0.0;
+    int failed = lean_check(&w, &lean_rel_diff);
     long long apply_allocs = 0, step_allocs = 0;
-    int failed = 0;
+    static const int orders[3][3] = {{MODE_OFF, MODE_ON, MODE_LEAN}, {MODE_ON, MODE_LEAN, MODE_OFF},
+                                     {MODE_LEAN, MODE_OFF, MODE_ON}};
     for (int r = -1; r < reps && !failed; ++r) {
-        ode_rep off, on;
-        int on_first = (r >= 0) && (r % 2 == 1);
-        if (on_first) {
-            failed |= ode_rep_run(&w, quick, 1, steps, &on);
-            failed |= ode_rep_run(&w, quick, 0, steps, &off);
-        } else {
-            failed |= ode_rep_run(&w, quick, 0, steps, &off);
-            failed |= ode_rep_run(&w, quick, 1, steps, &on);
-        }
-        if (r < 0) continue; /* warm-up: ODE sizes its step memory on the first steps */
+        ode_rep res[3];
+        const int *order = orders[r < 0 ? 0 : r % 3];
+        for (int k = 0; k < 3 && !failed; ++k) failed |= ode_rep_run(&w, quick, order[k], steps, &res[order[k]]);
+        if (failed || r < 0) continue; /* warm-up: ODE sizes its step memory on the first steps */
+        const ode_rep *off = &res[MODE_OFF], *on = &res[MODE_ON], *ln = &res[MODE_LEAN];
         const double per = 1.0 / (double)steps;
-        off_step[r] = off.step_ns * per;
-        on_step[r] = on.step_ns * per;
-        apply[r] = (on.apply_ns - off.apply_ns) * per;
+        off_step[r] = off->step_ns * per;
+        on_step[r] = on->step_ns * per;
+        apply[r] = (on->apply_ns - off->apply_ns) * per;
         pct[r] = 100.0 * apply[r] / off_step[r];
-        off_total[r] = (off.apply_ns + off.step_ns) * per;
-        on_total[r] = (on.apply_ns + on.step_ns) * per;
+        lean[r] = (ln->apply_ns - off->apply_ns) * per;
+        lean_pct[r] = 100.0 * lean[r] / off_step[r];
+        off_total[r] = (off->apply_ns + off->step_ns) * per;
+        on_total[r] = (on->apply_ns + on->step_ns) * per;
         diff_pct[r] = 100.0 * (on_total[r] - off_total[r]) / off_total[r];
-        apply_allocs += on.apply_allocs;
-        step_allocs += on.step_allocs + off.step_allocs;
+        apply_allocs += on->apply_allocs;
+        step_allocs += on->step_allocs + off->step_allocs;
     }
     if (failed) {
         free(v);
@@ -188,6 +322,7 @@ static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *m
     bench_stats s_apply = bench_stats_of(apply, reps), s_pct = bench_stats_of(pct, reps);
     bench_stats s_diff = bench_stats_of(diff_pct, reps);
     bench_stats s_off_total = bench_stats_of(off_total, reps), s_on_total = bench_stats_of(on_total, reps);
+    bench_stats s_lean = bench_stats_of(lean, reps), s_lean_pct = bench_stats_of(lean_pct, reps);
     double apply_per_gyro = s_apply.median / (double)n;
     double apply_allocs_per_step = (double)apply_allocs / ((double)reps * (double)steps);
     double step_allocs_per_step = (double)step_allocs / (2.0 * (double)reps * (double)steps);
@@ -206,6 +341,9 @@ static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *m
     bench_putf(run, s_pct.min, "%s.overhead_pct_min", p);
     bench_putf(run, s_pct.max, "%s.overhead_pct_max", p);
     bench_put_statsf(run, s_diff, "%s.total_diff_pct", p);
+    bench_putf(run, s_lean.median / (double)n, "%s.lean_reference_ns_per_gyro", p);
+    bench_put_statsf(run, s_lean_pct, "%s.lean_reference_pct", p);
+    bench_putf(run, lean_rel_diff, "%s.lean_reference_max_rel_diff", p);
     if (alloc_active) {
         bench_putf(run, apply_allocs_per_step, "%s.apply_allocs_per_step", p);
         bench_putf(run, step_allocs_per_step, "%s.step_allocs_per_step", p);
@@ -213,15 +351,18 @@ static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *m
     if (csv)
         fprintf(csv,
                 "%s,%d,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                "%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
                 stepper, n, steps, reps, s_off.median, s_off.min, s_off.max, s_on.median, s_on.min, s_on.max,
                 s_apply.median, s_apply.min, s_apply.max, s_off.median / (double)n, apply_per_gyro, s_pct.median,
                 s_pct.min, s_pct.max, s_diff.median, s_off_total.median, s_on_total.median,
-                alloc_active ? apply_allocs_per_step : NAN, alloc_active ? step_allocs_per_step : NAN);
+                alloc_active ? apply_allocs_per_step : NAN, alloc_active ? step_allocs_per_step : NAN,
+                s_lean.median / (double)n, s_lean_pct.median, lean_rel_diff);
     printf("  %-15s N=%-6d %6ld steps x %2d: step %12.1f ns (%8.1f ns/gyro), apply %10.1f ns (%6.1f ns/gyro), "
            "overhead %6.2f%% [%.2f, %.2f] (on-off totals %+.2f%%), allocs/step in apply %g\n",
            stepper, n, steps, reps, s_off.median, s_off.median / (double)n, s_apply.median, apply_per_gyro,
            s_pct.median, s_pct.min, s_pct.max, s_diff.median, alloc_active ? apply_allocs_per_step : NAN);
+    printf("  %-15s N=%-6d lean reference apply: %6.1f ns/gyro, %6.2f%% of the step (same forces within %.1e)\n", "",
+           n, s_lean.median / (double)n, s_lean_pct.median, lean_rel_diff);
 
     if (!quick && alloc_active) {
         double attach_b = (double)w.attach_bytes / (double)n, attach_a = (double)w.attach_allocs / (double)n;
@@ -273,7 +414,7 @@ int bench_ode_run(bench_run *run)
                      "step_on_ns_median,step_on_ns_min,step_on_ns_max,apply_ns_median,apply_ns_min,apply_ns_max,"
                      "step_off_ns_per_gyro,overhead_ns_per_gyro,overhead_pct,overhead_pct_min,overhead_pct_max,"
                      "total_diff_pct,total_off_ns_median,total_on_ns_median,apply_allocs_per_step,"
-                     "step_allocs_per_step\n");
+                     "step_allocs_per_step,lean_reference_ns_per_gyro,lean_reference_pct,lean_reference_max_rel_diff\n");
     if (mem_csv)
         fprintf(mem_csv, "engine,N,attach_bytes_per_gyro,attach_allocs_per_gyro,engine_bytes_per_gyro,"
                          "engine_allocs_per_gyro,bytes_kept_after_destroy\n");

@@ -270,7 +270,8 @@ static int write_markdown(const bench_run *run)
             if (pct != pct) continue;
             if (!any) {
                 fprintf(f, "\n| engine | N | step (ns/gyro) | plugin (ns/gyro) | overhead %% of the step [min, max] "
-                           "| on-off totals %% | allocations/step in apply |\n|---|---:|---:|---:|---:|---:|---:|\n");
+                           "| on-off totals %% | allocations/step in apply | lean reference apply (ns/gyro, %% of step) "
+                           "|\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
                 any = 1;
             }
             char p[160];
@@ -287,8 +288,14 @@ static int write_markdown(const bench_run *run)
             double df = get_or_nan(run, k);
             snprintf(k, sizeof k, "%s.apply_allocs_per_step", p);
             double al = get_or_nan(run, k);
-            fprintf(f, "| %s | %d | %.1f | %.1f | %.2f [%.2f, %.2f] | %+.2f | %g |\n", engines[e][2], n, step, ov,
-                    pct, mn, mx, df, al);
+            snprintf(k, sizeof k, "%s.lean_reference_ns_per_gyro", p);
+            double lean_ns = get_or_nan(run, k);
+            snprintf(k, sizeof k, "%s.lean_reference_pct", p);
+            double lean_pct = get_or_nan(run, k);
+            char lean_text[64] = "";
+            if (lean_ns == lean_ns) snprintf(lean_text, sizeof lean_text, "%.1f (%.2f %%)", lean_ns, lean_pct);
+            fprintf(f, "| %s | %d | %.1f | %.1f | %.2f [%.2f, %.2f] | %+.2f | %g | %s |\n", engines[e][2], n, step, ov,
+                    pct, mn, mx, df, al, lean_text);
         }
     }
     fprintf(f, "\n");

@@ -3,7 +3,8 @@
  * figure exists and is a finite number with min <= median <= max, that the
  * apply paths allocate nothing per step (counted by the benchmark's malloc
  * hook), that destroying a set gives back every byte its attaches took, that
- * RK4 (fourth order) beats the first-order engines at the same step, and
+ * RK4 (fourth order) beats the first-order engines at the same step, that
+ * the benchmark's reference apply adds the same ODE forces as the adapter, and
  * that bad command lines are refused with exit status 2 and no files. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -204,6 +205,17 @@ static void test_ode_figures(void **state)
     if (!EMGYRO_BENCH_HAVE_ODE_EXPECTED) skip();
     check_engine(r, "ode", "dWorldStep", "ode");
     check_engine(r, "ode", "dWorldQuickStep", NULL);
+    /* the benchmark's hand-written reference apply (world frame, ODE's own
+     * rotation matrix) adds the same forces and torques as emg_ode_apply:
+     * two independent derivations of PHYSICS.md section 2 and 6 */
+    static const char *const cells[] = {"ode.dWorldStep.N1", "ode.dWorldStep.N10", "ode.dWorldQuickStep.N10"};
+    for (size_t i = 0; i < sizeof cells / sizeof cells[0]; ++i) {
+        char k[160];
+        snprintf(k, sizeof k, "%s.lean_reference_max_rel_diff", cells[i]);
+        EMG_ASSERT_IN(num(r, k), 0.0, 1e-12);
+        snprintf(k, sizeof k, "%s.lean_reference_ns_per_gyro", cells[i]);
+        assert_true(isfinite(num(r, k)));
+    }
     assert_true(num(r, "ratio.ode_step_over_rk4_step.dWorldStep.N1") > 0.0);
 }
 
