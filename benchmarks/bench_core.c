@@ -20,6 +20,36 @@ static void torque_none(const emg_model *model, const emg_state *state, double t
     torque_body[2] = 0.0;
 }
 
+/* A benchmark-only reference for emg_torque_total (no user perturbation):
+ * one rotation matrix from q, then the closed forms of PHYSICS.md section 2
+ * in body axes, gamma = R^T Z, c = R^T dir, b = R^T B:
+ *   weight     k (g2, -g1, 0)
+ *   Newtonian  N (C - A) c3 (c2, -c1, 0)          (= N c x (I c), I = diag(A, A, C))
+ *   Lorentz    Q l^2 b3 (wy, -wx, 0)              (= r_Q x Q ((w x r_Q) x b), r_Q = (0, 0, l))
+ *   dissipative (-I1 wx, -I1 wy, -I3 wz + tau3).
+ * It shows what one torque evaluation can cost; the run checks that it
+ * equals emg_torque_total (core.torque.lean_reference_max_rel_diff). */
+static void torque_lean_reference(const emg_model *model, const emg_state *state, double out[3])
+{
+    const double w = state->q[0], x = state->q[1], y = state->q[2], z = state->q[3];
+    /* rows of R^T = columns of R (body to world) */
+    const double c0[3] = {1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y)};
+    const double c1[3] = {2.0 * (x * y - w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + w * x)};
+    const double c2[3] = {2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)};
+    const double *dir = model->newtonian_dir_world, *B = model->field_world;
+    const double g1 = c0[2], g2 = c1[2];
+    const double d1 = c0[0] * dir[0] + c0[1] * dir[1] + c0[2] * dir[2];
+    const double d2 = c1[0] * dir[0] + c1[1] * dir[1] + c1[2] * dir[2];
+    const double d3 = c2[0] * dir[0] + c2[1] * dir[1] + c2[2] * dir[2];
+    const double b3 = c2[0] * B[0] + c2[1] * B[1] + c2[2] * B[2];
+    const double kn = model->N * (model->def.C - model->def.A) * d3;
+    const double l = model->def.charge_offset, kl = model->def.charge * l * l * b3;
+    const double *wb = state->w_body;
+    out[0] = model->k * g2 + kn * d2 + kl * wb[1] - model->def.I1 * wb[0];
+    out[1] = -model->k * g1 - kn * d1 - kl * wb[0] - model->def.I1 * wb[1];
+    out[2] = -model->def.I3 * wb[2] + model->def.tau3;
+}
+
 static void csv_row(FILE *f, const char *figure, const char *unit, bench_stats s, long calls)
 {
     if (f)
@@ -64,7 +94,19 @@ static int bench_torque(bench_run *run, FILE *csv, const emg_model *model, doubl
         {"call_overhead", torque_none},      {"gravity", emg_torque_gravity},
         {"newtonian", emg_torque_newtonian}, {"lorentz", emg_torque_lorentz},
         {"dissipative", emg_torque_dissipative}, {"total", emg_torque_total},
+        {"lean_reference", torque_lean_reference},
     };
+    /* the reference must give emg_torque_total's numbers */
+    double worst = 0.0;
+    for (int i = 0; i < STATE_RING; ++i) {
+        double a[3], b[3];
+        emg_torque_total(model, &ring[i], a);
+        torque_lean_reference(model, &ring[i], b);
+        const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+        double rel = emg_vec3_norm(d) / fmax(emg_vec3_norm(a), 1e-300);
+        if (!(rel <= worst)) worst = rel;
+    }
+    bench_put(run, "core.torque.lean_reference_max_rel_diff", worst);
     long calls = run->config->smoke ? 100 : 200000;
     printf("\n# core: torque evaluation per call (ns), %ld calls x %d reps\n", calls, run->config->reps);
     for (size_t k = 0; k < sizeof terms / sizeof terms[0]; ++k) {
@@ -114,6 +156,15 @@ static int bench_rk4(bench_run *run, FILE *csv, const emg_model *model, double *
     printf("\n# core: one RK4 step of one gyro (every term), h = 1e-3 s, %ld steps x %d reps\n", steps,
            run->config->reps);
     printf("  rk4_step       median %8.2f  min %8.2f  max %8.2f ns\n", s.median, s.min, s.max);
+    /* what the step would cost with the reference torque: RK4 evaluates the torque 4 times */
+    double total, lean;
+    if (bench_get(run, "core.torque.total.ns", &total) && bench_get(run, "core.torque.lean_reference.ns", &lean)) {
+        double est = s.median - 4.0 * (total - lean);
+        bench_put(run, "core.rk4_step.torque_share_pct", 100.0 * 4.0 * total / s.median);
+        bench_put(run, "core.rk4_step.estimated_with_lean_torque_ns", est);
+        printf("  (4 torque evaluations are %.0f%% of the step; with the lean reference torque the step would be "
+               "about %.0f ns)\n", 100.0 * 4.0 * total / s.median, est);
+    }
     return 0;
 }
 

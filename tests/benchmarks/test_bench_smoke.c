@@ -160,6 +160,10 @@ static void test_core_figures(void **state)
         check_stats(r, k);
         assert_true(num(r, k) > 0.0);
     }
+    /* the benchmark's closed-form reference torque equals emg_torque_total
+     * (two independent derivations of PHYSICS.md section 2) */
+    EMG_ASSERT_IN(num(r, "core.torque.lean_reference_max_rel_diff"), 0.0, 1e-12);
+    check_stats(r, "core.torque.lean_reference.ns");
     check_stats(r, "core.rk4_step.ns");
     assert_true(num(r, "core.rk4_step.ns") > 0.0);
     /* the averaged predictor, unless it refused the scene (then it says so) */
