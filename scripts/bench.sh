@@ -22,6 +22,7 @@ done
 
 echo "bench.sh: configuring $build (Release)"
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DEMGYRO_BUILD_BENCHMARKS=ON \
+      -DEMGYRO_WERROR=OFF -DEMGYRO_SANITIZE=OFF \
       -DEMGYRO_BUILD_TESTS=OFF > "$build.configure.log" 2>&1 \
   || { cat "$build.configure.log" >&2; exit 1; }
 echo "bench.sh: building emgyro_bench (-j$jobs)"
