@@ -20,14 +20,15 @@ for tool in cmake gnuplot; do
   fi
 done
 
+mkdir -p "$build"
 echo "bench.sh: configuring $build (Release)"
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DEMGYRO_BUILD_BENCHMARKS=ON \
       -DEMGYRO_WERROR=OFF -DEMGYRO_SANITIZE=OFF \
-      -DEMGYRO_BUILD_TESTS=OFF > "$build.configure.log" 2>&1 \
-  || { cat "$build.configure.log" >&2; exit 1; }
+      -DEMGYRO_BUILD_TESTS=OFF > "$build/bench-configure.log" 2>&1 \
+  || { cat "$build/bench-configure.log" >&2; exit 1; }
 echo "bench.sh: building emgyro_bench (-j$jobs)"
-cmake --build "$build" -j"$jobs" --target emgyro_bench > "$build.build.log" 2>&1 \
-  || { tail -n 40 "$build.build.log" >&2; exit 1; }
+cmake --build "$build" -j"$jobs" --target emgyro_bench > "$build/bench-build.log" 2>&1 \
+  || { tail -n 40 "$build/bench-build.log" >&2; exit 1; }
 
 mkdir -p "$out"
 "$build/bin/emgyro_bench" --out "$out" "$@"
