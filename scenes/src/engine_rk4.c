@@ -9,6 +9,8 @@ typedef struct rk4_instance {
     emg_model *model_store;
     emg_state *states;
     emg_engine_stats stats;
+    double t;                 /* s: time of every state, summed with Kahan compensation */
+    double t_carry;           /* s: the compensation term of that sum */
 } rk4_instance;
 
 static void rk4_destroy(void *instance)
@@ -38,6 +40,7 @@ static emg_status rk4_create(const emg_scene *scene, void **instance_out, emg_er
         self->model_store[i] = scene->gyros[i].model;
         self->states[i] = scene->gyros[i].state0;
     }
+    self->t = scene->gyros[0].state0.t;
     *instance_out = self;
     return EMG_OK;
 }
@@ -56,6 +59,11 @@ static emg_status rk4_step(void *instance, double h, emg_error *err)
             return st;
         }
     }
+    /* compensated time: 3e5 steps of 1e-3 s land on 300 s to the last bit, not ~1e-11 off */
+    double y = h - self->t_carry, t_next = self->t + y;
+    self->t_carry = (t_next - self->t) - y;
+    self->t = t_next;
+    for (int i = 0; i < self->gyro_count; ++i) self->states[i].t = self->t;
     self->stats.steps += 1;
     self->stats.torque_evals += 4L * self->gyro_count;
     return EMG_OK;
