@@ -25,6 +25,20 @@ if(TARGET emgyro)
   emgyro_add_test(rel_test_cli_bad SOURCES test_cli_bad.c LIBS emgyro_core LABELS reliability TIMEOUT 600)
   target_compile_definitions(rel_test_cli_bad PRIVATE _POSIX_C_SOURCE=200809L EMGYRO_BIN="$<TARGET_FILE:emgyro>")
   add_dependencies(rel_test_cli_bad emgyro)
+
+  # The command-line fuzz target as an ordinary program (the command's
+  # sources compiled again with main renamed), replaying its seeds and regressions.
+  file(GLOB rel_cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/cli/*.c)
+  emgyro_add_test(rel_test_replay_cli SOURCES test_fuzz_replay.c fuzz/fuzz_cli.c ${rel_cli_sources}
+                  LIBS emgyro_scenes emgyro_core PkgConfig::CJSON LABELS reliability TIMEOUT 300)
+  set_source_files_properties(${rel_cli_sources} PROPERTIES COMPILE_DEFINITIONS main=emgyro_cli_main)
+  target_include_directories(rel_test_replay_cli PRIVATE ${PROJECT_SOURCE_DIR}/scenes/src/cli)
+  file(GLOB rel_cli_seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_cli/*)
+  list(LENGTH rel_cli_seeds rel_cli_seed_count)
+  target_compile_definitions(rel_test_replay_cli PRIVATE _POSIX_C_SOURCE=200809L
+    EMG_FUZZ_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    REL_SEED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_cli" REL_MIN_SEEDS=${rel_cli_seed_count}
+    REL_REGRESSION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/regressions/fuzz_cli")
 endif()
 
 add_subdirectory(fuzz)

@@ -12,6 +12,8 @@
 #include "emg_test.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+/* Optional in a target; called once before the first input when present. */
+int LLVMFuzzerInitialize(int *argc, char ***argv) __attribute__((weak));
 
 /* Run every regular file of `dir` (one level, names not starting with '.').
  * Returns the number of files run; -1 if the folder cannot be read. */
@@ -58,8 +60,9 @@ static void test_regressions_replay(void **unused)
     assert_true(n >= 1);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (LLVMFuzzerInitialize) LLVMFuzzerInitialize(&argc, &argv);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_seeds_replay),
         cmocka_unit_test(test_regressions_replay),

@@ -36,10 +36,11 @@ else()
   endif()
 endif()
 
-# rel_fuzz_target(name SOURCES ... INCLUDES ... LIBS ... SEEDS dir DICT file MAXLEN n):
+# rel_fuzz_target(name SOURCES ... INCLUDES ... DEFINES ... LIBS ... FLAGS ... SEEDS dir DICT file MAXLEN n):
+# FLAGS are extra libFuzzer options for the smoke test.
 # build `name` with clang + libFuzzer and register the ctest `rel_fuzz_<name>`.
 function(rel_fuzz_target name)
-  cmake_parse_arguments(F "" "SEEDS;DICT;MAXLEN" "SOURCES;INCLUDES;DEFINES;LIBS" ${ARGN})
+  cmake_parse_arguments(F "" "SEEDS;DICT;MAXLEN" "SOURCES;INCLUDES;DEFINES;LIBS;FLAGS" ${ARGN})
   set(test_name rel_${name})
   if(rel_fuzz_reason)
     add_test(NAME ${test_name} COMMAND sh -c "echo 'skipped: ${rel_fuzz_reason}'; exit 77")
@@ -66,7 +67,7 @@ function(rel_fuzz_target name)
   # A fresh working corpus each run (the seeds are read, never written), a
   # fixed seed, bounded runs, input length and time.
   add_test(NAME ${test_name}
-    COMMAND sh -c "rm -rf '${work}' && mkdir -p '${work}' && exec '${out}' -runs=${EMGYRO_FUZZ_RUNS} -seed=1 -max_len=${F_MAXLEN} -timeout=20 -max_total_time=600 -print_final_stats=1 -dict='${F_DICT}' -artifact_prefix='${CMAKE_CURRENT_BINARY_DIR}/crash-${name}-' '${work}' '${F_SEEDS}' '${CMAKE_CURRENT_SOURCE_DIR}/../regressions/${name}'")
+    COMMAND sh -c "rm -rf '${work}' && mkdir -p '${work}' && exec '${out}' -runs=${EMGYRO_FUZZ_RUNS} -seed=1 -max_len=${F_MAXLEN} -timeout=20 -max_total_time=600 -print_final_stats=1 ${F_FLAGS} -dict='${F_DICT}' -artifact_prefix='${CMAKE_CURRENT_BINARY_DIR}/crash-${name}-' '${work}' '${F_SEEDS}' '${CMAKE_CURRENT_SOURCE_DIR}/../regressions/${name}'")
   set_tests_properties(${test_name} PROPERTIES LABELS "reliability;fuzz" TIMEOUT 900
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1")
 endfunction()
@@ -90,3 +91,31 @@ rel_fuzz_target(fuzz_scene_loader
   SEEDS ${REL_SCENE_SEEDS}
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/scene.dict
   MAXLEN 4096)
+
+# The emgyro command line, the whole command in process (main renamed), with
+# the engine registry replaced by step-budgeted wrappers (fuzz_cli.c).
+if(TARGET emgyro)
+  file(GLOB rel_cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/cli/*.c)
+  set(rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/scene.c
+      ${PROJECT_SOURCE_DIR}/scenes/src/engine_rk4.c ${PROJECT_SOURCE_DIR}/scenes/src/engine_averaged.c)
+  set(rel_cli_includes ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/scenes/include
+      ${PROJECT_SOURCE_DIR}/scenes/src/cli ${PROJECT_BINARY_DIR}/scenes/generated ${CJSON_INCLUDE_DIRS})
+  set(rel_cli_defines main=emgyro_cli_main EMG_FUZZ_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  set(rel_cli_libs ${CJSON_LDFLAGS})
+  if(TARGET emgyro_ode)
+    file(GLOB rel_ode_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/plugin/ode/src/*.c)
+    list(APPEND rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/engine_ode.c ${rel_ode_sources})
+    list(APPEND rel_cli_includes ${PROJECT_SOURCE_DIR}/plugin/ode/include ${ODE_INCLUDE_DIRS})
+    list(APPEND rel_cli_defines EMGYRO_HAVE_ODE=1)
+    list(APPEND rel_cli_libs ${ODE_CFLAGS_OTHER} ${ODE_LDFLAGS})
+  endif()
+  rel_fuzz_target(fuzz_cli
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_cli.c ${rel_cli_sources} ${rel_cli_engine_sources} ${rel_core_abs}
+    INCLUDES ${rel_cli_includes}
+    DEFINES ${rel_cli_defines}
+    LIBS ${rel_cli_libs} -lm
+    SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_cli
+    DICT ${CMAKE_CURRENT_SOURCE_DIR}/cli.dict
+    FLAGS -close_fd_mask=3
+    MAXLEN 512)
+endif()
