@@ -24,6 +24,7 @@ typedef struct bench_config {
     const char *scenes_dir;   /* folder holding lagrange-top.json and lorentz-strong.json */
     int smoke;                /* 1: tiny sizes, one repetition: checks that everything runs */
     int reps;                 /* repetitions per figure (after one warm-up), >= 1 */
+    int min_gyros;            /* smallest N of the engine sweeps N = min, 10 min, ... (1 in a full run) */
     int max_gyros;            /* largest N of the engine sweeps (10000 in a full run) */
     double gyro_steps;        /* ODE/Bullet sweeps: about this many gyro-steps per repetition */
 } bench_config;

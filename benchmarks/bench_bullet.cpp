@@ -283,7 +283,7 @@ extern "C" int bench_bullet_run(bench_run *run)
     std::printf("\n# bullet: stepSimulation(h, 1, h), N gyros with point constraints, h = %g s, plugin off/on "
                 "interleaved (%d reps after a warm-up)\n", kBulletH, run->config->reps);
     try {
-        for (int n = 1; n <= run->config->max_gyros && !failed; n *= 10)
+        for (int n = run->config->min_gyros; n <= run->config->max_gyros && !failed; n *= 10)
             failed |= bullet_cell(run, csv, mem_csv, &model, n);
     } catch (const std::bad_alloc &) {
         std::fprintf(stderr, "emgyro_bench: bullet: out of memory\n");

@@ -29,6 +29,9 @@ static void torque_none(const emg_model *model, const emg_state *state, double t
  *   dissipative (-I1 wx, -I1 wy, -I3 wz + tau3).
  * It shows what one torque evaluation can cost; the run checks that it
  * equals emg_torque_total (core.torque.lean_reference_max_rel_diff). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 static void torque_lean_reference(const emg_model *model, const emg_state *state, double out[3])
 {
     const double w = state->q[0], x = state->q[1], y = state->q[2], z = state->q[3];

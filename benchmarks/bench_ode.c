@@ -62,7 +62,11 @@ static void lean_init(lean_gyro *g, dBodyID body, const emg_model *model)
     g->charge_from_com = model->def.charge_offset - model->def.com_offset;
 }
 
-/* Returns 0, or 1 if a body's state is not finite (nothing is added for it). */
+/* Returns 0, or 1 if a body's state is not finite (nothing is added for it).
+ * Never inlined, so that profiles show it apart. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 static int lean_apply(const lean_gyro *gyros, int n)
 {
     int bad = 0;
@@ -421,7 +425,7 @@ int bench_ode_run(bench_run *run)
     printf("\n# ode: per step, N ball-jointed gyros, h = %g s, plugin off/on interleaved (%d reps after a warm-up)\n",
            ODE_H, run->config->reps);
     for (int quick = 0; quick <= 1 && !failed; ++quick)
-        for (int n = 1; n <= run->config->max_gyros && !failed; n *= 10)
+        for (int n = run->config->min_gyros; n <= run->config->max_gyros && !failed; n *= 10)
             failed |= ode_cell(run, csv, mem_csv, &model, quick, n);
 
     /* RK4 against ODE for the same gyro (the benchmark model), same run */

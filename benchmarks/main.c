@@ -61,6 +61,7 @@ static void usage(FILE *f)
             "  --parts LIST       comma-separated subset of core,ode,bullet,precision (default: all)\n"
             "  --reps N           repetitions per figure after a warm-up, 1..1000 (default 15; smoke 1)\n"
             "  --max-gyros N      largest N of the ODE/Bullet sweeps N = 1, 10, ..., 1..100000 (default 10000; smoke 10)\n"
+            "  --gyros N          sweep this one N only, 1..100000 (for profiling)\n"
             "  --gyro-steps X     gyro-steps per repetition in the sweeps, 1..1e9 (default 20000; smoke 4)\n"
             "  --scenes DIR       folder with lagrange-top.json and lorentz-strong.json (default %s)\n",
             EMGYRO_BENCH_SCENES_DIR);
@@ -183,6 +184,7 @@ static void put_machine(bench_run *run)
     bench_put(run, "machine.alloc_hook", bench_alloc_now().active ? 1.0 : 0.0);
     bench_put(run, "config.smoke", run->config->smoke);
     bench_put(run, "config.reps", run->config->reps);
+    bench_put(run, "config.min_gyros", run->config->min_gyros);
     bench_put(run, "config.max_gyros", run->config->max_gyros);
     bench_put(run, "config.gyro_steps", run->config->gyro_steps);
 }
@@ -264,7 +266,7 @@ static int write_markdown(const bench_run *run)
     };
     int any = 0;
     for (size_t e = 0; e < 3; ++e) {
-        for (int n = 1; n <= run->config->max_gyros; n *= 10) {
+        for (int n = run->config->min_gyros; n <= run->config->max_gyros; n *= 10) {
             snprintf(k, sizeof k, "%s.%s.N%d.overhead_pct", engines[e][0], engines[e][1], n);
             double pct = get_or_nan(run, k);
             if (pct != pct) continue;
@@ -361,7 +363,7 @@ static int write_summary(const bench_run *run)
 
 int main(int argc, char **argv)
 {
-    bench_config cfg = {NULL, EMGYRO_BENCH_SCENES_DIR, 0, -1, -1, -1.0};
+    bench_config cfg = {NULL, EMGYRO_BENCH_SCENES_DIR, 0, -1, 1, -1, -1.0};
     int parts = PART_ALL;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
@@ -373,7 +375,7 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--smoke") == 0) {
             cfg.smoke = 1;
         } else if (strcmp(a, "--out") == 0 || strcmp(a, "--parts") == 0 || strcmp(a, "--reps") == 0 ||
-                   strcmp(a, "--max-gyros") == 0 || strcmp(a, "--gyro-steps") == 0 || strcmp(a, "--scenes") == 0) {
+                   strcmp(a, "--max-gyros") == 0 || strcmp(a, "--gyros") == 0 || strcmp(a, "--gyro-steps") == 0 || strcmp(a, "--scenes") == 0) {
             if (!val) {
                 fprintf(stderr, "emgyro_bench: %s needs a value\n", a);
                 usage(stderr);
@@ -390,6 +392,9 @@ int main(int argc, char **argv)
             } else if (strcmp(a, "--max-gyros") == 0) {
                 if (!parse_long(a, val, 1, 100000, &v)) return 2;
                 cfg.max_gyros = (int)v;
+            } else if (strcmp(a, "--gyros") == 0) {
+                if (!parse_long(a, val, 1, 100000, &v)) return 2;
+                cfg.min_gyros = cfg.max_gyros = (int)v;
             } else {
                 if (!parse_long(a, val, 1, 1000000000L, &v)) return 2;
                 cfg.gyro_steps = (double)v;
@@ -412,6 +417,10 @@ int main(int argc, char **argv)
     struct stat sb;
     if (stat(cfg.out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
         fprintf(stderr, "emgyro_bench: --out '%s' is not a folder\n", cfg.out_dir);
+        return 2;
+    }
+    if (cfg.max_gyros >= 0 && cfg.min_gyros > cfg.max_gyros) {
+        fprintf(stderr, "emgyro_bench: --gyros %d is above --max-gyros %d\n", cfg.min_gyros, cfg.max_gyros);
         return 2;
     }
     if (cfg.reps < 0) cfg.reps = cfg.smoke ? 1 : 15;

@@ -2,7 +2,9 @@
 # Build the benchmarks in Release and run them all (issue 7): writes
 # benchmarks/results/*.csv, summary.json (every figure under its dotted
 # path), summary.md (the README table) and precision.png (work against
-# precision, gnuplot pngcairo). About 2-3 minutes on a 2-core machine.
+# precision, gnuplot pngcairo) and profile.txt (instruction counts per call
+# from one callgrind run, when valgrind is installed). About 2-3 minutes on
+# a 2-core machine.
 # Usage: scripts/bench.sh [emgyro_bench options, e.g. --smoke or --parts ode]
 # Build folder: build-bench/ (override with EMGYRO_BENCH_BUILD); results
 # folder: benchmarks/results/ (override with EMGYRO_BENCH_OUT).
@@ -12,6 +14,8 @@ build="${EMGYRO_BENCH_BUILD:-$here/build-bench}"
 out="${EMGYRO_BENCH_OUT:-$here/benchmarks/results}"
 jobs=2
 start=$(date +%s)
+smoke=0
+for arg in "$@"; do [ "$arg" = --smoke ] && smoke=1; done
 
 for tool in cmake gnuplot; do
   if ! command -v "$tool" > /dev/null; then
@@ -41,5 +45,52 @@ if [ -s "$out/precision.csv" ]; then
           "$here/benchmarks/precision.gp"
   mv "$out/precision.png.tmp" "$out/precision.png"
   echo "bench.sh: wrote $out/precision.png"
+fi
+# Where the time goes, in instructions (deterministic, unlike the timings on
+# a shared machine): one callgrind run at N = 100 gyros, the instruction
+# counts per call of the functions that matter, and per gyro for the calls
+# that serve a whole world. Skipped without valgrind, for --smoke, or with
+# EMGYRO_BENCH_PROFILE=0.
+profile_n=100
+if [ "${EMGYRO_BENCH_PROFILE:-1}" != 0 ] && [ "$smoke" = 0 ] && command -v valgrind > /dev/null \
+   && command -v callgrind_annotate > /dev/null; then
+  echo "bench.sh: profiling with callgrind (N = $profile_n)"
+  valgrind --tool=callgrind --callgrind-out-file="$build/bench.callgrind" \
+    "$build/bin/emgyro_bench" --out "$build/profile-results" --parts core,ode,bullet --reps 1 \
+    --gyros "$profile_n" --gyro-steps 2000 > "$build/bench-profile.log" 2>&1 \
+    || { tail -n 20 "$build/bench-profile.log" >&2; exit 1; }
+  {
+    echo "# emgyro_bench under valgrind --tool=callgrind (instructions, Ir), N = $profile_n gyros:"
+    echo "#   $build/bin/emgyro_bench --parts core,ode,bullet --reps 1 --gyros $profile_n --gyro-steps 2000"
+    echo "# Ir_per_call: inclusive instructions per call; Ir_per_gyro: the same over N for calls that serve"
+    echo "# every gyro of a world at once (a step, an apply, a pre/post tick); calls: number of calls."
+    printf '%-58s %14s %14s %10s\n' function Ir_per_call Ir_per_gyro calls
+    callgrind_annotate --inclusive=yes --tree=calling --threshold=100 "$build/bench.callgrind" 2> /dev/null | awk -v n="$profile_n" '
+      /^ *[0-9,]+ .*>   / {
+        ir = $1; gsub(",", "", ir); line = $0
+        if (!match(line, /\(([0-9,]+)x\)/)) next
+        c = substr(line, RSTART + 1, RLENGTH - 3); gsub(",", "", c)
+        f = line; sub(/.*>   +(\?\?\?:)?/, "", f); sub(/ \([0-9,]+x\).*/, "", f); sub(/\(.*/, "", f)
+        tot[f] += ir; cnt[f] += c
+      }
+      END {
+        split("emg_torque_gravity emg_torque_newtonian emg_torque_lorentz emg_torque_dissipative emg_torque_total " \
+              "torque_lean_reference emg_rk4_step emg_rk4_step.part.0 emg_motion_rhs_quat emg_quat_rotate " \
+              "dWorldStep dWorldQuickStep emg_ode_apply lean_apply body_state couples_body " \
+              "btDiscreteDynamicsWorld::stepSimulation emg_bullet_pre_tick emg_bullet_post_tick", want, " ")
+        split("dWorldStep dWorldQuickStep emg_ode_apply lean_apply btDiscreteDynamicsWorld::stepSimulation " \
+              "emg_bullet_pre_tick emg_bullet_post_tick", world, " ")
+        for (i in world) per_world[world[i]] = 1
+        for (i = 1; i in want; ++i) {
+          f = want[i]
+          if (!(f in cnt) || cnt[f] == 0) continue
+          pc = tot[f] / cnt[f]
+          pg = (f in per_world) ? sprintf("%.1f", pc / n) : "-"
+          printf "%-58s %14.1f %14s %10d\n", f, pc, pg, cnt[f]
+        }
+      }'
+  } > "$out/profile.txt.tmp"
+  mv "$out/profile.txt.tmp" "$out/profile.txt"
+  echo "bench.sh: wrote $out/profile.txt"
 fi
 echo "bench.sh: done in $(( $(date +%s) - start )) s (build + run)"
