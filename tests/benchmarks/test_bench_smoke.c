@@ -292,6 +292,8 @@ static void test_bad_command_lines(void **state)
     char *const reps_text[] = {"emgyro_bench", "--reps", "3x", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
     char *const part[] = {"emgyro_bench", "--parts", "core,warp", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
     char *const gyros[] = {"emgyro_bench", "--max-gyros", "1000000", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
+    char *const gyros_order[] = {"emgyro_bench", "--gyros", "100", "--max-gyros", "10", "--out",
+                                 EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
     char *const unknown[] = {"emgyro_bench", "--fast", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
     char *const missing[] = {"emgyro_bench", "--out", NULL};
     char *const bad_dir[] = {"emgyro_bench", "--out", EMGYRO_BENCH_SMOKE_DIR "/no/such/folder", NULL};
@@ -300,6 +302,7 @@ static void test_bad_command_lines(void **state)
     expect_refused(reps_text);
     expect_refused(part);
     expect_refused(gyros);
+    expect_refused(gyros_order);
     expect_refused(unknown);
     expect_refused(missing);
     expect_refused(bad_dir);
