@@ -26,6 +26,13 @@ if(TARGET emgyro)
   target_compile_definitions(rel_test_cli_bad PRIVATE _POSIX_C_SOURCE=200809L EMGYRO_BIN="$<TARGET_FILE:emgyro>")
   add_dependencies(rel_test_cli_bad emgyro)
 
+  # Numeric faults (blow-ups) in the core's RK4 and through the command.
+  emgyro_add_test(rel_test_numeric_faults SOURCES test_numeric_faults.c LIBS emgyro_core LABELS reliability
+                  TIMEOUT 300)
+  target_compile_definitions(rel_test_numeric_faults PRIVATE _POSIX_C_SOURCE=200809L
+    EMGYRO_BIN="$<TARGET_FILE:emgyro>" EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  add_dependencies(rel_test_numeric_faults emgyro)
+
   # The command-line fuzz target as an ordinary program (the command's
   # sources compiled again with main renamed), replaying its seeds and regressions.
   file(GLOB rel_cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/cli/*.c)

@@ -53,7 +53,7 @@ typedef struct rel_buf {
     size_t len, cap;
 } rel_buf;
 
-static void rel_buf_add(rel_buf *b, const char *text)
+static inline void rel_buf_add(rel_buf *b, const char *text)
 {
     size_t n = strlen(text);
     if (b->len + n + 1 > b->cap) {
@@ -70,7 +70,7 @@ static void rel_buf_add(rel_buf *b, const char *text)
 
 /* Members of one object: the defaults with `key` set to `value` (NULL
  * value: removed; a key not among the defaults: added at the end). */
-static void rel_members(rel_buf *b, const rel_kv *defaults, const char *key, const char *value)
+static inline void rel_members(rel_buf *b, const rel_kv *defaults, const char *key, const char *value)
 {
     int first = 1, found = 0;
     for (const rel_kv *kv = defaults; kv->key; ++kv) {
@@ -96,7 +96,7 @@ static void rel_members(rel_buf *b, const rel_kv *defaults, const char *key, con
 
 /* The scene text for (where, key, value); malloc'd, the caller frees.
  * For REL_TOP with key "gyros", `value` replaces the whole gyros array. */
-static char *rel_scene_text(rel_where where, const char *key, const char *value)
+static inline char *rel_scene_text(rel_where where, const char *key, const char *value)
 {
     rel_buf b = {0};
     if (where == REL_RAW) {

@@ -26,19 +26,19 @@ typedef struct rel_result {
 } rel_result;
 
 /* out = "a/b"; aborts if it does not fit (test paths are short). */
-static void rel_join(char *out, size_t size, const char *a, const char *b)
+static inline void rel_join(char *out, size_t size, const char *a, const char *b)
 {
     int n = snprintf(out, size, "%s/%s", a, b);
     if (n < 0 || (size_t)n >= size) abort();
 }
 
-static void rel_sleep_ms(long ms)
+static inline void rel_sleep_ms(long ms)
 {
     struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
     nanosleep(&ts, NULL);
 }
 
-static char *rel_slurp(const char *path)
+static inline char *rel_slurp(const char *path)
 {
     FILE *f = fopen(path, "rb");
     if (!f) return calloc(1, 1);
@@ -56,7 +56,7 @@ static char *rel_slurp(const char *path)
 
 /* The child, started by rel_start: argv[0] is the program. `cwd` is its
  * working folder; its stdout/stderr go to `cap_dir`/out and /err. */
-static pid_t rel_start(char *const argv[], const char *cwd, const char *cap_dir)
+static inline pid_t rel_start(char *const argv[], const char *cwd, const char *cap_dir)
 {
     char out_path[4200], err_path[4200];
     rel_join(out_path, sizeof out_path, cap_dir, "out");
@@ -74,7 +74,7 @@ static pid_t rel_start(char *const argv[], const char *cwd, const char *cap_dir)
 }
 
 /* Wait for `pid` up to `limit_s` seconds (then SIGKILL) and collect. */
-static rel_result rel_wait(pid_t pid, double limit_s, const char *cap_dir)
+static inline rel_result rel_wait(pid_t pid, double limit_s, const char *cap_dir)
 {
     rel_result r;
     memset(&r, 0, sizeof r);
@@ -110,7 +110,7 @@ static rel_result rel_wait(pid_t pid, double limit_s, const char *cap_dir)
     return r;
 }
 
-static void rel_result_free(rel_result *r)
+static inline void rel_result_free(rel_result *r)
 {
     free(r->out);
     free(r->err);
@@ -119,7 +119,7 @@ static void rel_result_free(rel_result *r)
 
 /* Make sanitizer failures of the child recognisable by exit status (the
  * default, 1, is also the command's "run failed" status). */
-static void rel_sanitizer_exit_codes(void)
+static inline void rel_sanitizer_exit_codes(void)
 {
     static const struct { const char *var; const char *add; } opts[] = {
         {"ASAN_OPTIONS", "exitcode=86"}, {"UBSAN_OPTIONS", "exitcode=87"}, {"LSAN_OPTIONS", "exitcode=88"}};
@@ -132,7 +132,7 @@ static void rel_sanitizer_exit_codes(void)
 }
 
 /* 1 when the child's stderr shows a sanitizer report. */
-static int rel_sanitizer_report(const char *err)
+static inline int rel_sanitizer_report(const char *err)
 {
     return strstr(err, "Sanitizer") != NULL || strstr(err, "runtime error:") != NULL;
 }

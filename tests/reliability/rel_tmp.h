@@ -14,7 +14,7 @@
 
 /* Create a fresh temp folder into out[size] ("/tmp/emgyro-rel-XXXXXX", or
  * under $TMPDIR). Returns 0 or -1. */
-static int rel_tmpdir(char *out, size_t size)
+static inline int rel_tmpdir(char *out, size_t size)
 {
     const char *base = getenv("TMPDIR");
     if (!base || !base[0]) base = "/tmp";
@@ -23,7 +23,7 @@ static int rel_tmpdir(char *out, size_t size)
 }
 
 /* Remove the files in `dir` (one level) and the folder itself. */
-static void rel_rmdir(const char *dir)
+static inline void rel_rmdir(const char *dir)
 {
     DIR *d = opendir(dir);
     if (d) {
@@ -31,7 +31,8 @@ static void rel_rmdir(const char *dir)
         char p[4096];
         while ((e = readdir(d)) != NULL) {
             if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
-            snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+            int n = snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+            if (n < 0 || (size_t)n >= sizeof p) continue;
             struct stat sb;
             if (lstat(p, &sb) == 0 && S_ISDIR(sb.st_mode)) {
                 rel_rmdir(p);
@@ -45,7 +46,7 @@ static void rel_rmdir(const char *dir)
 }
 
 /* Write `len` bytes of `text` to `path`. Returns 0 or -1. */
-static int rel_write_file(const char *path, const char *text, size_t len)
+static inline int rel_write_file(const char *path, const char *text, size_t len)
 {
     FILE *f = fopen(path, "wb");
     if (!f) return -1;
@@ -55,7 +56,7 @@ static int rel_write_file(const char *path, const char *text, size_t len)
 
 /* 10^6 gyros: {"gyros": [{}, {}, ...]} (3 MB, under the file size limit,
  * so the gyro count is what is refused). malloc'd. */
-static char *rel_many_gyros_text(size_t *len_out)
+static inline char *rel_many_gyros_text(size_t *len_out)
 {
     const size_t count = 1000000;
     size_t cap = 32 + 3 * count;
@@ -73,7 +74,7 @@ static char *rel_many_gyros_text(size_t *len_out)
 }
 
 /* {"gyros": [[[[ ... ]]]]} nested `depth` deep. malloc'd. */
-static char *rel_deep_text(size_t depth, size_t *len_out)
+static inline char *rel_deep_text(size_t depth, size_t *len_out)
 {
     size_t cap = 16 + 2 * depth;
     char *s = malloc(cap);
@@ -89,7 +90,7 @@ static char *rel_deep_text(size_t depth, size_t *len_out)
 
 /* A 100 MB file at `path`: the valid test scene followed by spaces (valid
  * JSON, only too large). Written in 1 MB blocks. Returns 0 or -1. */
-static int rel_write_huge_file(const char *path)
+static inline int rel_write_huge_file(const char *path)
 {
     FILE *f = fopen(path, "wb");
     if (!f) return -1;

@@ -17,8 +17,11 @@ extern "C" {
 
 /* Advance `state` by one step h [s] (h > 0, finite). Returns
  * EMG_ERR_INVALID for a bad h, EMG_ERR_NONFINITE (field "state", message
- * naming the time) if the new state is not finite, leaving `state` as it
- * was before the step; EMG_OK otherwise. */
+ * naming the time) if the new state is not finite or the step blew up
+ * (the kinetic energy rose more than 10 times what the model's torques can
+ * give in one step: h beyond RK4's stability limit; not checked when the
+ * model has a user perturbation), leaving `state` as it was before the
+ * step; EMG_OK otherwise. */
 emg_status emg_rk4_step(const emg_model *model, emg_state *state, double h, emg_error *err);
 
 /* Take `steps` steps of size h [s]. Stops at the first failing step, with

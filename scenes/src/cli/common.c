@@ -140,6 +140,12 @@ static void cleanup_on_signal(int sig)
 {
     for (int i = 0; i < CLEANUP_SLOTS; ++i)
         if (g_cleanup[i].used) unlink(g_cleanup[i].path);
+    /* say why the command stops (write(2) is async-signal-safe) */
+    const char *msg = sig == SIGINT    ? "emgyro: interrupted (SIGINT): stopped, no partial output file left\n"
+                      : sig == SIGTERM ? "emgyro: terminated (SIGTERM): stopped, no partial output file left\n"
+                                       : "emgyro: hung up (SIGHUP): stopped, no partial output file left\n";
+    ssize_t written = write(STDERR_FILENO, msg, strlen(msg));
+    (void)written;
     signal(sig, SIG_DFL);
     raise(sig);
 }
@@ -337,15 +343,46 @@ static int state_finite(const emg_state *s)
     return 1;
 }
 
-static emg_status read_all(const emg_engine *engine, void *inst, int gyro_count, double t, emg_state *states,
-                           emg_error *err)
+/* Kinetic energy (A (wx^2 + wy^2) + C wz^2) / 2 [J] of a state. */
+static double kinetic_energy(const emg_model *m, const emg_state *s)
 {
-    for (int g = 0; g < gyro_count; ++g) {
+    const double *w = s->w_body;
+    return 0.5 * (m->def.A * (w[0] * w[0] + w[1] * w[1]) + m->def.C * w[2] * w[2]);
+}
+
+/* The most kinetic energy [J] gyro `g` of `scene` can have at time t: the
+ * Lorentz torque does no work, damping only removes energy, the potential
+ * V (weight, Newtonian term) stays within +-Vmax = |k| + |N (C-A)|/2, and
+ * the axial torque tau3 does work tau3 wz with |wz| <= |wz0| + |tau3| t / C,
+ * so T(t) <= T0 + 2 Vmax + |tau3| t (|wz0| + |tau3| t / C). */
+static double kinetic_energy_bound(const emg_scene_gyro *g, double t)
+{
+    const emg_model *m = &g->model;
+    double vmax = fabs(m->k) + 0.5 * fabs(m->N * (m->def.C - m->def.A));
+    double tau3 = fabs(m->def.tau3), wz0 = fabs(g->state0.w_body[2]);
+    return kinetic_energy(m, &g->state0) + 2.0 * vmax + tau3 * t * (wz0 + tau3 * t / m->def.C);
+}
+
+static emg_status read_all(const emg_engine *engine, void *inst, const emg_scene *scene, double t,
+                           emg_state *states, emg_error *err)
+{
+    for (int g = 0; g < scene->gyro_count; ++g) {
         emg_status st = engine->read(inst, g, &states[g], err);
         if (st != EMG_OK) return st;
         if (!state_finite(&states[g]))
             return emg_fail(err, EMG_ERR_NONFINITE, "state", "%s: gyro %d has a non-finite state at t = %.17g s",
                             engine->name, g, t);
+        /* a blow-up: the kinetic energy an order of magnitude above what the
+         * torques can give (the floor keeps a gyro at rest from tripping on
+         * round-off) */
+        const emg_model *m = &scene->gyros[g].model;
+        double T = kinetic_energy(m, &states[g]);
+        double bound = kinetic_energy_bound(&scene->gyros[g], t);
+        if (T > 10.0 * bound + 1e-9 * (m->def.A + m->def.C))
+            return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                            "%s: gyro %d blew up at t = %.17g s: kinetic energy %.3g J, more than 10 times the %.3g J "
+                            "its torques can give (|w| = %.3g rad/s; a step too large for this engine?)",
+                            engine->name, g, t, T, bound, emg_vec3_norm(states[g].w_body));
     }
     return EMG_OK;
 }
@@ -368,7 +405,7 @@ emg_status cli_run_engine(const emg_engine *engine, const emg_scene *scene, doub
     }
     info->created = 1;
     double t0 = cli_now_s();
-    st = read_all(engine, inst, n, 0.0, states, err);
+    st = read_all(engine, inst, scene, 0.0, states, err);
     if (st == EMG_OK && on_sample && on_sample(ctx, 0, 0.0, states, n, err) != 0) st = EMG_ERR_INVALID;
     for (long k = 1; st == EMG_OK && k <= steps; ++k) {
         st = engine->step(inst, h, err);
@@ -376,7 +413,7 @@ emg_status cli_run_engine(const emg_engine *engine, const emg_scene *scene, doub
         info->steps_done = k;
         if (k % sample_every == 0 || k == steps) {
             double t = (double)k * h;
-            st = read_all(engine, inst, n, t, states, err);
+            st = read_all(engine, inst, scene, t, states, err);
             if (st != EMG_OK) break;
             if (on_sample && on_sample(ctx, k, t, states, n, err) != 0) {
                 st = EMG_ERR_INVALID;
