@@ -33,6 +33,12 @@ if(TARGET emgyro)
     EMGYRO_BIN="$<TARGET_FILE:emgyro>" EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
   add_dependencies(rel_test_numeric_faults emgyro)
 
+  # SIGINT / SIGTERM during a long run: a message, no file left.
+  emgyro_add_test(rel_test_signals SOURCES test_signals.c LIBS emgyro_core LABELS reliability TIMEOUT 300)
+  target_compile_definitions(rel_test_signals PRIVATE _POSIX_C_SOURCE=200809L
+    EMGYRO_BIN="$<TARGET_FILE:emgyro>" EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  add_dependencies(rel_test_signals emgyro)
+
   # The command-line fuzz target as an ordinary program (the command's
   # sources compiled again with main renamed), replaying its seeds and regressions.
   file(GLOB rel_cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/cli/*.c)

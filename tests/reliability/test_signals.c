@@ -1,0 +1,107 @@
+/* SIGINT and SIGTERM during a long run: the command stops with a message
+ * saying why, dies of that signal (the shell convention: status 128 + n),
+ * and leaves no output file under any name (neither the final name nor the
+ * temporary one). Checked for `run --csv` (interrupted while it writes the
+ * CSV) and `compare --plot` (interrupted while it computes, before its CSV
+ * and PNG are written), each signal. */
+#include <dirent.h>
+#include <string.h>
+#include "emg_test.h"
+#include "rel_spawn.h"
+#include "rel_tmp.h"
+
+#ifndef EMGYRO_BIN
+#error "EMGYRO_BIN: the path of the emgyro binary"
+#endif
+
+/* Number of names in `dir` (not "." or ".."). */
+static int count_files(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d) return -1;
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL)
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) ++n;
+    closedir(d);
+    return n;
+}
+
+static void print_files(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d) return;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL)
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) print_error("  left: %s/%s\n", dir, e->d_name);
+    closedir(d);
+}
+
+/* Start `argv` with outputs in `out_dir`; when `wait_for_file`, wait until
+ * the command has created its temporary output there (run: it is then
+ * inside the long run), else give it 300 ms (compare: it is then computing
+ * its reference, its outputs come at the end); send `sig`; check. */
+static void interrupt_and_check(char **argv, const char *out_dir, const char *cap_dir, int sig, const char *needle,
+                                int wait_for_file)
+{
+    pid_t pid = rel_start(argv, out_dir, cap_dir);
+    assert_true(pid > 0);
+    if (wait_for_file) {
+        int waited_ms = 0;
+        while (count_files(out_dir) == 0 && waited_ms < 60000) {
+            rel_sleep_ms(2);
+            waited_ms += 2;
+        }
+        assert_true(count_files(out_dir) > 0); /* the temporary output exists: the run is under way */
+    }
+    rel_sleep_ms(wait_for_file ? 100 : 300);
+    assert_int_equal(kill(pid, sig), 0);
+    rel_result r = rel_wait(pid, 60.0, cap_dir);
+    print_message("%s, signal %d: %s", argv[1], sig, r.err);
+    if (!r.signaled || r.term_signal != sig)
+        fail_msg("expected death by signal %d, got exited=%d status=%d signaled=%d sig=%d", sig, r.exited,
+                 r.exit_status, r.signaled, r.term_signal);
+    assert_non_null(strstr(r.err, needle));
+    assert_false(rel_sanitizer_report(r.err));
+    if (count_files(out_dir) != 0) {
+        print_files(out_dir);
+        fail_msg("files left after signal %d", sig);
+    }
+    rel_result_free(&r);
+}
+
+static void test_signals_leave_no_file(void **unused)
+{
+    (void)unused;
+    char dir[4096], out_dir[4200], cap_dir[4200], csv[4300], png[4300];
+    assert_int_equal(rel_tmpdir(dir, sizeof dir), 0);
+    rel_join(out_dir, sizeof out_dir, dir, "out");
+    rel_join(cap_dir, sizeof cap_dir, dir, "cap");
+    assert_int_equal(mkdir(out_dir, 0755), 0);
+    assert_int_equal(mkdir(cap_dir, 0755), 0);
+    rel_join(csv, sizeof csv, out_dir, "states.csv");
+    rel_join(png, sizeof png, out_dir, "plot.png");
+    char scene[1024];
+    snprintf(scene, sizeof scene, "%s/paper-fig3.json", EMGYRO_SCENES_DIR);
+    static const struct { int sig; const char *needle; } sigs[] = {
+        {SIGINT, "emgyro: interrupted (SIGINT)"},
+        {SIGTERM, "emgyro: terminated (SIGTERM)"},
+    };
+    for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; ++i) {
+        /* 300 s at 1e-4 s: 3e6 RK4 steps, seconds of work */
+        char *run_argv[] = {EMGYRO_BIN, "run", scene, "--engine", "rk4", "--dt", "1e-4", "--csv", csv, NULL};
+        interrupt_and_check(run_argv, out_dir, cap_dir, sigs[i].sig, sigs[i].needle, 1);
+        char *cmp_argv[] = {EMGYRO_BIN, "compare", scene, "--engines", "rk4,ode", "--dt", "1e-4", "--every", "1000",
+                            "--plot", png, NULL};
+        interrupt_and_check(cmp_argv, out_dir, cap_dir, sigs[i].sig, sigs[i].needle, 0);
+    }
+    rel_rmdir(dir);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_signals_leave_no_file),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
