@@ -189,6 +189,12 @@ int cli_out_open(cli_out *out, const char *path)
         fprintf(stderr, "emgyro: cannot write \"%s\": empty or too long a path\n", path);
         return -1;
     }
+    struct stat existing;
+    if (stat(path, &existing) == 0 && S_ISDIR(existing.st_mode)) {
+        /* the rename at the end would fail: say so before any work */
+        fprintf(stderr, "emgyro: cannot write %s: Is a directory (give a file name)\n", path);
+        return -1;
+    }
     snprintf(out->path, sizeof out->path, "%s", path);
     snprintf(out->tmp_path, sizeof out->tmp_path, "%s.tmp-XXXXXX", path);
     int fd = mkstemp(out->tmp_path);
