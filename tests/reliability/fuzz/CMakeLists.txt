@@ -37,10 +37,14 @@ else()
 endif()
 
 # rel_fuzz_target(name SOURCES ... INCLUDES ... DEFINES ... LIBS ... FLAGS ... SEEDS dir DICT file MAXLEN n):
-# FLAGS are extra libFuzzer options for the smoke test.
+# FLAGS are extra libFuzzer options for the smoke test; RUNS its executions
+# (default EMGYRO_FUZZ_RUNS).
 # build `name` with clang + libFuzzer and register the ctest `rel_fuzz_<name>`.
 function(rel_fuzz_target name)
-  cmake_parse_arguments(F "" "SEEDS;DICT;MAXLEN" "SOURCES;INCLUDES;DEFINES;LIBS;FLAGS" ${ARGN})
+  cmake_parse_arguments(F "" "SEEDS;DICT;MAXLEN;RUNS" "SOURCES;INCLUDES;DEFINES;LIBS;FLAGS" ${ARGN})
+  if(NOT F_RUNS)
+    set(F_RUNS ${EMGYRO_FUZZ_RUNS})
+  endif()
   set(test_name rel_${name})
   if(rel_fuzz_reason)
     add_test(NAME ${test_name} COMMAND sh -c "echo 'skipped: ${rel_fuzz_reason}'; exit 77")
@@ -67,7 +71,7 @@ function(rel_fuzz_target name)
   # A fresh working corpus each run (the seeds are read, never written), a
   # fixed seed, bounded runs, input length and time.
   add_test(NAME ${test_name}
-    COMMAND sh -c "rm -rf '${work}' && mkdir -p '${work}' && exec '${out}' -runs=${EMGYRO_FUZZ_RUNS} -seed=1 -max_len=${F_MAXLEN} -timeout=20 -max_total_time=600 -print_final_stats=1 ${F_FLAGS} -dict='${F_DICT}' -artifact_prefix='${CMAKE_CURRENT_BINARY_DIR}/crash-${name}-' '${work}' '${F_SEEDS}' '${CMAKE_CURRENT_SOURCE_DIR}/../regressions/${name}'")
+    COMMAND sh -c "rm -rf '${work}' && mkdir -p '${work}' && exec '${out}' -runs=${F_RUNS} -seed=1 -max_len=${F_MAXLEN} -timeout=20 -max_total_time=600 -print_final_stats=1 ${F_FLAGS} -dict='${F_DICT}' -artifact_prefix='${CMAKE_CURRENT_BINARY_DIR}/crash-${name}-' '${work}' '${F_SEEDS}' '${CMAKE_CURRENT_SOURCE_DIR}/../regressions/${name}'")
   set_tests_properties(${test_name} PROPERTIES LABELS "reliability;fuzz" TIMEOUT 900
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1")
 endfunction()
@@ -83,6 +87,8 @@ foreach(s ${rel_core_sources})
   endif()
 endforeach()
 
+# The loader is fast (about 60000 inputs/s): ten times the runs.
+math(EXPR rel_scene_runs "${EMGYRO_FUZZ_RUNS} * 10")
 rel_fuzz_target(fuzz_scene_loader
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene_loader.c ${PROJECT_SOURCE_DIR}/scenes/src/scene.c ${rel_core_abs}
   INCLUDES ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/scenes/include
@@ -90,6 +96,7 @@ rel_fuzz_target(fuzz_scene_loader
   LIBS ${CJSON_LDFLAGS} -lm
   SEEDS ${REL_SCENE_SEEDS}
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/scene.dict
+  RUNS ${rel_scene_runs}
   MAXLEN 4096)
 
 # The emgyro command line, the whole command in process (main renamed), with
