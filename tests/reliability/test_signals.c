@@ -39,7 +39,7 @@ static void print_files(const char *dir)
 
 /* Start `argv` with outputs in `out_dir`; when `wait_for_file`, wait until
  * the command has created its temporary output there (run: it is then
- * inside the long run), else give it 300 ms (compare: it is then computing
+ * inside the long run), else give it 500 ms (compare: it is then computing
  * its reference, its outputs come at the end); send `sig`; check. */
 static void interrupt_and_check(char **argv, const char *out_dir, const char *cap_dir, int sig, const char *needle,
                                 int wait_for_file)
@@ -54,7 +54,7 @@ static void interrupt_and_check(char **argv, const char *out_dir, const char *ca
         }
         assert_true(count_files(out_dir) > 0); /* the temporary output exists: the run is under way */
     }
-    rel_sleep_ms(wait_for_file ? 100 : 300);
+    rel_sleep_ms(wait_for_file ? 100 : 500);
     assert_int_equal(kill(pid, sig), 0);
     rel_result r = rel_wait(pid, 60.0, cap_dir);
     print_message("%s, signal %d: %s", argv[1], sig, r.err);
