@@ -15,7 +15,8 @@ if(NOT EMGYRO_FUZZ)
 elseif(NOT EMGYRO_FUZZ_CC)
   set(rel_fuzz_reason "no clang found (install clang and libclang-rt-14-dev)")
 else()
-  if(NOT DEFINED EMGYRO_FUZZ_CC_WORKS OR NOT EMGYRO_FUZZ_CC_WORKS_FOR STREQUAL EMGYRO_FUZZ_CC)
+  # probed once when it works; again at every configure while it does not
+  if(NOT EMGYRO_FUZZ_CC_WORKS OR NOT EMGYRO_FUZZ_CC_WORKS_FOR STREQUAL EMGYRO_FUZZ_CC)
     set(probe_dir ${CMAKE_CURRENT_BINARY_DIR}/probe)
     file(MAKE_DIRECTORY ${probe_dir})
     file(WRITE ${probe_dir}/probe.c
