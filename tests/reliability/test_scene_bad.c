@@ -173,6 +173,55 @@ static void test_bad_scene_text_from_file(void **unused)
     rel_rmdir(dir);
 }
 
+/* The gyro limit is exact: EMG_SCENE_MAX_GYROS gyros load, one more is refused. */
+static void test_gyro_limit_is_exact(void **unused)
+{
+    (void)unused;
+    for (int extra = 0; extra <= 1; ++extra) {
+        int count = EMG_SCENE_MAX_GYROS + extra;
+        rel_buf b = {0};
+        rel_buf_add(&b, "{\"gyros\": [");
+        for (int i = 0; i < count; ++i) {
+            if (i) rel_buf_add(&b, ", ");
+            rel_buf_add(&b, "{\"A\": 1, \"C\": 1.5, \"mass\": 1}");
+        }
+        rel_buf_add(&b, "]}");
+        emg_scene scene;
+        emg_error err;
+        emg_status st = emg_scene_load_string(b.s, b.len, "limit.json", &scene, &err);
+        free(b.s);
+        if (extra == 0) {
+            if (st != EMG_OK) fail_msg("%d gyros refused: %s", count, err.message);
+            assert_int_equal(scene.gyro_count, EMG_SCENE_MAX_GYROS);
+            assert_true(scene.gyros[count - 1].model.def.C == 1.5);
+        } else {
+            assert_int_equal(st, EMG_ERR_INVALID);
+            assert_non_null(strstr(err.message, "100001 gyros (allowed: 1 to 100000)"));
+            assert_empty(&scene);
+        }
+        emg_scene_free(&scene);
+    }
+}
+
+/* Every loader row again with err = NULL (allowed by the API): the same
+ * status, no crash. */
+static void test_bad_scene_texts_without_error_record(void **unused)
+{
+    (void)unused;
+    for (int i = 0; i < BAD_INPUT_COUNT; ++i) {
+        const bad_input *row = &k_bad_inputs[i];
+        if (row->status == EMG_OK || row->special != REL_PLAIN) continue;
+        char *text = rel_scene_text(row->where, row->key, row->value);
+        emg_scene scene;
+        emg_status st = emg_scene_load_string(text, strlen(text), "bad.json", &scene, NULL);
+        free(text);
+        if (st != row->status)
+            fail_msg("row \"%s\" with err = NULL: %s, expected %s", row->label, emg_status_name(st),
+                     emg_status_name(row->status));
+        assert_empty(&scene);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -181,6 +230,8 @@ int main(void)
         cmocka_unit_test(test_bad_scene_texts),
         cmocka_unit_test(test_bad_scene_files),
         cmocka_unit_test(test_bad_scene_text_from_file),
+        cmocka_unit_test(test_gyro_limit_is_exact),
+        cmocka_unit_test(test_bad_scene_texts_without_error_record),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
