@@ -14,6 +14,7 @@
 #include <math.h>
 #include <stddef.h>
 #include "emgyro/averaged.h"
+#include "emgyro/oracle.h"
 #include "emgyro/rotation.h"
 
 #define EMG_AVG_PI 3.14159265358979323846
@@ -154,12 +155,25 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
                         o.eps_max, o.sin_theta_min, o.inertia_rel_min, o.beta_rel_min);
     if (!isfinite(state0->t) || !all_finite(state0->q, 4) || !all_finite(state0->w_body, 3))
         return emg_fail(err, EMG_ERR_INVALID, "state", "averaged: the initial state is not finite");
+    emg_invariants inv0;
+    emg_invariants_eval(model, state0, &inv0);
+    if (!isfinite(inv0.energy) || !isfinite(inv0.p_psi) || !isfinite(emg_vec3_norm(state0->w_body)))
+        return emg_fail(err, EMG_ERR_INVALID, "state",
+                        "averaged: the initial state is too large: its energy (%g J) or momentum overflows",
+                        inv0.energy);
     if (!isfinite(horizon) || horizon < 0.0)
         return emg_fail(err, EMG_ERR_INVALID, "horizon", "averaged: horizon = %.17g s must be finite and >= 0",
                         horizon);
 
     const emg_model_def *def = &model->def;
     const double A = model->inertia_body[0], C = model->inertia_body[2];
+    /* the closed form uses expm1(I3 tau / C): it overflows past ~709 (the
+     * axial spin has relaxed by e^-700 long before) */
+    if (def->I3 * horizon / C > 700.0)
+        return emg_fail(err, EMG_ERR_REFUSED, "I3",
+                        "averaged: I3 horizon / C = %.3g exceeds 700 (I3 = %g N m s, horizon %g s, C = %g kg m^2): "
+                        "the closed form's exp overflows; use a horizon below 700 C / I3 = %.3g s",
+                        def->I3 * horizon / C, def->I3, horizon, C, 700.0 * C / def->I3);
     if (def->perturb)
         return emg_fail(err, EMG_ERR_REFUSED, "perturb",
                         "averaged: the model has a user perturbation torque; the closed form covers only "

@@ -137,6 +137,12 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
     f[2] = -2.0 * A * (nn + Ep) - (c1 * c1 + 2.0 * c0 * c2);
     f[3] = 2.0 * A * k - 2.0 * c1 * c2;
     f[4] = 2.0 * A * nn - c2 * c2;
+    for (int i = 0; i < 5; ++i)
+        if (!isfinite(f[i]))
+            return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                            "the nutation quartic overflows (coefficient u^%d = %g; energy %g J, p_psi %g kg m^2/s): "
+                            "the state is too large for the oracle",
+                            i, f[i], inv.energy, inv.p_psi);
 
     double gamma[3];
     emg_state_gamma(state, gamma);
@@ -209,14 +215,22 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
             }
             sum += 1.0 / sqrt(h);
         }
-        if (bad) {
-            period = 0.0;
-            break;
-        }
+        if (bad)
+            /* q(u) >= 0 somewhere on [u1, u2]: no nutation to time (e.g. no
+             * torque and no transverse spin: f(u) = 0 everywhere); a period
+             * of 0 would be a wrong number, not an answer */
+            return emg_fail(err, EMG_ERR_SINGULAR, "state",
+                            "no nutation period: -q(u) <= 0 on theta in [%.17g, %.17g] rad (the nutation does not "
+                            "move, e.g. no torque and no transverse spin)",
+                            acos(u2), acos(u1));
         period = A * 6.283185307179586476925286766559 * sum / (double)M;
         if (prev > 0.0 && fabs(period - prev) <= 1e-14 * period) break;
         prev = period;
     }
+    if (!(period > 0.0) || !isfinite(period))
+        return emg_fail(err, EMG_ERR_SINGULAR, "state",
+                        "no nutation period: the quadrature gave %g s on theta in [%.17g, %.17g] rad", period,
+                        acos(u2), acos(u1));
     out->u_min = u1;
     out->u_max = u2;
     out->theta_min = acos(u2);

@@ -12,6 +12,7 @@
 #include <cjson/cJSON.h>
 
 #include "emgyro/scene.h"
+#include "emgyro/oracle.h"
 #include "emgyro/rotation.h"
 
 /* The built-in default scene: byte for byte scenes/paper-fig3.json, embedded
@@ -339,6 +340,18 @@ static emg_status load_gyro(const loader *ld, const cJSON *item, int index, cons
         char kp[128];
         snprintf(kp, sizeof kp, "%s.%s", path, merr.field);
         return fail(ld, EMG_ERR_INVALID, kp, "%s", merr.message);
+    }
+    /* finite numbers whose energy overflows (|w| ~ 1e160 and up) would print
+     * as inf: refuse them here, naming the spin */
+    emg_invariants inv0;
+    emg_invariants_eval(&out->model, &out->state0, &inv0);
+    if (!isfinite(inv0.energy) || !isfinite(inv0.p_psi) || !isfinite(emg_vec3_norm(w_body))) {
+        char kp[64];
+        snprintf(kp, sizeof kp, "%s.w_body", path);
+        return fail(ld, EMG_ERR_INVALID, kp,
+                    "[%.3g, %.3g, %.3g] rad/s gives an energy of %g J, beyond a double (allowed: a state whose "
+                    "energy and momentum are finite)",
+                    w_body[0], w_body[1], w_body[2], inv0.energy);
     }
     memcpy(out->euler0, euler, sizeof euler);
     memcpy(out->fixed_point, fixed_point, sizeof fixed_point);

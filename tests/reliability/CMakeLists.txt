@@ -54,4 +54,13 @@ if(TARGET emgyro)
     REL_REGRESSION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/regressions/fuzz_cli")
 endif()
 
+# The core fuzz target replaying its seeds and regressions.
+emgyro_add_test(rel_test_replay_core SOURCES test_fuzz_replay.c fuzz/fuzz_core.c LIBS emgyro_core
+                LABELS reliability TIMEOUT 120)
+file(GLOB rel_core_seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_core/*)
+list(LENGTH rel_core_seeds rel_core_seed_count)
+target_compile_definitions(rel_test_replay_core PRIVATE _POSIX_C_SOURCE=200809L
+  REL_SEED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_core" REL_MIN_SEEDS=${rel_core_seed_count}
+  REL_REGRESSION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/regressions/fuzz_core")
+
 add_subdirectory(fuzz)

@@ -114,6 +114,8 @@ static const bad_input k_bad_inputs[] = {
     {"dt overflows", REL_PLAIN, REL_TOP, "dt", "1e400", EMG_ERR_INVALID, "dt", RUN, 2, "not a finite number"},
     {"tau3 overflows", REL_PLAIN, REL_GYRO, "damping", "{\"tau3\": -1e309}", EMG_ERR_INVALID,
      "gyros[0].damping.tau3", RUN, 2, "not a finite number"},
+    {"w_body whose energy overflows", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, 1e300]", EMG_ERR_INVALID,
+     "gyros[0].w_body", RUN, 2, "gives an energy of inf J, beyond a double"},
     /* ---- zero or negative where not allowed ---- */
     {"A zero", REL_PLAIN, REL_GYRO, "A", "0", EMG_ERR_INVALID, "gyros[0].A", RUN, 2, "must be > 0"},
     {"A negative", REL_PLAIN, REL_GYRO, "A", "-1", EMG_ERR_INVALID, "gyros[0].A", RUN, 2, "A = -1 kg m^2 must be > 0"},

@@ -132,7 +132,8 @@ emg_status emg_avg_init(emg_avg *out, const emg_model *model, const emg_state *s
  * along Z), "newtonian_dir_world" (centre not on the Z axis), "C" (A = C
  * within inertia_rel_min), "theta" (sin(theta0) < sin_theta_min),
  * "beta" (C wz - q near zero or changing sign over the horizon),
- * "eps" (spin too slow: eps > eps_max; the message names the largest part).
+ * "eps" (spin too slow: eps > eps_max; the message names the largest part),
+ * "I3" (I3 horizon / C > 700: the closed form's exponential overflows).
  * On failure `out` is left untouched. */
 emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
                              const emg_avg_options *opts, emg_error *err);

@@ -50,7 +50,10 @@ typedef struct emg_nutation {
  * Returns EMG_ERR_INVALID (field names the cause) when the model has
  * damping, a perturbation, a non-vertical field or Newtonian direction;
  * EMG_ERR_SINGULAR when the bounds cannot be bracketed (e.g. a state at
- * theta = 0 with no nutation); EMG_OK otherwise. */
+ * theta = 0 with no nutation) or there is no period to give (the nutation
+ * does not move: e.g. no torque and no transverse spin); EMG_ERR_NONFINITE
+ * when the quartic's coefficients overflow (an absurdly large state);
+ * EMG_OK otherwise. */
 emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out,
                              emg_error *err);
 

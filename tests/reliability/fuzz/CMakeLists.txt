@@ -127,3 +127,13 @@ if(TARGET emgyro)
     FLAGS -close_fd_mask=3
     MAXLEN 512)
 endif()
+
+# The core's numerics (model validation, torques, invariants, nutation oracle,
+# RK4, averaged predictor) on arbitrary parameters and states.
+rel_fuzz_target(fuzz_core
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_core.c ${rel_core_abs}
+  INCLUDES ${PROJECT_SOURCE_DIR}/core/include
+  LIBS -lm
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_core
+  DICT ${CMAKE_CURRENT_SOURCE_DIR}/core.dict
+  MAXLEN 256)
