@@ -6,11 +6,12 @@
 # Usage: scripts/fuzz.sh [-t SECONDS] [-b BUILD_DIR] [TARGET...]
 #   -t SECONDS   time per target (default 300)
 #   -b BUILD_DIR build folder (default build-fuzz)
-#   TARGET       fuzz_scene_loader, fuzz_cli (default: both)
+#   TARGET       fuzz_scene_loader, fuzz_cli, fuzz_core (default: all three)
 #
 # The working corpus of each target is kept in BUILD_DIR/corpus-TARGET
 # between runs (it only grows); seeds come from scenes/*.json (the loader),
-# tests/reliability/fuzz/corpus_cli (the command line) and the committed
+# tests/reliability/fuzz/corpus_cli (the command line),
+# tests/reliability/fuzz/corpus_core (the core's numerics) and the committed
 # regressions. A crash, leak, timeout or broken contract writes the input to
 # BUILD_DIR/crashes/; make it a regression test by copying it to
 # tests/reliability/regressions/TARGET/ (rel_test_replay_* replays that
@@ -23,12 +24,12 @@ while getopts "t:b:h" opt; do
   case "$opt" in
     t) seconds="$OPTARG" ;;
     b) build="$OPTARG" ;;
-    *) sed -n '2,19p' "$0"; exit 2 ;;
+    *) sed -n '2,20p' "$0"; exit 2 ;;
   esac
 done
 shift $((OPTIND - 1))
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene_loader fuzz_cli)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene_loader fuzz_cli fuzz_core)
 
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEMGYRO_BUILD_TESTS=ON \
       -DEMGYRO_BUILD_BENCHMARKS=OFF -DEMGYRO_FUZZ=ON > /dev/null
@@ -49,6 +50,8 @@ for t in "${targets[@]}"; do
     fuzz_cli)
       seeds=(tests/reliability/fuzz/corpus_cli); dict=tests/reliability/fuzz/cli.dict
       extra=(-max_len=512 -close_fd_mask=3) ;;
+    fuzz_core)
+      seeds=(tests/reliability/fuzz/corpus_core); dict=tests/reliability/fuzz/core.dict; extra=(-max_len=256) ;;
     *) echo "fuzz.sh: unknown target $t" >&2; exit 2 ;;
   esac
   echo "fuzz.sh: $t for $seconds s (corpus $corpus)"

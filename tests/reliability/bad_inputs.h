@@ -186,6 +186,8 @@ static const bad_input k_bad_inputs[] = {
      1, "sin(theta0) = 0 (theta0 = 0 rad) is below"},
     {"theta pi for the Euler form", REL_PLAIN, REL_GYRO, "euler", "[0, 3.141592653589793, 0]", EMG_OK, NULL,
      "run --engine averaged", 1, "the Euler angles are undefined on the vertical"},
+    {"averaged over a horizon its closed form overflows", REL_PLAIN, REL_GYRO, "damping", "{\"I3\": 1e5}", EMG_OK,
+     NULL, "run --engine averaged", 1, "exceeds 700 (I3 = 100000 N m s"},
     /* ---- the command line ---- */
     {"--dt 0", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --dt 0", 2,
      "--dt = \"0\" is not allowed (allowed: a finite number > 0)"},
