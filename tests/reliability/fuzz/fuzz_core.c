@@ -206,7 +206,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st == EMG_OK) {
         for (int k = 0; k <= 4; ++k) {
             emg_avg_sample smp;
-            double t = horizon * (double)k / 4.0;
+            double t = horizon * ((double)k / 4.0); /* not horizon * k: DBL_MAX * 4 overflows */
             emg_status se = emg_avg_eval(&avg, t, &smp, &err);
             require(se == EMG_OK, "averaged: eval inside the horizon succeeds");
             /* horizons and charges near 1e300 make the phases overflow; only
