@@ -32,9 +32,10 @@ emg_status emg_rk4_step(const emg_model *model, emg_state *state, double h, emg_
     double norm = emg_quat_normalize(next.q);
     int finite = isfinite(norm) && norm > 0.0;
     for (int i = 0; i < 3; ++i) finite = finite && isfinite(next.w_body[i]);
+    finite = finite && isfinite(next.t);
     if (!finite)
         return emg_fail(err, EMG_ERR_NONFINITE, "state",
-                        "RK4 step from t = %.17g s with h = %g s gave a non-finite state (w_body or quaternion)",
+                        "RK4 step from t = %.17g s with h = %g s gave a non-finite state (t, w_body or quaternion)",
                         state->t, h);
     /* A blown-up step. Over any interval the kinetic energy T can rise by
      * at most 2 Vmax + the work of tau3: the Lorentz torque does no work,
