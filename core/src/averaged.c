@@ -354,6 +354,11 @@ emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_e
     r.state.t = t;
     emg_quat_from_euler(r.euler, r.state.q);
     for (int i = 0; i < 3; ++i) r.state.w_body[i] = r.w_body[i];
+    if (!isfinite(r.w_norm) || !all_finite(r.euler, 3) || !all_finite(r.state.q, 4))
+        return emg_fail(err, EMG_ERR_NONFINITE, "t",
+                        "averaged: the closed form overflows at t = %.17g s (extreme parameters: I3 t / C = %.3g, "
+                        "Q Bz l^2 = %.3g kg m^2/s)",
+                        t, avg->I3 * tau / C, avg->qbl2);
     *out = r;
     return EMG_OK;
 }

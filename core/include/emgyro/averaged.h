@@ -140,7 +140,9 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
 
 /* Evaluate the prediction at time t [s] in closed form. Returns EMG_OK;
  * EMG_ERR_INVALID for non-finite t or t outside [t0, t0 + horizon] (a
- * relative slack of 1e-9 of the horizon is allowed), leaving `out` untouched. */
+ * relative slack of 1e-9 of the horizon is allowed); EMG_ERR_NONFINITE when
+ * the closed form overflows there (extreme parameters); `out` is left
+ * untouched on failure. */
 emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_error *err);
 
 /* The live monitor: evaluate the prediction at engine_state->t and fill

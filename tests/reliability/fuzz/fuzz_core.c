@@ -11,8 +11,8 @@
  *     0 <= theta_min <= theta_max <= pi and a period > 0, else a message;
  *   - emg_rk4_step x 8: EMG_OK gives a finite state with a unit quaternion,
  *     else EMG_ERR_INVALID / EMG_ERR_NONFINITE with the state unchanged;
- *   - emg_avg_init / emg_avg_eval: EMG_OK gives finite samples for moderate
- *     inputs, else a message.
+ *   - emg_avg_init / emg_avg_eval: EMG_OK gives finite samples, else a
+ *     message (inside the horizon: only EMG_ERR_NONFINITE, an overflow).
  * A broken contract aborts. */
 #include <float.h>
 #include <math.h>
@@ -208,12 +208,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             emg_avg_sample smp;
             double t = horizon * ((double)k / 4.0); /* not horizon * k: DBL_MAX * 4 overflows */
             emg_status se = emg_avg_eval(&avg, t, &smp, &err);
-            require(se == EMG_OK, "averaged: eval inside the horizon succeeds");
-            /* horizons and charges near 1e300 make the phases overflow; only
-             * moderate inputs must give finite samples */
-            if (r.moderate)
-                require(finite_n(smp.w_body, 3) && finite_n(smp.euler, 3) && isfinite(smp.w_norm),
-                        "averaged: finite sample");
+            if (se != EMG_OK) {
+                /* inside the horizon only an overflow of the closed form may refuse */
+                require(se == EMG_ERR_NONFINITE, "averaged: eval inside the horizon succeeds or reports an overflow");
+                check_error(se, &err, "averaged: eval error filled");
+                break;
+            }
+            require(finite_n(smp.w_body, 3) && finite_n(smp.euler, 3) && isfinite(smp.w_norm),
+                    "averaged: finite sample");
         }
     } else {
         check_error(st, &err, "averaged: error filled");
