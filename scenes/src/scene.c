@@ -541,6 +541,13 @@ emg_status emg_scene_load_file(const char *path, emg_scene *scene_out, emg_error
         return emg_fail(err, EMG_ERR_IO, "path", "%.300s: cannot open the scene file: %s", path, strerror(errno));
     if (S_ISDIR(sb.st_mode))
         return emg_fail(err, EMG_ERR_IO, "path", "%.300s: is a directory, expected a scene file (JSON)", path);
+    /* A FIFO with no writer would block fopen forever, a device may never end: only regular files. */
+    if (!S_ISREG(sb.st_mode))
+        return emg_fail(err, EMG_ERR_IO, "path",
+                        "%.300s: is not a regular file (a pipe, device or socket), expected a scene file (JSON)", path);
+    if ((unsigned long long)sb.st_size > (unsigned long long)EMG_SCENE_MAX_FILE_BYTES)
+        return emg_fail(err, EMG_ERR_IO, "path", "%.300s: %lld bytes is larger than %u bytes (the limit for a scene file)",
+                        path, (long long)sb.st_size, EMG_SCENE_MAX_FILE_BYTES);
     FILE *f = fopen(path, "rb");
     if (!f)
         return emg_fail(err, EMG_ERR_IO, "path", "%.300s: cannot open the scene file: %s", path, strerror(errno));

@@ -15,6 +15,7 @@ typedef enum rel_special {
     REL_PLAIN = 0,     /* the scene text of (where, key, value) */
     REL_DIRECTORY,     /* the scene path is a directory */
     REL_NO_FILE,       /* the scene path does not exist */
+    REL_FIFO,          /* the scene path is a FIFO with no writer (opening it would block forever) */
     REL_HUGE_FILE,     /* a 100 MB file (a valid scene padded with spaces) */
     REL_MANY_GYROS,    /* 10^6 gyros */
     REL_DEEP_NESTING   /* 100000 nested arrays as the value of "gyros" */
@@ -179,6 +180,8 @@ static const bad_input k_bad_inputs[] = {
      "(the limit for a scene file)"},
     {"a directory", REL_DIRECTORY, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
      "is a directory, expected a scene file"},
+    {"a FIFO with no writer", REL_FIFO, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
+     "is not a regular file (a pipe, device or socket)"},
     {"no such file", REL_NO_FILE, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
      "cannot open the scene file: No such file or directory"},
     /* ---- the Euler form at its singularity (the averaged predictor needs sin(theta) > 0) ---- */

@@ -100,6 +100,11 @@ static void test_bad_inputs_table(void **unused)
         case REL_DEEP_NESTING: text = rel_deep_text(100000, &len); break;
         case REL_DIRECTORY: snprintf(scene, sizeof scene, "%s", outdir); break;
         case REL_NO_FILE: rel_join(scene, sizeof scene, scenes, "no-such-scene.json"); break;
+        case REL_FIFO:
+            rel_join(scene, sizeof scene, scenes, "fifo.json");
+            unlink(scene);
+            assert_int_equal(mkfifo(scene, 0600), 0);
+            break;
         case REL_HUGE_FILE: snprintf(scene, sizeof scene, "%s", huge); break;
         }
         if (text) {

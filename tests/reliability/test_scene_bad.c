@@ -125,7 +125,7 @@ static void test_bad_scene_texts(void **unused)
     assert_true(rows >= 60);
 }
 
-/* The rows about files: a directory, a missing file, a 100 MB file. */
+/* The rows about files: a directory, a missing file, a FIFO, a 100 MB file. */
 static void test_bad_scene_files(void **unused)
 {
     (void)unused;
@@ -138,6 +138,10 @@ static void test_bad_scene_files(void **unused)
         switch (row->special) {
         case REL_DIRECTORY: snprintf(path, sizeof path, "%s", dir); break;
         case REL_NO_FILE: snprintf(path, sizeof path, "%s/no-such-scene.json", dir); break;
+        case REL_FIFO:
+            snprintf(path, sizeof path, "%s/fifo.json", dir);
+            assert_int_equal(mkfifo(path, 0600), 0);
+            break;
         case REL_HUGE_FILE:
             snprintf(path, sizeof path, "%s/huge.json", dir);
             assert_int_equal(rel_write_huge_file(path), 0);
