@@ -458,17 +458,20 @@ static void test_compare_engine_refuses(void **state)
     proc_free(&r);
 }
 
-/* converge --json: rk4's observed order is 4 at every level. */
+/* converge --json: rk4's observed order is 4 at every level; averaged is flagged h-independent. */
 static void test_converge_json(void **state)
 {
     (void)state;
     char path[1024];
     scene_path(path, sizeof path, "lagrange-top");
     proc_result r;
-    run_ok(&r, (const char *[]){"converge", path, "--engines", "rk4", "--dt", "8e-3", "--levels", "3", "--t-end", "2",
-                                "--json", NULL});
+    run_ok(&r, (const char *[]){"converge", path, "--engines", "rk4,averaged", "--dt", "8e-3", "--levels", "3",
+                                "--t-end", "2", "--json", NULL});
     cJSON *root = parse_json(r.out);
+    /* the averaged predictor's error is the same at every h (a closed form): flagged, not an "order 0" */
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(engine_entry(root, "averaged"), "h_independent")));
     const cJSON *e = engine_entry(root, "rk4");
+    assert_true(cJSON_IsFalse(cJSON_GetObjectItemCaseSensitive(e, "h_independent")));
     assert_string_equal(cJSON_GetObjectItemCaseSensitive(e, "status")->valuestring, "ok");
     const cJSON *lv = cJSON_GetObjectItemCaseSensitive(e, "levels");
     assert_int_equal(cJSON_GetArraySize(lv), 3);

@@ -896,8 +896,8 @@ int cli_cmd_converge(int argc, char **argv)
             lv = cJSON_AddArrayToObject(ej, "levels");
             cJSON_AddItemToArray(arr, ej);
         }
-        double prev_axis = 0.0, prev_w = 0.0;
-        int have_prev = 0;
+        double prev_axis = 0.0, prev_w = 0.0, max_abs_order = 0.0;
+        int have_prev = 0, levels_done = 0;
         const char *status = "ok";
         for (int j = 0; j < K; ++j) {
             double scale = ldexp(1.0, j);
@@ -917,6 +917,8 @@ int cli_cmd_converge(int argc, char **argv)
             }
             double oa = have_prev ? log2(prev_axis / row.err.axis) : NAN;
             double ow = have_prev ? log2(prev_w / row.err.w_body) : NAN;
+            if (have_prev) max_abs_order = fmax(max_abs_order, fmax(fabs(oa), fabs(ow)));
+            ++levels_done;
             if (o.json) {
                 cJSON *l = cJSON_CreateObject();
                 cli_json_number(l, "h", H / scale);
@@ -943,6 +945,13 @@ int cli_cmd_converge(int argc, char **argv)
             have_prev = 1;
             traj_free(&row.tr);
         }
+        /* An error that does not move with h (the averaged predictor: a closed form, h only
+         * sets the output times) has no order of convergence: say so rather than "0.000". */
+        int h_independent = levels_done >= 2 && strcmp(status, "ok") == 0 && max_abs_order < 0.05;
+        if (o.json && ej) cJSON_AddBoolToObject(ej, "h_independent", h_independent);
+        else if (!o.json && h_independent)
+            printf("%-10s the error does not depend on h (|order| < 0.05): no order of convergence to observe\n",
+                   engines[r]->name);
         if (o.json) cJSON_AddStringToObject(ej, "status", status);
     }
     int rc = CLI_EXIT_OK;
