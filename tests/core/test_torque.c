@@ -232,6 +232,43 @@ static void test_lorentz_does_no_work(void **unused)
     }
 }
 
+
+static void test_one_pass_sum_matches_each_vector_form(void **unused)
+{
+    (void)unused;
+    /* emg_torque_terms evaluates every term in one pass from a rotation matrix; each
+     * term alone must equal its own vector-form function (cross products, quaternion
+     * rotations), for any field and Newtonian direction. */
+    emg_model_def d = hand_def();
+    d.field_world[0] = 0.3;
+    d.field_world[1] = -0.7;
+    d.field_world[2] = 0.4;
+    d.newtonian = EMG_NEWTONIAN_N;
+    d.newtonian_N = 1.7;
+    d.newtonian_dir_world[0] = 0.2;
+    d.newtonian_dir_world[1] = 0.5;
+    d.newtonian_dir_world[2] = -1.0;
+    d.I1 = 0.3;
+    d.I3 = 0.2;
+    d.tau3 = -0.4;
+    emg_model m = make(&d);
+    for (int i = 0; i < 100; ++i) {
+        double e[3] = {0.37 * i, 0.03 + 0.0307 * i, -1.1 + 0.071 * i};
+        double w[3] = {0.5 - 0.013 * i, 2.0 * sin(i), 7.0 - 0.2 * i};
+        emg_state s;
+        emg_state_from_euler(&s, 0.0, e, w, NULL);
+        double one[3], each[3];
+        const struct { unsigned term; void (*fn)(const emg_model *, const emg_state *, double *); } k[] = {
+            {EMG_TERM_GRAVITY, emg_torque_gravity}, {EMG_TERM_NEWTONIAN, emg_torque_newtonian},
+            {EMG_TERM_LORENTZ, emg_torque_lorentz}, {EMG_TERM_DISSIPATIVE, emg_torque_dissipative}};
+        for (size_t j = 0; j < sizeof k / sizeof k[0]; ++j) {
+            emg_torque_terms(&m, &s, k[j].term, one);
+            k[j].fn(&m, &s, each);
+            for (int c = 0; c < 3; ++c) EMG_ASSERT_NEAR(one[c], each[c], 1e-13 * (1.0 + fabs(each[c])));
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -241,6 +278,7 @@ int main(void)
         cmocka_unit_test(test_dissipative_perturb_and_total),
         cmocka_unit_test(test_vector_forms_match_paper_forms),
         cmocka_unit_test(test_lorentz_does_no_work),
+        cmocka_unit_test(test_one_pass_sum_matches_each_vector_form),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
