@@ -11,9 +11,24 @@
 /* Relative tolerance for matching the world's gravity to a model's g. */
 #define GRAVITY_REL_TOL 1e-12
 
+/* What emg_ode_apply needs per gyro, precomputed at attach and kept together
+ * at the front of the record (one or two cache lines per gyro per step). */
+typedef struct ode_hot {
+    double newton_coeff;        /* N m: N (I_zz - I_xx), inertia about O (fixed) or the centre of mass (free) */
+    double dir_world[3];        /* unit vector towards the Newtonian centre, world */
+    double I1, I3, tau3;        /* dissipative coefficients (paper 3.1) */
+    double charge;              /* C: Q */
+    double field_world[3];      /* T: B */
+    double charge_from_com;     /* m: l - z_G along the body z axis */
+    double weight_force;        /* N: m g, applied as a force in EMG_ODE_WEIGHT_FORCE mode (else 0) */
+    double g;                   /* m/s^2: the model's g, checked against the world's in WORLD_GRAVITY mode */
+    int newtonian, dissipative, lorentz, perturb, world_gravity; /* which parts act */
+} ode_hot;
+
 typedef struct ode_gyro {
     int used;                   /* 1 while attached */
     dBodyID body;               /* not owned */
+    ode_hot hot;                /* the coefficients of the apply path */
     emg_model model;            /* copy of the attached model */
     int fixed;                  /* 1: about a fixed point O */
     double fixed_point_world[3];/* m */
@@ -21,7 +36,6 @@ typedef struct ode_gyro {
     int saved_gravity_mode;     /* the body's gravity mode before attach (FORCE mode restores it) */
     double charge_from_com;     /* m: l - z_G, the charge on the body z axis from the centre of mass */
     double inertia_cm[3];       /* kg m^2: (A - m z_G^2, A - m z_G^2, C) */
-    emg_state scratch;          /* the body's state read by the check pass of emg_ode_apply */
     int monitored;              /* 1 while `avg` is a running monitor */
     emg_avg avg;                /* the averaged predictor of the monitor */
 } ode_gyro;
@@ -223,6 +237,29 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     g->charge_from_com = g->model.def.charge_offset - zg;
     g->inertia_cm[0] = g->inertia_cm[1] = g->model.def.A - g->model.def.mass * zg * zg;
     g->inertia_cm[2] = g->model.def.C;
+    {
+        ode_hot *h = &g->hot;
+        const emg_model_def *md = &g->model.def;
+        double ixx = g->fixed ? md->A : g->inertia_cm[0];
+        memset(h, 0, sizeof *h);
+        h->newton_coeff = g->model.N * (md->C - ixx);
+        for (int i = 0; i < 3; ++i) {
+            h->dir_world[i] = g->model.newtonian_dir_world[i];
+            h->field_world[i] = g->model.field_world[i];
+        }
+        h->I1 = md->I1;
+        h->I3 = md->I3;
+        h->tau3 = md->tau3;
+        h->charge = md->charge;
+        h->charge_from_com = g->charge_from_com;
+        h->weight_force = g->weight == EMG_ODE_WEIGHT_FORCE ? md->mass * md->gravity : 0.0;
+        h->g = md->gravity;
+        h->newtonian = h->newton_coeff != 0.0;
+        h->dissipative = md->I1 != 0.0 || md->I3 != 0.0 || md->tau3 != 0.0;
+        h->lorentz = md->charge != 0.0 && emg_vec3_norm(g->model.field_world) != 0.0;
+        h->perturb = md->perturb != NULL;
+        h->world_gravity = g->weight == EMG_ODE_WEIGHT_WORLD_GRAVITY;
+    }
     if (g->weight == EMG_ODE_WEIGHT_FORCE) dBodySetGravityMode(g->body, 0);
     set->count += 1;
     if (index_out) *index_out = slot;
@@ -298,25 +335,44 @@ static void couples_body(const ode_gyro *g, const emg_state *st, unsigned terms,
     }
 }
 
-static int has_lorentz(const ode_gyro *g)
+static int dvec_finite(const dReal *v, int n)
 {
-    return g->model.def.charge != 0.0 && emg_vec3_norm(g->model.field_world) != 0.0;
+    for (int i = 0; i < n; ++i)
+        if (!isfinite((double)v[i])) return 0;
+    return 1;
 }
 
+/* Every term in the world frame, in one pass, from ODE's own rotation matrix
+ * (R[4i + j], body to world; the body z axis is its third column):
+ * - Newtonian: body c x (I c) with I = diag(Ixx, Ixx, Izz) is
+ *   (Izz - Ixx) c_z (c x e_z), so in the world N (Izz - Ixx) (d . z)(d x z);
+ * - dissipative: (-I1 wx, -I1 wy, -I3 wz + tau3) in the body is
+ *   -I1 w + (I1 - I3)(w . z) z + tau3 z in the world;
+ * - perturbation: the user's body-frame torque, rotated by R;
+ * - Lorentz: Q (v x B) at the charge, p + (l - z_G) z, whose velocity is
+ *   v + w x (l - z_G) z (what dBodyGetPointVel computes).
+ * emg_ode_model_torque and the tests check these against the core's forms. */
 emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
 {
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_ode_apply: the set is NULL");
     if (!isfinite(t)) return emg_fail(err, EMG_ERR_INVALID, "t", "emg_ode_apply: t = %g s is not finite", t);
+    dVector3 grav;
+    dWorldGetGravity(set->world, grav);
     /* check everything first: all or nothing */
     for (int i = 0; i < set->capacity; ++i) {
-        ode_gyro *g = &set->gyros[i];
+        const ode_gyro *g = &set->gyros[i];
         if (!g->used) continue;
-        if (!body_state(g, t, &g->scratch))
+        if (!(dvec_finite(dBodyGetQuaternion(g->body), 4) && dvec_finite(dBodyGetAngularVel(g->body), 3) &&
+              dvec_finite(dBodyGetPosition(g->body), 3) && dvec_finite(dBodyGetLinearVel(g->body), 3)))
             return emg_fail(err, EMG_ERR_NONFINITE, "gyros", "emg_ode_apply: gyro %d's body has a non-finite pose or "
                             "velocity at t = %.17g s", i, t);
-        if (g->weight == EMG_ODE_WEIGHT_WORLD_GRAVITY) {
-            emg_status s = check_world_gravity(set->world, g->model.def.gravity, err);
-            if (s != EMG_OK) return s;
+        if (g->hot.world_gravity) {
+            double tol = GRAVITY_REL_TOL * fmax(g->hot.g, 1e-300);
+            if (!(fabs((double)grav[0]) <= tol && fabs((double)grav[1]) <= tol &&
+                  fabs((double)grav[2] + g->hot.g) <= tol)) {
+                emg_status s = check_world_gravity(set->world, g->hot.g, err);
+                if (s != EMG_OK) return s;
+            }
             if (!dBodyGetGravityMode(g->body))
                 return emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
                                 "emg_ode_apply: gyro %d's body has its gravity mode off, so its weight would be lost",
@@ -326,24 +382,52 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
     for (int i = 0; i < set->capacity; ++i) {
         const ode_gyro *g = &set->gyros[i];
         if (!g->used) continue;
-        const emg_state st = g->scratch;
-        double couple_body[3], couple_world[3];
-        couples_body(g, &st, EMG_TERM_ALL, couple_body);
-        emg_quat_rotate(st.q, couple_body, couple_world);
-        dBodyAddTorque(g->body, couple_world[0], couple_world[1], couple_world[2]);
-        if (has_lorentz(g)) {
-            const dReal *p = dBodyGetPosition(g->body);
-            double rel_body[3] = {0.0, 0.0, g->charge_from_com}, rel_world[3];
-            emg_quat_rotate(st.q, rel_body, rel_world);
-            dVector3 v;
-            dReal px = p[0] + rel_world[0], py = p[1] + rel_world[1], pz = p[2] + rel_world[2];
-            dBodyGetPointVel(g->body, px, py, pz, v);
-            double v_world[3] = {(double)v[0], (double)v[1], (double)v[2]}, f_world[3];
-            emg_lorentz_force_world(&g->model, v_world, f_world);
-            dBodyAddForceAtPos(g->body, f_world[0], f_world[1], f_world[2], px, py, pz);
+        const ode_hot *h = &g->hot;
+        const dReal *R = dBodyGetRotation(g->body);
+        const dReal *w = dBodyGetAngularVel(g->body);
+        const double z[3] = {(double)R[2], (double)R[6], (double)R[10]};
+        const double w_world[3] = {(double)w[0], (double)w[1], (double)w[2]};
+        double torque_world[3] = {0.0, 0.0, 0.0};
+        if (h->newtonian) {
+            const double *d = h->dir_world;
+            double a = h->newton_coeff * (d[0] * z[0] + d[1] * z[1] + d[2] * z[2]);
+            torque_world[0] += a * (d[1] * z[2] - d[2] * z[1]);
+            torque_world[1] += a * (d[2] * z[0] - d[0] * z[2]);
+            torque_world[2] += a * (d[0] * z[1] - d[1] * z[0]);
         }
-        if (g->weight == EMG_ODE_WEIGHT_FORCE)
-            dBodyAddForce(g->body, 0.0, 0.0, -g->model.def.mass * g->model.def.gravity);
+        if (h->dissipative) {
+            double wz = w_world[0] * z[0] + w_world[1] * z[1] + w_world[2] * z[2];
+            double b = (h->I1 - h->I3) * wz + h->tau3;
+            for (int k = 0; k < 3; ++k) torque_world[k] += -h->I1 * w_world[k] + b * z[k];
+        }
+        if (h->perturb) {
+            emg_state st;
+            const dReal *q = dBodyGetQuaternion(g->body);
+            st.t = t;
+            for (int k = 0; k < 4; ++k) st.q[k] = (double)q[k];
+            for (int j = 0; j < 3; ++j) st.w_body[j] = (double)R[j] * w_world[0] + (double)R[4 + j] * w_world[1] +
+                                                      (double)R[8 + j] * w_world[2];
+            double tp[3];
+            emg_torque_perturb(&g->model, &st, tp);
+            for (int k = 0; k < 3; ++k)
+                torque_world[k] += (double)R[4 * k] * tp[0] + (double)R[4 * k + 1] * tp[1] + (double)R[4 * k + 2] * tp[2];
+        }
+        if (h->newtonian || h->dissipative || h->perturb)
+            dBodyAddTorque(g->body, torque_world[0], torque_world[1], torque_world[2]);
+        if (h->lorentz) {
+            const dReal *p = dBodyGetPosition(g->body);
+            const dReal *v = dBodyGetLinearVel(g->body);
+            double r[3] = {h->charge_from_com * z[0], h->charge_from_com * z[1], h->charge_from_com * z[2]};
+            double vq[3] = {(double)v[0] + w_world[1] * r[2] - w_world[2] * r[1],
+                            (double)v[1] + w_world[2] * r[0] - w_world[0] * r[2],
+                            (double)v[2] + w_world[0] * r[1] - w_world[1] * r[0]};
+            const double *B = h->field_world;
+            double f[3] = {h->charge * (vq[1] * B[2] - vq[2] * B[1]), h->charge * (vq[2] * B[0] - vq[0] * B[2]),
+                           h->charge * (vq[0] * B[1] - vq[1] * B[0])};
+            dBodyAddForceAtPos(g->body, f[0], f[1], f[2], (double)p[0] + r[0], (double)p[1] + r[1],
+                               (double)p[2] + r[2]);
+        }
+        if (h->weight_force != 0.0) dBodyAddForce(g->body, 0.0, 0.0, -h->weight_force);
     }
     return EMG_OK;
 }
