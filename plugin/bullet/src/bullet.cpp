@@ -390,9 +390,9 @@ void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
         g.applied = false;
         if (!g.attached) continue;
         btRigidBody *body = g.body;
-        char field[32];
-        std::snprintf(field, sizeof field, "gyros[%d]", static_cast<int>(i));
         if (!body_state_finite(body)) {
+            char field[32]; /* formatted only on failure: this loop runs every substep */
+            std::snprintf(field, sizeof field, "gyros[%d]", static_cast<int>(i));
             char msg[200];
             std::snprintf(msg, sizeof msg, "bullet: gyro %d's pose or velocity is not finite at t = %.17g s",
                           static_cast<int>(i), set->t);
