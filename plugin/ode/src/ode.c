@@ -34,7 +34,6 @@ typedef struct ode_gyro {
     double fixed_point_world[3];/* m */
     emg_ode_weight weight;
     int saved_gravity_mode;     /* the body's gravity mode before attach (FORCE mode restores it) */
-    double charge_from_com;     /* m: l - z_G, the charge on the body z axis from the centre of mass */
     double inertia_cm[3];       /* kg m^2: (A - m z_G^2, A - m z_G^2, C) */
     int monitored;              /* 1 while `avg` is a running monitor */
     emg_avg avg;                /* the averaged predictor of the monitor */
@@ -112,10 +111,20 @@ void emg_ode_gyros_destroy(emg_ode_gyros *set)
     free(set);
 }
 
-static emg_status check_world_gravity(dWorldID world, double g, emg_error *err)
+/* emg_model_validate of `model`, with the field prefixed "model." and the caller named. */
+static emg_status validate_model(const emg_model *model, const char *caller, emg_error *err)
 {
-    dVector3 grav;
-    dWorldGetGravity(world, grav);
+    emg_error sub;
+    emg_error_clear(&sub);
+    if (emg_model_validate(&model->def, &sub) == EMG_OK) return EMG_OK;
+    char field[sizeof sub.field];
+    snprintf(field, sizeof field, "model.%.50s", sub.field);
+    return emg_fail(err, EMG_ERR_INVALID, field, "%s: invalid model: %.440s", caller, sub.message);
+}
+
+/* EMG_OK if the world's gravity `grav` (read by the caller) is (0, 0, -g) to GRAVITY_REL_TOL. */
+static emg_status check_world_gravity(const dVector3 grav, double g, emg_error *err)
+{
     double want[3] = {0.0, 0.0, -g};
     for (int i = 0; i < 3; ++i) {
         double tol = GRAVITY_REL_TOL * fmax(g, 1e-300);
@@ -172,13 +181,8 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     if (!def->body) return emg_fail(err, EMG_ERR_INVALID, "body", "emg_ode_attach: the body is NULL");
     emg_status st = emg_ode_check_build(err);
     if (st != EMG_OK) return st;
-    emg_error sub;
-    emg_error_clear(&sub);
-    if (emg_model_validate(&def->model->def, &sub) != EMG_OK) {
-        char field[sizeof sub.field];
-        snprintf(field, sizeof field, "model.%.50s", sub.field);
-        return emg_fail(err, EMG_ERR_INVALID, field, "emg_ode_attach: invalid model: %.440s", sub.message);
-    }
+    st = validate_model(def->model, "emg_ode_attach", err);
+    if (st != EMG_OK) return st;
     if (dBodyGetWorld(def->body) != set->world)
         return emg_fail(err, EMG_ERR_INVALID, "body", "emg_ode_attach: the body belongs to another world than the set's");
     for (int i = 0; i < set->capacity; ++i)
@@ -202,7 +206,9 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
                         "emg_ode_attach: the body's gyroscopic mode is off; a spinning top needs it on "
                         "(dBodySetGyroscopicMode(body, 1)), or its precession is wrong");
     if (def->weight == EMG_ODE_WEIGHT_WORLD_GRAVITY) {
-        st = check_world_gravity(set->world, def->model->def.gravity, err);
+        dVector3 grav;
+        dWorldGetGravity(set->world, grav);
+        st = check_world_gravity(grav, def->model->def.gravity, err);
         if (st != EMG_OK) return st;
         if (!dBodyGetGravityMode(def->body))
             return emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
@@ -234,7 +240,6 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     g->weight = def->weight;
     g->saved_gravity_mode = dBodyGetGravityMode(def->body);
     double zg = g->model.def.com_offset;
-    g->charge_from_com = g->model.def.charge_offset - zg;
     g->inertia_cm[0] = g->inertia_cm[1] = g->model.def.A - g->model.def.mass * zg * zg;
     g->inertia_cm[2] = g->model.def.C;
     {
@@ -251,7 +256,7 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
         h->I3 = md->I3;
         h->tau3 = md->tau3;
         h->charge = md->charge;
-        h->charge_from_com = g->charge_from_com;
+        h->charge_from_com = md->charge_offset - zg;
         h->weight_force = g->weight == EMG_ODE_WEIGHT_FORCE ? md->mass * md->gravity : 0.0;
         h->g = md->gravity;
         h->newtonian = h->newton_coeff != 0.0;
@@ -367,12 +372,8 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
             return emg_fail(err, EMG_ERR_NONFINITE, "gyros", "emg_ode_apply: gyro %d's body has a non-finite pose or "
                             "velocity at t = %.17g s", i, t);
         if (g->hot.world_gravity) {
-            double tol = GRAVITY_REL_TOL * fmax(g->hot.g, 1e-300);
-            if (!(fabs((double)grav[0]) <= tol && fabs((double)grav[1]) <= tol &&
-                  fabs((double)grav[2] + g->hot.g) <= tol)) {
-                emg_status s = check_world_gravity(set->world, g->hot.g, err);
-                if (s != EMG_OK) return s;
-            }
+            emg_status s = check_world_gravity(grav, g->hot.g, err);
+            if (s != EMG_OK) return s;
             if (!dBodyGetGravityMode(g->body))
                 return emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
                                 "emg_ode_apply: gyro %d's body has its gravity mode off, so its weight would be lost",
@@ -484,13 +485,8 @@ emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *def, dBod
         return emg_fail(err, EMG_ERR_INVALID, "joint_out", "emg_ode_build_gyro: joint_out is NULL for a fixed gyro");
     emg_status st = emg_ode_check_build(err);
     if (st != EMG_OK) return st;
-    emg_error sub;
-    emg_error_clear(&sub);
-    if (emg_model_validate(&def->model->def, &sub) != EMG_OK) {
-        char field[sizeof sub.field];
-        snprintf(field, sizeof field, "model.%.50s", sub.field);
-        return emg_fail(err, EMG_ERR_INVALID, field, "emg_ode_build_gyro: invalid model: %.440s", sub.message);
-    }
+    st = validate_model(def->model, "emg_ode_build_gyro", err);
+    if (st != EMG_OK) return st;
     double q[4];
     memcpy(q, def->state0.q, sizeof q);
     if (!(isfinite(q[0]) && vec3_finite(q + 1)) || emg_quat_normalize(q) < 1e-12)
