@@ -17,7 +17,6 @@
 #include "emgyro/oracle.h"
 #include "emgyro/rotation.h"
 
-#define EMG_AVG_PI 3.14159265358979323846
 
 /* expm1(x)/x, 1 at x = 0 (expm1 keeps full relative accuracy near 0). */
 static double avg_h(double x) { return x == 0.0 ? 1.0 : expm1(x) / x; }
@@ -143,6 +142,7 @@ static int all_finite(const double *v, int n)
 emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
                              const emg_avg_options *opts, emg_error *err)
 {
+    emg_error_clear(err);
     if (!out || !model || !state0)
         return emg_fail(err, EMG_ERR_INVALID, NULL, "averaged: NULL predictor, model or state");
     emg_avg_options o = opts ? *opts : emg_avg_options_default();
@@ -299,6 +299,7 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
 
 emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_error *err)
 {
+    emg_error_clear(err);
     if (!avg || !out) return emg_fail(err, EMG_ERR_INVALID, NULL, "averaged: NULL predictor or sample");
     double tau = t - avg->t0;
     double slack = 1e-9 * fmax(avg->horizon, 1e-300);
@@ -366,6 +367,7 @@ emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_e
 emg_status emg_avg_deviation_eval(const emg_avg *avg, const emg_state *engine_state, emg_avg_deviation *out,
                                   emg_error *err)
 {
+    emg_error_clear(err);
     if (!avg || !engine_state || !out)
         return emg_fail(err, EMG_ERR_INVALID, NULL, "averaged: NULL predictor, state or deviation");
     if (!isfinite(engine_state->t) || !all_finite(engine_state->q, 4) || !all_finite(engine_state->w_body, 3))
@@ -376,20 +378,15 @@ emg_status emg_avg_deviation_eval(const emg_avg *avg, const emg_state *engine_st
     if (st != EMG_OK) return st;
     double e[3];
     emg_euler_from_quat(engine_state->q, e);
-    const double z[3] = {0.0, 0.0, 1.0};
-    double axis_e[3], axis_p[3], cr[3];
-    emg_quat_rotate(engine_state->q, z, axis_e);
-    emg_quat_rotate(p.state.q, z, axis_p);
-    emg_vec3_cross(axis_e, axis_p, cr);
     double w_norm_e = emg_vec3_norm(engine_state->w_body);
     double dw[3];
     for (int i = 0; i < 3; ++i) dw[i] = engine_state->w_body[i] - p.w_body[i];
     emg_avg_deviation d;
     d.t = engine_state->t;
-    d.d_psi = remainder(e[0] - p.euler[0], 2.0 * EMG_AVG_PI);
+    d.d_psi = remainder(e[0] - p.euler[0], 2.0 * EMG_PI);
     d.d_theta = e[1] - p.euler[1];
-    d.d_phi = remainder(e[2] - p.euler[2], 2.0 * EMG_AVG_PI);
-    d.d_axis = atan2(emg_vec3_norm(cr), emg_vec3_dot(axis_e, axis_p));
+    d.d_phi = remainder(e[2] - p.euler[2], 2.0 * EMG_PI);
+    d.d_axis = emg_axis_angle(engine_state->q, p.state.q);
     d.d_w_norm = w_norm_e - p.w_norm;
     d.d_w_norm_rel = d.d_w_norm / p.w_norm;
     d.d_w_body = emg_vec3_norm(dw);

@@ -24,6 +24,7 @@ static emg_status check_finite(emg_error *err, const char *field, double v)
 
 emg_status emg_model_validate(const emg_model_def *def, emg_error *err)
 {
+    emg_error_clear(err);
     if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "the model definition is NULL");
     struct { const char *name; double v; } scalars[] = {
         {"A", def->A}, {"C", def->C}, {"mass", def->mass}, {"com_offset", def->com_offset},
@@ -90,6 +91,7 @@ emg_status emg_model_validate(const emg_model_def *def, emg_error *err)
 
 emg_status emg_model_init(emg_model *model_out, const emg_model_def *def, emg_error *err)
 {
+    emg_error_clear(err);
     emg_status st = emg_model_validate(def, err);
     if (st != EMG_OK) return st;
     emg_model m;
@@ -127,6 +129,7 @@ emg_status emg_model_init(emg_model *model_out, const emg_model_def *def, emg_er
 emg_status emg_state_from_euler(emg_state *state_out, double t, const double euler[3], const double w_body[3],
                                 emg_error *err)
 {
+    emg_error_clear(err);
     if (!isfinite(t)) return emg_fail(err, EMG_ERR_INVALID, "t", "t = %g is not finite", t);
     for (int i = 0; i < 3; ++i) {
         if (!isfinite(euler[i]))

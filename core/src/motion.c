@@ -22,6 +22,7 @@ void emg_motion_rhs_quat(const emg_model *model, const emg_state *state, double 
 
 emg_status emg_motion_rhs_euler(const emg_model *model, double t, const double y[6], double dy[6], emg_error *err)
 {
+    emg_error_clear(err);
     double psi = y[3], theta = y[4], phi = y[5];
     double sth = sin(theta);
     if (!(fabs(sth) >= EMG_EULER_SIN_THETA_MIN))
@@ -52,6 +53,7 @@ emg_status emg_motion_rhs_euler(const emg_model *model, double t, const double y
 
 emg_status emg_euler_rates(const emg_state *state, double rates[3], emg_error *err)
 {
+    emg_error_clear(err);
     double e[3];
     emg_euler_from_quat(state->q, e);
     double sth = sin(e[1]);

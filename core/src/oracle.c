@@ -103,6 +103,7 @@ static int real_roots(const double *c, int deg, double lo, double hi, double *ro
 
 emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out, emg_error *err)
 {
+    emg_error_clear(err);
     const emg_model_def *d = &model->def;
     if (d->I1 != 0.0 || d->I3 != 0.0 || d->tau3 != 0.0)
         return emg_fail(err, EMG_ERR_INVALID, d->I1 != 0.0 ? "I1" : (d->I3 != 0.0 ? "I3" : "tau3"),
@@ -238,4 +239,27 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
     out->period = period;
     for (int i = 0; i < 5; ++i) out->poly[i] = f[i];
     return EMG_OK;
+}
+
+double emg_kinetic_energy(const emg_model *model, const emg_state *state)
+{
+    const double *w = state->w_body;
+    return 0.5 * (model->def.A * (w[0] * w[0] + w[1] * w[1]) + model->def.C * w[2] * w[2]);
+}
+
+double emg_kinetic_energy_bound(const emg_model *model, const emg_state *state0, double elapsed)
+{
+    if (model->def.perturb) return INFINITY;
+    const double C = model->def.C, tau3 = fabs(model->def.tau3);
+    double vmax = fabs(model->k) + 0.5 * fabs(model->N * (C - model->def.A));
+    return emg_kinetic_energy(model, state0) + 2.0 * vmax +
+           tau3 * elapsed * (fabs(state0->w_body[2]) + tau3 * elapsed / C);
+}
+
+int emg_kinetic_energy_blew_up(const emg_model *model, const emg_state *state0, double elapsed,
+                               const emg_state *state)
+{
+    if (model->def.perturb) return 0;
+    double bound = emg_kinetic_energy_bound(model, state0, elapsed);
+    return emg_kinetic_energy(model, state) > EMG_BLOWUP_FACTOR * bound + 1e-9 * (model->def.A + model->def.C);
 }

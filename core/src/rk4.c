@@ -37,33 +37,23 @@ emg_status emg_rk4_step(const emg_model *model, emg_state *state, double h, emg_
         return emg_fail(err, EMG_ERR_NONFINITE, "state",
                         "RK4 step from t = %.17g s with h = %g s gave a non-finite state (t, w_body or quaternion)",
                         state->t, h);
-    /* A blown-up step. Over any interval the kinetic energy T can rise by
-     * at most 2 Vmax + the work of tau3: the Lorentz torque does no work,
-     * damping only removes energy, the potential (weight, Newtonian term)
-     * stays within +-Vmax = |k| + |N (C-A)|/2, and |wz| grows at most at
-     * |tau3|/C. A step ten times over that bound is an unstable step (h
-     * beyond RK4's stability limit), not physics. A user perturbation can
-     * do any work: no check then. */
-    if (!model->def.perturb) {
-        const double A = model->def.A, C = model->def.C, tau3 = fabs(model->def.tau3);
-        const double *w0 = state->w_body, *w1 = next.w_body;
-        double T0 = 0.5 * (A * (w0[0] * w0[0] + w0[1] * w0[1]) + C * w0[2] * w0[2]);
-        double T1 = 0.5 * (A * (w1[0] * w1[0] + w1[1] * w1[1]) + C * w1[2] * w1[2]);
-        double vmax = fabs(model->k) + 0.5 * fabs(model->N * (C - A));
-        double bound = T0 + 2.0 * vmax + tau3 * h * (fabs(w0[2]) + tau3 * h / C);
-        if (T1 > 10.0 * bound + 1e-9 * (A + C))
-            return emg_fail(err, EMG_ERR_NONFINITE, "state",
-                            "RK4 step from t = %.17g s with h = %g s blew up: the kinetic energy went from %.3g J to "
-                            "%.3g J, more than 10 times the %.3g J the torques allow (h beyond RK4's stability limit)",
-                            state->t, h, T0, T1, bound);
-    }
+    /* A blown-up step (h beyond RK4's stability limit): the kinetic energy
+     * far above what the torques can give over h (emg_kinetic_energy_bound). */
+    if (emg_kinetic_energy_blew_up(model, state, h, &next))
+        return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                        "RK4 step from t = %.17g s with h = %g s blew up: the kinetic energy went from %.3g J to "
+                        "%.3g J, more than %g times the %.3g J the torques allow (h beyond RK4's stability limit)",
+                        state->t, h, emg_kinetic_energy(model, state), emg_kinetic_energy(model, &next),
+                        EMG_BLOWUP_FACTOR, emg_kinetic_energy_bound(model, state, h));
     *state = next;
+    emg_error_clear(err);
     return EMG_OK;
 }
 
 emg_status emg_rk4_integrate(const emg_model *model, emg_state *state, double h, long steps, emg_error *err)
 {
     if (steps < 0) return emg_fail(err, EMG_ERR_INVALID, "steps", "steps = %ld must be >= 0", steps);
+    emg_error_clear(err);
     double t0 = state->t;
     for (long i = 0; i < steps; ++i) {
         emg_status st = emg_rk4_step(model, state, h, err);

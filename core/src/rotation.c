@@ -154,3 +154,13 @@ double emg_angle_unwrap(double previous, double wrapped)
     double k = nearbyint((previous - wrapped) / two_pi);
     return wrapped + k * two_pi;
 }
+
+double emg_axis_angle(const double q_a[4], const double q_b[4])
+{
+    static const double z_body[3] = {0.0, 0.0, 1.0};
+    double a[3], b[3], c[3];
+    emg_quat_rotate(q_a, z_body, a);
+    emg_quat_rotate(q_b, z_body, b);
+    emg_vec3_cross(a, b, c);
+    return atan2(emg_vec3_norm(c), emg_vec3_dot(a, b));
+}

@@ -40,4 +40,31 @@ void emg_error_clear(emg_error *err)
     err->message[0] = '\0';
 }
 
+/* Put `head` in front of the string in buf[cap], truncating the tail. */
+static void prepend(char *buf, size_t cap, const char *head)
+{
+    size_t nh = strlen(head), nb = strlen(buf);
+    if (nh >= cap) nh = cap - 1;
+    if (nh + nb >= cap) nb = cap - 1 - nh;
+    memmove(buf + nh, buf, nb);
+    memcpy(buf, head, nh);
+    buf[nh + nb] = '\0';
+}
+
+emg_status emg_error_prefix(emg_error *err, emg_status status, const char *field_prefix, const char *fmt, ...)
+{
+    if (!err) return status;
+    err->status = status;
+    if (field_prefix) prepend(err->field, sizeof err->field, field_prefix);
+    if (fmt) {
+        char head[sizeof err->message];
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(head, sizeof head, fmt, ap);
+        va_end(ap);
+        prepend(err->message, sizeof err->message, head);
+    }
+    return status;
+}
+
 const char *emg_version(void) { return "0.1.0"; }

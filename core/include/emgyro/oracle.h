@@ -28,6 +28,30 @@ typedef struct emg_invariants {
 /* Evaluate the invariants at `state`. */
 void emg_invariants_eval(const emg_model *model, const emg_state *state, emg_invariants *out);
 
+/* Kinetic energy of the rotation about O, (A (wx^2 + wy^2) + C wz^2) / 2 [J]. */
+double emg_kinetic_energy(const emg_model *model, const emg_state *state);
+
+/* The largest kinetic energy [J] the model's torques allow a time
+ * `elapsed` [s] (>= 0) after `state0`, with any damping and any field:
+ * T0 + 2 Vmax + |tau3| elapsed (|wz0| + |tau3| elapsed / C), where the
+ * potential of the weight and the Newtonian term stays within +-Vmax =
+ * |k| + |N (C-A)|/2, the Lorentz torque does no work, the damping only
+ * removes energy and |wz| grows at most at |tau3|/C. +INFINITY when the
+ * model has a user perturbation (it can do any work). */
+double emg_kinetic_energy_bound(const emg_model *model, const emg_state *state0, double elapsed);
+
+/* How far above emg_kinetic_energy_bound a state's kinetic energy must be
+ * to count as blown up (an unstable step, not physics). */
+#define EMG_BLOWUP_FACTOR 10.0
+
+/* 1 if `state`'s kinetic energy exceeds EMG_BLOWUP_FACTOR times
+ * emg_kinetic_energy_bound(model, state0, elapsed) plus a floor of
+ * 1e-9 (A + C) J (so a gyro at rest does not trip on round-off), else 0
+ * (also 0 with a user perturbation; a NaN energy gives 0: test finiteness
+ * apart). The one blow-up test of the integrators and the runner. */
+int emg_kinetic_energy_blew_up(const emg_model *model, const emg_state *state0, double elapsed,
+                               const emg_state *state);
+
 /* Exact nutation of the undamped motion from a state. */
 typedef struct emg_nutation {
     double theta_min;   /* rad: smallest nutation angle reached */

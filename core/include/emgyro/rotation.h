@@ -17,6 +17,9 @@
 extern "C" {
 #endif
 
+/* pi, to double precision; the one definition the library and its users share. */
+#define EMG_PI 3.14159265358979323846
+
 /* Quaternion (body to world) of the z-x-z Euler angles euler = (psi, theta, phi) [rad]. */
 void emg_quat_from_euler(const double euler[3], double q_out[4]);
 
@@ -49,6 +52,13 @@ void emg_quat_rotate_inv(const double q[4], const double v_world[3], double v_bo
 /* Angle [rad] nearest to `previous` that equals `wrapped` modulo 2 pi: used
  * to print psi and phi as continuous functions of time. */
 double emg_angle_unwrap(double previous, double wrapped);
+
+/* Angle [rad, in [0, pi]] between the body z (symmetry) axes of two
+ * orientations q_a and q_b (unit quaternions, body to world), computed as
+ * atan2(|a x b|, a . b) from the two world axes a and b: accurate at every
+ * angle (the chord |a - b| and acos(a . b) lose digits near 0 and pi).
+ * The project's axis error. */
+double emg_axis_angle(const double q_a[4], const double q_b[4]);
 
 /* 3-vector helpers: out = a x b (out may not alias), a . b, |a|. */
 void emg_vec3_cross(const double a[3], const double b[3], double out[3]);

@@ -24,7 +24,11 @@ typedef enum emg_status {
  * offending field or argument (e.g. "C", "gyros[0].A"; empty if none),
  * `message` is a full sentence naming the value and what is allowed.
  * Owned by the caller (usually on the stack); every function that takes an
- * `emg_error *` accepts NULL when the caller does not want the text. */
+ * `emg_error *` accepts NULL when the caller does not want the text.
+ * The rule for every core function that takes an `emg_error *`: on EMG_OK
+ * it leaves the record cleared (status EMG_OK, empty field and message),
+ * so a record never carries an earlier call's failure past a success; on
+ * failure it holds that failure's reason. */
 typedef struct emg_error {
     emg_status status;
     char field[64];
@@ -45,6 +49,19 @@ emg_status emg_fail(emg_error *err, emg_status status, const char *field, const 
 
 /* Reset `err` (if not NULL) to EMG_OK with empty field and message. */
 void emg_error_clear(emg_error *err);
+
+/* Give a failure reported by a lower layer its context: prepend
+ * `field_prefix` (e.g. "model."; NULL or "" for none) to err->field and the
+ * printf-style `fmt` (e.g. "gyro %d: "; NULL for none) to err->message,
+ * keeping the lower layer's text after it (truncated at the end if the
+ * whole does not fit), and set err->status to `status`. Does nothing to a
+ * NULL `err`. Returns `status`, so a caller can write
+ * `return emg_error_prefix(err, st, NULL, "gyro %d: ", i);`. */
+emg_status emg_error_prefix(emg_error *err, emg_status status, const char *field_prefix, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
 
 #ifdef __cplusplus
 }
