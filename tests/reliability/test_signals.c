@@ -3,8 +3,10 @@
  * and leaves no output file under any name (neither the final name nor the
  * temporary one). Checked for `run --csv` (interrupted while it writes the
  * CSV) and `compare --plot` (interrupted while it computes, before its CSV
- * and PNG are written), each signal. */
+ * and PNG are written), each signal. Each is signalled on an event (its
+ * temporary file, its first progress line), never after a sleep. */
 #include <dirent.h>
+#include <stdlib.h>
 #include <string.h>
 #include "emg_test.h"
 #include "rel_spawn.h"
@@ -37,24 +39,40 @@ static void print_files(const char *dir)
     closedir(d);
 }
 
-/* Start `argv` with outputs in `out_dir`; when `wait_for_file`, wait until
- * the command has created its temporary output there (run: it is then
- * inside the long run), else give it 500 ms (compare: it is then computing
- * its reference, its outputs come at the end); send `sig`; check. */
+/* Does the file `path` contain `needle`? */
+static int file_contains(const char *path, const char *needle)
+{
+    char *text = rel_slurp(path);
+    int found = text && strstr(text, needle) != NULL;
+    free(text);
+    return found;
+}
+
+/* Start `argv` with outputs in `out_dir`, wait for the event that shows it
+ * is inside its long work, send `sig`, check. The events (no sleep: under
+ * load a process can take any time to get there): when `wait_for_file`,
+ * its temporary output appears in out_dir (run: it is writing the CSV);
+ * otherwise its first progress line appears on stderr (compare: it is
+ * computing its reference; its outputs come at the end). */
 static void interrupt_and_check(char **argv, const char *out_dir, const char *cap_dir, int sig, const char *needle,
                                 int wait_for_file)
 {
     pid_t pid = rel_start(argv, out_dir, cap_dir);
     assert_true(pid > 0);
-    if (wait_for_file) {
-        int waited_ms = 0;
-        while (count_files(out_dir) == 0 && waited_ms < 60000) {
-            rel_sleep_ms(2);
+    char err_path[4300];
+    rel_join(err_path, sizeof err_path, cap_dir, "err");
+    int waited_ms = 0, seen = 0;
+    int status = 0;
+    while (!seen && waited_ms < 120000) {
+        if (waitpid(pid, &status, WNOHANG) == pid) fail_msg("%s ended before it was signalled", argv[1]);
+        seen = wait_for_file ? count_files(out_dir) > 0 : file_contains(err_path, "% done");
+        if (!seen) {
+            rel_sleep_ms(2); /* polling interval of the event, not a margin */
             waited_ms += 2;
         }
-        assert_true(count_files(out_dir) > 0); /* the temporary output exists: the run is under way */
     }
-    rel_sleep_ms(wait_for_file ? 100 : 500);
+    if (!seen) fail_msg("%s never reached its long work (no %s)", argv[1], wait_for_file ? "temporary file" :
+                        "progress line");
     assert_int_equal(kill(pid, sig), 0);
     rel_result r = rel_wait(pid, 60.0, cap_dir);
     print_message("%s, signal %d: %s", argv[1], sig, r.err);
@@ -91,7 +109,8 @@ static void test_signals_leave_no_file(void **unused)
         /* 300 s at 1e-4 s: 3e6 RK4 steps, seconds of work */
         char *run_argv[] = {EMGYRO_BIN, "run", scene, "--engine", "rk4", "--dt", "1e-4", "--csv", csv, NULL};
         interrupt_and_check(run_argv, out_dir, cap_dir, sigs[i].sig, sigs[i].needle, 1);
-        char *cmp_argv[] = {EMGYRO_BIN, "compare", scene, "--engines", "rk4,ode", "--dt", "1e-4", "--every", "1000",
+        /* the reference's first level: 3e7 RK4 steps, far past its first progress line at 2 s */
+        char *cmp_argv[] = {EMGYRO_BIN, "compare", scene, "--engines", "rk4,ode", "--dt", "2e-5", "--every", "1000",
                             "--plot", png, NULL};
         interrupt_and_check(cmp_argv, out_dir, cap_dir, sigs[i].sig, sigs[i].needle, 0);
     }

@@ -6,3 +6,8 @@ emgyro_add_test(scenes_cli SOURCES test_cli.c LIBS emgyro_scenes PkgConfig::CJSO
 target_compile_definitions(scenes_cli PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
 add_dependencies(scenes_cli emgyro)
+
+emgyro_add_test(scenes_cli_outputs SOURCES test_cli_outputs.c LIBS emgyro_scenes LABELS scenes TIMEOUT 120)
+target_compile_definitions(scenes_cli_outputs PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
+add_dependencies(scenes_cli_outputs emgyro)

@@ -1,6 +1,6 @@
 /* cli.h: the pieces the `emgyro` command's subcommands share (internal to
- * the command, not a public API): exit codes, option parsing, atomic output
- * files, the progress bar, and the runner that drives any engine through
+ * the command, not a public API): exit codes, option parsing, the output
+ * layer (output.h), and the runner that drives any engine through
  * emgyro/engine.h and samples its states. */
 #ifndef EMGYRO_CLI_H
 #define EMGYRO_CLI_H
@@ -9,6 +9,7 @@
 #include "emgyro/emgyro.h"
 #include "emgyro/engine.h"
 #include "emgyro/scene.h"
+#include "output.h"
 
 /* Exit statuses of the command. */
 enum {
@@ -44,67 +45,6 @@ int cli_parse_engines(const char *list, const emg_engine **out, int cap);
 
 /* Print the built-in engines, one a line, to `f`. */
 void cli_print_engines(FILE *f);
-
-/* ---- atomic output files ---------------------------------------------- */
-
-/* An output being written: to stdout, or to a temporary file beside the
- * final path that cli_out_commit renames into place (so no partial file is
- * ever left under the final name). */
-typedef struct cli_out {
-    FILE *f;              /* where to write */
-    int is_stdout;        /* 1 when f is stdout */
-    char path[4096];      /* final path ("" for stdout) */
-    char tmp_path[4200];  /* temporary path ("" for stdout) */
-} cli_out;
-
-/* Open `path` (NULL or "-": stdout). The temporary file is created now, so
- * an unwritable destination fails before any work. Returns 0, or -1 after
- * printing "emgyro: cannot write <path>: <reason>". */
-int cli_out_open(cli_out *out, const char *path);
-
-/* Flush and close; rename the temporary file to the final path. Returns 0,
- * or -1 after printing the error (the temporary file is removed). */
-int cli_out_commit(cli_out *out);
-
-/* Discard: close and remove the temporary file. Safe after commit or on a
- * zeroed cli_out. */
-void cli_out_abort(cli_out *out);
-
-/* Remove the temporary files registered below when the command is killed
- * by SIGINT, SIGTERM or SIGHUP, then die of that signal (so an interrupted
- * run leaves no partial file under any name). Call once, first thing. The
- * registry is the one piece of process-wide state of the command: a signal
- * handler has no context pointer. */
-void cli_cleanup_install(void);
-
-/* Register / unregister a temporary file for removal on a fatal signal
- * (at most 8 at a time; more are silently not registered). */
-void cli_cleanup_add(const char *path);
-void cli_cleanup_remove(const char *path);
-
-/* ---- progress bar ------------------------------------------------------ */
-
-/* A progress bar on stderr, drawn only when stderr is a terminal and only
- * once the work has run for more than a second. */
-typedef struct cli_progress {
-    int enabled;          /* stderr is a tty */
-    int drawn;            /* something is on the line */
-    double start_s;       /* monotonic start time */
-    double last_draw_s;   /* last redraw */
-    char label[64];
-} cli_progress;
-
-/* Start a bar labelled `label`. */
-void cli_progress_start(cli_progress *p, const char *label);
-
-/* Report `fraction` in [0, 1] done; redraws at most 10 times a second. */
-void cli_progress_update(cli_progress *p, double fraction);
-
-/* Erase the bar (if drawn). */
-void cli_progress_end(cli_progress *p);
-
-/* Monotonic wall clock [s]. */
-double cli_now_s(void);
 
 /* ---- the runner -------------------------------------------------------- */
 

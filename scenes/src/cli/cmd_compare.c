@@ -599,10 +599,11 @@ static void add_reference_json(cJSON *root, const reference *ref)
 static int print_json(cJSON *root)
 {
     char *text = cJSON_Print(root);
-    int bad = !text || printf("%s\n", text) < 0 || fflush(stdout) != 0;
+    int bad = !text || printf("%s\n", text) < 0 || !cli_stdout_ok();
+    int e = errno;
     cJSON_free(text);
     cJSON_Delete(root);
-    if (bad) fprintf(stderr, "emgyro: cannot write to standard output\n");
+    if (bad) cli_stdout_report(text ? e : ENOMEM);
     return bad ? -1 : 0;
 }
 

@@ -102,10 +102,7 @@ int cli_cmd_oracle(int argc, char **argv)
         cJSON_free(text);
         cJSON_Delete(root);
     }
-    if (fflush(stdout) != 0) {
-        fprintf(stderr, "emgyro oracle: cannot write to standard output\n");
-        rc = CLI_EXIT_FAILURE;
-    }
+    /* a failed write to stdout is reported (with its reason) by main's cli_streams_finish */
     emg_scene_free(&scene);
     return rc;
 }

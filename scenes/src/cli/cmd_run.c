@@ -1,4 +1,5 @@
 /* emgyro run: one engine over a scene, CSV of every gyro's state. */
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -28,7 +29,7 @@ static void run_help(FILE *f)
 }
 
 typedef struct run_ctx {
-    FILE *f;
+    cli_out *out;
     const emg_scene *scene;
     double *prev_euler; /* 3 per gyro */
     long every;         /* steps between rows */
@@ -48,9 +49,10 @@ static int on_row(void *ctx_, long step, double t, const emg_state *states, int 
         emg_invariants inv;
         emg_invariants_eval(&ctx->scene->gyros[g].model, &states[g], &inv);
         const double *w = states[g].w_body;
-        if (fprintf(ctx->f, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t, g, w[0], w[1], w[2],
+        if (fprintf(ctx->out->f, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t, g, w[0], w[1], w[2],
                     e[0], e[1], e[2], inv.energy, inv.axial_momentum, inv.p_psi) < 0) {
-            emg_fail(err, EMG_ERR_IO, "csv", "write error at t = %.17g s", t);
+            cli_out_write_failed(ctx->out, errno);
+            emg_fail(err, EMG_ERR_IO, "csv", "cannot write %s at t = %.17g s", cli_out_name(ctx->out), t);
             return 1;
         }
     }
@@ -126,12 +128,17 @@ int cli_cmd_run(int argc, char **argv)
     }
     long steps = cli_steps_for(t_end, dt);
 
+    const char *inputs[] = {scene_path}, *outputs[] = {csv_path};
+    if (cli_out_check_distinct("run", inputs, 1, outputs, 1) != 0) {
+        emg_scene_free(&scene);
+        return CLI_EXIT_USAGE;
+    }
     cli_out out;
     if (cli_out_open(&out, csv_path) != 0) {
         emg_scene_free(&scene);
         return CLI_EXIT_FAILURE;
     }
-    run_ctx ctx = {out.f, &scene, malloc(3 * sizeof(double) * (size_t)scene.gyro_count), every, steps};
+    run_ctx ctx = {&out, &scene, malloc(3 * sizeof(double) * (size_t)scene.gyro_count), every, steps};
     if (!ctx.prev_euler) {
         fprintf(stderr, "emgyro run: out of memory\n");
         cli_out_abort(&out);
@@ -139,7 +146,7 @@ int cli_cmd_run(int argc, char **argv)
         return CLI_EXIT_FAILURE;
     }
     for (int g = 0; g < scene.gyro_count; ++g) memcpy(&ctx.prev_euler[3 * g], scene.gyros[g].euler0, 3 * sizeof(double));
-    fprintf(out.f, "t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n");
+    if (fprintf(out.f, "t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n") < 0) cli_out_write_failed(&out, errno);
     cli_progress progress;
     char label[64];
     snprintf(label, sizeof label, "run %s", engine->name);
@@ -150,7 +157,13 @@ int cli_cmd_run(int argc, char **argv)
     cli_progress_end(&progress);
     free(ctx.prev_euler);
     int rc = CLI_EXIT_OK;
-    if (st != EMG_OK) {
+    if (out.write_errno) {
+        /* the output failed, not the engine: blame it, with the system's reason */
+        fprintf(stderr, "emgyro run: cannot write %s: %s (stopped at t = %.17g s)\n", cli_out_name(&out),
+                strerror(out.write_errno), (double)info.steps_done * dt);
+        cli_out_abort(&out);
+        rc = CLI_EXIT_FAILURE;
+    } else if (st != EMG_OK) {
         if (!info.created)
             fprintf(stderr, "emgyro run: engine %s cannot run %s: %s\n", engine->name, scene_path, err.message);
         else

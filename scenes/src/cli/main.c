@@ -24,17 +24,22 @@ static void usage(FILE *f)
             "\n"
             "  emgyro COMMAND --help   help for one command\n"
             "  emgyro --version        version\n"
+            "  --quiet, -q             (any command) no progress report on stderr; without it\n"
+            "                          a long command draws a bar on a terminal, and writes a\n"
+            "                          line every few seconds when stderr is a file or pipe\n"
             "\n"
-            "Exit status: 0 success, 1 a run failed or an output could not be written,\n"
-            "2 bad command line or bad scene file.\n"
+            "Exit status: 0 success; 1 a run failed, or an output (standard output too)\n"
+            "could not be written, or a requested plot could not be drawn; 2 bad command\n"
+            "line or bad scene file, or an output that would overwrite an input or\n"
+            "another output.\n"
             "\n"
             "engines built in:\n");
     cli_print_engines(f);
 }
 
-int main(int argc, char **argv)
+/* Run the command argv[1] (none: the default comparison). */
+static int dispatch(int argc, char **argv)
 {
-    cli_cleanup_install();
     if (argc < 2) return cli_cmd_default();
     const char *cmd = argv[1];
     if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
@@ -52,4 +57,20 @@ int main(int argc, char **argv)
     fprintf(stderr, "emgyro: unknown command \"%s\" (commands: run, compare, converge, oracle; see emgyro --help)\n",
             cmd);
     return CLI_EXIT_USAGE;
+}
+
+int main(int argc, char **argv)
+{
+    cli_streams_init();
+    /* --quiet / -q, anywhere on the line and for every command: no progress */
+    int kept = 0;
+    for (int i = 0; i < argc; ++i) {
+        if (i > 0 && (strcmp(argv[i], "--quiet") == 0 || strcmp(argv[i], "-q") == 0)) {
+            cli_progress_set_quiet(1);
+            continue;
+        }
+        argv[kept++] = argv[i];
+    }
+    argv[kept] = NULL;
+    return cli_streams_finish(dispatch(kept, argv));
 }

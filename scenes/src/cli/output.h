@@ -1,0 +1,160 @@
+/* output.h: the `emgyro` command's output layer (internal to the command,
+ * not a public API): output files written atomically or in place, the
+ * check that no output overwrites an input or another output, standard
+ * output's final flush, the cleanup of temporary files on a fatal signal,
+ * and the progress report on stderr. */
+#ifndef EMGYRO_CLI_OUTPUT_H
+#define EMGYRO_CLI_OUTPUT_H
+
+#include <stdio.h>
+
+/* ---- output files ------------------------------------------------------ */
+
+/* An output being written. Three kinds:
+ *  - standard output ("-" or no path);
+ *  - in place: an existing character device or FIFO (/dev/null, /dev/stdout
+ *    on a terminal or pipe, a named pipe), opened and written as it is;
+ *  - atomic: a regular file or a new name. It is written to a temporary
+ *    file in the same folder (a short unique name that always fits the
+ *    folder's name limit) and renamed over the final path when complete,
+ *    so no partial file is ever left under the final name. A symbolic link
+ *    is followed: its final target is replaced and the link kept. */
+typedef struct cli_out {
+    FILE *f;              /* where to write */
+    int is_stdout;        /* 1 when f is stdout */
+    int in_place;         /* 1 for a character device or FIFO written in place */
+    int keep_mode;        /* 1: give the new file existing_mode (it replaces a file) */
+    unsigned existing_mode; /* permission bits of the file being replaced */
+    char path[4096];      /* the path as given ("" for stdout) */
+    char target[4096];    /* the file actually replaced (path, or a symlink's final target) */
+    char tmp_path[4096];  /* temporary path ("" unless atomic and open) */
+    int write_errno;      /* errno of the first failed write (cli_out_write_failed), 0 if none */
+} cli_out;
+
+/* Open `path` (NULL or "-": standard output). For an atomic output the
+ * temporary file is created now, so an unwritable destination fails before
+ * any work; a folder, a socket or a block device is refused, and so is a
+ * FIFO with no reader (instead of waiting for one). Returns 0, or -1 after
+ * printing "emgyro: cannot write <path>: <reason>". */
+int cli_out_open(cli_out *out, const char *path);
+
+/* Flush and close; for an atomic output rename the temporary file over the
+ * target. Returns 0, or -1 after printing "emgyro: cannot write <path>:
+ * <errno text>" (the temporary file is removed, the target is untouched). */
+int cli_out_commit(cli_out *out);
+
+/* Record that a write to out->f failed with errno `e` (the first one is
+ * kept): cli_out_commit then fails with that reason, and for standard
+ * output cli_streams_finish does not report it a second time. */
+void cli_out_write_failed(cli_out *out, int e);
+
+/* The name to blame in a message: the path, or "standard output". */
+const char *cli_out_name(const cli_out *out);
+
+/* Discard: close, and remove the temporary file. Safe after commit or on a
+ * zeroed cli_out. On standard output after cli_out_write_failed, the
+ * caller has reported the failure: cli_streams_finish stays silent. */
+void cli_out_abort(cli_out *out);
+
+/* Reserve a temporary name for a file another program writes by name (the
+ * PNG gnuplot draws): like cli_out_open for an atomic output but the file
+ * is closed at once (out->f NULL; write out->tmp_path, then
+ * cli_out_commit). In-place outputs keep f open as cli_out_open does.
+ * Returns 0 or -1 after printing the error. */
+int cli_out_open_named(cli_out *out, const char *path);
+
+/* Create a temporary file beside `near_path` (same folder, short unique
+ * name ending in `suffix`, e.g. ".gp"), registered for removal on a fatal
+ * signal; writes its name to tmp_out (size >= 4096) and returns the open
+ * stream, or NULL after printing the error. Remove it with
+ * cli_tmp_remove. */
+FILE *cli_tmp_create(const char *near_path, const char *suffix, char *tmp_out);
+
+/* Remove a file made by cli_tmp_create and unregister it. */
+void cli_tmp_remove(const char *tmp_path);
+
+/* Refuse, before any work, an output that is the same file as an input or
+ * as another output of the same command: inputs[n_in] and outputs[n_out]
+ * are paths (NULL entries and "-" are skipped; outputs may not exist yet:
+ * a new name is compared by its folder and name, a symlink by its final
+ * target). Character devices and FIFOs (written in place) may repeat.
+ * Returns 0, or -1 after printing "emgyro <cmd>: <output> is the same file
+ * as the input/output <other>" (the caller exits 2). */
+int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in, const char *const *outputs,
+                           int n_out);
+
+/* ---- standard streams -------------------------------------------------- */
+
+/* Call first in main: install the fatal-signal cleanup (below) and make
+ * sure descriptors 0, 1 and 2 are open (a closed one is opened read-only
+ * on /dev/null, so an output file can never land on descriptor 1 and a
+ * write to a closed stdout fails with EBADF instead of vanishing). */
+void cli_streams_init(void);
+
+/* Call last in main with the command's exit status: flush and close
+ * standard output and check it was written (fflush, ferror, fclose).
+ * Returns `rc`, or CLI_EXIT_FAILURE (1) after printing "emgyro: cannot
+ * write to standard output: <errno text>" when rc was 0. */
+int cli_streams_finish(int rc);
+
+/* Say (once per command, with the reason `e`, 0 for errno) that standard
+ * output could not be written: "emgyro: cannot write to standard output:
+ * <errno text>". cli_streams_finish says it too if nobody did. */
+void cli_stdout_report(int e);
+
+/* Was standard output written without error so far (flushes it)? 1 yes, 0
+ * no (errno set). */
+int cli_stdout_ok(void);
+
+/* ---- fatal-signal cleanup ---------------------------------------------- */
+
+/* Remove the temporary files registered below when the command is killed
+ * by SIGINT, SIGTERM or SIGHUP, say why on stderr, then die of that signal
+ * (so an interrupted run leaves no partial file under any name). Called by
+ * cli_streams_init. The registry is the one piece of process-wide state of
+ * the command: a signal handler has no context pointer. */
+void cli_cleanup_install(void);
+
+/* Register / unregister a temporary file for removal on a fatal signal
+ * (at most 8 at a time: returns -1 when full, 0 otherwise). A file made by
+ * the caller must be registered with the fatal signals blocked between its
+ * creation and the registration, or a signal in between leaves it behind:
+ * prefer cli_out_open / cli_tmp_create, which do that. */
+int cli_cleanup_add(const char *path);
+void cli_cleanup_remove(const char *path);
+
+/* ---- progress ---------------------------------------------------------- */
+
+/* Progress of a long piece of work on stderr: on a terminal a bar redrawn
+ * at most 10 times a second once the work has run for more than a second;
+ * otherwise (a file, a pipe, a CI log) one line
+ * "emgyro: <label>: 42% done, 12.3 s" after the first 2 s and then every
+ * 5 s. Nothing at all after cli_progress_set_quiet(1) (`--quiet`). */
+typedef struct cli_progress {
+    int mode;             /* 0 off, 1 bar (tty), 2 lines (not a tty) */
+    int drawn;            /* a bar is on the line */
+    double start_s;       /* monotonic start time */
+    double last_draw_s;   /* last redraw or line */
+    char label[64];
+} cli_progress;
+
+/* Turn every progress report of the command off (1) or on (0, default). */
+void cli_progress_set_quiet(int quiet);
+
+/* Is the progress report on (not --quiet)? */
+int cli_progress_is_on(void);
+
+/* Start reporting the work `label`. */
+void cli_progress_start(cli_progress *p, const char *label);
+
+/* Report `fraction` in [0, 1] done (cheap: call it as often as you like;
+ * it reads the clock and draws only when due). p may be NULL. */
+void cli_progress_update(cli_progress *p, double fraction);
+
+/* Erase the bar (if drawn). p may be NULL. */
+void cli_progress_end(cli_progress *p);
+
+/* Monotonic wall clock [s]. */
+double cli_now_s(void);
+
+#endif

@@ -1,0 +1,346 @@
+/* The `emgyro` command's outputs: what sits at an output path survives the
+ * way it should (a character device or FIFO is written in place, a symlink
+ * is followed and kept, a regular file is replaced whole), `-` and
+ * /dev/fd/1 are standard output, an output that is an input or another
+ * output is refused before any work, a name of 250 characters works, and
+ * a failed write to standard output (a full device, a closed descriptor)
+ * exits 1 blaming the output with the system's reason. Runs as root too
+ * (CI does): nothing here relies on permissions. */
+#define _XOPEN_SOURCE 700 /* mknod */
+#include "cli_proc.h"
+
+#include <errno.h>
+#include <signal.h>
+#include <sys/sysmacros.h>
+
+#include "emg_test.h"
+
+static char g_scratch[256]; /* per-program scratch folder (test fixture state) */
+static char g_scene[1024];  /* a copy of lagrange-top.json in the scratch folder */
+
+#define CSV_HEADER "t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n"
+
+static void scratch_file(char *out, size_t size, const char *name)
+{
+    snprintf(out, size, "%s/%s", g_scratch, name);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(g_scratch, sizeof g_scratch, "/tmp/emgyro-out-test-XXXXXX");
+    if (!mkdtemp(g_scratch)) return -1;
+    char src[1024];
+    snprintf(src, sizeof src, "%s/lagrange-top.json", EMGYRO_SCENES_DIR);
+    char *text = proc_slurp(src);
+    scratch_file(g_scene, sizeof g_scene, "scene.json");
+    int rc = text[0] && write_text(g_scene, text) == 0 ? 0 : -1;
+    free(text);
+    return rc;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    scratch_remove(g_scratch);
+    return 0;
+}
+
+/* Lines of `text`. */
+static int count_lines(const char *text)
+{
+    int n = 0;
+    for (; *text; ++text) n += *text == '\n';
+    return n;
+}
+
+/* `emgyro run SCENE --t-end 0.05 --csv PATH`: 6 rows (steps 0 to 5 of the
+ * scene's dt = 0.01 s) and the header. */
+static void run_csv(proc_result *r, const char *csv_path)
+{
+    assert_int_equal(proc_run(r, g_scratch, NULL, NULL, (const char *[]){"run", g_scene, "--t-end", "0.05",
+                                                                         "--csv", csv_path, NULL}),
+                     0);
+}
+
+/* No temporary file of any output left in the scratch folder. */
+static void assert_no_tmp_left(void)
+{
+    assert_int_equal(dir_count_matching(g_scratch, ".tmp-"), 0);
+}
+
+static void test_dash_and_dev_fd_are_stdout(void **state)
+{
+    (void)state;
+    static const char *const names[] = {"-", "/dev/fd/1", "/proc/self/fd/1"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
+        proc_result r;
+        run_csv(&r, names[i]);
+        if (r.exit_status != 0) fail_msg("--csv %s: exit %d: %s", names[i], r.exit_status, r.err);
+        assert_true(strncmp(r.out, CSV_HEADER, strlen(CSV_HEADER)) == 0);
+        assert_int_equal(count_lines(r.out), 7);
+        proc_free(&r);
+    }
+    assert_no_tmp_left();
+}
+
+/* A character device is written in place: a symlink to /dev/null stays a
+ * symlink and /dev/null a device; as root, a device node made here stays a
+ * device (mknod needs root: skipped otherwise). */
+static void test_char_device_in_place(void **state)
+{
+    (void)state;
+    char link[4096], node[4096];
+    scratch_file(link, sizeof link, "null-link");
+    assert_int_equal(symlink("/dev/null", link), 0);
+    proc_result r;
+    run_csv(&r, link);
+    if (r.exit_status != 0) fail_msg("--csv %s: exit %d: %s", link, r.exit_status, r.err);
+    proc_free(&r);
+    struct stat sb;
+    assert_int_equal(lstat(link, &sb), 0);
+    assert_true(S_ISLNK(sb.st_mode));
+    assert_int_equal(stat("/dev/null", &sb), 0);
+    assert_true(S_ISCHR(sb.st_mode));
+    scratch_file(node, sizeof node, "null-node");
+    if (mknod(node, S_IFCHR | 0666, makedev(1, 3)) == 0) {
+        run_csv(&r, node);
+        if (r.exit_status != 0) fail_msg("--csv %s: exit %d: %s", node, r.exit_status, r.err);
+        proc_free(&r);
+        assert_int_equal(lstat(node, &sb), 0);
+        assert_true(S_ISCHR(sb.st_mode));
+        /* /dev/full as a node here: in place, so the write fails and says why */
+        char full[4096];
+        scratch_file(full, sizeof full, "full-node");
+        assert_int_equal(mknod(full, S_IFCHR | 0666, makedev(1, 7)), 0);
+        run_csv(&r, full);
+        assert_int_equal(r.exit_status, 1);
+        assert_non_null(strstr(r.err, "No space left on device"));
+        assert_null(strstr(r.err, "engine"));
+        proc_free(&r);
+        assert_int_equal(lstat(full, &sb), 0);
+        assert_true(S_ISCHR(sb.st_mode));
+        remove(full);
+        remove(node);
+    } else {
+        print_message("mknod: %s (not root): device nodes of the scratch folder not tested\n", strerror(errno));
+    }
+    remove(link);
+    assert_no_tmp_left();
+}
+
+/* A FIFO is written in place (the reader gets the CSV, the FIFO stays);
+ * with no reader the command refuses at once instead of blocking. */
+static void test_fifo_in_place(void **state)
+{
+    (void)state;
+    char fifo[4096];
+    scratch_file(fifo, sizeof fifo, "pipe.csv");
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    proc_result r;
+    run_csv(&r, fifo);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err, "pipe.csv: a named pipe (FIFO) with no reader"));
+    proc_free(&r);
+    /* a reader first (non-blocking open needs no writer); the 1 KB of CSV
+     * fits the pipe's buffer, so the command finishes before we read */
+    int rd = open(fifo, O_RDONLY | O_NONBLOCK);
+    assert_true(rd >= 0);
+    run_csv(&r, fifo);
+    if (r.exit_status != 0) fail_msg("--csv FIFO: exit %d: %s", r.exit_status, r.err);
+    proc_free(&r);
+    char buf[8192];
+    ssize_t n = read(rd, buf, sizeof buf - 1);
+    close(rd);
+    assert_true(n > 0);
+    buf[n] = '\0';
+    assert_true(strncmp(buf, CSV_HEADER, strlen(CSV_HEADER)) == 0);
+    assert_int_equal(count_lines(buf), 7);
+    struct stat sb;
+    assert_int_equal(lstat(fifo, &sb), 0);
+    assert_true(S_ISFIFO(sb.st_mode));
+    remove(fifo);
+    assert_no_tmp_left();
+}
+
+/* A symlink is followed: its target is replaced (keeping the target's
+ * permissions), the link stays a link; a dangling link creates its target. */
+static void test_symlink_followed(void **state)
+{
+    (void)state;
+    char target[4096], link[4096], dangling[4096], new_target[4096];
+    scratch_file(target, sizeof target, "target.csv");
+    scratch_file(link, sizeof link, "link.csv");
+    assert_int_equal(write_text(target, "old\n"), 0);
+    assert_int_equal(chmod(target, 0640), 0);
+    assert_int_equal(symlink("target.csv", link), 0);
+    proc_result r;
+    run_csv(&r, link);
+    if (r.exit_status != 0) fail_msg("--csv link: exit %d: %s", r.exit_status, r.err);
+    proc_free(&r);
+    struct stat sb;
+    assert_int_equal(lstat(link, &sb), 0);
+    assert_true(S_ISLNK(sb.st_mode));
+    assert_int_equal(lstat(target, &sb), 0);
+    assert_true(S_ISREG(sb.st_mode));
+    assert_int_equal(sb.st_mode & 0777, 0640);
+    char *text = proc_slurp(target);
+    assert_true(strncmp(text, CSV_HEADER, strlen(CSV_HEADER)) == 0);
+    assert_int_equal(count_lines(text), 7);
+    free(text);
+
+    scratch_file(dangling, sizeof dangling, "dangling.csv");
+    scratch_file(new_target, sizeof new_target, "created.csv");
+    assert_int_equal(symlink("created.csv", dangling), 0);
+    run_csv(&r, dangling);
+    if (r.exit_status != 0) fail_msg("--csv dangling link: exit %d: %s", r.exit_status, r.err);
+    proc_free(&r);
+    assert_int_equal(lstat(dangling, &sb), 0);
+    assert_true(S_ISLNK(sb.st_mode));
+    text = proc_slurp(new_target);
+    assert_int_equal(count_lines(text), 7);
+    free(text);
+    remove(link);
+    remove(target);
+    remove(dangling);
+    remove(new_target);
+    assert_no_tmp_left();
+}
+
+/* An output that is the scene (by name, through a symlink, through another
+ * spelling of the path) is refused before any work: exit 2, both named,
+ * the scene byte for byte as it was. */
+static void test_output_is_input_refused(void **state)
+{
+    (void)state;
+    char *before = proc_slurp(g_scene);
+    char link[4096], dotted[4096];
+    scratch_file(link, sizeof link, "scene-link.json");
+    assert_int_equal(symlink("scene.json", link), 0);
+    snprintf(dotted, sizeof dotted, "%s/./scene.json", g_scratch);
+    const char *const outputs[] = {g_scene, link, dotted};
+    for (size_t i = 0; i < sizeof outputs / sizeof outputs[0]; ++i) {
+        proc_result r;
+        run_csv(&r, outputs[i]);
+        assert_int_equal(r.exit_status, 2);
+        assert_non_null(strstr(r.err, "is the same file as the input"));
+        assert_non_null(strstr(r.err, outputs[i]));
+        assert_non_null(strstr(r.err, g_scene));
+        assert_string_equal(r.out, "");
+        proc_free(&r);
+        char *after = proc_slurp(g_scene);
+        assert_string_equal(after, before);
+        free(after);
+    }
+    remove(link);
+    free(before);
+    assert_no_tmp_left();
+}
+
+/* A name of 250 characters (legal: the limit is 255) is written; the
+ * temporary name is cut to fit. */
+static void test_long_output_name(void **state)
+{
+    (void)state;
+    char name[256], path[4096];
+    memset(name, 'n', 250);
+    memcpy(name + 246, ".csv", 5);
+    scratch_file(path, sizeof path, name);
+    proc_result r;
+    run_csv(&r, path);
+    if (r.exit_status != 0) fail_msg("--csv <250 characters>: exit %d: %s", r.exit_status, r.err);
+    proc_free(&r);
+    assert_true(file_exists(path));
+    char *text = proc_slurp(path);
+    assert_int_equal(count_lines(text), 7);
+    free(text);
+    remove(path);
+    assert_no_tmp_left();
+}
+
+/* Run emgyro with `args`, its stdout on `stdout_path` (NULL: closed),
+ * stderr captured; returns the exit status (128 + signal), stderr in
+ * err_out (malloc'd). */
+static int run_stdout_to(const char *stdout_path, const char *const *args, char **err_out)
+{
+    char err_path[4096];
+    scratch_file(err_path, sizeof err_path, ".stderr");
+    const char *argv[32];
+    int n = 0;
+    argv[n++] = EMGYRO_CLI_EXE;
+    for (int i = 0; args[i] && n < 31; ++i) argv[n++] = args[i];
+    argv[n] = NULL;
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+        if (fe < 0) _exit(126);
+        dup2(fe, 2);
+        close(fe);
+        if (stdout_path) {
+            int fo = open(stdout_path, O_WRONLY);
+            if (fo < 0) _exit(126);
+            dup2(fo, 1);
+            close(fo);
+        } else {
+            close(1);
+        }
+        execv(EMGYRO_CLI_EXE, (char *const *)argv);
+        _exit(127);
+    }
+    int status = 0;
+    if (waitpid(pid, &status, 0) < 0) return -1;
+    *err_out = proc_slurp(err_path);
+    remove(err_path);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+/* Every command with stdout on /dev/full or closed exits 1 and says that
+ * standard output could not be written, with the system's reason (and run
+ * blames the output, not the engine). */
+static void test_failed_stdout_exits_1(void **state)
+{
+    (void)state;
+    const char *const cmds[][12] = {
+        {"--version", NULL},
+        {"--help", NULL},
+        {"run", "--help", NULL},
+        {"run", g_scene, "--t-end", "0.05", NULL},
+        {"run", g_scene, "--t-end", "5", NULL}, /* more than stdio's buffer: fails in the middle */
+        {"oracle", g_scene, NULL},
+        {"oracle", g_scene, "--json", NULL},
+        {"compare", g_scene, "--engines", "rk4", "--t-end", "0.1", NULL},
+        {"compare", g_scene, "--engines", "rk4", "--t-end", "0.1", "--json", NULL},
+        {"converge", g_scene, "--engines", "rk4", "--t-end", "0.1", "--levels", "2", NULL},
+    };
+    static const struct { const char *path, *reason; } sinks[] = {
+        {"/dev/full", "No space left on device"},
+        {NULL, "Bad file descriptor"},
+    };
+    for (size_t s = 0; s < sizeof sinks / sizeof sinks[0]; ++s)
+        for (size_t c = 0; c < sizeof cmds / sizeof cmds[0]; ++c) {
+            char *err = NULL;
+            int rc = run_stdout_to(sinks[s].path, cmds[c], &err);
+            if (rc != 1 || !strstr(err, "standard output") || !strstr(err, sinks[s].reason) ||
+                strstr(err, "engine rk4 failed"))
+                fail_msg("emgyro %s %s with stdout %s: exit %d, stderr: %s", cmds[c][0], cmds[c][1] ? cmds[c][1] : "",
+                         sinks[s].path ? sinks[s].path : "closed", rc, err);
+            /* one message, not two */
+            const char *first = strstr(err, "standard output");
+            assert_null(strstr(first + 1, "standard output"));
+            free(err);
+        }
+    assert_no_tmp_left();
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_dash_and_dev_fd_are_stdout), cmocka_unit_test(test_char_device_in_place),
+        cmocka_unit_test(test_fifo_in_place),              cmocka_unit_test(test_symlink_followed),
+        cmocka_unit_test(test_output_is_input_refused),    cmocka_unit_test(test_long_output_name),
+        cmocka_unit_test(test_failed_stdout_exits_1),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
