@@ -8,6 +8,7 @@
 #include "emgyro/torque.h"
 #include "emgyro/motion.h"
 #include "emgyro/rk4.h"
+#include "emgyro/free_body.h"
 #include "emgyro/oracle.h"
 #include "emgyro/averaged.h"
 
