@@ -14,6 +14,7 @@ endif()
 
 option(EMGYRO_WITH_ODE "Build the ODE adapter (plugin/ode)" ON)
 option(EMGYRO_WITH_BULLET "Build the Bullet adapter (plugin/bullet) when Bullet float64 is found" ON)
+option(EMGYRO_WITH_MUJOCO "Build the MuJoCo adapter (plugin/mujoco) when MuJoCo is found" ON)
 option(EMGYRO_BUILD_TESTS "Build the test suite (cmocka, ctest)" ON)
 option(EMGYRO_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(EMGYRO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -54,6 +55,24 @@ if(EMGYRO_WITH_BULLET)
   endif()
 endif()
 
+if(EMGYRO_WITH_MUJOCO)
+  find_package(mujoco QUIET)
+  if(TARGET mujoco::mujoco)
+    # Debian's 2.2.2 package names an include folder it does not ship (libqhull_r): keep the existing ones.
+    get_target_property(_emg_mj_inc mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+    set(_emg_mj_inc_ok "")
+    foreach(_dir IN LISTS _emg_mj_inc)
+      if(EXISTS "${_dir}")
+        list(APPEND _emg_mj_inc_ok "${_dir}")
+      endif()
+    endforeach()
+    set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_emg_mj_inc_ok}")
+    add_subdirectory(plugin/mujoco)
+  else()
+    message(STATUS "emgyro: MuJoCo (find_package(mujoco)) not found, the MuJoCo adapter is not built")
+  endif()
+endif()
+
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 add_subdirectory(scenes)
 # The command lands at <build>/bin/emgyro, the path the README and scripts use.
@@ -73,6 +92,11 @@ endif()
 
 # Package config: find_package(emgyro) gives emgyro::core.
 include(CMakePackageConfigHelpers)
+if(TARGET emgyro_mujoco)
+  set(EMGYRO_HAVE_MUJOCO_EXPORT ON)
+else()
+  set(EMGYRO_HAVE_MUJOCO_EXPORT OFF)
+endif()
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/emgyroConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 configure_package_config_file(cmake/emgyroConfig.cmake.in

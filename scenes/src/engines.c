@@ -12,6 +12,11 @@ static const emg_engine *const k_engines[] = {
 #ifdef EMGYRO_HAVE_BULLET
     &emg_engine_bullet,
 #endif
+#ifdef EMGYRO_HAVE_MUJOCO
+    &emg_engine_mujoco_euler,
+    &emg_engine_mujoco_implicit,
+    &emg_engine_mujoco_rk4,
+#endif
 };
 
 int emg_engine_count(void) { return (int)(sizeof k_engines / sizeof k_engines[0]); }

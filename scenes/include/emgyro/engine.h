@@ -1,5 +1,5 @@
 /* emgyro/engine.h: one interface that every engine implements (rk4,
- * averaged, ode, ode-quick, bullet), so the runner, the tests and the
+ * averaged, ode, ode-quick, bullet, mujoco-euler, mujoco-implicit, mujoco-rk4), so the runner, the tests and the
  * benchmarks drive them all the same way. A struct of named callbacks, each
  * marked required or optional (MuJoCo's mjpPlugin is the model).
  */
@@ -21,7 +21,7 @@ typedef struct emg_engine_stats {
 
 /* An engine. Instances are opaque; one scene per instance. */
 typedef struct emg_engine {
-    const char *name;         /* required: "rk4", "averaged", "ode", "ode-quick", "bullet" */
+    const char *name;         /* required: "rk4", "averaged", "ode", "ode-quick", "bullet", "mujoco-rk4", ... */
     const char *description;  /* required: one line for --help */
     /* required: build an instance for `scene` (not retained: the instance
      * copies what it needs). Returns EMG_OK and sets *instance_out, or an
@@ -62,6 +62,11 @@ extern const emg_engine emg_engine_ode_quick;
 #endif
 #ifdef EMGYRO_HAVE_BULLET
 extern const emg_engine emg_engine_bullet;
+#endif
+#ifdef EMGYRO_HAVE_MUJOCO
+extern const emg_engine emg_engine_mujoco_euler;
+extern const emg_engine emg_engine_mujoco_implicit;
+extern const emg_engine emg_engine_mujoco_rk4;
 #endif
 
 #ifdef __cplusplus

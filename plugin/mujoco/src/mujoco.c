@@ -1,0 +1,418 @@
+/* The MuJoCo adapter (emgyro/mujoco.h): the sets, the mjcb_passive
+ * dispatcher, attach and read. The MJCF builder is in build.c. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "emgyro/emgyro.h"
+#include "emgyro/mujoco.h"
+#include "internal.h"
+
+/* The adapter hands MuJoCo's arrays to the core as double: refuse a
+ * single-precision MuJoCo at compile time. */
+_Static_assert(sizeof(mjtNum) == sizeof(double), "emgyro's MuJoCo adapter needs mjtNum = double (mjUSEDOUBLE)");
+
+/* Relative tolerance for matching a body's mass to its model. */
+#define MASS_REL_TOL 1e-9
+/* Relative tolerance for matching opt.gravity to a model's g. */
+#define GRAVITY_REL_TOL 1e-12
+
+/* What the dispatcher needs per gyro, fixed at attach. */
+typedef struct mj_gyro {
+    emg_model model;            /* copy of the attached model */
+    int body_id;
+    int free;                   /* 1: free joint, 0: ball joint */
+    int qpos_adr, dof_adr;      /* the joint's first qpos and dof */
+    int body_quat_identity;     /* ball joint: body_quat is the identity (world rotation = qpos) */
+    double body_quat[4];        /* ball joint: the body's rotation in the world before the joint's */
+    double point_o_world[3];    /* m: ball joint: O (the body origin, fixed) */
+    unsigned terms;             /* ball joint: the core terms the dispatcher adds (0: nothing to do) */
+    double newton_coeff;        /* free: N (C - A_cm), the couple's coefficient about the centre of mass */
+    int weight_force;           /* 1: EMG_MUJOCO_WEIGHT_FORCE */
+} mj_gyro;
+
+struct emg_mujoco_gyros {
+    const mjModel *m;           /* not owned */
+    mjData *d;                  /* not owned */
+    mj_gyro *gyros;             /* count used of capacity, owned */
+    int count, capacity;
+    long evaluations;
+    emg_error pending;          /* first problem met by an evaluation (status EMG_OK if none) */
+    emg_mujoco_gyros *next;     /* the dispatcher's list */
+};
+
+/* ---- the dispatcher ------------------------------------------------------ */
+
+static emg_mujoco_gyros *g_sets;          /* every live set */
+static mjfGeneric g_previous;             /* mjcb_passive before the first set */
+static int g_installed;                   /* 1 while the dispatcher is installed */
+
+static int finite_n(const mjtNum *v, int n)
+{
+    for (int i = 0; i < n; ++i)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+/* The state about O of gyro g from qpos/qvel (quaternion normalized).
+ * Free joint: also the origin's position and velocity. Returns 0 if not finite. */
+static int gyro_state(const mj_gyro *g, const mjData *d, emg_state *st, double pos[3], double vel[3])
+{
+    const mjtNum *qp = d->qpos + g->qpos_adr, *qv = d->qvel + g->dof_adr;
+    if (!finite_n(qp, g->free ? 7 : 4) || !finite_n(qv, g->free ? 6 : 3)) return 0;
+    st->t = d->time;
+    if (g->free) {
+        for (int k = 0; k < 3; ++k) {
+            pos[k] = qp[k];
+            vel[k] = qv[k];
+            st->w_body[k] = qv[3 + k];
+        }
+        for (int k = 0; k < 4; ++k) st->q[k] = qp[3 + k];
+    } else {
+        for (int k = 0; k < 3; ++k) st->w_body[k] = qv[k];
+        if (g->body_quat_identity) {
+            for (int k = 0; k < 4; ++k) st->q[k] = qp[k];
+        } else {
+            double q_joint[4] = {qp[0], qp[1], qp[2], qp[3]};
+            emg_quat_mul(g->body_quat, q_joint, st->q);
+        }
+    }
+    if (!(emg_quat_normalize(st->q) > 0.0)) return 0;
+    return 1;
+}
+
+/* The generalized force of gyro g at state st (see
+ * emg_mujoco_generalized_force): ball 3 values, free 6. */
+static void gyro_force(const mj_gyro *g, const emg_state *st, const double vel[3], unsigned terms,
+                       double qfrc[6])
+{
+    const emg_model *md = &g->model;
+    if (!g->weight_force) terms &= ~(unsigned)EMG_TERM_GRAVITY;
+    for (int k = 0; k < 6; ++k) qfrc[k] = 0.0;
+    if (!g->free) {
+        emg_torque_terms(md, st, terms, qfrc);
+        return;
+    }
+    /* free joint: the force on O [world] and the torque about O [body] */
+    double *f_world = qfrc, *tau = qfrc + 3;
+    emg_torque_terms(md, st, terms & (EMG_TERM_DISSIPATIVE | EMG_TERM_PERTURB), tau);
+    if ((terms & EMG_TERM_NEWTONIAN) && md->N != 0.0) {
+        double c[3];
+        emg_quat_rotate_inv(st->q, md->newtonian_dir_world, c);
+        double a = g->newton_coeff * c[2];
+        tau[0] += a * c[1];
+        tau[1] -= a * c[0];
+    }
+    if ((terms & EMG_TERM_LORENTZ) && md->def.charge != 0.0) {
+        double l = md->def.charge_offset, v_body[3], b_body[3], f_body[3], f_w[3];
+        emg_quat_rotate_inv(st->q, vel, v_body);
+        emg_quat_rotate_inv(st->q, md->field_world, b_body);
+        /* velocity of the charge at (0, 0, l): v_O + w x r */
+        double vq[3] = {v_body[0] + st->w_body[1] * l, v_body[1] - st->w_body[0] * l, v_body[2]};
+        emg_vec3_cross(vq, b_body, f_body);
+        for (int k = 0; k < 3; ++k) f_body[k] *= md->def.charge;
+        tau[0] += -l * f_body[1];
+        tau[1] += l * f_body[0];
+        emg_quat_rotate(st->q, f_body, f_w);
+        for (int k = 0; k < 3; ++k) f_world[k] += f_w[k];
+    }
+    if ((terms & EMG_TERM_GRAVITY) && md->def.gravity != 0.0) {
+        double w_world[3] = {0.0, 0.0, -md->def.mass * md->def.gravity}, w_body[3];
+        emg_quat_rotate_inv(st->q, w_world, w_body);
+        double zg = md->def.com_offset;
+        tau[0] += -zg * w_body[1];
+        tau[1] += zg * w_body[0];
+        f_world[2] += w_world[2];
+    }
+}
+
+static void set_apply(emg_mujoco_gyros *set, mjData *d)
+{
+    set->evaluations += 1;
+    for (int i = 0; i < set->count; ++i) {
+        const mj_gyro *g = &set->gyros[i];
+        if (!g->terms) continue;
+        emg_state st;
+        double pos[3], vel[3] = {0.0, 0.0, 0.0}, qfrc[6];
+        if (!gyro_state(g, d, &st, pos, vel)) {
+            if (set->pending.status == EMG_OK)
+                emg_fail(&set->pending, EMG_ERR_NONFINITE, "gyros",
+                         "emgyro MuJoCo dispatcher: gyro %d (body %d) has a non-finite qpos or qvel at t = %.17g s; "
+                         "its forces were not added", i, g->body_id, d->time);
+            continue;
+        }
+        gyro_force(g, &st, vel, g->terms, qfrc);
+        mjtNum *out = d->qfrc_passive + g->dof_adr;
+        for (int k = 0; k < (g->free ? 6 : 3); ++k) out[k] += qfrc[k];
+    }
+}
+
+/* The one mjcb_passive of the process while a set exists. */
+static void dispatch(const mjModel *m, mjData *d)
+{
+    if (g_previous) g_previous(m, d);
+    for (emg_mujoco_gyros *s = g_sets; s; s = s->next)
+        if (s->d == d && s->m == m) set_apply(s, d);
+}
+
+/* ---- sets ---------------------------------------------------------------- */
+
+emg_mujoco_attach_def emg_mujoco_attach_def_default(void)
+{
+    emg_mujoco_attach_def def;
+    memset(&def, 0, sizeof def);
+    def.body_id = -1;
+    def.weight = EMG_MUJOCO_WEIGHT_MODEL_GRAVITY;
+    return def;
+}
+
+emg_status emg_mujoco_check_build(emg_error *err)
+{
+    if (mj_version() != mjVERSION_HEADER)
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, "mujoco",
+                        "emgyro MuJoCo adapter: the MuJoCo library is version %d but its header is %d (they must match)",
+                        mj_version(), mjVERSION_HEADER);
+    return EMG_OK;
+}
+
+emg_status emg_mujoco_gyros_create(const mjModel *m, mjData *d, emg_mujoco_gyros **set_out, emg_error *err)
+{
+    if (set_out) *set_out = NULL;
+    if (!m) return emg_fail(err, EMG_ERR_INVALID, "m", "emg_mujoco_gyros_create: the mjModel is NULL");
+    if (!d) return emg_fail(err, EMG_ERR_INVALID, "d", "emg_mujoco_gyros_create: the mjData is NULL");
+    if (!set_out) return emg_fail(err, EMG_ERR_INVALID, "set_out", "emg_mujoco_gyros_create: set_out is NULL");
+    emg_status st = emg_mujoco_check_build(err);
+    if (st != EMG_OK) return st;
+    emg_mujoco_gyros *set = calloc(1, sizeof *set);
+    if (!set) return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_mujoco_gyros_create: out of memory");
+    set->m = m;
+    set->d = d;
+    if (!g_installed) {
+        g_previous = mjcb_passive;
+        mjcb_passive = dispatch;
+        g_installed = 1;
+    }
+    set->next = g_sets;
+    g_sets = set;
+    *set_out = set;
+    return EMG_OK;
+}
+
+void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set)
+{
+    if (!set) return;
+    for (emg_mujoco_gyros **p = &g_sets; *p; p = &(*p)->next)
+        if (*p == set) {
+            *p = set->next;
+            break;
+        }
+    if (!g_sets && g_installed) {
+        if (mjcb_passive == dispatch) mjcb_passive = g_previous;
+        g_previous = NULL;
+        g_installed = 0;
+    }
+    free(set->gyros);
+    free(set);
+}
+
+int emg_mujoco_gyro_count(const emg_mujoco_gyros *set) { return set ? set->count : 0; }
+
+int emg_mujoco_body(const emg_mujoco_gyros *set, int index)
+{
+    return set && index >= 0 && index < set->count ? set->gyros[index].body_id : -1;
+}
+
+long emg_mujoco_evaluations(const emg_mujoco_gyros *set) { return set ? set->evaluations : 0; }
+
+emg_status emg_mujoco_check(emg_mujoco_gyros *set, emg_error *err)
+{
+    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_mujoco_check: the set is NULL");
+    if (set->pending.status == EMG_OK) return EMG_OK;
+    if (err) *err = set->pending;
+    emg_status st = set->pending.status;
+    emg_error_clear(&set->pending);
+    return st;
+}
+
+static int rel_differ(double a, double b, double scale, double tol) { return !(fabs(a - b) <= tol * scale); }
+
+/* Check that body b of m can carry the gyro md (see emg_mujoco_attach). */
+static emg_status check_body(const mjModel *m, int b, const emg_model *md, emg_mujoco_weight weight, emg_error *err)
+{
+    const char *fn = "emg_mujoco_attach";
+    if (m->body_parentid[b] != 0)
+        return emg_fail(err, EMG_ERR_INVALID, "body_parentid", "%s: body %d's parent is body %d; a gyro's body must "
+                        "be a child of the world body (0)", fn, b, m->body_parentid[b]);
+    if (m->body_jntnum[b] != 1)
+        return emg_fail(err, EMG_ERR_INVALID, "body_jntnum", "%s: body %d has %d joints; a gyro's body needs exactly "
+                        "one, ball or free", fn, b, m->body_jntnum[b]);
+    int j = m->body_jntadr[b], type = m->jnt_type[j];
+    if (type != mjJNT_BALL && type != mjJNT_FREE)
+        return emg_fail(err, EMG_ERR_INVALID, "jnt_type", "%s: body %d's joint %d has type %d (%s); allowed: ball (%d) "
+                        "or free (%d)", fn, b, j, type, type == mjJNT_HINGE ? "hinge" : type == mjJNT_SLIDE ? "slide" :
+                        "unknown", mjJNT_BALL, mjJNT_FREE);
+    const mjtNum *jp = m->jnt_pos + 3 * j;
+    if (jp[0] != 0.0 || jp[1] != 0.0 || jp[2] != 0.0)
+        return emg_fail(err, EMG_ERR_INVALID, "jnt_pos", "%s: body %d's joint is at (%g, %g, %g) m in the body frame; "
+                        "it must be at the body origin O", fn, b, jp[0], jp[1], jp[2]);
+    if (m->jnt_stiffness[j] != 0.0)
+        return emg_fail(err, EMG_ERR_INVALID, "jnt_stiffness", "%s: body %d's joint has stiffness %g; allowed: 0", fn, b,
+                        m->jnt_stiffness[j]);
+    int ndof = type == mjJNT_FREE ? 6 : 3, dadr = m->jnt_dofadr[j];
+    for (int k = dadr; k < dadr + ndof; ++k) {
+        if (m->dof_damping[k] != 0.0)
+            return emg_fail(err, EMG_ERR_INVALID, "dof_damping", "%s: body %d's dof %d has damping %g; allowed: 0 (use "
+                            "the model's I1, I3)", fn, b, k, m->dof_damping[k]);
+        if (m->dof_armature[k] != 0.0)
+            return emg_fail(err, EMG_ERR_INVALID, "dof_armature", "%s: body %d's dof %d has armature %g; allowed: 0", fn,
+                            b, k, m->dof_armature[k]);
+        if (m->dof_frictionloss[k] != 0.0)
+            return emg_fail(err, EMG_ERR_INVALID, "dof_frictionloss", "%s: body %d's dof %d has friction loss %g; "
+                            "allowed: 0", fn, b, k, m->dof_frictionloss[k]);
+    }
+    const emg_model_def *d = &md->def;
+    double zg = d->com_offset, a_cm = d->A - d->mass * zg * zg;
+    if (rel_differ(m->body_mass[b], d->mass, d->mass, MASS_REL_TOL))
+        return emg_fail(err, EMG_ERR_INVALID, "body_mass", "%s: body %d's mass is %.17g kg, the model's %.17g kg", fn, b,
+                        m->body_mass[b], d->mass);
+    const mjtNum *in = m->body_inertia + 3 * b;
+    double scale = fmax(a_cm, d->C);
+    if (rel_differ(in[0], a_cm, scale, MASS_REL_TOL) || rel_differ(in[1], a_cm, scale, MASS_REL_TOL) ||
+        rel_differ(in[2], d->C, scale, MASS_REL_TOL))
+        return emg_fail(err, EMG_ERR_INVALID, "body_inertia", "%s: body %d's inertia is (%.17g, %.17g, %.17g) kg m^2; "
+                        "the model needs (A - m z_G^2, A - m z_G^2, C) = (%.17g, %.17g, %.17g)", fn, b, in[0], in[1],
+                        in[2], a_cm, a_cm, d->C);
+    const mjtNum *ip = m->body_ipos + 3 * b;
+    double lscale = fmax(fabs(zg), sqrt(d->C / d->mass));
+    if (rel_differ(ip[0], 0.0, lscale, MASS_REL_TOL) || rel_differ(ip[1], 0.0, lscale, MASS_REL_TOL) ||
+        rel_differ(ip[2], zg, lscale, MASS_REL_TOL))
+        return emg_fail(err, EMG_ERR_INVALID, "body_ipos", "%s: body %d's centre of mass is at (%.17g, %.17g, %.17g) m "
+                        "in the body frame; the model needs (0, 0, z_G = %.17g)", fn, b, ip[0], ip[1], ip[2], zg);
+    const mjtNum *iq = m->body_iquat + 4 * b;
+    if (fabs(fabs(iq[0]) - 1.0) > MASS_REL_TOL || fabs(iq[1]) > MASS_REL_TOL || fabs(iq[2]) > MASS_REL_TOL ||
+        fabs(iq[3]) > MASS_REL_TOL)
+        return emg_fail(err, EMG_ERR_INVALID, "body_iquat", "%s: body %d's inertial frame is rotated (iquat %g %g %g "
+                        "%g); it must be the body frame (identity), the symmetry axis along body z", fn, b, iq[0], iq[1],
+                        iq[2], iq[3]);
+    if (m->opt.disableflags & mjDSBL_PASSIVE)
+        return emg_fail(err, EMG_ERR_INVALID, "opt.disableflags", "%s: passive forces are disabled in the model, so "
+                        "mjcb_passive is never called", fn);
+    if (m->opt.viscosity != 0.0 || m->opt.density != 0.0)
+        return emg_fail(err, EMG_ERR_INVALID, "opt.viscosity", "%s: the medium's viscosity %g and density %g must be 0 "
+                        "(they would add drag to the gyro)", fn, m->opt.viscosity, m->opt.density);
+    const mjtNum *gr = m->opt.gravity;
+    int gravity_on = !(m->opt.disableflags & mjDSBL_GRAVITY);
+    if (weight == EMG_MUJOCO_WEIGHT_MODEL_GRAVITY) {
+        double g = d->gravity;
+        if (!gravity_on && g != 0.0)
+            return emg_fail(err, EMG_ERR_INVALID, "opt.gravity", "%s: gravity is disabled in the model but the weight "
+                            "is to come from it (g = %g)", fn, g);
+        if (fabs(gr[0]) > GRAVITY_REL_TOL * g || fabs(gr[1]) > GRAVITY_REL_TOL * g ||
+            fabs(gr[2] + g) > GRAVITY_REL_TOL * g)
+            return emg_fail(err, EMG_ERR_INVALID, "opt.gravity", "%s: the model's gravity (%.17g, %.17g, %.17g) m/s^2 "
+                            "is not (0, 0, -g) for the gyro's g = %.17g (use EMG_MUJOCO_WEIGHT_FORCE with zero gravity)",
+                            fn, gr[0], gr[1], gr[2], g);
+    } else if (weight == EMG_MUJOCO_WEIGHT_FORCE) {
+        if (gravity_on && (gr[0] != 0.0 || gr[1] != 0.0 || gr[2] != 0.0))
+            return emg_fail(err, EMG_ERR_INVALID, "opt.gravity", "%s: the model's gravity (%g, %g, %g) m/s^2 must be "
+                            "zero when the weight is added as a force", fn, gr[0], gr[1], gr[2]);
+    } else {
+        return emg_fail(err, EMG_ERR_INVALID, "weight", "%s: weight mode %d is not EMG_MUJOCO_WEIGHT_MODEL_GRAVITY (0) "
+                        "or EMG_MUJOCO_WEIGHT_FORCE (1)", fn, (int)weight);
+    }
+    return EMG_OK;
+}
+
+emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def *def, int *index_out,
+                             emg_error *err)
+{
+    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_mujoco_attach: the set is NULL");
+    if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "emg_mujoco_attach: the attach definition is NULL");
+    if (!def->model) return emg_fail(err, EMG_ERR_INVALID, "model", "emg_mujoco_attach: the model is NULL");
+    emg_status st = emg_mujoco_validate_model(def->model, "emg_mujoco_attach", "model", err);
+    if (st != EMG_OK) return st;
+    const mjModel *m = set->m;
+    int b = def->body_id;
+    if (b < 1 || b >= m->nbody)
+        return emg_fail(err, EMG_ERR_INVALID, "body_id", "emg_mujoco_attach: body_id = %d is out of range [1, %d)", b,
+                        m->nbody);
+    for (int i = 0; i < set->count; ++i)
+        if (set->gyros[i].body_id == b)
+            return emg_fail(err, EMG_ERR_INVALID, "body_id", "emg_mujoco_attach: body %d is already gyro %d of this set",
+                            b, i);
+    st = check_body(m, b, def->model, def->weight, err);
+    if (st != EMG_OK) return st;
+    if (set->count == set->capacity) {
+        int cap = set->capacity ? 2 * set->capacity : 4;
+        mj_gyro *grown = realloc(set->gyros, (size_t)cap * sizeof *grown);
+        if (!grown) return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_mujoco_attach: out of memory for %d gyros", cap);
+        set->gyros = grown;
+        set->capacity = cap;
+    }
+    mj_gyro *g = &set->gyros[set->count];
+    memset(g, 0, sizeof *g);
+    g->model = *def->model;
+    g->body_id = b;
+    int j = m->body_jntadr[b];
+    g->free = m->jnt_type[j] == mjJNT_FREE;
+    g->qpos_adr = m->jnt_qposadr[j];
+    g->dof_adr = m->jnt_dofadr[j];
+    const mjtNum *bq = m->body_quat + 4 * b;
+    for (int k = 0; k < 4; ++k) g->body_quat[k] = bq[k];
+    emg_quat_normalize(g->body_quat);
+    g->body_quat_identity = g->body_quat[0] == 1.0 && g->body_quat[1] == 0.0 && g->body_quat[2] == 0.0 &&
+                            g->body_quat[3] == 0.0;
+    for (int k = 0; k < 3; ++k) g->point_o_world[k] = m->body_pos[3 * b + k];
+    g->weight_force = def->weight == EMG_MUJOCO_WEIGHT_FORCE;
+    const emg_model *md = &g->model;
+    double a_cm = md->def.A - md->def.mass * md->def.com_offset * md->def.com_offset;
+    g->newton_coeff = md->N * (md->def.C - a_cm);
+    unsigned terms = 0;
+    if (md->N != 0.0) terms |= EMG_TERM_NEWTONIAN;
+    if (md->def.charge != 0.0) terms |= EMG_TERM_LORENTZ;
+    if (md->def.I1 != 0.0 || md->def.I3 != 0.0 || md->def.tau3 != 0.0) terms |= EMG_TERM_DISSIPATIVE;
+    if (md->def.perturb) terms |= EMG_TERM_PERTURB;
+    if (g->weight_force && md->def.gravity != 0.0 && md->def.mass != 0.0) terms |= EMG_TERM_GRAVITY;
+    g->terms = terms;
+    if (index_out) *index_out = set->count;
+    set->count += 1;
+    return EMG_OK;
+}
+
+static emg_status bad_index(const emg_mujoco_gyros *set, int index, const char *fn, emg_error *err)
+{
+    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "%s: the set is NULL", fn);
+    return emg_fail(err, EMG_ERR_INVALID, "index", "%s: gyro index %d is out of range [0, %d)", fn, index, set->count);
+}
+
+emg_status emg_mujoco_read(const emg_mujoco_gyros *set, int index, emg_mujoco_reading *out, emg_error *err)
+{
+    if (!set || index < 0 || index >= set->count) return bad_index(set, index, "emg_mujoco_read", err);
+    if (!out) return emg_fail(err, EMG_ERR_INVALID, "out", "emg_mujoco_read: out is NULL");
+    const mj_gyro *g = &set->gyros[index];
+    emg_state st;
+    double pos[3], vel[3];
+    if (!gyro_state(g, set->d, &st, pos, vel))
+        return emg_fail(err, EMG_ERR_NONFINITE, "gyros", "emg_mujoco_read: gyro %d (body %d) has a non-finite qpos or "
+                        "qvel at t = %.17g s", index, g->body_id, set->d->time);
+    out->state = st;
+    emg_euler_from_quat(st.q, out->euler);
+    emg_invariants_eval(&g->model, &st, &out->invariants);
+    for (int k = 0; k < 3; ++k) out->point_o_world[k] = g->free ? pos[k] : g->point_o_world[k];
+    out->free = g->free;
+    return EMG_OK;
+}
+
+emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int index, unsigned terms, double qfrc[6],
+                                        emg_error *err)
+{
+    if (!set || index < 0 || index >= set->count) return bad_index(set, index, "emg_mujoco_generalized_force", err);
+    const mj_gyro *g = &set->gyros[index];
+    emg_state st;
+    double pos[3], vel[3] = {0.0, 0.0, 0.0};
+    if (!gyro_state(g, set->d, &st, pos, vel))
+        return emg_fail(err, EMG_ERR_NONFINITE, "gyros", "emg_mujoco_generalized_force: gyro %d has a non-finite qpos "
+                        "or qvel at t = %.17g s", index, set->d->time);
+    gyro_force(g, &st, vel, terms, qfrc);
+    return EMG_OK;
+}
