@@ -41,18 +41,6 @@ static void mujoco_destroy(void *instance)
     free(self);
 }
 
-/* Prefix err's message with the engine's name and the gyro. */
-static void prefix_error(emg_error *err, const char *name, int gyro)
-{
-    if (!err) return;
-    char msg[sizeof err->message];
-    if (gyro >= 0)
-        snprintf(msg, sizeof msg, "%s: gyro %d: %.470s", name, gyro, err->message);
-    else
-        snprintf(msg, sizeof msg, "%s: %.490s", name, err->message);
-    snprintf(err->message, sizeof err->message, "%s", msg);
-}
-
 static emg_status mujoco_create_common(const emg_scene *scene, mjtIntegrator integrator, const char *name,
                                        void **instance_out, emg_error *err)
 {
@@ -87,14 +75,14 @@ static emg_status mujoco_create_common(const emg_scene *scene, mjtIntegrator int
     bd.timestep = scene->dt > 0.0 ? scene->dt : 1e-3;
     emg_status st = emg_mujoco_build(&bd, &self->m, &self->d, body, err);
     if (st == EMG_OK) st = emg_mujoco_gyros_create(self->m, self->d, &self->set, err);
-    if (st != EMG_OK) prefix_error(err, name, -1);
+    if (st != EMG_OK) emg_error_prefix(err, st, NULL, "%s: ", name);
     for (int i = 0; st == EMG_OK && i < scene->gyro_count; ++i) {
         emg_mujoco_attach_def ad = emg_mujoco_attach_def_default();
         ad.model = &scene->gyros[i].model;
         ad.body_id = body[i];
         ad.weight = same_g ? EMG_MUJOCO_WEIGHT_MODEL_GRAVITY : EMG_MUJOCO_WEIGHT_FORCE;
         st = emg_mujoco_attach(self->set, &ad, &self->index[i], err);
-        if (st != EMG_OK) prefix_error(err, name, i);
+        if (st != EMG_OK) emg_error_prefix(err, st, NULL, "%s: gyro %d: ", name, i);
     }
     free(bg);
     free(body);
@@ -136,10 +124,7 @@ static emg_status mujoco_step(void *instance, double h, emg_error *err)
                         "in the step from t = %.17g s and reset the data (step h = %.17g s too large?)", self->name, t,
                         h);
     emg_status st = emg_mujoco_check(self->set, err);
-    if (st != EMG_OK) {
-        prefix_error(err, self->name, -1);
-        return st;
-    }
+    if (st != EMG_OK) return emg_error_prefix(err, st, NULL, "%s: ", self->name);
     self->stats.steps += 1;
     self->stats.torque_evals += (emg_mujoco_evaluations(self->set) - evals) * self->gyro_count;
     for (int i = 0; i < self->gyro_count; ++i) {

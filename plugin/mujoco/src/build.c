@@ -14,12 +14,9 @@
 
 emg_status emg_mujoco_validate_model(const emg_model *model, const char *fn, const char *prefix, emg_error *err)
 {
-    emg_error sub;
-    emg_error_clear(&sub);
-    if (emg_model_validate(&model->def, &sub) == EMG_OK) return EMG_OK;
-    char field[sizeof sub.field];
-    snprintf(field, sizeof field, "%.20s.%.40s", prefix, sub.field);
-    return emg_fail(err, EMG_ERR_INVALID, field, "%s: invalid model: %.440s", fn, sub.message);
+    emg_status st = emg_model_validate(&model->def, err);
+    if (st == EMG_OK) return EMG_OK;
+    return emg_error_prefix(err, st, prefix, "%s: invalid model: ", fn);
 }
 
 emg_mujoco_build_def emg_mujoco_build_def_default(void)
@@ -86,6 +83,7 @@ static emg_status check_gyro(const emg_mujoco_build_gyro *g, int i, emg_error *e
     snprintf(prefix, sizeof prefix, "gyros[%d].model", i);
     if (!g->model)
         return emg_fail(err, EMG_ERR_INVALID, prefix, "emg_mujoco_build: gyro %d's model is NULL", i);
+    snprintf(prefix, sizeof prefix, "gyros[%d].model.", i);
     emg_status st = emg_mujoco_validate_model(g->model, "emg_mujoco_build", prefix, err);
     if (st != EMG_OK) return st;
     char field[48];

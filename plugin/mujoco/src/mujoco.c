@@ -329,7 +329,7 @@ emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def 
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_mujoco_attach: the set is NULL");
     if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "emg_mujoco_attach: the attach definition is NULL");
     if (!def->model) return emg_fail(err, EMG_ERR_INVALID, "model", "emg_mujoco_attach: the model is NULL");
-    emg_status st = emg_mujoco_validate_model(def->model, "emg_mujoco_attach", "model", err);
+    emg_status st = emg_mujoco_validate_model(def->model, "emg_mujoco_attach", "model.", err);
     if (st != EMG_OK) return st;
     const mjModel *m = set->m;
     int b = def->body_id;
