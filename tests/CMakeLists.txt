@@ -19,7 +19,7 @@ function(emgyro_add_test name)
   endif()
 endfunction()
 
-foreach(area core scenes averaged ode bullet benchmarks reliability)
+foreach(area core scenes averaged ode bullet mujoco benchmarks reliability)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

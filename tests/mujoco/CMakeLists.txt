@@ -1,0 +1,18 @@
+# Tests of the MuJoCo adapter (plugin/mujoco) and the engines mujoco-euler,
+# mujoco-implicit, mujoco-rk4. Without MuJoCo (find_package(mujoco) fails,
+# or EMGYRO_WITH_MUJOCO=OFF) every test is still registered, as a stub that
+# ctest reports as SKIPPED (not passed).
+set(EMG_MUJOCO_TESTS mujoco_order)
+
+if(TARGET emgyro_mujoco)
+  foreach(name IN LISTS EMG_MUJOCO_TESTS)
+    emgyro_add_test(${name} SOURCES test_${name}.c LIBS emgyro_scenes emgyro_mujoco LABELS mujoco TIMEOUT 180)
+    target_compile_definitions(${name} PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  endforeach()
+else()
+  foreach(name IN LISTS EMG_MUJOCO_TESTS)
+    add_test(NAME ${name}
+             COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: ${name} needs MuJoCo (find_package(mujoco), EMGYRO_WITH_MUJOCO=ON)")
+    set_tests_properties(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: " LABELS mujoco)
+  endforeach()
+endif()
