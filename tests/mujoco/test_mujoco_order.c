@@ -102,10 +102,139 @@ static void test_orders(void **state)
     }
 }
 
+/* ---- forces at every RK4 stage ------------------------------------------ */
+
+/* A frozen variant of the emgyro dispatcher: the forces of the first
+ * evaluation of each step (its start) are reused at the three other
+ * stages. Installed over the dispatcher in mjcb_passive. */
+static mjfGeneric g_dispatch;      /* the emgyro dispatcher */
+static int g_fresh_needed = 1;     /* set after each step: the next evaluation starts a step */
+static mjtNum g_cache[64];
+
+static void frozen_passive(const mjModel *m, mjData *d)
+{
+    assert_true(m->nv <= 64);
+    if (g_fresh_needed) {
+        mjtNum before[64];
+        for (int i = 0; i < m->nv; ++i) before[i] = d->qfrc_passive[i];
+        g_dispatch(m, d);
+        for (int i = 0; i < m->nv; ++i) g_cache[i] = d->qfrc_passive[i] - before[i];
+        g_fresh_needed = 0;
+    } else {
+        for (int i = 0; i < m->nv; ++i) d->qfrc_passive[i] += g_cache[i];
+    }
+}
+
+static void after_step(void *instance, void *ctx)
+{
+    (void)instance;
+    (void)ctx;
+    g_fresh_needed = 1;
+}
+
+/* With the forces frozen per step, MuJoCo's RK4 loses its second order on
+ * every scene whose forces go through the dispatcher (lagrange-top's
+ * weight is MuJoCo's own gravity): the assertion of test_orders fails. */
+static void test_rk4_frozen_forces_fail(void **state)
+{
+    (void)state;
+    /* a set with no gyros keeps the dispatcher installed while the engines come and go */
+    emg_mujoco_build_gyro bg;
+    memset(&bg, 0, sizeof bg);
+    emg_scene scene;
+    mj_load_scene("lagrange-top", &scene);
+    bg.model = &scene.gyros[0].model;
+    bg.state0 = scene.gyros[0].state0;
+    bg.fixed = 1;
+    emg_mujoco_build_def bd = emg_mujoco_build_def_default();
+    bd.gyros = &bg;
+    bd.gyro_count = 1;
+    mjModel *m = NULL;
+    mjData *d = NULL;
+    emg_mujoco_gyros *keep = NULL;
+    assert_int_equal(emg_mujoco_build(&bd, &m, &d, NULL, NULL), EMG_OK);
+    assert_int_equal(emg_mujoco_gyros_create(m, d, &keep, NULL), EMG_OK);
+    emg_scene_free(&scene);
+    g_dispatch = mjcb_passive;
+    mjcb_passive = frozen_passive;
+    const char *scenes[] = {"newtonian", "lorentz-strong", "damped"};
+    mj_error e[3][3];
+    for (int c = 0; c < 3; ++c) {
+        mj_load_scene(scenes[c], &scene);
+        mj_truth tr;
+        mj_truth_make(&scene, T_END, DT_SAMPLE, TRUTH_SUBSTEPS, &tr);
+        g_fresh_needed = 1;
+        measure(mj_engine("mujoco-rk4"), &scene, &tr, 2e-3, e[c], after_step, NULL);
+        mj_truth_free(&tr);
+        emg_scene_free(&scene);
+    }
+    mjcb_passive = g_dispatch;
+    emg_mujoco_gyros_destroy(keep);
+    assert_null(mjcb_passive);
+    mj_deleteData(d);
+    mj_deleteModel(m);
+    /* measured: w orders 0.997 0.998 (newtonian), 1.016 1.008 (lorentz-strong), 0.999 0.999 (damped) */
+    for (int c = 0; c < 3; ++c) {
+        assert_false(shows_order(e[c], 2.0));
+        EMG_ASSERT_IN(log2(e[c][0].w / e[c][1].w), 0.9, 1.1);
+        EMG_ASSERT_IN(log2(e[c][1].w / e[c][2].w), 0.9, 1.1);
+    }
+}
+
+/* ---- the cause of the second order: w changing direction ---------------- */
+
+/* The angle [rad] of the rotation from q_b to q_a, 2 atan2(|v|, |w|) of
+ * q_b^* q_a (accurate near zero, where acos loses half the digits). */
+static double rotation_angle(const double q_a[4], const double q_b[4])
+{
+    double conj_b[4] = {q_b[0], -q_b[1], -q_b[2], -q_b[3]}, r[4];
+    emg_quat_mul(conj_b, q_a, r);
+    return 2.0 * atan2(sqrt(r[1] * r[1] + r[2] * r[2] + r[3] * r[3]), fabs(r[0]));
+}
+
+/* A top standing upright (theta = 0) and spun down by a strong axial
+ * damping and torque: w stays along the fixed axis (w x w' = 0), so the
+ * commutator term MuJoCo's RK4 drops is zero, and its order is four. */
+static void test_rk4_fourth_order_on_a_fixed_axis(void **state)
+{
+    (void)state;
+    static const char json[] =
+        "{\"name\": \"spin-down\", \"gravity\": 9.81, \"dt\": 4e-3, \"t_end\": 2.0, \"gyros\": [{"
+        "\"A\": 1.0, \"C\": 1.3, \"mass\": 1.0, \"com_offset\": 0.4, \"euler\": [0.0, 0.0, 0.0],"
+        "\"w_body\": [0.0, 0.0, 20.0], \"damping\": {\"I1\": 0.0, \"I3\": 2.0, \"tau3\": 5.0}}]}";
+    emg_scene scene;
+    emg_error err;
+    assert_int_equal(emg_scene_load_string(json, sizeof json - 1, "spin-down", &scene, &err), EMG_OK);
+    double e[3];
+    for (int i = 0; i < 3; ++i) {
+        double h = 8e-3 / (1 << i);
+        long n = lround(T_END / h);
+        const emg_engine *eng = mj_engine("mujoco-rk4");
+        void *inst = NULL;
+        assert_int_equal(eng->create(&scene, &inst, &err), EMG_OK);
+        emg_state truth = scene.gyros[0].state0, s;
+        e[i] = 0.0;
+        for (long k = 1; k <= n; ++k) {
+            assert_int_equal(eng->step(inst, h, &err), EMG_OK);
+            assert_int_equal(emg_rk4_integrate(&scene.gyros[0].model, &truth, h / 50, 50, NULL), EMG_OK);
+            assert_int_equal(eng->read(inst, 0, &s, &err), EMG_OK);
+            e[i] = fmax(e[i], rotation_angle(s.q, truth.q));
+        }
+        eng->destroy(inst);
+    }
+    printf("fixed axis, mujoco-rk4: rotation error %.6e %.6e %.6e orders %.4f %.4f\n", e[0], e[1], e[2],
+           log2(e[0] / e[1]), log2(e[1] / e[2]));
+    EMG_ASSERT_IN(log2(e[0] / e[1]), 3.8, 4.2);
+    EMG_ASSERT_IN(log2(e[1] / e[2]), 3.8, 4.2);
+    emg_scene_free(&scene);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_orders),
+        cmocka_unit_test(test_rk4_frozen_forces_fail),
+        cmocka_unit_test(test_rk4_fourth_order_on_a_fixed_axis),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
