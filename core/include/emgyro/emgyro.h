@@ -11,6 +11,7 @@
 #include "emgyro/free_body.h"
 #include "emgyro/oracle.h"
 #include "emgyro/averaged.h"
+#include "emgyro/accurate.h"
 
 /* Library version as "MAJOR.MINOR.PATCH"; a static string. */
 #ifdef __cplusplus

@@ -1,0 +1,92 @@
+/* emgyro/accurate.h: the engine-neutral part of the accurate mode
+ * (docs/accurate-mode.md), shared by every engine adapter.
+ *
+ * In accurate mode an adapter corrects each engine step of a gyro by defect
+ * correction: with x_n the gyro's state before the step,
+ *     x_{n+1} = engine(x_n) + (core(x_n) - engine_free(x_n)),
+ * where engine(x_n) is the engine's step of the whole world (contacts and
+ * other joints included), engine_free(x_n) the engine's step of the gyro
+ * alone (same forces, its own joint, no contacts) and core(x_n) the core's
+ * RK4 over the same step with substeps (emg_accurate_advance). An isolated
+ * gyro then follows the core's integrator; a gyro in contact keeps the
+ * engine's contact response plus the accurate free flow. The "+" is a sum
+ * for vectors (emg_accurate_correct_vec3) and a composition on the rotation
+ * group for the orientation (emg_accurate_correct_quat).
+ *
+ * Substeps: n = ceil(h rate / max_angle_per_substep), clamped to
+ * [min_substeps, max_substeps], where `rate` (emg_accurate_rate) bounds the
+ * fastest angular frequency of the gyro's motion. RK4's error per substep
+ * scales as (h rate / n)^5: halving max_angle_per_substep divides the error
+ * by 16 and doubles the cost. The cost of one corrected step is n RK4 steps
+ * (about 250 ns each, benchmarks/) plus the adapter's free step.
+ */
+#ifndef EMGYRO_ACCURATE_H
+#define EMGYRO_ACCURATE_H
+
+#include "emgyro/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Default rotation per substep [rad]: at 60 Hz it gives 1e-6 rad of axis
+ * error on paper-fig3 over 300 s (docs/accurate-mode.md has the table). */
+#define EMG_ACCURATE_DEFAULT_MAX_ANGLE 0.08
+/* Default largest number of substeps per engine step. */
+#define EMG_ACCURATE_DEFAULT_MAX_SUBSTEPS 4096
+
+/* How finely the core integrates one engine step. Fill from
+ * emg_accurate_settings_default(). */
+typedef struct emg_accurate_settings {
+    double max_angle_per_substep; /* rad, > 0 and finite: the largest h_sub * rate allowed (default 0.08) */
+    int min_substeps;             /* >= 1 (default 1) */
+    int max_substeps;             /* >= min_substeps, <= 1000000 (default 4096): caps the cost when |w| is huge */
+} emg_accurate_settings;
+
+/* Defaults: max_angle_per_substep = EMG_ACCURATE_DEFAULT_MAX_ANGLE,
+ * min_substeps = 1, max_substeps = EMG_ACCURATE_DEFAULT_MAX_SUBSTEPS. */
+emg_accurate_settings emg_accurate_settings_default(void);
+
+/* Check `settings` (NULL is refused, field "settings"). Returns EMG_OK or
+ * EMG_ERR_INVALID naming the field ("max_angle_per_substep",
+ * "min_substeps", "max_substeps"), its value and the allowed range. */
+emg_status emg_accurate_settings_validate(const emg_accurate_settings *settings, emg_error *err);
+
+/* A bound [rad/s] on the fastest angular frequency of the gyro's motion at
+ * the body angular velocity w_body [rad/s, body axes]:
+ * max(1, C/A) |w| (spin and nutation) + sqrt((|k| + |N (C - A)|) / A)
+ * (weight and Newtonian oscillation) + |Q B l^2| / A (Lorentz) + I1/A +
+ * I3/C (damping). A user perturbation is not counted. */
+double emg_accurate_rate(const emg_model *model, const double w_body[3]);
+
+/* Substeps for one engine step of h [s] (> 0) from `settings` (validated)
+ * at w_body [rad/s, body]: ceil(h rate / max_angle_per_substep) clamped to
+ * [min_substeps, max_substeps] (max_substeps also for a non-finite rate). */
+int emg_accurate_substeps(const emg_accurate_settings *settings, const emg_model *model, const double w_body[3],
+                          double h);
+
+/* core(x_n): advance `state` (about the fixed point O) by h [s] with
+ * emg_accurate_substeps RK4 steps of h / n each; state->t ends at exactly
+ * t + h. *substeps_out (may be NULL) receives n. Returns EMG_OK, or the
+ * RK4 step's failure (EMG_ERR_INVALID for a bad h, EMG_ERR_NONFINITE),
+ * `state` then unchanged. */
+emg_status emg_accurate_advance(const emg_model *model, const emg_accurate_settings *settings, emg_state *state,
+                                double h, int *substeps_out, emg_error *err);
+
+/* The orientation correction on the rotation group: q_out =
+ * (q_core q_free^-1) q_engine, normalized (unit quaternions, body to world,
+ * (w, x, y, z)). When q_engine = q_free it is q_core up to rounding; the
+ * rotation from the free step to the core's is applied, in the world frame,
+ * on top of what the engine did. q_out may alias no input. */
+void emg_accurate_correct_quat(const double q_engine[4], const double q_free[4], const double q_core[4],
+                               double q_out[4]);
+
+/* out = engine + (core - free), component by component (a position,
+ * velocity or angular velocity, all in the same frame). out may alias engine. */
+void emg_accurate_correct_vec3(const double engine[3], const double free_step[3], const double core[3],
+                               double out[3]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

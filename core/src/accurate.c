@@ -1,0 +1,86 @@
+/* The engine-neutral part of the accurate mode (emgyro/accurate.h). */
+#include <math.h>
+#include "emgyro/emgyro.h"
+#include "emgyro/accurate.h"
+
+/* Largest max_substeps accepted: one engine step never costs more than a
+ * million RK4 steps. */
+#define ACCURATE_SUBSTEPS_LIMIT 1000000
+
+emg_accurate_settings emg_accurate_settings_default(void)
+{
+    emg_accurate_settings s;
+    s.max_angle_per_substep = EMG_ACCURATE_DEFAULT_MAX_ANGLE;
+    s.min_substeps = 1;
+    s.max_substeps = EMG_ACCURATE_DEFAULT_MAX_SUBSTEPS;
+    return s;
+}
+
+emg_status emg_accurate_settings_validate(const emg_accurate_settings *s, emg_error *err)
+{
+    if (!s) return emg_fail(err, EMG_ERR_INVALID, "settings", "the accurate-mode settings are NULL");
+    if (!(s->max_angle_per_substep > 0.0) || !isfinite(s->max_angle_per_substep))
+        return emg_fail(err, EMG_ERR_INVALID, "max_angle_per_substep",
+                        "max_angle_per_substep = %g rad must be finite and > 0 (default %g)", s->max_angle_per_substep,
+                        EMG_ACCURATE_DEFAULT_MAX_ANGLE);
+    if (s->min_substeps < 1)
+        return emg_fail(err, EMG_ERR_INVALID, "min_substeps", "min_substeps = %d must be >= 1", s->min_substeps);
+    if (s->max_substeps < s->min_substeps || s->max_substeps > ACCURATE_SUBSTEPS_LIMIT)
+        return emg_fail(err, EMG_ERR_INVALID, "max_substeps",
+                        "max_substeps = %d must be in [min_substeps, %d] = [%d, %d]", s->max_substeps,
+                        ACCURATE_SUBSTEPS_LIMIT, s->min_substeps, ACCURATE_SUBSTEPS_LIMIT);
+    return EMG_OK;
+}
+
+double emg_accurate_rate(const emg_model *model, const double w_body[3])
+{
+    const double A = model->def.A, C = model->def.C;
+    double spin = (C > A ? C / A : 1.0) * emg_vec3_norm(w_body);
+    double potential = sqrt((fabs(model->k) + fabs(model->N * (C - A))) / A);
+    double lorentz = fabs(model->lorentz_coeff) / A;
+    double damping = model->def.I1 / A + model->def.I3 / C;
+    return spin + potential + lorentz + damping;
+}
+
+int emg_accurate_substeps(const emg_accurate_settings *s, const emg_model *model, const double w_body[3], double h)
+{
+    double want = ceil(h * emg_accurate_rate(model, w_body) / s->max_angle_per_substep);
+    if (!(want <= (double)s->max_substeps)) return s->max_substeps; /* also NaN */
+    if (want < (double)s->min_substeps) return s->min_substeps;
+    return (int)want;
+}
+
+emg_status emg_accurate_advance(const emg_model *model, const emg_accurate_settings *settings, emg_state *state,
+                                double h, int *substeps_out, emg_error *err)
+{
+    if (!(h > 0.0) || !isfinite(h))
+        return emg_fail(err, EMG_ERR_INVALID, "h", "accurate step h = %g s must be finite and > 0", h);
+    int n = emg_accurate_substeps(settings, model, state->w_body, h);
+    if (substeps_out) *substeps_out = n;
+    emg_state s = *state;
+    emg_status st = emg_rk4_integrate(model, &s, h / (double)n, n, err);
+    if (st != EMG_OK) return st;
+    s.t = state->t + h;
+    *state = s;
+    return EMG_OK;
+}
+
+void emg_accurate_correct_quat(const double q_engine[4], const double q_free[4], const double q_core[4],
+                               double q_out[4])
+{
+    /* q_core (q_free^-1 q_engine): the body-frame difference between the
+     * engine's step and the free step, on top of the core's orientation;
+     * the same rotation as (q_core q_free^-1) q_engine. */
+    const double free_conj[4] = {q_free[0], -q_free[1], -q_free[2], -q_free[3]};
+    double d[4];
+    emg_quat_mul(free_conj, q_engine, d);
+    emg_quat_mul(q_core, d, q_out);
+    emg_quat_normalize(q_out);
+}
+
+void emg_accurate_correct_vec3(const double engine[3], const double free_step[3], const double core[3],
+                               double out[3])
+{
+    /* core + (engine - free): exactly core when the engine did what the free step did */
+    for (int i = 0; i < 3; ++i) out[i] = core[i] + (engine[i] - free_step[i]);
+}
