@@ -9,6 +9,7 @@ add_executable(emgyro_bench
   alloc_hook.c
   bench_core.c
   bench_ode.c
+  bench_ode_extra.c
   bench_precision.c)
 target_link_libraries(emgyro_bench PRIVATE emgyro_scenes emgyro_core PkgConfig::CJSON)
 set_target_properties(emgyro_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

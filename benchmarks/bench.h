@@ -119,6 +119,8 @@ emg_status bench_load_scene(const bench_run *run, const char *name, struct emg_s
  * cannot run because something is not built prints why and returns 0). */
 int bench_core_run(bench_run *run);
 int bench_ode_run(bench_run *run);
+/* The ODE part's attach/detach and accurate-mode figures (bench_ode_extra.c; ODE initialized by the caller). */
+int bench_ode_extra_run(bench_run *run, const emg_model *model);
 int bench_bullet_run(bench_run *run);
 int bench_precision_run(bench_run *run);
 

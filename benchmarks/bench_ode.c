@@ -427,6 +427,7 @@ int bench_ode_run(bench_run *run)
     for (int quick = 0; quick <= 1 && !failed; ++quick)
         for (int n = run->config->min_gyros; n <= run->config->max_gyros && !failed; n *= 10)
             failed |= ode_cell(run, csv, mem_csv, &model, quick, n);
+    if (!failed) failed |= bench_ode_extra_run(run, &model);
 
     /* RK4 against ODE for the same gyro (the benchmark model), same run */
     double rk4_ns;

@@ -1,6 +1,6 @@
 # libemgyro_ode: the C adapter that applies the core's forces and torques to
 # ODE bodies (emgyro/ode.h). Arrows: plugin -> core.
-add_library(emgyro_ode src/ode.c)
+add_library(emgyro_ode src/ode_set.c src/ode_registry.c src/ode_apply.c src/ode_build.c src/ode_accurate.c)
 add_library(emgyro::ode ALIAS emgyro_ode)
 set_target_properties(emgyro_ode PROPERTIES OUTPUT_NAME emgyro_ode EXPORT_NAME ode
   POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -1,6 +1,13 @@
 /* emgyro/ode.h: the ODE adapter. Adds the electromagnetic gyro's forces and
  * torques (PHYSICS.md sections 2 and 6) to bodies of an existing ODE world.
  *
+ * Order of creation and destruction: dInitODE2, the world, the set
+ * (emg_ode_gyros_create), the bodies, attach; at the end the set may be
+ * destroyed before or after the world and its bodies: emg_ode_gyros_destroy
+ * touches none of the caller's ODE objects (it does not restore gravity
+ * modes: detach does). A set with gyros in accurate mode owns a private ODE
+ * world, so destroy it (or disable the accurate mode) before dCloseODE.
+ *
  * In a few lines:
  *
  *     emg_ode_gyros *gyros;
@@ -14,7 +21,11 @@
  *         dWorldStep(world, h);                            // or dWorldQuickStep
  *         t += h;
  *     }
- *     emg_ode_gyros_destroy(gyros);                        // before the bodies go
+ *     emg_ode_gyros_destroy(gyros);                        // any time after the last step
+ *
+ * Accurate mode (docs/accurate-mode.md): emg_ode_accurate_enable(gyros, index,
+ * NULL, &err) per gyro, then each step emg_ode_step(gyros, t, h,
+ * EMG_ODE_STEPPER_WORLD, &err) (or apply, dWorldStep, emg_ode_accurate_finish).
  *
  * How each term acts (ODE clears its force accumulators after every step,
  * so emg_ode_apply must be called before EVERY step):
@@ -22,8 +33,10 @@
  *   gravity must be (0, 0, -g) for the model's g), or, when gyros in one
  *   world have different g, as a force -m g Z at the centre of mass with the
  *   body taken out of the world's gravity (EMG_ODE_WEIGHT_FORCE);
- * - Lorentz: the force Q (v x B) at the charge's world position, v that
- *   point's velocity from dBodyGetPointVel (dBodyAddForceAtPos);
+ * - Lorentz: the force Q (v x B) at the charge's world position p + r,
+ *   r = (l - z_G) times the body z axis, with v = v_body + w x r computed
+ *   from the body's linear and angular velocity (the value dBodyGetPointVel
+ *   gives), added by dBodyAddForceAtPos;
  * - Newtonian second-order term, dissipative torque, user perturbation:
  *   couples (dBodyAddTorque); a couple is the same about every point.
  *
@@ -38,15 +51,26 @@
  * each thread that collides) before any emg_ode_* call and closes it after
  * destroying every set, body and world.
  *
- * No globals: any number of sets (one per world is usual), any number of
- * gyros per set; nothing is allocated in emg_ode_apply or emg_ode_read.
- * A set is not thread-safe; different sets on different worlds may be used
- * from different threads as far as ODE allows.
+ * Any number of sets (one per world is usual), any number of gyros per
+ * set; attach and detach cost O(1) amortised; nothing is allocated in
+ * emg_ode_apply or emg_ode_read. One process-wide table, guarded by a lock
+ * that attach, detach and destroy take (apply never does), maps each
+ * attached body to its set, so a body is in at most one set. A set is not
+ * thread-safe; different sets on different worlds may be used from
+ * different threads as far as ODE allows.
+ *
+ * Checks: emg_ode_apply checks, per gyro and step, what costs a few reads
+ * (finite pose and velocity, the gravity mode the weight mode needs, the
+ * world's gravity in WORLD_GRAVITY mode). What costs more is in
+ * emg_ode_validate, to call after changing a body: its mass and inertia
+ * against the model (dBodySetMass after attach), gyroscopic mode, world,
+ * and the accurate mode's joints and copied parameters.
  */
 #ifndef EMGYRO_ODE_H
 #define EMGYRO_ODE_H
 
 #include <ode/ode.h>
+#include "emgyro/accurate.h"
 #include "emgyro/averaged.h"
 #include "emgyro/model.h"
 #include "emgyro/oracle.h"
@@ -80,6 +104,8 @@ typedef struct emg_ode_attach_def {
                                       emg_ode_build_gyro, holds it there); 0: a free body */
     double fixed_point_world[3];   /* m, world: O, when fixed = 1 (ignored otherwise) */
     emg_ode_weight weight;         /* how the weight acts (default EMG_ODE_WEIGHT_WORLD_GRAVITY) */
+    int cookie;                    /* set by emg_ode_attach_def_default(); attach refuses a def without it
+                                      (field "def"), so a zeroed struct never silently means "free body" */
 } emg_ode_attach_def;
 
 /* Parameters for emg_ode_build_gyro: fill from emg_ode_build_def_default(). */
@@ -90,6 +116,8 @@ typedef struct emg_ode_build_def {
     int fixed;                     /* 1 (default): ball joint to the static world at O; 0: free body */
     double joint_erp;              /* the ball joint's own ERP, in [0, 1] (default 0.2) */
     double joint_cfm;              /* the ball joint's own CFM, >= 0 (default 1e-10) */
+    int cookie;                    /* set by emg_ode_build_def_default(); the builder refuses a def without it
+                                      (field "def") */
 } emg_ode_build_def;
 
 /* What emg_ode_read reports for one gyro, in the core's conventions. */
@@ -120,16 +148,20 @@ emg_status emg_ode_check_build(emg_error *err);
  * EMG_ERR_UNSUPPORTED (single-precision ODE) or EMG_ERR_NOMEM. */
 emg_status emg_ode_gyros_create(dWorldID world, emg_ode_gyros **set_out, emg_error *err);
 
-/* Detach every gyro (restoring gravity modes changed by EMG_ODE_WEIGHT_FORCE,
- * so the bodies must still exist) and free the set. Accepts NULL. */
+/* Free the set and forget its gyros. Touches none of the caller's ODE
+ * objects, so it may come after dWorldDestroy (gravity modes turned off by
+ * EMG_ODE_WEIGHT_FORCE are NOT restored: detach first to restore them);
+ * destroys the set's private accurate-mode world if it has one (so, then,
+ * before dCloseODE). Accepts NULL. */
 void emg_ode_gyros_destroy(emg_ode_gyros *set);
 
 /* Attach a gyro: copies def->model and remembers def->body. *index_out (may
  * be NULL) receives the gyro's index in the set, stable until it is
  * detached (indices of detached gyros are reused). Allocates only when the
  * set grows. Refuses with EMG_ERR_INVALID and `field` naming the cause: NULL
- * set/def/model/body ("body"), a model that fails emg_model_validate
- * ("model.<field>"), a body already in this set, a body whose mass does not
+ * set/def/model/body ("body"), a def not made by emg_ode_attach_def_default
+ * ("def"), a model that fails emg_model_validate ("model.<field>"), a body
+ * already in this set or in another set ("body"), a body whose mass does not
  * match the model ("body.mass", "body.inertia", "body.com"), gyroscopic mode
  * off ("body.gyroscopic_mode"), a non-finite fixed point, an unknown weight
  * mode, or a world gravity other than (0,0,-g) in WORLD_GRAVITY mode
@@ -149,10 +181,27 @@ int emg_ode_gyro_count(const emg_ode_gyros *set);
  * velocities and at time t [s] (passed to the perturbation callback). Call
  * once before every dWorldStep / dWorldQuickStep. No allocation. Checks
  * first, then applies (all or nothing): EMG_ERR_NONFINITE (field
- * "gyros[i]") if a body's pose or velocity is not finite, EMG_ERR_INVALID
- * ("world.gravity" / "body.gravity_mode") if the world's gravity or a
- * body's gravity mode no longer match a WORLD_GRAVITY gyro, or a non-finite t. */
+ * "gyros[i]", i the index) if a body's pose or velocity is not finite,
+ * EMG_ERR_INVALID ("world.gravity" / "body.gravity_mode") if the world's
+ * gravity or a body's gravity mode no longer match a WORLD_GRAVITY gyro,
+ * or a FORCE gyro's body has its gravity mode on again (its weight would be
+ * applied twice), or a non-finite t. These checks cost a few ns per gyro;
+ * emg_ode_validate has the rest. Saves the state of accurate gyros (x_n)
+ * for emg_ode_accurate_finish. */
 emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err);
+
+/* Check every gyro of the set against what attach checked and its body may
+ * have changed since: EMG_ERR_INVALID with field "gyros[i].body.mass" /
+ * ".body.inertia" / ".body.com" (dBodySetMass after attach),
+ * "gyros[i].body.gyroscopic_mode", "gyros[i].body.gravity_mode" (FORCE
+ * mode with the gravity mode on again: weight applied twice; WORLD_GRAVITY
+ * with it off), "world.gravity", "gyros[i].body" (another world, or an
+ * accurate gyro whose mass, damping or modes changed after enable);
+ * EMG_ERR_UNSUPPORTED "gyros[i].body.joints" (an accurate gyro with a joint
+ * the mode cannot handle). Costs about one dBodyGetMass and a few reads
+ * per gyro: call it after changing bodies, or once per frame in a debug
+ * build, not necessarily every step. EMG_OK when every gyro matches. */
+emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err);
 
 /* The core's torque about O [N m, body axes] that emg_ode_apply stands for
  * at the body's current state, for the terms `terms` (an OR of emg_term):
@@ -200,6 +249,63 @@ const emg_avg *emg_ode_monitor_predictor(const emg_ode_gyros *set, int index);
  * EMG_ERR_INVALID for a bad index. Detach stops it too. */
 emg_status emg_ode_monitor_stop(emg_ode_gyros *set, int index, emg_error *err);
 
+/* Which ODE stepper steps the world: the accurate mode steps its private
+ * copies with the same one. */
+typedef enum emg_ode_stepper {
+    EMG_ODE_STEPPER_WORLD = 0,     /* dWorldStep */
+    EMG_ODE_STEPPER_QUICK = 1      /* dWorldQuickStep */
+} emg_ode_stepper;
+
+/* Put gyro `index` in accurate mode (docs/accurate-mode.md): after each
+ * step its state is the core's RK4 over that step (emgyro/accurate.h, with
+ * `settings`, NULL for emg_accurate_settings_default(), copied) plus what
+ * the world's contacts did to it (defect correction against a copy of the
+ * gyro stepped alone by the same stepper in the set's private world); the
+ * other bodies still feel it through the engine's own contact solve.
+ * Enabling again replaces the settings. Cost per step and gyro: one lone
+ * step of ODE plus n RK4 steps, n = emg_accurate_substeps (about 0.08 rad
+ * of motion per substep by default: 7 at 60 Hz on a 20 rad/s top).
+ * Handles a fixed gyro whose body has exactly one ball joint to the static
+ * world, anchored at the fixed point, and any contacts. Refuses
+ * (EMG_ERR_UNSUPPORTED, field "gyros[i].<what>" with the reason): a free
+ * gyro ("fixed"), a body with another joint or without the ball joint
+ * ("body.joints"), a kinematic body ("body"), auto-disable on
+ * ("body.auto_disable"); EMG_ERR_INVALID for a bad index, bad settings
+ * (their field), a ball joint anchored away from O ("fixed_point_world");
+ * EMG_ERR_NOMEM. The copy takes the body's mass, modes, damping and
+ * largest angular speed now (enable again after changing them;
+ * emg_ode_validate reports it) and the world's gravity, ERP, CFM and quick-
+ * step parameters and the joint's ERP and CFM at every step. */
+emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accurate_settings *settings,
+                                   emg_error *err);
+
+/* Leave accurate mode (nothing if not in it). EMG_ERR_INVALID for a bad
+ * index. Detach does it too. */
+emg_status emg_ode_accurate_disable(emg_ode_gyros *set, int index, emg_error *err);
+
+/* Complete an accurate step: call right after the world step (of h [s],
+ * with `stepper`) that followed emg_ode_apply. Corrects every accurate
+ * gyro's body (orientation on the rotation group, angular velocity,
+ * position and velocity); does nothing else when there is none. Returns
+ * EMG_OK; EMG_ERR_INVALID for a bad h or stepper, or no emg_ode_apply since
+ * the last finish (field "apply"); EMG_ERR_UNSUPPORTED ("gyros[i].body.joints")
+ * if an accurate gyro's body gained a joint other than contacts;
+ * EMG_ERR_NONFINITE ("gyros[i]", "gyros[i].state") if the core's step or the
+ * corrected state is not finite (the gyros before i are corrected, i and
+ * those after keep the engine's step); EMG_ERR_NOMEM. No allocation but
+ * ODE's own step memory. */
+emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper stepper, emg_error *err);
+
+/* One whole step at time t [s] of h [s] > 0: emg_ode_apply, the world's
+ * step with `stepper`, emg_ode_accurate_finish. Collide (and create the
+ * contact joints) before, empty the contact group after, as usual. Returns
+ * the first failure of the three (EMG_ERR_NOMEM if ODE's step fails). */
+emg_status emg_ode_step(emg_ode_gyros *set, double t, double h, emg_ode_stepper stepper, emg_error *err);
+
+/* RK4 substeps the last accurate step of gyro `index` took; 0 if it is not
+ * in accurate mode or has not stepped, or for a bad index. */
+int emg_ode_accurate_substeps(const emg_ode_gyros *set, int index);
+
 /* The body of gyro `index`, or NULL for an index that is not attached. */
 dBodyID emg_ode_body(const emg_ode_gyros *set, int index);
 
@@ -219,10 +325,10 @@ dBodyID emg_ode_body(const emg_ode_gyros *set, int index);
 emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *def, dBodyID *body_out,
                               dJointID *joint_out, emg_error *err);
 
-/* Fill def->A, def->C and def->mass from an ODE body's mass so that its
- * point O lies at com_offset [m] (= z_G) below its centre of mass along the
- * body z axis: A = I_xx + m z_G^2, C = I_zz, com_offset = z_G. Other fields
- * of *def are left as they are. Refuses (EMG_ERR_INVALID, field "body.mass"
+/* Fill def->A, def->C, def->mass and def->com_offset from an ODE body's
+ * mass so that its point O lies at com_offset [m] (= z_G) below its centre
+ * of mass along the body z axis: A = I_xx + m z_G^2, C = I_zz,
+ * def->com_offset = com_offset. Other fields of *def are left as they are. Refuses (EMG_ERR_INVALID, field "body.mass"
  * / "body.inertia" / "body.com") a NULL body, a centre of mass away from the
  * body origin or an inertia that is not diag(I, I, C) in body axes
  * (relative 1e-9). The result still goes through emg_model_init. */

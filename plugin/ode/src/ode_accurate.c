@@ -1,0 +1,311 @@
+/* The ODE adapter's accurate mode (emgyro/ode.h, docs/accurate-mode.md):
+ * defect correction of each world step,
+ *     x_{n+1} = engine(x_n) + (core(x_n) - engine_free(x_n)),
+ * engine_free being the same ODE stepper on a copy of the gyro (same mass,
+ * modes, forces and ball joint, no contacts) in the set's private world, and
+ * core the RK4 of emgyro/accurate.h with substeps. */
+#include <stdio.h>
+#include <string.h>
+#include "ode_internal.h"
+
+/* How far [m] the ball joint's static anchor may be from the gyro's fixed point. */
+#define ANCHOR_TOL 1e-9
+
+static emg_status gyro_fail(emg_error *err, emg_status st, int index, const char *what, const char *fmt, int a)
+{
+    char field[64];
+    snprintf(field, sizeof field, "gyros[%d].%s", index, what);
+    return emg_fail(err, st, field, fmt, a);
+}
+
+static int is_contact(dJointID j) { return dJointGetType(j) == dJointTypeContact; }
+
+/* The body's ball joint to the static world (NULL if none); *others counts
+ * every joint that is neither that joint nor a contact. */
+static dJointID find_ball_joint(dBodyID body, int *others)
+{
+    dJointID ball = NULL;
+    *others = 0;
+    int n = dBodyGetNumJoints(body);
+    for (int k = 0; k < n; ++k) {
+        dJointID j = dBodyGetJoint(body, k);
+        if (is_contact(j)) continue;
+        dBodyID b0 = dJointGetBody(j, 0), b1 = dJointGetBody(j, 1);
+        int to_static = (b0 == body && !b1) || (b1 == body && !b0);
+        if (dJointGetType(j) == dJointTypeBall && to_static && !ball)
+            ball = j;
+        else
+            *others += 1;
+    }
+    return ball;
+}
+
+static double anchor_distance(dJointID j, const double o[3])
+{
+    dVector3 a1, a2;
+    dJointGetBallAnchor(j, a1);
+    dJointGetBallAnchor2(j, a2);
+    double d1 = 0.0, d2 = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        d1 += ((double)a1[i] - o[i]) * ((double)a1[i] - o[i]);
+        d2 += ((double)a2[i] - o[i]) * ((double)a2[i] - o[i]);
+    }
+    return sqrt(fmin(d1, d2));
+}
+
+/* Copy what ODE's update of a lone body depends on from `body` to `clone`. */
+static void copy_body_params(dBodyID body, dBodyID clone)
+{
+    dMass m;
+    dBodyGetMass(body, &m);
+    dBodySetMass(clone, &m);
+    dBodySetGyroscopicMode(clone, dBodyGetGyroscopicMode(body));
+    dBodySetGravityMode(clone, dBodyGetGravityMode(body));
+    dBodySetFiniteRotationMode(clone, dBodyGetFiniteRotationMode(body));
+    dVector3 axis;
+    dBodyGetFiniteRotationAxis(body, axis);
+    dBodySetFiniteRotationAxis(clone, axis[0], axis[1], axis[2]);
+    dBodySetLinearDamping(clone, dBodyGetLinearDamping(body));
+    dBodySetAngularDamping(clone, dBodyGetAngularDamping(body));
+    dBodySetLinearDampingThreshold(clone, dBodyGetLinearDampingThreshold(body));
+    dBodySetAngularDampingThreshold(clone, dBodyGetAngularDampingThreshold(body));
+    dBodySetMaxAngularSpeed(clone, dBodyGetMaxAngularSpeed(body));
+    dBodySetAutoDisableFlag(clone, 0);
+}
+
+emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accurate_settings *settings,
+                                   emg_error *err)
+{
+    ode_gyro *g = ode_priv_gyro_at(set, index);
+    if (!g) return ode_priv_bad_index(set, index, "emg_ode_accurate_enable", err);
+    emg_accurate_settings s = settings ? *settings : emg_accurate_settings_default();
+    emg_status st = emg_accurate_settings_validate(&s, err);
+    if (st != EMG_OK) return st;
+    if (!g->fixed)
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "fixed",
+                         "emg_ode_accurate_enable: gyro %d is a free body; the accurate mode handles gyros with a "
+                         "fixed point (a ball joint to the static world at O)", index);
+    if (dBodyIsKinematic(g->body))
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body",
+                         "emg_ode_accurate_enable: gyro %d's body is kinematic (ODE does not integrate it)", index);
+    if (dBodyGetAutoDisableFlag(g->body))
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.auto_disable",
+                         "emg_ode_accurate_enable: gyro %d's body has auto-disable on; a disabled body would still "
+                         "be moved by the correction (dBodySetAutoDisableFlag(body, 0))", index);
+    int others = 0;
+    dJointID ball = find_ball_joint(g->body, &others);
+    if (others > 0)
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.joints",
+                         "emg_ode_accurate_enable: gyro %d's body has a joint other than its ball joint to the static "
+                         "world and contacts; the accurate mode cannot replay it in the free step", index);
+    if (!ball)
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.joints",
+                         "emg_ode_accurate_enable: gyro %d is fixed but its body has no ball joint to the static world "
+                         "(emg_ode_build_gyro makes one)", index);
+    if (!(anchor_distance(ball, g->fixed_point_world) <= ANCHOR_TOL * (1.0 + emg_vec3_norm(g->fixed_point_world))))
+        return gyro_fail(err, EMG_ERR_INVALID, index, "fixed_point_world",
+                         "emg_ode_accurate_enable: gyro %d's ball joint is not anchored at its fixed point O", index);
+    if (!g->acc.on) {
+        if (!set->clone_world) {
+            set->clone_world = dWorldCreate();
+            if (!set->clone_world)
+                return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_accurate_enable: ODE could not create a world");
+        }
+        dBodyID clone = dBodyCreate(set->clone_world);
+        ode_pose pose;
+        ode_priv_pose_get(g->body, &pose);
+        ode_priv_pose_set(clone, &pose);
+        copy_body_params(g->body, clone);
+        dJointID cj = dJointCreateBall(set->clone_world, 0);
+        dJointAttach(cj, clone, 0);
+        dVector3 a2;
+        dJointGetBallAnchor2(ball, a2);
+        dJointSetBallAnchor(cj, a2[0], a2[1], a2[2]);
+        g->acc.clone = clone;
+        g->acc.clone_joint = cj;
+        set->accurate_count += 1;
+    }
+    g->acc.joint = ball;
+    g->acc.settings = s;
+    g->acc.on = 1;
+    g->acc.last_substeps = 0;
+    return EMG_OK;
+}
+
+void ode_priv_accurate_release(emg_ode_gyros *set, ode_gyro *g)
+{
+    if (!g->acc.on) return;
+    dJointDestroy(g->acc.clone_joint);
+    dBodyDestroy(g->acc.clone);
+    memset(&g->acc, 0, sizeof g->acc);
+    set->accurate_count -= 1;
+    if (set->accurate_count == 0) {
+        dWorldDestroy(set->clone_world);
+        set->clone_world = NULL;
+    }
+}
+
+void ode_priv_accurate_destroy(emg_ode_gyros *set)
+{
+    if (set->clone_world) dWorldDestroy(set->clone_world);
+    set->clone_world = NULL;
+    set->accurate_count = 0;
+}
+
+emg_status emg_ode_accurate_disable(emg_ode_gyros *set, int index, emg_error *err)
+{
+    ode_gyro *g = ode_priv_gyro_at(set, index);
+    if (!g) return ode_priv_bad_index(set, index, "emg_ode_accurate_disable", err);
+    ode_priv_accurate_release(set, g);
+    return EMG_OK;
+}
+
+int emg_ode_accurate_substeps(const emg_ode_gyros *set, int index)
+{
+    const ode_gyro *g = ode_priv_gyro_at(set, index);
+    return g && g->acc.on ? g->acc.last_substeps : 0;
+}
+
+emg_status ode_priv_accurate_validate(const emg_ode_gyros *set, const ode_gyro *g, emg_error *err)
+{
+    (void)set;
+    if (!g->acc.on) return EMG_OK;
+    int others = 0;
+    if (find_ball_joint(g->body, &others) != g->acc.joint || others > 0)
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, "body.joints",
+                        "emg_ode_validate: an accurate gyro's body has joints other than its ball joint and contacts, "
+                        "or lost its ball joint");
+    dMass a, b;
+    dBodyGetMass(g->body, &a);
+    dBodyGetMass(g->acc.clone, &b);
+    if (memcmp(&a, &b, sizeof a) != 0 || dBodyGetFiniteRotationMode(g->body) != dBodyGetFiniteRotationMode(g->acc.clone) ||
+        dBodyGetLinearDamping(g->body) != dBodyGetLinearDamping(g->acc.clone) ||
+        dBodyGetAngularDamping(g->body) != dBodyGetAngularDamping(g->acc.clone) ||
+        dBodyGetMaxAngularSpeed(g->body) != dBodyGetMaxAngularSpeed(g->acc.clone))
+        return emg_fail(err, EMG_ERR_INVALID, "body",
+                        "emg_ode_validate: an accurate gyro's body changed its mass, finite-rotation mode, damping or "
+                        "largest angular speed after emg_ode_accurate_enable (call it again)");
+    return EMG_OK;
+}
+
+static int world_step(dWorldID world, double h, emg_ode_stepper stepper)
+{
+    return stepper == EMG_ODE_STEPPER_QUICK ? dWorldQuickStep(world, h) : dWorldStep(world, h);
+}
+
+/* Prepare every accurate gyro's copy at x_n with the forces of x_n; the
+ * checks first (all or nothing). */
+static emg_status load_clones(emg_ode_gyros *set, emg_error *err)
+{
+    for (int i = 0; i < set->capacity; ++i) {
+        const ode_gyro *g = &set->gyros[i];
+        if (!g->used || !g->acc.on) continue;
+        int n = dBodyGetNumJoints(g->body);
+        for (int k = 0; k < n; ++k) {
+            dJointID j = dBodyGetJoint(g->body, k);
+            if (j != g->acc.joint && !is_contact(j))
+                return gyro_fail(err, EMG_ERR_UNSUPPORTED, i, "body.joints",
+                                 "emg_ode_accurate_finish: accurate gyro %d's body has a joint other than its ball "
+                                 "joint and contacts (disable the accurate mode before adding one)", i);
+        }
+    }
+    dVector3 grav;
+    dWorldGetGravity(set->world, grav);
+    dWorldSetGravity(set->clone_world, grav[0], grav[1], grav[2]);
+    dWorldSetERP(set->clone_world, dWorldGetERP(set->world));
+    dWorldSetCFM(set->clone_world, dWorldGetCFM(set->world));
+    dWorldSetQuickStepNumIterations(set->clone_world, dWorldGetQuickStepNumIterations(set->world));
+    dWorldSetQuickStepW(set->clone_world, dWorldGetQuickStepW(set->world));
+    for (int i = 0; i < set->capacity; ++i) {
+        const ode_gyro *g = &set->gyros[i];
+        if (!g->used || !g->acc.on) continue;
+        dJointSetBallParam(g->acc.clone_joint, dParamERP, dJointGetBallParam(g->acc.joint, dParamERP));
+        dJointSetBallParam(g->acc.clone_joint, dParamCFM, dJointGetBallParam(g->acc.joint, dParamCFM));
+        dBodySetGravityMode(g->acc.clone, dBodyGetGravityMode(g->body));
+        ode_priv_pose_set(g->acc.clone, &g->acc.before);
+        ode_priv_apply_one(g, g->acc.clone, set->applied_t);
+    }
+    return EMG_OK;
+}
+
+/* Body g from the engine's step, its copy's free step and the core's step from x_n. */
+static emg_status correct_one(ode_gyro *g, int index, double t, double h, emg_error *err)
+{
+    ode_pose eng, fr, out;
+    ode_priv_pose_get(g->body, &eng);
+    ode_priv_pose_get(g->acc.clone, &fr);
+    emg_state core;
+    core.t = t;
+    memcpy(core.q, g->acc.before.q, sizeof core.q);
+    emg_quat_rotate_inv(core.q, g->acc.before.w, core.w_body);
+    emg_status st = emg_accurate_advance(&g->model, &g->acc.settings, &core, h, &g->acc.last_substeps, err);
+    if (st != EMG_OK) {
+        char field[32];
+        snprintf(field, sizeof field, "gyros[%d]", index);
+        if (err) snprintf(err->field, sizeof err->field, "%s", field);
+        return st;
+    }
+    double w_core[3], com_rel[3], p_core[3], v_core[3];
+    const double com_body[3] = {0.0, 0.0, g->model.def.com_offset};
+    emg_quat_rotate(core.q, core.w_body, w_core);
+    emg_quat_rotate(core.q, com_body, com_rel);
+    for (int k = 0; k < 3; ++k) p_core[k] = g->fixed_point_world[k] + com_rel[k];
+    emg_vec3_cross(w_core, com_rel, v_core);
+    emg_accurate_correct_quat(eng.q, fr.q, core.q, out.q);
+    emg_accurate_correct_vec3(eng.w, fr.w, w_core, out.w);
+    emg_accurate_correct_vec3(eng.p, fr.p, p_core, out.p);
+    emg_accurate_correct_vec3(eng.v, fr.v, v_core, out.v);
+    if (!(isfinite(out.q[0]) && vec3_finite(out.q + 1) && vec3_finite(out.w) && vec3_finite(out.p) &&
+          vec3_finite(out.v)))
+        return gyro_fail(err, EMG_ERR_NONFINITE, index, "state",
+                         "emg_ode_accurate_finish: gyro %d's corrected state is not finite (the engine's step blew up)",
+                         index);
+    ode_priv_pose_set(g->body, &out);
+    return EMG_OK;
+}
+
+emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper stepper, emg_error *err)
+{
+    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_ode_accurate_finish: the set is NULL");
+    if (!(h > 0.0) || !isfinite(h))
+        return emg_fail(err, EMG_ERR_INVALID, "h", "emg_ode_accurate_finish: h = %g s must be finite and > 0", h);
+    if (stepper != EMG_ODE_STEPPER_WORLD && stepper != EMG_ODE_STEPPER_QUICK)
+        return emg_fail(err, EMG_ERR_INVALID, "stepper",
+                        "emg_ode_accurate_finish: stepper = %d is not EMG_ODE_STEPPER_WORLD (0) or _QUICK (1)",
+                        (int)stepper);
+    if (!set->applied)
+        return emg_fail(err, EMG_ERR_INVALID, "apply",
+                        "emg_ode_accurate_finish: no emg_ode_apply since the last finish (call emg_ode_apply, step "
+                        "the world, then finish)");
+    set->applied = 0;
+    if (set->accurate_count == 0) return EMG_OK;
+    emg_status st = load_clones(set, err);
+    if (st != EMG_OK) return st;
+    if (!world_step(set->clone_world, h, stepper))
+        return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_accurate_finish: ODE could not allocate its step memory");
+    for (int i = 0; i < set->capacity; ++i) {
+        ode_gyro *g = &set->gyros[i];
+        if (!g->used || !g->acc.on) continue;
+        st = correct_one(g, i, set->applied_t, h, err);
+        if (st != EMG_OK) return st;
+    }
+    return EMG_OK;
+}
+
+emg_status emg_ode_step(emg_ode_gyros *set, double t, double h, emg_ode_stepper stepper, emg_error *err)
+{
+    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_ode_step: the set is NULL");
+    if (!(h > 0.0) || !isfinite(h))
+        return emg_fail(err, EMG_ERR_INVALID, "h", "emg_ode_step: h = %g s must be finite and > 0", h);
+    if (stepper != EMG_ODE_STEPPER_WORLD && stepper != EMG_ODE_STEPPER_QUICK)
+        return emg_fail(err, EMG_ERR_INVALID, "stepper",
+                        "emg_ode_step: stepper = %d is not EMG_ODE_STEPPER_WORLD (0) or _QUICK (1)", (int)stepper);
+    emg_status st = emg_ode_apply(set, t, err);
+    if (st != EMG_OK) return st;
+    if (!world_step(set->world, h, stepper)) {
+        set->applied = 0;
+        return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_step: ODE could not allocate its step memory at t = %.17g s",
+                        t);
+    }
+    return emg_ode_accurate_finish(set, h, stepper, err);
+}

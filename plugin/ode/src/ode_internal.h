@@ -1,0 +1,115 @@
+/* Private to the ODE adapter: the set's layout and the helpers its files
+ * share (ode_set.c: sets, attach, checks; ode_apply.c: forces and reading;
+ * ode_build.c: builder and monitor; ode_accurate.c: accurate mode;
+ * ode_registry.c: the process-wide body table). */
+#ifndef EMGYRO_ODE_INTERNAL_H
+#define EMGYRO_ODE_INTERNAL_H
+
+#include <math.h>
+#include "emgyro/emgyro.h"
+#include "emgyro/ode.h"
+
+/* Relative tolerance for matching a body's mass to its model. */
+#define MASS_REL_TOL 1e-9
+/* Relative tolerance for matching the world's gravity to a model's g. */
+#define GRAVITY_REL_TOL 1e-12
+/* The value the _default() functions put in a def's `cookie`. */
+#define ODE_DEF_COOKIE 0x656d6731
+
+/* What emg_ode_apply needs per gyro, precomputed at attach, kept together
+ * at the front of the record (one or two cache lines per gyro per step). */
+typedef struct ode_hot {
+    double newton_coeff;        /* N m: N (I_zz - I_xx), inertia about O (fixed) or the centre of mass (free) */
+    double dir_world[3];        /* unit vector towards the Newtonian centre, world */
+    double I1, I3, tau3;        /* dissipative coefficients (paper 3.1) */
+    double charge;              /* C: Q */
+    double field_world[3];      /* T: B */
+    double charge_from_com;     /* m: l - z_G along the body z axis */
+    double weight_force;        /* N: m g, applied as a force in EMG_ODE_WEIGHT_FORCE mode (else 0) */
+    double g;                   /* m/s^2: the model's g, checked against the world's in WORLD_GRAVITY mode */
+    int newtonian, dissipative, lorentz, perturb, world_gravity; /* which parts act */
+} ode_hot;
+
+/* A body's pose and velocity (world frame), as ODE stores it. */
+typedef struct ode_pose {
+    double p[3], q[4], v[3], w[3];
+} ode_pose;
+
+/* Accurate mode of one gyro (ode_accurate.c). */
+typedef struct ode_accurate {
+    int on;                     /* 1 while the gyro is in accurate mode */
+    emg_accurate_settings settings;
+    dBodyID clone;              /* its copy in the set's private world (owned by that world) */
+    dJointID clone_joint;       /* the copy's ball joint (fixed gyros), or NULL */
+    dJointID joint;             /* the gyro's own ball joint in the user's world (fixed gyros), or NULL */
+    ode_pose before;            /* x_n, saved by emg_ode_apply */
+    int last_substeps;          /* substeps of the last corrected step */
+} ode_accurate;
+
+typedef struct ode_gyro {
+    int used;                   /* 1 while the slot holds an attached gyro */
+    dBodyID body;               /* not owned */
+    ode_hot hot;                /* the coefficients of the apply path */
+    emg_model model;            /* copy of the attached model */
+    int fixed;                  /* 1: about a fixed point O */
+    double fixed_point_world[3];/* m */
+    emg_ode_weight weight;
+    int saved_gravity_mode;     /* the body's gravity mode before attach (FORCE mode: detach restores it) */
+    double inertia_cm[3];       /* kg m^2: (A - m z_G^2, A - m z_G^2, C) */
+    int monitored;              /* 1 while `avg` is a running monitor */
+    emg_avg avg;                /* the averaged predictor of the monitor */
+    ode_accurate acc;           /* accurate mode */
+} ode_gyro;
+
+struct emg_ode_gyros {
+    dWorldID world;             /* not owned */
+    int capacity;
+    int count;                  /* attached gyros */
+    ode_gyro *gyros;            /* capacity slots */
+    int *free_slots;            /* capacity entries: a stack of the free slot indices */
+    int free_count;
+    int accurate_count;         /* gyros in accurate mode */
+    dWorldID clone_world;       /* owned: the private world of the accurate mode's free steps, or NULL */
+    int applied;                /* 1 between emg_ode_apply and the accurate finish */
+    double applied_t;           /* s: the t of that apply */
+};
+
+static inline int vec3_finite(const double v[3]) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
+
+static inline int rel_close(double a, double b, double tol) { return fabs(a - b) <= tol * fmax(fabs(a), fabs(b)); }
+
+/* The attached gyro at `index`, or NULL. */
+ode_gyro *ode_priv_gyro_at(const emg_ode_gyros *set, int index);
+/* EMG_ERR_INVALID (field "index") for an index that is not attached, naming `fn`. */
+emg_status ode_priv_bad_index(const emg_ode_gyros *set, int index, const char *fn, emg_error *err);
+/* emg_model_validate of `model`, the field prefixed "model.", the caller named. */
+emg_status ode_priv_validate_model(const emg_model *model, const char *caller, emg_error *err);
+/* EMG_OK if the world's gravity `grav` is (0, 0, -g) to GRAVITY_REL_TOL. */
+emg_status ode_priv_check_world_gravity(const dVector3 grav, double g, emg_error *err);
+/* The body's mass against the model's (m, CM at origin, diag(A_cm, A_cm, C)); fields "body.*". */
+emg_status ode_priv_check_body_mass(dBodyID body, const emg_model *model, emg_error *err);
+/* The body's state about O in the core's conventions; returns 0 if it is not finite. */
+int ode_priv_body_state(const ode_gyro *g, double t, emg_state *st);
+/* Add gyro g's forces and couples at time t to `body` (the gyro's body or its clone). */
+void ode_priv_apply_one(const ode_gyro *g, dBodyID body, double t);
+/* Save pose and velocity of `body` / set them. */
+void ode_priv_pose_get(dBodyID body, ode_pose *out);
+void ode_priv_pose_set(dBodyID body, const ode_pose *pose);
+/* Accurate mode: free what a detached gyro held, and the whole private world (ode_accurate.c). */
+void ode_priv_accurate_release(emg_ode_gyros *set, ode_gyro *g);
+void ode_priv_accurate_destroy(emg_ode_gyros *set);
+/* Accurate mode's part of emg_ode_validate for one gyro (fields without the "gyros[i]." prefix). */
+emg_status ode_priv_accurate_validate(const emg_ode_gyros *set, const ode_gyro *g, emg_error *err);
+
+/* The process-wide table of attached bodies (ode_registry.c), guarded by a
+ * lock: a body is in at most one set. */
+/* Insert body -> (set, index). Returns EMG_OK, EMG_ERR_INVALID (field
+ * "body") if the body is already there (naming its set's index), or
+ * EMG_ERR_NOMEM. */
+emg_status ode_priv_registry_insert(dBodyID body, const emg_ode_gyros *set, int index, emg_error *err);
+/* Remove body (nothing if absent). */
+void ode_priv_registry_remove(dBodyID body);
+/* Remove every body of `set` in one locked pass. */
+void ode_priv_registry_remove_set(const emg_ode_gyros *set);
+
+#endif

@@ -1,0 +1,238 @@
+/* The ODE adapter's sets (issue 12): attach and detach with slot reuse, a
+ * body refused in the same or a second set, the mismatches emg_ode_validate
+ * and emg_ode_apply detect (dBodySetMass after attach, a FORCE gyro's
+ * gravity mode back on: its weight twice), fields naming the gyro's index,
+ * destroy touching no ODE object (after dWorldDestroy: ASan and valgrind
+ * see any write), zeroed defs refused, emg_ode_model_def_from_body's
+ * com_offset. */
+#include "emg_test.h"
+#include "ode_test_util.h"
+#include "emgyro/ode.h"
+
+/* The heavy top A = 1, C = 1.3, m = 1, z_G = 0.4, g = 9.81. */
+static emg_model top_model(void)
+{
+    emg_model_def d = emg_model_def_default();
+    d.A = 1.0;
+    d.C = 1.3;
+    d.mass = 1.0;
+    d.com_offset = 0.4;
+    d.gravity = 9.81;
+    emg_model m;
+    emg_error err;
+    if (emg_model_init(&m, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    return m;
+}
+
+static dBodyID build(dWorldID world, const emg_model *m, double x)
+{
+    emg_ode_build_def bd = emg_ode_build_def_default();
+    bd.model = m;
+    bd.state0.q[0] = 1.0;
+    bd.state0.w_body[2] = 20.0;
+    bd.fixed_point_world[0] = x;
+    dBodyID body;
+    dJointID joint;
+    emg_error err;
+    if (emg_ode_build_gyro(world, &bd, &body, &joint, &err) != EMG_OK) fail_msg("%s", err.message);
+    return body;
+}
+
+static int attach(emg_ode_gyros *set, const emg_model *m, dBodyID body, double x, emg_ode_weight weight,
+                  emg_error *err)
+{
+    emg_ode_attach_def ad = emg_ode_attach_def_default();
+    ad.model = m;
+    ad.body = body;
+    ad.fixed_point_world[0] = x;
+    ad.weight = weight;
+    int index = -1;
+    emg_status st = emg_ode_attach(set, &ad, &index, err);
+    return st == EMG_OK ? index : -(int)st;
+}
+
+static void test_attach_detach_reuse_and_duplicates(void **unused)
+{
+    (void)unused;
+    dInitODE2(0);
+    dWorldID world = dWorldCreate();
+    dWorldSetGravity(world, 0, 0, -9.81);
+    emg_model m = top_model();
+    emg_ode_gyros *set = NULL, *other = NULL;
+    emg_error err;
+    assert_int_equal(emg_ode_gyros_create(world, &set, &err), EMG_OK);
+    assert_int_equal(emg_ode_gyros_create(world, &other, &err), EMG_OK);
+    enum { N = 300 };
+    dBodyID bodies[N];
+    for (int i = 0; i < N; ++i) {
+        bodies[i] = build(world, &m, (double)i);
+        assert_int_equal(attach(set, &m, bodies[i], (double)i, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), i);
+    }
+    assert_int_equal(emg_ode_gyro_count(set), N);
+    /* the same body again: in this set, then in another */
+    assert_int_equal(attach(set, &m, bodies[17], 17.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), -EMG_ERR_INVALID);
+    assert_string_equal(err.field, "body");
+    assert_non_null(strstr(err.message, "already attached as gyro 17"));
+    assert_int_equal(attach(other, &m, bodies[17], 17.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), -EMG_ERR_INVALID);
+    assert_string_equal(err.field, "body");
+    assert_non_null(strstr(err.message, "another set"));
+    assert_int_equal(emg_ode_gyro_count(other), 0);
+    /* detach every third; their slots are reused, the others keep theirs */
+    for (int i = 0; i < N; i += 3) assert_int_equal(emg_ode_detach(set, i, &err), EMG_OK);
+    assert_int_equal(emg_ode_gyro_count(set), N - N / 3);
+    assert_int_equal(emg_ode_detach(set, 0, &err), EMG_ERR_INVALID);
+    assert_null(emg_ode_body(set, 3));
+    assert_ptr_equal(emg_ode_body(set, 4), bodies[4]);
+    /* a detached body can go to the other set now, and back */
+    assert_int_equal(attach(other, &m, bodies[0], 0.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), 0);
+    assert_int_equal(attach(set, &m, bodies[0], 0.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), -EMG_ERR_INVALID);
+    assert_int_equal(emg_ode_detach(other, 0, &err), EMG_OK);
+    int seen[N] = {0};
+    for (int i = 0; i < N; i += 3) {
+        int idx = attach(set, &m, bodies[i], (double)i, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err);
+        assert_true(idx >= 0 && idx < N && idx % 3 == 0 && !seen[idx]);
+        seen[idx] = 1;
+    }
+    assert_int_equal(emg_ode_gyro_count(set), N);
+    /* destroying a set frees its bodies for another set */
+    emg_ode_gyros_destroy(set);
+    assert_int_equal(attach(other, &m, bodies[5], 5.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), 0);
+    emg_ode_gyros_destroy(other);
+    dWorldDestroy(world);
+    dCloseODE();
+}
+
+static void test_mismatches_detected(void **unused)
+{
+    (void)unused;
+    dInitODE2(0);
+    dWorldID world = dWorldCreate();
+    dWorldSetGravity(world, 0, 0, -9.81);
+    emg_model m = top_model();
+    emg_ode_gyros *set = NULL;
+    emg_error err;
+    assert_int_equal(emg_ode_gyros_create(world, &set, &err), EMG_OK);
+    dBodyID b0 = build(world, &m, 0.0), b1 = build(world, &m, 5.0);
+    assert_int_equal(attach(set, &m, b0, 0.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), 0);
+    assert_int_equal(attach(set, &m, b1, 5.0, EMG_ODE_WEIGHT_FORCE, &err), 1);
+    assert_int_equal(emg_ode_validate(set, &err), EMG_OK);
+    /* dBodySetMass after attach */
+    dMass mass;
+    dBodyGetMass(b0, &mass);
+    dMass heavier = mass;
+    dMassAdjust(&heavier, 2.0);
+    dBodySetMass(b0, &heavier);
+    assert_int_equal(emg_ode_validate(set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "gyros[0].body.mass");
+    dBodySetMass(b0, &mass);
+    assert_int_equal(emg_ode_validate(set, &err), EMG_OK);
+    /* FORCE mode, gravity turned back on: weight twice */
+    dBodySetGravityMode(b1, 1);
+    assert_int_equal(emg_ode_validate(set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "gyros[1].body.gravity_mode");
+    assert_int_equal(emg_ode_apply(set, 0.0, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "body.gravity_mode");
+    assert_non_null(strstr(err.message, "gyro 1"));
+    dBodySetGravityMode(b1, 0);
+    /* one FORCE step of a free fall: vz = -g h once, not twice */
+    dBodySetAngularVel(b1, 0, 0, 0);
+    dBodySetLinearVel(b1, 0, 0, 0);
+    dJointID j1 = dBodyGetJoint(b1, 0);
+    dJointDestroy(j1);
+    assert_int_equal(emg_ode_apply(set, 0.0, &err), EMG_OK);
+    dWorldStep(world, 1e-3);
+    EMG_ASSERT_NEAR(dBodyGetLinearVel(b1)[2], -9.81e-3, 1e-15);
+    /* gyroscopic mode off after attach */
+    dBodySetGyroscopicMode(b0, 0);
+    assert_int_equal(emg_ode_validate(set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "gyros[0].body.gyroscopic_mode");
+    dBodySetGyroscopicMode(b0, 1);
+    /* a non-finite body: the field names its index */
+    dBodySetAngularVel(b1, NAN, 0, 0);
+    assert_int_equal(emg_ode_apply(set, 0.0, &err), EMG_ERR_NONFINITE);
+    assert_string_equal(err.field, "gyros[1]");
+    emg_ode_reading r;
+    assert_int_equal(emg_ode_read(set, 1, 0.0, &r, &err), EMG_ERR_NONFINITE);
+    assert_string_equal(err.field, "gyros[1]");
+    double tq[3];
+    assert_int_equal(emg_ode_model_torque(set, 1, 0.0, EMG_TERM_ALL, tq, &err), EMG_ERR_NONFINITE);
+    assert_string_equal(err.field, "gyros[1]");
+    assert_int_equal(emg_ode_validate(NULL, &err), EMG_ERR_INVALID);
+    emg_ode_gyros_destroy(set);
+    dWorldDestroy(world);
+    dCloseODE();
+}
+
+/* Destroying a FORCE set after dWorldDestroy: the set writes into no body
+ * (before the fix it restored the freed bodies' gravity modes). Detach
+ * restores the mode; destroy does not. */
+static void test_destroy_after_world(void **unused)
+{
+    (void)unused;
+    dInitODE2(0);
+    dWorldID world = dWorldCreate();
+    emg_model m = top_model();
+    emg_ode_gyros *set = NULL;
+    emg_error err;
+    assert_int_equal(emg_ode_gyros_create(world, &set, &err), EMG_OK);
+    dBodyID b0 = build(world, &m, 0.0), b1 = build(world, &m, 3.0);
+    assert_int_equal(attach(set, &m, b0, 0.0, EMG_ODE_WEIGHT_FORCE, &err), 0);
+    assert_int_equal(attach(set, &m, b1, 3.0, EMG_ODE_WEIGHT_FORCE, &err), 1);
+    assert_int_equal(dBodyGetGravityMode(b0), 0);
+    assert_int_equal(emg_ode_detach(set, 0, &err), EMG_OK);
+    assert_int_equal(dBodyGetGravityMode(b0), 1);
+    dWorldDestroy(world);
+    emg_ode_gyros_destroy(set);
+    dCloseODE();
+}
+
+static void test_zeroed_defs_refused(void **unused)
+{
+    (void)unused;
+    dInitODE2(0);
+    dWorldID world = dWorldCreate();
+    dWorldSetGravity(world, 0, 0, -9.81);
+    emg_model m = top_model();
+    emg_ode_gyros *set = NULL;
+    emg_error err;
+    assert_int_equal(emg_ode_gyros_create(world, &set, &err), EMG_OK);
+    dBodyID b = build(world, &m, 0.0);
+    emg_ode_attach_def ad;
+    memset(&ad, 0, sizeof ad);
+    ad.model = &m;
+    ad.body = b; /* fixed = 0 here would have meant "free body" */
+    assert_int_equal(emg_ode_attach(set, &ad, NULL, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "def");
+    assert_non_null(strstr(err.message, "emg_ode_attach_def_default"));
+    assert_int_equal(emg_ode_gyro_count(set), 0);
+    emg_ode_build_def bd;
+    memset(&bd, 0, sizeof bd);
+    bd.model = &m;
+    bd.state0.q[0] = 1.0;
+    dBodyID b2 = NULL;
+    dJointID j2 = NULL;
+    assert_int_equal(emg_ode_build_gyro(world, &bd, &b2, &j2, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "def");
+    assert_null(b2);
+    /* model_def_from_body fills com_offset too */
+    emg_model_def d = emg_model_def_default();
+    d.com_offset = -7.0;
+    assert_int_equal(emg_ode_model_def_from_body(b, 0.4, &d, &err), EMG_OK);
+    EMG_ASSERT_NEAR(d.com_offset, 0.4, 0.0);
+    EMG_ASSERT_NEAR(d.A, 1.0, 1e-14);
+    EMG_ASSERT_NEAR(d.C, 1.3, 1e-14);
+    emg_ode_gyros_destroy(set);
+    dWorldDestroy(world);
+    dCloseODE();
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_attach_detach_reuse_and_duplicates),
+        cmocka_unit_test(test_mismatches_detected),
+        cmocka_unit_test(test_destroy_after_world),
+        cmocka_unit_test(test_zeroed_defs_refused),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
