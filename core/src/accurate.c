@@ -18,6 +18,7 @@ emg_accurate_settings emg_accurate_settings_default(void)
 
 emg_status emg_accurate_settings_validate(const emg_accurate_settings *s, emg_error *err)
 {
+    emg_error_clear(err);
     if (!s) return emg_fail(err, EMG_ERR_INVALID, "settings", "the accurate-mode settings are NULL");
     if (!(s->max_angle_per_substep > 0.0) || !isfinite(s->max_angle_per_substep))
         return emg_fail(err, EMG_ERR_INVALID, "max_angle_per_substep",
@@ -53,6 +54,7 @@ int emg_accurate_substeps(const emg_accurate_settings *s, const emg_model *model
 emg_status emg_accurate_advance(const emg_model *model, const emg_accurate_settings *settings, emg_state *state,
                                 double h, int *substeps_out, emg_error *err)
 {
+    emg_error_clear(err);
     if (!(h > 0.0) || !isfinite(h))
         return emg_fail(err, EMG_ERR_INVALID, "h", "accurate step h = %g s must be finite and > 0", h);
     int n = emg_accurate_substeps(settings, model, state->w_body, h);

@@ -71,12 +71,8 @@ void emg_ode_gyros_destroy(emg_ode_gyros *set)
 /* emg_model_validate of `model`, with the field prefixed "model." and the caller named. */
 emg_status ode_priv_validate_model(const emg_model *model, const char *caller, emg_error *err)
 {
-    emg_error sub;
-    emg_error_clear(&sub);
-    if (emg_model_validate(&model->def, &sub) == EMG_OK) return EMG_OK;
-    char field[sizeof sub.field];
-    snprintf(field, sizeof field, "model.%.50s", sub.field);
-    return emg_fail(err, EMG_ERR_INVALID, field, "%s: invalid model: %.440s", caller, sub.message);
+    if (emg_model_validate(&model->def, err) == EMG_OK) return EMG_OK;
+    return emg_error_prefix(err, EMG_ERR_INVALID, "model.", "%s: invalid model: ", caller);
 }
 
 /* EMG_OK if the world's gravity `grav` (read by the caller) is (0, 0, -g) to GRAVITY_REL_TOL. */
@@ -279,12 +275,9 @@ dBodyID emg_ode_body(const emg_ode_gyros *set, int index)
 /* Prefix err's field with "gyros[i]." (checks below report body fields). */
 static emg_status prefix_gyro(emg_status st, int i, emg_error *err)
 {
-    if (st != EMG_OK && err) {
-        char field[sizeof err->field];
-        snprintf(field, sizeof field, "gyros[%d].%.40s", i, err->field);
-        snprintf(err->field, sizeof err->field, "%s", field);
-    }
-    return st;
+    char prefix[32];
+    snprintf(prefix, sizeof prefix, "gyros[%d].", i);
+    return emg_error_prefix(err, st, prefix, NULL);
 }
 
 emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err)
@@ -300,13 +293,10 @@ emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err)
                                         "to another world than the set's", i), i, err);
         emg_status st = ode_priv_check_body_mass(g->body, &g->model, err);
         if (st != EMG_OK) {
-            if (err) {
-                char msg[sizeof err->message];
-                snprintf(msg, sizeof msg, "emg_ode_validate: gyro %d: %.360s (dBodySetMass after attach: detach and "
-                         "attach again with the new model)", i, err->message);
-                snprintf(err->message, sizeof err->message, "%s", msg);
-            }
-            return prefix_gyro(st, i, err);
+            char prefix[32];
+            snprintf(prefix, sizeof prefix, "gyros[%d].", i);
+            return emg_error_prefix(err, st, prefix, "emg_ode_validate: gyro %d (dBodySetMass after attach? detach "
+                                    "and attach again with the new model): ", i);
         }
         if (!dBodyGetGyroscopicMode(g->body))
             return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body.gyroscopic_mode",
