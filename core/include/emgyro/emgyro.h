@@ -9,6 +9,7 @@
 #include "emgyro/motion.h"
 #include "emgyro/rk4.h"
 #include "emgyro/free_body.h"
+#include "emgyro/dop853.h"
 #include "emgyro/oracle.h"
 #include "emgyro/averaged.h"
 #include "emgyro/accurate.h"
