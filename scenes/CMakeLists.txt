@@ -2,6 +2,7 @@
 # and the `emgyro` command. Arrows: scenes -> plugin, core.
 add_library(emgyro_scenes STATIC
   src/scene.c
+  src/scene_text.c
   src/engines.c
   src/engine_rk4.c
   src/engine_averaged.c)

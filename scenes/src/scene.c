@@ -14,6 +14,7 @@
 #include "emgyro/scene.h"
 #include "emgyro/oracle.h"
 #include "emgyro/rotation.h"
+#include "scene_text.h"
 
 /* The built-in default scene: byte for byte scenes/paper-fig3.json, embedded
  * at configure time (scenes/CMakeLists.txt writes paper_fig3_json.inc). */
@@ -358,51 +359,6 @@ static emg_status load_gyro(const loader *ld, const cJSON *item, int index, cons
     return EMG_OK;
 }
 
-/* Line and column (1-based) of byte offset `pos` in `text`. */
-static void line_column(const char *text, size_t pos, int *line, int *column)
-{
-    int l = 1, c = 1;
-    for (size_t i = 0; i < pos; ++i) {
-        if (text[i] == '\n') {
-            ++l;
-            c = 1;
-        } else {
-            ++c;
-        }
-    }
-    *line = l;
-    *column = c;
-}
-
-/* 1 when the `len` bytes of `text` are all JSON white space (or NUL). */
-static int json_blank(const char *text, size_t len)
-{
-    for (size_t i = 0; i < len; ++i)
-        if (text[i] != ' ' && text[i] != '\t' && text[i] != '\n' && text[i] != '\r' && text[i] != '\0') return 0;
-    return 1;
-}
-
-/* Depth of [ and { nesting at byte `pos` of `text` (strings skipped). */
-static long json_depth_at(const char *text, size_t pos)
-{
-    long depth = 0;
-    int in_string = 0;
-    for (size_t i = 0; i < pos; ++i) {
-        char c = text[i];
-        if (in_string) {
-            if (c == '\\') ++i;
-            else if (c == '"') in_string = 0;
-        } else if (c == '"') {
-            in_string = 1;
-        } else if (c == '[' || c == '{') {
-            ++depth;
-        } else if (c == ']' || c == '}') {
-            --depth;
-        }
-    }
-    return depth;
-}
-
 static emg_status load_root(const loader *ld, const cJSON *root, emg_scene *scene)
 {
     emg_status st;
@@ -495,17 +451,17 @@ emg_status emg_scene_load_string(const char *json, size_t len, const char *sourc
     if (!root) {
         size_t pos = end && end >= json && end <= json + len ? (size_t)(end - json) : 0;
         int line, column;
-        line_column(json, pos, &line, &column);
+        emg_scene_text_line_column(json, pos, &line, &column);
         char near[24] = "";
         size_t k = 0;
         for (size_t i = pos; i < len && k + 1 < sizeof near && json[i] != '\n'; ++i)
             near[k++] = (json[i] >= 32 && json[i] < 127) ? json[i] : '?';
         near[k] = '\0';
         /* cJSON reports running out of input at the last byte (len - 1) */
-        if (pos >= len || json_blank(json, len))
+        if (pos >= len || emg_scene_text_blank(json, len))
             return emg_fail(err, EMG_ERR_PARSE, "", "%.200s:%d:%d: malformed JSON: unexpected end of input",
                             ld.source, line, column);
-        if (json_depth_at(json, pos) >= CJSON_NESTING_LIMIT)
+        if (emg_scene_text_depth_at(json, pos) >= CJSON_NESTING_LIMIT)
             return emg_fail(err, EMG_ERR_PARSE, "",
                             "%.200s:%d:%d: malformed JSON: nested more than %d levels deep (the reader's limit)",
                             ld.source, line, column, CJSON_NESTING_LIMIT);
@@ -519,13 +475,16 @@ emg_status emg_scene_load_string(const char *json, size_t len, const char *sourc
         ++pos;
     if (pos < len) {
         int line, column;
-        line_column(json, pos, &line, &column);
+        emg_scene_text_line_column(json, pos, &line, &column);
         cJSON_Delete(root);
         return emg_fail(err, EMG_ERR_PARSE, "",
                         "%.200s:%d:%d: malformed JSON: text after the end of the top-level object", ld.source, line,
                         column);
     }
-    emg_status st = load_root(&ld, root, scene_out);
+    /* what the reader accepted but would misrepresent: bytes that are not
+     * UTF-8, numbers outside the doubles' range */
+    emg_status st = emg_scene_text_check(json, len, ld.source, err);
+    if (st == EMG_OK) st = load_root(&ld, root, scene_out);
     cJSON_Delete(root);
     if (st != EMG_OK) emg_scene_free(scene_out);
     return st;
@@ -589,7 +548,7 @@ emg_status emg_scene_load_file(const char *path, emg_scene *scene_out, emg_error
     return st;
 }
 
-emg_status emg_scene_default(emg_scene *scene_out, emg_error *err)
+emg_status emg_scene_load_default(emg_scene *scene_out, emg_error *err)
 {
     return emg_scene_load_string(k_default_scene_json, sizeof k_default_scene_json - 1, "paper-fig3.json (built in)",
                                  scene_out, err);

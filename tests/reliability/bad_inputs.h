@@ -29,7 +29,8 @@ typedef struct bad_input {
     const char *value;   /* JSON text; NULL removes the key */
     emg_status status;   /* the loader's status; EMG_OK: the scene loads, the command line is what is bad */
     const char *field;   /* the loader's err.field (NULL: not checked) */
-    const char *cli;     /* emgyro arguments; the scene path goes after the first word; {tmp} is the temp folder */
+    const char *cli;     /* emgyro arguments; the scene path goes after the first word; {tmp} is the
+                          * temp folder, {scene} the scene's path */
     int exit_status;     /* of emgyro */
     const char *needle;  /* substring of the message (err.message, or emgyro's stderr) */
 } bad_input;
@@ -113,6 +114,18 @@ static const bad_input k_bad_inputs[] = {
     {"w_body overflows", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, 1e400]", EMG_ERR_INVALID, "gyros[0].w_body[2]", RUN,
      2, "not a finite number"},
     {"dt overflows", REL_PLAIN, REL_TOP, "dt", "1e400", EMG_ERR_INVALID, "dt", RUN, 2, "not a finite number"},
+    {"dt underflows", REL_PLAIN, REL_TOP, "dt", "1e-400", EMG_ERR_INVALID, "dt", RUN, 2,
+     "dt: 1e-400 underflows: its magnitude is below the smallest normal double"},
+    {"A underflows to a denormal", REL_PLAIN, REL_GYRO, "A", "-4.9e-324", EMG_ERR_INVALID, "gyros[0].A", RUN,
+     2, "gyros[0].A: -4.9e-324 underflows"},
+    {"magnetic_field element underflows", REL_PLAIN, REL_TOP, "magnetic_field", "[0, 1e-320, 0]", EMG_ERR_INVALID,
+     "magnetic_field[1]", RUN, 2, "magnetic_field[1]: 1e-320 underflows"},
+    {"name not UTF-8", REL_PLAIN, REL_TOP, "name", "\"top\xff\xfe\"", EMG_ERR_PARSE, "utf8", "oracle --json", 2,
+     "the byte 0xFF is not UTF-8 (allowed: UTF-8 text"},
+    {"description an overlong UTF-8 form", REL_PLAIN, REL_TOP, "description", "\"\xc0\xaf\"", EMG_ERR_PARSE, "utf8",
+     RUN, 2, "the byte 0xC0 is not UTF-8"},
+    {"name a UTF-16 surrogate in UTF-8", REL_PLAIN, REL_TOP, "name", "\"\xed\xa0\x80\"", EMG_ERR_PARSE, "utf8",
+     RUN, 2, "the byte 0xED is not UTF-8"},
     {"tau3 overflows", REL_PLAIN, REL_GYRO, "damping", "{\"tau3\": -1e309}", EMG_ERR_INVALID,
      "gyros[0].damping.tau3", RUN, 2, "not a finite number"},
     {"w_body whose energy overflows", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, 1e300]", EMG_ERR_INVALID,
@@ -235,6 +248,8 @@ static const bad_input k_bad_inputs[] = {
     {"unwritable plot path", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL,
      "compare --engines rk4 --plot {tmp}/no-such-folder/p.png", 1,
      "no-such-folder/p.png: No such file or directory"},
+    {"output is the scene (run --csv)", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --csv {scene}", 2,
+     "is the same file as the input"},
     {"oracle: bad scene", REL_PLAIN, REL_GYRO, "C", "2.5", EMG_ERR_INVALID, "gyros[0].C", "oracle", 2,
      "must be <= 2A"},
     {"compare: bad scene", REL_PLAIN, REL_GYRO, "mass", "-1", EMG_ERR_INVALID, "gyros[0].mass", "compare", 2,

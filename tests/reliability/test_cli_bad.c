@@ -17,15 +17,17 @@
 #error "EMGYRO_BIN: the path of the emgyro binary"
 #endif
 
-/* Replace every "{tmp}" of `in` by `tmp` into out[size]. */
-static void subst_tmp(const char *in, const char *tmp, char *out, size_t size)
+/* Replace every "{tmp}" of `in` by `tmp` and every "{scene}" by `scene`
+ * into out[size]. */
+static void subst_tmp(const char *in, const char *tmp, const char *scene, char *out, size_t size)
 {
     size_t n = 0;
     out[0] = '\0';
     while (*in && n + 1 < size) {
-        if (strncmp(in, "{tmp}", 5) == 0) {
-            n += (size_t)snprintf(out + n, size - n, "%s", tmp);
-            in += 5;
+        if (strncmp(in, "{tmp}", 5) == 0 || strncmp(in, "{scene}", 7) == 0) {
+            int is_tmp = in[1] == 't';
+            n += (size_t)snprintf(out + n, size - n, "%s", is_tmp ? tmp : scene);
+            in += is_tmp ? 5 : 7;
             if (n >= size) n = size - 1;
         } else {
             out[n++] = *in++;
@@ -115,8 +117,8 @@ static void test_bad_inputs_table(void **unused)
             free(text);
         }
         /* argv: emgyro WORD SCENE OPTIONS... */
-        char cli[1024];
-        subst_tmp(row->cli, tmp, cli, sizeof cli);
+        char cli[8192];
+        subst_tmp(row->cli, tmp, scene, cli, sizeof cli);
         char *argv[32];
         int argc = 0;
         argv[argc++] = EMGYRO_BIN;

@@ -623,6 +623,59 @@ static void test_error_paths(void **state)
     }
 }
 
+/* `oracle` says which quantities are first integrals, and it is right:
+ * with the lorentz-strong top's field tilted (B = (0.6, 0, 0.8) T) p_psi
+ * is flagged and does move in an RK4 run (by more than 1e-3 kg m^2/s in
+ * 1 s), while the energy and C wz stay conserved (flagged so) to 1e-7;
+ * with the shipped vertical field all three are flagged conserved. */
+static void test_oracle_conservation_notes(void **state)
+{
+    (void)state;
+    char vertical[1024], tilted[4096];
+    scene_path(vertical, sizeof vertical, "lorentz-strong");
+    scratch_file(tilted, sizeof tilted, "tilted.json");
+    char *text = proc_slurp(vertical);
+    char *field = strstr(text, "[0, 0, 1.0]");
+    assert_non_null(field);
+    memcpy(field, "[0.6,0,0.8]", 11);
+    assert_int_equal(write_text(tilted, text), 0);
+    free(text);
+    const char *const paths[] = {vertical, tilted};
+    for (int k = 0; k < 2; ++k) {
+        proc_result r;
+        run_ok(&r, (const char *[]){"oracle", paths[k], "--json", NULL});
+        cJSON *root = parse_json(r.out);
+        const cJSON *g0 = cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(root, "gyros"), 0);
+        const cJSON *c = cJSON_GetObjectItemCaseSensitive(g0, "conserved");
+        assert_true(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(c, "energy")));
+        assert_true(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(c, "axial_momentum")));
+        assert_int_equal(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(c, "p_psi")), k == 0);
+        const cJSON *note = cJSON_GetObjectItemCaseSensitive(g0, "p_psi_note");
+        if (k == 1) assert_non_null(strstr(note->valuestring, "not conserved: the field is not vertical"));
+        else assert_null(note);
+        cJSON_Delete(root);
+        proc_free(&r);
+        run_ok(&r, (const char *[]){"oracle", paths[k], NULL});
+        assert_int_equal(strstr(r.out, "p_psi") && strstr(strstr(r.out, "p_psi"), "not conserved") != NULL, k == 1);
+        proc_free(&r);
+        /* the truth: the invariants along an RK4 run of 1 s */
+        run_ok(&r, (const char *[]){"run", paths[k], "--t-end", "1", "--dt", "1e-4", NULL});
+        csv c_rows;
+        csv_parse(r.out, &c_rows);
+        double d_energy = 0.0, d_axial = 0.0, d_p_psi = 0.0;
+        for (int i = 1; i < c_rows.rows; ++i) {
+            d_energy = fmax(d_energy, fabs(c_rows.v[i][8] - c_rows.v[0][8]));
+            d_axial = fmax(d_axial, fabs(c_rows.v[i][9] - c_rows.v[0][9]));
+            d_p_psi = fmax(d_p_psi, fabs(c_rows.v[i][10] - c_rows.v[0][10]));
+        }
+        free(c_rows.v);
+        proc_free(&r);
+        assert_true(d_energy < 1e-7 && d_axial < 1e-7);
+        if (k == 0) assert_true(d_p_psi < 1e-7);
+        else assert_true(d_p_psi > 1e-3);
+    }
+}
+
 /* An interrupted run (SIGINT while writing --csv) leaves no file at all:
  * neither the final name nor the temporary one. */
 static void test_interrupt_leaves_no_file(void **state)
@@ -693,7 +746,9 @@ int main(void)
         cmocka_unit_test(test_compare_json),         cmocka_unit_test(test_compare_engine_refuses),
         cmocka_unit_test(test_converge_json),        cmocka_unit_test(test_compare_plot),
         cmocka_unit_test(test_error_paths),          cmocka_unit_test(test_interrupt_leaves_no_file),
-        cmocka_unit_test(test_default_command),
+        cmocka_unit_test(test_default_command),      cmocka_unit_test(test_oracle_conservation_notes),
     };
+    /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */
+    if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));
     return cmocka_run_group_tests(tests, setup, teardown);
 }

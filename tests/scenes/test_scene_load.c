@@ -98,7 +98,7 @@ static void test_default_is_paper_fig3(void **state)
     emg_scene a, b;
     emg_error err;
     assert_int_equal(emg_scene_load_file(path, &a, &err), EMG_OK);
-    assert_int_equal(emg_scene_default(&b, &err), EMG_OK);
+    assert_int_equal(emg_scene_load_default(&b, &err), EMG_OK);
     assert_string_equal(a.name, b.name);
     assert_string_equal(a.description, b.description);
     assert_true(a.dt == b.dt && a.t_end == b.t_end && a.output_every == b.output_every);
@@ -112,6 +112,41 @@ static void test_default_is_paper_fig3(void **state)
 static emg_status load_text(const char *text, emg_scene *scene, emg_error *err)
 {
     return emg_scene_load_string(text, strlen(text), "t.json", scene, err);
+}
+
+/* An EMG_OK load clears the error a previous call left (field and message),
+ * through every entry point; UTF-8 beyond ASCII (a name in Greek, a
+ * 4-byte emoji) and a 0 written as 0e-400 load. */
+static void test_ok_clears_error(void **state)
+{
+    (void)state;
+    char path[1024];
+    scene_path(path, sizeof path, "lagrange-top");
+    emg_scene scene;
+    emg_error err;
+    assert_int_equal(load_text("{\"gyros\": 3}", &scene, &err), EMG_ERR_PARSE);
+    assert_true(err.field[0] != '\0' && err.message[0] != '\0');
+    assert_int_equal(emg_scene_load_file(path, &scene, &err), EMG_OK);
+    assert_string_equal(err.field, "");
+    assert_int_equal(err.status, EMG_OK);
+    assert_string_equal(err.message, "");
+    emg_scene_free(&scene);
+    assert_int_equal(load_text("{\"gyros\": 3}", &scene, &err), EMG_ERR_PARSE);
+    assert_int_equal(emg_scene_load_default(&scene, &err), EMG_OK);
+    assert_string_equal(err.field, "");
+    assert_int_equal(err.status, EMG_OK);
+    assert_string_equal(err.message, "");
+    emg_scene_free(&scene);
+    assert_int_equal(load_text("{\"gyros\": 3}", &scene, &err), EMG_ERR_PARSE);
+    const char *text = "{\"name\": \"\xce\xb3\xcf\x8d\xcf\x81\xce\xbf\xcf\x82 \xf0\x9f\x8c\x80\", \"dt\": 1e-3,"
+                       " \"t_end\": 0.01, \"magnetic_field\": [0, 0, 0e-400],"
+                       " \"gyros\": [{\"A\": 1, \"C\": 1.5, \"mass\": 1, \"com_offset\": 0.1}]}";
+    assert_int_equal(load_text(text, &scene, &err), EMG_OK);
+    assert_string_equal(err.field, "");
+    assert_int_equal(err.status, EMG_OK);
+    assert_string_equal(err.message, "");
+    assert_string_equal(scene.name, "\xce\xb3\xcf\x8d\xcf\x81\xce\xbf\xcf\x82 \xf0\x9f\x8c\x80");
+    emg_scene_free(&scene);
 }
 
 /* Defaults of the optional keys, and the Newtonian forms: N given, or
@@ -243,6 +278,7 @@ int main(void)
         cmocka_unit_test(test_shipped_scenes_load),  cmocka_unit_test(test_paper_fig3_values),
         cmocka_unit_test(test_default_is_paper_fig3), cmocka_unit_test(test_defaults_and_newtonian),
         cmocka_unit_test(test_bad_inputs),           cmocka_unit_test(test_file_errors),
+        cmocka_unit_test(test_ok_clears_error),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -42,7 +42,10 @@ typedef struct emg_scene {
  * path (e.g. "gyros[0].C") or line/column, the value and what is allowed;
  * `scene_out` is left empty (safe to emg_scene_free). Returns EMG_OK,
  * EMG_ERR_IO (unreadable, a directory, too large), EMG_ERR_PARSE (syntax,
- * unknown key, wrong type) or EMG_ERR_INVALID (out-of-range value). */
+ * unknown key, wrong type, bytes that are not UTF-8) or EMG_ERR_INVALID
+ * (out-of-range value, or a number literal outside the doubles' normal
+ * range, e.g. 1e-400, which would read as 0). On EMG_OK `err` is cleared
+ * (field NULL, message ""). */
 emg_status emg_scene_load_file(const char *path, emg_scene *scene_out, emg_error *err);
 
 /* Load a scene from JSON text of `len` bytes; `source_name` is used in
@@ -50,8 +53,12 @@ emg_status emg_scene_load_file(const char *path, emg_scene *scene_out, emg_error
 emg_status emg_scene_load_string(const char *json, size_t len, const char *source_name,
                                  emg_scene *scene_out, emg_error *err);
 
-/* The built-in default scene (the paper's Figure 3 set-up, paper-fig3). */
-emg_status emg_scene_default(emg_scene *scene_out, emg_error *err);
+/* Load the built-in default scene (the paper's Figure 3 set-up,
+ * scenes/paper-fig3.json embedded at build time) into *scene_out, which
+ * then owns allocated memory: free it with emg_scene_free. Returns EMG_OK
+ * (err cleared) or, should the embedded text ever fail to load, the
+ * loader's error as emg_scene_load_string. */
+emg_status emg_scene_load_default(emg_scene *scene_out, emg_error *err);
 
 /* Free what a scene owns and zero it. Accepts a zeroed or freed scene. */
 void emg_scene_free(emg_scene *scene);

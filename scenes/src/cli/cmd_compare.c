@@ -784,7 +784,7 @@ int cli_cmd_default(void)
 {
     emg_scene scene;
     emg_error err;
-    if (emg_scene_default(&scene, &err) != EMG_OK) {
+    if (emg_scene_load_default(&scene, &err) != EMG_OK) {
         fprintf(stderr, "emgyro: the built-in scene does not load: %s\n", err.message);
         return CLI_EXIT_FAILURE;
     }

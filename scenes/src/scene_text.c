@@ -1,0 +1,169 @@
+/* Checks of a scene's raw JSON text (see scene_text.h). */
+#include "scene_text.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void emg_scene_text_line_column(const char *text, size_t pos, int *line, int *column)
+{
+    int l = 1, c = 1;
+    for (size_t i = 0; i < pos; ++i) {
+        if (text[i] == '\n') {
+            ++l;
+            c = 1;
+        } else {
+            ++c;
+        }
+    }
+    *line = l;
+    *column = c;
+}
+
+int emg_scene_text_blank(const char *text, size_t len)
+{
+    for (size_t i = 0; i < len; ++i)
+        if (text[i] != ' ' && text[i] != '\t' && text[i] != '\n' && text[i] != '\r' && text[i] != '\0') return 0;
+    return 1;
+}
+
+long emg_scene_text_depth_at(const char *text, size_t pos)
+{
+    long depth = 0;
+    int in_string = 0;
+    for (size_t i = 0; i < pos; ++i) {
+        char c = text[i];
+        if (in_string) {
+            if (c == '\\') ++i;
+            else if (c == '"') in_string = 0;
+        } else if (c == '"') {
+            in_string = 1;
+        } else if (c == '[' || c == '{') {
+            ++depth;
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return depth;
+}
+
+/* Length (1 to 4) of the well-formed UTF-8 sequence at s[0..n), 0 if there
+ * is none (RFC 3629: no overlong forms, no surrogates, at most U+10FFFF). */
+static size_t utf8_sequence(const unsigned char *s, size_t n)
+{
+    unsigned char c = s[0];
+    if (c < 0x80) return 1;
+    size_t len;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (c >= 0xC2 && c <= 0xDF) len = 2;
+    else if (c == 0xE0) { len = 3; lo = 0xA0; }
+    else if (c == 0xED) { len = 3; hi = 0x9F; }
+    else if (c >= 0xE1 && c <= 0xEF) len = 3;
+    else if (c == 0xF0) { len = 4; lo = 0x90; }
+    else if (c >= 0xF1 && c <= 0xF3) len = 4;
+    else if (c == 0xF4) { len = 4; hi = 0x8F; }
+    else return 0;
+    if (n < len || s[1] < lo || s[1] > hi) return 0;
+    for (size_t k = 2; k < len; ++k)
+        if (s[k] < 0x80 || s[k] > 0xBF) return 0;
+    return len;
+}
+
+/* Where the scan is in the document: one entry per open object or array. */
+enum { PATH_LEVELS = 16 };
+typedef struct json_path {
+    int depth;
+    struct { int is_array; long index; char key[48]; } level[PATH_LEVELS];
+} json_path;
+
+/* The key path of the value being read ("gyros[0].A"), as the loader's
+ * messages name fields. */
+static void path_text(const json_path *p, char *out, size_t size)
+{
+    size_t n = 0;
+    out[0] = '\0';
+    for (int i = 0; i < p->depth && i < PATH_LEVELS && n + 1 < size; ++i) {
+        int w = p->level[i].is_array ? snprintf(out + n, size - n, "[%ld]", p->level[i].index)
+                                     : snprintf(out + n, size - n, "%s%s", n ? "." : "", p->level[i].key);
+        if (w < 0 || (size_t)w >= size - n) break;
+        n += (size_t)w;
+    }
+}
+
+emg_status emg_scene_text_check(const char *text, size_t len, const char *source, emg_error *err)
+{
+    const unsigned char *u = (const unsigned char *)text;
+    json_path path = {0};
+    int in_string = 0;
+    size_t string_start = 0;
+    for (size_t i = 0; i < len;) {
+        size_t n = utf8_sequence(u + i, len - i);
+        if (n == 0) {
+            int line, column;
+            emg_scene_text_line_column(text, i, &line, &column);
+            return emg_fail(err, EMG_ERR_PARSE, "utf8",
+                            "%.200s:%d:%d: the byte 0x%02X is not UTF-8 (allowed: UTF-8 text, the encoding of JSON; "
+                            "re-save the file as UTF-8)",
+                            source, line, column, u[i]);
+        }
+        char c = text[i];
+        int top = path.depth - 1;
+        if (in_string) {
+            if (c == '\\') {
+                n = 2;
+            } else if (c == '"') {
+                in_string = 0;
+                /* a key when ':' follows */
+                size_t j = i + 1;
+                while (j < len && (text[j] == ' ' || text[j] == '\t' || text[j] == '\n' || text[j] == '\r')) ++j;
+                if (j < len && text[j] == ':' && top >= 0 && top < PATH_LEVELS && !path.level[top].is_array)
+                    snprintf(path.level[top].key, sizeof path.level[top].key, "%.*s", (int)(i - string_start),
+                             text + string_start);
+            }
+        } else if (c == '"') {
+            in_string = 1;
+            string_start = i + 1;
+        } else if (c == '{' || c == '[') {
+            if (path.depth < PATH_LEVELS) {
+                path.level[path.depth].is_array = c == '[';
+                path.level[path.depth].index = 0;
+                path.level[path.depth].key[0] = '\0';
+            }
+            ++path.depth;
+        } else if (c == '}' || c == ']') {
+            if (path.depth > 0) --path.depth;
+        } else if (c == ',' && top >= 0 && top < PATH_LEVELS && path.level[top].is_array) {
+            ++path.level[top].index;
+        } else if (c == '-' || (c >= '0' && c <= '9')) {
+            /* a number literal (the reader has checked its syntax) */
+            size_t end = i + 1;
+            while (end < len && strchr("0123456789.eE+-", text[end]) != NULL && text[end] != '\0') ++end;
+            char literal[128];
+            if (end - i < sizeof literal) {
+                memcpy(literal, text + i, end - i);
+                literal[end - i] = '\0';
+                double v = strtod(literal, NULL);
+                int zero = 1;
+                for (const char *p = literal; *p && *p != 'e' && *p != 'E'; ++p) zero &= *p < '1' || *p > '9';
+                /* (an overflow reads as inf, which the loader refuses as not finite) */
+                if (!zero && fabs(v) < DBL_MIN) {
+                    int line, column;
+                    char key[256];
+                    emg_scene_text_line_column(text, i, &line, &column);
+                    path_text(&path, key, sizeof key);
+                    return emg_fail(err, EMG_ERR_INVALID, key[0] ? key : "number",
+                                    "%.200s:%d:%d: %.120s%s%s underflows: its magnitude is below the smallest normal "
+                                    "double, 2.2250738585072014e-308, and would be read as %s (allowed: 0, or a "
+                                    "magnitude from 2.2250738585072014e-308)",
+                                    source, line, column, key, key[0] ? ": " : "", literal,
+                                    v == 0.0 ? "0" : "a denormal");
+                }
+            }
+            n = end - i;
+        }
+        i += n;
+    }
+    return EMG_OK;
+}
