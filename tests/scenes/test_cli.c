@@ -676,6 +676,58 @@ static void test_oracle_conservation_notes(void **state)
     }
 }
 
+/* `run --json FILE`: the summary's final state, invariants and largest
+ * drifts are those of the CSV of the same run (its last row, and the
+ * max |I - I(0)| over its rows), steps = round(t_end / dt); with --json
+ * only, nothing on stdout. */
+static void test_run_json_summary(void **state)
+{
+    (void)state;
+    char path[1024], json_path[4096];
+    scene_path(path, sizeof path, "lagrange-top");
+    scratch_file(json_path, sizeof json_path, "summary.json");
+    proc_result r;
+    run_ok(&r, (const char *[]){"run", path, "--t-end", "0.5", "--json", json_path, "--csv", "-", NULL});
+    csv c;
+    csv_parse(r.out, &c);
+    proc_free(&r);
+    char *text = proc_slurp(json_path);
+    cJSON *root = parse_json(text);
+    free(text);
+    assert_string_equal(cJSON_GetObjectItemCaseSensitive(root, "engine")->valuestring, "rk4");
+    assert_true(num(root, "steps") == 500.0);
+    assert_true(num(root, "wall_time") > 0.0);
+    const cJSON *f = cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(root, "final"), 0);
+    const double *last = c.v[c.rows - 1];
+    assert_true(num(f, "t") == last[0]);
+    const cJSON *w = cJSON_GetObjectItemCaseSensitive(f, "w_body");
+    const cJSON *e = cJSON_GetObjectItemCaseSensitive(f, "euler");
+    for (int k = 0; k < 3; ++k) {
+        assert_true(cJSON_GetArrayItem(w, k)->valuedouble == last[2 + k]);
+        assert_true(cJSON_GetArrayItem(e, k)->valuedouble == last[5 + k]);
+    }
+    const cJSON *inv = cJSON_GetObjectItemCaseSensitive(f, "invariants");
+    assert_true(num(inv, "energy") == last[8]);
+    assert_true(num(inv, "p_psi") == last[10]);
+    double d_energy = 0.0, d_p_psi = 0.0;
+    for (int i = 0; i < c.rows; ++i) {
+        d_energy = fmax(d_energy, fabs(c.v[i][8] - c.v[0][8]));
+        d_p_psi = fmax(d_p_psi, fabs(c.v[i][10] - c.v[0][10]));
+    }
+    const cJSON *d = cJSON_GetObjectItemCaseSensitive(f, "max_drift");
+    assert_true(num(d, "energy") == d_energy);
+    assert_true(num(d, "p_psi") == d_p_psi);
+    assert_true(d_energy > 0.0 && d_energy < 1e-8); /* RK4 at 1e-3 s over 0.5 s */
+    cJSON_Delete(root);
+    free(c.v);
+    /* --json - alone: the summary on stdout, no CSV */
+    run_ok(&r, (const char *[]){"run", path, "--t-end", "0.5", "--json", "-", NULL});
+    root = parse_json(r.out);
+    assert_true(num(root, "steps") == 500.0);
+    cJSON_Delete(root);
+    proc_free(&r);
+}
+
 /* An interrupted run (SIGINT while writing --csv) leaves no file at all:
  * neither the final name nor the temporary one. */
 static void test_interrupt_leaves_no_file(void **state)
@@ -747,6 +799,7 @@ int main(void)
         cmocka_unit_test(test_converge_json),        cmocka_unit_test(test_compare_plot),
         cmocka_unit_test(test_error_paths),          cmocka_unit_test(test_interrupt_leaves_no_file),
         cmocka_unit_test(test_default_command),      cmocka_unit_test(test_oracle_conservation_notes),
+        cmocka_unit_test(test_run_json_summary),
     };
     /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */
     if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));

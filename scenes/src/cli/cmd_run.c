@@ -1,7 +1,10 @@
 /* emgyro run: one engine over a scene, CSV of every gyro's state. */
 #include <errno.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include <cjson/cJSON.h>
 
 #include "cli.h"
 
@@ -9,6 +12,7 @@ static void run_help(FILE *f)
 {
     fprintf(f,
             "usage: emgyro run SCENE [--engine E] [--dt H] [--t-end T] [--every N] [--csv FILE]\n"
+            "                  [--json FILE] [--quiet]\n"
             "\n"
             "Integrate SCENE (a JSON scene file) with engine E (default rk4) at step H s\n"
             "(default: the scene's dt) to time T s (default: the scene's t_end; the run takes\n"
@@ -21,19 +25,35 @@ static void run_help(FILE *f)
             "continuous (unwrapped step by step, starting from the scene's angles); energy [J],\n"
             "axial momentum C wz and p_psi [kg m^2/s] as in PHYSICS.md section 4 (the\n"
             "core's emg_invariants_eval). Every number with %%.17g. FILE defaults to\n"
-            "standard output; a file is written to a temporary name and renamed when\n"
-            "complete, so a failed run leaves no partial file.\n"
+            "standard output (also \"-\"); a file is written to a temporary name and renamed\n"
+            "when complete, so a failed run leaves no partial file (a symlink is followed\n"
+            "and kept; a device or named pipe such as /dev/null is written in place).\n"
+            "\n"
+            "--json FILE (\"-\": standard output) writes a summary: the engine, dt, steps,\n"
+            "wall time [s], and per gyro the final state (q, w_body, unwrapped Euler\n"
+            "angles), its invariants and the largest drift |I(t) - I(0)| of each over\n"
+            "the rows. With --json and no --csv, no CSV is written.\n"
+            "An output that is the scene file or the other output is refused (exit 2).\n"
             "\n"
             "engines:\n");
     cli_print_engines(f);
 }
 
+/* What the summary (--json) keeps per gyro. */
+typedef struct gyro_summary {
+    emg_invariants inv0;     /* at t = 0 */
+    emg_invariants drift;    /* max |I(t) - I(0)| over the rows */
+} gyro_summary;
+
 typedef struct run_ctx {
-    cli_out *out;
+    cli_out *out;            /* the CSV (NULL: none, with --json only) */
     const emg_scene *scene;
-    double *prev_euler; /* 3 per gyro */
-    long every;         /* steps between rows */
-    long steps;         /* the last step (always a row) */
+    double *prev_euler;      /* 3 per gyro */
+    gyro_summary *summary;   /* per gyro */
+    emg_state *last;         /* per gyro: the state of the last row */
+    double t_last;           /* s */
+    long every;              /* steps between rows */
+    long steps;              /* the last step (always a row) */
 } run_ctx;
 
 /* Called at every step: psi and phi are unwrapped step by step (so they
@@ -48,9 +68,16 @@ static int on_row(void *ctx_, long step, double t, const emg_state *states, int 
         double *e = &ctx->prev_euler[3 * g];
         emg_invariants inv;
         emg_invariants_eval(&ctx->scene->gyros[g].model, &states[g], &inv);
+        gyro_summary *sm = &ctx->summary[g];
+        if (step == 0) sm->inv0 = inv;
+        sm->drift.energy = fmax(sm->drift.energy, fabs(inv.energy - sm->inv0.energy));
+        sm->drift.axial_momentum = fmax(sm->drift.axial_momentum, fabs(inv.axial_momentum - sm->inv0.axial_momentum));
+        sm->drift.p_psi = fmax(sm->drift.p_psi, fabs(inv.p_psi - sm->inv0.p_psi));
+        ctx->last[g] = states[g];
+        ctx->t_last = t;
         const double *w = states[g].w_body;
-        if (fprintf(ctx->out->f, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t, g, w[0], w[1], w[2],
-                    e[0], e[1], e[2], inv.energy, inv.axial_momentum, inv.p_psi) < 0) {
+        if (ctx->out && fprintf(ctx->out->f, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t, g,
+                                w[0], w[1], w[2], e[0], e[1], e[2], inv.energy, inv.axial_momentum, inv.p_psi) < 0) {
             cli_out_write_failed(ctx->out, errno);
             emg_fail(err, EMG_ERR_IO, "csv", "cannot write %s at t = %.17g s", cli_out_name(ctx->out), t);
             return 1;
@@ -59,9 +86,61 @@ static int on_row(void *ctx_, long step, double t, const emg_state *states, int 
     return 0;
 }
 
+/* A JSON array of n numbers (%.17g). */
+static void json_array(cJSON *obj, const char *key, const double *v, int n)
+{
+    cJSON *a = cJSON_AddArrayToObject(obj, key);
+    for (int i = 0; i < n; ++i) {
+        char text[32];
+        snprintf(text, sizeof text, "%.17g", v[i]);
+        cJSON_AddItemToArray(a, isfinite(v[i]) ? cJSON_CreateRaw(text) : cJSON_CreateNull());
+    }
+}
+
+/* The --json summary of a run that completed. */
+static cJSON *run_summary(const run_ctx *ctx, const emg_engine *engine, double dt, const cli_run_info *info)
+{
+    const emg_scene *scene = ctx->scene;
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "command", "run");
+    cJSON_AddStringToObject(root, "scene", scene->name);
+    cJSON_AddStringToObject(root, "engine", engine->name);
+    cli_json_number(root, "gyros", scene->gyro_count);
+    cli_json_number(root, "dt", dt);
+    cli_json_number(root, "t_end", ctx->t_last);
+    cli_json_number(root, "steps", (double)info->steps_done);
+    cli_json_number(root, "every", (double)ctx->every);
+    cli_json_number(root, "wall_time", info->wall_s);
+    cli_json_number(root, "wall_time_per_step", info->steps_done > 0 ? info->wall_s / (double)info->steps_done : 0.0);
+    if (info->warning[0]) cJSON_AddStringToObject(root, "warning", info->warning);
+    cJSON *arr = cJSON_AddArrayToObject(root, "final");
+    for (int g = 0; g < scene->gyro_count; ++g) {
+        const emg_state *s = &ctx->last[g];
+        const gyro_summary *sm = &ctx->summary[g];
+        cJSON *o = cJSON_CreateObject();
+        cli_json_number(o, "gyro", g);
+        cli_json_number(o, "t", ctx->t_last);
+        json_array(o, "q", s->q, 4);
+        json_array(o, "w_body", s->w_body, 3);
+        json_array(o, "euler", &ctx->prev_euler[3 * g], 3);
+        emg_invariants inv;
+        emg_invariants_eval(&scene->gyros[g].model, s, &inv);
+        cJSON *iv = cJSON_AddObjectToObject(o, "invariants");
+        cli_json_number(iv, "energy", inv.energy);
+        cli_json_number(iv, "axial_momentum", inv.axial_momentum);
+        cli_json_number(iv, "p_psi", inv.p_psi);
+        cJSON *d = cJSON_AddObjectToObject(o, "max_drift");
+        cli_json_number(d, "energy", sm->drift.energy);
+        cli_json_number(d, "axial_momentum", sm->drift.axial_momentum);
+        cli_json_number(d, "p_psi", sm->drift.p_psi);
+        cJSON_AddItemToArray(arr, o);
+    }
+    return root;
+}
+
 int cli_cmd_run(int argc, char **argv)
 {
-    const char *scene_path = NULL, *engine_name = "rk4", *csv_path = NULL;
+    const char *scene_path = NULL, *engine_name = "rk4", *csv_path = NULL, *json_path = NULL;
     const char *dt_text = NULL, *t_end_text = NULL, *every_text = NULL;
     for (int i = 1; i < argc;) {
         const char *v;
@@ -85,6 +164,9 @@ int cli_cmd_run(int argc, char **argv)
         } else if ((r = cli_take_value(argc, argv, &i, "--csv", &v))) {
             if (r < 0) return CLI_EXIT_USAGE;
             csv_path = v;
+        } else if ((r = cli_take_value(argc, argv, &i, "--json", &v))) {
+            if (r < 0) return CLI_EXIT_USAGE;
+            json_path = v;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             fprintf(stderr, "emgyro run: unknown option \"%s\" (see emgyro run --help)\n", argv[i]);
             return CLI_EXIT_USAGE;
@@ -128,25 +210,41 @@ int cli_cmd_run(int argc, char **argv)
     }
     long steps = cli_steps_for(t_end, dt);
 
-    const char *inputs[] = {scene_path}, *outputs[] = {csv_path};
-    if (cli_out_check_distinct("run", inputs, 1, outputs, 1) != 0) {
+    /* with --json only, no CSV; both on standard output would mix */
+    int want_csv = csv_path || !json_path;
+    int csv_stdout = want_csv && (!csv_path || strcmp(csv_path, "-") == 0);
+    if (json_path && csv_stdout && strcmp(json_path, "-") == 0) {
+        fprintf(stderr, "emgyro run: the CSV and the --json summary cannot both go to standard output (give "
+                        "--csv FILE, or --json FILE)\n");
         emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }
-    cli_out out;
-    if (cli_out_open(&out, csv_path) != 0) {
+    const char *inputs[] = {scene_path}, *outputs[] = {want_csv ? csv_path : NULL, json_path};
+    if (cli_out_check_distinct("run", inputs, 1, outputs, 2) != 0) {
         emg_scene_free(&scene);
-        return CLI_EXIT_FAILURE;
+        return CLI_EXIT_USAGE;
     }
-    run_ctx ctx = {&out, &scene, malloc(3 * sizeof(double) * (size_t)scene.gyro_count), every, steps};
-    if (!ctx.prev_euler) {
-        fprintf(stderr, "emgyro run: out of memory\n");
+    /* every output opened before any work: an unwritable one fails now */
+    cli_out out, json_out;
+    memset(&out, 0, sizeof out);
+    memset(&json_out, 0, sizeof json_out);
+    if ((want_csv && cli_out_open(&out, csv_path) != 0) || (json_path && cli_out_open(&json_out, json_path) != 0)) {
         cli_out_abort(&out);
         emg_scene_free(&scene);
         return CLI_EXIT_FAILURE;
     }
-    for (int g = 0; g < scene.gyro_count; ++g) memcpy(&ctx.prev_euler[3 * g], scene.gyros[g].euler0, 3 * sizeof(double));
-    if (fprintf(out.f, "t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n") < 0) cli_out_write_failed(&out, errno);
+    int G = scene.gyro_count;
+    run_ctx ctx = {want_csv ? &out : NULL, &scene, malloc(3 * sizeof(double) * (size_t)G),
+                   calloc((size_t)G, sizeof(gyro_summary)), malloc((size_t)G * sizeof(emg_state)), 0.0, every, steps};
+    int rc = CLI_EXIT_OK;
+    if (!ctx.prev_euler || !ctx.summary || !ctx.last) {
+        fprintf(stderr, "emgyro run: out of memory for %d gyros\n", G);
+        rc = CLI_EXIT_FAILURE;
+        goto done;
+    }
+    for (int g = 0; g < G; ++g) memcpy(&ctx.prev_euler[3 * g], scene.gyros[g].euler0, 3 * sizeof(double));
+    if (ctx.out && fprintf(out.f, "t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n") < 0)
+        cli_out_write_failed(&out, errno);
     cli_progress progress;
     char label[64];
     snprintf(label, sizeof label, "run %s", engine->name);
@@ -155,13 +253,10 @@ int cli_cmd_run(int argc, char **argv)
     emg_error err;
     emg_status st = cli_run_engine(engine, &scene, dt, steps, 1, on_row, &ctx, &progress, &info, &err);
     cli_progress_end(&progress);
-    free(ctx.prev_euler);
-    int rc = CLI_EXIT_OK;
     if (out.write_errno) {
         /* the output failed, not the engine: blame it, with the system's reason */
         fprintf(stderr, "emgyro run: cannot write %s: %s (stopped at t = %.17g s)\n", cli_out_name(&out),
                 strerror(out.write_errno), (double)info.steps_done * dt);
-        cli_out_abort(&out);
         rc = CLI_EXIT_FAILURE;
     } else if (st != EMG_OK) {
         if (!info.created)
@@ -169,12 +264,30 @@ int cli_cmd_run(int argc, char **argv)
         else
             fprintf(stderr, "emgyro run: engine %s failed after %ld steps (t = %.17g s): %s\n", engine->name,
                     info.steps_done, (double)info.steps_done * dt, err.message);
-        cli_out_abort(&out);
         rc = CLI_EXIT_FAILURE;
     } else {
         if (info.warning[0]) fprintf(stderr, "emgyro run: warning from %s: %s\n", engine->name, info.warning);
-        if (cli_out_commit(&out) != 0) rc = CLI_EXIT_FAILURE;
+        if (want_csv && cli_out_commit(&out) != 0) rc = CLI_EXIT_FAILURE;
+        if (rc == CLI_EXIT_OK && json_path) {
+            cJSON *root = run_summary(&ctx, engine, dt, &info);
+            char *text = root ? cJSON_Print(root) : NULL;
+            if (!text) {
+                fprintf(stderr, "emgyro run: out of memory for the --json summary\n");
+                rc = CLI_EXIT_FAILURE;
+            } else if (fprintf(json_out.f, "%s\n", text) < 0) {
+                cli_out_write_failed(&json_out, errno);
+            }
+            cJSON_free(text);
+            cJSON_Delete(root);
+            if (rc == CLI_EXIT_OK && cli_out_commit(&json_out) != 0) rc = CLI_EXIT_FAILURE;
+        }
     }
+done:
+    cli_out_abort(&out);
+    cli_out_abort(&json_out);
+    free(ctx.prev_euler);
+    free(ctx.summary);
+    free(ctx.last);
     emg_scene_free(&scene);
     return rc;
 }
