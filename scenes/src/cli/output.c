@@ -446,6 +446,8 @@ int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in,
 
 /* ---- standard streams -------------------------------------------------- */
 
+static void close_stdout_at_exit(void);
+
 void cli_streams_init(void)
 {
     for (int fd = 0; fd <= 2; ++fd) {
@@ -458,6 +460,8 @@ void cli_streams_init(void)
         }
     }
     cli_cleanup_install();
+    static int at_exit_registered;
+    if (!at_exit_registered) at_exit_registered = atexit(close_stdout_at_exit) == 0;
 }
 
 int cli_stdout_ok(void)
@@ -481,10 +485,22 @@ int cli_streams_finish(int rc)
 {
     int e = 0;
     if (!cli_stdout_ok()) e = errno;
-    if (fclose(stdout) != 0 && !e) e = errno ? errno : EIO;
     if (e) cli_stdout_report(e);
     if (e && rc == CLI_EXIT_OK) rc = CLI_EXIT_FAILURE;
     return rc;
+}
+
+/* At exit: close standard output (a close can still fail, e.g. on a network
+ * file system) and exit 1 if it does. An atexit handler rather than a
+ * fclose in cli_streams_finish, so the command can also run in process
+ * many times (the fuzz target calls main in a loop). */
+static void close_stdout_at_exit(void)
+{
+    errno = 0;
+    if (fclose(stdout) != 0 && !g_stdout_reported) {
+        cli_stdout_report(errno);
+        _exit(CLI_EXIT_FAILURE);
+    }
 }
 
 /* ---- progress ---------------------------------------------------------- */

@@ -85,16 +85,19 @@ int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in,
 
 /* ---- standard streams -------------------------------------------------- */
 
-/* Call first in main: install the fatal-signal cleanup (below) and make
+/* Call first in main: install the fatal-signal cleanup (below), register
+ * the check of standard output's fclose at exit (see cli_streams_finish), and make
  * sure descriptors 0, 1 and 2 are open (a closed one is opened read-only
  * on /dev/null, so an output file can never land on descriptor 1 and a
  * write to a closed stdout fails with EBADF instead of vanishing). */
 void cli_streams_init(void);
 
-/* Call last in main with the command's exit status: flush and close
- * standard output and check it was written (fflush, ferror, fclose).
- * Returns `rc`, or CLI_EXIT_FAILURE (1) after printing "emgyro: cannot
- * write to standard output: <errno text>" when rc was 0. */
+/* Call last in main with the command's exit status: flush standard output
+ * and check it was written (fflush, ferror). Returns `rc`, or
+ * CLI_EXIT_FAILURE (1) after printing "emgyro: cannot write to standard
+ * output: <errno text>" when rc was 0. (The final fclose is checked at
+ * exit: cli_streams_init registers it with atexit, and a failure there
+ * exits 1 with the same message.) */
 int cli_streams_finish(int rc);
 
 /* Say (once per command, with the reason `e`, 0 for errno) that standard

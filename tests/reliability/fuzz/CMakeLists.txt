@@ -91,7 +91,8 @@ endforeach()
 # The loader is fast (about 60000 inputs/s): ten times the runs.
 math(EXPR rel_scene_runs "${EMGYRO_FUZZ_RUNS} * 10")
 rel_fuzz_target(fuzz_scene_loader
-  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene_loader.c ${PROJECT_SOURCE_DIR}/scenes/src/scene.c ${rel_core_abs}
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene_loader.c ${PROJECT_SOURCE_DIR}/scenes/src/scene.c
+          ${PROJECT_SOURCE_DIR}/scenes/src/scene_text.c ${rel_core_abs}
   INCLUDES ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/scenes/include
            ${PROJECT_BINARY_DIR}/scenes/generated ${CJSON_INCLUDE_DIRS}
   LIBS ${CJSON_LDFLAGS} -lm
@@ -104,7 +105,7 @@ rel_fuzz_target(fuzz_scene_loader
 # the engine registry replaced by step-budgeted wrappers (fuzz_cli.c).
 if(TARGET emgyro)
   file(GLOB rel_cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/cli/*.c)
-  set(rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/scene.c
+  set(rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/scene.c ${PROJECT_SOURCE_DIR}/scenes/src/scene_text.c
       ${PROJECT_SOURCE_DIR}/scenes/src/engine_rk4.c ${PROJECT_SOURCE_DIR}/scenes/src/engine_averaged.c)
   set(rel_cli_includes ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/scenes/include
       ${PROJECT_SOURCE_DIR}/scenes/src/cli ${PROJECT_BINARY_DIR}/scenes/generated ${CJSON_INCLUDE_DIRS})
