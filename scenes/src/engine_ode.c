@@ -2,6 +2,9 @@
  * of the scene built by emg_ode_build_gyro (body at its centre of mass, ball
  * joint to the static world at its fixed point, gyroscopic mode on) in one
  * ODE world per instance, its forces added by emg_ode_apply before each step.
+ * "ode-accurate" and "ode-quick-accurate": the same with every gyro in the
+ * adapter's accurate mode (emg_ode_accurate_enable with the default
+ * settings, stepped by emg_ode_step; docs/accurate-mode.md).
  *
  * Weight: when every gyro of the scene has the same g, the world's gravity
  * is (0, 0, -g) and applies it (EMG_ODE_WEIGHT_WORLD_GRAVITY); when they
@@ -37,7 +40,9 @@
 #define ENGINE_QUICK_ITERATIONS 20
 
 typedef struct ode_instance {
+    const char *name;         /* the engine's name */
     int quick;                /* 1: dWorldQuickStep */
+    int accurate;             /* 1: every gyro in accurate mode */
     int ode_initialized;      /* 1 after a successful dInitODE2 */
     dWorldID world;           /* owned */
     emg_ode_gyros *set;       /* owned */
@@ -58,15 +63,18 @@ static void ode_destroy(void *instance)
     free(self);
 }
 
-static emg_status ode_create_common(const emg_scene *scene, int quick, void **instance_out, emg_error *err)
+static emg_status ode_create_common(const emg_scene *scene, int quick, int accurate, void **instance_out,
+                                    emg_error *err)
 {
-    const char *name = quick ? "ode-quick" : "ode";
+    const char *name = quick ? (accurate ? "ode-quick-accurate" : "ode-quick") : (accurate ? "ode-accurate" : "ode");
     *instance_out = NULL;
     if (!scene || scene->gyro_count < 1 || !scene->gyros)
         return emg_fail(err, EMG_ERR_INVALID, "gyros", "%s: the scene has no gyros (need at least 1)", name);
     ode_instance *self = calloc(1, sizeof *self);
     if (!self) return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: out of memory", name);
+    self->name = name;
     self->quick = quick;
+    self->accurate = accurate;
     if (!dInitODE2(0)) {
         free(self);
         return emg_fail(err, EMG_ERR_UNSUPPORTED, "ode", "%s: dInitODE2 failed", name);
@@ -116,12 +124,9 @@ static emg_status ode_create_common(const emg_scene *scene, int quick, void **in
             ad.weight = same_g ? EMG_ODE_WEIGHT_WORLD_GRAVITY : EMG_ODE_WEIGHT_FORCE;
             st = emg_ode_attach(self->set, &ad, &self->index[i], err);
         }
+        if (st == EMG_OK && accurate) st = emg_ode_accurate_enable(self->set, self->index[i], NULL, err);
         if (st != EMG_OK) {
-            if (err) {
-                char msg[sizeof err->message];
-                snprintf(msg, sizeof msg, "%s: gyro %d: %.470s", name, i, err->message);
-                snprintf(err->message, sizeof err->message, "%s", msg);
-            }
+            emg_error_prefix(err, st, NULL, "%s: gyro %d: ", name, i);
             ode_destroy(self);
             return st;
         }
@@ -133,35 +138,54 @@ static emg_status ode_create_common(const emg_scene *scene, int quick, void **in
 
 static emg_status ode_create(const emg_scene *scene, void **instance_out, emg_error *err)
 {
-    return ode_create_common(scene, 0, instance_out, err);
+    return ode_create_common(scene, 0, 0, instance_out, err);
 }
 
 static emg_status ode_quick_create(const emg_scene *scene, void **instance_out, emg_error *err)
 {
-    return ode_create_common(scene, 1, instance_out, err);
+    return ode_create_common(scene, 1, 0, instance_out, err);
+}
+
+static emg_status ode_accurate_create(const emg_scene *scene, void **instance_out, emg_error *err)
+{
+    return ode_create_common(scene, 0, 1, instance_out, err);
+}
+
+static emg_status ode_quick_accurate_create(const emg_scene *scene, void **instance_out, emg_error *err)
+{
+    return ode_create_common(scene, 1, 1, instance_out, err);
 }
 
 static emg_status ode_step(void *instance, double h, emg_error *err)
 {
     ode_instance *self = instance;
-    const char *name = self->quick ? "ode-quick" : "ode";
+    const char *name = self->name;
     if (!(h > 0.0) || !isfinite(h))
         return emg_fail(err, EMG_ERR_INVALID, "h", "%s: step h = %g s must be finite and > 0", name, h);
-    emg_status st = emg_ode_apply(self->set, self->t, err);
-    if (st != EMG_OK) return st;
-    int ok = self->quick ? dWorldQuickStep(self->world, h) : dWorldStep(self->world, h);
-    if (!ok)
-        return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: ODE could not allocate its step memory at t = %.17g s", name,
-                        self->t);
+    emg_status st = emg_ode_step(self->set, self->t, h, self->quick ? EMG_ODE_STEPPER_QUICK : EMG_ODE_STEPPER_WORLD,
+                                 err);
+    if (st != EMG_OK) return emg_error_prefix(err, st, NULL, "%s: ", name);
     self->t += h;
     self->stats.steps += 1;
     self->stats.torque_evals += self->gyro_count;
+    /* A blow-up shows in the angular velocity first: one sum per gyro (a NaN
+     * or inf anywhere makes it non-finite); the next apply checks the rest. */
+    double sum = 0.0;
     for (int i = 0; i < self->gyro_count; ++i) {
-        emg_ode_reading r;
-        if (emg_ode_read(self->set, self->index[i], self->t, &r, NULL) != EMG_OK)
-            return emg_fail(err, EMG_ERR_NONFINITE, "state",
-                            "%s: gyro %d's state is not finite at t = %.17g s (step h = %.17g s too large?)", name, i,
-                            self->t, h);
+        const dReal *w = dBodyGetAngularVel(emg_ode_body(self->set, self->index[i]));
+        sum += (double)w[0] + (double)w[1] + (double)w[2];
+    }
+    if (!isfinite(sum)) {
+        for (int i = 0; i < self->gyro_count; ++i) {
+            emg_ode_reading r;
+            if (emg_ode_read(self->set, self->index[i], self->t, &r, NULL) != EMG_OK)
+                return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                                "%s: gyro %d's state is not finite at t = %.17g s (step h = %.17g s too large?)", name,
+                                i, self->t, h);
+        }
+        return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                        "%s: the gyros' angular velocities overflow at t = %.17g s (step h = %.17g s too large?)",
+                        name, self->t, h);
     }
     return EMG_OK;
 }
@@ -169,7 +193,7 @@ static emg_status ode_step(void *instance, double h, emg_error *err)
 static emg_status ode_read(void *instance, int gyro, emg_state *state_out, emg_error *err)
 {
     ode_instance *self = instance;
-    const char *name = self->quick ? "ode-quick" : "ode";
+    const char *name = self->name;
     if (gyro < 0 || gyro >= self->gyro_count)
         return emg_fail(err, EMG_ERR_INVALID, "gyro", "%s: gyro index %d is out of range [0, %d)", name, gyro,
                         self->gyro_count);
@@ -197,6 +221,28 @@ const emg_engine emg_engine_ode_quick = {
     .name = "ode-quick",
     .description = "ODE dWorldQuickStep (first order, iterative solver), ball joint at the fixed point, emgyro forces",
     .create = ode_quick_create,
+    .step = ode_step,
+    .read = ode_read,
+    .stats = ode_stats,
+    .warning = NULL,
+    .destroy = ode_destroy,
+};
+
+const emg_engine emg_engine_ode_accurate = {
+    .name = "ode-accurate",
+    .description = "ODE dWorldStep with emgyro's accurate mode: each step corrected to the core's RK4 with substeps",
+    .create = ode_accurate_create,
+    .step = ode_step,
+    .read = ode_read,
+    .stats = ode_stats,
+    .warning = NULL,
+    .destroy = ode_destroy,
+};
+
+const emg_engine emg_engine_ode_quick_accurate = {
+    .name = "ode-quick-accurate",
+    .description = "ODE dWorldQuickStep with emgyro's accurate mode: each step corrected to the core's RK4 with substeps",
+    .create = ode_quick_accurate_create,
     .step = ode_step,
     .read = ode_read,
     .stats = ode_stats,

@@ -8,6 +8,8 @@ static const emg_engine *const k_engines[] = {
 #ifdef EMGYRO_HAVE_ODE
     &emg_engine_ode,
     &emg_engine_ode_quick,
+    &emg_engine_ode_accurate,
+    &emg_engine_ode_quick_accurate,
 #endif
 #ifdef EMGYRO_HAVE_BULLET
     &emg_engine_bullet,

@@ -59,6 +59,8 @@ extern const emg_engine emg_engine_averaged;
 #ifdef EMGYRO_HAVE_ODE
 extern const emg_engine emg_engine_ode;
 extern const emg_engine emg_engine_ode_quick;
+extern const emg_engine emg_engine_ode_accurate;       /* dWorldStep, every gyro in the accurate mode */
+extern const emg_engine emg_engine_ode_quick_accurate; /* dWorldQuickStep, every gyro in the accurate mode */
 #endif
 #ifdef EMGYRO_HAVE_BULLET
 extern const emg_engine emg_engine_bullet;
