@@ -67,6 +67,26 @@ emg_status emg_accurate_advance(const emg_model *model, const emg_accurate_setti
     return EMG_OK;
 }
 
+emg_status emg_accurate_advance_free(const emg_model *model, const emg_accurate_settings *settings,
+                                     emg_free_state *state, double h, int *substeps_out, emg_error *err)
+{
+    emg_error_clear(err);
+    if (!(h > 0.0) || !isfinite(h))
+        return emg_fail(err, EMG_ERR_INVALID, "h", "accurate step h = %g s must be finite and > 0", h);
+    double inertia_cm[3];
+    emg_free_inertia_cm(model, inertia_cm);
+    double scale = fmax(1.0, model->def.A / inertia_cm[0]);
+    /* the substep rule with every rate scaled: h scale stands for h */
+    int n = emg_accurate_substeps(settings, model, state->w_body, h * scale);
+    if (substeps_out) *substeps_out = n;
+    emg_free_state s = *state;
+    emg_status st = emg_free_rk4_integrate(model, &s, h / (double)n, n, err);
+    if (st != EMG_OK) return st;
+    s.t = state->t + h;
+    *state = s;
+    return EMG_OK;
+}
+
 void emg_accurate_correct_quat(const double q_engine[4], const double q_free[4], const double q_core[4],
                                double q_out[4])
 {

@@ -23,6 +23,7 @@
 #ifndef EMGYRO_ACCURATE_H
 #define EMGYRO_ACCURATE_H
 
+#include "emgyro/free_body.h"
 #include "emgyro/model.h"
 
 #ifdef __cplusplus
@@ -72,6 +73,14 @@ int emg_accurate_substeps(const emg_accurate_settings *settings, const emg_model
  * `state` then unchanged. */
 emg_status emg_accurate_advance(const emg_model *model, const emg_accurate_settings *settings, emg_state *state,
                                 double h, int *substeps_out, emg_error *err);
+
+/* core(x_n) for a free gyro (emgyro/free_body.h): advance `state` by h [s]
+ * with n RK4 steps (emg_free_rk4_step) of h / n, n from
+ * emg_accurate_substeps with the rate scaled by max(1, A / A_cm) (the
+ * nutation of a free body is C wz / A_cm), state->t ending at t + h.
+ * Returns as emg_accurate_advance. */
+emg_status emg_accurate_advance_free(const emg_model *model, const emg_accurate_settings *settings,
+                                     emg_free_state *state, double h, int *substeps_out, emg_error *err);
 
 /* The orientation correction on the rotation group: q_out =
  * (q_core q_free^-1) q_engine, normalized (unit quaternions, body to world,

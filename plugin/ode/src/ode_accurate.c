@@ -81,10 +81,6 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
     emg_accurate_settings s = settings ? *settings : emg_accurate_settings_default();
     emg_status st = emg_accurate_settings_validate(&s, err);
     if (st != EMG_OK) return st;
-    if (!g->fixed)
-        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "fixed",
-                         "emg_ode_accurate_enable: gyro %d is a free body; the accurate mode handles gyros with a "
-                         "fixed point (a ball joint to the static world at O)", index);
     if (dBodyIsKinematic(g->body))
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body",
                          "emg_ode_accurate_enable: gyro %d's body is kinematic (ODE does not integrate it)", index);
@@ -94,15 +90,19 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
                          "be moved by the correction (dBodySetAutoDisableFlag(body, 0))", index);
     int others = 0;
     dJointID ball = find_ball_joint(g->body, &others);
+    if (!g->fixed && ball) others += 1;
     if (others > 0)
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.joints",
-                         "emg_ode_accurate_enable: gyro %d's body has a joint other than its ball joint to the static "
-                         "world and contacts; the accurate mode cannot replay it in the free step", index);
-    if (!ball)
+                         g->fixed ? "emg_ode_accurate_enable: gyro %d's body has a joint other than its ball joint to "
+                                    "the static world and contacts; the accurate mode cannot replay it in the free step"
+                                  : "emg_ode_accurate_enable: gyro %d is free but its body has a joint other than "
+                                    "contacts; the accurate mode cannot replay it in the free step",
+                         index);
+    if (g->fixed && !ball)
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.joints",
                          "emg_ode_accurate_enable: gyro %d is fixed but its body has no ball joint to the static world "
                          "(emg_ode_build_gyro makes one)", index);
-    if (!(anchor_distance(ball, g->fixed_point_world) <= ANCHOR_TOL * (1.0 + emg_vec3_norm(g->fixed_point_world))))
+    if (g->fixed && !(anchor_distance(ball, g->fixed_point_world) <= ANCHOR_TOL * (1.0 + emg_vec3_norm(g->fixed_point_world))))
         return gyro_fail(err, EMG_ERR_INVALID, index, "fixed_point_world",
                          "emg_ode_accurate_enable: gyro %d's ball joint is not anchored at its fixed point O", index);
     if (!g->acc.on) {
@@ -116,11 +116,14 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
         ode_priv_pose_get(g->body, &pose);
         ode_priv_pose_set(clone, &pose);
         copy_body_params(g->body, clone);
-        dJointID cj = dJointCreateBall(set->clone_world, 0);
-        dJointAttach(cj, clone, 0);
-        dVector3 a2;
-        dJointGetBallAnchor2(ball, a2);
-        dJointSetBallAnchor(cj, a2[0], a2[1], a2[2]);
+        dJointID cj = NULL;
+        if (g->fixed) {
+            cj = dJointCreateBall(set->clone_world, 0);
+            dJointAttach(cj, clone, 0);
+            dVector3 a2;
+            dJointGetBallAnchor2(ball, a2);
+            dJointSetBallAnchor(cj, a2[0], a2[1], a2[2]);
+        }
         g->acc.clone = clone;
         g->acc.clone_joint = cj;
         set->accurate_count += 1;
@@ -135,7 +138,7 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
 void ode_priv_accurate_release(emg_ode_gyros *set, ode_gyro *g)
 {
     if (!g->acc.on) return;
-    dJointDestroy(g->acc.clone_joint);
+    if (g->acc.clone_joint) dJointDestroy(g->acc.clone_joint);
     dBodyDestroy(g->acc.clone);
     memset(&g->acc, 0, sizeof g->acc);
     set->accurate_count -= 1;
@@ -171,7 +174,8 @@ emg_status ode_priv_accurate_validate(const emg_ode_gyros *set, const ode_gyro *
     (void)set;
     if (!g->acc.on) return EMG_OK;
     int others = 0;
-    if (find_ball_joint(g->body, &others) != g->acc.joint || others > 0)
+    dJointID ball = find_ball_joint(g->body, &others);
+    if (ball != g->acc.joint || others > 0)
         return emg_fail(err, EMG_ERR_UNSUPPORTED, "body.joints",
                         "emg_ode_validate: an accurate gyro's body has joints other than its ball joint and contacts, "
                         "or lost its ball joint");
@@ -219,8 +223,10 @@ static emg_status load_clones(emg_ode_gyros *set, emg_error *err)
     for (int i = 0; i < set->capacity; ++i) {
         const ode_gyro *g = &set->gyros[i];
         if (!g->used || !g->acc.on) continue;
-        dJointSetBallParam(g->acc.clone_joint, dParamERP, dJointGetBallParam(g->acc.joint, dParamERP));
-        dJointSetBallParam(g->acc.clone_joint, dParamCFM, dJointGetBallParam(g->acc.joint, dParamCFM));
+        if (g->acc.clone_joint) {
+            dJointSetBallParam(g->acc.clone_joint, dParamERP, dJointGetBallParam(g->acc.joint, dParamERP));
+            dJointSetBallParam(g->acc.clone_joint, dParamCFM, dJointGetBallParam(g->acc.joint, dParamCFM));
+        }
         dBodySetGravityMode(g->acc.clone, dBodyGetGravityMode(g->body));
         ode_priv_pose_set(g->acc.clone, &g->acc.before);
         ode_priv_apply_one(g, g->acc.clone, set->applied_t);
@@ -228,33 +234,60 @@ static emg_status load_clones(emg_ode_gyros *set, emg_error *err)
     return EMG_OK;
 }
 
+/* The core's step from x_n: orientation q_core, and the world-frame angular
+ * velocity, position and velocity of the body origin (the centre of mass). */
+static emg_status core_step(ode_gyro *g, double t, double h, ode_pose *core, emg_error *err)
+{
+    const ode_pose *x = &g->acc.before;
+    double w_body[3];
+    emg_quat_rotate_inv(x->q, x->w, w_body);
+    if (!g->fixed) {
+        emg_free_state fs;
+        fs.t = t;
+        memcpy(fs.x_cm_world, x->p, sizeof fs.x_cm_world);
+        memcpy(fs.v_cm_world, x->v, sizeof fs.v_cm_world);
+        memcpy(fs.q, x->q, sizeof fs.q);
+        memcpy(fs.w_body, w_body, sizeof fs.w_body);
+        emg_status st = emg_accurate_advance_free(&g->model, &g->acc.settings, &fs, h, &g->acc.last_substeps, err);
+        if (st != EMG_OK) return st;
+        memcpy(core->p, fs.x_cm_world, sizeof core->p);
+        memcpy(core->v, fs.v_cm_world, sizeof core->v);
+        memcpy(core->q, fs.q, sizeof core->q);
+        emg_quat_rotate(fs.q, fs.w_body, core->w);
+        return EMG_OK;
+    }
+    emg_state st_core;
+    st_core.t = t;
+    memcpy(st_core.q, x->q, sizeof st_core.q);
+    memcpy(st_core.w_body, w_body, sizeof w_body);
+    emg_status st = emg_accurate_advance(&g->model, &g->acc.settings, &st_core, h, &g->acc.last_substeps, err);
+    if (st != EMG_OK) return st;
+    double com_rel[3];
+    const double com_body[3] = {0.0, 0.0, g->model.def.com_offset};
+    memcpy(core->q, st_core.q, sizeof core->q);
+    emg_quat_rotate(st_core.q, st_core.w_body, core->w);
+    emg_quat_rotate(st_core.q, com_body, com_rel);
+    for (int k = 0; k < 3; ++k) core->p[k] = g->fixed_point_world[k] + com_rel[k];
+    emg_vec3_cross(core->w, com_rel, core->v);
+    return EMG_OK;
+}
+
 /* Body g from the engine's step, its copy's free step and the core's step from x_n. */
 static emg_status correct_one(ode_gyro *g, int index, double t, double h, emg_error *err)
 {
-    ode_pose eng, fr, out;
+    ode_pose eng, fr, core, out;
     ode_priv_pose_get(g->body, &eng);
     ode_priv_pose_get(g->acc.clone, &fr);
-    emg_state core;
-    core.t = t;
-    memcpy(core.q, g->acc.before.q, sizeof core.q);
-    emg_quat_rotate_inv(core.q, g->acc.before.w, core.w_body);
-    emg_status st = emg_accurate_advance(&g->model, &g->acc.settings, &core, h, &g->acc.last_substeps, err);
+    emg_status st = core_step(g, t, h, &core, err);
     if (st != EMG_OK) {
-        char field[32];
-        snprintf(field, sizeof field, "gyros[%d]", index);
-        if (err) snprintf(err->field, sizeof err->field, "%s", field);
-        return st;
+        char prefix[32];
+        snprintf(prefix, sizeof prefix, "gyros[%d].", index);
+        return emg_error_prefix(err, st, prefix, "emg_ode_accurate_finish: gyro %d: ", index);
     }
-    double w_core[3], com_rel[3], p_core[3], v_core[3];
-    const double com_body[3] = {0.0, 0.0, g->model.def.com_offset};
-    emg_quat_rotate(core.q, core.w_body, w_core);
-    emg_quat_rotate(core.q, com_body, com_rel);
-    for (int k = 0; k < 3; ++k) p_core[k] = g->fixed_point_world[k] + com_rel[k];
-    emg_vec3_cross(w_core, com_rel, v_core);
     emg_accurate_correct_quat(eng.q, fr.q, core.q, out.q);
-    emg_accurate_correct_vec3(eng.w, fr.w, w_core, out.w);
-    emg_accurate_correct_vec3(eng.p, fr.p, p_core, out.p);
-    emg_accurate_correct_vec3(eng.v, fr.v, v_core, out.v);
+    emg_accurate_correct_vec3(eng.w, fr.w, core.w, out.w);
+    emg_accurate_correct_vec3(eng.p, fr.p, core.p, out.p);
+    emg_accurate_correct_vec3(eng.v, fr.v, core.v, out.v);
     if (!(isfinite(out.q[0]) && vec3_finite(out.q + 1) && vec3_finite(out.w) && vec3_finite(out.p) &&
           vec3_finite(out.v)))
         return gyro_fail(err, EMG_ERR_NONFINITE, index, "state",

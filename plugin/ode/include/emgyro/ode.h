@@ -266,10 +266,11 @@ typedef enum emg_ode_stepper {
  * step of ODE plus n RK4 steps, n = emg_accurate_substeps (about 0.08 rad
  * of motion per substep by default: 7 at 60 Hz on a 20 rad/s top).
  * Handles a fixed gyro whose body has exactly one ball joint to the static
- * world, anchored at the fixed point, and any contacts. Refuses
- * (EMG_ERR_UNSUPPORTED, field "gyros[i].<what>" with the reason): a free
- * gyro ("fixed"), a body with another joint or without the ball joint
- * ("body.joints"), a kinematic body ("body"), auto-disable on
+ * world, anchored at the fixed point, and contacts (core: emg_accurate_advance
+ * about O), and a free gyro with contacts only (core: the free rigid body,
+ * emg_accurate_advance_free). Refuses (EMG_ERR_UNSUPPORTED, field
+ * "gyros[i].<what>" with the reason): a body with another joint, or a fixed
+ * gyro without its ball joint ("body.joints"), a kinematic body ("body"), auto-disable on
  * ("body.auto_disable"); EMG_ERR_INVALID for a bad index, bad settings
  * (their field), a ball joint anchored away from O ("fixed_point_world");
  * EMG_ERR_NOMEM. The copy takes the body's mass, modes, damping and
