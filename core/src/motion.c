@@ -1,23 +1,15 @@
 #include <math.h>
 #include "emgyro/emgyro.h"
+#include "kernel.h"
 
 void emg_motion_euler_equations(const emg_model *model, const double w[3], const double torque[3], double dw[3])
 {
-    const double *I = model->inertia_body;
-    double Iw[3] = {I[0] * w[0], I[1] * w[1], I[2] * w[2]};
-    double gyro[3];
-    emg_vec3_cross(w, Iw, gyro);
-    for (int i = 0; i < 3; ++i) dw[i] = (torque[i] - gyro[i]) / I[i];
+    kernel_euler_equations(model, w, torque, dw);
 }
 
 void emg_motion_rhs_quat(const emg_model *model, const emg_state *state, double dq[4], double dw[3])
 {
-    double torque[3];
-    emg_torque_total(model, state, torque);
-    emg_motion_euler_equations(model, state->w_body, torque, dw);
-    const double wq[4] = {0.0, state->w_body[0], state->w_body[1], state->w_body[2]};
-    emg_quat_mul(state->q, wq, dq);
-    for (int i = 0; i < 4; ++i) dq[i] *= 0.5;
+    kernel_rhs_quat(model, state, dq, dw);
 }
 
 emg_status emg_motion_rhs_euler(const emg_model *model, double t, const double y[6], double dy[6], emg_error *err)

@@ -1,5 +1,6 @@
 #include <math.h>
 #include "emgyro/emgyro.h"
+#include "kernel.h"
 
 void emg_torque_gravity(const emg_model *model, const emg_state *state, double out[3])
 {
@@ -43,54 +44,16 @@ void emg_torque_perturb(const emg_model *model, const emg_state *state, double o
     if (model->def.perturb) model->def.perturb(model, state, out, model->def.perturb_ctx);
 }
 
-/* The sum, in one pass: the rotation matrix is formed once from the quaternion
- * and every term is written out in body axes (the functions above, each with
- * its own rotation, are the independent vector forms it is tested against).
- * R (body to world, row-major): a world vector v has body components
- * v_body[j] = sum_i R[3i + j] v[i]; gamma = the third row of R. */
+/* The sum, in one pass (kernel.h); the functions above, each with its own
+ * rotation, are the independent vector forms it is tested against. */
 void emg_torque_terms(const emg_model *model, const emg_state *state, unsigned terms, double out[3])
 {
-    double R[9];
-    emg_mat_from_quat(state->q, R);
-    const double *w = state->w_body;
-    double sx = 0.0, sy = 0.0, sz = 0.0;
-    if (terms & EMG_TERM_GRAVITY) { /* k (g2, -g1, 0) */
-        sx += model->k * R[7];
-        sy -= model->k * R[6];
-    }
-    if ((terms & EMG_TERM_NEWTONIAN) && model->N != 0.0) { /* N c x (I c) */
-        const double *d = model->newtonian_dir_world, *I = model->inertia_body;
-        double c0 = R[0] * d[0] + R[3] * d[1] + R[6] * d[2];
-        double c1 = R[1] * d[0] + R[4] * d[1] + R[7] * d[2];
-        double c2 = R[2] * d[0] + R[5] * d[1] + R[8] * d[2];
-        sx += model->N * (I[2] - I[1]) * c1 * c2;
-        sy += model->N * (I[0] - I[2]) * c2 * c0;
-        sz += model->N * (I[1] - I[0]) * c0 * c1;
-    }
-    if ((terms & EMG_TERM_LORENTZ) && model->def.charge != 0.0) {
-        /* r_Q x Q ((w x r_Q) x B) = Q l^2 B_z,body (wy, -wx, 0) for r_Q = (0, 0, l) */
-        const double *B = model->field_world;
-        double l = model->def.charge_offset;
-        double a = model->def.charge * l * l * (R[2] * B[0] + R[5] * B[1] + R[8] * B[2]);
-        sx += a * w[1];
-        sy -= a * w[0];
-    }
-    if (terms & EMG_TERM_DISSIPATIVE) {
-        sx -= model->def.I1 * w[0];
-        sy -= model->def.I1 * w[1];
-        sz += model->def.tau3 - model->def.I3 * w[2];
-    }
-    double sum[3] = {sx, sy, sz};
-    if ((terms & EMG_TERM_PERTURB) && model->def.perturb)
-        model->def.perturb(model, state, sum, model->def.perturb_ctx);
-    out[0] = sum[0];
-    out[1] = sum[1];
-    out[2] = sum[2];
+    kernel_torque_terms(model, state, terms, out);
 }
 
 void emg_torque_total(const emg_model *model, const emg_state *state, double out[3])
 {
-    emg_torque_terms(model, state, EMG_TERM_ALL, out);
+    kernel_torque_terms(model, state, EMG_TERM_ALL, out);
 }
 
 void emg_lorentz_force_world(const emg_model *model, const double v_world[3], double force_world[3])

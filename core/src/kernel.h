@@ -1,0 +1,95 @@
+/* Private to libemgyro: the hot arithmetic of the torque sum and the
+ * equations of motion as inline functions, so that emg_torque_terms,
+ * emg_motion_rhs_quat and the RK4 stages share one copy of it (and give
+ * the same bits) without a call per rotation matrix, cross product or
+ * quaternion product. */
+#ifndef EMGYRO_KERNEL_H
+#define EMGYRO_KERNEL_H
+
+#include "emgyro/model.h"
+#include "emgyro/torque.h"
+
+/* R (body to world, row-major) of a quaternion: emg_mat_from_quat's formula. */
+static inline void kernel_mat_from_quat(const double q[4], double R[9])
+{
+    const double w = q[0], x = q[1], y = q[2], z = q[3];
+    R[0] = 1.0 - 2.0 * (y * y + z * z);
+    R[1] = 2.0 * (x * y - w * z);
+    R[2] = 2.0 * (x * z + w * y);
+    R[3] = 2.0 * (x * y + w * z);
+    R[4] = 1.0 - 2.0 * (x * x + z * z);
+    R[5] = 2.0 * (y * z - w * x);
+    R[6] = 2.0 * (x * z - w * y);
+    R[7] = 2.0 * (y * z + w * x);
+    R[8] = 1.0 - 2.0 * (x * x + y * y);
+}
+
+/* The torque terms `terms` in one pass, body axes, about O. A world vector v
+ * has body components v_body[j] = sum_i R[3i + j] v[i]; gamma = the third
+ * row of R. The per-term functions of torque.c are the independent vector
+ * forms this is tested against. */
+static inline void kernel_torque_terms(const emg_model *model, const emg_state *state, unsigned terms,
+                                       double out[3])
+{
+    double R[9];
+    kernel_mat_from_quat(state->q, R);
+    const double *w = state->w_body;
+    double sx = 0.0, sy = 0.0, sz = 0.0;
+    if (terms & EMG_TERM_GRAVITY) { /* k (g2, -g1, 0) */
+        sx += model->k * R[7];
+        sy -= model->k * R[6];
+    }
+    if ((terms & EMG_TERM_NEWTONIAN) && model->N != 0.0) { /* N c x (I c) */
+        const double *d = model->newtonian_dir_world, *I = model->inertia_body;
+        double c0 = R[0] * d[0] + R[3] * d[1] + R[6] * d[2];
+        double c1 = R[1] * d[0] + R[4] * d[1] + R[7] * d[2];
+        double c2 = R[2] * d[0] + R[5] * d[1] + R[8] * d[2];
+        sx += model->N * (I[2] - I[1]) * c1 * c2;
+        sy += model->N * (I[0] - I[2]) * c2 * c0;
+        sz += model->N * (I[1] - I[0]) * c0 * c1;
+    }
+    if ((terms & EMG_TERM_LORENTZ) && model->def.charge != 0.0) {
+        /* r_Q x Q ((w x r_Q) x B) = Q l^2 B_z,body (wy, -wx, 0) for r_Q = (0, 0, l) */
+        const double *B = model->field_world;
+        double l = model->def.charge_offset;
+        double a = model->def.charge * l * l * (R[2] * B[0] + R[5] * B[1] + R[8] * B[2]);
+        sx += a * w[1];
+        sy -= a * w[0];
+    }
+    if (terms & EMG_TERM_DISSIPATIVE) {
+        sx -= model->def.I1 * w[0];
+        sy -= model->def.I1 * w[1];
+        sz += model->def.tau3 - model->def.I3 * w[2];
+    }
+    out[0] = sx;
+    out[1] = sy;
+    out[2] = sz;
+    if ((terms & EMG_TERM_PERTURB) && model->def.perturb) model->def.perturb(model, state, out, model->def.perturb_ctx);
+}
+
+/* Euler's equations dw = I^-1 (torque - w x I w), I = diag(inertia_body). */
+static inline void kernel_euler_equations(const emg_model *model, const double w[3], const double torque[3],
+                                          double dw[3])
+{
+    const double *I = model->inertia_body;
+    const double Iw0 = I[0] * w[0], Iw1 = I[1] * w[1], Iw2 = I[2] * w[2];
+    dw[0] = (torque[0] - (w[1] * Iw2 - w[2] * Iw1)) / I[0];
+    dw[1] = (torque[1] - (w[2] * Iw0 - w[0] * Iw2)) / I[1];
+    dw[2] = (torque[2] - (w[0] * Iw1 - w[1] * Iw0)) / I[2];
+}
+
+/* The quaternion form: dq = q * (0, w) / 2, dw from every torque term at `state`. */
+static inline void kernel_rhs_quat(const emg_model *model, const emg_state *state, double dq[4], double dw[3])
+{
+    double torque[3];
+    kernel_torque_terms(model, state, EMG_TERM_ALL, torque);
+    const double *w = state->w_body, *q = state->q;
+    kernel_euler_equations(model, w, torque, dw);
+    /* emg_quat_mul(q, (0, w)) without its products by the zero scalar part (x + 0 * y = x) */
+    dq[0] = 0.5 * (-q[1] * w[0] - q[2] * w[1] - q[3] * w[2]);
+    dq[1] = 0.5 * (q[0] * w[0] + q[2] * w[2] - q[3] * w[1]);
+    dq[2] = 0.5 * (q[0] * w[1] - q[1] * w[2] + q[3] * w[0]);
+    dq[3] = 0.5 * (q[0] * w[2] + q[1] * w[1] - q[2] * w[0]);
+}
+
+#endif
