@@ -121,23 +121,27 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
                         "the nutation oracle needs the Newtonian centre on the Z axis, got direction (%g, %g, %g)",
                         model->newtonian_dir_world[0], model->newtonian_dir_world[1], model->newtonian_dir_world[2]);
 
-    double A = d->A, C = d->C, k = model->k;
+    /* In units of A (every quantity divided by A): f / A^2 = 2 (1-u^2)(E'/A - (k/A) u - (n/A) u^2)
+     * - (p/A - (b/A) u - (m/A)(1-u^2))^2, all of order w^2 whatever the body's size, so the quartic
+     * neither underflows for a tiny body nor overflows for a huge one (its raw coefficients scale
+     * as A^2). */
+    const double A = d->A, Cr = d->C / A, kr = model->k / A;
     emg_invariants inv;
     emg_invariants_eval(model, state, &inv);
-    double b = inv.axial_momentum;
+    double b = inv.axial_momentum / A;
     double l = d->charge_offset;
-    double mq = 0.5 * d->charge * model->field_world[2] * l * l;
-    double nn = 0.5 * model->N * (C - A);
-    double Ep = inv.energy - b * b / (2.0 * C);
-    double p = inv.p_psi;
-    /* f(u) = 2A (E' - k u - (n + E') u^2 + k u^3 + n u^4) - (c0 + c1 u + c2 u^2)^2 */
+    double mq = 0.5 * d->charge * model->field_world[2] * l * l / A;
+    double nn = 0.5 * model->N * (Cr - 1.0);
+    double Ep = inv.energy / A - b * b / (2.0 * Cr);
+    double p = inv.p_psi / A;
+    /* f(u) = 2 (E' - k u - (n + E') u^2 + k u^3 + n u^4) - (c0 + c1 u + c2 u^2)^2 */
     double c0 = p - mq, c1 = -b, c2 = mq;
     double f[5];
-    f[0] = 2.0 * A * Ep - c0 * c0;
-    f[1] = -2.0 * A * k - 2.0 * c0 * c1;
-    f[2] = -2.0 * A * (nn + Ep) - (c1 * c1 + 2.0 * c0 * c2);
-    f[3] = 2.0 * A * k - 2.0 * c1 * c2;
-    f[4] = 2.0 * A * nn - c2 * c2;
+    f[0] = 2.0 * Ep - c0 * c0;
+    f[1] = -2.0 * kr - 2.0 * c0 * c1;
+    f[2] = -2.0 * (nn + Ep) - (c1 * c1 + 2.0 * c0 * c2);
+    f[3] = 2.0 * kr - 2.0 * c1 * c2;
+    f[4] = 2.0 * nn - c2 * c2;
     for (int i = 0; i < 5; ++i)
         if (!isfinite(f[i]))
             return emg_fail(err, EMG_ERR_NONFINITE, "state",
@@ -208,7 +212,7 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
         double sum = 0.0;
         int bad = 0;
         for (int j = 0; j < M; ++j) {
-            double s = 6.283185307179586476925286766559 * (double)j / (double)M;
+            double s = 2.0 * EMG_PI * (double)j / (double)M;
             double h = -poly_eval(q, 2, mid + half * sin(s));
             if (!(h > 0.0)) {
                 bad = 1;
@@ -224,7 +228,7 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
                             "no nutation period: -q(u) <= 0 on theta in [%.17g, %.17g] rad (the nutation does not "
                             "move, e.g. no torque and no transverse spin)",
                             acos(u2), acos(u1));
-        period = A * 6.283185307179586476925286766559 * sum / (double)M;
+        period = 2.0 * EMG_PI * sum / (double)M; /* 2 A \int du / sqrt(f), f in units of A^2 */
         if (prev > 0.0 && fabs(period - prev) <= 1e-14 * period) break;
         prev = period;
     }

@@ -185,6 +185,64 @@ static void test_refusals(void **unused)
     assert_non_null(strstr(err.message, "vertical"));
 }
 
+/* A body scaled in size (A, C, mass and charge by the same factor s) has
+ * the same motion: k/A, Q B l^2/A and C/A do not change. The oracle works
+ * in units of A, so it gives the unscaled bounds and period at every s; with
+ * the raw quartic (coefficients ~ A^2) s = 1e-160 gave theta_max =
+ * 0.49999999999999989 instead of 0.50104815556 (subnormal coefficients),
+ * s <= 1e-180 a refusal, and s >= 1e155 an overflow. */
+static void test_scaled_bodies_give_the_same_nutation(void **unused)
+{
+    (void)unused;
+    const double scales[] = {1e-160, 1e-200, 1e-300, 1e-100, 1e+150, 1e+200, 1e+300};
+    const struct {
+        double theta0, w[3], Q, N;
+    } cases[] = {
+        {0.5, {0.0, 0.0, 20.0}, 0.0, 0.0},   /* a turning-point start */
+        {0.7, {0.4, -0.3, 20.0}, 2.0, 1.5}, /* moving, with the Lorentz and Newtonian terms */
+        {1.1, {0.0, 6.0, 4.0}, 1.0, 0.5},   /* a slow top that rises */
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; ++c) {
+        emg_model_def d = emg_model_def_default();
+        d.A = 1.0;
+        d.C = 1.5;
+        d.mass = 1.0;
+        d.com_offset = 0.1;
+        d.charge = cases[c].Q;
+        d.charge_offset = 0.5;
+        d.field_world[2] = 2.0;
+        if (cases[c].N != 0.0) {
+            d.newtonian = EMG_NEWTONIAN_N;
+            d.newtonian_N = cases[c].N;
+        }
+        emg_model m;
+        assert_int_equal(emg_model_init(&m, &d, NULL), EMG_OK);
+        emg_state s;
+        const double e[3] = {0.0, cases[c].theta0, 0.0};
+        emg_state_from_euler(&s, 0.0, e, cases[c].w, NULL);
+        emg_nutation ref;
+        emg_error err;
+        assert_int_equal(emg_nutation_eval(&m, &s, &ref, &err), EMG_OK);
+        for (size_t i = 0; i < sizeof scales / sizeof scales[0]; ++i) {
+            emg_model_def ds = d;
+            ds.A *= scales[i];
+            ds.C *= scales[i];
+            ds.mass *= scales[i];
+            ds.charge *= scales[i];
+            emg_model ms;
+            if (emg_model_init(&ms, &ds, &err) != EMG_OK) fail_msg("scale %g: %s", scales[i], err.message);
+            emg_nutation nut;
+            emg_status st = emg_nutation_eval(&ms, &s, &nut, &err);
+            if (st != EMG_OK) fail_msg("case %zu, scale %g: %s (%s)", c, scales[i], emg_status_name(st), err.message);
+            print_message("case %zu, scale %-7g: theta in [%.17g, %.17g], period %.17g s\n", c, scales[i],
+                          nut.theta_min, nut.theta_max, nut.period);
+            EMG_ASSERT_NEAR(nut.theta_min, ref.theta_min, 1e-12);
+            EMG_ASSERT_NEAR(nut.theta_max, ref.theta_max, 1e-12);
+            EMG_ASSERT_NEAR(nut.period, ref.period, 1e-12 * ref.period);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -192,6 +250,7 @@ int main(void)
         cmocka_unit_test(test_slow_top),
         cmocka_unit_test(test_period_limit_of_steady_precession),
         cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_scaled_bodies_give_the_same_nutation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

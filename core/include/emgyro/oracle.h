@@ -60,7 +60,8 @@ typedef struct emg_nutation {
     double u_max;       /* cos(theta_min) */
     double period;      /* s: time from one theta_min to the next; for steady precession
                            (u_min = u_max) the small-nutation limit 2 pi A / sqrt(-q(u0)) */
-    double poly[5];     /* coefficients of f(u) = sum poly[i] u^i, A^2 u'^2 = f(u) */
+    double poly[5];     /* s^-2: coefficients of f(u) / A^2 = sum poly[i] u^i = u'^2 (the quartic in
+                           units of A, so its size does not depend on the body's) */
 } emg_nutation;
 
 /* Nutation bounds and period from the roots of the quartic
@@ -70,7 +71,9 @@ typedef struct emg_nutation {
  * (theta' = 0) the known root u0 is divided out before solving. The period
  * T = 2A \int du / sqrt(f) is evaluated with the substitution
  * u = mid + half sin(s), whose integrand is smooth and periodic, by the
- * trapezoid rule to full precision.
+ * trapezoid rule to full precision. Everything is computed in units of A
+ * (f / A^2), so a body scaled in size (A, C, mass and charge times any
+ * factor from 1e-300 to 1e300) gives the same bounds and period.
  * Returns EMG_ERR_INVALID (field names the cause) when the model has
  * damping, a perturbation, a non-vertical field or Newtonian direction;
  * EMG_ERR_SINGULAR when the bounds cannot be bracketed (e.g. a state at
