@@ -252,6 +252,74 @@ int bullet_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model
     return 0;
 }
 
+// Attach + detach cost per gyro at N gyros: N bodies built (without
+// constraints: attach checks the pose, not the joint), then per repetition
+// every body attached, every one detached, and the same again into the
+// freed slots (the free list). Flat in N when both are O(1) amortised.
+int attach_detach_cell(bench_run *run, const emg_model *model, int n)
+{
+    BulletWorld w;
+    emg_error err;
+    w.config = new btDefaultCollisionConfiguration();
+    w.dispatcher = new btCollisionDispatcher(w.config);
+    w.broadphase = new btDbvtBroadphase();
+    w.solver = new btSequentialImpulseConstraintSolver();
+    w.world = new btDiscreteDynamicsWorld(w.dispatcher, w.broadphase, w.solver, w.config);
+    w.world->setGravity(btVector3(0, 0, -model->def.gravity));
+    w.built.reserve(static_cast<size_t>(n));
+    std::vector<emg_bullet_attach_def> defs(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+        emg_bullet_build_def bd = emg_bullet_build_def_default();
+        bd.model = model;
+        bench_state(i, &bd.state0);
+        bd.fixed = 0;
+        bd.fixed_point_world[0] = 2.0 * static_cast<double>(i % 1000);
+        bd.fixed_point_world[1] = 2.0 * static_cast<double>(i / 1000);
+        emg_bullet_built built{};
+        if (emg_bullet_build_gyro(w.world, &bd, &built, &err) != EMG_OK) {
+            std::fprintf(stderr, "emgyro_bench: bullet: build gyro %d: %s\n", i, err.message);
+            return 1;
+        }
+        w.built.push_back(built);
+        emg_bullet_attach_def &ad = defs[static_cast<size_t>(i)];
+        ad = emg_bullet_attach_def_default();
+        ad.model = model;
+        ad.body = built.body;
+        std::memcpy(ad.fixed_point_world, bd.fixed_point_world, sizeof ad.fixed_point_world);
+    }
+    if (emg_bullet_gyros_create(w.world, nullptr, &w.ctx.set, &err) != EMG_OK) {
+        std::fprintf(stderr, "emgyro_bench: bullet: %s\n", err.message);
+        return 1;
+    }
+    const int reps = run->config->reps < 3 ? 3 : run->config->reps;
+    std::vector<double> first(static_cast<size_t>(reps)), again(first);
+    std::vector<int> index(static_cast<size_t>(n));
+    for (int r = 0; r < reps; ++r) {
+        for (int pass = 0; pass < 2; ++pass) {   // 0: into a set grown from empty (first rep) or freed slots
+            const double t0 = bench_now_ns();
+            for (int i = 0; i < n; ++i)
+                if (emg_bullet_attach(w.ctx.set, &defs[static_cast<size_t>(i)], &index[static_cast<size_t>(i)],
+                                      &err) != EMG_OK) {
+                    std::fprintf(stderr, "emgyro_bench: bullet: attach gyro %d: %s\n", i, err.message);
+                    return 1;
+                }
+            for (int i = n - 1; i >= 0; --i)
+                if (emg_bullet_detach(w.ctx.set, index[static_cast<size_t>(i)], &err) != EMG_OK) {
+                    std::fprintf(stderr, "emgyro_bench: bullet: detach gyro %d: %s\n", i, err.message);
+                    return 1;
+                }
+            const double per = (bench_now_ns() - t0) / n;
+            (pass == 0 ? first : again)[static_cast<size_t>(r)] = per;
+        }
+    }
+    const bench_stats s1 = bench_stats_of(first.data(), reps), s2 = bench_stats_of(again.data(), reps);
+    bench_putf(run, s1.median, "bullet.attach_detach.N%d.ns_per_gyro", n);
+    bench_putf(run, s2.median, "bullet.attach_detach.N%d.reattach_ns_per_gyro", n);
+    std::printf("  %-15s N=%-6d attach + detach %8.1f ns/gyro (again into freed slots %8.1f ns/gyro), %d reps\n",
+                "attach_detach", n, s1.median, s2.median, reps);
+    return 0;
+}
+
 } // namespace
 
 extern "C" int bench_bullet_run(bench_run *run)
@@ -285,6 +353,9 @@ extern "C" int bench_bullet_run(bench_run *run)
     try {
         for (int n = run->config->min_gyros; n <= run->config->max_gyros && !failed; n *= 10)
             failed |= bullet_cell(run, csv, mem_csv, &model, n);
+        // Attach + detach at 1e3, 1e4, 1e5 gyros in a full run (up to 10 max_gyros).
+        for (int n = 1000; n <= 10 * run->config->max_gyros && n <= 100000 && !failed; n *= 10)
+            failed |= attach_detach_cell(run, &model, n);
     } catch (const std::bad_alloc &) {
         std::fprintf(stderr, "emgyro_bench: bullet: out of memory\n");
         failed = 1;

@@ -52,7 +52,7 @@ if(NOT EMGYRO_BULLET_PRECISION_MATCHES)
 endif()
 message(STATUS "emgyro: Bullet ${BULLET64_VERSION} double precision found, the Bullet adapter is built")
 
-add_library(emgyro_bullet STATIC src/bullet.cpp)
+add_library(emgyro_bullet STATIC src/bullet_set.cpp src/bullet_tick.cpp src/bullet_read.cpp src/bullet_build.cpp)
 add_library(emgyro::bullet ALIAS emgyro_bullet)
 set_target_properties(emgyro_bullet PROPERTIES
   CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF

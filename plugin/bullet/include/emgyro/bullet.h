@@ -3,17 +3,35 @@
  * objects of an existing btDiscreteDynamicsWorld, once per INTERNAL substep
  * of stepSimulation. The names and shapes mirror emgyro/ode.h.
  *
+ * Destroy order: detach or destroy the set BEFORE deleting its world or its
+ * bodies (destroying a set with gyros restores their bodies and removes the
+ * set's tick callbacks from the world). A set with no gyro attached touches
+ * no Bullet object: it may be destroyed after the world. Deleting a body
+ * while it is attached is undefined (the set keeps its pointer); removing it
+ * from the world while attached is reported (field "body.world").
+ *
  * In a few lines:
  *
  *     emg_bullet_gyros *gyros;
  *     emg_bullet_gyros_create(world, nullptr, &gyros, &err);   // once per world
  *     emg_bullet_attach_def def = emg_bullet_attach_def_default();
  *     def.model = &model; def.body = body;                      // per gyro body
- *     memcpy(def.fixed_point_world, O, sizeof O);
+ *     memcpy(def.fixed_point_world, O, sizeof O);               // or def.fixed = 0
  *     emg_bullet_attach(gyros, &def, &index, &err);
  *     world->stepSimulation(dt, max_substeps, h);               // any substeps
  *     emg_bullet_status(gyros, &err);                           // after each step
- *     emg_bullet_gyros_destroy(gyros);                          // before the bodies go
+ *     emg_bullet_gyros_destroy(gyros);                          // before the world and bodies go
+ *
+ * Every def struct is made by its _default() function (which sets
+ * internal_cookie); a def made otherwise (e.g. zeroed) is refused with field
+ * "def", so no zero silently means "no callbacks", "free body" or "ERP 0".
+ *
+ * Fixed gyros and free bodies: with def.fixed = 1 (the default) the gyro
+ * turns about a fixed point O that a btPoint2PointConstraint holds (the
+ * model's torques are about O); with def.fixed = 0 it is a free body: the
+ * weight acts at the centre of mass (Bullet's gravity), the Lorentz force at
+ * the charge with that point's velocity, and the Newtonian couple uses the
+ * inertia about the centre of mass, N c x (I_cm c).
  *
  * How the substeps are handled (Bullet 2.8x/3.x btDiscreteDynamicsWorld):
  * stepSimulation applies gravity to the force accumulators ONCE, runs its
@@ -55,11 +73,21 @@
  * every such substep with Bullet's own test; emg_bullet_warning describes it,
  * and with EMG_BULLET_CAP_ERROR emg_bullet_status returns an error.
  *
- * No globals: the set is the world's user info (setWorldUserInfo), which
- * setInternalTickCallback also sets. A world whose user info or tick
- * callbacks are taken by the program: create the set with
+ * The set is the world's user info (setWorldUserInfo, which
+ * setInternalTickCallback also sets) while at least one gyro is attached:
+ * the first attach installs both tick callbacks, the last detach removes
+ * them (so the set's time advances only while it has gyros). A world whose
+ * user info or tick callbacks are taken by the program: create the set with
  * install_callbacks = 0 and call emg_bullet_pre_tick / emg_bullet_post_tick
  * first and last from the program's own pre-tick and post-tick callbacks.
+ *
+ * What each substep checks (a few ns per gyro): the body is still in the
+ * world, its state is finite before and after the substep, its gravity
+ * still matches (WORLD_GRAVITY), the substep's dt is finite and > 0, and
+ * Bullet's rotation cap. What attach checked about the body (mass, inertia,
+ * flags, damping, factors) is checked again only by emg_bullet_validate.
+ * One body is attached to at most one set: a process-wide table (guarded by
+ * a mutex, touched only by attach, detach and destroy) refuses a second.
  * A set is not thread-safe; nothing is allocated inside the callbacks.
  */
 #ifndef EMGYRO_BULLET_H
@@ -98,43 +126,50 @@ typedef enum emg_bullet_cap_policy {
     EMG_BULLET_CAP_ERROR = 1   /* record it; emg_bullet_status also returns EMG_ERR_INVALID (field "h") */
 } emg_bullet_cap_policy;
 
-/* Options of a set: fill from emg_bullet_gyros_def_default(). */
+/* Options of a set: made by emg_bullet_gyros_def_default() only. */
 typedef struct emg_bullet_gyros_def {
-    int install_callbacks;            /* 1 (default): install the set as the world's pre-tick and post-tick
-                                         callbacks and user info; 0: the program calls emg_bullet_pre_tick
-                                         and emg_bullet_post_tick itself */
+    int install_callbacks;            /* 1 (default): the set is the world's pre-tick and post-tick callbacks
+                                         and user info while it has gyros; 0: the program calls
+                                         emg_bullet_pre_tick and emg_bullet_post_tick itself */
     emg_bullet_cap_policy cap_policy; /* default EMG_BULLET_CAP_WARN */
     double t0;                        /* s: the time of the first substep (passed to perturbations), finite */
+    int internal_cookie;              /* set by emg_bullet_gyros_def_default(); do not touch */
 } emg_bullet_gyros_def;
 
-/* What to attach: fill from emg_bullet_attach_def_default(). */
+/* What to attach: made by emg_bullet_attach_def_default() only. */
 typedef struct emg_bullet_attach_def {
     const emg_model *model;        /* required: validated model, copied at attach (perturb_ctx is not copied:
                                       it must outlive the attachment) */
     btRigidBody *body;             /* required: a dynamic body already in the set's world; not owned, must
                                       outlive the attachment. Mass m, inertia diag(A - m z_G^2, A - m z_G^2, C)
-                                      in body axes (relative 1e-9), centre of mass (= body origin) at
-                                      O + R (0,0,z_G) (within 1e-9 (1 + |z_G|) m) */
-    double fixed_point_world[3];   /* m, world: the fixed point O (a btPoint2PointConstraint holds it) */
+                                      in body axes (relative 1e-9); for a fixed gyro the centre of mass
+                                      (= body origin) at O + R (0,0,z_G) (within 1e-9 (1 + |z_G|) m) */
+    int fixed;                     /* 1 (default): turns about the fixed point O (a btPoint2PointConstraint
+                                      holds it); 0: a free body */
+    double fixed_point_world[3];   /* m, world: the fixed point O when fixed = 1 (ignored otherwise) */
     emg_bullet_weight weight;      /* how the weight acts (default EMG_BULLET_WEIGHT_WORLD_GRAVITY) */
+    int internal_cookie;           /* set by emg_bullet_attach_def_default(); do not touch */
 } emg_bullet_attach_def;
 
-/* Parameters for emg_bullet_build_gyro: fill from emg_bullet_build_def_default(). */
+/* Parameters for emg_bullet_build_gyro: made by emg_bullet_build_def_default() only. */
 typedef struct emg_bullet_build_def {
     const emg_model *model;        /* required: validated model (not retained) */
     emg_state state0;              /* initial orientation (body to world) and w_body [rad/s, body] about O */
-    double fixed_point_world[3];   /* m, world: the fixed point O */
+    double fixed_point_world[3];   /* m, world: the fixed point O (for a free body: where O starts) */
+    int fixed;                     /* 1 (default): a point constraint to the static world at O; 0: free body */
     double joint_erp;              /* the point constraint's own ERP (BT_CONSTRAINT_ERP), in [0, 1] (default 0.2) */
     double joint_cfm;              /* the point constraint's own CFM (BT_CONSTRAINT_CFM), >= 0 (default 0) */
     int collision_group;           /* addRigidBody group (default 0) */
     int collision_mask;            /* addRigidBody mask (default 0: the gyro collides with nothing) */
+    int internal_cookie;           /* set by emg_bullet_build_def_default(); do not touch */
 } emg_bullet_build_def;
 
 /* The Bullet objects emg_bullet_build_gyro creates; the caller owns them
  * (free with emg_bullet_destroy_gyro). */
 typedef struct emg_bullet_built {
     btRigidBody *body;             /* the gyro body, added to the world */
-    btPoint2PointConstraint *joint;/* the constraint to the static world at O, added to the world */
+    btPoint2PointConstraint *joint;/* the constraint to the static world at O, added to the world (NULL for
+                                      a free body) */
     btCollisionShape *shape;       /* a solid cylinder along body z with the body's inertia (for drawing) */
 } emg_bullet_built;
 
@@ -145,17 +180,18 @@ typedef struct emg_bullet_reading {
     double euler[3];               /* rad: z-x-z (psi, theta, phi) of state.q (emg_euler_from_quat) */
     emg_invariants invariants;     /* energy, C wz, p_psi of `state` about O (emg_invariants_eval) */
     double point_o_world[3];       /* m, world: where the body's point O is now (centre of mass - R (0,0,z_G)) */
-    double joint_drift;            /* m: |point_o_world - fixed_point_world| */
+    double joint_drift;            /* m: |point_o_world - fixed_point_world| for a fixed gyro, 0 for a free one */
 } emg_bullet_reading;
 
-/* Defaults: install_callbacks = 1, cap_policy = EMG_BULLET_CAP_WARN, t0 = 0. */
+/* Defaults: install_callbacks = 1, cap_policy = EMG_BULLET_CAP_WARN, t0 = 0, the cookie. */
 emg_bullet_gyros_def emg_bullet_gyros_def_default(void);
 
-/* Defaults: model and body NULL, O at the origin, weight by world gravity. */
+/* Defaults: model and body NULL, fixed = 1 at the origin, weight by world gravity, the cookie. */
 emg_bullet_attach_def emg_bullet_attach_def_default(void);
 
 /* Defaults: model NULL, identity orientation, w_body = 0, t = 0, O at the
- * origin, joint_erp = 0.2, joint_cfm = 0, collision group 0 and mask 0. */
+ * origin, fixed = 1, joint_erp = 0.2, joint_cfm = 0, collision group 0 and
+ * mask 0, the cookie. */
 emg_bullet_build_def emg_bullet_build_def_default(void);
 
 /* Check at run time that Bullet is in double precision: btScalar is double
@@ -168,54 +204,78 @@ emg_status emg_bullet_check_build(emg_error *err);
 
 /* Create an empty set for `world` (not owned; must outlive the set) with
  * options `def` (NULL: defaults). Allocates; *set_out is NULL on failure.
- * Returns EMG_OK, EMG_ERR_INVALID (NULL world or set_out; a non-finite t0,
- * an unknown cap policy; install_callbacks = 1 on a world whose user info
- * is already set, field "world.user_info"), EMG_ERR_UNSUPPORTED
- * (emg_bullet_check_build) or EMG_ERR_NOMEM. */
+ * Installs nothing yet (the first attach does). Returns EMG_OK,
+ * EMG_ERR_INVALID (NULL world or set_out; a def not made by
+ * emg_bullet_gyros_def_default, field "def"; a non-finite t0, an unknown cap
+ * policy, install_callbacks not 0 or 1; install_callbacks = 1 on a world
+ * whose user info is already set, field "world.user_info"),
+ * EMG_ERR_UNSUPPORTED (emg_bullet_check_build) or EMG_ERR_NOMEM. */
 emg_status emg_bullet_gyros_create(btDiscreteDynamicsWorld *world, const emg_bullet_gyros_def *def,
                                    emg_bullet_gyros **set_out, emg_error *err);
 
 /* Detach every gyro (restoring what attach changed on the bodies, so they
- * must still exist), remove the callbacks it installed (setting the world's
- * user info to NULL) and free the set. Accepts NULL. */
+ * and the world must still exist), remove the callbacks it installed
+ * (setting the world's user info to NULL) and free the set. A set with no
+ * gyro attached touches no Bullet object. Accepts NULL. */
 void emg_bullet_gyros_destroy(emg_bullet_gyros *set);
 
 /* Attach a gyro: copies def->model and remembers def->body. *index_out (may
  * be NULL) receives the gyro's index in the set, stable until it is
- * detached (indices of detached gyros are reused). Refuses with
- * EMG_ERR_INVALID and `field` naming the cause: NULL set/def/model/body
- * ("body"), a model that fails emg_model_validate ("model.<field>"), a body
- * already in this set or not a dynamic body of the set's world
- * ("body.world"), a body whose mass does not match the model ("body.mass",
- * "body.inertia", "body.com"), no gyroscopic flag ("body.flags"), Bullet
- * damping ("body.damping"), linear or angular factors other than (1,1,1)
- * ("body.linear_factor", "body.angular_factor"), a non-finite fixed point,
- * an unknown weight mode, or in WORLD_GRAVITY mode a body gravity other than
- * (0,0,-g) ("body.gravity"); EMG_ERR_NOMEM. Nothing changes on failure. */
+ * detached (indices of detached gyros are reused). O(1) amortised: a free
+ * list of slots, and the process-wide body table for the "already
+ * attached" check. The set's first gyro installs its tick callbacks
+ * (install_callbacks = 1). Refuses with EMG_ERR_INVALID and `field` naming
+ * the cause: NULL set/def/model/body ("body"), a def not made by
+ * emg_bullet_attach_def_default ("def"), a model that fails
+ * emg_model_validate ("model.<field>"), a body already attached to this or
+ * another set ("body"), a static or kinematic body ("body"), a body not in
+ * the set's world ("body.world"), a body whose mass does not match the
+ * model ("body.mass", "body.inertia", and for a fixed gyro "body.com"), no
+ * gyroscopic flag ("body.flags"), Bullet damping ("body.damping"), linear or
+ * angular factors other than (1,1,1) ("body.linear_factor",
+ * "body.angular_factor"), `fixed` not 0 or 1, a non-finite fixed point, an
+ * unknown weight mode, in WORLD_GRAVITY mode a body gravity other than
+ * (0,0,-g) ("body.gravity"), a world user info taken by someone else
+ * ("world.user_info"); EMG_ERR_NONFINITE (field "body") for a non-finite
+ * body; EMG_ERR_NOMEM. Nothing changes on failure. */
 emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def *def, int *index_out,
                              emg_error *err);
 
 /* Detach gyro `index` (restores the body's gravity and flags in BODY_GRAVITY
- * mode and its activation state). Returns EMG_ERR_INVALID for an index that
- * is not attached. */
+ * mode and its activation state). The set's last gyro removes its tick
+ * callbacks. Returns EMG_ERR_INVALID for an index that is not attached. */
 emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err);
 
 /* Number of gyros attached now. */
 int emg_bullet_gyro_count(const emg_bullet_gyros *set);
+
+/* Check again, for every attached gyro, what attach checked and the
+ * per-substep path does not (O(gyros), a few hundred ns each; call it after
+ * changing bodies, or in a debug build after every step): the body is in
+ * the world and finite, its mass, inertia, gyroscopic flag, damping and
+ * factors still match the model, its gravity is (0, 0, -g) (and still its
+ * own in BODY_GRAVITY mode). Returns EMG_OK or the first mismatch, the
+ * field prefixed "gyros[i]." ("gyros[i].body.mass", ...; EMG_ERR_NONFINITE
+ * "gyros[i]"). Records nothing. */
+emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err);
 
 /* The pre-tick work for one internal substep of dt [s]: for every gyro,
  * save its body's accumulated force and torque, then add the gyro's forces
  * evaluated at the body's current pose and velocity and at the set's time.
  * Installed callbacks call it; a program with its own pre-tick callback
  * calls it first thing in that callback. No allocation; problems (a
- * non-finite body state, a gravity that no longer matches) are recorded
- * for emg_bullet_status and the gyro is skipped for the substep. */
+ * non-finite body state, a body removed from the world, a gravity that no
+ * longer matches) are recorded for emg_bullet_status and the gyro is
+ * skipped for the substep. A dt that is not finite and > 0 (a variable
+ * step, maxSubSteps = 0, passes stepSimulation's own) is recorded (field
+ * "dt") and no gyro gets forces. */
 void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt);
 
 /* The post-tick work for the same substep: restore every gyro body's saved
- * accumulators, record substeps past Bullet's rotation cap
- * (|w_world| dt > ANGULAR_MOTION_THRESHOLD), advance the set's time by dt.
- * Call it last thing in a program's own post-tick callback. */
+ * accumulators, record a body whose state the substep made non-finite and
+ * substeps past Bullet's rotation cap (|w_world| dt > ANGULAR_MOTION_THRESHOLD),
+ * advance the set's time by dt (not for a refused dt). Call it last thing
+ * in a program's own post-tick callback. */
 void emg_bullet_post_tick(emg_bullet_gyros *set, double dt);
 
 /* The set's time [s]: t0 plus the substeps taken. */
@@ -224,10 +284,13 @@ double emg_bullet_time(const emg_bullet_gyros *set);
 /* Set the set's time [s] (e.g. after resetting the bodies). EMG_ERR_INVALID if not finite. */
 emg_status emg_bullet_set_time(emg_bullet_gyros *set, double t, emg_error *err);
 
-/* The status of the substeps since the set was created or last cleared:
- * EMG_OK; EMG_ERR_NONFINITE (field "gyros[i]", naming the time) if a body's
- * state became non-finite; EMG_ERR_INVALID (field "body.gravity") if a
- * WORLD_GRAVITY body's gravity stopped matching its model; with
+/* The status of the substeps since the set was created or last cleared,
+ * up to and including the last one taken: EMG_OK (err cleared);
+ * EMG_ERR_NONFINITE (field "gyros[i]", naming the time) if a body's state
+ * became non-finite; EMG_ERR_INVALID with field "body.gravity" if a
+ * WORLD_GRAVITY body's gravity stopped matching its model, "body.world" if
+ * a body was removed from the world while attached, "dt" for a substep
+ * that was not finite and > 0; with
  * EMG_BULLET_CAP_ERROR, EMG_ERR_INVALID (field "h") if a substep exceeded
  * the rotation cap, naming the gyro, the time, |w| h and the largest
  * allowed substep pi / (4 |w|). The first problem is kept. */
@@ -246,14 +309,20 @@ void emg_bullet_clear_status(emg_bullet_gyros *set);
 
 /* The core's torque about O [N m, body axes] that the adapter stands for at
  * the body's current state and the set's time, for the terms `terms` (an OR
- * of emg_term): exactly emg_torque_terms at (t, q, w_body). Used by tests
- * and diagnostics. EMG_ERR_INVALID for a bad index. */
+ * of emg_term): for a fixed gyro exactly emg_torque_terms at (t, q,
+ * w_body). For a free body the Newtonian term is the couple the pre-tick
+ * adds (inertia about the centre of mass), and the weight and Lorentz
+ * terms are those of a body turning about O at rest (the pre-tick uses the
+ * charge's true velocity): a diagnostic only. EMG_ERR_INVALID for a bad
+ * index or a body removed from the world ("body.world"),
+ * EMG_ERR_NONFINITE (field "body") for a non-finite body state. */
 emg_status emg_bullet_model_torque(const emg_bullet_gyros *set, int index, unsigned terms,
                                    double torque_body[3], emg_error *err);
 
 /* Read gyro `index` into *out (see emg_bullet_reading). No allocation.
- * EMG_ERR_INVALID for a bad index, EMG_ERR_NONFINITE if the body's state is
- * not finite (out is then left unwritten). */
+ * EMG_ERR_INVALID for a bad index or a body removed from the world (field
+ * "body.world"), EMG_ERR_NONFINITE if the body's state is not finite (out
+ * is then left unwritten). */
 emg_status emg_bullet_read(const emg_bullet_gyros *set, int index, emg_bullet_reading *out,
                            emg_error *err);
 
@@ -266,7 +335,8 @@ btRigidBody *emg_bullet_body(const emg_bullet_gyros *set, int index);
  * Mirrors emg_ode_monitor_start (the set keeps the time, so there is no
  * t0 argument). Replaces a running monitor; no allocation. Returns
  * EMG_ERR_INVALID for a bad index, EMG_ERR_NONFINITE for a non-finite
- * body, and otherwise what emg_avg_init_with returns (EMG_ERR_REFUSED,
+ * body, EMG_ERR_UNSUPPORTED (field "fixed") for a free body (the predictor
+ * is about a fixed point), and otherwise what emg_avg_init_with returns (EMG_ERR_REFUSED,
  * field naming the cause, when the predictor's assumptions fail; the gyro
  * then has no monitor). */
 emg_status emg_bullet_monitor_start(emg_bullet_gyros *set, int index, double horizon,
@@ -292,14 +362,16 @@ emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg_error *
  * centre of mass O + R (0,0,z_G), mass m and inertia diag(A - m z_G^2,
  * A - m z_G^2, C) (parallel axes), orientation state0.q, angular velocity
  * R w_body, linear velocity w_world x (centre of mass - O), the implicit
- * gyroscopic flag added to its flags, deactivation off, no damping; and a
- * btPoint2PointConstraint between it and the static world at O with its own
+ * gyroscopic flag added to its flags, deactivation off, no damping; and,
+ * when def->fixed, a btPoint2PointConstraint between it and the static world at O with its own
  * ERP and CFM (setParam BT_CONSTRAINT_ERP / BT_CONSTRAINT_CFM). Both are
  * added to the world; *built_out owns them (emg_bullet_destroy_gyro). Does
  * not attach: pass built_out->body to emg_bullet_attach. Returns
- * EMG_ERR_INVALID naming the field (NULL world/def/model/built_out, invalid
- * model, non-finite or zero quaternion, non-finite w_body or O, ERP outside
- * [0,1], CFM < 0), EMG_ERR_NOMEM. Nothing is created on failure. */
+ * EMG_ERR_INVALID naming the field (NULL world/def/model/built_out, a def
+ * not made by emg_bullet_build_def_default ("def"), invalid model,
+ * non-finite or zero quaternion, non-finite w_body or O, `fixed` not 0 or
+ * 1, ERP outside [0,1], CFM < 0), EMG_ERR_NOMEM. Nothing is created on
+ * failure. */
 emg_status emg_bullet_build_gyro(btDiscreteDynamicsWorld *world, const emg_bullet_build_def *def,
                                  emg_bullet_built *built_out, emg_error *err);
 

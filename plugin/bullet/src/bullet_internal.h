@@ -1,0 +1,153 @@
+// Private to the Bullet adapter: the set's layout and the helpers its files
+// share (bullet_set.cpp: create, attach, detach, validate; bullet_tick.cpp:
+// the substep callbacks and the status; bullet_read.cpp: readings, model
+// torque, monitor; bullet_build.cpp: the build check, build and destroy).
+#ifndef EMGYRO_BULLET_INTERNAL_H
+#define EMGYRO_BULLET_INTERNAL_H
+
+#include <cmath>
+#include <vector>
+
+#include "emgyro/bullet.h"
+
+namespace emg_bullet_detail {
+
+// Set by every emg_bullet_*_def_default(); a def without it is refused.
+constexpr int kDefCookie = 0x454d4731;
+// Relative tolerance of the body's mass and inertia against the model's.
+constexpr double kMassRelTol = 1e-9;
+// The centre of mass must be within kComTol (1 + |z_G|) m of O + R (0,0,z_G).
+constexpr double kComTol = 1e-9;
+// Each component of a body's gravity within kGravityRelTol max(g, 1e-300)
+// of (0, 0, -g): the rule of the ODE adapter's world-gravity check.
+constexpr double kGravityRelTol = 1e-12;
+
+// One attached gyro (a slot; `attached` false when free).
+struct Gyro {
+    bool attached = false;
+    bool fixed = true;             // turns about fixed_point_world (false: a free body)
+    bool applied = false;          // this substep's pre-tick saved the accumulators
+    bool lorentz = false;          // the Lorentz force is applied
+    bool couples = false;          // a Newtonian, dissipative or perturbing couple is applied
+    emg_bullet_weight weight = EMG_BULLET_WEIGHT_WORLD_GRAVITY;
+    btRigidBody *body = nullptr;
+    double newton_coeff = 0;       // N m: N (I_zz - I_xx), inertia about O (fixed) or the centre of mass (free)
+    double charge_from_com = 0;    // m: the charge's position on body z, from the centre of mass (l - z_G)
+    btVector3 saved_force{0, 0, 0};   // the accumulators as they were before this substep's pre-tick
+    btVector3 saved_torque{0, 0, 0};
+    emg_model model{};
+    btVector3 fixed_point_world{0, 0, 0};
+    double inertia_cm[3] = {0, 0, 0}; // kg m^2: (A - m z_G^2, A - m z_G^2, C)
+    // What attach changed, restored by detach.
+    int saved_activation_state = 0;
+    int saved_flags = 0;
+    btVector3 saved_gravity{0, 0, 0};
+    // The averaged predictor's monitor (emg_bullet_monitor_start).
+    bool has_avg = false;
+    emg_avg avg{};
+};
+
+inline btVector3 to_bt(const double v[3]) { return btVector3(v[0], v[1], v[2]); }
+
+inline void from_bt(const btVector3 &v, double out[3])
+{
+    out[0] = v.x();
+    out[1] = v.y();
+    out[2] = v.z();
+}
+
+// Core quaternion (w, x, y, z) <-> btQuaternion (x, y, z, w).
+inline btQuaternion quat_to_bt(const double q[4]) { return btQuaternion(q[1], q[2], q[3], q[0]); }
+
+inline void quat_from_bt(const btQuaternion &q, double out[4])
+{
+    out[0] = q.w();
+    out[1] = q.x();
+    out[2] = q.y();
+    out[3] = q.z();
+}
+
+// 0 for a finite x, NaN for an infinite or NaN one (x - x).
+inline double nan_if_not_finite(double x) { return x - x; }
+
+// True if the body's pose (rotation matrix, origin) and velocities are all
+// finite: one sum of x - x terms (exact: 0 when every term is finite), no
+// branches, no quaternion extraction.
+inline bool body_finite(const btRigidBody *body)
+{
+    const btTransform &tr = body->getCenterOfMassTransform();
+    const btMatrix3x3 &R = tr.getBasis();
+    const btVector3 &p = tr.getOrigin(), &v = body->getLinearVelocity(), &w = body->getAngularVelocity();
+    double s = 0;
+    for (int i = 0; i < 3; ++i)
+        s += nan_if_not_finite(R[i].x()) + nan_if_not_finite(R[i].y()) + nan_if_not_finite(R[i].z()) +
+             nan_if_not_finite(p[i]) + nan_if_not_finite(v[i]) + nan_if_not_finite(w[i]);
+    return s == 0;
+}
+
+// True if `body` is in `world`'s collision object array (O(1): its own world index).
+inline bool body_in_world(const btRigidBody *body, const btDiscreteDynamicsWorld *world)
+{
+    const int i = body->getWorldArrayIndex();
+    return i >= 0 && i < world->getNumCollisionObjects() && world->getCollisionObjectArray()[i] == body;
+}
+
+// True if `gravity` is (0, 0, -g) by the kGravityRelTol rule.
+inline bool gravity_matches(const btVector3 &gravity, double g)
+{
+    const double tol = kGravityRelTol * std::fmax(g, 1e-300);
+    return std::fabs(gravity.x()) <= tol && std::fabs(gravity.y()) <= tol && std::fabs(gravity.z() + g) <= tol;
+}
+
+// The body's state in the core's conventions at time t (q from Bullet's
+// rotation, w_body = R^T w_world).
+emg_state body_state(const btRigidBody *body, double t);
+
+// emg_model_validate of `model` with the field prefixed "model." and the
+// caller named in the message.
+emg_status validate_model(const emg_model *model, const char *caller, emg_error *err);
+
+// Refuse a def whose cookie says it was not made by `default_fn`.
+emg_status check_cookie(int cookie, const char *caller, const char *default_fn, emg_error *err);
+
+// "<caller>: gyro <index> is not attached" (EMG_ERR_INVALID, field "index").
+emg_status not_attached(const emg_bullet_gyros *set, int index, const char *caller, emg_error *err);
+
+// Compare the body's mass, inertia, flags, damping and factors with what a
+// gyro of `model` needs (field prefix `prefix`, e.g. "" or "gyros[3]."). The
+// checks attach and emg_bullet_validate share.
+emg_status check_body_matches(const btRigidBody *body, const emg_model *model, const char *prefix,
+                              const char *caller, emg_error *err);
+
+// The couple (Newtonian, dissipative, perturbation) [N m, world] on gyro g
+// at the body's state and time t: the world-frame forms of the core's terms
+// (Newtonian N (I_zz - I_xx)(d . z)(d x z); dissipative -I1 w + (I1 - I3)
+// (w . z) z + tau3 z; the perturbation rotated by R), z the body axis.
+btVector3 couple_world(const Gyro &g, double t);
+
+// Install (on the first attached gyro) or remove (when none is left) the
+// set's tick callbacks, for a set created with install_callbacks = 1.
+emg_status install_callbacks(emg_bullet_gyros *set, emg_error *err);
+void remove_callbacks(emg_bullet_gyros *set);
+
+}  // namespace emg_bullet_detail
+
+struct emg_bullet_gyros {
+    btDiscreteDynamicsWorld *world = nullptr;
+    emg_bullet_gyros_def def{};
+    bool installed = false;        // the tick callbacks and user info are the set's now
+    double t = 0;
+    std::vector<emg_bullet_detail::Gyro> gyros;
+    std::vector<int> free_slots;   // detached slots, reused last-in first-out
+    int attached_count = 0;
+    bool bad_dt = false;           // this substep's dt was refused (pre-tick), so post-tick skips it
+    // Recorded problems.
+    emg_error first_error{};
+    long cap_count = 0;
+    int cap_first_gyro = -1;
+    double cap_first_t = 0;
+    double cap_max_angle = 0;      // largest |w| h seen past the cap [rad]
+    char warning[256] = {0};
+};
+
+#endif

@@ -1,0 +1,241 @@
+// The Bullet adapter's substep work: the pre-tick (save the accumulators,
+// add the gyro's forces) and post-tick (restore them, check what the
+// substep produced, advance the clock), the recorded status and warning.
+#include <cstdio>
+
+#include "bullet_internal.h"
+#include "emgyro/torque.h"
+
+using namespace emg_bullet_detail;
+
+namespace {
+
+// Record the first problem of the set (later ones are dropped).
+void record(emg_bullet_gyros *set, emg_status status, const char *field, const char *message)
+{
+    if (set->first_error.status != EMG_OK) return;
+    emg_fail(&set->first_error, status, field, "%s", message);
+}
+
+// Record gyro i's non-finite state (formatted only on failure: the loops run every substep).
+void record_nonfinite(emg_bullet_gyros *set, size_t i, const char *when)
+{
+    char field[32], msg[200];
+    std::snprintf(field, sizeof field, "gyros[%d]", static_cast<int>(i));
+    std::snprintf(msg, sizeof msg, "bullet: gyro %d's pose or velocity is not finite %s t = %.17g s",
+                  static_cast<int>(i), when, set->t);
+    record(set, EMG_ERR_NONFINITE, field, msg);
+}
+
+void update_warning(emg_bullet_gyros *set)
+{
+    if (set->cap_count == 0) {
+        set->warning[0] = '\0';
+        return;
+    }
+    std::snprintf(set->warning, sizeof set->warning,
+                  "bullet: %ld substep(s) rotated a gyro by more than Bullet's cap of pi/4 rad per "
+                  "substep (first: gyro %d at t = %.17g s; largest |w| h = %.17g rad): the orientation "
+                  "is wrong there; use a smaller step",
+                  set->cap_count, set->cap_first_gyro, set->cap_first_t, set->cap_max_angle);
+}
+
+// Note a substep past Bullet's rotation cap (|w| dt > ANGULAR_MOTION_THRESHOLD).
+void record_cap(emg_bullet_gyros *set, size_t i, double angle, double w_norm)
+{
+    if (set->cap_count == 0) {
+        set->cap_first_gyro = static_cast<int>(i);
+        set->cap_first_t = set->t;
+    }
+    set->cap_count += 1;
+    if (angle > set->cap_max_angle) set->cap_max_angle = angle;
+    if (set->def.cap_policy == EMG_BULLET_CAP_ERROR) {
+        char msg[320];
+        std::snprintf(msg, sizeof msg,
+                      "bullet: gyro %d at t = %.17g s turned by |w| h = %.17g rad in one substep, past "
+                      "Bullet's cap of pi/4 rad: its orientation is wrong; the substep must be below "
+                      "pi / (4 |w|) = %.17g s",
+                      static_cast<int>(i), set->t, angle, ANGULAR_MOTION_THRESHOLD / w_norm);
+        record(set, EMG_ERR_INVALID, "h", msg);
+    }
+}
+
+}  // namespace
+
+namespace emg_bullet_detail {
+
+emg_state body_state(const btRigidBody *body, double t)
+{
+    emg_state s{};
+    s.t = t;
+    quat_from_bt(body->getCenterOfMassTransform().getRotation(), s.q);
+    const btVector3 w_body = body->getCenterOfMassTransform().getBasis().transpose() * body->getAngularVelocity();
+    from_bt(w_body, s.w_body);
+    return s;
+}
+
+btVector3 couple_world(const Gyro &g, double t)
+{
+    const btMatrix3x3 &R = g.body->getCenterOfMassTransform().getBasis();
+    const btVector3 z(R[0].z(), R[1].z(), R[2].z());   // the body's symmetry axis, world
+    const btVector3 &w = g.body->getAngularVelocity();
+    const emg_model_def &d = g.model.def;
+    btVector3 tau(0, 0, 0);
+    if (g.newton_coeff != 0) {
+        const btVector3 dir = to_bt(g.model.newtonian_dir_world);
+        tau += (g.newton_coeff * dir.dot(z)) * dir.cross(z);
+    }
+    if (d.I1 != 0 || d.I3 != 0 || d.tau3 != 0) tau += -d.I1 * w + ((d.I1 - d.I3) * w.dot(z) + d.tau3) * z;
+    if (d.perturb) {
+        const emg_state s = body_state(g.body, t);
+        double p_body[3];
+        emg_torque_terms(&g.model, &s, EMG_TERM_PERTURB, p_body);
+        tau += R * to_bt(p_body);
+    }
+    return tau;
+}
+
+}  // namespace emg_bullet_detail
+
+extern "C" {
+
+void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
+{
+    if (!set) return;
+    set->bad_dt = !(dt > 0 && std::isfinite(dt));
+    if (set->bad_dt) {
+        char msg[200];
+        std::snprintf(msg, sizeof msg,
+                      "bullet: a substep of dt = %g s at t = %.17g s (stepSimulation's step must be finite and "
+                      "> 0); no forces were applied and the set's time was kept",
+                      dt, set->t);
+        record(set, EMG_ERR_INVALID, "dt", msg);
+        for (Gyro &g : set->gyros) g.applied = false;
+        return;
+    }
+    for (size_t i = 0; i < set->gyros.size(); ++i) {
+        Gyro &g = set->gyros[i];
+        g.applied = false;
+        if (!g.attached) continue;
+        btRigidBody *body = g.body;
+        if (!body_in_world(body, set->world)) {
+            char msg[200];
+            std::snprintf(msg, sizeof msg,
+                          "bullet: gyro %d's body is no longer in the set's world at t = %.17g s (removed while "
+                          "attached: detach it first)",
+                          static_cast<int>(i), set->t);
+            record(set, EMG_ERR_INVALID, "body.world", msg);
+            continue;
+        }
+        if (!body_finite(body)) {
+            record_nonfinite(set, i, "at");
+            continue;
+        }
+        if (g.weight == EMG_BULLET_WEIGHT_WORLD_GRAVITY && !gravity_matches(body->getGravity(), g.model.def.gravity)) {
+            char msg[240];
+            const btVector3 gr = body->getGravity();
+            std::snprintf(msg, sizeof msg,
+                          "bullet: gyro %d's body gravity became (%.17g, %.17g, %.17g) m/s^2 at t = %.17g s; "
+                          "the model needs (0, 0, %.17g)",
+                          static_cast<int>(i), gr.x(), gr.y(), gr.z(), set->t, -g.model.def.gravity);
+            record(set, EMG_ERR_INVALID, "body.gravity", msg);
+            continue;
+        }
+        g.saved_force = body->getTotalForce();
+        g.saved_torque = body->getTotalTorque();
+        g.applied = true;
+        const btMatrix3x3 &R = body->getCenterOfMassTransform().getBasis();
+        // Lorentz: Q (v x B) at the charge, v that point's velocity v + w x rel.
+        if (g.lorentz) {
+            const btVector3 rel(R[0].z() * g.charge_from_com, R[1].z() * g.charge_from_com,
+                                R[2].z() * g.charge_from_com);
+            double v[3], f[3];
+            from_bt(body->getVelocityInLocalPoint(rel), v);
+            emg_lorentz_force_world(&g.model, v, f);
+            body->applyForce(to_bt(f), rel);
+        }
+        // The other terms as one couple (the weight is Bullet's gravity).
+        if (g.couples) body->applyTorque(couple_world(g, set->t));
+    }
+}
+
+void emg_bullet_post_tick(emg_bullet_gyros *set, double dt)
+{
+    if (!set) return;
+    if (set->bad_dt) {   // recorded by the pre-tick; the clock stays
+        set->bad_dt = false;
+        return;
+    }
+    if (!(dt > 0 && std::isfinite(dt))) {   // a program calling post-tick alone
+        char msg[160];
+        std::snprintf(msg, sizeof msg, "bullet: a substep of dt = %g s at t = %.17g s; the set's time was kept",
+                      dt, set->t);
+        record(set, EMG_ERR_INVALID, "dt", msg);
+        return;
+    }
+    for (size_t i = 0; i < set->gyros.size(); ++i) {
+        Gyro &g = set->gyros[i];
+        if (!g.attached) continue;
+        if (g.applied) {
+            // Exact restore (factors are (1,1,1), checked at attach).
+            g.body->clearForces();
+            g.body->applyCentralForce(g.saved_force);
+            g.body->applyTorque(g.saved_torque);
+            g.applied = false;
+        }
+        // This substep's result: a blow-up is reported by the step that made it.
+        if (!body_finite(g.body)) {
+            record_nonfinite(set, i, "after the substep ending at");
+            continue;
+        }
+        // Bullet's own test in btTransformUtil::integrateTransform, on the
+        // angular velocity this substep's integration used.
+        const double w_norm = g.body->getAngularVelocity().length();
+        if (w_norm * dt > ANGULAR_MOTION_THRESHOLD) record_cap(set, i, w_norm * dt, w_norm);
+    }
+    if (set->cap_count) update_warning(set);
+    set->t += dt;
+}
+
+double emg_bullet_time(const emg_bullet_gyros *set) { return set ? set->t : 0.0; }
+
+emg_status emg_bullet_set_time(emg_bullet_gyros *set, double t, emg_error *err)
+{
+    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_bullet_set_time: set is NULL");
+    if (!std::isfinite(t)) return emg_fail(err, EMG_ERR_INVALID, "t", "emg_bullet_set_time: t = %g is not finite", t);
+    set->t = t;
+    emg_error_clear(err);
+    return EMG_OK;
+}
+
+emg_status emg_bullet_status(const emg_bullet_gyros *set, emg_error *err)
+{
+    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_bullet_status: set is NULL");
+    if (set->first_error.status == EMG_OK) {
+        emg_error_clear(err);
+        return EMG_OK;
+    }
+    if (err) *err = set->first_error;
+    return set->first_error.status;
+}
+
+const char *emg_bullet_warning(const emg_bullet_gyros *set)
+{
+    if (!set || set->cap_count == 0) return nullptr;
+    return set->warning;
+}
+
+long emg_bullet_cap_exceeded_count(const emg_bullet_gyros *set) { return set ? set->cap_count : 0; }
+
+void emg_bullet_clear_status(emg_bullet_gyros *set)
+{
+    if (!set) return;
+    emg_error_clear(&set->first_error);
+    set->cap_count = 0;
+    set->cap_first_gyro = -1;
+    set->cap_first_t = 0;
+    set->cap_max_angle = 0;
+    set->warning[0] = '\0';
+}
+
+}  // extern "C"
