@@ -34,15 +34,6 @@ struct BulletInstance {
 
 void bullet_destroy(void *instance) { delete static_cast<BulletInstance *>(instance); }
 
-// Prefix err->message with "bullet: gyro i: ".
-void prefix_gyro(emg_error *err, int i)
-{
-    if (!err) return;
-    char msg[sizeof err->message];
-    std::snprintf(msg, sizeof msg, "bullet: gyro %d: %.470s", i, err->message);
-    std::snprintf(err->message, sizeof err->message, "%s", msg);
-}
-
 emg_status bullet_create(const emg_scene *scene, void **instance_out, emg_error *err)
 {
     *instance_out = nullptr;
@@ -84,7 +75,7 @@ emg_status bullet_create(const emg_scene *scene, void **instance_out, emg_error 
         emg_bullet_built built{};
         st = emg_bullet_build_gyro(self->world.get(), &bd, &built, err);
         if (st != EMG_OK) {
-            prefix_gyro(err, i);
+            emg_error_prefix(err, st, nullptr, "bullet: gyro %d: ", i);
             bullet_destroy(self);
             return st;
         }
@@ -97,7 +88,7 @@ emg_status bullet_create(const emg_scene *scene, void **instance_out, emg_error 
         int index = -1;
         st = emg_bullet_attach(self->gyros, &ad, &index, err);
         if (st != EMG_OK) {
-            prefix_gyro(err, i);
+            emg_error_prefix(err, st, nullptr, "bullet: gyro %d: ", i);
             bullet_destroy(self);
             return st;
         }

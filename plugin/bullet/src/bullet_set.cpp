@@ -80,12 +80,9 @@ namespace emg_bullet_detail {
 
 emg_status validate_model(const emg_model *model, const char *caller, emg_error *err)
 {
-    emg_error sub;
-    emg_error_clear(&sub);
-    if (emg_model_validate(&model->def, &sub) == EMG_OK) return EMG_OK;
-    char field[sizeof sub.field];
-    std::snprintf(field, sizeof field, "model.%.50s", sub.field);
-    return emg_fail(err, EMG_ERR_INVALID, field, "%s: invalid model: %.440s", caller, sub.message);
+    const emg_status st = emg_model_validate(&model->def, err);
+    if (st == EMG_OK) return EMG_OK;
+    return emg_error_prefix(err, EMG_ERR_INVALID, "model.", "%s: invalid model: ", caller);
 }
 
 emg_status check_cookie(int cookie, const char *caller, const char *default_fn, emg_error *err)
