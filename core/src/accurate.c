@@ -87,6 +87,135 @@ emg_status emg_accurate_advance_free(const emg_model *model, const emg_accurate_
     return EMG_OK;
 }
 
+static int load_is_zero(const emg_accurate_load *load)
+{
+    if (!load) return 1;
+    for (int i = 0; i < 3; ++i)
+        if (load->force_world[i] != 0.0 || load->torque_world[i] != 0.0) return 0;
+    return 1;
+}
+
+/* The state as one vector: free (x, v, q, w_body) = 13, fixed (q, w_body) = 7. */
+typedef struct loaded_ctx {
+    const emg_model *model;
+    const emg_accurate_load *load;
+    int free_body;
+    double inertia[3];      /* about O (fixed) or the centre of mass (free) */
+    double t;
+} loaded_ctx;
+
+static void unpack_free(const double y[13], double t, emg_free_state *s)
+{
+    s->t = t;
+    for (int i = 0; i < 3; ++i) {
+        s->x_cm_world[i] = y[i];
+        s->v_cm_world[i] = y[3 + i];
+        s->w_body[i] = y[10 + i];
+    }
+    for (int i = 0; i < 4; ++i) s->q[i] = y[6 + i];
+}
+
+static void loaded_rhs(const loaded_ctx *c, const double *y, double t, double *dy)
+{
+    double tb[3];
+    if (c->free_body) {
+        emg_free_state s;
+        emg_free_rate r;
+        unpack_free(y, t, &s);
+        emg_free_rhs(c->model, &s, &r);
+        emg_quat_rotate_inv(s.q, c->load->torque_world, tb);
+        for (int i = 0; i < 3; ++i) {
+            dy[i] = r.dx_world[i];
+            dy[3 + i] = r.dv_world[i] + c->load->force_world[i] / c->model->def.mass;
+            dy[10 + i] = r.dw_body[i] + tb[i] / c->inertia[i];
+        }
+        for (int i = 0; i < 4; ++i) dy[6 + i] = r.dq[i];
+    } else {
+        emg_state s;
+        s.t = t;
+        for (int i = 0; i < 4; ++i) s.q[i] = y[i];
+        for (int i = 0; i < 3; ++i) s.w_body[i] = y[4 + i];
+        emg_motion_rhs_quat(c->model, &s, dy, dy + 4);
+        emg_quat_rotate_inv(s.q, c->load->torque_world, tb);
+        for (int i = 0; i < 3; ++i) dy[4 + i] += tb[i] / c->inertia[i];
+    }
+}
+
+/* n classical RK4 steps of h / n on y[dim] from time t0, the quaternion at
+ * y + q_at renormalized after each step. Returns 0 if the result is not finite. */
+static int loaded_rk4(const loaded_ctx *c, double *y, int dim, int q_at, double t0, double h, int n)
+{
+    double k1[13], k2[13], k3[13], k4[13], s[13];
+    double hs = h / (double)n;
+    for (int step = 0; step < n; ++step) {
+        double t = t0 + (double)step * hs;
+        loaded_rhs(c, y, t, k1);
+        for (int i = 0; i < dim; ++i) s[i] = y[i] + 0.5 * hs * k1[i];
+        loaded_rhs(c, s, t + 0.5 * hs, k2);
+        for (int i = 0; i < dim; ++i) s[i] = y[i] + 0.5 * hs * k2[i];
+        loaded_rhs(c, s, t + 0.5 * hs, k3);
+        for (int i = 0; i < dim; ++i) s[i] = y[i] + hs * k3[i];
+        loaded_rhs(c, s, t + hs, k4);
+        for (int i = 0; i < dim; ++i) y[i] += hs / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        emg_quat_normalize(y + q_at);
+    }
+    for (int i = 0; i < dim; ++i)
+        if (!isfinite(y[i])) return 0;
+    return 1;
+}
+
+emg_status emg_accurate_advance_loaded(const emg_model *model, const emg_accurate_settings *settings,
+                                       emg_state *state, double h, const emg_accurate_load *load, int *substeps_out,
+                                       emg_error *err)
+{
+    if (load_is_zero(load)) return emg_accurate_advance(model, settings, state, h, substeps_out, err);
+    emg_error_clear(err);
+    if (!(h > 0.0) || !isfinite(h))
+        return emg_fail(err, EMG_ERR_INVALID, "h", "accurate step h = %g s must be finite and > 0", h);
+    int n = emg_accurate_substeps(settings, model, state->w_body, h);
+    if (substeps_out) *substeps_out = n;
+    loaded_ctx c = {model, load, 0, {model->def.A, model->def.A, model->def.C}, state->t};
+    double y[7];
+    for (int i = 0; i < 4; ++i) y[i] = state->q[i];
+    for (int i = 0; i < 3; ++i) y[4 + i] = state->w_body[i];
+    if (!loaded_rk4(&c, y, 7, 0, state->t, h, n))
+        return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                        "accurate step from t = %.17g s with h = %g s under the held contact load gave a non-finite "
+                        "state", state->t, h);
+    for (int i = 0; i < 4; ++i) state->q[i] = y[i];
+    for (int i = 0; i < 3; ++i) state->w_body[i] = y[4 + i];
+    state->t += h;
+    return EMG_OK;
+}
+
+emg_status emg_accurate_advance_free_loaded(const emg_model *model, const emg_accurate_settings *settings,
+                                            emg_free_state *state, double h, const emg_accurate_load *load,
+                                            int *substeps_out, emg_error *err)
+{
+    if (load_is_zero(load)) return emg_accurate_advance_free(model, settings, state, h, substeps_out, err);
+    emg_error_clear(err);
+    if (!(h > 0.0) || !isfinite(h))
+        return emg_fail(err, EMG_ERR_INVALID, "h", "accurate step h = %g s must be finite and > 0", h);
+    loaded_ctx c = {model, load, 1, {0.0, 0.0, 0.0}, state->t};
+    emg_free_inertia_cm(model, c.inertia);
+    double scale = fmax(1.0, model->def.A / c.inertia[0]);
+    int n = emg_accurate_substeps(settings, model, state->w_body, h * scale);
+    if (substeps_out) *substeps_out = n;
+    double y[13];
+    for (int i = 0; i < 3; ++i) {
+        y[i] = state->x_cm_world[i];
+        y[3 + i] = state->v_cm_world[i];
+        y[10 + i] = state->w_body[i];
+    }
+    for (int i = 0; i < 4; ++i) y[6 + i] = state->q[i];
+    if (!loaded_rk4(&c, y, 13, 6, state->t, h, n))
+        return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                        "accurate free step from t = %.17g s with h = %g s under the held contact load gave a "
+                        "non-finite state", state->t, h);
+    unpack_free(y, state->t + h, state);
+    return EMG_OK;
+}
+
 void emg_accurate_correct_quat(const double q_engine[4], const double q_free[4], const double q_core[4],
                                double q_out[4])
 {

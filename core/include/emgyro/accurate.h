@@ -82,6 +82,33 @@ emg_status emg_accurate_advance(const emg_model *model, const emg_accurate_setti
 emg_status emg_accurate_advance_free(const emg_model *model, const emg_accurate_settings *settings,
                                      emg_free_state *state, double h, int *substeps_out, emg_error *err);
 
+/* Loads the engine's contact solve (or any joint the core does not model)
+ * put on the gyro over one step, held constant over it in the world frame:
+ * the sum of the contact forces force_world [N] and their torque
+ * torque_world [N m], about the fixed point O for a fixed gyro, about the
+ * centre of mass for a free one (what ODE's joint feedback and Bullet's
+ * applied impulses divided by h give). Constant in the world frame is
+ * right for a contact at a point that stays put over the step (a tip on a
+ * floor, a rim on a box): the body spins under it. */
+typedef struct emg_accurate_load {
+    double force_world[3];   /* N, world (unused for a fixed gyro: the pivot takes it) */
+    double torque_world[3];  /* N m, world: about O (fixed gyro) or the centre of mass (free gyro) */
+} emg_accurate_load;
+
+/* emg_accurate_advance with `load` (NULL, or all zero: exactly
+ * emg_accurate_advance) added to the model's torques at every RK4 stage:
+ * w' gains I^-1 R^T torque_world. Same substeps and returns. */
+emg_status emg_accurate_advance_loaded(const emg_model *model, const emg_accurate_settings *settings,
+                                       emg_state *state, double h, const emg_accurate_load *load, int *substeps_out,
+                                       emg_error *err);
+
+/* emg_accurate_advance_free with `load` (NULL or zero: exactly
+ * emg_accurate_advance_free) added at every stage: v' gains force / m,
+ * w' gains I_cm^-1 R^T torque_world. Same substeps and returns. */
+emg_status emg_accurate_advance_free_loaded(const emg_model *model, const emg_accurate_settings *settings,
+                                            emg_free_state *state, double h, const emg_accurate_load *load,
+                                            int *substeps_out, emg_error *err);
+
 /* The orientation correction on the rotation group: q_out =
  * (q_core q_free^-1) q_engine, normalized (unit quaternions, body to world,
  * (w, x, y, z)). When q_engine = q_free it is q_core up to rounding; the

@@ -199,7 +199,7 @@ static int world_step(dWorldID world, double h, emg_ode_stepper stepper)
 
 /* Prepare every accurate gyro's copy at x_n with the forces of x_n; the
  * checks first (all or nothing). */
-static emg_status load_clones(emg_ode_gyros *set, emg_error *err)
+static emg_status check_joints(const emg_ode_gyros *set, emg_error *err)
 {
     for (int i = 0; i < set->capacity; ++i) {
         const ode_gyro *g = &set->gyros[i];
@@ -213,6 +213,13 @@ static emg_status load_clones(emg_ode_gyros *set, emg_error *err)
                                  "joint and contacts (disable the accurate mode before adding one)", i);
         }
     }
+    return EMG_OK;
+}
+
+/* Every accurate gyro's copy at x_n with the forces of x_n and, when
+ * with_load, its contacts' load held over the step. */
+static void load_clones(emg_ode_gyros *set, int with_load)
+{
     dVector3 grav;
     dWorldGetGravity(set->world, grav);
     dWorldSetGravity(set->clone_world, grav[0], grav[1], grav[2]);
@@ -230,8 +237,35 @@ static emg_status load_clones(emg_ode_gyros *set, emg_error *err)
         dBodySetGravityMode(g->acc.clone, dBodyGetGravityMode(g->body));
         ode_priv_pose_set(g->acc.clone, &g->acc.before);
         ode_priv_apply_one(g, g->acc.clone, set->applied_t);
+        if (with_load) {
+            const emg_accurate_load *l = &g->acc.load;
+            if (!g->fixed) dBodyAddForce(g->acc.clone, l->force_world[0], l->force_world[1], l->force_world[2]);
+            dBodyAddTorque(g->acc.clone, l->torque_world[0], l->torque_world[1], l->torque_world[2]);
+        }
     }
-    return EMG_OK;
+}
+
+/* The contacts' load over the step from the engine's and the free step's
+ * velocities: F = m (v_eng - v_free) / h, and the torque I (w_eng - w_free) / h
+ * with the inertia at x_n in the world frame, about O (fixed) or the centre
+ * of mass (free). Returns 1 if it is not zero. */
+static int contact_load(ode_gyro *g, const ode_pose *eng, const ode_pose *fr, double h)
+{
+    emg_accurate_load *l = &g->acc.load;
+    const double *q = g->acc.before.q;
+    double I[3] = {g->fixed ? g->model.def.A : g->inertia_cm[0], 0.0, g->model.def.C};
+    I[1] = I[0];
+    double dw[3], dwb[3], Tb[3];
+    for (int k = 0; k < 3; ++k) {
+        l->force_world[k] = g->fixed ? 0.0 : g->model.def.mass * (eng->v[k] - fr->v[k]) / h;
+        dw[k] = (eng->w[k] - fr->w[k]) / h;
+    }
+    emg_quat_rotate_inv(q, dw, dwb);
+    for (int k = 0; k < 3; ++k) Tb[k] = I[k] * dwb[k];
+    emg_quat_rotate(q, Tb, l->torque_world);
+    for (int k = 0; k < 3; ++k)
+        if (l->force_world[k] != 0.0 || l->torque_world[k] != 0.0) return 1;
+    return 0;
 }
 
 /* The core's step from x_n: orientation q_core, and the world-frame angular
@@ -248,7 +282,8 @@ static emg_status core_step(ode_gyro *g, double t, double h, ode_pose *core, emg
         memcpy(fs.v_cm_world, x->v, sizeof fs.v_cm_world);
         memcpy(fs.q, x->q, sizeof fs.q);
         memcpy(fs.w_body, w_body, sizeof fs.w_body);
-        emg_status st = emg_accurate_advance_free(&g->model, &g->acc.settings, &fs, h, &g->acc.last_substeps, err);
+        emg_status st = emg_accurate_advance_free_loaded(&g->model, &g->acc.settings, &fs, h, &g->acc.load,
+                                                         &g->acc.last_substeps, err);
         if (st != EMG_OK) return st;
         memcpy(core->p, fs.x_cm_world, sizeof core->p);
         memcpy(core->v, fs.v_cm_world, sizeof core->v);
@@ -260,7 +295,8 @@ static emg_status core_step(ode_gyro *g, double t, double h, ode_pose *core, emg
     st_core.t = t;
     memcpy(st_core.q, x->q, sizeof st_core.q);
     memcpy(st_core.w_body, w_body, sizeof w_body);
-    emg_status st = emg_accurate_advance(&g->model, &g->acc.settings, &st_core, h, &g->acc.last_substeps, err);
+    emg_status st = emg_accurate_advance_loaded(&g->model, &g->acc.settings, &st_core, h, &g->acc.load,
+                                                &g->acc.last_substeps, err);
     if (st != EMG_OK) return st;
     double com_rel[3];
     const double com_body[3] = {0.0, 0.0, g->model.def.com_offset};
@@ -275,8 +311,8 @@ static emg_status core_step(ode_gyro *g, double t, double h, ode_pose *core, emg
 /* Body g from the engine's step, its copy's free step and the core's step from x_n. */
 static emg_status correct_one(ode_gyro *g, int index, double t, double h, emg_error *err)
 {
-    ode_pose eng, fr, core, out;
-    ode_priv_pose_get(g->body, &eng);
+    ode_pose fr, core, out;
+    const ode_pose eng = g->acc.after;
     ode_priv_pose_get(g->acc.clone, &fr);
     emg_status st = core_step(g, t, h, &core, err);
     if (st != EMG_OK) {
@@ -312,10 +348,26 @@ emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper
                         "the world, then finish)");
     set->applied = 0;
     if (set->accurate_count == 0) return EMG_OK;
-    emg_status st = load_clones(set, err);
+    emg_status st = check_joints(set, err);
     if (st != EMG_OK) return st;
+    load_clones(set, 0);
     if (!world_step(set->clone_world, h, stepper))
         return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_accurate_finish: ODE could not allocate its step memory");
+    /* the contacts' load; where there is one, the free step again under it */
+    int loaded = 0;
+    for (int i = 0; i < set->capacity; ++i) {
+        ode_gyro *g = &set->gyros[i];
+        if (!g->used || !g->acc.on) continue;
+        ode_pose fr;
+        ode_priv_pose_get(g->body, &g->acc.after);
+        ode_priv_pose_get(g->acc.clone, &fr);
+        loaded |= contact_load(g, &g->acc.after, &fr, h);
+    }
+    if (loaded) {
+        load_clones(set, 1);
+        if (!world_step(set->clone_world, h, stepper))
+            return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_accurate_finish: ODE could not allocate its step memory");
+    }
     for (int i = 0; i < set->capacity; ++i) {
         ode_gyro *g = &set->gyros[i];
         if (!g->used || !g->acc.on) continue;

@@ -43,6 +43,8 @@ typedef struct ode_accurate {
     dJointID clone_joint;       /* the copy's ball joint (fixed gyros), or NULL */
     dJointID joint;             /* the gyro's own ball joint in the user's world (fixed gyros), or NULL */
     ode_pose before;            /* x_n, saved by emg_ode_apply */
+    ode_pose after;             /* engine(x_n): the world's step, kept while the copy steps again */
+    emg_accurate_load load;     /* the contacts' load over the step, from engine(x_n) - engine_free(x_n) */
     int last_substeps;          /* substeps of the last corrected step */
 } ode_accurate;
 

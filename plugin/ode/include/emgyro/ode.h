@@ -259,12 +259,17 @@ typedef enum emg_ode_stepper {
 /* Put gyro `index` in accurate mode (docs/accurate-mode.md): after each
  * step its state is the core's RK4 over that step (emgyro/accurate.h, with
  * `settings`, NULL for emg_accurate_settings_default(), copied) plus what
- * the world's contacts did to it (defect correction against a copy of the
- * gyro stepped alone by the same stepper in the set's private world); the
- * other bodies still feel it through the engine's own contact solve.
+ * the world's contacts did to it, by defect correction against a copy of
+ * the gyro stepped alone by the same stepper in the set's private world:
+ * the contacts' load (force and torque, from the difference of the world's
+ * step and the copy's) is held constant over the step in both the core's
+ * integration and a second step of the copy, and the body ends at
+ * core_loaded(x_n) + (engine(x_n) - copy_loaded(x_n)). The other bodies
+ * still feel the gyro through the engine's own contact solve.
  * Enabling again replaces the settings. Cost per step and gyro: one lone
- * step of ODE plus n RK4 steps, n = emg_accurate_substeps (about 0.08 rad
- * of motion per substep by default: 7 at 60 Hz on a 20 rad/s top).
+ * step of ODE (two in a step with contacts) plus n RK4 steps, n =
+ * emg_accurate_substeps (about 0.08 rad of motion per substep by default:
+ * 7 at 60 Hz on a 20 rad/s top).
  * Handles a fixed gyro whose body has exactly one ball joint to the static
  * world, anchored at the fixed point, and contacts (core: emg_accurate_advance
  * about O), and a free gyro with contacts only (core: the free rigid body,
