@@ -728,6 +728,36 @@ static void test_run_json_summary(void **state)
     proc_free(&r);
 }
 
+/* `run --plot`: a PNG (no CSV unless asked); without gnuplot on PATH it
+ * says the plot was not drawn and exits 1, its --json summary still
+ * written. */
+static void test_run_plot(void **state)
+{
+    (void)state;
+    char path[1024], png[4096], json[4096];
+    scene_path(path, sizeof path, "many-gyros");
+    scratch_file(png, sizeof png, "run.png");
+    scratch_file(json, sizeof json, "run.json");
+    proc_result r;
+    run_ok(&r, (const char *[]){"run", path, "--t-end", "0.5", "--plot", png, NULL});
+    assert_string_equal(r.out, "");
+    proc_free(&r);
+    char *bytes = proc_slurp(png);
+    assert_memory_equal(bytes, "\x89PNG", 4);
+    free(bytes);
+    remove(png);
+    assert_int_equal(proc_run(&r, g_scratch, NULL, "/nonexistent-emgyro-path",
+                              (const char *[]){"run", path, "--t-end", "0.5", "--plot", png, "--json", json, NULL}),
+                     0);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err, "no plot drawn: gnuplot is not installed"));
+    assert_false(file_exists(png));
+    assert_true(file_exists(json));
+    proc_free(&r);
+    remove(json);
+    assert_int_equal(dir_count_matching(g_scratch, ".tmp-"), 0);
+}
+
 /* An interrupted run (SIGINT while writing --csv) leaves no file at all:
  * neither the final name nor the temporary one. */
 static void test_interrupt_leaves_no_file(void **state)
@@ -799,7 +829,7 @@ int main(void)
         cmocka_unit_test(test_converge_json),        cmocka_unit_test(test_compare_plot),
         cmocka_unit_test(test_error_paths),          cmocka_unit_test(test_interrupt_leaves_no_file),
         cmocka_unit_test(test_default_command),      cmocka_unit_test(test_oracle_conservation_notes),
-        cmocka_unit_test(test_run_json_summary),
+        cmocka_unit_test(test_run_json_summary),     cmocka_unit_test(test_run_plot),
     };
     /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */
     if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));

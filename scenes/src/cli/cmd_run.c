@@ -7,12 +7,13 @@
 #include <cjson/cJSON.h>
 
 #include "cli.h"
+#include "plot_env.h"
 
 static void run_help(FILE *f)
 {
     fprintf(f,
             "usage: emgyro run SCENE [--engine E] [--dt H] [--t-end T] [--every N] [--csv FILE]\n"
-            "                  [--json FILE] [--quiet]\n"
+            "                  [--json FILE] [--plot FILE.png] [--quiet]\n"
             "\n"
             "Integrate SCENE (a JSON scene file) with engine E (default rk4) at step H s\n"
             "(default: the scene's dt) to time T s (default: the scene's t_end; the run takes\n"
@@ -32,7 +33,12 @@ static void run_help(FILE *f)
             "--json FILE (\"-\": standard output) writes a summary: the engine, dt, steps,\n"
             "wall time [s], and per gyro the final state (q, w_body, unwrapped Euler\n"
             "angles), its invariants and the largest drift |I(t) - I(0)| of each over\n"
-            "the rows. With --json and no --csv, no CSV is written.\n"
+            "the rows.\n"
+            "--plot FILE.png draws |w|, theta (and theta over its first 3 nutation periods)\n"
+            "and psi of the first 4 gyros against t with gnuplot, from the min/max of the\n"
+            "rows in each pixel column. When the plot cannot be drawn (no gnuplot) the\n"
+            "command says so and exits 1; its other outputs are still written.\n"
+            "With --json or --plot and no --csv, no CSV is written.\n"
             "An output that is the scene file or the other output is refused (exit 2).\n"
             "\n"
             "engines:\n");
@@ -54,6 +60,9 @@ typedef struct run_ctx {
     double t_last;           /* s */
     long every;              /* steps between rows */
     long steps;              /* the last step (always a row) */
+    plot_env *env, *zoom;    /* --plot: the envelopes of |w|, theta, psi per gyro (NULL: no plot) */
+    double *vals;            /* [4 * gyro_count]: one row of the envelopes */
+    double lo[3], hi[3], zlo, zhi, t_zoom; /* the panels' data ranges */
 } run_ctx;
 
 /* Called at every step: psi and phi are unwrapped step by step (so they
@@ -75,6 +84,21 @@ static int on_row(void *ctx_, long step, double t, const emg_state *states, int 
         sm->drift.p_psi = fmax(sm->drift.p_psi, fabs(inv.p_psi - sm->inv0.p_psi));
         ctx->last[g] = states[g];
         ctx->t_last = t;
+        if (ctx->env) {
+            double *v = &ctx->vals[4 * g];
+            v[0] = emg_vec3_norm(states[g].w_body);
+            v[1] = e[1];
+            v[2] = e[0];
+            v[3] = NAN;
+            for (int q = 0; q < 3; ++q) {
+                ctx->lo[q] = fmin(ctx->lo[q], v[q]);
+                ctx->hi[q] = fmax(ctx->hi[q], v[q]);
+            }
+            if (t <= ctx->t_zoom) {
+                ctx->zlo = fmin(ctx->zlo, v[1]);
+                ctx->zhi = fmax(ctx->zhi, v[1]);
+            }
+        }
         const double *w = states[g].w_body;
         if (ctx->out && fprintf(ctx->out->f, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t, g,
                                 w[0], w[1], w[2], e[0], e[1], e[2], inv.energy, inv.axial_momentum, inv.p_psi) < 0) {
@@ -82,6 +106,10 @@ static int on_row(void *ctx_, long step, double t, const emg_state *states, int 
             emg_fail(err, EMG_ERR_IO, "csv", "cannot write %s at t = %.17g s", cli_out_name(ctx->out), t);
             return 1;
         }
+    }
+    if (ctx->env) {
+        plot_env_add(ctx->env, t, ctx->vals);
+        plot_env_add(ctx->zoom, t, ctx->vals);
     }
     return 0;
 }
@@ -140,7 +168,7 @@ static cJSON *run_summary(const run_ctx *ctx, const emg_engine *engine, double d
 
 int cli_cmd_run(int argc, char **argv)
 {
-    const char *scene_path = NULL, *engine_name = "rk4", *csv_path = NULL, *json_path = NULL;
+    const char *scene_path = NULL, *engine_name = "rk4", *csv_path = NULL, *json_path = NULL, *plot_path = NULL;
     const char *dt_text = NULL, *t_end_text = NULL, *every_text = NULL;
     for (int i = 1; i < argc;) {
         const char *v;
@@ -167,6 +195,9 @@ int cli_cmd_run(int argc, char **argv)
         } else if ((r = cli_take_value(argc, argv, &i, "--json", &v))) {
             if (r < 0) return CLI_EXIT_USAGE;
             json_path = v;
+        } else if ((r = cli_take_value(argc, argv, &i, "--plot", &v))) {
+            if (r < 0) return CLI_EXIT_USAGE;
+            plot_path = v;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             fprintf(stderr, "emgyro run: unknown option \"%s\" (see emgyro run --help)\n", argv[i]);
             return CLI_EXIT_USAGE;
@@ -210,8 +241,8 @@ int cli_cmd_run(int argc, char **argv)
     }
     long steps = cli_steps_for(t_end, dt);
 
-    /* with --json only, no CSV; both on standard output would mix */
-    int want_csv = csv_path || !json_path;
+    /* with --json or --plot only, no CSV; both on standard output would mix */
+    int want_csv = csv_path || (!json_path && !plot_path);
     int csv_stdout = want_csv && (!csv_path || strcmp(csv_path, "-") == 0);
     if (json_path && csv_stdout && strcmp(json_path, "-") == 0) {
         fprintf(stderr, "emgyro run: the CSV and the --json summary cannot both go to standard output (give "
@@ -219,8 +250,8 @@ int cli_cmd_run(int argc, char **argv)
         emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }
-    const char *inputs[] = {scene_path}, *outputs[] = {want_csv ? csv_path : NULL, json_path};
-    if (cli_out_check_distinct("run", inputs, 1, outputs, 2) != 0) {
+    const char *inputs[] = {scene_path}, *outputs[] = {want_csv ? csv_path : NULL, json_path, plot_path};
+    if (cli_out_check_distinct("run", inputs, 1, outputs, 3) != 0) {
         emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }
@@ -228,15 +259,39 @@ int cli_cmd_run(int argc, char **argv)
     cli_out out, json_out;
     memset(&out, 0, sizeof out);
     memset(&json_out, 0, sizeof json_out);
-    if ((want_csv && cli_out_open(&out, csv_path) != 0) || (json_path && cli_out_open(&json_out, json_path) != 0)) {
+    cli_out png_probe;
+    memset(&png_probe, 0, sizeof png_probe);
+    if ((want_csv && cli_out_open(&out, csv_path) != 0) || (json_path && cli_out_open(&json_out, json_path) != 0) ||
+        (plot_path && cli_out_open_named(&png_probe, plot_path) != 0)) {
         cli_out_abort(&out);
+        cli_out_abort(&json_out);
         emg_scene_free(&scene);
         return CLI_EXIT_FAILURE;
     }
+    cli_out_abort(&png_probe); /* the PNG is written at the end, by gnuplot */
     int G = scene.gyro_count;
     run_ctx ctx = {want_csv ? &out : NULL, &scene, malloc(3 * sizeof(double) * (size_t)G),
-                   calloc((size_t)G, sizeof(gyro_summary)), malloc((size_t)G * sizeof(emg_state)), 0.0, every, steps};
+                   calloc((size_t)G, sizeof(gyro_summary)), malloc((size_t)G * sizeof(emg_state)), 0.0, every, steps,
+                   NULL, NULL, NULL, {INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY},
+                   INFINITY, -INFINITY, 0.0};
+    plot_env env, zoom;
+    memset(&env, 0, sizeof env);
+    memset(&zoom, 0, sizeof zoom);
+    char zoom_why[96] = "";
     int rc = CLI_EXIT_OK;
+    if (plot_path) {
+        double t_run = (double)steps * dt;
+        plot_zoom_window(&scene.gyros[0].model, &scene.gyros[0].state0, t_run, &ctx.t_zoom, zoom_why, sizeof zoom_why);
+        ctx.vals = malloc(4 * sizeof(double) * (size_t)G);
+        if (!ctx.vals || plot_env_init(&env, 800, 4 * G, 0.0, t_run) != 0 ||
+            plot_env_init(&zoom, 800, 4 * G, 0.0, ctx.t_zoom) != 0) {
+            fprintf(stderr, "emgyro run: out of memory for the plot\n");
+            rc = CLI_EXIT_FAILURE;
+            goto done;
+        }
+        ctx.env = &env;
+        ctx.zoom = &zoom;
+    }
     if (!ctx.prev_euler || !ctx.summary || !ctx.last) {
         fprintf(stderr, "emgyro run: out of memory for %d gyros\n", G);
         rc = CLI_EXIT_FAILURE;
@@ -281,6 +336,15 @@ int cli_cmd_run(int argc, char **argv)
             cJSON_Delete(root);
             if (rc == CLI_EXIT_OK && cli_out_commit(&json_out) != 0) rc = CLI_EXIT_FAILURE;
         }
+        if (rc == CLI_EXIT_OK && plot_path) {
+            const char *names[1] = {engine->name};
+            plot_desc d = {NULL, NULL, NULL, scene.name, "", dt, (double)steps * dt, ctx.t_zoom, zoom_why, G,
+                           G < 4 ? G : 4, 1, names, 0.0, 0.0, {0}, {0}, ctx.zlo, ctx.zhi, 1};
+            memcpy(d.lo, ctx.lo, sizeof d.lo);
+            memcpy(d.hi, ctx.hi, sizeof d.hi);
+            /* a plot asked for and not drawn is a failure (exit 1); the other outputs stay */
+            if (plot_render(plot_path, &d, &env, &zoom) != 0) rc = CLI_EXIT_FAILURE;
+        }
     }
 done:
     cli_out_abort(&out);
@@ -288,6 +352,9 @@ done:
     free(ctx.prev_euler);
     free(ctx.summary);
     free(ctx.last);
+    free(ctx.vals);
+    plot_env_free(&env);
+    plot_env_free(&zoom);
     emg_scene_free(&scene);
     return rc;
 }

@@ -1,0 +1,335 @@
+/* The plot's reduced data, its gnuplot script and the drawing (see
+ * plot_env.h). */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <spawn.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "emgyro/oracle.h"
+#include "plot_env.h"
+#include "output.h"
+
+extern char **environ;
+
+int plot_env_init(plot_env *env, int ncols, int nvals, double t0, double t1)
+{
+    memset(env, 0, sizeof *env);
+    if (ncols < 1 || nvals < 1 || !(t1 > t0)) return -1;
+    env->ncols = ncols;
+    env->nvals = nvals;
+    env->t0 = t0;
+    env->t1 = t1;
+    size_t n = (size_t)ncols * (size_t)nvals;
+    env->lo = malloc(n * sizeof *env->lo);
+    env->hi = malloc(n * sizeof *env->hi);
+    env->count = calloc((size_t)ncols, sizeof *env->count);
+    if (!env->lo || !env->hi || !env->count) {
+        plot_env_free(env);
+        return -1;
+    }
+    for (size_t i = 0; i < n; ++i) env->lo[i] = env->hi[i] = NAN;
+    return 0;
+}
+
+void plot_env_add(plot_env *env, double t, const double *vals)
+{
+    if (!(t >= env->t0 && t <= env->t1)) return;
+    int c = (int)((t - env->t0) / (env->t1 - env->t0) * env->ncols);
+    if (c >= env->ncols) c = env->ncols - 1;
+    if (c < 0) c = 0;
+    env->count[c] += 1;
+    double *lo = &env->lo[(size_t)c * (size_t)env->nvals], *hi = &env->hi[(size_t)c * (size_t)env->nvals];
+    for (int k = 0; k < env->nvals; ++k) {
+        double v = vals[k];
+        if (isnan(v)) continue;
+        if (isnan(lo[k]) || v < lo[k]) lo[k] = v;
+        if (isnan(hi[k]) || v > hi[k]) hi[k] = v;
+    }
+}
+
+int plot_env_write(const plot_env *env, FILE *f)
+{
+    for (int c = 0; c < env->ncols; ++c) {
+        if (env->count[c] == 0) continue;
+        double t = env->t0 + (c + 0.5) * (env->t1 - env->t0) / env->ncols;
+        for (int side = 0; side < 2; ++side) {
+            const double *v = &(side ? env->hi : env->lo)[(size_t)c * (size_t)env->nvals];
+            if (fprintf(f, "%.9g", t) < 0) return -1;
+            for (int k = 0; k < env->nvals; ++k) {
+                int w = isnan(v[k]) ? fprintf(f, ",NaN") : fprintf(f, ",%.9g", v[k]);
+                if (w < 0) return -1;
+            }
+            if (fputc('\n', f) == EOF) return -1;
+        }
+    }
+    return ferror(f) ? -1 : 0;
+}
+
+void plot_env_free(plot_env *env)
+{
+    free(env->lo);
+    free(env->hi);
+    free(env->count);
+    memset(env, 0, sizeof *env);
+}
+
+void plot_error_range(const double *max_err, int n, double min_pos, double *lo, double *hi)
+{
+    double top = 0.0, best = INFINITY;
+    for (int i = 0; i < n; ++i)
+        if (max_err[i] > 0.0 && isfinite(max_err[i])) {
+            top = fmax(top, max_err[i]);
+            best = fmin(best, max_err[i]);
+        }
+    if (!(top > 0.0)) {
+        *lo = 1e-12;
+        *hi = 1.0;
+        return;
+    }
+    double floor_value = best * 1e-3;
+    if (min_pos > 0.0 && min_pos > floor_value) floor_value = min_pos;
+    *hi = pow(10.0, ceil(log10(top) - 1e-9));
+    *lo = pow(10.0, floor(log10(floor_value)));
+    if (*lo >= *hi) *lo = *hi / 10.0;
+}
+
+/* Write `s` as a gnuplot single-quoted string ('' escapes a quote). */
+static void gp_quoted(FILE *f, const char *s)
+{
+    fputc('\'', f);
+    for (; *s; ++s) {
+        if (*s == '\'') fputc('\'', f);
+        fputc(*s, f);
+    }
+    fputc('\'', f);
+}
+
+/* A fixed colour, dash pattern and point type per engine, so plots of
+ * different scenes read alike and two engines with the same curve (ode and
+ * ode-quick on a slow top) can still be told apart. */
+typedef struct engine_style {
+    const char *name, *rgb;
+    int dash, point;
+} engine_style;
+
+static engine_style style_of(const char *name, int index)
+{
+    static const engine_style k[] = {
+        {"rk4", "#1f77b4", 1, 7},      {"averaged", "#d62728", 2, 5},        {"ode", "#2ca02c", 3, 9},
+        {"ode-quick", "#ff7f0e", 4, 11}, {"bullet", "#9467bd", 5, 13},       {"mujoco-euler", "#8c564b", 6, 4},
+        {"mujoco-implicit", "#e377c2", 7, 6}, {"mujoco-rk4", "#17becf", 8, 8},
+    };
+    for (size_t i = 0; i < sizeof k / sizeof k[0]; ++i)
+        if (strcmp(k[i].name, name) == 0) return k[i];
+    engine_style other = {name, "#000000", 1 + index % 8, 1 + index % 13};
+    return other;
+}
+
+/* "set yrange [lo:hi]" padded by 5 % of the span (a flat curve: by 1e-3
+ * of its size), or autoscale when the range is unknown. */
+static void yrange(FILE *f, double lo, double hi)
+{
+    if (!isfinite(lo) || !isfinite(hi) || lo > hi) {
+        fprintf(f, "set autoscale y\n");
+        return;
+    }
+    double pad = 0.05 * (hi - lo);
+    if (!(pad > 0.0)) pad = fmax(1e-3 * fabs(hi), 1e-12);
+    fprintf(f, "set yrange [%.17g:%.17g]\n", lo - pad, hi + pad);
+}
+
+/* One panel: quantity q (0 |w|, 1 theta, 2 psi, 3 axis error) of every
+ * series from `data`. */
+static void panel(FILE *f, const plot_desc *d, const char *data, int q)
+{
+    fprintf(f, "plot ");
+    int first = 1;
+    for (int s = 0; s < d->series_count; ++s) {
+        if (q == 3 && s == 0 && !d->no_reference) continue; /* the reference has no error */
+        engine_style st = style_of(d->names[s], s);
+        for (int g = 0; g < d->gyro_shown; ++g) {
+            int col = 2 + (s * d->gyro_count + g) * 4 + q;
+            if (!first) fprintf(f, ", \\\n     ");
+            first = 0;
+            gp_quoted(f, data);
+            char title[160];
+            const char *label = s == 0 && !d->no_reference ? "reference" : d->names[s];
+            if (d->gyro_count > 1) snprintf(title, sizeof title, "%s gyro %d", label, g);
+            else snprintf(title, sizeof title, "%s", label);
+            if (s == 0 && !d->no_reference) {
+                fprintf(f, " using 1:%d with lines lw 5 lc rgb '#c8c8c8' title ", col);
+            } else {
+                /* a point every 40 rows: each engine its own shape, visible where curves coincide */
+                const char *y = q == 3 ? "($%d > 0 ? $%d : 1/0)" : "%d";
+                char ycol[64];
+                snprintf(ycol, sizeof ycol, y, col, col);
+                fprintf(f,
+                        " using 1:%s with linespoints lw 1.5 lc rgb '%s' dt %d pt %d ps 0.9 pi 40 title ", ycol,
+                        st.rgb, st.dash, st.point + g);
+            }
+            gp_quoted(f, title);
+        }
+    }
+    if (first) fprintf(f, "NaN notitle");
+    fprintf(f, "\n");
+}
+
+int plot_script_write(FILE *f, const plot_desc *d)
+{
+    fprintf(f, "set terminal pngcairo size 1200,1900 enhanced font 'Sans,11'\nset output ");
+    gp_quoted(f, d->png_path);
+    fprintf(f, "\nset datafile separator ','\nset datafile missing 'NaN'\nset key outside right top\nset grid\n");
+    /* the same plot width in every panel whatever the key's width, and room
+     * for tick labels of up to 8 characters (%.6g) beside the y label */
+    fprintf(f, "set lmargin at screen 0.12\nset rmargin at screen %s\n", d->gyro_count > 1 ? "0.62" : "0.80");
+    fprintf(f, "set format y '%%.6g'\nset format x '%%g'\n");
+    char title[768];
+    if (d->no_reference)
+        snprintf(title, sizeof title, "%s: %s at dt = %.3g s, t = 0 to %g s%s; min/max of every sample per pixel column",
+                 d->scene_name, d->names[0], d->dt, d->t_end,
+                 d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
+    else
+        snprintf(title, sizeof title,
+             "%s: engines at dt = %.3g s against the reference (%s), t = 0 to %g s%s; min/max of every sample "
+             "per pixel column",
+             d->scene_name, d->dt, d->ref_text, d->t_end, d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
+    fprintf(f, "set multiplot layout %d,1 title ", d->no_reference ? 4 : 5);
+    gp_quoted(f, title);
+    fprintf(f, " noenhanced\n");
+    fprintf(f, "set xrange [0:%.17g]\nset ylabel '|w| [rad/s]'\n", d->t_end);
+    yrange(f, d->lo[0], d->hi[0]);
+    panel(f, d, d->env_path, 0);
+    fprintf(f, "set ylabel 'theta [rad]'\n");
+    yrange(f, d->lo[1], d->hi[1]);
+    panel(f, d, d->env_path, 1);
+    fprintf(f, "set xrange [0:%.17g]\nset ylabel 'theta [rad]'\nset title ", d->t_zoom);
+    char zt[200];
+    snprintf(zt, sizeof zt, "theta, zoomed: t = 0 to %.3g s (%s)", d->t_zoom, d->zoom_why);
+    gp_quoted(f, zt);
+    fprintf(f, "\n");
+    yrange(f, d->zoom_lo, d->zoom_hi);
+    panel(f, d, d->zoom_path, 1);
+    fprintf(f, "unset title\nset xrange [0:%.17g]\nset ylabel 'psi [rad]'\n", d->t_end);
+    yrange(f, d->lo[2], d->hi[2]);
+    if (d->no_reference) fprintf(f, "set xlabel 't [s]'\n");
+    panel(f, d, d->env_path, 2);
+    if (d->no_reference) {
+        fprintf(f, "unset multiplot\nset output\n");
+        return ferror(f) ? -1 : 0;
+    }
+    fprintf(f, "set ylabel 'axis error [rad]'\nset logscale y\nset format y '10^{%%L}'\nset yrange [%.3g:%.3g]\n"
+               "set xlabel 't [s]'\n",
+            d->err_lo, d->err_hi);
+    panel(f, d, d->env_path, 3);
+    fprintf(f, "unset multiplot\nset output\n");
+    return ferror(f) ? -1 : 0;
+}
+
+/* Is `name` an executable on PATH? */
+static int on_path(const char *name)
+{
+    const char *path = getenv("PATH");
+    if (!path) return 0;
+    char buf[4096];
+    while (*path) {
+        const char *colon = strchr(path, ':');
+        size_t len = colon ? (size_t)(colon - path) : strlen(path);
+        if (len > 0 && len + strlen(name) + 2 < sizeof buf) {
+            memcpy(buf, path, len);
+            buf[len] = '/';
+            strcpy(buf + len + 1, name);
+            if (access(buf, X_OK) == 0) return 1;
+        }
+        path += len;
+        if (*path == ':') ++path;
+    }
+    return 0;
+}
+
+/* Write an envelope to a temporary file beside `near` (name in path_out). */
+static int write_env_tmp(const plot_env *env, const char *near, char *path_out)
+{
+    FILE *f = cli_tmp_create(near, ".csv", path_out);
+    if (!f) return -1;
+    int bad = plot_env_write(env, f) != 0;
+    bad |= fclose(f) != 0;
+    if (bad) {
+        fprintf(stderr, "emgyro: cannot write the plot's data beside %s: %s\n", near, strerror(errno));
+        cli_tmp_remove(path_out);
+        return -1;
+    }
+    return 0;
+}
+
+int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom)
+{
+    if (!on_path("gnuplot")) {
+        fprintf(stderr, "emgyro: no plot drawn: gnuplot is not installed (not on PATH); %s was not written\n",
+                png_path);
+        return 1;
+    }
+    cli_out png;
+    if (cli_out_open_named(&png, png_path) != 0) return -1;
+    if (png.f && png.f != stdout) fclose(png.f); /* a device or FIFO: gnuplot opens it by name */
+    png.f = NULL;
+    /* the temporary files go beside the PNG's target (or here, for a device) */
+    const char *near = png.tmp_path[0] ? png.target : "./plot";
+    char env_path[4096] = "", zoom_path[4096] = "", script_path[4096] = "";
+    int rc = -1;
+    if (write_env_tmp(env, near, env_path) != 0 || write_env_tmp(zoom, near, zoom_path) != 0) goto done;
+    FILE *f = cli_tmp_create(near, ".gp", script_path);
+    if (!f) goto done;
+    d->png_path = png.tmp_path[0] ? png.tmp_path : png_path;
+    d->env_path = env_path;
+    d->zoom_path = zoom_path;
+    int bad = plot_script_write(f, d) != 0;
+    bad |= fclose(f) != 0;
+    if (bad) {
+        fprintf(stderr, "emgyro: cannot write the gnuplot script %s\n", script_path);
+        goto done;
+    }
+    char *argv[] = {"gnuplot", script_path, NULL};
+    pid_t pid;
+    int sp = posix_spawnp(&pid, "gnuplot", NULL, NULL, argv, environ);
+    int status = 0;
+    if (sp == 0) {
+        while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+        }
+    }
+    struct stat sb;
+    if (sp != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
+        (png.tmp_path[0] && (stat(png.tmp_path, &sb) != 0 || sb.st_size == 0))) {
+        fprintf(stderr, "emgyro: gnuplot failed to draw %s (%s)\n", png_path,
+                sp != 0 ? strerror(sp) : "non-zero exit status");
+        goto done;
+    }
+    rc = png.tmp_path[0] ? (cli_out_commit(&png) == 0 ? 0 : -1) : 0;
+done:
+    cli_tmp_remove(script_path);
+    cli_tmp_remove(env_path);
+    cli_tmp_remove(zoom_path);
+    cli_out_abort(&png);
+    return rc;
+}
+
+void plot_zoom_window(const struct emg_model *model, const struct emg_state *state0, double t_end, double *t_zoom,
+                      char *why, size_t size)
+{
+    emg_model undamped = *model;
+    int damped = undamped.def.I1 != 0.0 || undamped.def.I3 != 0.0 || undamped.def.tau3 != 0.0;
+    undamped.def.I1 = undamped.def.I3 = undamped.def.tau3 = 0.0;
+    emg_nutation nut;
+    if (emg_nutation_eval(&undamped, state0, &nut, NULL) == EMG_OK && nut.period > 0.0 && 3.0 * nut.period < t_end) {
+        *t_zoom = 3.0 * nut.period;
+        snprintf(why, size, "3 nutation periods of %.3g s%s", nut.period,
+                 damped ? ", the undamped initial motion's" : "");
+    } else {
+        *t_zoom = t_end / 10.0;
+        snprintf(why, size, "the first tenth of the run");
+    }
+}

@@ -1,0 +1,92 @@
+/* plot_env.h: what the plot draws from (internal to the command). The
+ * picture is drawn from data reduced to a min/max envelope per pixel column
+ * (so a nutation band too fine to resolve still shows as a band, and
+ * gnuplot gets a few thousand points instead of millions); the errors and
+ * the full-resolution CSV come from every sample. And the gnuplot script:
+ * |w|, theta, a zoom of theta over the first nutation periods, psi, and the
+ * axis error on a log scale with its range set from the data. */
+#ifndef EMGYRO_CLI_PLOT_ENV_H
+#define EMGYRO_CLI_PLOT_ENV_H
+
+#include <stdio.h>
+
+/* Min/max envelope of `nvals` quantities over `ncols` equal columns of the
+ * time range [t0, t1]. */
+typedef struct plot_env {
+    int ncols, nvals;
+    double t0, t1;   /* s */
+    double *lo, *hi; /* [ncols * nvals]: smallest / largest value seen (NaN: none yet) */
+    long *count;     /* [ncols]: samples that fell in the column */
+} plot_env;
+
+/* Allocate an empty envelope (t1 > t0, ncols >= 1, nvals >= 1). Returns 0,
+ * or -1 when out of memory (nothing to free). */
+int plot_env_init(plot_env *env, int ncols, int nvals, double t0, double t1);
+
+/* Add the sample `vals` [nvals] at time t: ignored outside [t0, t1]; a NaN
+ * value is skipped (an engine that stopped early). */
+void plot_env_add(plot_env *env, double t, const double *vals);
+
+/* Write the envelope as CSV rows "t,v1,...,vn" (no header): for each
+ * column holding samples, its min row then its max row at the column's
+ * centre time (a line through them draws the band); "NaN" where a value
+ * had no sample. Returns 0, or -1 on a write error (errno set). */
+int plot_env_write(const plot_env *env, FILE *f);
+
+/* Free what the envelope holds (safe on a zeroed one). */
+void plot_env_free(plot_env *env);
+
+/* What the gnuplot script draws. The data files have the wide CSV layout
+ * of the plot data (plot_write_csv): column 1 is t, then per series s and
+ * gyro g the four quantities w_norm, theta, psi, err_axis at column
+ * 2 + (s * gyro_count + g) * 4 + q. Series 0 is the reference. */
+typedef struct plot_desc {
+    const char *png_path;      /* where gnuplot writes (the temporary name) */
+    const char *env_path;      /* the envelope over [0, t_end] */
+    const char *zoom_path;     /* the envelope over [0, t_zoom] */
+    const char *scene_name;
+    const char *ref_text;      /* the reference, e.g. "RK4 h = 3.1e-05 s" */
+    double dt;                 /* s: the engines' step */
+    double t_end, t_zoom;      /* s */
+    const char *zoom_why;      /* what t_zoom is, e.g. "3 nutation periods" */
+    int gyro_count, gyro_shown;
+    int series_count;          /* reference + engines */
+    const char *const *names;  /* [series_count]: "reference", engine names */
+    double err_lo, err_hi;     /* rad: the axis-error panel's range (log scale) */
+    double lo[3], hi[3];       /* |w| [rad/s], theta, psi [rad]: each panel's data range (padded 5 %
+                                  here; not finite: gnuplot's own) */
+    double zoom_lo, zoom_hi;   /* rad: theta's range over [0, t_zoom] */
+    int no_reference;          /* 1: series 0 is an engine like the others (run --plot), no error panel */
+} plot_desc;
+
+/* Write the gnuplot script for `d` to f (d->png_path, env_path and
+ * zoom_path set). Returns 0 or -1 (write error). */
+int plot_script_write(FILE *f, const plot_desc *d);
+
+/* The axis-error range of a plot: from 3 decades below the smallest of the
+ * engines' largest errors (but not below the smallest positive error) up
+ * to the decade above the largest error; [lo, hi] = [1e-12, 1] when there
+ * is no positive error. `max_err` [n]: each engine's largest error;
+ * `min_pos`: the smallest positive error of any engine. */
+void plot_error_range(const double *max_err, int n, double min_pos, double *lo, double *hi);
+
+struct emg_model;
+struct emg_state;
+/* The zoom window of theta: 3 nutation periods of the motion from `state0`
+ * (the exact oracle's; for a damped model, its undamped initial motion's),
+ * or the first tenth of [0, t_end] when there is no oracle. Sets *t_zoom
+ * [s] and a few words saying which into why[size]. */
+void plot_zoom_window(const struct emg_model *model, const struct emg_state *state0, double t_end, double *t_zoom,
+                      char *why, size_t size);
+
+/* Draw the picture `d` describes from the envelopes `env` (over [0,
+ * t_end]) and `zoom` (over [0, t_zoom]) into png_path with gnuplot
+ * (pngcairo): the PNG through a temporary file renamed when complete (a
+ * symlink followed, a device or FIFO written in place), the data and the
+ * script in temporary files beside it, removed at the end (d's paths are
+ * filled here). Returns 0; 1 when gnuplot is not on PATH ("emgyro: no plot
+ * drawn: gnuplot is not installed ..." on stderr, nothing written); -1 on
+ * any other failure (said on stderr, no PNG left). */
+int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom);
+
+#endif
