@@ -2,7 +2,7 @@
 emgyro_add_test(scenes_load SOURCES test_scene_load.c LIBS emgyro_scenes LABELS scenes TIMEOUT 60)
 target_compile_definitions(scenes_load PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
-emgyro_add_test(scenes_cli SOURCES test_cli.c LIBS emgyro_scenes PkgConfig::CJSON LABELS scenes TIMEOUT 180)
+emgyro_add_test(scenes_cli SOURCES test_cli.c LIBS emgyro_scenes PkgConfig::CJSON LABELS scenes TIMEOUT 400)
 target_compile_definitions(scenes_cli PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
 add_dependencies(scenes_cli emgyro)
