@@ -2,3 +2,7 @@
 add_executable(emgyro_ode_tops ode_tops.c)
 target_link_libraries(emgyro_ode_tops PRIVATE emgyro_ode)
 emgyro_warnings(emgyro_ode_tops)
+# Example: the accurate mode at 60 Hz, plain and accurate side by side (built and run by tests/ode).
+add_executable(emgyro_ode_accurate ode_accurate.c)
+target_link_libraries(emgyro_ode_accurate PRIVATE emgyro_ode)
+emgyro_warnings(emgyro_ode_accurate)
