@@ -5,7 +5,10 @@
  * (2 N)). Beside it, ode.attach_detach.N<N>.body_read_ns_per_gyro: one read
  * of each body's mass and pose in the same order, the part of the cost that
  * is the memory hierarchy (N = 1e5 bodies do not fit in the caches), not
- * the algorithm. In a smoke run N = 1e3 only. */
+ * the algorithm. In a smoke run N = 1e3 only.
+ * The accurate mode's cost: ode.accurate.<stepper>.<h60Hz|h1kHz>.{plain,
+ * accurate}_ns_per_gyro and .cost_ratio, emg_ode_step on 100 pivoted gyros
+ * with and without every gyro in accurate mode (default settings). */
 #include <stdio.h>
 #include <stdlib.h>
 #include "bench.h"
@@ -77,12 +80,73 @@ static int attach_cell(bench_run *run, const emg_model *model, int n)
     return failed;
 }
 
+/* One world of n benchmark gyros stepped by emg_ode_step at h, plain or
+ * with every gyro in accurate mode: the median over reps of the ns per gyro
+ * and step (the world step, apply and, when accurate, the correction). */
+static int accurate_cell(bench_run *run, const emg_model *model, int n, int quick, double h, int accurate,
+                         double *ns_out)
+{
+    dWorldID world = dWorldCreate();
+    dWorldSetGravity(world, 0, 0, -model->def.gravity);
+    emg_ode_gyros *set = NULL;
+    emg_error err;
+    int failed = emg_ode_gyros_create(world, &set, &err) != EMG_OK;
+    for (int i = 0; i < n && !failed; ++i) {
+        emg_ode_build_def bd = emg_ode_build_def_default();
+        bd.model = model;
+        bench_state(i, &bd.state0);
+        bd.fixed_point_world[0] = (double)i;
+        dBodyID body;
+        dJointID joint;
+        emg_ode_attach_def ad = emg_ode_attach_def_default();
+        ad.model = model;
+        ad.fixed_point_world[0] = (double)i;
+        int index;
+        failed = emg_ode_build_gyro(world, &bd, &body, &joint, &err) != EMG_OK;
+        ad.body = body;
+        failed = failed || emg_ode_attach(set, &ad, &index, &err) != EMG_OK;
+        failed = failed || (accurate && emg_ode_accurate_enable(set, index, NULL, &err) != EMG_OK);
+    }
+    int reps = run->config->smoke ? 1 : run->config->reps;
+    long steps = run->config->smoke ? 2 : 200;
+    double samples[1000];
+    emg_ode_stepper stepper = quick ? EMG_ODE_STEPPER_QUICK : EMG_ODE_STEPPER_WORLD;
+    double t = 0.0;
+    for (int r = 0; r <= reps && r < 1000 && !failed; ++r) {
+        double t0 = bench_now_ns();
+        for (long k = 0; k < steps && !failed; ++k, t += h) failed = emg_ode_step(set, t, h, stepper, &err) != EMG_OK;
+        if (r > 0) samples[r - 1] = (bench_now_ns() - t0) / (double)(steps * n); /* r = 0: warm-up */
+    }
+    if (failed) fprintf(stderr, "emgyro_bench: ode accurate: %s\n", err.message);
+    else *ns_out = bench_stats_of(samples, reps).median;
+    emg_ode_gyros_destroy(set);
+    dWorldDestroy(world);
+    return failed;
+}
+
 int bench_ode_extra_run(bench_run *run, const emg_model *model)
 {
     printf("\n# ode: attach + detach per gyro (two rounds, the second on freed slots)\n");
     int failed = 0;
     int top = run->config->smoke ? 1000 : 100000;
     for (int n = 1000; n <= top && !failed; n *= 10) failed |= attach_cell(run, model, n);
+    printf("\n# ode: accurate mode, per gyro and step (100 pivoted gyros, the benchmark model)\n");
+    const int n = run->config->smoke ? 2 : 100;
+    const double hs[2] = {1.0 / 60.0, 1e-3};
+    const char *h_names[2] = {"h60Hz", "h1kHz"};
+    for (int quick = 0; quick <= 1 && !failed; ++quick)
+        for (int k = 0; k < 2 && !failed; ++k) {
+            const char *stepper = quick ? "dWorldQuickStep" : "dWorldStep";
+            double plain = 0.0, acc = 0.0;
+            failed |= accurate_cell(run, model, n, quick, hs[k], 0, &plain);
+            failed |= !failed && accurate_cell(run, model, n, quick, hs[k], 1, &acc);
+            if (failed) break;
+            bench_putf(run, plain, "ode.accurate.%s.%s.plain_ns_per_gyro", stepper, h_names[k]);
+            bench_putf(run, acc, "ode.accurate.%s.%s.accurate_ns_per_gyro", stepper, h_names[k]);
+            bench_putf(run, acc / plain, "ode.accurate.%s.%s.cost_ratio", stepper, h_names[k]);
+            printf("  %-15s %s: plain %.0f ns, accurate %.0f ns per gyro and step (x%.2f)\n", stepper, h_names[k],
+                   plain, acc, acc / plain);
+        }
     return failed;
 }
 

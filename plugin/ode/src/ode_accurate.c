@@ -8,6 +8,9 @@
 #include <string.h>
 #include "ode_internal.h"
 
+/* Relative difference of the world's and the copy's velocities below which
+ * they count as equal (no contact load). */
+#define LOAD_ROUNDOFF 1e-12
 /* How far [m] the ball joint's static anchor may be from the gyro's fixed point. */
 #define ANCHOR_TOL 1e-9
 
@@ -256,6 +259,17 @@ static int contact_load(ode_gyro *g, const ode_pose *eng, const ode_pose *fr, do
     double I[3] = {g->fixed ? g->model.def.A : g->inertia_cm[0], 0.0, g->model.def.C};
     I[1] = I[0];
     double dw[3], dwb[3], Tb[3];
+    /* a difference at round-off (the world's islands and the copy's are
+     * stepped by the same code, but not always bit for bit) is no contact */
+    double wn = emg_vec3_norm(fr->w), vn = emg_vec3_norm(fr->v), dwn = 0.0, dvn = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        dwn = fmax(dwn, fabs(eng->w[k] - fr->w[k]));
+        dvn = fmax(dvn, fabs(eng->v[k] - fr->v[k]));
+    }
+    if (dwn <= LOAD_ROUNDOFF * wn && dvn <= LOAD_ROUNDOFF * vn) {
+        memset(l, 0, sizeof *l);
+        return 0;
+    }
     for (int k = 0; k < 3; ++k) {
         l->force_world[k] = g->fixed ? 0.0 : g->model.def.mass * (eng->v[k] - fr->v[k]) / h;
         dw[k] = (eng->w[k] - fr->w[k]) / h;
