@@ -1,7 +1,7 @@
 # emgyro_bench: every benchmark of issue 7 in one program (scripts/bench.sh
 # builds it in Release and runs it; tests/benchmarks runs it once with tiny
 # sizes). Arrows: benchmarks -> scenes, plugin, core. Each part appears when
-# its target exists (emgyro_ode, emgyro_bullet); otherwise it is skipped
+# its target exists (emgyro_ode, emgyro_bullet, emgyro_mujoco); otherwise it is skipped
 # with a message.
 add_executable(emgyro_bench
   main.c
@@ -10,6 +10,7 @@ add_executable(emgyro_bench
   bench_core.c
   bench_ode.c
   bench_ode_extra.c
+  bench_mujoco.c
   bench_precision.c)
 target_link_libraries(emgyro_bench PRIVATE emgyro_scenes emgyro_core PkgConfig::CJSON)
 set_target_properties(emgyro_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -43,4 +44,8 @@ if(TARGET emgyro_bullet)
   target_sources(emgyro_bench PRIVATE bench_bullet.cpp)
   target_link_libraries(emgyro_bench PRIVATE emgyro_bullet)
   target_compile_definitions(emgyro_bench PRIVATE EMGYRO_BENCH_HAVE_BULLET=1)
+endif()
+if(TARGET emgyro_mujoco)
+  target_link_libraries(emgyro_bench PRIVATE emgyro_mujoco)
+  target_compile_definitions(emgyro_bench PRIVATE EMGYRO_BENCH_HAVE_MUJOCO=1)
 endif()

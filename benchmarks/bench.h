@@ -122,6 +122,7 @@ int bench_ode_run(bench_run *run);
 /* The ODE part's attach/detach and accurate-mode figures (bench_ode_extra.c; ODE initialized by the caller). */
 int bench_ode_extra_run(bench_run *run, const emg_model *model);
 int bench_bullet_run(bench_run *run);
+int bench_mujoco_run(bench_run *run);
 int bench_precision_run(bench_run *run);
 
 #ifdef __cplusplus

@@ -1,5 +1,6 @@
 /* Part "precision": work against precision. For every engine built in
- * (rk4, averaged, ode, ode-quick, bullet) on lagrange-top and
+ * (rk4, averaged, ode, ode-quick, bullet, mujoco-euler, mujoco-implicit,
+ * mujoco-rk4) on lagrange-top and
  * lorentz-strong, steps from coarse to fine: the wall time of the run to
  * the scene's t_end against its error with respect to an RK4 truth.
  *

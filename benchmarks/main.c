@@ -1,6 +1,6 @@
 /* emgyro_bench: every benchmark of issue 7 in one program.
  *
- *   emgyro_bench --out DIR [--smoke] [--parts core,ode,bullet,precision]
+ *   emgyro_bench --out DIR [--smoke] [--parts core,ode,bullet,mujoco,precision]
  *                [--reps N] [--max-gyros N] [--gyro-steps X] [--scenes DIR]
  *
  * Writes DIR/<part>.csv, DIR/summary.json (a flat object: every figure under its
@@ -50,7 +50,7 @@ int bench_bullet_run(bench_run *run)
 }
 #endif
 
-enum { PART_CORE = 1, PART_ODE = 2, PART_BULLET = 4, PART_PRECISION = 8, PART_ALL = 15 };
+enum { PART_CORE = 1, PART_ODE = 2, PART_BULLET = 4, PART_PRECISION = 8, PART_MUJOCO = 16, PART_ALL = 31 };
 
 static void usage(FILE *f)
 {
@@ -58,9 +58,9 @@ static void usage(FILE *f)
             "usage: emgyro_bench --out DIR [options]\n"
             "  --out DIR          folder for the CSV and JSON results (created if missing; its parent must exist)\n"
             "  --smoke            tiny sizes and one repetition: checks that every benchmark runs\n"
-            "  --parts LIST       comma-separated subset of core,ode,bullet,precision (default: all)\n"
+            "  --parts LIST       comma-separated subset of core,ode,bullet,mujoco,precision (default: all)\n"
             "  --reps N           repetitions per figure after a warm-up, 1..1000 (default 15; smoke 1)\n"
-            "  --max-gyros N      largest N of the ODE/Bullet sweeps N = 1, 10, ..., 1..100000 (default 10000; smoke 10)\n"
+            "  --max-gyros N      largest N of the sweeps N = 1, 10, ... (MuJoCo: at most 1000), 1..100000 (default 10000; smoke 10)\n"
             "  --gyros N          sweep this one N only, 1..100000 (for profiling)\n"
             "  --gyro-steps X     gyro-steps per repetition in the sweeps, 1..1e9 (default 20000; smoke 4)\n"
             "  --scenes DIR       folder with lagrange-top.json and lorentz-strong.json (default %s)\n",
@@ -94,13 +94,16 @@ static int parse_parts(const char *text, int *parts)
         else if (strcmp(tok, "ode") == 0) *parts |= PART_ODE;
         else if (strcmp(tok, "bullet") == 0) *parts |= PART_BULLET;
         else if (strcmp(tok, "precision") == 0) *parts |= PART_PRECISION;
+        else if (strcmp(tok, "mujoco") == 0) *parts |= PART_MUJOCO;
         else {
-            fprintf(stderr, "emgyro_bench: --parts: unknown part '%s' (allowed: core, ode, bullet, precision)\n", tok);
+            fprintf(stderr, "emgyro_bench: --parts: unknown part '%s' (allowed: core, ode, bullet, mujoco, "
+                            "precision)\n", tok);
             return 0;
         }
     }
     if (!*parts) {
-        fprintf(stderr, "emgyro_bench: --parts '%s' names no part (allowed: core, ode, bullet, precision)\n", text);
+        fprintf(stderr, "emgyro_bench: --parts '%s' names no part (allowed: core, ode, bullet, mujoco, "
+                        "precision)\n", text);
         return 0;
     }
     return 1;
@@ -263,9 +266,12 @@ static int write_markdown(const bench_run *run)
         {"ode", "dWorldStep", "ODE dWorldStep"},
         {"ode", "dWorldQuickStep", "ODE dWorldQuickStep"},
         {"bullet", "stepSimulation", "Bullet stepSimulation (1 substep)"},
+        {"mujoco", "euler", "MuJoCo mj_step, Euler"},
+        {"mujoco", "implicit", "MuJoCo mj_step, implicit"},
+        {"mujoco", "rk4", "MuJoCo mj_step, RK4 (4 evaluations)"},
     };
     int any = 0;
-    for (size_t e = 0; e < 3; ++e) {
+    for (size_t e = 0; e < sizeof engines / sizeof engines[0]; ++e) {
         for (int n = run->config->min_gyros; n <= run->config->max_gyros; n *= 10) {
             snprintf(k, sizeof k, "%s.%s.N%d.overhead_pct", engines[e][0], engines[e][1], n);
             double pct = get_or_nan(run, k);
@@ -442,6 +448,7 @@ int main(int argc, char **argv)
     if (parts & PART_CORE) failed |= bench_core_run(&run);
     if (parts & PART_ODE) failed |= bench_ode_run(&run);
     if (parts & PART_BULLET) failed |= bench_bullet_run(&run);
+    if (parts & PART_MUJOCO) failed |= bench_mujoco_run(&run);
     if (parts & PART_PRECISION) failed |= bench_precision_run(&run);
     put_targets(&run);
     bench_put(&run, "machine.loadavg_1min_end", read_loadavg());

@@ -7,7 +7,7 @@
 # Usage: gnuplot -e "csv='precision.csv'; png='precision.png'; engines='rk4 ode'; machine='...'" precision.gp
 if (!exists("csv")) csv = 'benchmarks/results/precision.csv'
 if (!exists("png")) png = 'benchmarks/results/precision.png'
-if (!exists("engines")) engines = 'rk4 averaged ode ode-quick bullet'
+if (!exists("engines")) engines = 'rk4 averaged ode ode-quick bullet mujoco-euler mujoco-implicit mujoco-rk4'
 if (!exists("machine")) machine = ''
 set datafile separator ','
 set terminal pngcairo size 1400,1000 enhanced font 'sans,10'

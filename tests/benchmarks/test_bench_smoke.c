@@ -23,6 +23,9 @@
 #ifndef EMGYRO_BENCH_HAVE_BULLET_EXPECTED
 #define EMGYRO_BENCH_HAVE_BULLET_EXPECTED 0
 #endif
+#ifndef EMGYRO_BENCH_HAVE_MUJOCO_EXPECTED
+#define EMGYRO_BENCH_HAVE_MUJOCO_EXPECTED 0
+#endif
 
 /* Run the benchmark with argv (NULL-terminated, argv[0] ignored); returns its exit status or -1. */
 static int run_bench(char *const argv[])
@@ -62,7 +65,7 @@ static void path_in(char *out, size_t size, const char *dir, const char *name)
 }
 
 static const char *const k_files[] = {"summary.json", "summary.md", "core.csv", "averaged.csv", "precision.csv",
-                                      "ode.csv", "memory_ode.csv", "bullet.csv", "memory_bullet.csv"};
+                                      "ode.csv", "memory_ode.csv", "bullet.csv", "memory_bullet.csv", "mujoco.csv"};
 
 static void remove_results(const char *dir)
 {
@@ -230,6 +233,17 @@ static void test_bullet_figures(void **state)
     check_engine(r, "bullet", "stepSimulation", "bullet");
 }
 
+/* MuJoCo's three integrators: every figure, and no allocation in a whole
+ * mj_step with the emgyro dispatcher on. */
+static void test_mujoco_figures(void **state)
+{
+    const smoke_results *r = *state;
+    if (!EMGYRO_BENCH_HAVE_MUJOCO_EXPECTED) skip();
+    check_engine(r, "mujoco", "euler", NULL);
+    check_engine(r, "mujoco", "implicit", NULL);
+    check_engine(r, "mujoco", "rk4", NULL);
+}
+
 /* The max axis error of `engine` in precision.csv on `scene` (first row), or -1 if absent. */
 static double precision_axis_error(const smoke_results *r, const char *scene, const char *engine, double *h_out)
 {
@@ -315,6 +329,7 @@ int main(void)
         cmocka_unit_test(test_core_figures),
         cmocka_unit_test(test_ode_figures),
         cmocka_unit_test(test_bullet_figures),
+        cmocka_unit_test(test_mujoco_figures),
         cmocka_unit_test(test_precision_rows),
         cmocka_unit_test(test_bad_command_lines),
     };
