@@ -1,8 +1,16 @@
 # Example: adding emgyro to an existing ODE program (built and run by tests/ode).
-add_executable(emgyro_ode_tops ode_tops.c)
-target_link_libraries(emgyro_ode_tops PRIVATE emgyro_ode)
-emgyro_warnings(emgyro_ode_tops)
-# Example: the accurate mode at 60 Hz, plain and accurate side by side (built and run by tests/ode).
-add_executable(emgyro_ode_accurate ode_accurate.c)
-target_link_libraries(emgyro_ode_accurate PRIVATE emgyro_ode)
-emgyro_warnings(emgyro_ode_accurate)
+if(TARGET emgyro_ode)
+  add_executable(emgyro_ode_tops ode_tops.c)
+  target_link_libraries(emgyro_ode_tops PRIVATE emgyro_ode)
+  emgyro_warnings(emgyro_ode_tops)
+  # Example: the accurate mode at 60 Hz, plain and accurate side by side (built and run by tests/ode).
+  add_executable(emgyro_ode_accurate ode_accurate.c)
+  target_link_libraries(emgyro_ode_accurate PRIVATE emgyro_ode)
+  emgyro_warnings(emgyro_ode_accurate)
+endif()
+# Example: adding emgyro to an existing MuJoCo program (built and run by tests/mujoco).
+if(TARGET emgyro_mujoco)
+  add_executable(emgyro_mujoco_tops mujoco_tops.c)
+  target_link_libraries(emgyro_mujoco_tops PRIVATE emgyro_mujoco)
+  emgyro_warnings(emgyro_mujoco_tops)
+endif()

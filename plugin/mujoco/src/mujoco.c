@@ -416,3 +416,32 @@ emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int index, 
     gyro_force(g, &st, vel, terms, qfrc);
     return EMG_OK;
 }
+
+emg_status emg_mujoco_model_def_from_body(const mjModel *m, int body_id, emg_model_def *def, emg_error *err)
+{
+    const char *fn = "emg_mujoco_model_def_from_body";
+    if (!m) return emg_fail(err, EMG_ERR_INVALID, "m", "%s: the mjModel is NULL", fn);
+    if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "%s: def is NULL", fn);
+    if (body_id < 1 || body_id >= m->nbody)
+        return emg_fail(err, EMG_ERR_INVALID, "body_id", "%s: body_id = %d is out of range [1, %d)", fn, body_id,
+                        m->nbody);
+    const mjtNum *ip = m->body_ipos + 3 * body_id, *iq = m->body_iquat + 4 * body_id;
+    const mjtNum *in = m->body_inertia + 3 * body_id;
+    double mass = m->body_mass[body_id], zg = ip[2], scale = fmax(fabs(in[0]), fabs(in[2]));
+    double lscale = fmax(fabs(zg), mass > 0.0 ? sqrt(fabs(in[2]) / mass) : 1.0);
+    if (fabs(ip[0]) > MASS_REL_TOL * lscale || fabs(ip[1]) > MASS_REL_TOL * lscale)
+        return emg_fail(err, EMG_ERR_INVALID, "body_ipos", "%s: body %d's centre of mass (%.17g, %.17g, %.17g) m is "
+                        "not on its z axis", fn, body_id, ip[0], ip[1], ip[2]);
+    if (fabs(fabs(iq[0]) - 1.0) > MASS_REL_TOL || fabs(iq[1]) > MASS_REL_TOL || fabs(iq[2]) > MASS_REL_TOL ||
+        fabs(iq[3]) > MASS_REL_TOL)
+        return emg_fail(err, EMG_ERR_INVALID, "body_iquat", "%s: body %d's inertial frame is rotated (iquat %g %g %g "
+                        "%g); the symmetry axis must be body z", fn, body_id, iq[0], iq[1], iq[2], iq[3]);
+    if (!(scale > 0.0) || fabs(in[0] - in[1]) > MASS_REL_TOL * scale)
+        return emg_fail(err, EMG_ERR_INVALID, "body_inertia", "%s: body %d's inertia (%.17g, %.17g, %.17g) kg m^2 is "
+                        "not (I, I, C)", fn, body_id, in[0], in[1], in[2]);
+    def->mass = mass;
+    def->A = 0.5 * (in[0] + in[1]) + mass * zg * zg;
+    def->C = in[2];
+    def->com_offset = zg;
+    return EMG_OK;
+}

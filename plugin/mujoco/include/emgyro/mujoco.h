@@ -214,6 +214,16 @@ emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int index, 
 emg_status emg_mujoco_build(const emg_mujoco_build_def *def, mjModel **model_out, mjData **data_out,
                             int *body_ids_out, emg_error *err);
 
+/* Fill def->A, def->C, def->mass and def->com_offset from body body_id of
+ * m, taking O at the body origin: mass = body_mass, z_G = body_ipos z,
+ * A = I_xx + m z_G^2, C = I_zz. Other fields of *def are left as they are.
+ * Refuses (EMG_ERR_INVALID) a NULL m or def, a body id out of range
+ * ("body_id"), a centre of mass off the body z axis ("body_ipos"), a
+ * rotated inertial frame ("body_iquat") or an inertia that is not
+ * (I, I, C) ("body_inertia"), relative 1e-9. The result still goes
+ * through emg_model_init. */
+emg_status emg_mujoco_model_def_from_body(const mjModel *m, int body_id, emg_model_def *def, emg_error *err);
+
 /* MuJoCo's name of an integrator ("Euler", "RK4", "implicit"), or NULL. */
 const char *emg_mujoco_integrator_name(mjtIntegrator integrator);
 
