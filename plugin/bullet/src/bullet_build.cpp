@@ -19,7 +19,7 @@ emg_bullet_build_def emg_bullet_build_def_default(void)
     def.joint_cfm = 0;
     def.collision_group = 0;
     def.collision_mask = 0;
-    def.internal_cookie = kDefCookie;
+    def.cookie = kDefCookie;
     return def;
 }
 
@@ -54,7 +54,7 @@ emg_status emg_bullet_build_gyro(btDiscreteDynamicsWorld *world, const emg_bulle
     *built_out = emg_bullet_built{};
     if (!world) return emg_fail(err, EMG_ERR_INVALID, "world", "emg_bullet_build_gyro: world is NULL");
     if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "emg_bullet_build_gyro: def is NULL");
-    emg_status st = check_cookie(def->internal_cookie, "emg_bullet_build_gyro", "emg_bullet_build_def_default", err);
+    emg_status st = check_cookie(def->cookie, "emg_bullet_build_gyro", "emg_bullet_build_def_default", err);
     if (st != EMG_OK) return st;
     if (!def->model) return emg_fail(err, EMG_ERR_INVALID, "model", "emg_bullet_build_gyro: def->model is NULL");
     if ((st = validate_model(def->model, "emg_bullet_build_gyro", err)) != EMG_OK) return st;

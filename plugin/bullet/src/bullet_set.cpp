@@ -89,7 +89,7 @@ emg_status check_cookie(int cookie, const char *caller, const char *default_fn, 
 {
     if (cookie == kDefCookie) return EMG_OK;
     return emg_fail(err, EMG_ERR_INVALID, "def",
-                    "%s: the def was not made by %s() (internal_cookie = %d); start from it, then set the "
+                    "%s: the def was not made by %s() (cookie = %d); start from it, then set the "
                     "fields you need (a zeroed def would silently pick unsafe values)",
                     caller, default_fn, cookie);
 }
@@ -188,7 +188,7 @@ emg_bullet_gyros_def emg_bullet_gyros_def_default(void)
     def.install_callbacks = 1;
     def.cap_policy = EMG_BULLET_CAP_WARN;
     def.t0 = 0;
-    def.internal_cookie = kDefCookie;
+    def.cookie = kDefCookie;
     return def;
 }
 
@@ -197,7 +197,7 @@ emg_bullet_attach_def emg_bullet_attach_def_default(void)
     emg_bullet_attach_def def{};
     def.fixed = 1;
     def.weight = EMG_BULLET_WEIGHT_WORLD_GRAVITY;
-    def.internal_cookie = kDefCookie;
+    def.cookie = kDefCookie;
     return def;
 }
 
@@ -210,7 +210,7 @@ emg_status emg_bullet_gyros_create(btDiscreteDynamicsWorld *world, const emg_bul
     emg_status st = emg_bullet_check_build(err);
     if (st != EMG_OK) return st;
     const emg_bullet_gyros_def d = def ? *def : emg_bullet_gyros_def_default();
-    st = check_cookie(d.internal_cookie, "emg_bullet_gyros_create", "emg_bullet_gyros_def_default", err);
+    st = check_cookie(d.cookie, "emg_bullet_gyros_create", "emg_bullet_gyros_def_default", err);
     if (st != EMG_OK) return st;
     if (!std::isfinite(d.t0))
         return emg_fail(err, EMG_ERR_INVALID, "t0", "emg_bullet_gyros_create: t0 = %g is not finite", d.t0);
@@ -256,7 +256,7 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
     const char *fn = "emg_bullet_attach";
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_bullet_attach: set is NULL");
     if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "emg_bullet_attach: def is NULL");
-    emg_status st = check_cookie(def->internal_cookie, fn, "emg_bullet_attach_def_default", err);
+    emg_status st = check_cookie(def->cookie, fn, "emg_bullet_attach_def_default", err);
     if (st != EMG_OK) return st;
     if (!def->model) return emg_fail(err, EMG_ERR_INVALID, "model", "emg_bullet_attach: def->model is NULL");
     if (!def->body) return emg_fail(err, EMG_ERR_INVALID, "body", "emg_bullet_attach: def->body is NULL");

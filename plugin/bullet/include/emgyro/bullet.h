@@ -22,8 +22,8 @@
  *     emg_bullet_status(gyros, &err);                           // after each step
  *     emg_bullet_gyros_destroy(gyros);                          // before the world and bodies go
  *
- * Every def struct is made by its _default() function (which sets
- * internal_cookie); a def made otherwise (e.g. zeroed) is refused with field
+ * Every def struct is made by its _default() function (which sets its
+ * cookie); a def made otherwise (e.g. zeroed) is refused with field
  * "def", so no zero silently means "no callbacks", "free body" or "ERP 0".
  *
  * Fixed gyros and free bodies: with def.fixed = 1 (the default) the gyro
@@ -133,7 +133,7 @@ typedef struct emg_bullet_gyros_def {
                                          emg_bullet_pre_tick and emg_bullet_post_tick itself */
     emg_bullet_cap_policy cap_policy; /* default EMG_BULLET_CAP_WARN */
     double t0;                        /* s: the time of the first substep (passed to perturbations), finite */
-    int internal_cookie;              /* set by emg_bullet_gyros_def_default(); do not touch */
+    int cookie;                       /* set by emg_bullet_gyros_def_default(); do not touch */
 } emg_bullet_gyros_def;
 
 /* What to attach: made by emg_bullet_attach_def_default() only. */
@@ -148,7 +148,7 @@ typedef struct emg_bullet_attach_def {
                                       holds it); 0: a free body */
     double fixed_point_world[3];   /* m, world: the fixed point O when fixed = 1 (ignored otherwise) */
     emg_bullet_weight weight;      /* how the weight acts (default EMG_BULLET_WEIGHT_WORLD_GRAVITY) */
-    int internal_cookie;           /* set by emg_bullet_attach_def_default(); do not touch */
+    int cookie;                    /* set by emg_bullet_attach_def_default(); do not touch */
 } emg_bullet_attach_def;
 
 /* Parameters for emg_bullet_build_gyro: made by emg_bullet_build_def_default() only. */
@@ -161,7 +161,7 @@ typedef struct emg_bullet_build_def {
     double joint_cfm;              /* the point constraint's own CFM (BT_CONSTRAINT_CFM), >= 0 (default 0) */
     int collision_group;           /* addRigidBody group (default 0) */
     int collision_mask;            /* addRigidBody mask (default 0: the gyro collides with nothing) */
-    int internal_cookie;           /* set by emg_bullet_build_def_default(); do not touch */
+    int cookie;                    /* set by emg_bullet_build_def_default(); do not touch */
 } emg_bullet_build_def;
 
 /* The Bullet objects emg_bullet_build_gyro creates; the caller owns them
