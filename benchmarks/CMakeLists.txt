@@ -1,4 +1,4 @@
-# emgyro_bench: every benchmark of issue 7 in one program (scripts/bench.sh
+# emgyro_bench: every benchmark in one program (scripts/bench.sh
 # builds it in Release and runs it; tests/benchmarks runs it once with tiny
 # sizes). Arrows: benchmarks -> scenes, plugin, core. Each part appears when
 # its target exists (emgyro_ode, emgyro_bullet, emgyro_mujoco); otherwise it is skipped

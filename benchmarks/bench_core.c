@@ -21,7 +21,7 @@ static void torque_none(const emg_model *model, const emg_state *state, double t
 }
 
 /* A benchmark-only reference for emg_torque_total (no user perturbation):
- * one rotation matrix from q, then the closed forms of PHYSICS.md section 2
+ * one rotation matrix from q, then the closed forms of docs/physics.md section 2
  * in body axes, gamma = R^T Z, c = R^T dir, b = R^T B:
  *   weight     k (g2, -g1, 0)
  *   Newtonian  N (C - A) c3 (c2, -c1, 0)          (= N c x (I c), I = diag(A, A, C))

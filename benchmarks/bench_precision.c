@@ -4,7 +4,7 @@
  * lorentz-strong, steps from coarse to fine: the wall time of the run to
  * the scene's t_end against its error with respect to an RK4 truth.
  *
- * The error is measured as PHYSICS.md section 6 says: the maximum over the
+ * The error is measured as docs/physics.md section 8 says: the maximum over the
  * run (samples every SAMPLE_DT) of the angle between the engine's and the
  * truth's world-frame symmetry axes, and of |w_body - w_body,truth|. The
  * axis error at t_end alone is written too. The truth is RK4 with
@@ -192,7 +192,7 @@ int bench_precision_run(bench_run *run)
     bench_put(run, "precision.sample_dt_s", SAMPLE_DT);
     bench_put_str(run, "precision.error_measure",
                   "max over the run (samples every sample_dt_s) of the world-frame symmetry axis angle error and of "
-                  "|w_body error| against RK4 with truth_h_s (PHYSICS.md section 6); end_axis_error_rad is the axis "
+                  "|w_body error| against RK4 with truth_h_s (docs/physics.md section 8); end_axis_error_rad is the axis "
                   "error at t_end");
     int failed = 0;
     failed |= precision_scene(run, csv, "lagrange-top");

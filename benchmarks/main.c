@@ -1,4 +1,4 @@
-/* emgyro_bench: every benchmark of issue 7 in one program.
+/* emgyro_bench: every benchmark in one program.
  *
  *   emgyro_bench --out DIR [--smoke] [--parts core,ode,bullet,mujoco,precision]
  *                [--reps N] [--max-gyros N] [--gyro-steps X] [--scenes DIR]

@@ -2,7 +2,7 @@
 # emgyro_bench): for each scene, the error against the RK4 truth versus the
 # wall time of the run, one line per engine (steps from coarse to fine).
 # Left: max over the run of the world-frame symmetry axis angle error;
-# right: max over the run of |w_body error| (PHYSICS.md section 6). The first
+# right: max over the run of |w_body error| (docs/physics.md section 8). The first
 # and last point of each line (its coarsest and finest step) carry their h.
 # Usage: gnuplot -e "csv='precision.csv'; png='precision.png'; engines='rk4 ode'; machine='...'" precision.gp
 if (!exists("csv")) csv = 'benchmarks/results/precision.csv'

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Build the benchmarks in Release and run them all (issue 7): writes
+# Build the benchmarks in Release and run them all: writes
 # benchmarks/results/*.csv, summary.json (every figure under its dotted
 # path), summary.md (the README table) and precision.png (work against
 # precision, gnuplot pngcairo) and profile.txt (instruction counts per call

@@ -1,4 +1,4 @@
-/* The first-order averaged predictor in closed form (PHYSICS.md section 5,
+/* The first-order averaged predictor in closed form (docs/physics.md section 6,
  * paper 2.9-2.26, 3.3-3.7). See emgyro/averaged.h for the formulas.
  *
  * Stable closed forms (no division by I3, tau3, Q or N):

@@ -1,5 +1,5 @@
-/* The averaged predictor against RK4 (fine step) as truth, PHYSICS.md
- * section 5: for each case run at eps and eps/2 over [0, T/eps] and check
+/* The averaged predictor against RK4 (fine step) as truth, docs/physics.md
+ * section 6: for each case run at eps and eps/2 over [0, T/eps] and check
  * the observed orders from error ratios: psi and theta first order (ratio
  * in [1.6, 2.6]), |w| relative at least second order (ratio >= 3), the
  * transverse components w_x, w_y second order relative to wz (ratio in

@@ -164,7 +164,7 @@ static void test_core_figures(void **state)
         assert_true(num(r, k) > 0.0);
     }
     /* the benchmark's closed-form reference torque equals emg_torque_total
-     * (two independent derivations of PHYSICS.md section 2) */
+     * (two independent derivations of docs/physics.md section 2) */
     EMG_ASSERT_IN(num(r, "core.torque.lean_reference_max_rel_diff"), 0.0, 1e-12);
     check_stats(r, "core.torque.lean_reference.ns");
     check_stats(r, "core.rk4_step.ns");
@@ -214,7 +214,7 @@ static void test_ode_figures(void **state)
     check_engine(r, "ode", "dWorldQuickStep", NULL);
     /* the benchmark's hand-written reference apply (world frame, ODE's own
      * rotation matrix) adds the same forces and torques as emg_ode_apply:
-     * two independent derivations of PHYSICS.md section 2 and 6 */
+     * two independent derivations of docs/physics.md sections 2 and 7 */
     static const char *const cells[] = {"ode.dWorldStep.N1", "ode.dWorldStep.N10", "ode.dWorldQuickStep.N10"};
     for (size_t i = 0; i < sizeof cells / sizeof cells[0]; ++i) {
         char k[160];

@@ -1,6 +1,6 @@
 // Cross-validation of the "bullet" engine against the core's RK4 (fine-step
 // truth, h/16) on the scenes the ODE engine is checked on. Errors measured as
-// PHYSICS.md section 6 says: the maximum over the run of the world-frame
+// docs/physics.md section 8 says: the maximum over the run of the world-frame
 // symmetry-axis error |z - z_true| and of the body angular velocity error
 // |w - w_true|. Bullet's integrator (semi-implicit Euler with the implicit
 // gyroscopic term, point constraint at O) is first order: the error ratio for

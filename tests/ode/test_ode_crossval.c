@@ -2,7 +2,7 @@
  * (dWorldQuickStep) against the core's RK4 with a fine step (the truth), on
  * the shipped scenes lagrange-top, newtonian, lorentz-strong and damped.
  *
- * Error measure (PHYSICS.md section 6): the maximum over the run of the
+ * Error measure (docs/physics.md section 8): the maximum over the run of the
  * world-frame symmetry axis error |R e_z - R_true e_z| and, separately, of
  * the body angular velocity error |w_body - w_true| / |w_true(0)|.
  * ODE is first order: halving h must halve both (ratio in [1.7, 2.3]),

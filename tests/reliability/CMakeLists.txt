@@ -1,4 +1,4 @@
-# Reliability (issue 8): the bad-input table against the loader and the
+# Reliability: the bad-input table against the loader and the
 # emgyro command, fuzz targets (libFuzzer, clang) with their smoke tests, and
 # replays of the committed fuzz regression inputs.
 emgyro_add_test(rel_test_scene_bad SOURCES test_scene_bad.c LIBS emgyro_scenes LABELS reliability TIMEOUT 120)
@@ -45,6 +45,9 @@ if(TARGET emgyro)
   emgyro_add_test(rel_test_replay_cli SOURCES test_fuzz_replay.c fuzz/fuzz_cli.c ${rel_cli_sources}
                   LIBS emgyro_scenes emgyro_core PkgConfig::CJSON LABELS reliability TIMEOUT 300)
   set_source_files_properties(${rel_cli_sources} PROPERTIES COMPILE_DEFINITIONS main=emgyro_cli_main)
+  # the renamed main has no prototype (fuzz_cli.c declares it)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/scenes/src/cli/main.c PROPERTIES
+                              COMPILE_OPTIONS -Wno-missing-prototypes)
   target_include_directories(rel_test_replay_cli PRIVATE ${PROJECT_SOURCE_DIR}/scenes/src/cli)
   file(GLOB rel_cli_seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_cli/*)
   list(LENGTH rel_cli_seeds rel_cli_seed_count)

@@ -239,8 +239,8 @@ static void test_run_paper_spin(void **state)
         double wn = sqrt(c.v[3][2] * c.v[3][2] + c.v[3][3] * c.v[3][3] + c.v[3][4] * c.v[3][4]);
         EMG_ASSERT_NEAR(wn, w_end[i], 0.05);
         /* phi is unwrapped step by step even with rows 100 s apart: it is
-         * the slow phase int wz dt - cos(theta0) (psi - psi0) (PHYSICS.md
-         * section 5, O(eps) accurate) to well within pi, i.e. no lost turn */
+         * the slow phase int wz dt - cos(theta0) (psi - psi0) (docs/physics.md
+         * section 6, O(eps) accurate) to well within pi, i.e. no lost turn */
         double C = d->C, I3 = d->I3, wz0 = scene.gyros[0].state0.w_body[2];
         double int_wz = ws * t + (wz0 - ws) * C / I3 * (1.0 - exp(-I3 * t / C));
         double phi_slow = scene.gyros[0].euler0[2] + int_wz - cos(scene.gyros[0].euler0[1]) *

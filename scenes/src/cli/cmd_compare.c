@@ -1,5 +1,5 @@
 /* emgyro compare / converge / (no arguments): engines against a converged
- * RK4 reference, errors measured as PHYSICS.md section 6 says. */
+ * RK4 reference, errors measured as docs/physics.md section 8 says. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
@@ -822,7 +822,7 @@ static void converge_help(FILE *f)
             "t_end), sampled at the same instants (every N steps of H), and measure each\n"
             "against an RK4 reference refined from H/2^K until halving changes it by less\n"
             "than TOL (default 1e-10). Per engine and step: the maximum error in the world-\n"
-            "frame symmetry axis and in body w [rad/s] (PHYSICS.md section 6), and the\n"
+            "frame symmetry axis and in body w [rad/s] (docs/physics.md section 8), and the\n"
             "observed order log2(e(h)/e(h/2)) of each. Choose H so that the finest errors\n"
             "stay well above the reference's own error (about TOL/15), or the last orders\n"
             "measure the reference. --json prints one JSON document.\n"

@@ -12,7 +12,7 @@ static void oracle_help(FILE *f)
     fprintf(f,
             "usage: emgyro oracle SCENE [--json]\n"
             "\n"
-            "For every gyro of SCENE, from its initial state alone (PHYSICS.md section 4):\n"
+            "For every gyro of SCENE, from its initial state alone (docs/physics.md sections 4-5):\n"
             "the energy [J], the axial momentum C wz and the vertical momentum p_psi\n"
             "[kg m^2/s], and the exact nutation of the undamped motion: theta_min and\n"
             "theta_max [rad] from the roots of the quartic f(u), u = cos(theta), and the\n"

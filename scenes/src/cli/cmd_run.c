@@ -24,7 +24,7 @@ static void run_help(FILE *f)
             "\n"
             "t [s]; w [rad/s] in body axes; z-x-z Euler angles [rad] with psi and phi\n"
             "continuous (unwrapped step by step, starting from the scene's angles); energy [J],\n"
-            "axial momentum C wz and p_psi [kg m^2/s] as in PHYSICS.md section 4 (the\n"
+            "axial momentum C wz and p_psi [kg m^2/s] as in docs/physics.md section 4 (the\n"
             "core's emg_invariants_eval). Every number with %%.17g. FILE defaults to\n"
             "standard output (also \"-\"); a file is written to a temporary name and renamed\n"
             "when complete, so a failed run leaves no partial file (a symlink is followed\n"
