@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.18)
+cmake_minimum_required(VERSION 3.21)  # PROJECT_IS_TOP_LEVEL (Debian 12 has 3.25)
 project(emgyro VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Electromagnetic gyroscope torques and averaged predictor for physics engines")
 
@@ -8,15 +8,26 @@ set(CMAKE_C_EXTENSIONS OFF)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+if(PROJECT_IS_TOP_LEVEL)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+  endif()
+  # compile_commands.json for clang-tidy (scripts/tidy.sh) and editors
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 endif()
 
 option(EMGYRO_WITH_ODE "Build the ODE adapter (plugin/ode)" ON)
 option(EMGYRO_WITH_BULLET "Build the Bullet adapter (plugin/bullet) when Bullet float64 is found" ON)
 option(EMGYRO_WITH_MUJOCO "Build the MuJoCo adapter (plugin/mujoco) when MuJoCo is found" ON)
-option(EMGYRO_BUILD_TESTS "Build the test suite (cmocka, ctest)" ON)
-option(EMGYRO_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# Tests, benchmarks and examples (and cmocka) only when emgyro is the top-level
+# project: add_subdirectory(emgyro) in another project builds the libraries.
+option(EMGYRO_BUILD_TESTS "Build the test suite (cmocka, ctest)" ${PROJECT_IS_TOP_LEVEL})
+option(EMGYRO_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(EMGYRO_BUILD_EXAMPLES "Build the example programs (scenes/examples)" ${PROJECT_IS_TOP_LEVEL})
+# Shared libraries with SONAME and versioned symlinks, as Debian's -dev
+# packages ship them; OFF builds static archives (a parent project's
+# BUILD_SHARED_LIBS wins when emgyro is a subdirectory).
+option(BUILD_SHARED_LIBS "Build emgyro's libraries as shared libraries" ON)
 option(EMGYRO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EMGYRO_WERROR "Treat compiler warnings as errors" OFF)
 
@@ -24,7 +35,7 @@ include(GNUInstallDirs)
 find_package(PkgConfig REQUIRED)
 
 # Warning flags for every target of the project (not for dependencies).
-set(EMGYRO_WARNINGS -Wall -Wextra -Wpedantic)
+set(EMGYRO_WARNINGS -Wall -Wextra -Wpedantic $<$<COMPILE_LANGUAGE:C>:-Wmissing-prototypes -Wshadow>)
 if(EMGYRO_WERROR)
   list(APPEND EMGYRO_WARNINGS -Werror)
 endif()
@@ -37,6 +48,15 @@ endif()
 function(emgyro_warnings target)
   target_compile_options(${target} PRIVATE ${EMGYRO_WARNINGS})
 endfunction()
+
+# Installed programs find the installed libraries next to them.
+if(PROJECT_IS_TOP_LEVEL AND NOT DEFINED CMAKE_INSTALL_RPATH)
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()
+# emgyro_add_library(): the one library block (visibility, SONAME, install, export, .pc)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmgyroLibrary.cmake)
+# The .pc files locate the prefix from their own folder, so `cmake --install --prefix P` works.
+file(RELATIVE_PATH EMGYRO_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
 
 add_subdirectory(core)
 
@@ -75,22 +95,23 @@ endif()
 
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 add_subdirectory(scenes)
-# The command lands at <build>/bin/emgyro, the path the README and scripts use.
+# The command lands at <build>/bin/emgyro, the path the README and scripts use
+# (scenes/src/cli installs it).
 if(TARGET emgyro)
   set_target_properties(emgyro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-  install(TARGETS emgyro RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
-if(EMGYRO_BUILD_TESTS)
+if(EMGYRO_BUILD_TESTS AND PROJECT_IS_TOP_LEVEL)
   enable_testing()
   add_subdirectory(tests)
 endif()
 
-if(EMGYRO_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
+if(EMGYRO_BUILD_BENCHMARKS AND PROJECT_IS_TOP_LEVEL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
   add_subdirectory(benchmarks)
 endif()
 
-# Package config: find_package(emgyro) gives emgyro::core.
+# Package config: find_package(emgyro) gives emgyro::core, emgyro::scenes and,
+# when built, emgyro::ode and emgyro::bullet.
 include(CMakePackageConfigHelpers)
 if(TARGET emgyro_mujoco)
   set(EMGYRO_HAVE_MUJOCO_EXPORT ON)
@@ -99,6 +120,18 @@ else()
 endif()
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/emgyroConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+set(EMGYRO_CONFIG_HAVE_ODE OFF)
+set(EMGYRO_CONFIG_HAVE_BULLET OFF)
+set(EMGYRO_CONFIG_STATIC OFF)
+if(TARGET emgyro_ode)
+  set(EMGYRO_CONFIG_HAVE_ODE ON)
+endif()
+if(TARGET emgyro_bullet)
+  set(EMGYRO_CONFIG_HAVE_BULLET ON)
+endif()
+if(NOT BUILD_SHARED_LIBS)
+  set(EMGYRO_CONFIG_STATIC ON)
+endif()
 configure_package_config_file(cmake/emgyroConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
@@ -106,8 +139,4 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
 install(EXPORT emgyroTargets NAMESPACE emgyro:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
-# The .pc file locates the prefix from its own folder, so `cmake --install --prefix P` works.
-file(RELATIVE_PATH EMGYRO_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
-configure_file(cmake/emgyro.pc.in ${CMAKE_CURRENT_BINARY_DIR}/emgyro.pc @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgyro.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/emgyro)

@@ -18,6 +18,7 @@
 #include <stddef.h>
 #include <errno.h>
 #include <malloc.h>
+#include <stdlib.h> /* the prototypes of aligned_alloc and posix_memalign */
 #include "bench.h"
 
 #if defined(EMGYRO_BENCH_ALLOC_HOOK) && defined(__GLIBC__)

@@ -1,15 +1,18 @@
 # libemgyro_scenes: the scene loader, the engine interface and its engines,
 # and the `emgyro` command. Arrows: scenes -> plugin, core.
-add_library(emgyro_scenes STATIC
-  src/scene.c
-  src/scene_text.c
-  src/engines.c
-  src/engine_rk4.c
-  src/engine_averaged.c)
-target_include_directories(emgyro_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Installed as emgyro::scenes (libemgyro_scenes, emgyro-scenes.pc) with the
+# headers listed in HEADERS: a new public header of scenes/ goes there.
+emgyro_add_library(emgyro_scenes EXPORT_NAME scenes OUTPUT_NAME emgyro_scenes
+  SOURCES
+    src/scene.c
+    src/scene_text.c
+    src/engines.c
+    src/engine_rk4.c
+    src/engine_averaged.c
+  HEADERS emgyro/scene.h emgyro/engine.h
+  PC_NAME emgyro-scenes PC_DESCRIPTION "emgyro's scene loader and engine interface (RK4, averaged, ODE, Bullet, MuJoCo)"
+  PC_REQUIRES emgyro)
 target_link_libraries(emgyro_scenes PUBLIC emgyro_core PRIVATE PkgConfig::CJSON)
-target_compile_definitions(emgyro_scenes PRIVATE
-  EMGYRO_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # The built-in default scene is scenes/paper-fig3.json, embedded as bytes
 # (re-generated whenever the file changes).
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/paper-fig3.json)
@@ -34,11 +37,11 @@ if(TARGET emgyro_mujoco)
   target_link_libraries(emgyro_scenes PUBLIC emgyro_mujoco)
   target_compile_definitions(emgyro_scenes PUBLIC EMGYRO_HAVE_MUJOCO=1)
 endif()
-emgyro_warnings(emgyro_scenes)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/CMakeLists.txt)
   add_subdirectory(src/cli)
 endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt AND (TARGET emgyro_ode OR TARGET emgyro_mujoco))
+if(EMGYRO_BUILD_EXAMPLES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt
+   AND (TARGET emgyro_ode OR TARGET emgyro_mujoco))
   add_subdirectory(examples)
 endif()

@@ -2,6 +2,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "emgyro/emgyro.h"
+#include "emgyro/version.h"
 
 const char *emg_status_name(emg_status status)
 {
@@ -67,4 +68,4 @@ emg_status emg_error_prefix(emg_error *err, emg_status status, const char *field
     return status;
 }
 
-const char *emg_version(void) { return "0.1.0"; }
+const char *emg_version(void) { return EMGYRO_VERSION; }

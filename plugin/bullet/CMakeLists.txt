@@ -52,16 +52,11 @@ if(NOT EMGYRO_BULLET_PRECISION_MATCHES)
 endif()
 message(STATUS "emgyro: Bullet ${BULLET64_VERSION} double precision found, the Bullet adapter is built")
 
-add_library(emgyro_bullet STATIC src/bullet_set.cpp src/bullet_tick.cpp src/bullet_read.cpp src/bullet_build.cpp)
-add_library(emgyro::bullet ALIAS emgyro_bullet)
-set_target_properties(emgyro_bullet PROPERTIES
-  CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF
-  POSITION_INDEPENDENT_CODE ON OUTPUT_NAME emgyro_bullet EXPORT_NAME bullet)
+emgyro_add_library(emgyro_bullet EXPORT_NAME bullet OUTPUT_NAME emgyro_bullet
+  SOURCES src/bullet_set.cpp src/bullet_tick.cpp src/bullet_read.cpp src/bullet_build.cpp
+  HEADERS emgyro/bullet.h
+  PC_NAME emgyro-bullet PC_DESCRIPTION "emgyro's Bullet adapter (C++17, Bullet double precision)"
+  PC_REQUIRES emgyro bullet-float64)
+set_target_properties(emgyro_bullet PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
 target_compile_features(emgyro_bullet PUBLIC cxx_std_17)
-target_include_directories(emgyro_bullet PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(emgyro_bullet PUBLIC emgyro_core PkgConfig::BULLET64)
-emgyro_warnings(emgyro_bullet)
-install(TARGETS emgyro_bullet ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES include/emgyro/bullet.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/emgyro)

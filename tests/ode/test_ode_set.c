@@ -1,4 +1,4 @@
-/* The ODE adapter's sets (issue 12): attach and detach with slot reuse, a
+/* The ODE adapter's sets: attach and detach with slot reuse, a
  * body refused in the same or a second set, the mismatches emg_ode_validate
  * and emg_ode_apply detect (dBodySetMass after attach, a FORCE gyro's
  * gravity mode back on: its weight twice), fields naming the gyro's index,

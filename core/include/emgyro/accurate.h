@@ -23,6 +23,8 @@
 #ifndef EMGYRO_ACCURATE_H
 #define EMGYRO_ACCURATE_H
 
+#include "emgyro/export.h"
+
 #include "emgyro/free_body.h"
 #include "emgyro/model.h"
 
@@ -46,41 +48,41 @@ typedef struct emg_accurate_settings {
 
 /* Defaults: max_angle_per_substep = EMG_ACCURATE_DEFAULT_MAX_ANGLE,
  * min_substeps = 1, max_substeps = EMG_ACCURATE_DEFAULT_MAX_SUBSTEPS. */
-emg_accurate_settings emg_accurate_settings_default(void);
+EMG_API emg_accurate_settings emg_accurate_settings_default(void);
 
 /* Check `settings` (NULL is refused, field "settings"). Returns EMG_OK or
  * EMG_ERR_INVALID naming the field ("max_angle_per_substep",
  * "min_substeps", "max_substeps"), its value and the allowed range. */
-emg_status emg_accurate_settings_validate(const emg_accurate_settings *settings, emg_error *err);
+EMG_API emg_status emg_accurate_settings_validate(const emg_accurate_settings *settings, emg_error *err);
 
 /* A bound [rad/s] on the fastest angular frequency of the gyro's motion at
  * the body angular velocity w_body [rad/s, body axes]:
  * max(1, C/A) |w| (spin and nutation) + sqrt((|k| + |N (C - A)|) / A)
  * (weight and Newtonian oscillation) + |Q B l^2| / A (Lorentz) + I1/A +
  * I3/C (damping). A user perturbation is not counted. */
-double emg_accurate_rate(const emg_model *model, const double w_body[3]);
+EMG_API double emg_accurate_rate(const emg_model *model, const double w_body[3]);
 
 /* Substeps for one engine step of h [s] (> 0) from `settings` (validated)
  * at w_body [rad/s, body]: ceil(h rate / max_angle_per_substep) clamped to
  * [min_substeps, max_substeps] (max_substeps also for a non-finite rate). */
-int emg_accurate_substeps(const emg_accurate_settings *settings, const emg_model *model, const double w_body[3],
-                          double h);
+EMG_API int emg_accurate_substeps(const emg_accurate_settings *settings, const emg_model *model, const double w_body[3],
+                                  double h);
 
 /* core(x_n): advance `state` (about the fixed point O) by h [s] with
  * emg_accurate_substeps RK4 steps of h / n each; state->t ends at exactly
  * t + h. *substeps_out (may be NULL) receives n. Returns EMG_OK, or the
  * RK4 step's failure (EMG_ERR_INVALID for a bad h, EMG_ERR_NONFINITE),
  * `state` then unchanged. */
-emg_status emg_accurate_advance(const emg_model *model, const emg_accurate_settings *settings, emg_state *state,
-                                double h, int *substeps_out, emg_error *err);
+EMG_API emg_status emg_accurate_advance(const emg_model *model, const emg_accurate_settings *settings, emg_state *state,
+                                        double h, int *substeps_out, emg_error *err);
 
 /* core(x_n) for a free gyro (emgyro/free_body.h): advance `state` by h [s]
  * with n RK4 steps (emg_free_rk4_step) of h / n, n from
  * emg_accurate_substeps with the rate scaled by max(1, A / A_cm) (the
  * nutation of a free body is C wz / A_cm), state->t ending at t + h.
  * Returns as emg_accurate_advance. */
-emg_status emg_accurate_advance_free(const emg_model *model, const emg_accurate_settings *settings,
-                                     emg_free_state *state, double h, int *substeps_out, emg_error *err);
+EMG_API emg_status emg_accurate_advance_free(const emg_model *model, const emg_accurate_settings *settings,
+                                             emg_free_state *state, double h, int *substeps_out, emg_error *err);
 
 /* Loads the engine's contact solve (or any joint the core does not model)
  * put on the gyro over one step, held constant over it in the world frame:
@@ -98,29 +100,29 @@ typedef struct emg_accurate_load {
 /* emg_accurate_advance with `load` (NULL, or all zero: exactly
  * emg_accurate_advance) added to the model's torques at every RK4 stage:
  * w' gains I^-1 R^T torque_world. Same substeps and returns. */
-emg_status emg_accurate_advance_loaded(const emg_model *model, const emg_accurate_settings *settings,
-                                       emg_state *state, double h, const emg_accurate_load *load, int *substeps_out,
-                                       emg_error *err);
+EMG_API emg_status emg_accurate_advance_loaded(const emg_model *model, const emg_accurate_settings *settings,
+                                               emg_state *state, double h, const emg_accurate_load *load, int *substeps_out,
+                                               emg_error *err);
 
 /* emg_accurate_advance_free with `load` (NULL or zero: exactly
  * emg_accurate_advance_free) added at every stage: v' gains force / m,
  * w' gains I_cm^-1 R^T torque_world. Same substeps and returns. */
-emg_status emg_accurate_advance_free_loaded(const emg_model *model, const emg_accurate_settings *settings,
-                                            emg_free_state *state, double h, const emg_accurate_load *load,
-                                            int *substeps_out, emg_error *err);
+EMG_API emg_status emg_accurate_advance_free_loaded(const emg_model *model, const emg_accurate_settings *settings,
+                                                    emg_free_state *state, double h, const emg_accurate_load *load,
+                                                    int *substeps_out, emg_error *err);
 
 /* The orientation correction on the rotation group: q_out =
  * (q_core q_free^-1) q_engine, normalized (unit quaternions, body to world,
  * (w, x, y, z)). When q_engine = q_free it is q_core up to rounding; the
  * rotation from the free step to the core's is applied, in the world frame,
  * on top of what the engine did. q_out may alias no input. */
-void emg_accurate_correct_quat(const double q_engine[4], const double q_free[4], const double q_core[4],
-                               double q_out[4]);
+EMG_API void emg_accurate_correct_quat(const double q_engine[4], const double q_free[4], const double q_core[4],
+                                       double q_out[4]);
 
 /* out = engine + (core - free), component by component (a position,
  * velocity or angular velocity, all in the same frame). out may alias engine. */
-void emg_accurate_correct_vec3(const double engine[3], const double free_step[3], const double core[3],
-                               double out[3]);
+EMG_API void emg_accurate_correct_vec3(const double engine[3], const double free_step[3], const double core[3],
+                                       double out[3]);
 
 #ifdef __cplusplus
 }

@@ -1,10 +1,10 @@
 /* emgyro/averaged.h: the paper's first-order averaged predictor in closed
- * form (PHYSICS.md section 5; paper 2.9-2.26 and 3.3-3.7), and a live
+ * form (docs/physics.md section 6; paper 2.9-2.26 and 3.3-3.7), and a live
  * monitor of an engine's deviation from it.
  *
  * Built once from a model and an initial state (emg_avg_init), evaluated at
  * any time t in closed form (emg_avg_eval: no time stepping, O(1) cost).
- * Notation (PHYSICS.md): u = cos(theta0), s = sin(theta0),
+ * Notation (docs/physics.md section 6): u = cos(theta0), s = sin(theta0),
  * q = Q Bz l^2 u (Lorentz), K = k + N (C-A) u (restoring), w_perp = wx + i wy.
  *
  *  - axial spin, exact for the symmetric body (C wz' = -I3 wz + tau3):
@@ -33,13 +33,15 @@
  * and the Newtonian centre on the vertical Z axis, the built-in torques
  * (weight, Newtonian, Lorentz, linear dissipation + constant axial torque)
  * and no user perturbation. The resonant case C/A = j/i needs nothing
- * special for these torques (PHYSICS.md section 5). Accuracy (tested against
+ * special for these torques (docs/physics.md section 6). Accuracy (tested against
  * RK4, docs/averaged-accuracy.md): psi and theta to O(eps) on
  * t in [0, O(1/(eps nu))], w_x and w_y to O(eps^2) relative to wz, hence
  * |w| to O(eps^3) relative (measured), wz to rounding.
  */
 #ifndef EMGYRO_AVERAGED_H
 #define EMGYRO_AVERAGED_H
+
+#include "emgyro/export.h"
 
 #include "emgyro/model.h"
 
@@ -116,13 +118,13 @@ typedef struct emg_avg_deviation {
 } emg_avg_deviation;
 
 /* Default thresholds (see emg_avg_options). */
-emg_avg_options emg_avg_options_default(void);
+EMG_API emg_avg_options emg_avg_options_default(void);
 
 /* Build the predictor for `model` from `state0` (at time state0->t), valid
  * on [state0->t, state0->t + horizon], horizon [s] >= 0, with the default
  * options. Same returns as emg_avg_init_with. */
-emg_status emg_avg_init(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
-                        emg_error *err);
+EMG_API emg_status emg_avg_init(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
+                                emg_error *err);
 
 /* Build the predictor with the given thresholds (`opts` NULL: defaults).
  * Returns EMG_OK; EMG_ERR_INVALID for a NULL argument, a non-finite state
@@ -135,22 +137,22 @@ emg_status emg_avg_init(emg_avg *out, const emg_model *model, const emg_state *s
  * "eps" (spin too slow: eps > eps_max; the message names the largest part),
  * "I3" (I3 horizon / C > 700: the closed form's exponential overflows).
  * On failure `out` is left untouched. */
-emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
-                             const emg_avg_options *opts, emg_error *err);
+EMG_API emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
+                                     const emg_avg_options *opts, emg_error *err);
 
 /* Evaluate the prediction at time t [s] in closed form. Returns EMG_OK;
  * EMG_ERR_INVALID for non-finite t or t outside [t0, t0 + horizon] (a
  * relative slack of 1e-9 of the horizon is allowed); EMG_ERR_NONFINITE when
  * the closed form overflows there (extreme parameters); `out` is left
  * untouched on failure. */
-emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_error *err);
+EMG_API emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_error *err);
 
 /* The live monitor: evaluate the prediction at engine_state->t and fill
  * `out` with the engine's deviation from it (angles from the engine's
  * quaternion, |w| from its w_body). Returns as emg_avg_eval, and
  * EMG_ERR_INVALID for a non-finite engine state. */
-emg_status emg_avg_deviation_eval(const emg_avg *avg, const emg_state *engine_state, emg_avg_deviation *out,
-                                  emg_error *err);
+EMG_API emg_status emg_avg_deviation_eval(const emg_avg *avg, const emg_state *engine_state, emg_avg_deviation *out,
+                                          emg_error *err);
 
 #ifdef __cplusplus
 }

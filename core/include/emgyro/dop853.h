@@ -27,6 +27,8 @@
 #ifndef EMGYRO_DOP853_H
 #define EMGYRO_DOP853_H
 
+#include "emgyro/export.h"
+
 #include "emgyro/free_body.h"
 #include "emgyro/model.h"
 
@@ -87,7 +89,7 @@ typedef struct emg_dop853 {
 
 /* Defaults: rtol = atol = 1e-12, automatic first step, no h_max, adaptive,
  * max_steps = 1e8. */
-emg_dop853_options emg_dop853_options_default(void);
+EMG_API emg_dop853_options emg_dop853_options_default(void);
 
 /* Start integrating the fixed-point model from `state0` (at state0->t).
  * `opts` NULL means the defaults. Returns EMG_ERR_INVALID naming the field
@@ -95,12 +97,12 @@ emg_dop853_options emg_dop853_options_default(void);
  * opts.max_steps, state0) for a non-positive tolerance, a negative or
  * non-finite step setting, max_steps < 1, or a non-finite state; EMG_OK
  * otherwise. */
-emg_status emg_dop853_init(emg_dop853 *ig, const emg_model *model, const emg_state *state0,
-                           const emg_dop853_options *opts, emg_error *err);
+EMG_API emg_status emg_dop853_init(emg_dop853 *ig, const emg_model *model, const emg_state *state0,
+                                   const emg_dop853_options *opts, emg_error *err);
 
 /* The same for the free body (emgyro/free_body.h) from `state0`. */
-emg_status emg_dop853_init_free(emg_dop853 *ig, const emg_model *model, const emg_free_state *state0,
-                                const emg_dop853_options *opts, emg_error *err);
+EMG_API emg_status emg_dop853_init_free(emg_dop853 *ig, const emg_model *model, const emg_free_state *state0,
+                                        const emg_dop853_options *opts, emg_error *err);
 
 /* Take one accepted step towards t_limit [s] (> ig->t, finite), never past
  * it: the step that reaches it lands on it exactly. Rejected trials are
@@ -110,21 +112,21 @@ emg_status emg_dop853_init_free(emg_dop853 *ig, const emg_model *model, const em
  * be met in double precision); EMG_ERR_NONFINITE (field "state") when the
  * equations give a non-finite value; the integration is then left at its
  * last accepted step. EMG_OK otherwise. */
-emg_status emg_dop853_step(emg_dop853 *ig, double t_limit, emg_error *err);
+EMG_API emg_status emg_dop853_step(emg_dop853 *ig, double t_limit, emg_error *err);
 
 /* The state at time t [s] inside the last accepted step [t_old, t] from the
  * 7th-order dense output, quaternion normalized. For the fixed-point model
  * (emg_dop853_dense) or the free body (emg_dop853_dense_free; the other one
  * refuses with field "model"). EMG_ERR_INVALID (field "t") for t outside
  * the step or before any step. */
-emg_status emg_dop853_dense(const emg_dop853 *ig, double t, emg_state *out, emg_error *err);
-emg_status emg_dop853_dense_free(const emg_dop853 *ig, double t, emg_free_state *out, emg_error *err);
+EMG_API emg_status emg_dop853_dense(const emg_dop853 *ig, double t, emg_state *out, emg_error *err);
+EMG_API emg_status emg_dop853_dense_free(const emg_dop853 *ig, double t, emg_free_state *out, emg_error *err);
 
 /* The state at ig->t (the end of the last step, the start before any),
  * quaternion normalized. EMG_ERR_INVALID (field "model") for the wrong
  * kind of integration. */
-emg_status emg_dop853_current(const emg_dop853 *ig, emg_state *out, emg_error *err);
-emg_status emg_dop853_current_free(const emg_dop853 *ig, emg_free_state *out, emg_error *err);
+EMG_API emg_status emg_dop853_current(const emg_dop853 *ig, emg_state *out, emg_error *err);
+EMG_API emg_status emg_dop853_current_free(const emg_dop853 *ig, emg_free_state *out, emg_error *err);
 
 /* Integrate the fixed-point model from `state0` and write the state at each
  * of the n sample times t_samples[0..n-1] [s] (non-decreasing, >= state0->t,
@@ -134,14 +136,14 @@ emg_status emg_dop853_current_free(const emg_dop853 *ig, emg_free_state *out, em
  * errors of emg_dop853_init and emg_dop853_step, or EMG_ERR_INVALID (field
  * "t_samples[i]") for an out-of-order or non-finite time (nothing written
  * then); on a failure inside the run, out[] holds the samples before it. */
-emg_status emg_dop853_sample(const emg_model *model, const emg_state *state0, const double *t_samples, long n,
-                             emg_state *out, const emg_dop853_options *opts, emg_dop853_stats *stats,
-                             emg_error *err);
+EMG_API emg_status emg_dop853_sample(const emg_model *model, const emg_state *state0, const double *t_samples, long n,
+                                     emg_state *out, const emg_dop853_options *opts, emg_dop853_stats *stats,
+                                     emg_error *err);
 
 /* The same for the free body. */
-emg_status emg_dop853_sample_free(const emg_model *model, const emg_free_state *state0, const double *t_samples,
-                                  long n, emg_free_state *out, const emg_dop853_options *opts,
-                                  emg_dop853_stats *stats, emg_error *err);
+EMG_API emg_status emg_dop853_sample_free(const emg_model *model, const emg_free_state *state0, const double *t_samples,
+                                          long n, emg_free_state *out, const emg_dop853_options *opts,
+                                          emg_dop853_stats *stats, emg_error *err);
 
 #ifdef __cplusplus
 }

@@ -2,6 +2,8 @@
 #ifndef EMGYRO_EMGYRO_H
 #define EMGYRO_EMGYRO_H
 
+#include "emgyro/export.h"
+
 #include "emgyro/status.h"
 #include "emgyro/rotation.h"
 #include "emgyro/model.h"
@@ -13,12 +15,15 @@
 #include "emgyro/oracle.h"
 #include "emgyro/averaged.h"
 #include "emgyro/accurate.h"
+#include "emgyro/version.h"
 
-/* Library version as "MAJOR.MINOR.PATCH"; a static string. */
+/* Version of the linked library as "MAJOR.MINOR.PATCH"; a static string.
+ * It equals EMGYRO_VERSION (emgyro/version.h) when the headers and the
+ * library come from the same build. */
 #ifdef __cplusplus
 extern "C" {
 #endif
-const char *emg_version(void);
+EMG_API const char *emg_version(void);
 #ifdef __cplusplus
 }
 #endif

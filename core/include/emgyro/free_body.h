@@ -31,6 +31,8 @@
 #ifndef EMGYRO_FREE_BODY_H
 #define EMGYRO_FREE_BODY_H
 
+#include "emgyro/export.h"
+
 #include "emgyro/model.h"
 
 #ifdef __cplusplus
@@ -67,29 +69,29 @@ typedef struct emg_free_invariants {
 
 /* Principal moments of inertia about the centre of mass, body axes:
  * (A - m z_G^2, A - m z_G^2, C) [kg m^2] (positive for every valid model). */
-void emg_free_inertia_cm(const emg_model *model, double inertia_cm_body[3]);
+EMG_API void emg_free_inertia_cm(const emg_model *model, double inertia_cm_body[3]);
 
 /* The free state of a body whose point O is at origin_world [m, world]
  * moving with velocity v_origin_world [m/s, world] (zero for a gyro
  * turning about a fixed O), with the orientation, angular velocity and
  * time of `state`: x_G = O + R (0, 0, z_G), v_G = v_O + R (w x (0, 0, z_G)). */
-void emg_free_state_from_state(const emg_model *model, const emg_state *state, const double origin_world[3],
-                               const double v_origin_world[3], emg_free_state *out);
+EMG_API void emg_free_state_from_state(const emg_model *model, const emg_state *state, const double origin_world[3],
+                                       const double v_origin_world[3], emg_free_state *out);
 
 /* The position [m, world] of the body's point O (origin_world) and the
  * rotational part (t, q, w_body) of a free state as an emg_state
  * (state_out); either output may be NULL. */
-void emg_free_state_split(const emg_model *model, const emg_free_state *state, double origin_world[3],
-                          emg_state *state_out);
+EMG_API void emg_free_state_split(const emg_model *model, const emg_free_state *state, double origin_world[3],
+                                  emg_state *state_out);
 
 /* The loads of the terms `terms` (an OR of emg_term, torque.h) at `state`:
  * the total force force_world [N, world] (weight + Lorentz) and the total
  * torque about the centre of mass torque_cm_body [N m, body axes]. */
-void emg_free_loads(const emg_model *model, const emg_free_state *state, unsigned terms, double force_world[3],
-                    double torque_cm_body[3]);
+EMG_API void emg_free_loads(const emg_model *model, const emg_free_state *state, unsigned terms, double force_world[3],
+                            double torque_cm_body[3]);
 
 /* The time derivative of `state` with every term of the model. */
-void emg_free_rhs(const emg_model *model, const emg_free_state *state, emg_free_rate *rate_out);
+EMG_API void emg_free_rhs(const emg_model *model, const emg_free_state *state, emg_free_rate *rate_out);
 
 /* Advance `state` by one classical RK4 step h [s] (h > 0, finite), the
  * loads evaluated at each of the four stages (at the stage times), the
@@ -97,16 +99,16 @@ void emg_free_rhs(const emg_model *model, const emg_free_state *state, emg_free_
  * EMG_ERR_INVALID (field "h") for a bad h, EMG_ERR_NONFINITE (field
  * "state", message naming the time) if the new state is not finite, leaving
  * `state` as it was; EMG_OK otherwise (`err` cleared). */
-emg_status emg_free_rk4_step(const emg_model *model, emg_free_state *state, double h, emg_error *err);
+EMG_API emg_status emg_free_rk4_step(const emg_model *model, emg_free_state *state, double h, emg_error *err);
 
 /* Take `steps` (>= 0) steps of size h [s]; t is set to t0 + i h after step
  * i (no accumulated round-off). Stops at the first failing step, with
  * `state` at the last good step, and returns its status. */
-emg_status emg_free_rk4_integrate(const emg_model *model, emg_free_state *state, double h, long steps,
-                                  emg_error *err);
+EMG_API emg_status emg_free_rk4_integrate(const emg_model *model, emg_free_state *state, double h, long steps,
+                                          emg_error *err);
 
 /* Evaluate the invariants at `state`. */
-void emg_free_invariants_eval(const emg_model *model, const emg_free_state *state, emg_free_invariants *out);
+EMG_API void emg_free_invariants_eval(const emg_model *model, const emg_free_state *state, emg_free_invariants *out);
 
 #ifdef __cplusplus
 }

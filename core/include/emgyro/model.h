@@ -1,5 +1,5 @@
 /* emgyro/model.h: the electromagnetic gyro's parameters (immutable model)
- * and its mutable state (PHYSICS.md sections 1-2).
+ * and its mutable state (docs/physics.md sections 1-2).
  *
  * A dynamically symmetric body turns about a fixed point O on its symmetry
  * axis (body z). Body frame Oxyz along the principal axes at O; world frame
@@ -12,6 +12,8 @@
 #ifndef EMGYRO_MODEL_H
 #define EMGYRO_MODEL_H
 
+#include "emgyro/export.h"
+
 #include "emgyro/status.h"
 
 #ifdef __cplusplus
@@ -21,7 +23,7 @@ extern "C" {
 struct emg_model;
 struct emg_state;
 
-/* A user perturbing torque (PHYSICS.md section 2, "tau"), added to the
+/* A user perturbing torque (docs/physics.md section 2, "tau"), added to the
  * built-in terms. Called with the model, the current state and a context
  * pointer; must ADD its torque [N m, body axes, about O] to out_body[3]
  * (which holds the caller's partial sum; do not overwrite it). Must be a
@@ -84,7 +86,7 @@ typedef struct emg_state {
 /* A def with every field at a neutral default: A = 1, C = 1.5, mass = 1,
  * com_offset = 0, gravity = 9.81, no charge, zero field, no Newtonian
  * centre (direction (0,0,-1)), no damping, no perturbation. */
-emg_model_def emg_model_def_default(void);
+EMG_API emg_model_def emg_model_def_default(void);
 
 /* Validate `def` and build `model_out` from it. Refuses (EMG_ERR_INVALID,
  * with `err->field` naming the def field and the message its value and the
@@ -96,21 +98,21 @@ emg_model_def emg_model_def_default(void);
  * `newtonian` value. C == A is a valid body (a "spherical" top); the
  * averaged predictor refuses it, the torques and integrators do not. On
  * failure `model_out` is left untouched. Returns EMG_OK or EMG_ERR_INVALID. */
-emg_status emg_model_init(emg_model *model_out, const emg_model_def *def, emg_error *err);
+EMG_API emg_status emg_model_init(emg_model *model_out, const emg_model_def *def, emg_error *err);
 
 /* Validate `def` without building a model. Same checks and returns as
  * emg_model_init. */
-emg_status emg_model_validate(const emg_model_def *def, emg_error *err);
+EMG_API emg_status emg_model_validate(const emg_model_def *def, emg_error *err);
 
 /* Fill `state_out` at time t [s] from z-x-z Euler angles (psi, theta, phi)
  * [rad] and the body angular velocity w_body [rad/s]. Returns
  * EMG_ERR_INVALID (field "euler" or "w_body") for non-finite input. */
-emg_status emg_state_from_euler(emg_state *state_out, double t, const double euler[3],
-                                const double w_body[3], emg_error *err);
+EMG_API emg_status emg_state_from_euler(emg_state *state_out, double t, const double euler[3],
+                                        const double w_body[3], emg_error *err);
 
 /* The unit vertical Z in body axes, gamma = R^T e_Z = (sin th sin ph,
- * sin th cos ph, cos th) (PHYSICS.md section 1). */
-void emg_state_gamma(const emg_state *state, double gamma_body[3]);
+ * sin th cos ph, cos th) (docs/physics.md section 1). */
+EMG_API void emg_state_gamma(const emg_state *state, double gamma_body[3]);
 
 #ifdef __cplusplus
 }

@@ -1,5 +1,5 @@
 /* emgyro/oracle.h: invariants and the exact nutation bounds and period
- * (PHYSICS.md section 4), computed from a state with no time stepping.
+ * (docs/physics.md sections 4-5), computed from a state with no time stepping.
  *
  * Valid without dissipation or perturbation (I1 = I3 = tau3 = 0), for a
  * vertical field and a Newtonian centre on the Z axis (p_psi and the
@@ -8,6 +8,8 @@
  */
 #ifndef EMGYRO_ORACLE_H
 #define EMGYRO_ORACLE_H
+
+#include "emgyro/export.h"
 
 #include "emgyro/model.h"
 
@@ -26,10 +28,10 @@ typedef struct emg_invariants {
 } emg_invariants;
 
 /* Evaluate the invariants at `state`. */
-void emg_invariants_eval(const emg_model *model, const emg_state *state, emg_invariants *out);
+EMG_API void emg_invariants_eval(const emg_model *model, const emg_state *state, emg_invariants *out);
 
 /* Kinetic energy of the rotation about O, (A (wx^2 + wy^2) + C wz^2) / 2 [J]. */
-double emg_kinetic_energy(const emg_model *model, const emg_state *state);
+EMG_API double emg_kinetic_energy(const emg_model *model, const emg_state *state);
 
 /* The largest kinetic energy [J] the model's torques allow a time
  * `elapsed` [s] (>= 0) after `state0`, with any damping and any field:
@@ -38,7 +40,7 @@ double emg_kinetic_energy(const emg_model *model, const emg_state *state);
  * |k| + |N (C-A)|/2, the Lorentz torque does no work, the damping only
  * removes energy and |wz| grows at most at |tau3|/C. +INFINITY when the
  * model has a user perturbation (it can do any work). */
-double emg_kinetic_energy_bound(const emg_model *model, const emg_state *state0, double elapsed);
+EMG_API double emg_kinetic_energy_bound(const emg_model *model, const emg_state *state0, double elapsed);
 
 /* How far above emg_kinetic_energy_bound a state's kinetic energy must be
  * to count as blown up (an unstable step, not physics). */
@@ -49,8 +51,8 @@ double emg_kinetic_energy_bound(const emg_model *model, const emg_state *state0,
  * 1e-9 (A + C) J (so a gyro at rest does not trip on round-off), else 0
  * (also 0 with a user perturbation; a NaN energy gives 0: test finiteness
  * apart). The one blow-up test of the integrators and the runner. */
-int emg_kinetic_energy_blew_up(const emg_model *model, const emg_state *state0, double elapsed,
-                               const emg_state *state);
+EMG_API int emg_kinetic_energy_blew_up(const emg_model *model, const emg_state *state0, double elapsed,
+                                       const emg_state *state);
 
 /* Exact nutation of the undamped motion from a state. */
 typedef struct emg_nutation {
@@ -81,8 +83,8 @@ typedef struct emg_nutation {
  * does not move: e.g. no torque and no transverse spin); EMG_ERR_NONFINITE
  * when the quartic's coefficients overflow (an absurdly large state);
  * EMG_OK otherwise. */
-emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out,
-                             emg_error *err);
+EMG_API emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out,
+                                     emg_error *err);
 
 #ifdef __cplusplus
 }

@@ -9,6 +9,8 @@
 #ifndef EMGYRO_RK4_H
 #define EMGYRO_RK4_H
 
+#include "emgyro/export.h"
+
 #include "emgyro/model.h"
 
 #ifdef __cplusplus
@@ -22,12 +24,12 @@ extern "C" {
  * give in one step: h beyond RK4's stability limit; not checked when the
  * model has a user perturbation), leaving `state` as it was before the
  * step; EMG_OK otherwise. */
-emg_status emg_rk4_step(const emg_model *model, emg_state *state, double h, emg_error *err);
+EMG_API emg_status emg_rk4_step(const emg_model *model, emg_state *state, double h, emg_error *err);
 
 /* Take `steps` steps of size h [s]. Stops at the first failing step, with
  * `state` at the last good step, and returns its status. */
-emg_status emg_rk4_integrate(const emg_model *model, emg_state *state, double h, long steps,
-                             emg_error *err);
+EMG_API emg_status emg_rk4_integrate(const emg_model *model, emg_state *state, double h, long steps,
+                                     emg_error *err);
 
 #ifdef __cplusplus
 }

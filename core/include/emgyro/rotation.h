@@ -13,6 +13,8 @@
 #ifndef EMGYRO_ROTATION_H
 #define EMGYRO_ROTATION_H
 
+#include "emgyro/export.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -21,49 +23,49 @@ extern "C" {
 #define EMG_PI 3.14159265358979323846
 
 /* Quaternion (body to world) of the z-x-z Euler angles euler = (psi, theta, phi) [rad]. */
-void emg_quat_from_euler(const double euler[3], double q_out[4]);
+EMG_API void emg_quat_from_euler(const double euler[3], double q_out[4]);
 
 /* z-x-z Euler angles (psi, theta, phi) [rad] of a unit quaternion, theta in
  * [0, pi], psi and phi in (-pi, pi]. At theta = 0 or pi only psi + phi
  * (resp. psi - phi) is defined: phi is then set to 0. */
-void emg_euler_from_quat(const double q[4], double euler_out[3]);
+EMG_API void emg_euler_from_quat(const double q[4], double euler_out[3]);
 
 /* Rotation matrix (row-major, body to world) of the z-x-z Euler angles [rad]. */
-void emg_mat_from_euler(const double euler[3], double R_out[9]);
+EMG_API void emg_mat_from_euler(const double euler[3], double R_out[9]);
 
 /* Rotation matrix (row-major, body to world) of a unit quaternion. */
-void emg_mat_from_quat(const double q[4], double R_out[9]);
+EMG_API void emg_mat_from_quat(const double q[4], double R_out[9]);
 
 /* Unit quaternion (w >= 0) of a proper rotation matrix (row-major, body to world). */
-void emg_quat_from_mat(const double R[9], double q_out[4]);
+EMG_API void emg_quat_from_mat(const double R[9], double q_out[4]);
 
 /* Hamilton product out = a * b. `out` may alias neither input. */
-void emg_quat_mul(const double a[4], const double b[4], double out[4]);
+EMG_API void emg_quat_mul(const double a[4], const double b[4], double out[4]);
 
 /* Normalize q in place; returns its norm before normalizing (0 leaves q unchanged). */
-double emg_quat_normalize(double q[4]);
+EMG_API double emg_quat_normalize(double q[4]);
 
 /* v_world = R(q) v_body. `v_world` may alias `v_body`. */
-void emg_quat_rotate(const double q[4], const double v_body[3], double v_world[3]);
+EMG_API void emg_quat_rotate(const double q[4], const double v_body[3], double v_world[3]);
 
 /* v_body = R(q)^T v_world. `v_body` may alias `v_world`. */
-void emg_quat_rotate_inv(const double q[4], const double v_world[3], double v_body[3]);
+EMG_API void emg_quat_rotate_inv(const double q[4], const double v_world[3], double v_body[3]);
 
 /* Angle [rad] nearest to `previous` that equals `wrapped` modulo 2 pi: used
  * to print psi and phi as continuous functions of time. */
-double emg_angle_unwrap(double previous, double wrapped);
+EMG_API double emg_angle_unwrap(double previous, double wrapped);
 
 /* Angle [rad, in [0, pi]] between the body z (symmetry) axes of two
  * orientations q_a and q_b (unit quaternions, body to world), computed as
  * atan2(|a x b|, a . b) from the two world axes a and b: accurate at every
  * angle (the chord |a - b| and acos(a . b) lose digits near 0 and pi).
  * The project's axis error. */
-double emg_axis_angle(const double q_a[4], const double q_b[4]);
+EMG_API double emg_axis_angle(const double q_a[4], const double q_b[4]);
 
 /* 3-vector helpers: out = a x b (out may not alias), a . b, |a|. */
-void emg_vec3_cross(const double a[3], const double b[3], double out[3]);
-double emg_vec3_dot(const double a[3], const double b[3]);
-double emg_vec3_norm(const double a[3]);
+EMG_API void emg_vec3_cross(const double a[3], const double b[3], double out[3]);
+EMG_API double emg_vec3_dot(const double a[3], const double b[3]);
+EMG_API double emg_vec3_norm(const double a[3]);
 
 #ifdef __cplusplus
 }

@@ -2,6 +2,8 @@
 #ifndef EMGYRO_STATUS_H
 #define EMGYRO_STATUS_H
 
+#include "emgyro/export.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -37,18 +39,18 @@ typedef struct emg_error {
 
 /* Short constant name of a status ("EMG_OK", "EMG_ERR_INVALID", ...).
  * Returns a static string; never NULL. */
-const char *emg_status_name(emg_status status);
+EMG_API const char *emg_status_name(emg_status status);
 
 /* Fill `err` (if not NULL) with `status`, `field` (may be NULL) and a
  * printf-style message; returns `status` so callers can `return emg_fail(...)`. */
-emg_status emg_fail(emg_error *err, emg_status status, const char *field, const char *fmt, ...)
+EMG_API emg_status emg_fail(emg_error *err, emg_status status, const char *field, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 4, 5)))
 #endif
     ;
 
 /* Reset `err` (if not NULL) to EMG_OK with empty field and message. */
-void emg_error_clear(emg_error *err);
+EMG_API void emg_error_clear(emg_error *err);
 
 /* Give a failure reported by a lower layer its context: prepend
  * `field_prefix` (e.g. "model."; NULL or "" for none) to err->field and the
@@ -57,7 +59,7 @@ void emg_error_clear(emg_error *err);
  * whole does not fit), and set err->status to `status`. Does nothing to a
  * NULL `err`. Returns `status`, so a caller can write
  * `return emg_error_prefix(err, st, NULL, "gyro %d: ", i);`. */
-emg_status emg_error_prefix(emg_error *err, emg_status status, const char *field_prefix, const char *fmt, ...)
+EMG_API emg_status emg_error_prefix(emg_error *err, emg_status status, const char *field_prefix, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 4, 5)))
 #endif

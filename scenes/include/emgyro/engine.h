@@ -6,6 +6,8 @@
 #ifndef EMGYRO_ENGINE_H
 #define EMGYRO_ENGINE_H
 
+#include "emgyro/export.h"
+
 #include <stddef.h>
 #include "emgyro/scene.h"
 
@@ -45,30 +47,30 @@ typedef struct emg_engine {
 } emg_engine;
 
 /* Number of engines built into this library. */
-int emg_engine_count(void);
+EMG_API int emg_engine_count(void);
 
 /* Engine number i (0 <= i < emg_engine_count()), or NULL. */
-const emg_engine *emg_engine_at(int i);
+EMG_API const emg_engine *emg_engine_at(int i);
 
 /* The engine called `name`, or NULL if none is built in. */
-const emg_engine *emg_engine_find(const char *name);
+EMG_API const emg_engine *emg_engine_find(const char *name);
 
 /* The engines (defined in their own files; NULL-free list in engines.c). */
-extern const emg_engine emg_engine_rk4;
-extern const emg_engine emg_engine_averaged;
+extern EMG_API const emg_engine emg_engine_rk4;
+extern EMG_API const emg_engine emg_engine_averaged;
 #ifdef EMGYRO_HAVE_ODE
-extern const emg_engine emg_engine_ode;
-extern const emg_engine emg_engine_ode_quick;
-extern const emg_engine emg_engine_ode_accurate;       /* dWorldStep, every gyro in the accurate mode */
-extern const emg_engine emg_engine_ode_quick_accurate; /* dWorldQuickStep, every gyro in the accurate mode */
+extern EMG_API const emg_engine emg_engine_ode;
+extern EMG_API const emg_engine emg_engine_ode_quick;
+extern EMG_API const emg_engine emg_engine_ode_accurate;       /* dWorldStep, every gyro in the accurate mode */
+extern EMG_API const emg_engine emg_engine_ode_quick_accurate; /* dWorldQuickStep, every gyro in the accurate mode */
 #endif
 #ifdef EMGYRO_HAVE_BULLET
-extern const emg_engine emg_engine_bullet;
+extern EMG_API const emg_engine emg_engine_bullet;
 #endif
 #ifdef EMGYRO_HAVE_MUJOCO
-extern const emg_engine emg_engine_mujoco_euler;
-extern const emg_engine emg_engine_mujoco_implicit;
-extern const emg_engine emg_engine_mujoco_rk4;
+extern EMG_API const emg_engine emg_engine_mujoco_euler;
+extern EMG_API const emg_engine emg_engine_mujoco_implicit;
+extern EMG_API const emg_engine emg_engine_mujoco_rk4;
 #endif
 
 #ifdef __cplusplus

@@ -7,6 +7,8 @@
 #ifndef EMGYRO_SCENE_H
 #define EMGYRO_SCENE_H
 
+#include "emgyro/export.h"
+
 #include <stddef.h>
 #include "emgyro/model.h"
 
@@ -46,22 +48,22 @@ typedef struct emg_scene {
  * (out-of-range value, or a number literal outside the doubles' normal
  * range, e.g. 1e-400, which would read as 0). On EMG_OK `err` is cleared
  * (field NULL, message ""). */
-emg_status emg_scene_load_file(const char *path, emg_scene *scene_out, emg_error *err);
+EMG_API emg_status emg_scene_load_file(const char *path, emg_scene *scene_out, emg_error *err);
 
 /* Load a scene from JSON text of `len` bytes; `source_name` is used in
  * error messages in place of a file name. Returns as emg_scene_load_file. */
-emg_status emg_scene_load_string(const char *json, size_t len, const char *source_name,
-                                 emg_scene *scene_out, emg_error *err);
+EMG_API emg_status emg_scene_load_string(const char *json, size_t len, const char *source_name,
+                                         emg_scene *scene_out, emg_error *err);
 
 /* Load the built-in default scene (the paper's Figure 3 set-up,
  * scenes/paper-fig3.json embedded at build time) into *scene_out, which
  * then owns allocated memory: free it with emg_scene_free. Returns EMG_OK
  * (err cleared) or, should the embedded text ever fail to load, the
  * loader's error as emg_scene_load_string. */
-emg_status emg_scene_load_default(emg_scene *scene_out, emg_error *err);
+EMG_API emg_status emg_scene_load_default(emg_scene *scene_out, emg_error *err);
 
 /* Free what a scene owns and zero it. Accepts a zeroed or freed scene. */
-void emg_scene_free(emg_scene *scene);
+EMG_API void emg_scene_free(emg_scene *scene);
 
 #ifdef __cplusplus
 }

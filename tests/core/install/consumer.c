@@ -1,11 +1,23 @@
-/* Links against an installed emgyro and checks one number: the weight
- * torque k sin(theta) at phi = 0, k = m g z_G = 1 * 9.81 * 0.1. */
+/* Links against an installed emgyro (emgyro::core or emgyro.pc) and checks
+ * one number, the weight torque k sin(theta) at phi = 0 with
+ * k = m g z_G = 1 * 9.81 * 0.1, and that the installed headers and the
+ * library that was linked are the same version. */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 #include <emgyro/emgyro.h>
+#include <emgyro/version.h>
 
 int main(void)
 {
+    char from_macros[32];
+    snprintf(from_macros, sizeof from_macros, "%d.%d.%d", EMGYRO_VERSION_MAJOR, EMGYRO_VERSION_MINOR,
+             EMGYRO_VERSION_PATCH);
+    if (strcmp(emg_version(), EMGYRO_VERSION) != 0 || strcmp(from_macros, EMGYRO_VERSION) != 0) {
+        fprintf(stderr, "version mismatch: library %s, EMGYRO_VERSION %s, macros %s\n", emg_version(),
+                EMGYRO_VERSION, from_macros);
+        return 3;
+    }
     emg_model_def def = emg_model_def_default();
     def.com_offset = 0.1;
     emg_model model;

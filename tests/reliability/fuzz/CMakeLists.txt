@@ -93,7 +93,7 @@ math(EXPR rel_scene_runs "${EMGYRO_FUZZ_RUNS} * 10")
 rel_fuzz_target(fuzz_scene_loader
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene_loader.c ${PROJECT_SOURCE_DIR}/scenes/src/scene.c
           ${PROJECT_SOURCE_DIR}/scenes/src/scene_text.c ${rel_core_abs}
-  INCLUDES ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/scenes/include
+  INCLUDES ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_BINARY_DIR}/generated/include ${PROJECT_SOURCE_DIR}/scenes/include
            ${PROJECT_BINARY_DIR}/scenes/generated ${CJSON_INCLUDE_DIRS}
   LIBS ${CJSON_LDFLAGS} -lm
   SEEDS ${REL_SCENE_SEEDS}
@@ -107,7 +107,7 @@ if(TARGET emgyro)
   file(GLOB rel_cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/cli/*.c)
   set(rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/scene.c ${PROJECT_SOURCE_DIR}/scenes/src/scene_text.c
       ${PROJECT_SOURCE_DIR}/scenes/src/engine_rk4.c ${PROJECT_SOURCE_DIR}/scenes/src/engine_averaged.c)
-  set(rel_cli_includes ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/scenes/include
+  set(rel_cli_includes ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_BINARY_DIR}/generated/include ${PROJECT_SOURCE_DIR}/scenes/include
       ${PROJECT_SOURCE_DIR}/scenes/src/cli ${PROJECT_BINARY_DIR}/scenes/generated ${CJSON_INCLUDE_DIRS})
   set(rel_cli_defines main=emgyro_cli_main EMG_FUZZ_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
   set(rel_cli_libs ${CJSON_LDFLAGS})
@@ -133,7 +133,7 @@ endif()
 # RK4, averaged predictor) on arbitrary parameters and states.
 rel_fuzz_target(fuzz_core
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_core.c ${rel_core_abs}
-  INCLUDES ${PROJECT_SOURCE_DIR}/core/include
+  INCLUDES ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_BINARY_DIR}/generated/include
   LIBS -lm
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_core
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/core.dict

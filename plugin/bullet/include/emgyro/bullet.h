@@ -93,6 +93,8 @@
 #ifndef EMGYRO_BULLET_H
 #define EMGYRO_BULLET_H
 
+#include "emgyro/export.h"
+
 #include <btBulletDynamicsCommon.h>
 #include "emgyro/averaged.h"
 #include "emgyro/model.h"
@@ -184,15 +186,15 @@ typedef struct emg_bullet_reading {
 } emg_bullet_reading;
 
 /* Defaults: install_callbacks = 1, cap_policy = EMG_BULLET_CAP_WARN, t0 = 0, the cookie. */
-emg_bullet_gyros_def emg_bullet_gyros_def_default(void);
+EMG_API emg_bullet_gyros_def emg_bullet_gyros_def_default(void);
 
 /* Defaults: model and body NULL, fixed = 1 at the origin, weight by world gravity, the cookie. */
-emg_bullet_attach_def emg_bullet_attach_def_default(void);
+EMG_API emg_bullet_attach_def emg_bullet_attach_def_default(void);
 
 /* Defaults: model NULL, identity orientation, w_body = 0, t = 0, O at the
  * origin, fixed = 1, joint_erp = 0.2, joint_cfm = 0, collision group 0 and
  * mask 0, the cookie. */
-emg_bullet_build_def emg_bullet_build_def_default(void);
+EMG_API emg_bullet_build_def emg_bullet_build_def_default(void);
 
 /* Check at run time that Bullet is in double precision: btScalar is double
  * in the headers, and a value the library computes (a sphere's inertia) has
@@ -200,7 +202,7 @@ emg_bullet_build_def emg_bullet_build_def_default(void);
  * double headers at all (btScalar is in the mangled names; the configure
  * check refuses that pair). Returns EMG_OK or EMG_ERR_UNSUPPORTED (field
  * "bullet"). emg_bullet_gyros_create calls it. */
-emg_status emg_bullet_check_build(emg_error *err);
+EMG_API emg_status emg_bullet_check_build(emg_error *err);
 
 /* Create an empty set for `world` (not owned; must outlive the set) with
  * options `def` (NULL: defaults). Allocates; *set_out is NULL on failure.
@@ -210,14 +212,14 @@ emg_status emg_bullet_check_build(emg_error *err);
  * policy, install_callbacks not 0 or 1; install_callbacks = 1 on a world
  * whose user info is already set, field "world.user_info"),
  * EMG_ERR_UNSUPPORTED (emg_bullet_check_build) or EMG_ERR_NOMEM. */
-emg_status emg_bullet_gyros_create(btDiscreteDynamicsWorld *world, const emg_bullet_gyros_def *def,
-                                   emg_bullet_gyros **set_out, emg_error *err);
+EMG_API emg_status emg_bullet_gyros_create(btDiscreteDynamicsWorld *world, const emg_bullet_gyros_def *def,
+                                           emg_bullet_gyros **set_out, emg_error *err);
 
 /* Detach every gyro (restoring what attach changed on the bodies, so they
  * and the world must still exist), remove the callbacks it installed
  * (setting the world's user info to NULL) and free the set. A set with no
  * gyro attached touches no Bullet object. Accepts NULL. */
-void emg_bullet_gyros_destroy(emg_bullet_gyros *set);
+EMG_API void emg_bullet_gyros_destroy(emg_bullet_gyros *set);
 
 /* Attach a gyro: copies def->model and remembers def->body. *index_out (may
  * be NULL) receives the gyro's index in the set, stable until it is
@@ -238,16 +240,16 @@ void emg_bullet_gyros_destroy(emg_bullet_gyros *set);
  * (0,0,-g) ("body.gravity"), a world user info taken by someone else
  * ("world.user_info"); EMG_ERR_NONFINITE (field "body") for a non-finite
  * body; EMG_ERR_NOMEM. Nothing changes on failure. */
-emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def *def, int *index_out,
-                             emg_error *err);
+EMG_API emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def *def, int *index_out,
+                                     emg_error *err);
 
 /* Detach gyro `index` (restores the body's gravity and flags in BODY_GRAVITY
  * mode and its activation state). The set's last gyro removes its tick
  * callbacks. Returns EMG_ERR_INVALID for an index that is not attached. */
-emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err);
+EMG_API emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err);
 
 /* Number of gyros attached now. */
-int emg_bullet_gyro_count(const emg_bullet_gyros *set);
+EMG_API int emg_bullet_gyro_count(const emg_bullet_gyros *set);
 
 /* Check again, for every attached gyro, what attach checked and the
  * per-substep path does not (O(gyros), a few hundred ns each; call it after
@@ -257,7 +259,7 @@ int emg_bullet_gyro_count(const emg_bullet_gyros *set);
  * own in BODY_GRAVITY mode). Returns EMG_OK or the first mismatch, the
  * field prefixed "gyros[i]." ("gyros[i].body.mass", ...; EMG_ERR_NONFINITE
  * "gyros[i]"). Records nothing. */
-emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err);
+EMG_API emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err);
 
 /* The pre-tick work for one internal substep of dt [s]: for every gyro,
  * save its body's accumulated force and torque, then add the gyro's forces
@@ -269,20 +271,20 @@ emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err);
  * skipped for the substep. A dt that is not finite and > 0 (a variable
  * step, maxSubSteps = 0, passes stepSimulation's own) is recorded (field
  * "dt") and no gyro gets forces. */
-void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt);
+EMG_API void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt);
 
 /* The post-tick work for the same substep: restore every gyro body's saved
  * accumulators, record a body whose state the substep made non-finite and
  * substeps past Bullet's rotation cap (|w_world| dt > ANGULAR_MOTION_THRESHOLD),
  * advance the set's time by dt (not for a refused dt). Call it last thing
  * in a program's own post-tick callback. */
-void emg_bullet_post_tick(emg_bullet_gyros *set, double dt);
+EMG_API void emg_bullet_post_tick(emg_bullet_gyros *set, double dt);
 
 /* The set's time [s]: t0 plus the substeps taken. */
-double emg_bullet_time(const emg_bullet_gyros *set);
+EMG_API double emg_bullet_time(const emg_bullet_gyros *set);
 
 /* Set the set's time [s] (e.g. after resetting the bodies). EMG_ERR_INVALID if not finite. */
-emg_status emg_bullet_set_time(emg_bullet_gyros *set, double t, emg_error *err);
+EMG_API emg_status emg_bullet_set_time(emg_bullet_gyros *set, double t, emg_error *err);
 
 /* The status of the substeps since the set was created or last cleared,
  * up to and including the last one taken: EMG_OK (err cleared);
@@ -294,18 +296,18 @@ emg_status emg_bullet_set_time(emg_bullet_gyros *set, double t, emg_error *err);
  * EMG_BULLET_CAP_ERROR, EMG_ERR_INVALID (field "h") if a substep exceeded
  * the rotation cap, naming the gyro, the time, |w| h and the largest
  * allowed substep pi / (4 |w|). The first problem is kept. */
-emg_status emg_bullet_status(const emg_bullet_gyros *set, emg_error *err);
+EMG_API emg_status emg_bullet_status(const emg_bullet_gyros *set, emg_error *err);
 
 /* A one-line description of the rotation-cap substeps seen so far (count,
  * first gyro and time, largest |w| h), or NULL if there were none. The
  * string is owned by the set and valid until the next substep or clear. */
-const char *emg_bullet_warning(const emg_bullet_gyros *set);
+EMG_API const char *emg_bullet_warning(const emg_bullet_gyros *set);
 
 /* Number of (gyro, substep) pairs that exceeded the rotation cap so far. */
-long emg_bullet_cap_exceeded_count(const emg_bullet_gyros *set);
+EMG_API long emg_bullet_cap_exceeded_count(const emg_bullet_gyros *set);
 
 /* Forget recorded problems and cap warnings (emg_bullet_status then returns EMG_OK). */
-void emg_bullet_clear_status(emg_bullet_gyros *set);
+EMG_API void emg_bullet_clear_status(emg_bullet_gyros *set);
 
 /* The core's torque about O [N m, body axes] that the adapter stands for at
  * the body's current state and the set's time, for the terms `terms` (an OR
@@ -316,18 +318,18 @@ void emg_bullet_clear_status(emg_bullet_gyros *set);
  * charge's true velocity): a diagnostic only. EMG_ERR_INVALID for a bad
  * index or a body removed from the world ("body.world"),
  * EMG_ERR_NONFINITE (field "body") for a non-finite body state. */
-emg_status emg_bullet_model_torque(const emg_bullet_gyros *set, int index, unsigned terms,
-                                   double torque_body[3], emg_error *err);
+EMG_API emg_status emg_bullet_model_torque(const emg_bullet_gyros *set, int index, unsigned terms,
+                                           double torque_body[3], emg_error *err);
 
 /* Read gyro `index` into *out (see emg_bullet_reading). No allocation.
  * EMG_ERR_INVALID for a bad index or a body removed from the world (field
  * "body.world"), EMG_ERR_NONFINITE if the body's state is not finite (out
  * is then left unwritten). */
-emg_status emg_bullet_read(const emg_bullet_gyros *set, int index, emg_bullet_reading *out,
-                           emg_error *err);
+EMG_API emg_status emg_bullet_read(const emg_bullet_gyros *set, int index, emg_bullet_reading *out,
+                                   emg_error *err);
 
 /* The body of gyro `index`, or NULL for an index that is not attached. */
-btRigidBody *emg_bullet_body(const emg_bullet_gyros *set, int index);
+EMG_API btRigidBody *emg_bullet_body(const emg_bullet_gyros *set, int index);
 
 /* Start the averaged predictor's live monitor for gyro `index`: build the
  * predictor (emg_avg_init_with, `opts` NULL for the defaults) from the
@@ -339,24 +341,24 @@ btRigidBody *emg_bullet_body(const emg_bullet_gyros *set, int index);
  * is about a fixed point), and otherwise what emg_avg_init_with returns (EMG_ERR_REFUSED,
  * field naming the cause, when the predictor's assumptions fail; the gyro
  * then has no monitor). */
-emg_status emg_bullet_monitor_start(emg_bullet_gyros *set, int index, double horizon,
-                                    const emg_avg_options *opts, emg_error *err);
+EMG_API emg_status emg_bullet_monitor_start(emg_bullet_gyros *set, int index, double horizon,
+                                            const emg_avg_options *opts, emg_error *err);
 
 /* The deviation of gyro `index`'s current state (at the set's time) from
  * its averaged prediction (emg_avg_deviation_eval): angles [rad], |w| and
  * w_body [rad/s]. Returns EMG_ERR_INVALID for a bad index or a gyro without
  * a monitor (field "monitor"), or a time outside the predictor's horizon;
  * EMG_ERR_NONFINITE for a non-finite body state. */
-emg_status emg_bullet_monitor_deviation(const emg_bullet_gyros *set, int index, emg_avg_deviation *out,
-                                        emg_error *err);
+EMG_API emg_status emg_bullet_monitor_deviation(const emg_bullet_gyros *set, int index, emg_avg_deviation *out,
+                                                emg_error *err);
 
 /* The predictor of gyro `index`'s running monitor (read-only, owned by the
  * set, valid until the monitor stops or the gyro is detached), or NULL. */
-const emg_avg *emg_bullet_monitor_predictor(const emg_bullet_gyros *set, int index);
+EMG_API const emg_avg *emg_bullet_monitor_predictor(const emg_bullet_gyros *set, int index);
 
 /* Stop gyro `index`'s monitor (nothing if none runs). Returns
  * EMG_ERR_INVALID for a bad index. Detach stops it too. */
-emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg_error *err);
+EMG_API emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg_error *err);
 
 /* Build the paper's gyro in `world` from def: a body with its origin at the
  * centre of mass O + R (0,0,z_G), mass m and inertia diag(A - m z_G^2,
@@ -372,12 +374,12 @@ emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg_error *
  * non-finite or zero quaternion, non-finite w_body or O, `fixed` not 0 or
  * 1, ERP outside [0,1], CFM < 0), EMG_ERR_NOMEM. Nothing is created on
  * failure. */
-emg_status emg_bullet_build_gyro(btDiscreteDynamicsWorld *world, const emg_bullet_build_def *def,
-                                 emg_bullet_built *built_out, emg_error *err);
+EMG_API emg_status emg_bullet_build_gyro(btDiscreteDynamicsWorld *world, const emg_bullet_build_def *def,
+                                         emg_bullet_built *built_out, emg_error *err);
 
 /* Remove what emg_bullet_build_gyro made from `world` and delete it; zeroes
  * *built. Detach the body first. Accepts a zeroed *built. */
-void emg_bullet_destroy_gyro(btDiscreteDynamicsWorld *world, emg_bullet_built *built);
+EMG_API void emg_bullet_destroy_gyro(btDiscreteDynamicsWorld *world, emg_bullet_built *built);
 
 } /* extern "C" */
 

@@ -59,6 +59,8 @@
 #ifndef EMGYRO_MUJOCO_H
 #define EMGYRO_MUJOCO_H
 
+#include "emgyro/export.h"
+
 #include <mujoco/mujoco.h>
 #include "emgyro/model.h"
 #include "emgyro/oracle.h"
@@ -115,17 +117,17 @@ typedef struct emg_mujoco_build_def {
 } emg_mujoco_build_def;
 
 /* Defaults: model NULL, body_id -1, weight by the model's gravity. */
-emg_mujoco_attach_def emg_mujoco_attach_def_default(void);
+EMG_API emg_mujoco_attach_def emg_mujoco_attach_def_default(void);
 
 /* Defaults: no gyros, mjINT_EULER, timestep 1e-3 s. */
-emg_mujoco_build_def emg_mujoco_build_def_default(void);
+EMG_API emg_mujoco_build_def emg_mujoco_build_def_default(void);
 
 /* Check that the MuJoCo in use has mjtNum = double (also a compile-time
  * check in the adapter) and that the library's mj_version() matches the
  * header's mjVERSION_HEADER. Returns EMG_OK or EMG_ERR_UNSUPPORTED (field
  * "mujoco", naming both versions). emg_mujoco_gyros_create and
  * emg_mujoco_build call it. */
-emg_status emg_mujoco_check_build(emg_error *err);
+EMG_API emg_status emg_mujoco_check_build(emg_error *err);
 
 /* Create an empty set for the pair (m, d) (neither owned; both must outlive
  * the set) and register it with the dispatcher, installing the dispatcher
@@ -133,13 +135,13 @@ emg_status emg_mujoco_check_build(emg_error *err);
  * failure. Not thread-safe (see the file comment). Returns EMG_OK,
  * EMG_ERR_INVALID (NULL m, d or set_out), EMG_ERR_UNSUPPORTED (see
  * emg_mujoco_check_build) or EMG_ERR_NOMEM. */
-emg_status emg_mujoco_gyros_create(const mjModel *m, mjData *d, emg_mujoco_gyros **set_out, emg_error *err);
+EMG_API emg_status emg_mujoco_gyros_create(const mjModel *m, mjData *d, emg_mujoco_gyros **set_out, emg_error *err);
 
 /* Unregister and free the set; when it was the last set, put back the
  * mjcb_passive that was installed before the first set (only if the
  * dispatcher is still the one installed: a callback installed over it is
  * left alone). Accepts NULL. Not thread-safe (see the file comment). */
-void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set);
+EMG_API void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set);
 
 /* Attach a gyro to body def->body_id (see the file comment for what the
  * body must be). *index_out (may be NULL) receives its index in the set
@@ -157,31 +159,31 @@ void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set);
  * relative 1e-9), a gravity that does not match the weight mode
  * ("opt.gravity"), an unknown weight mode ("weight"); EMG_ERR_NOMEM.
  * Nothing changes on failure. */
-emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def *def, int *index_out,
-                             emg_error *err);
+EMG_API emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def *def, int *index_out,
+                                     emg_error *err);
 
 /* Number of gyros attached. */
-int emg_mujoco_gyro_count(const emg_mujoco_gyros *set);
+EMG_API int emg_mujoco_gyro_count(const emg_mujoco_gyros *set);
 
 /* The body id of gyro `index`, or -1 for a bad index. */
-int emg_mujoco_body(const emg_mujoco_gyros *set, int index);
+EMG_API int emg_mujoco_body(const emg_mujoco_gyros *set, int index);
 
 /* The first problem an evaluation met since the set was created or last
  * checked (a non-finite qpos or qvel of a gyro's body: the dispatcher then
  * adds nothing for that gyro in that evaluation), and clears it. Call after
  * mj_step. Returns EMG_OK or EMG_ERR_NONFINITE (field "gyros", naming the
  * gyro and the time). */
-emg_status emg_mujoco_check(emg_mujoco_gyros *set, emg_error *err);
+EMG_API emg_status emg_mujoco_check(emg_mujoco_gyros *set, emg_error *err);
 
 /* Number of evaluations (calls of the dispatcher for this set's mjData)
  * since the set was created: 1 per mj_step with Euler or implicit, 4 with
  * RK4, 1 per mj_forward. */
-long emg_mujoco_evaluations(const emg_mujoco_gyros *set);
+EMG_API long emg_mujoco_evaluations(const emg_mujoco_gyros *set);
 
 /* Read gyro `index` from the set's mjData (qpos, qvel, time) into *out.
  * No allocation, no MuJoCo call. EMG_ERR_INVALID for a bad index,
  * EMG_ERR_NONFINITE if the state is not finite (out is then unwritten). */
-emg_status emg_mujoco_read(const emg_mujoco_gyros *set, int index, emg_mujoco_reading *out, emg_error *err);
+EMG_API emg_status emg_mujoco_read(const emg_mujoco_gyros *set, int index, emg_mujoco_reading *out, emg_error *err);
 
 /* The generalized force [ball: N m, body axes, about O; free: N world then
  * N m body about O, 6 values; the unused values zero] that the dispatcher
@@ -189,8 +191,8 @@ emg_status emg_mujoco_read(const emg_mujoco_gyros *set, int index, emg_mujoco_re
  * the terms `terms` (an OR of emg_term; EMG_TERM_GRAVITY counts only in
  * EMG_MUJOCO_WEIGHT_FORCE mode, as the dispatcher adds the weight only
  * then). Returns as emg_mujoco_read. */
-emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int index, unsigned terms, double qfrc[6],
-                                        emg_error *err);
+EMG_API emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int index, unsigned terms, double qfrc[6],
+                                                emg_error *err);
 
 /* Build a model of the paper's gyros (and only them): MJCF written to a
  * virtual file system and compiled by mj_loadXML, headless. Gyro i is the
@@ -211,8 +213,8 @@ emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int index, 
  * unknown integrator ("integrator"), timestep <= 0); EMG_ERR_UNSUPPORTED;
  * EMG_ERR_NOMEM; EMG_ERR_PARSE with MuJoCo's message if it refuses the
  * model. */
-emg_status emg_mujoco_build(const emg_mujoco_build_def *def, mjModel **model_out, mjData **data_out,
-                            int *body_ids_out, emg_error *err);
+EMG_API emg_status emg_mujoco_build(const emg_mujoco_build_def *def, mjModel **model_out, mjData **data_out,
+                                    int *body_ids_out, emg_error *err);
 
 /* Fill def->A, def->C, def->mass and def->com_offset from body body_id of
  * m, taking O at the body origin: mass = body_mass, z_G = body_ipos z,
@@ -222,10 +224,10 @@ emg_status emg_mujoco_build(const emg_mujoco_build_def *def, mjModel **model_out
  * rotated inertial frame ("body_iquat") or an inertia that is not
  * (I, I, C) ("body_inertia"), relative 1e-9. The result still goes
  * through emg_model_init. */
-emg_status emg_mujoco_model_def_from_body(const mjModel *m, int body_id, emg_model_def *def, emg_error *err);
+EMG_API emg_status emg_mujoco_model_def_from_body(const mjModel *m, int body_id, emg_model_def *def, emg_error *err);
 
 /* MuJoCo's name of an integrator ("Euler", "RK4", "implicit"), or NULL. */
-const char *emg_mujoco_integrator_name(mjtIntegrator integrator);
+EMG_API const char *emg_mujoco_integrator_name(mjtIntegrator integrator);
 
 #ifdef __cplusplus
 }

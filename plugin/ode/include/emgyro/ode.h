@@ -1,5 +1,5 @@
 /* emgyro/ode.h: the ODE adapter. Adds the electromagnetic gyro's forces and
- * torques (PHYSICS.md sections 2 and 6) to bodies of an existing ODE world.
+ * torques (docs/physics.md sections 2 and 7) to bodies of an existing ODE world.
  *
  * Order of creation and destruction: dInitODE2, the world, the set
  * (emg_ode_gyros_create), the bodies, attach; at the end the set may be
@@ -69,6 +69,8 @@
 #ifndef EMGYRO_ODE_H
 #define EMGYRO_ODE_H
 
+#include "emgyro/export.h"
+
 #include <ode/ode.h>
 #include "emgyro/accurate.h"
 #include "emgyro/averaged.h"
@@ -130,30 +132,30 @@ typedef struct emg_ode_reading {
 } emg_ode_reading;
 
 /* Defaults: model and body NULL, fixed = 1 at the origin, weight by world gravity. */
-emg_ode_attach_def emg_ode_attach_def_default(void);
+EMG_API emg_ode_attach_def emg_ode_attach_def_default(void);
 
 /* Defaults: model NULL, identity orientation, w_body = 0, t = 0, O at the
  * origin, fixed = 1, joint_erp = 0.2, joint_cfm = 1e-10. */
-emg_ode_build_def emg_ode_build_def_default(void);
+EMG_API emg_ode_build_def emg_ode_build_def_default(void);
 
 /* Check that the linked ODE is built in double precision
  * (dCheckConfiguration("ODE_double_precision")). Returns EMG_OK, or
  * EMG_ERR_UNSUPPORTED (field "ode") naming ODE's configuration string.
  * emg_ode_gyros_create, emg_ode_attach, emg_ode_build_gyro and
  * emg_ode_model_def_from_body call it. */
-emg_status emg_ode_check_build(emg_error *err);
+EMG_API emg_status emg_ode_check_build(emg_error *err);
 
 /* Create an empty set for `world` (not owned). Allocates; *set_out is NULL
  * on failure. Returns EMG_OK, EMG_ERR_INVALID (NULL world or set_out),
  * EMG_ERR_UNSUPPORTED (single-precision ODE) or EMG_ERR_NOMEM. */
-emg_status emg_ode_gyros_create(dWorldID world, emg_ode_gyros **set_out, emg_error *err);
+EMG_API emg_status emg_ode_gyros_create(dWorldID world, emg_ode_gyros **set_out, emg_error *err);
 
 /* Free the set and forget its gyros. Touches none of the caller's ODE
  * objects, so it may come after dWorldDestroy (gravity modes turned off by
  * EMG_ODE_WEIGHT_FORCE are NOT restored: detach first to restore them);
  * destroys the set's private accurate-mode world if it has one (so, then,
  * before dCloseODE). Accepts NULL. */
-void emg_ode_gyros_destroy(emg_ode_gyros *set);
+EMG_API void emg_ode_gyros_destroy(emg_ode_gyros *set);
 
 /* Attach a gyro: copies def->model and remembers def->body. *index_out (may
  * be NULL) receives the gyro's index in the set, stable until it is
@@ -167,14 +169,14 @@ void emg_ode_gyros_destroy(emg_ode_gyros *set);
  * mode, or a world gravity other than (0,0,-g) in WORLD_GRAVITY mode
  * ("world.gravity"); EMG_ERR_UNSUPPORTED for single-precision ODE;
  * EMG_ERR_NOMEM. Nothing changes on failure. */
-emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int *index_out, emg_error *err);
+EMG_API emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int *index_out, emg_error *err);
 
 /* Detach gyro `index` (restores the body's gravity mode in FORCE mode).
  * Returns EMG_ERR_INVALID for an index that is not attached. */
-emg_status emg_ode_detach(emg_ode_gyros *set, int index, emg_error *err);
+EMG_API emg_status emg_ode_detach(emg_ode_gyros *set, int index, emg_error *err);
 
 /* Number of gyros attached now. */
-int emg_ode_gyro_count(const emg_ode_gyros *set);
+EMG_API int emg_ode_gyro_count(const emg_ode_gyros *set);
 
 /* Add, for the coming step, every attached gyro's forces and couples to its
  * body's accumulators, evaluated at the bodies' current poses and
@@ -188,7 +190,7 @@ int emg_ode_gyro_count(const emg_ode_gyros *set);
  * applied twice), or a non-finite t. These checks cost a few ns per gyro;
  * emg_ode_validate has the rest. Saves the state of accurate gyros (x_n)
  * for emg_ode_accurate_finish. */
-emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err);
+EMG_API emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err);
 
 /* Check every gyro of the set against what attach checked and its body may
  * have changed since: EMG_ERR_INVALID with field "gyros[i].body.mass" /
@@ -201,7 +203,7 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err);
  * the mode cannot handle). Costs about one dBodyGetMass and a few reads
  * per gyro: call it after changing bodies, or once per frame in a debug
  * build, not necessarily every step. EMG_OK when every gyro matches. */
-emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err);
+EMG_API emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err);
 
 /* The core's torque about O [N m, body axes] that emg_ode_apply stands for
  * at the body's current state, for the terms `terms` (an OR of emg_term):
@@ -211,13 +213,13 @@ emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err);
  * turning about O at rest (apply uses the charge's true velocity): a
  * diagnostic only. EMG_ERR_INVALID for a bad index, EMG_ERR_NONFINITE for
  * a non-finite body. */
-emg_status emg_ode_model_torque(const emg_ode_gyros *set, int index, double t, unsigned terms,
-                                double torque_body[3], emg_error *err);
+EMG_API emg_status emg_ode_model_torque(const emg_ode_gyros *set, int index, double t, unsigned terms,
+                                        double torque_body[3], emg_error *err);
 
 /* Read gyro `index` at time t [s] into *out (see emg_ode_reading). No
  * allocation. EMG_ERR_INVALID for a bad index, EMG_ERR_NONFINITE if the
  * body's state is not finite (out is then left unwritten). */
-emg_status emg_ode_read(const emg_ode_gyros *set, int index, double t, emg_ode_reading *out, emg_error *err);
+EMG_API emg_status emg_ode_read(const emg_ode_gyros *set, int index, double t, emg_ode_reading *out, emg_error *err);
 
 /* Start comparing gyro `index` with the averaged predictor
  * (emgyro/averaged.h): builds it (emg_avg_init_with, options `opts`, NULL
@@ -229,8 +231,8 @@ emg_status emg_ode_read(const emg_ode_gyros *set, int index, double t, emg_ode_r
  * a non-finite body; otherwise the predictor's own refusal
  * (EMG_ERR_REFUSED / EMG_ERR_INVALID, its field and reason), the monitor
  * then left off. */
-emg_status emg_ode_monitor_start(emg_ode_gyros *set, int index, double t0, double horizon,
-                                 const emg_avg_options *opts, emg_error *err);
+EMG_API emg_status emg_ode_monitor_start(emg_ode_gyros *set, int index, double t0, double horizon,
+                                         const emg_avg_options *opts, emg_error *err);
 
 /* The deviation of gyro `index`'s body, read at time t [s], from its
  * averaged prediction at t (emg_avg_deviation_eval: angles, world axis
@@ -238,16 +240,16 @@ emg_status emg_ode_monitor_start(emg_ode_gyros *set, int index, double t0, doubl
  * EMG_ERR_INVALID for a bad index, a gyro without a running monitor
  * (field "monitor") or t outside the predictor's horizon; EMG_ERR_NONFINITE
  * for a non-finite body. */
-emg_status emg_ode_monitor_deviation(const emg_ode_gyros *set, int index, double t, emg_avg_deviation *out,
-                                     emg_error *err);
+EMG_API emg_status emg_ode_monitor_deviation(const emg_ode_gyros *set, int index, double t, emg_avg_deviation *out,
+                                             emg_error *err);
 
 /* The predictor of gyro `index`'s running monitor (read-only, owned by the
  * set, valid until the monitor stops or the gyro is detached), or NULL. */
-const emg_avg *emg_ode_monitor_predictor(const emg_ode_gyros *set, int index);
+EMG_API const emg_avg *emg_ode_monitor_predictor(const emg_ode_gyros *set, int index);
 
 /* Stop gyro `index`'s monitor (nothing if none runs). Returns
  * EMG_ERR_INVALID for a bad index. Detach stops it too. */
-emg_status emg_ode_monitor_stop(emg_ode_gyros *set, int index, emg_error *err);
+EMG_API emg_status emg_ode_monitor_stop(emg_ode_gyros *set, int index, emg_error *err);
 
 /* Which ODE stepper steps the world: the accurate mode steps its private
  * copies with the same one. */
@@ -282,12 +284,12 @@ typedef enum emg_ode_stepper {
  * largest angular speed now (enable again after changing them;
  * emg_ode_validate reports it) and the world's gravity, ERP, CFM and quick-
  * step parameters and the joint's ERP and CFM at every step. */
-emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accurate_settings *settings,
-                                   emg_error *err);
+EMG_API emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accurate_settings *settings,
+                                           emg_error *err);
 
 /* Leave accurate mode (nothing if not in it). EMG_ERR_INVALID for a bad
  * index. Detach does it too. */
-emg_status emg_ode_accurate_disable(emg_ode_gyros *set, int index, emg_error *err);
+EMG_API emg_status emg_ode_accurate_disable(emg_ode_gyros *set, int index, emg_error *err);
 
 /* Complete an accurate step: call right after the world step (of h [s],
  * with `stepper`) that followed emg_ode_apply. Corrects every accurate
@@ -300,20 +302,20 @@ emg_status emg_ode_accurate_disable(emg_ode_gyros *set, int index, emg_error *er
  * corrected state is not finite (the gyros before i are corrected, i and
  * those after keep the engine's step); EMG_ERR_NOMEM. No allocation but
  * ODE's own step memory. */
-emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper stepper, emg_error *err);
+EMG_API emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper stepper, emg_error *err);
 
 /* One whole step at time t [s] of h [s] > 0: emg_ode_apply, the world's
  * step with `stepper`, emg_ode_accurate_finish. Collide (and create the
  * contact joints) before, empty the contact group after, as usual. Returns
  * the first failure of the three (EMG_ERR_NOMEM if ODE's step fails). */
-emg_status emg_ode_step(emg_ode_gyros *set, double t, double h, emg_ode_stepper stepper, emg_error *err);
+EMG_API emg_status emg_ode_step(emg_ode_gyros *set, double t, double h, emg_ode_stepper stepper, emg_error *err);
 
 /* RK4 substeps the last accurate step of gyro `index` took; 0 if it is not
  * in accurate mode or has not stepped, or for a bad index. */
-int emg_ode_accurate_substeps(const emg_ode_gyros *set, int index);
+EMG_API int emg_ode_accurate_substeps(const emg_ode_gyros *set, int index);
 
 /* The body of gyro `index`, or NULL for an index that is not attached. */
-dBodyID emg_ode_body(const emg_ode_gyros *set, int index);
+EMG_API dBodyID emg_ode_body(const emg_ode_gyros *set, int index);
 
 /* Build the paper's gyro in `world` from def: a body with its origin at the
  * centre of mass O + R (0,0,z_G), mass m and inertia diag(A - m z_G^2,
@@ -328,8 +330,8 @@ dBodyID emg_ode_body(const emg_ode_gyros *set, int index);
  * model, non-finite or zero quaternion, non-finite w_body or O, ERP outside
  * [0,1], CFM < 0), EMG_ERR_UNSUPPORTED for single-precision ODE. Nothing
  * is created on failure. */
-emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *def, dBodyID *body_out,
-                              dJointID *joint_out, emg_error *err);
+EMG_API emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *def, dBodyID *body_out,
+                                      dJointID *joint_out, emg_error *err);
 
 /* Fill def->A, def->C, def->mass and def->com_offset from an ODE body's
  * mass so that its point O lies at com_offset [m] (= z_G) below its centre
@@ -338,7 +340,7 @@ emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *def, dBod
  * / "body.inertia" / "body.com") a NULL body, a centre of mass away from the
  * body origin or an inertia that is not diag(I, I, C) in body axes
  * (relative 1e-9). The result still goes through emg_model_init. */
-emg_status emg_ode_model_def_from_body(dBodyID body, double com_offset, emg_model_def *def, emg_error *err);
+EMG_API emg_status emg_ode_model_def_from_body(dBodyID body, double com_offset, emg_model_def *def, emg_error *err);
 
 #ifdef __cplusplus
 }
