@@ -1,5 +1,5 @@
 /* emgyro/bullet.h: the Bullet adapter (C++17). Adds the electromagnetic
- * gyro's forces and torques (PHYSICS.md sections 2 and 6) to btRigidBody
+ * gyro's forces and torques (docs/physics.md sections 2 and 7) to btRigidBody
  * objects of an existing btDiscreteDynamicsWorld, once per INTERNAL substep
  * of stepSimulation. The names and shapes mirror emgyro/ode.h.
  *
