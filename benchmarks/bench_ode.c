@@ -341,7 +341,7 @@ static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *m
     bench_put_statsf(run, s_apply, "%s.apply_ns", p);
     bench_putf(run, s_off.median / (double)n, "%s.step_off_ns_per_gyro", p);
     bench_putf(run, apply_per_gyro, "%s.overhead_ns_per_gyro", p);
-    bench_putf(run, apply_per_gyro, "%s.apply_ns_per_gyro", p); /* the same figure under issue 16's name */
+    bench_putf(run, apply_per_gyro, "%s.apply_ns_per_gyro", p); /* the same figure under its per-gyro key */
     bench_putf(run, s_pct.median, "%s.overhead_pct", p);
     bench_putf(run, s_pct.min, "%s.overhead_pct_min", p);
     bench_putf(run, s_pct.max, "%s.overhead_pct_max", p);
