@@ -22,8 +22,8 @@
 #include <cjson/cJSON.h>
 #include "bench.h"
 
-#ifndef EMGYRO_BENCH_SCENES_DIR
-#define EMGYRO_BENCH_SCENES_DIR "scenes"
+#ifndef EMGYRO_SCENES_DIR
+#define EMGYRO_SCENES_DIR "scenes"
 #endif
 #ifndef EMGYRO_BENCH_COMPILER
 #define EMGYRO_BENCH_COMPILER "unknown"
@@ -64,7 +64,7 @@ static void usage(FILE *f)
             "  --gyros N          sweep this one N only, 1..100000 (for profiling)\n"
             "  --gyro-steps X     gyro-steps per repetition in the sweeps, 1..1e9 (default 20000; smoke 4)\n"
             "  --scenes DIR       folder with lagrange-top.json and lorentz-strong.json (default %s)\n",
-            EMGYRO_BENCH_SCENES_DIR);
+            EMGYRO_SCENES_DIR);
 }
 
 static int parse_long(const char *opt, const char *text, long lo, long hi, long *out)
@@ -369,7 +369,7 @@ static int write_summary(const bench_run *run)
 
 int main(int argc, char **argv)
 {
-    bench_config cfg = {NULL, EMGYRO_BENCH_SCENES_DIR, 0, -1, 1, -1, -1.0};
+    bench_config cfg = {NULL, EMGYRO_SCENES_DIR, 0, -1, 1, -1, -1.0};
     int parts = PART_ALL;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];

@@ -9,10 +9,15 @@ emgyro_add_library(emgyro_scenes EXPORT_NAME scenes OUTPUT_NAME emgyro_scenes
     src/engines.c
     src/engine_rk4.c
     src/engine_averaged.c
-  HEADERS emgyro/scene.h emgyro/engine.h
-  PC_NAME emgyro-scenes PC_DESCRIPTION "emgyro's scene loader and engine interface (RK4, averaged, ODE, Bullet, MuJoCo)"
+    src/run.c
+    src/run_metrics.c
+    src/run_compare.c
+    src/run_jobs.c
+  HEADERS emgyro/scene.h emgyro/engine.h emgyro/run.h
+  PC_NAME emgyro-scenes PC_DESCRIPTION "emgyro's scene loader, engine interface and run layer (RK4, averaged, ODE, Bullet, MuJoCo)"
   PC_REQUIRES emgyro)
-target_link_libraries(emgyro_scenes PUBLIC emgyro_core PRIVATE PkgConfig::CJSON)
+find_package(Threads REQUIRED)
+target_link_libraries(emgyro_scenes PUBLIC emgyro_core Threads::Threads PRIVATE PkgConfig::CJSON)
 # The built-in default scene is scenes/paper-fig3.json, embedded as bytes
 # (re-generated whenever the file changes).
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/paper-fig3.json)

@@ -147,4 +147,7 @@ extern "C" const emg_engine emg_engine_bullet = {
     bullet_stats,
     bullet_warning,
     bullet_destroy,
+    nullptr,
+    nullptr,
+    0,
 };

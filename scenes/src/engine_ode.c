@@ -27,6 +27,7 @@
 #include <stdlib.h>
 #include <math.h>
 #include <ode/ode.h>
+#include <ode/threading_impl.h>
 #include "emgyro/engine.h"
 #include "emgyro/ode.h"
 
@@ -45,6 +46,7 @@ typedef struct ode_instance {
     int accurate;             /* 1: every gyro in accurate mode */
     int ode_initialized;      /* 1 after a successful dInitODE2 */
     dWorldID world;           /* owned */
+    dThreadingImplementationID threading; /* owned: this world's own (ODE's default one is shared by every world) */
     emg_ode_gyros *set;       /* owned */
     int gyro_count;
     int *index;               /* gyro_count attach indices */
@@ -58,6 +60,7 @@ static void ode_destroy(void *instance)
     if (!self) return;
     emg_ode_gyros_destroy(self->set);
     if (self->world) dWorldDestroy(self->world);
+    if (self->threading) dThreadingFreeImplementation(self->threading);
     free(self->index);
     if (self->ode_initialized) dCloseODE();
     free(self);
@@ -88,10 +91,16 @@ static emg_status ode_create_common(const emg_scene *scene, int quick, int accur
     self->gyro_count = scene->gyro_count;
     self->index = calloc((size_t)scene->gyro_count, sizeof *self->index);
     self->world = dWorldCreate();
-    if (!self->index || !self->world) {
+    /* a self-threaded implementation per world: ODE's default one is a
+     * process-wide object that two worlds stepping in two threads would
+     * share (and break) */
+    self->threading = dThreadingAllocateSelfThreadedImplementation();
+    if (!self->index || !self->world || !self->threading) {
         ode_destroy(self);
         return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: out of memory for %d gyros", name, scene->gyro_count);
     }
+    dWorldSetStepThreadingImplementation(self->world, dThreadingImplementationGetFunctions(self->threading),
+                                         self->threading);
     double g0 = scene->gyros[0].model.def.gravity;
     int same_g = 1;
     for (int i = 1; i < scene->gyro_count; ++i)
@@ -206,6 +215,22 @@ static emg_status ode_read(void *instance, int gyro, emg_state *state_out, emg_e
 
 static void ode_stats(void *instance, emg_engine_stats *stats_out) { *stats_out = ((ode_instance *)instance)->stats; }
 
+/* A thread's ODE data: ODE initialised and its per-thread data allocated
+ * before the thread's first instance (the run layer's threads). */
+static _Thread_local int t_ode_thread_ready; /* this thread's dInitODE2 succeeded */
+
+static void ode_thread_begin(void)
+{
+    t_ode_thread_ready = dInitODE2(0) != 0;
+    if (t_ode_thread_ready) dAllocateODEDataForThread(dAllocateMaskAll);
+}
+
+static void ode_thread_end(void)
+{
+    if (t_ode_thread_ready) dCloseODE();
+    t_ode_thread_ready = 0;
+}
+
 const emg_engine emg_engine_ode = {
     .name = "ode",
     .description = "ODE dWorldStep (first order, direct solver), ball joint at the fixed point, emgyro forces",
@@ -215,6 +240,9 @@ const emg_engine emg_engine_ode = {
     .stats = ode_stats,
     .warning = NULL,
     .destroy = ode_destroy,
+    .thread_begin = ode_thread_begin,
+    .thread_end = ode_thread_end,
+    .one_at_a_time = 0,
 };
 
 const emg_engine emg_engine_ode_quick = {
@@ -226,6 +254,9 @@ const emg_engine emg_engine_ode_quick = {
     .stats = ode_stats,
     .warning = NULL,
     .destroy = ode_destroy,
+    .thread_begin = ode_thread_begin,
+    .thread_end = ode_thread_end,
+    .one_at_a_time = 1,
 };
 
 const emg_engine emg_engine_ode_accurate = {

@@ -10,4 +10,4 @@ emgyro_add_test(test_averaged_engine SOURCES test_averaged_engine.c LIBS emgyro_
 add_executable(avg_accuracy_table avg_accuracy_table.c avg_cases.c)
 target_link_libraries(avg_accuracy_table PRIVATE emgyro_scenes)
 emgyro_warnings(avg_accuracy_table)
-target_compile_definitions(avg_accuracy_table PRIVATE EMGYRO_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+target_compile_definitions(avg_accuracy_table PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

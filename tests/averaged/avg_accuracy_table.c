@@ -8,8 +8,8 @@
 #include "avg_cases.h"
 #include "emgyro/scene.h"
 
-#ifndef EMGYRO_SOURCE_SCENES
-#define EMGYRO_SOURCE_SCENES "scenes"
+#ifndef EMGYRO_SCENES_DIR
+#define EMGYRO_SCENES_DIR "scenes"
 #endif
 
 static void scene_row(const char *dir, const char *name)
@@ -61,7 +61,7 @@ static void scene_row(const char *dir, const char *name)
 
 int main(int argc, char **argv)
 {
-    const char *dir = argc > 1 ? argv[1] : EMGYRO_SOURCE_SCENES;
+    const char *dir = argc > 1 ? argv[1] : EMGYRO_SCENES_DIR;
     int n;
     const avg_case *cs = avg_cases(&n);
     printf("### Orders: each case at eps, eps/2, eps/4 over [0, T/eps], RK4 (400 steps per fastest period) as "

@@ -6,7 +6,7 @@ set(EMG_BULLET_TESTS bullet_reliability bullet_free bullet_substeps bullet_torqu
 if(TARGET emgyro_bullet)
   foreach(name IN LISTS EMG_BULLET_TESTS)
     emgyro_add_test(${name} SOURCES test_${name}.cpp LIBS emgyro_bullet emgyro_scenes TIMEOUT 120 LABELS bullet)
-    target_compile_definitions(${name} PRIVATE EMG_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+    target_compile_definitions(${name} PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
     set_target_properties(${name} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
   endforeach()
 else()

@@ -70,7 +70,7 @@ struct TestGyro {
 inline void load_scene(const char *name, emg_scene *scene)
 {
     char path[512];
-    std::snprintf(path, sizeof path, "%s/%s.json", EMG_SCENES_DIR, name);
+    std::snprintf(path, sizeof path, "%s/%s.json", EMGYRO_SCENES_DIR, name);
     emg_error err;
     if (emg_scene_load_file(path, scene, &err) != EMG_OK) fail_msg("load %s: %s", path, err.message);
 }

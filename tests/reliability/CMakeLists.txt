@@ -52,7 +52,7 @@ if(TARGET emgyro)
   file(GLOB rel_cli_seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_cli/*)
   list(LENGTH rel_cli_seeds rel_cli_seed_count)
   target_compile_definitions(rel_test_replay_cli PRIVATE _POSIX_C_SOURCE=200809L
-    EMG_FUZZ_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
     REL_SEED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_cli" REL_MIN_SEEDS=${rel_cli_seed_count}
     REL_REGRESSION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/regressions/fuzz_cli")
 endif()

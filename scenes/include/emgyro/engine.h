@@ -44,6 +44,17 @@ typedef struct emg_engine {
     const char *(*warning)(void *instance);
     /* required: free the instance. Accepts NULL. */
     void (*destroy)(void *instance);
+    /* optional (may be NULL): called in a thread before it first creates
+     * an instance of this engine, and thread_end when the thread is done
+     * with it (ODE's per-thread data). The run layer calls them, one
+     * thread at a time. */
+    void (*thread_begin)(void);
+    void (*thread_end)(void);
+    /* 1 when instances share process-wide state that their steps change
+     * (ode-quick: ODE's random generator), so results depend on the order
+     * of the runs: the run layer never runs two at once, and runs them in
+     * order. 0 otherwise. */
+    int one_at_a_time;
 } emg_engine;
 
 /* Number of engines built into this library. */

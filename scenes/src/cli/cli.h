@@ -1,13 +1,14 @@
 /* cli.h: the pieces the `emgyro` command's subcommands share (internal to
- * the command, not a public API): exit codes, option parsing, the output
- * layer (output.h), and the runner that drives any engine through
- * emgyro/engine.h and samples its states. */
+ * the command, not a public API): exit codes, option parsing (options.c),
+ * the output layer (output.h), the progress hooks of the run layer
+ * (emgyro/run.h, which drives the engines) and JSON numbers. */
 #ifndef EMGYRO_CLI_H
 #define EMGYRO_CLI_H
 
 #include <stdio.h>
 #include "emgyro/emgyro.h"
 #include "emgyro/engine.h"
+#include "emgyro/run.h"
 #include "emgyro/scene.h"
 #include "output.h"
 
@@ -46,41 +47,45 @@ int cli_parse_engines(const char *list, const emg_engine **out, int cap);
 /* Print the built-in engines, one a line, to `f`. */
 void cli_print_engines(FILE *f);
 
-/* ---- the runner -------------------------------------------------------- */
+/* The step options every running command takes: --dt H, --t-end T,
+ * --every N (each unset: the scene's value). */
+typedef struct cli_step_opts {
+    int have_dt, have_t_end, have_every;
+    double dt;      /* s, > 0 */
+    double t_end;   /* s, > 0 */
+    long every;     /* 1 to 1e9 */
+} cli_step_opts;
 
-/* Called at every sampled step with the states of all gyros (gyro_count
- * entries, read through the engine interface) and the step number; return
- * 0 to continue, non-zero to stop the run (reported as EMG_ERR_INVALID with
- * the message the callback wrote into err). */
-typedef int cli_sample_fn(void *ctx, long step, double t, const emg_state *states, int gyro_count, emg_error *err);
+/* If argv[*index] is --dt, --t-end or --every (`--name V` or `--name=V`),
+ * parse its value into *o and advance *index: returns 1; -1 after printing
+ * the error; 0 when it is none of them. */
+int cli_take_step_option(int argc, char **argv, int *index, cli_step_opts *o);
 
-/* Outcome of one run of an engine. */
-typedef struct cli_run_info {
-    int created;              /* create succeeded */
-    long steps_done;          /* steps taken */
-    double wall_s;            /* wall time of the stepping (and reads), s */
-    emg_engine_stats stats;   /* the engine's own counters (zero if it has none) */
-    int has_stats;
-    char warning[256];        /* the engine's warning at the end ("" if none) */
-} cli_run_info;
+/* The steps of command `cmd` on `scene` with options `o`: *dt, *steps =
+ * round(t_end / dt), *t_end = steps dt, *every (at most steps). The finest
+ * run takes `finest_factor` times as many steps (converge: 2^(levels-1)).
+ * Refuses (message, returns -1) dt > t_end, a finest run of more than
+ * EMG_RUN_MAX_STEPS steps, and more than EMG_RUN_MAX_WORK gyro-steps;
+ * returns 0. */
+int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_opts *o, double finest_factor,
+                      double *dt, long *steps, double *t_end, long *every);
 
-/* Create `engine` for `scene`, sample at step 0, take `steps` steps of h,
- * sampling every `sample_every` steps and at the last step, destroy.
- * A state that is not finite stops the run with EMG_ERR_NONFINITE naming
- * the gyro and time. Returns EMG_OK or the first error (err filled). */
-emg_status cli_run_engine(const emg_engine *engine, const emg_scene *scene, double h, long steps, long sample_every,
-                          cli_sample_fn *on_sample, void *ctx, cli_progress *progress, cli_run_info *info,
-                          emg_error *err);
+/* ---- progress of the run layer ------------------------------------------ */
 
-/* Number of steps of size h covering t_end (at least 1): round(t_end / h). */
-long cli_steps_for(double t_end, double h);
+/* Run-layer hooks that draw a progress report per run (labelled by the run
+ * layer) and, unless quiet, say each reference level on a terminal. */
+typedef struct cli_run_progress {
+    cli_progress bar;
+    int quiet;
+    emg_run_hooks hooks;  /* ctx points to this struct */
+} cli_run_progress;
+
+/* Set up `rp` (its hooks point into it: do not copy it afterwards). */
+void cli_run_progress_init(cli_run_progress *rp, int quiet);
 
 /* Euler angles of a state with psi and phi unwrapped against prev[3]
- * (updated in place; pass the previous output, or the initial angles). */
-void cli_euler_unwrapped(const emg_state *state, double prev_euler[3]);
-
-/* World-frame symmetry axis (R e_z) of a state. */
-void cli_axis_world(const emg_state *state, double axis_world[3]);
+ * (emg_run_euler_unwrapped). */
+#define cli_euler_unwrapped emg_run_euler_unwrapped
 
 /* ---- JSON ---------------------------------------------------------- */
 
@@ -88,6 +93,11 @@ struct cJSON;
 /* Add `value` to JSON object `obj` under `key`, printed with %.17g (cJSON's
  * own printer may drop the last digit); a non-finite value becomes null. */
 void cli_json_number(struct cJSON *obj, const char *key, double value);
+
+/* `value` in the shortest of %.15g, %.16g, %.17g that strtod reads back
+ * as the same double (0.0005, not 0.00050000000000000001), for tables; CSV
+ * and JSON keep %.17g. Writes buf (at least 32 bytes) and returns it. */
+const char *cli_fmt_shortest(double value, char buf[32]);
 
 /* ---- subcommands ------------------------------------------------------- */
 

@@ -126,7 +126,7 @@ static void json_array(cJSON *obj, const char *key, const double *v, int n)
 }
 
 /* The --json summary of a run that completed. */
-static cJSON *run_summary(const run_ctx *ctx, const emg_engine *engine, double dt, const cli_run_info *info)
+static cJSON *run_summary(const run_ctx *ctx, const emg_engine *engine, double dt, const emg_run_info *info)
 {
     const emg_scene *scene = ctx->scene;
     cJSON *root = cJSON_CreateObject();
@@ -169,7 +169,8 @@ static cJSON *run_summary(const run_ctx *ctx, const emg_engine *engine, double d
 int cli_cmd_run(int argc, char **argv)
 {
     const char *scene_path = NULL, *engine_name = "rk4", *csv_path = NULL, *json_path = NULL, *plot_path = NULL;
-    const char *dt_text = NULL, *t_end_text = NULL, *every_text = NULL;
+    cli_step_opts step_opts;
+    memset(&step_opts, 0, sizeof step_opts);
     for (int i = 1; i < argc;) {
         const char *v;
         int r;
@@ -180,15 +181,8 @@ int cli_cmd_run(int argc, char **argv)
         if ((r = cli_take_value(argc, argv, &i, "--engine", &v))) {
             if (r < 0) return CLI_EXIT_USAGE;
             engine_name = v;
-        } else if ((r = cli_take_value(argc, argv, &i, "--dt", &v))) {
+        } else if ((r = cli_take_step_option(argc, argv, &i, &step_opts))) {
             if (r < 0) return CLI_EXIT_USAGE;
-            dt_text = v;
-        } else if ((r = cli_take_value(argc, argv, &i, "--t-end", &v))) {
-            if (r < 0) return CLI_EXIT_USAGE;
-            t_end_text = v;
-        } else if ((r = cli_take_value(argc, argv, &i, "--every", &v))) {
-            if (r < 0) return CLI_EXIT_USAGE;
-            every_text = v;
         } else if ((r = cli_take_value(argc, argv, &i, "--csv", &v))) {
             if (r < 0) return CLI_EXIT_USAGE;
             csv_path = v;
@@ -220,26 +214,12 @@ int cli_cmd_run(int argc, char **argv)
     }
     emg_scene scene;
     if (cli_load_scene(scene_path, &scene) != 0) return CLI_EXIT_USAGE;
-    double dt = scene.dt, t_end = scene.t_end;
-    long every = scene.output_every;
-    if ((dt_text && cli_parse_positive("--dt", dt_text, 0, &dt)) ||
-        (t_end_text && cli_parse_positive("--t-end", t_end_text, 0, &t_end)) ||
-        (every_text && cli_parse_long("--every", every_text, 1, 1000000000L, &every))) {
+    double dt, t_end;
+    long steps, every;
+    if (cli_resolve_steps("run", &scene, &step_opts, 1.0, &dt, &steps, &t_end, &every) != 0) {
         emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }
-    if (dt > t_end) {
-        fprintf(stderr, "emgyro run: the step dt = %.17g s is larger than t_end = %.17g s (allowed: dt <= t_end)\n", dt,
-                t_end);
-        emg_scene_free(&scene);
-        return CLI_EXIT_USAGE;
-    }
-    if (t_end / dt > 2e9) {
-        fprintf(stderr, "emgyro run: --t-end / --dt = %.17g steps is too many (allowed: at most 2e9)\n", t_end / dt);
-        emg_scene_free(&scene);
-        return CLI_EXIT_USAGE;
-    }
-    long steps = cli_steps_for(t_end, dt);
 
     /* with --json or --plot only, no CSV; both on standard output would mix */
     int want_csv = csv_path || (!json_path && !plot_path);
@@ -300,14 +280,15 @@ int cli_cmd_run(int argc, char **argv)
     for (int g = 0; g < G; ++g) memcpy(&ctx.prev_euler[3 * g], scene.gyros[g].euler0, 3 * sizeof(double));
     if (ctx.out && fprintf(out.f, "t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n") < 0)
         cli_out_write_failed(&out, errno);
-    cli_progress progress;
+    cli_run_progress progress;
+    cli_run_progress_init(&progress, 0);
     char label[64];
     snprintf(label, sizeof label, "run %s", engine->name);
-    cli_progress_start(&progress, label);
-    cli_run_info info;
+    progress.hooks.begin(progress.hooks.ctx, label);
+    emg_run_info info;
     emg_error err;
-    emg_status st = cli_run_engine(engine, &scene, dt, steps, 1, on_row, &ctx, &progress, &info, &err);
-    cli_progress_end(&progress);
+    emg_status st = emg_run_engine(engine, &scene, dt, steps, 1, on_row, &ctx, &progress.hooks, &info, &err);
+    progress.hooks.end(progress.hooks.ctx);
     if (out.write_errno) {
         /* the output failed, not the engine: blame it, with the system's reason */
         fprintf(stderr, "emgyro run: cannot write %s: %s (stopped at t = %.17g s)\n", cli_out_name(&out),

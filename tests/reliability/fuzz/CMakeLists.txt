@@ -102,15 +102,19 @@ rel_fuzz_target(fuzz_scene_loader
   MAXLEN 4096)
 
 # The emgyro command line, the whole command in process (main renamed), with
-# the engine registry replaced by step-budgeted wrappers (fuzz_cli.c).
+# the library's engine registry and run layer, built with a small work limit
+# (EMG_RUN_MAX_WORK gyro-steps per command) so every input ends quickly.
 if(TARGET emgyro)
   file(GLOB rel_cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/cli/*.c)
+  file(GLOB rel_run_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/run*.c)
   set(rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/scene.c ${PROJECT_SOURCE_DIR}/scenes/src/scene_text.c
-      ${PROJECT_SOURCE_DIR}/scenes/src/engine_rk4.c ${PROJECT_SOURCE_DIR}/scenes/src/engine_averaged.c)
+      ${PROJECT_SOURCE_DIR}/scenes/src/engines.c
+      ${PROJECT_SOURCE_DIR}/scenes/src/engine_rk4.c ${PROJECT_SOURCE_DIR}/scenes/src/engine_averaged.c
+      ${rel_run_sources})
   set(rel_cli_includes ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_BINARY_DIR}/generated/include ${PROJECT_SOURCE_DIR}/scenes/include
       ${PROJECT_SOURCE_DIR}/scenes/src/cli ${PROJECT_BINARY_DIR}/scenes/generated ${CJSON_INCLUDE_DIRS})
-  set(rel_cli_defines main=emgyro_cli_main EMG_FUZZ_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
-  set(rel_cli_libs ${CJSON_LDFLAGS})
+  set(rel_cli_defines main=emgyro_cli_main EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes" EMG_RUN_MAX_WORK=2e5)
+  set(rel_cli_libs ${CJSON_LDFLAGS} -pthread)
   if(TARGET emgyro_ode)
     file(GLOB rel_ode_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/plugin/ode/src/*.c)
     list(APPEND rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/engine_ode.c ${rel_ode_sources})

@@ -8,10 +8,11 @@
  * '/' (a path outside the working folder) or ".tmp-" (the command's own
  * temporary names, which the check below looks for) are skipped.
  *
- * Time is bounded without touching the command: this file replaces the
- * engine registry (engines.c) with wrappers around the real engines that
- * refuse to step past a budget of EMG_FUZZ_STEP_BUDGET steps per input, so
- * any long run ends through the command's own error path.
+ * Time is bounded through the command's own check: the run layer is built
+ * here with a small EMG_RUN_MAX_WORK (gyro-steps of every engine and every
+ * reference level a command may take, checked before any work), so a long
+ * run is refused through the command's own error path. The engines are the
+ * library's own registry (engines.c).
  *
  * Checked on every input, besides the sanitizers: the exit status is 0, 1
  * or 2; no temporary or partial output file ("*.tmp-*") is left in the
@@ -27,135 +28,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "emgyro/engine.h"
+#include "emgyro/run.h"
 
-#ifndef EMG_FUZZ_STEP_BUDGET
-#define EMG_FUZZ_STEP_BUDGET 3000L
-#endif
-#ifndef EMG_FUZZ_SCENES_DIR
-#error "EMG_FUZZ_SCENES_DIR: the folder of the shipped scenes"
+#ifndef EMGYRO_SCENES_DIR
+#error "EMGYRO_SCENES_DIR: the folder of the shipped scenes"
 #endif
 
 int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int emgyro_cli_main(int argc, char **argv);
-
-/* ---- the engine registry, with a step budget ---- */
-
-static long g_steps_left; /* steps the current input may still take, all engines together */
-
-typedef struct budget_instance {
-    const emg_engine *real;
-    void *inst;
-} budget_instance;
-
-static const emg_engine *const k_real[] = {
-    &emg_engine_rk4,
-    &emg_engine_averaged,
-#ifdef EMGYRO_HAVE_ODE
-    &emg_engine_ode,
-    &emg_engine_ode_quick,
-#endif
-};
-#define REAL_COUNT ((int)(sizeof k_real / sizeof k_real[0]))
-static emg_engine g_wrapped[REAL_COUNT];
-
-#define DEFINE_CREATE(i)                                                                                       \
-    static emg_status create_##i(const emg_scene *scene, void **out, emg_error *err)                          \
-    {                                                                                                          \
-        *out = NULL;                                                                                           \
-        budget_instance *b = calloc(1, sizeof *b);                                                             \
-        if (!b) return emg_fail(err, EMG_ERR_NOMEM, NULL, "fuzz: out of memory");                             \
-        b->real = k_real[i];                                                                                   \
-        emg_status st = b->real->create(scene, &b->inst, err);                                                 \
-        if (st != EMG_OK) {                                                                                    \
-            free(b);                                                                                           \
-            return st;                                                                                         \
-        }                                                                                                      \
-        *out = b;                                                                                              \
-        return EMG_OK;                                                                                         \
-    }
-DEFINE_CREATE(0)
-DEFINE_CREATE(1)
-#ifdef EMGYRO_HAVE_ODE
-DEFINE_CREATE(2)
-DEFINE_CREATE(3)
-#endif
-
-static emg_status budget_step(void *instance, double h, emg_error *err)
-{
-    budget_instance *b = instance;
-    if (g_steps_left <= 0)
-        return emg_fail(err, EMG_ERR_INVALID, "fuzz", "fuzz: the step budget of %ld steps is used up",
-                        (long)EMG_FUZZ_STEP_BUDGET);
-    --g_steps_left;
-    return b->real->step(b->inst, h, err);
-}
-
-static emg_status budget_read(void *instance, int gyro, emg_state *state_out, emg_error *err)
-{
-    budget_instance *b = instance;
-    return b->real->read(b->inst, gyro, state_out, err);
-}
-
-static void budget_stats(void *instance, emg_engine_stats *stats_out)
-{
-    budget_instance *b = instance;
-    if (b->real->stats) {
-        b->real->stats(b->inst, stats_out);
-    } else {
-        memset(stats_out, 0, sizeof *stats_out);
-    }
-}
-
-static const char *budget_warning(void *instance)
-{
-    budget_instance *b = instance;
-    return b->real->warning ? b->real->warning(b->inst) : NULL;
-}
-
-static void budget_destroy(void *instance)
-{
-    budget_instance *b = instance;
-    if (!b) return;
-    b->real->destroy(b->inst);
-    free(b);
-}
-
-static void wrap_engines(void)
-{
-    emg_status (*creates[])(const emg_scene *, void **, emg_error *) = {
-        create_0, create_1,
-#ifdef EMGYRO_HAVE_ODE
-        create_2, create_3,
-#endif
-    };
-    for (int i = 0; i < REAL_COUNT; ++i) {
-        g_wrapped[i] = *k_real[i];
-        g_wrapped[i].create = creates[i];
-        g_wrapped[i].step = budget_step;
-        g_wrapped[i].read = budget_read;
-        g_wrapped[i].stats = k_real[i]->stats ? budget_stats : NULL;
-        g_wrapped[i].warning = k_real[i]->warning ? budget_warning : NULL;
-        g_wrapped[i].destroy = budget_destroy;
-    }
-}
-
-int emg_engine_count(void) { return REAL_COUNT; }
-
-const emg_engine *emg_engine_at(int i)
-{
-    if (i < 0 || i >= REAL_COUNT) return NULL;
-    return &g_wrapped[i];
-}
-
-const emg_engine *emg_engine_find(const char *name)
-{
-    if (!name) return NULL;
-    for (int i = 0; i < REAL_COUNT; ++i)
-        if (strcmp(g_wrapped[i].name, name) == 0) return &g_wrapped[i];
-    return NULL;
-}
 
 /* ---- the working folder ---- */
 
@@ -219,7 +100,6 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc;
     (void)argv;
-    wrap_engines();
     const char *base = getenv("TMPDIR");
     snprintf(g_work, sizeof g_work, "%s/emgyro-fuzz-cli-XXXXXX", base && base[0] ? base : "/tmp");
     require(mkdtemp(g_work) != NULL, "a temp folder");
@@ -235,14 +115,14 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
           f);
     require(fclose(f) == 0, "small.json closed");
     g_scene_names[g_scene_count++] = "small.json";
-    DIR *d = opendir(EMG_FUZZ_SCENES_DIR);
+    DIR *d = opendir(EMGYRO_SCENES_DIR);
     if (d) {
         struct dirent *e;
         while ((e = readdir(d)) != NULL && g_scene_count < 11) {
             size_t n = strlen(e->d_name);
             if (n < 6 || strcmp(e->d_name + n - 5, ".json") != 0) continue;
             char from[1024];
-            snprintf(from, sizeof from, "%s/%s", EMG_FUZZ_SCENES_DIR, e->d_name);
+            snprintf(from, sizeof from, "%s/%s", EMGYRO_SCENES_DIR, e->d_name);
             if (copy_file(from, e->d_name) == 0) g_scene_names[g_scene_count++] = strdup(e->d_name);
         }
         closedir(d);
@@ -281,7 +161,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     if (argc < 2) return 0; /* the default command: minutes of work */
     argv[argc] = NULL;
-    g_steps_left = EMG_FUZZ_STEP_BUDGET;
     int home = open(".", O_RDONLY | O_DIRECTORY);
     require(home >= 0 && chdir(g_work) == 0, "chdir to the working folder");
     int rc = emgyro_cli_main(argc, argv);

@@ -1,0 +1,324 @@
+/* emgyro/run.h: run engines over a scene and judge the result. The one place
+ * that drives an engine through emgyro/engine.h with sampling and the
+ * blow-up guard, stores trajectories, builds the reference, and computes
+ * every error metric and invariant drift; the `emgyro` command, the tests and
+ * the benchmarks all go through it.
+ *
+ * Metrics (one definition each, docs/physics.md "Error metrics"):
+ *   axis      angle [rad] between the two world-frame symmetry axes R e_z,
+ *             atan2(|a x b|, a . b) (the core's emg_axis_angle);
+ *   theta     |theta - theta_ref| [rad] (z-x-z Euler angles);
+ *   psi       |psi - psi_ref| reduced modulo 2 pi to [0, pi] [rad], psi
+ *             unwrapped sample by sample from the scene's angles;
+ *   w_norm    ||w| - |w_ref|| [rad/s];
+ *   w_body    |w_body - w_body_ref| [rad/s] (body axes);
+ *   drifts    |I - I_ref| of energy [J], C wz and p_psi [kg m^2/s]
+ *             (emg_invariants_eval), at the same time.
+ * Each is the maximum over the samples (and over the gyros for the merged
+ * figures) of the comparison of two runs sampled at the same instants.
+ */
+#ifndef EMGYRO_RUN_H
+#define EMGYRO_RUN_H
+
+#include <stddef.h>
+#include "emgyro/engine.h"
+#include "emgyro/scene.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- limits ------------------------------------------------------------ */
+
+/* Most gyro-steps (steps x gyros, every engine and every reference level
+ * together) one comparison or convergence study may take (about an hour of
+ * RK4 on one core); checked before any work by emg_compare_check /
+ * emg_converge_check. A build may lower it (-DEMG_RUN_MAX_WORK=...). */
+#ifndef EMG_RUN_MAX_WORK
+#define EMG_RUN_MAX_WORK 2e10
+#endif
+/* Most states (samples x gyros, every trajectory held at once) one
+ * comparison or convergence study may store (64 bytes each: 1.3 GB). */
+#define EMG_RUN_MAX_STORED_STATES 20000000L
+/* Most steps of one run (t_end / h). */
+#define EMG_RUN_MAX_STEPS 2e9
+/* Most levels of a convergence study; most engines of one comparison. */
+#define EMG_CONVERGE_MAX_LEVELS 12
+#define EMG_COMPARE_MAX_ENGINES 16
+
+/* ---- the runner -------------------------------------------------------- */
+
+/* Called at every sampled step with the states of all gyros (gyro_count
+ * entries, read through the engine interface, already checked finite and
+ * within the blow-up bound) and the step number; return 0 to continue,
+ * non-zero to stop the run (reported as EMG_ERR_INVALID with the message the
+ * callback wrote into err). */
+typedef int emg_sample_fn(void *ctx, long step, double t, const emg_state *states, int gyro_count, emg_error *err);
+
+/* Progress hooks of a long run (all optional, NULL: none). `begin` is
+ * called when a run starts with a label ("engine rk4", "reference h=dt/4"),
+ * `update` with the fraction done in [0, 1] every 1024 steps, `end` when
+ * the run ends. When engines run in threads only the calls of one thread at
+ * a time are made (under a lock), so the hooks need not be thread-safe. */
+typedef struct emg_run_hooks {
+    void (*begin)(void *ctx, const char *label);
+    void (*update)(void *ctx, double fraction);
+    void (*end)(void *ctx);
+    /* a reference level finished: its step h [s] and the change on halving
+     * (INFINITY for the first level) */
+    void (*reference_level)(void *ctx, double h, double change);
+    void *ctx;
+} emg_run_hooks;
+
+/* Outcome of one run of an engine. */
+typedef struct emg_run_info {
+    int created;              /* create succeeded */
+    long steps_done;          /* steps taken */
+    double wall_s;            /* wall time of the stepping and the reads [s] */
+    emg_engine_stats stats;   /* the engine's own counters (zero if it has none) */
+    int has_stats;            /* the engine has a stats callback */
+    char warning[256];        /* the engine's warning at the end ("" if none) */
+} emg_run_info;
+
+/* Create `engine` for `scene`, sample at step 0, take `steps` steps of h [s],
+ * sampling every `sample_every` (>= 1) steps and at the last step, destroy.
+ * Each sample is checked: a non-finite state, or a kinetic energy more than
+ * EMG_BLOWUP_FACTOR times the core's emg_kinetic_energy_bound (the core's
+ * emg_kinetic_energy_blew_up), stops the run with
+ * EMG_ERR_NONFINITE naming the engine, gyro and time. `on_sample` and
+ * `hooks` may be NULL. `info` (required) is filled in every case. Returns
+ * EMG_OK or the first error (err filled: create's, step's, read's, the
+ * guard's, or the callback's). */
+emg_status emg_run_engine(const emg_engine *engine, const emg_scene *scene, double h, long steps, long sample_every,
+                          emg_sample_fn *on_sample, void *ctx, const emg_run_hooks *hooks, emg_run_info *info,
+                          emg_error *err);
+
+/* Number of steps of size h covering t_end (at least 1): round(t_end / h),
+ * capped at LONG_MAX / 4. */
+long emg_run_steps_for(double t_end, double h);
+
+/* Samples a run of `steps` steps sampled every `every` steps stores
+ * (step 0, the multiples of every, and the last step). */
+long emg_run_sample_count(long steps, long every);
+
+/* ---- trajectories ------------------------------------------------------ */
+
+/* States of every gyro at the sampled steps of one run. Owns t and s. */
+typedef struct emg_traj {
+    int gyro_count;
+    long n;           /* samples stored */
+    long cap;         /* samples allocated */
+    double *t;        /* [n] sample times, s */
+    emg_state *s;     /* [n * gyro_count]: sample i, gyro g at s[i * gyro_count + g] */
+} emg_traj;
+
+/* Allocate room for `samples` samples of `gyro_count` gyros. Returns EMG_OK,
+ * or EMG_ERR_NOMEM (tr left empty, safe to free). */
+emg_status emg_traj_init(emg_traj *tr, int gyro_count, long samples, emg_error *err);
+
+/* Free what tr owns and zero it. Accepts a zeroed trajectory. */
+void emg_traj_free(emg_traj *tr);
+
+/* An emg_sample_fn that appends the sample to the emg_traj `ctx`; fails
+ * (EMG_ERR_INVALID) when it is full. */
+int emg_traj_append(void *ctx, long step, double t, const emg_state *states, int gyro_count, emg_error *err);
+
+/* ---- metrics ----------------------------------------------------------- */
+
+/* World-frame symmetry axis R e_z of a state (unit vector). */
+void emg_run_axis_world(const emg_state *state, double axis_world[3]);
+
+/* The axis error: the angle [rad, 0 to pi] between the world-frame symmetry
+ * axes of two states, atan2(|a x b|, a . b). */
+double emg_run_axis_error(const emg_state *a, const emg_state *b);
+
+/* Euler angles (psi, theta, phi) [rad] of a state with psi and phi
+ * unwrapped against prev_euler (updated in place: pass the previous output,
+ * or the scene's initial angles). */
+void emg_run_euler_unwrapped(const emg_state *state, double prev_euler[3]);
+
+/* The maxima over the samples of every metric (see the top of this file). */
+typedef struct emg_run_errors {
+    double axis;      /* rad */
+    double theta;     /* rad */
+    double psi;       /* rad, modulo 2 pi */
+    double w_norm;    /* rad/s */
+    double w_body;    /* rad/s */
+    double d_energy;  /* J */
+    double d_axial;   /* kg m^2/s */
+    double d_p_psi;   /* kg m^2/s */
+} emg_run_errors;
+
+/* Errors of a run against a reference sampled at the same instants,
+ * accumulated sample by sample (so the run need not be stored). */
+typedef struct emg_run_errors_acc {
+    const emg_scene *scene;
+    const emg_traj *ref;
+    long next;                /* index of the next sample */
+    double *euler;            /* [6 * gyro_count]: unwrapped angles of the run, then of the reference */
+    emg_run_errors *per_gyro; /* [gyro_count] */
+    emg_run_errors merged;    /* max over the gyros */
+} emg_run_errors_acc;
+
+/* Start accumulating errors against `ref` (kept, not copied). Returns EMG_OK
+ * or EMG_ERR_NOMEM. */
+emg_status emg_run_errors_acc_init(emg_run_errors_acc *acc, const emg_scene *scene, const emg_traj *ref,
+                                   emg_error *err);
+
+/* Free what acc owns. Accepts a zeroed accumulator. */
+void emg_run_errors_acc_free(emg_run_errors_acc *acc);
+
+/* An emg_sample_fn adding one sample (the next one of the reference) to the
+ * emg_run_errors_acc `ctx`; samples past the reference's end are ignored. */
+int emg_run_errors_acc_add(void *ctx, long step, double t, const emg_state *states, int gyro_count,
+                           emg_error *err);
+
+/* Errors of a stored run against a reference (both sampled alike):
+ * per_gyro[gyro_count] (may be NULL) and the merged maxima. Returns EMG_OK
+ * or EMG_ERR_NOMEM. */
+emg_status emg_run_errors_eval(const emg_scene *scene, const emg_traj *run, const emg_traj *ref,
+                               emg_run_errors *per_gyro, emg_run_errors *merged, emg_error *err);
+
+/* Largest difference between two trajectories sampled at the same times:
+ * the max over samples and gyros of the axis error [rad] and of
+ * |w_body - w_body,b| / max(1, |w_body,b|) (dimensionless). */
+double emg_traj_diff(const emg_traj *a, const emg_traj *b);
+
+/* ---- the reference ----------------------------------------------------- */
+
+/* A converged reference run: RK4 refined by halving the step. */
+typedef struct emg_reference {
+    emg_traj tr;        /* the accepted (finest) level, owned */
+    double h;           /* s: its step */
+    int halvings;       /* h = dt / 2^halvings */
+    double change;      /* emg_traj_diff between the last two levels (INFINITY after one) */
+    int converged;      /* change < tol */
+    double tol;         /* the tolerance asked for */
+    long steps;         /* steps of the accepted level */
+    long total_steps;   /* steps of every level run */
+    double wall_s;      /* wall time of every level [s] */
+} emg_reference;
+
+/* RK4 at dt / 2^k for k = k_min, k_min + 1, ... k_max (0 <= k_min <= k_max <=
+ * 30), `steps * 2^k` steps sampled every `every * 2^k`, until halving the
+ * step changes the samples by less than tol (emg_traj_diff). `hooks` may be
+ * NULL. Returns EMG_OK (ref filled, converged or not), or the error of a
+ * failed level (ref left empty). */
+emg_status emg_reference_build(const emg_scene *scene, double dt, long steps, long every, int k_min, int k_max,
+                               double tol, const emg_run_hooks *hooks, emg_reference *ref, emg_error *err);
+
+/* Free what ref owns. */
+void emg_reference_free(emg_reference *ref);
+
+/* ---- comparisons and convergence studies -------------------------------- */
+
+/* What to run: engines at step dt over `steps` steps, sampled every `every`,
+ * against a reference refined from dt / 2^ref_k_min to dt / 2^ref_k_max. */
+typedef struct emg_compare_opts {
+    double dt;                /* s, > 0 */
+    long steps;               /* >= 1 */
+    long every;               /* >= 1, <= steps */
+    int ref_k_min, ref_k_max; /* reference halvings (compare: 1 and 10; converge: levels and more) */
+    double ref_tol;           /* > 0 */
+    int keep_trajectories;    /* 1: keep each engine's trajectory in its row (for a plot) */
+    int jobs;                 /* engines run at once (threads); <= 0: the number of online CPUs */
+    const emg_run_hooks *hooks; /* may be NULL */
+} emg_compare_opts;
+
+/* One engine of a comparison. */
+typedef struct emg_compare_row {
+    const emg_engine *engine;
+    int created;              /* create succeeded */
+    int ok;                   /* ran to the end */
+    char reason[640];         /* why not, when !ok */
+    long samples;             /* samples taken (errors cover these) */
+    emg_run_errors errors;    /* merged over the gyros */
+    emg_run_errors *per_gyro; /* [gyro_count], owned */
+    emg_traj tr;              /* the trajectory when keep_trajectories, else empty */
+    long steps;               /* steps taken */
+    double wall_s;            /* wall time of its run [s] */
+    double wall_per_step_s;   /* wall_s / steps */
+    char warning[256];        /* the engine's warning ("" if none) */
+} emg_compare_row;
+
+/* A comparison: the reference and a row per engine. Owns everything. */
+typedef struct emg_comparison {
+    emg_reference ref;
+    int gyro_count;
+    int row_count;
+    emg_compare_row rows[EMG_COMPARE_MAX_ENGINES];
+} emg_comparison;
+
+/* Check a comparison of `engine_count` engines before any work: its work
+ * (gyro-steps of the engines and of every reference level it may run) and
+ * the states it stores, against EMG_RUN_MAX_WORK and
+ * EMG_RUN_MAX_STORED_STATES. Returns EMG_OK, or EMG_ERR_INVALID (work) /
+ * EMG_ERR_NOMEM (storage) with a message giving the estimate. */
+emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg_compare_opts *opts,
+                             emg_error *err);
+
+/* Build the reference and run each engine against it (emg_compare_check
+ * first). A failing engine gets a row saying why (the comparison still
+ * succeeds). The rows are the same, bit for bit, whatever opts->jobs.
+ * Returns EMG_OK, or the check's or the reference's error (out left
+ * empty). Free with emg_comparison_free. */
+emg_status emg_compare(const emg_scene *scene, const emg_engine *const *engines, int engine_count,
+                       const emg_compare_opts *opts, emg_comparison *out, emg_error *err);
+
+/* Free what a comparison owns. Accepts a zeroed one. */
+void emg_comparison_free(emg_comparison *cmp);
+
+/* One step size of a convergence study. */
+typedef struct emg_converge_level {
+    double h;                 /* s */
+    double err_axis;          /* rad, max over samples and gyros */
+    double err_w_body;        /* rad/s */
+    double order_axis;        /* log2(err(2h) / err(h)); NAN at the first level */
+    double order_w_body;
+    long steps;
+    double wall_per_step_s;
+} emg_converge_level;
+
+/* One engine of a convergence study. */
+typedef struct emg_converge_row {
+    const emg_engine *engine;
+    const char *status;       /* "ok", "failed", "unavailable" (static strings) */
+    char reason[640];         /* why not "ok" */
+    double failed_h;          /* s: the step that failed (when not ok) */
+    int levels_done;          /* levels that ran to the end (level 0 first) */
+    emg_converge_level levels[EMG_CONVERGE_MAX_LEVELS];
+    int h_independent;        /* the errors do not move with h (every |order| < 0.05) */
+    int not_asymptotic;       /* orders that do not settle: see emg_converge */
+} emg_converge_row;
+
+/* A convergence study: the reference and a row per engine. */
+typedef struct emg_convergence {
+    emg_reference ref;
+    int level_count;
+    int row_count;
+    emg_converge_row rows[EMG_COMPARE_MAX_ENGINES];
+} emg_convergence;
+
+/* Check a convergence study of `levels` levels (steps dt, dt/2, ...)
+ * before any work, as emg_compare_check. */
+emg_status emg_converge_check(const emg_scene *scene, int engine_count, int levels, const emg_compare_opts *opts,
+                              emg_error *err);
+
+/* Run each engine at dt, dt/2, ..., dt/2^(levels-1) (2 <= levels <=
+ * EMG_CONVERGE_MAX_LEVELS; steps and every scale with it) against one
+ * reference, and the observed orders. An engine is flagged h_independent
+ * when every |order| < 0.05, and not_asymptotic when it is not
+ * h-independent and its last two orders differ by more than 0.5 or the last
+ * is more than 0.5 from every whole number >= 1 (the errors are not yet in
+ * the regime e ~ h^p). Results identical whatever opts->jobs. Returns as
+ * emg_compare. */
+emg_status emg_converge(const emg_scene *scene, const emg_engine *const *engines, int engine_count, int levels,
+                        const emg_compare_opts *opts, emg_convergence *out, emg_error *err);
+
+/* Free what a convergence study owns. */
+void emg_convergence_free(emg_convergence *cv);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

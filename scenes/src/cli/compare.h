@@ -1,0 +1,46 @@
+/* compare.h: what the compare and converge commands share (internal to the
+ * command): their options and the printing of the run layer's results. */
+#ifndef EMGYRO_CLI_COMPARE_H
+#define EMGYRO_CLI_COMPARE_H
+
+#include <stdio.h>
+#include "cli.h"
+
+struct cJSON;
+
+/* Options of compare and converge. */
+typedef struct cmp_opts {
+    const char *scene_path;  /* the scene file */
+    const char *engines;     /* NULL: all */
+    const char *plot;        /* --plot FILE.png or NULL (compare) */
+    int json;                /* --json */
+    cli_step_opts step;      /* --dt, --t-end, --every */
+    long levels;             /* --levels (converge), 2 to 12, default 4 */
+    double ref_tol;          /* --ref-tol, default 1e-10 */
+    long ref_max_halvings;   /* --ref-max-halvings, 1 to 24, default 10 */
+    long jobs;               /* --jobs, 1 to 64; 0 (default): the online CPUs */
+} cmp_opts;
+
+/* Defaults of cmp_opts (no scene). */
+void cmp_opts_default(cmp_opts *o);
+
+/* Parse the options of compare (converge = 0) or converge (1) into *o.
+ * Returns 0, 1 after printing help (to stdout), or -1 after an error. */
+int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FILE *));
+
+/* Print the options both commands' --help share. */
+void cmp_help_common(FILE *f);
+
+/* Add the reference's description under "reference" of `root`. */
+void cmp_json_reference(struct cJSON *root, const emg_reference *ref);
+
+/* Add errors under "max_error" and "max_invariant_drift" of `obj`. */
+void cmp_json_errors(struct cJSON *obj, const emg_run_errors *e);
+
+/* Print `root` to stdout and free it. Returns 0, or -1 (said on stderr). */
+int cmp_print_json(struct cJSON *root);
+
+/* The reference line of the human output. */
+void cmp_print_reference(const emg_reference *ref, double dt);
+
+#endif

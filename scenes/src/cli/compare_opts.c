@@ -1,0 +1,133 @@
+/* Options and output helpers shared by `emgyro compare` and `emgyro converge`. */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "compare.h"
+
+void cmp_opts_default(cmp_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->levels = 4;
+    o->ref_tol = 1e-10;
+    o->ref_max_halvings = 10;
+    o->jobs = 0;
+}
+
+int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FILE *))
+{
+    cmp_opts_default(o);
+    const char *cmd = converge ? "converge" : "compare";
+    for (int i = 1; i < argc;) {
+        const char *v;
+        int r;
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            help(stdout);
+            return 1;
+        }
+        if (strcmp(argv[i], "--json") == 0) {
+            o->json = 1;
+            ++i;
+        } else if ((r = cli_take_step_option(argc, argv, &i, &o->step))) {
+            if (r < 0) return -1;
+        } else if ((r = cli_take_value(argc, argv, &i, "--engines", &v))) {
+            if (r < 0) return -1;
+            o->engines = v;
+        } else if ((r = cli_take_value(argc, argv, &i, "--ref-tol", &v))) {
+            if (r < 0 || cli_parse_positive("--ref-tol", v, 0, &o->ref_tol)) return -1;
+        } else if ((r = cli_take_value(argc, argv, &i, "--ref-max-halvings", &v))) {
+            if (r < 0 || cli_parse_long("--ref-max-halvings", v, 1, 24, &o->ref_max_halvings)) return -1;
+        } else if ((r = cli_take_value(argc, argv, &i, "--jobs", &v))) {
+            if (r < 0 || cli_parse_long("--jobs", v, 1, 64, &o->jobs)) return -1;
+        } else if (!converge && (r = cli_take_value(argc, argv, &i, "--plot", &v))) {
+            if (r < 0) return -1;
+            o->plot = v;
+        } else if (converge && (r = cli_take_value(argc, argv, &i, "--levels", &v))) {
+            if (r < 0 || cli_parse_long("--levels", v, 2, EMG_CONVERGE_MAX_LEVELS, &o->levels)) return -1;
+        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+            fprintf(stderr, "emgyro %s: unknown option \"%s\" (see emgyro %s --help)\n", cmd, argv[i], cmd);
+            return -1;
+        } else if (!o->scene_path) {
+            o->scene_path = argv[i++];
+        } else {
+            fprintf(stderr, "emgyro %s: one scene only (got \"%s\" and \"%s\")\n", cmd, o->scene_path, argv[i]);
+            return -1;
+        }
+    }
+    if (!o->scene_path) {
+        fprintf(stderr, "emgyro %s: no scene file given (usage: emgyro %s SCENE ...; see --help)\n", cmd, cmd);
+        return -1;
+    }
+    return 0;
+}
+
+void cmp_help_common(FILE *f)
+{
+    fprintf(f,
+            "Errors (one definition each, docs/physics.md \"Error metrics\"): err_axis_world is\n"
+            "the angle [rad] between the engine's and the reference's world-frame symmetry\n"
+            "axes, atan2(|a x b|, a . b); err_theta, err_psi (modulo 2 pi) [rad]; err_|w| and\n"
+            "err_w_body (|w_body - w_body_ref|) [rad/s]; each the maximum over the samples and\n"
+            "the gyros. The reference has converged when halving its step changes the samples\n"
+            "(axis angle, and body w relative to max(1, |w|)) by less than TOL.\n"
+            "\n"
+            "--jobs N runs N engines at once (threads; default: the online CPUs); the results\n"
+            "are the same, bit for bit, whatever N. A command whose work (gyro-steps of every\n"
+            "engine and every reference level it may run) would exceed %.3g is refused\n"
+            "before any work, with the estimate.\n",
+            (double)EMG_RUN_MAX_WORK);
+}
+
+void cmp_json_errors(cJSON *o, const emg_run_errors *e)
+{
+    cJSON *x = cJSON_AddObjectToObject(o, "max_error");
+    cli_json_number(x, "axis_world", e->axis);
+    cli_json_number(x, "theta", e->theta);
+    cli_json_number(x, "psi", e->psi);
+    cli_json_number(x, "w_norm", e->w_norm);
+    cli_json_number(x, "w_body", e->w_body);
+    cJSON *d = cJSON_AddObjectToObject(o, "max_invariant_drift");
+    cli_json_number(d, "energy", e->d_energy);
+    cli_json_number(d, "axial_momentum", e->d_axial);
+    cli_json_number(d, "p_psi", e->d_p_psi);
+}
+
+void cmp_json_reference(cJSON *root, const emg_reference *ref)
+{
+    cJSON *r = cJSON_AddObjectToObject(root, "reference");
+    cJSON_AddStringToObject(r, "engine", "rk4");
+    cli_json_number(r, "h", ref->h);
+    cli_json_number(r, "halvings", ref->halvings);
+    cli_json_number(r, "steps", (double)ref->steps);
+    cli_json_number(r, "change_on_halving", ref->change);
+    cli_json_number(r, "tolerance", ref->tol);
+    cJSON_AddBoolToObject(r, "converged", ref->converged);
+}
+
+int cmp_print_json(cJSON *root)
+{
+    char *text = cJSON_Print(root);
+    int bad = !text || printf("%s\n", text) < 0 || !cli_stdout_ok();
+    int e = errno;
+    cJSON_free(text);
+    cJSON_Delete(root);
+    if (bad) cli_stdout_report(text ? e : ENOMEM);
+    return bad ? -1 : 0;
+}
+
+void cmp_print_reference(const emg_reference *ref, double dt)
+{
+    char h[32], d[32];
+    cli_fmt_shortest(ref->h, h);
+    cli_fmt_shortest(dt, d);
+    if (ref->converged)
+        printf("reference: RK4 at h = %s s (dt/2^%d, %ld steps): halving it changes the states by %.3g < %.3g\n", h,
+               ref->halvings, ref->steps, ref->change, ref->tol);
+    else
+        printf("reference: RK4 at h = %s s (dt/2^%d = %s/2^%d, %ld steps): NOT converged, halving it still "
+               "changes the states by %.3g >= %.3g (raise --ref-max-halvings or loosen --ref-tol)\n",
+               h, ref->halvings, d, ref->halvings, ref->steps, ref->change, ref->tol);
+}

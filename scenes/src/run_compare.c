@@ -1,0 +1,356 @@
+/* Comparisons and convergence studies of emgyro/run.h: the reference, the
+ * work and storage checks, and the engine runs against the reference
+ * (concurrent jobs: run_jobs.c). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "emgyro/emgyro.h"
+#include "emgyro/run.h"
+#include "run_internal.h"
+
+/* ---- the reference ----------------------------------------------------- */
+
+static void hooks_begin(const emg_run_hooks *h, const char *label)
+{
+    if (h && h->begin) h->begin(h->ctx, label);
+}
+
+static void hooks_end(const emg_run_hooks *h)
+{
+    if (h && h->end) h->end(h->ctx);
+}
+
+void emg_reference_free(emg_reference *ref)
+{
+    emg_traj_free(&ref->tr);
+    memset(ref, 0, sizeof *ref);
+}
+
+emg_status emg_reference_build(const emg_scene *scene, double dt, long steps, long every, int k_min, int k_max,
+                               double tol, const emg_run_hooks *hooks, emg_reference *ref, emg_error *err)
+{
+    memset(ref, 0, sizeof *ref);
+    ref->tol = tol;
+    ref->change = INFINITY;
+    if (k_min < 0 || k_max < k_min || k_max > 30)
+        return emg_fail(err, EMG_ERR_INVALID, "halvings",
+                        "reference halvings from %d to %d are not allowed (allowed: 0 <= first <= last <= 30)", k_min,
+                        k_max);
+    emg_traj prev = {0};
+    int have_prev = 0;
+    for (int k = k_min; k <= k_max; ++k) {
+        long scale = 1L << k;
+        long s = steps * scale, ev = every * scale;
+        emg_traj cur;
+        emg_status st = emg_traj_init(&cur, scene->gyro_count, emg_run_sample_count(steps, every), err);
+        if (st != EMG_OK) {
+            emg_traj_free(&prev);
+            return st;
+        }
+        char label[64];
+        snprintf(label, sizeof label, "reference h=dt/%ld", scale);
+        hooks_begin(hooks, label);
+        emg_run_info info;
+        st = emg_run_engine(&emg_engine_rk4, scene, dt / (double)scale, s, ev, emg_traj_append, &cur, hooks, &info,
+                            err);
+        hooks_end(hooks);
+        ref->wall_s += info.wall_s;
+        ref->total_steps += info.steps_done;
+        if (st != EMG_OK) {
+            emg_traj_free(&cur);
+            emg_traj_free(&prev);
+            ref->change = INFINITY;
+            return st;
+        }
+        if (have_prev) {
+            ref->change = emg_traj_diff(&prev, &cur);
+            emg_traj_free(&prev);
+        }
+        prev = cur;
+        have_prev = 1;
+        ref->h = dt / (double)scale;
+        ref->halvings = k;
+        ref->steps = s;
+        if (hooks && hooks->reference_level) hooks->reference_level(hooks->ctx, ref->h, ref->change);
+        if (ref->change < tol) {
+            ref->converged = 1;
+            break;
+        }
+    }
+    ref->tr = prev;
+    return EMG_OK;
+}
+
+/* ---- checks before any work --------------------------------------------- */
+
+/* Steps of the reference levels k_min .. k_max: steps (2^(k_max+1) - 2^k_min). */
+static double reference_work(const emg_compare_opts *o)
+{
+    return (double)o->steps * (ldexp(1.0, o->ref_k_max + 1) - ldexp(1.0, o->ref_k_min));
+}
+
+static emg_status check_common(const emg_scene *scene, double engine_steps, double stored_runs,
+                               const emg_compare_opts *o, emg_error *err)
+{
+    int G = scene->gyro_count;
+    double ref_steps = reference_work(o);
+    double work = ((double)engine_steps + ref_steps) * G;
+    if (!(work <= EMG_RUN_MAX_WORK))
+        return emg_fail(err, EMG_ERR_INVALID, "work",
+                        "this command may take %.3g gyro-steps (%d gyro%s x (%.3g engine steps + up to %.3g steps of "
+                        "the reference's %d levels, dt/2^%d to dt/2^%d)), more than the %.3g allowed: lower "
+                        "--ref-max-halvings, shorten --t-end or raise --dt",
+                        work, G, G == 1 ? "" : "s", engine_steps, ref_steps, o->ref_k_max - o->ref_k_min + 1,
+                        o->ref_k_min, o->ref_k_max, (double)EMG_RUN_MAX_WORK);
+    double samples = (double)emg_run_sample_count(o->steps, o->every);
+    double states = samples * G * stored_runs;
+    if (!(states <= (double)EMG_RUN_MAX_STORED_STATES))
+        return emg_fail(err, EMG_ERR_NOMEM, "every",
+                        "%.0f samples x %d gyros x %.0f trajectories held at once is %.3g states, more than the %ld a "
+                        "command may store; sample less often (raise --every) or shorten --t-end",
+                        samples, G, stored_runs, states, EMG_RUN_MAX_STORED_STATES);
+    return EMG_OK;
+}
+
+emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg_compare_opts *opts,
+                             emg_error *err)
+{
+    /* the reference holds two levels while it refines; the engines' runs
+     * are streamed into their errors unless kept for a plot */
+    double stored = 2.0 + (opts->keep_trajectories ? engine_count : 0);
+    return check_common(scene, (double)engine_count * (double)opts->steps, stored, opts, err);
+}
+
+emg_status emg_converge_check(const emg_scene *scene, int engine_count, int levels, const emg_compare_opts *opts,
+                              emg_error *err)
+{
+    double per_engine = (double)opts->steps * (ldexp(1.0, levels) - 1.0);
+    return check_common(scene, (double)engine_count * per_engine, 2.0, opts, err);
+}
+
+/* ---- one engine run against the reference -------------------------------- */
+
+/* Sample callback of an engine run: the errors, and the trajectory if kept. */
+typedef struct row_ctx {
+    emg_run_errors_acc acc;
+    emg_traj *keep;           /* NULL: not kept */
+} row_ctx;
+
+static int row_sample(void *ctx, long step, double t, const emg_state *states, int gyro_count, emg_error *err)
+{
+    row_ctx *c = ctx;
+    emg_run_errors_acc_add(&c->acc, step, t, states, gyro_count, err);
+    return c->keep ? emg_traj_append(c->keep, step, t, states, gyro_count, err) : 0;
+}
+
+/* Run `row->engine` at h for `steps` steps sampled every `every`, and its
+ * errors against ref. */
+static void row_run(emg_compare_row *row, const emg_scene *scene, double h, long steps, long every,
+                    const emg_reference *ref, int keep, const emg_run_hooks *hooks)
+{
+    emg_error err;
+    row_ctx c;
+    memset(&c, 0, sizeof c);
+    row->per_gyro = calloc((size_t)scene->gyro_count, sizeof *row->per_gyro);
+    if (!row->per_gyro || emg_run_errors_acc_init(&c.acc, scene, &ref->tr, &err) != EMG_OK ||
+        (keep && emg_traj_init(&row->tr, scene->gyro_count, emg_run_sample_count(steps, every), &err) != EMG_OK)) {
+        snprintf(row->reason, sizeof row->reason, "out of memory for its samples");
+        emg_run_errors_acc_free(&c.acc);
+        return;
+    }
+    if (keep) c.keep = &row->tr;
+    char label[64];
+    snprintf(label, sizeof label, "engine %s", row->engine->name);
+    hooks_begin(hooks, label);
+    emg_run_info info;
+    emg_status st = emg_run_engine(row->engine, scene, h, steps, every, row_sample, &c, hooks, &info, &err);
+    hooks_end(hooks);
+    row->created = info.created;
+    row->steps = info.steps_done;
+    row->wall_s = info.wall_s;
+    row->wall_per_step_s = info.steps_done > 0 ? info.wall_s / (double)info.steps_done : 0.0;
+    snprintf(row->warning, sizeof row->warning, "%s", info.warning);
+    if (st != EMG_OK) {
+        if (!info.created)
+            snprintf(row->reason, sizeof row->reason, "cannot run this scene: %s", err.message);
+        else
+            snprintf(row->reason, sizeof row->reason, "failed after %ld steps (t = %.17g s): %s", info.steps_done,
+                     (double)info.steps_done * h, err.message);
+    } else {
+        row->ok = 1;
+    }
+    row->samples = c.acc.next;
+    row->errors = c.acc.merged;
+    memcpy(row->per_gyro, c.acc.per_gyro, (size_t)scene->gyro_count * sizeof *row->per_gyro);
+    emg_run_errors_acc_free(&c.acc);
+}
+
+static void row_free(emg_compare_row *row)
+{
+    free(row->per_gyro);
+    emg_traj_free(&row->tr);
+    row->per_gyro = NULL;
+}
+
+/* ---- comparison ---------------------------------------------------------- */
+
+typedef struct compare_job_ctx {
+    const emg_scene *scene;
+    const emg_compare_opts *opts;
+    emg_comparison *out;
+} compare_job_ctx;
+
+static void compare_job(void *ctx_, int job, const emg_run_hooks *hooks)
+{
+    compare_job_ctx *c = ctx_;
+    const emg_compare_opts *o = c->opts;
+    row_run(&c->out->rows[job], c->scene, o->dt, o->steps, o->every, &c->out->ref, o->keep_trajectories, hooks);
+}
+
+static const emg_engine *compare_job_engine(void *ctx_, int job)
+{
+    compare_job_ctx *c = ctx_;
+    return c->out->rows[job].engine;
+}
+
+emg_status emg_compare(const emg_scene *scene, const emg_engine *const *engines, int engine_count,
+                       const emg_compare_opts *opts, emg_comparison *out, emg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (engine_count < 0 || engine_count > EMG_COMPARE_MAX_ENGINES)
+        return emg_fail(err, EMG_ERR_INVALID, "engines", "%d engines is not allowed (allowed: 0 to %d)", engine_count,
+                        EMG_COMPARE_MAX_ENGINES);
+    emg_status st = emg_compare_check(scene, engine_count, opts, err);
+    if (st != EMG_OK) return st;
+    st = emg_reference_build(scene, opts->dt, opts->steps, opts->every, opts->ref_k_min, opts->ref_k_max,
+                             opts->ref_tol, opts->hooks, &out->ref, err);
+    if (st != EMG_OK) return st;
+    out->gyro_count = scene->gyro_count;
+    out->row_count = engine_count;
+    for (int r = 0; r < engine_count; ++r) out->rows[r].engine = engines[r];
+    compare_job_ctx c = {scene, opts, out};
+    emg_run_jobs(engine_count, opts->jobs, compare_job, compare_job_engine, &c, opts->hooks);
+    return EMG_OK;
+}
+
+void emg_comparison_free(emg_comparison *cmp)
+{
+    for (int r = 0; r < cmp->row_count; ++r) row_free(&cmp->rows[r]);
+    emg_reference_free(&cmp->ref);
+    memset(cmp, 0, sizeof *cmp);
+}
+
+/* ---- convergence ----------------------------------------------------------- */
+
+typedef struct converge_job_ctx {
+    const emg_scene *scene;
+    const emg_compare_opts *opts;
+    int levels;
+    emg_convergence *out;
+    emg_compare_row *runs; /* [row_count * levels] */
+} converge_job_ctx;
+
+static void converge_job(void *ctx_, int job, const emg_run_hooks *hooks)
+{
+    converge_job_ctx *c = ctx_;
+    const emg_compare_opts *o = c->opts;
+    int j = job % c->levels;
+    long scale = 1L << j;
+    row_run(&c->runs[job], c->scene, o->dt / (double)scale, o->steps * scale, o->every * scale, &c->out->ref, 0,
+            hooks);
+}
+
+static const emg_engine *converge_job_engine(void *ctx_, int job)
+{
+    converge_job_ctx *c = ctx_;
+    return c->runs[job].engine;
+}
+
+/* Is x more than `tol` from every whole number >= 1? */
+static int far_from_whole(double x, double tol)
+{
+    double nearest = fmax(1.0, floor(x + 0.5));
+    return !(fabs(x - nearest) <= tol);
+}
+
+/* The orders and the flags of one engine from its level runs. */
+static void converge_row_fill(emg_converge_row *row, const emg_compare_row *runs, int levels)
+{
+    row->status = "ok";
+    double max_abs_order = 0.0;
+    for (int j = 0; j < levels; ++j) {
+        const emg_compare_row *r = &runs[j];
+        if (!r->ok) {
+            row->status = r->created ? "failed" : "unavailable";
+            snprintf(row->reason, sizeof row->reason, "%s", r->reason);
+            break;
+        }
+        emg_converge_level *l = &row->levels[j];
+        l->err_axis = r->errors.axis;
+        l->err_w_body = r->errors.w_body;
+        l->steps = r->steps;
+        l->wall_per_step_s = r->wall_per_step_s;
+        l->order_axis = j > 0 ? log2(row->levels[j - 1].err_axis / l->err_axis) : NAN;
+        l->order_w_body = j > 0 ? log2(row->levels[j - 1].err_w_body / l->err_w_body) : NAN;
+        if (j > 0) max_abs_order = fmax(max_abs_order, fmax(fabs(l->order_axis), fabs(l->order_w_body)));
+        row->levels_done = j + 1;
+    }
+    int ok = strcmp(row->status, "ok") == 0;
+    /* An error that does not move with h (the averaged predictor: a closed
+     * form, h only sets the output times) has no order of convergence. */
+    row->h_independent = row->levels_done >= 2 && ok && max_abs_order < 0.05;
+    if (ok && !row->h_independent && row->levels_done >= 2) {
+        const emg_converge_level *last = &row->levels[row->levels_done - 1];
+        int unsettled = far_from_whole(last->order_axis, 0.5);
+        if (row->levels_done >= 3) {
+            const emg_converge_level *before = &row->levels[row->levels_done - 2];
+            unsettled |= !(fabs(last->order_axis - before->order_axis) <= 0.5);
+        }
+        row->not_asymptotic = unsettled;
+    }
+}
+
+emg_status emg_converge(const emg_scene *scene, const emg_engine *const *engines, int engine_count, int levels,
+                        const emg_compare_opts *opts, emg_convergence *out, emg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (engine_count < 0 || engine_count > EMG_COMPARE_MAX_ENGINES)
+        return emg_fail(err, EMG_ERR_INVALID, "engines", "%d engines is not allowed (allowed: 0 to %d)", engine_count,
+                        EMG_COMPARE_MAX_ENGINES);
+    if (levels < 2 || levels > EMG_CONVERGE_MAX_LEVELS)
+        return emg_fail(err, EMG_ERR_INVALID, "levels", "levels = %d is not allowed (allowed: 2 to %d)", levels,
+                        EMG_CONVERGE_MAX_LEVELS);
+    emg_status st = emg_converge_check(scene, engine_count, levels, opts, err);
+    if (st != EMG_OK) return st;
+    emg_compare_row *runs = calloc((size_t)(engine_count * levels) + 1, sizeof *runs);
+    if (!runs) return emg_fail(err, EMG_ERR_NOMEM, NULL, "out of memory for %d runs", engine_count * levels);
+    st = emg_reference_build(scene, opts->dt, opts->steps, opts->every, opts->ref_k_min, opts->ref_k_max,
+                             opts->ref_tol, opts->hooks, &out->ref, err);
+    if (st != EMG_OK) {
+        free(runs);
+        return st;
+    }
+    out->level_count = levels;
+    out->row_count = engine_count;
+    for (int i = 0; i < engine_count * levels; ++i) runs[i].engine = engines[i / levels];
+    converge_job_ctx c = {scene, opts, levels, out, runs};
+    emg_run_jobs(engine_count * levels, opts->jobs, converge_job, converge_job_engine, &c, opts->hooks);
+    for (int r = 0; r < engine_count; ++r) {
+        emg_converge_row *row = &out->rows[r];
+        row->engine = engines[r];
+        converge_row_fill(row, &runs[r * levels], levels);
+        for (int j = 0; j < levels; ++j) row->levels[j].h = opts->dt / ldexp(1.0, j);
+        if (strcmp(row->status, "ok") != 0) row->failed_h = opts->dt / ldexp(1.0, row->levels_done);
+    }
+    for (int i = 0; i < engine_count * levels; ++i) row_free(&runs[i]);
+    free(runs);
+    return EMG_OK;
+}
+
+void emg_convergence_free(emg_convergence *cv)
+{
+    emg_reference_free(&cv->ref);
+    memset(cv, 0, sizeof *cv);
+}
