@@ -110,8 +110,10 @@ static void test_signals_leave_no_file(void **unused)
         char *run_argv[] = {EMGYRO_BIN, "run", scene, "--engine", "rk4", "--dt", "1e-4", "--csv", csv, NULL};
         interrupt_and_check(run_argv, out_dir, cap_dir, sigs[i].sig, sigs[i].needle, 1);
         /* the reference's first level: 3e7 RK4 steps, far past its first progress line at 2 s */
+        /* at most 6 reference halvings: the work the command may take stays
+         * within its limit (the default 10 would be refused before any work) */
         char *cmp_argv[] = {EMGYRO_BIN, "compare", scene, "--engines", "rk4,ode", "--dt", "2e-5", "--every", "1000",
-                            "--plot", png, NULL};
+                            "--ref-max-halvings", "6", "--plot", png, NULL};
         interrupt_and_check(cmp_argv, out_dir, cap_dir, sigs[i].sig, sigs[i].needle, 0);
     }
     rel_rmdir(dir);
