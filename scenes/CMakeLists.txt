@@ -12,6 +12,7 @@ emgyro_add_library(emgyro_scenes EXPORT_NAME scenes OUTPUT_NAME emgyro_scenes
     src/run.c
     src/run_metrics.c
     src/run_compare.c
+    src/run_reference.c
     src/run_jobs.c
   HEADERS emgyro/scene.h emgyro/engine.h emgyro/run.h
   PC_NAME emgyro-scenes PC_DESCRIPTION "emgyro's scene loader, engine interface and run layer (RK4, averaged, ODE, Bullet, MuJoCo)"

@@ -14,9 +14,10 @@
  * the same accumulator inside the step.
  *
  * Reproducibility: "ode" is deterministic. "ode-quick" visits constraint
- * rows in an order shuffled by ODE's process-wide random generator, so two
- * runs of the same scene in one process may differ at the 1e-13 level
- * (tests/ode/test_ode_world.c measures it).
+ * rows in an order shuffled by ODE's process-wide random generator; create
+ * seeds it (0), so two runs of the same scene give the same result when
+ * nothing else draws from it in between (an island's order still depends
+ * on the other islands' draws: tests/ode/test_ode_world.c measures it).
  *
  * ODE initialization: each instance calls dInitODE2(0) in create and
  * dCloseODE in destroy. ODE 0.16 counts these calls (nested pairs are
@@ -107,6 +108,11 @@ static emg_status ode_create_common(const emg_scene *scene, int quick, int accur
         if (scene->gyros[i].model.def.gravity != g0) same_g = 0;
     dWorldSetGravity(self->world, 0, 0, same_g ? -g0 : 0.0);
     dWorldSetQuickStepNumIterations(self->world, ENGINE_QUICK_ITERATIONS);
+    /* dWorldQuickStep shuffles its rows with ODE's process-wide random
+     * generator: start it from a fixed seed, so every ode-quick run of a
+     * scene is the same run (the run layer never runs two at once:
+     * one_at_a_time) */
+    if (quick) dRandSetSeed(0);
     st = emg_ode_gyros_create(self->world, &self->set, err);
     if (st != EMG_OK) {
         ode_destroy(self);

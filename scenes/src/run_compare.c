@@ -1,6 +1,5 @@
-/* Comparisons and convergence studies of emgyro/run.h: the reference, the
- * work and storage checks, and the engine runs against the reference
- * (concurrent jobs: run_jobs.c). */
+/* Comparisons and convergence studies of emgyro/run.h: the engine runs
+ * against the reference (run_reference.c), concurrent (run_jobs.c). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,8 +9,6 @@
 #include "emgyro/run.h"
 #include "run_internal.h"
 
-/* ---- the reference ----------------------------------------------------- */
-
 static void hooks_begin(const emg_run_hooks *h, const char *label)
 {
     if (h && h->begin) h->begin(h->ctx, label);
@@ -20,114 +17,6 @@ static void hooks_begin(const emg_run_hooks *h, const char *label)
 static void hooks_end(const emg_run_hooks *h)
 {
     if (h && h->end) h->end(h->ctx);
-}
-
-void emg_reference_free(emg_reference *ref)
-{
-    emg_traj_free(&ref->tr);
-    memset(ref, 0, sizeof *ref);
-}
-
-emg_status emg_reference_build(const emg_scene *scene, double dt, long steps, long every, int k_min, int k_max,
-                               double tol, const emg_run_hooks *hooks, emg_reference *ref, emg_error *err)
-{
-    memset(ref, 0, sizeof *ref);
-    ref->tol = tol;
-    ref->change = INFINITY;
-    if (k_min < 0 || k_max < k_min || k_max > 30)
-        return emg_fail(err, EMG_ERR_INVALID, "halvings",
-                        "reference halvings from %d to %d are not allowed (allowed: 0 <= first <= last <= 30)", k_min,
-                        k_max);
-    emg_traj prev = {0};
-    int have_prev = 0;
-    for (int k = k_min; k <= k_max; ++k) {
-        long scale = 1L << k;
-        long s = steps * scale, ev = every * scale;
-        emg_traj cur;
-        emg_status st = emg_traj_init(&cur, scene->gyro_count, emg_run_sample_count(steps, every), err);
-        if (st != EMG_OK) {
-            emg_traj_free(&prev);
-            return st;
-        }
-        char label[64];
-        snprintf(label, sizeof label, "reference h=dt/%ld", scale);
-        hooks_begin(hooks, label);
-        emg_run_info info;
-        st = emg_run_engine(&emg_engine_rk4, scene, dt / (double)scale, s, ev, emg_traj_append, &cur, hooks, &info,
-                            err);
-        hooks_end(hooks);
-        ref->wall_s += info.wall_s;
-        ref->total_steps += info.steps_done;
-        if (st != EMG_OK) {
-            emg_traj_free(&cur);
-            emg_traj_free(&prev);
-            ref->change = INFINITY;
-            return st;
-        }
-        if (have_prev) {
-            ref->change = emg_traj_diff(&prev, &cur);
-            emg_traj_free(&prev);
-        }
-        prev = cur;
-        have_prev = 1;
-        ref->h = dt / (double)scale;
-        ref->halvings = k;
-        ref->steps = s;
-        if (hooks && hooks->reference_level) hooks->reference_level(hooks->ctx, ref->h, ref->change);
-        if (ref->change < tol) {
-            ref->converged = 1;
-            break;
-        }
-    }
-    ref->tr = prev;
-    return EMG_OK;
-}
-
-/* ---- checks before any work --------------------------------------------- */
-
-/* Steps of the reference levels k_min .. k_max: steps (2^(k_max+1) - 2^k_min). */
-static double reference_work(const emg_compare_opts *o)
-{
-    return (double)o->steps * (ldexp(1.0, o->ref_k_max + 1) - ldexp(1.0, o->ref_k_min));
-}
-
-static emg_status check_common(const emg_scene *scene, double engine_steps, double stored_runs,
-                               const emg_compare_opts *o, emg_error *err)
-{
-    int G = scene->gyro_count;
-    double ref_steps = reference_work(o);
-    double work = ((double)engine_steps + ref_steps) * G;
-    if (!(work <= EMG_RUN_MAX_WORK))
-        return emg_fail(err, EMG_ERR_INVALID, "work",
-                        "this command may take %.3g gyro-steps (%d gyro%s x (%.3g engine steps + up to %.3g steps of "
-                        "the reference's %d levels, dt/2^%d to dt/2^%d)), more than the %.3g allowed: lower "
-                        "--ref-max-halvings, shorten --t-end or raise --dt",
-                        work, G, G == 1 ? "" : "s", engine_steps, ref_steps, o->ref_k_max - o->ref_k_min + 1,
-                        o->ref_k_min, o->ref_k_max, (double)EMG_RUN_MAX_WORK);
-    double samples = (double)emg_run_sample_count(o->steps, o->every);
-    double states = samples * G * stored_runs;
-    if (!(states <= (double)EMG_RUN_MAX_STORED_STATES))
-        return emg_fail(err, EMG_ERR_NOMEM, "every",
-                        "%.0f samples x %d gyros x %.0f trajectories held at once is %.3g states, more than the %ld a "
-                        "command may store; sample less often (raise --every) or shorten --t-end",
-                        samples, G, stored_runs, states, EMG_RUN_MAX_STORED_STATES);
-    return EMG_OK;
-}
-
-emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg_compare_opts *opts,
-                             emg_error *err)
-{
-    /* the reference holds two levels while it refines; the engines' runs
-     * are streamed into their errors unless kept for a plot */
-    double stored = 2.0 + (opts->keep_trajectories ? engine_count : 0);
-    return check_common(scene, (double)engine_count * (double)opts->steps, stored, opts, err);
-}
-
-emg_status emg_converge_check(const emg_scene *scene, int engine_count, int levels, const emg_compare_opts *opts,
-                              emg_error *err)
-{
-    double per_engine = (double)opts->steps * (ldexp(1.0, levels) - 1.0);
-    return check_common(scene, (double)engine_count * per_engine, 2.0, opts, err);
 }
 
 /* ---- one engine run against the reference -------------------------------- */
@@ -224,8 +113,7 @@ emg_status emg_compare(const emg_scene *scene, const emg_engine *const *engines,
                         EMG_COMPARE_MAX_ENGINES);
     emg_status st = emg_compare_check(scene, engine_count, opts, err);
     if (st != EMG_OK) return st;
-    st = emg_reference_build(scene, opts->dt, opts->steps, opts->every, opts->ref_k_min, opts->ref_k_max,
-                             opts->ref_tol, opts->hooks, &out->ref, err);
+    st = emg_reference_build(scene, opts, (double)engine_count * (double)opts->steps, &out->ref, err);
     if (st != EMG_OK) return st;
     out->gyro_count = scene->gyro_count;
     out->row_count = engine_count;
@@ -326,8 +214,8 @@ emg_status emg_converge(const emg_scene *scene, const emg_engine *const *engines
     if (st != EMG_OK) return st;
     emg_compare_row *runs = calloc((size_t)(engine_count * levels) + 1, sizeof *runs);
     if (!runs) return emg_fail(err, EMG_ERR_NOMEM, NULL, "out of memory for %d runs", engine_count * levels);
-    st = emg_reference_build(scene, opts->dt, opts->steps, opts->every, opts->ref_k_min, opts->ref_k_max,
-                             opts->ref_tol, opts->hooks, &out->ref, err);
+    st = emg_reference_build(scene, opts, (double)engine_count * (double)opts->steps * (ldexp(1.0, levels) - 1.0),
+                             &out->ref, err);
     if (st != EMG_OK) {
         free(runs);
         return st;

@@ -394,8 +394,8 @@ static const cJSON *engine_entry(const cJSON *root, const char *name)
     return NULL;
 }
 
-/* compare --json: the reference converged at h = dt/2^k with a change
- * below 1e-10, and rk4's errors at dt and dt/2 fall by 2^4 (order 4). */
+/* compare --ref rk4 --json: the reference converged at h = dt/2^k with a
+ * change below 1e-10, and rk4's errors at dt and dt/2 fall by 2^4 (order 4). */
 static void test_compare_json(void **state)
 {
     (void)state;
@@ -406,7 +406,7 @@ static void test_compare_json(void **state)
     for (int i = 0; i < 2; ++i) {
         proc_result r;
         run_ok(&r, (const char *[]){"compare", path, "--engines", "rk4", "--dt", dts[i], "--t-end", "2", "--every",
-                                    "5", "--json", NULL});
+                                    "5", "--ref", "rk4", "--json", NULL});
         cJSON *root = parse_json(r.out);
         const cJSON *ref = cJSON_GetObjectItemCaseSensitive(root, "reference");
         assert_true(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(ref, "converged")));
@@ -803,7 +803,7 @@ static void test_default_command(void **state)
     assert_int_equal(proc_run(&r, g_scratch, dir, NULL, (const char *[]){NULL}), 0);
     if (r.exit_status != 0) fail_msg("emgyro exited %d: %s", r.exit_status, r.err);
     assert_non_null(strstr(r.out, "scene paper-fig3: 1 gyro"));
-    assert_non_null(strstr(r.out, "reference: RK4 at h = "));
+    assert_non_null(strstr(r.out, "reference: DOP853 (rtol = atol = 1e-13, "));
     assert_non_null(strstr(r.out, "\nrk4        "));
     assert_non_null(strstr(r.out, "wrote emgyro-default.png"));
     char *bytes = proc_slurp(png);

@@ -60,13 +60,15 @@ typedef int emg_sample_fn(void *ctx, long step, double t, const emg_state *state
  * `update` with the fraction done in [0, 1] every 1024 steps, `end` when
  * the run ends. When engines run in threads only the calls of one thread at
  * a time are made (under a lock), so the hooks need not be thread-safe. */
+struct emg_reference;
+
 typedef struct emg_run_hooks {
     void (*begin)(void *ctx, const char *label);
     void (*update)(void *ctx, double fraction);
     void (*end)(void *ctx);
-    /* a reference level finished: its step h [s] and the change on halving
-     * (INFINITY for the first level) */
-    void (*reference_level)(void *ctx, double h, double change);
+    /* the reference finished a level (rk4: a step size, with its change
+     * on halving, INFINITY after the first) or its run (dop853) */
+    void (*reference_level)(void *ctx, const struct emg_reference *ref);
     void *ctx;
 } emg_run_hooks;
 
@@ -186,26 +188,53 @@ double emg_traj_diff(const emg_traj *a, const emg_traj *b);
 
 /* ---- the reference ----------------------------------------------------- */
 
-/* A converged reference run: RK4 refined by halving the step. */
+/* How the reference is made. */
+typedef enum emg_reference_kind {
+    EMG_REF_DOP853 = 0,      /* default: the core's DOP853 (emgyro/dop853.h), error-controlled with rtol = atol =
+                                tol x EMG_REF_DOP853_TOL_FACTOR, its dense output at the sample times; run again at
+                                EMG_REF_DOP853_CHECK_FACTOR times that tolerance to measure its own error */
+    EMG_REF_RK4_HALVING = 1  /* RK4 at dt/2^k, k = k_min, k_min + 1, ... until halving the step changes the
+                                samples by less than tol (emg_traj_diff), at most k_max */
+} emg_reference_kind;
+
+/* DOP853's rtol and atol for a reference tolerance tol: tol x this (the
+ * tolerance bounds the change of a converged sample; the integrator's
+ * local tolerance sits three digits below it). */
+#define EMG_REF_DOP853_TOL_FACTOR 1e-3
+/* The check run's tolerance over the reference run's. */
+#define EMG_REF_DOP853_CHECK_FACTOR 10.0
+/* Smallest DOP853 rtol a reference may ask for (double precision). */
+#define EMG_REF_DOP853_MIN_RTOL 1e-15
+/* A DOP853 step (12 + 3 evaluations) counted as this many gyro-steps of
+ * work; the fewest DOP853 steps a gyro's reference is allowed. */
+#define EMG_REF_DOP853_STEP_COST 4.0
+#define EMG_REF_DOP853_MIN_STEPS 1000
+
+/* The reference run every engine is measured against. */
 typedef struct emg_reference {
-    emg_traj tr;        /* the accepted (finest) level, owned */
-    double h;           /* s: its step */
-    int halvings;       /* h = dt / 2^halvings */
-    double change;      /* emg_traj_diff between the last two levels (INFINITY after one) */
-    int converged;      /* change < tol */
-    double tol;         /* the tolerance asked for */
-    long steps;         /* steps of the accepted level */
-    long total_steps;   /* steps of every level run */
-    double wall_s;      /* wall time of every level [s] */
+    emg_reference_kind kind;
+    emg_traj tr;          /* the samples, owned */
+    double tol;           /* the tolerance asked for */
+    int converged;        /* error_estimate (dop853) or change (rk4) < tol */
+    double error_estimate; /* its own estimated error (emg_traj_diff units: rad, relative w): rk4 change / 15
+                             (Richardson, fourth order); dop853 change / (F^(8/9) - 1), F the check factor */
+    double change;        /* emg_traj_diff between the last two rk4 levels (INFINITY after one), or between
+                             the dop853 run and its check run */
+    long steps;           /* rk4: steps of the accepted level; dop853: accepted steps, all gyros */
+    long total_steps;     /* every step taken (rk4: all levels; dop853: with the rejected ones) */
+    double wall_s;        /* wall time of it all [s] */
+    /* rk4 */
+    double h;             /* s: the accepted level's step */
+    int halvings;         /* h = dt / 2^halvings */
+    /* dop853 */
+    double integrator_estimate; /* the integrator's own bound: its summed local error estimates (max over
+                                  gyros; pessimistic, no cancellation) */
+    long rejected;        /* steps rejected by the error control */
+    double h_min, h_max;  /* s: shortest and longest accepted step */
 } emg_reference;
 
-/* RK4 at dt / 2^k for k = k_min, k_min + 1, ... k_max (0 <= k_min <= k_max <=
- * 30), `steps * 2^k` steps sampled every `every * 2^k`, until halving the
- * step changes the samples by less than tol (emg_traj_diff). `hooks` may be
- * NULL. Returns EMG_OK (ref filled, converged or not), or the error of a
- * failed level (ref left empty). */
-emg_status emg_reference_build(const emg_scene *scene, double dt, long steps, long every, int k_min, int k_max,
-                               double tol, const emg_run_hooks *hooks, emg_reference *ref, emg_error *err);
+/* "dop853" or "rk4". */
+const char *emg_reference_kind_name(emg_reference_kind kind);
 
 /* Free what ref owns. */
 void emg_reference_free(emg_reference *ref);
@@ -213,13 +242,14 @@ void emg_reference_free(emg_reference *ref);
 /* ---- comparisons and convergence studies -------------------------------- */
 
 /* What to run: engines at step dt over `steps` steps, sampled every `every`,
- * against a reference refined from dt / 2^ref_k_min to dt / 2^ref_k_max. */
+ * against a reference sampled at the same instants. */
 typedef struct emg_compare_opts {
     double dt;                /* s, > 0 */
     long steps;               /* >= 1 */
     long every;               /* >= 1, <= steps */
-    int ref_k_min, ref_k_max; /* reference halvings (compare: 1 and 10; converge: levels and more) */
-    double ref_tol;           /* > 0 */
+    emg_reference_kind ref_kind; /* EMG_REF_DOP853 (0) or EMG_REF_RK4_HALVING */
+    int ref_k_min, ref_k_max; /* rk4 reference halvings (compare: 1 and 10; converge: levels and more) */
+    double ref_tol;           /* > 0; dop853: >= EMG_REF_DOP853_MIN_RTOL / EMG_REF_DOP853_TOL_FACTOR */
     int keep_trajectories;    /* 1: keep each engine's trajectory in its row (for a plot) */
     int jobs;                 /* engines run at once (threads); <= 0: the number of online CPUs */
     const emg_run_hooks *hooks; /* may be NULL */
@@ -249,11 +279,21 @@ typedef struct emg_comparison {
     emg_compare_row rows[EMG_COMPARE_MAX_ENGINES];
 } emg_comparison;
 
+/* Build the reference of `opts` for `scene` at the samples of a run of
+ * opts->steps steps of opts->dt every opts->every; `engine_steps` is the
+ * engine work of the command (dop853's step budget is what it leaves).
+ * Returns EMG_OK (ref filled, converged or not), or the error of a failed
+ * run (ref left empty). */
+emg_status emg_reference_build(const emg_scene *scene, const emg_compare_opts *opts, double engine_steps,
+                               emg_reference *ref, emg_error *err);
+
 /* Check a comparison of `engine_count` engines before any work: its work
- * (gyro-steps of the engines and of every reference level it may run) and
- * the states it stores, against EMG_RUN_MAX_WORK and
- * EMG_RUN_MAX_STORED_STATES. Returns EMG_OK, or EMG_ERR_INVALID (work) /
- * EMG_ERR_NOMEM (storage) with a message giving the estimate. */
+ * (gyro-steps of the engines, and of every rk4 reference level it may run;
+ * dop853 gets the work left, at least EMG_REF_DOP853_MIN_STEPS steps a
+ * gyro), the dop853 tolerance, and the states it stores at once, against
+ * EMG_RUN_MAX_WORK and EMG_RUN_MAX_STORED_STATES. Returns EMG_OK, or
+ * EMG_ERR_INVALID (work, ref_tol) / EMG_ERR_NOMEM (storage) with a message
+ * giving the estimate. */
 emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg_compare_opts *opts,
                              emg_error *err);
 

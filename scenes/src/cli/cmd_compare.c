@@ -13,14 +13,12 @@ static void compare_help(FILE *f)
     fprintf(f,
             "usage: emgyro compare SCENE [--engines LIST] [--dt H] [--t-end T] [--every N]\n"
             "                      [--plot FILE.png] [--json] [--ref-tol TOL] [--ref-max-halvings K]\n"
-            "                      [--jobs N]\n"
+            "                      [--ref dop853|rk4] [--jobs N]\n"
             "\n"
             "Run every engine of LIST (comma-separated; default: all built in) on SCENE at\n"
             "step H (default: the scene's dt) to T (default: the scene's t_end), sample the\n"
-            "states every N steps (default: output_every), and compare them with a reference:\n"
-            "RK4 at H/2, H/4, ... until halving the step changes the sampled states by less\n"
-            "than TOL (default 1e-10), at most K halvings (default 10); the step used is\n"
-            "printed.\n"
+            "states every N steps (default: output_every), and compare them with a reference\n"
+            "at the same instants (--ref, below; TOL default 1e-10, K default 10).\n"
             "\n"
             "A row per engine: the maximum over the samples of the axis error\n"
             "(err_axis_world, the angle between the world-frame symmetry axes), the errors in\n"
@@ -122,8 +120,8 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     if (cli_resolve_steps("compare", scene, &o->step, 1.0, &dt, &steps, &t_end, &every) != 0) return CLI_EXIT_USAGE;
     cli_run_progress progress;
     cli_run_progress_init(&progress, o->json);
-    emg_compare_opts co = {dt, steps, every, 1, (int)o->ref_max_halvings, o->ref_tol, o->plot != NULL, (int)o->jobs,
-                           &progress.hooks};
+    emg_compare_opts co = {dt,     steps, every, o->ref_kind, 1, (int)o->ref_max_halvings, o->ref_tol, o->plot != NULL,
+                           (int)o->jobs, &progress.hooks};
     emg_error err;
     if (emg_compare_check(scene, ne, &co, &err) != EMG_OK) {
         fprintf(stderr, "emgyro compare: %s\n", err.message);
@@ -143,7 +141,8 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
 
     emg_comparison cmp;
     if (emg_compare(scene, engines, ne, &co, &cmp, &err) != EMG_OK) {
-        fprintf(stderr, "emgyro compare: the RK4 reference failed: %s\n", err.message);
+        fprintf(stderr, "emgyro compare: the %s reference failed: %s\n", emg_reference_kind_name(o->ref_kind),
+                err.message);
         return CLI_EXIT_FAILURE;
     }
     int rc = CLI_EXIT_OK;

@@ -13,16 +13,16 @@ static void converge_help(FILE *f)
     fprintf(f,
             "usage: emgyro converge SCENE [--engines LIST] [--dt H] [--levels K] [--t-end T]\n"
             "                       [--every N] [--json] [--ref-tol TOL] [--ref-max-halvings M]\n"
-            "                       [--jobs N]\n"
+            "                       [--ref dop853|rk4] [--jobs N]\n"
             "\n"
             "Run every engine of LIST (default: all) on SCENE at steps H, H/2, ..., H/2^(K-1)\n"
             "(H default: the scene's dt; K default 4, 2 to 12) to T (default: the scene's\n"
             "t_end), sampled at the same instants (every N steps of H), and measure each\n"
-            "against an RK4 reference refined from H/2^K until halving changes it by less\n"
-            "than TOL (default 1e-10). Per engine and step: the maximum axis error (the angle\n"
+            "against one reference at the same instants (--ref, below; the rk4 reference is\n"
+            "refined from H/2^K). Per engine and step: the maximum axis error (the angle\n"
             "between the world-frame symmetry axes) [rad] and body w error [rad/s], and the\n"
             "observed order log2(e(h)/e(h/2)) of each. Choose H so that the finest errors\n"
-            "stay well above the reference's own error (about TOL/15), or the last orders\n"
+            "stay well above the reference's estimated error (printed), or the last orders\n"
             "measure the reference.\n"
             "\n"
             "An engine whose errors do not move with h is flagged h-independent (JSON\n"
@@ -124,7 +124,7 @@ int cli_cmd_converge(int argc, char **argv)
     if (kmax < K + 1) kmax = K + 1;
     cli_run_progress progress;
     cli_run_progress_init(&progress, o.json);
-    emg_compare_opts co = {H, steps, every, K, kmax, o.ref_tol, 0, (int)o.jobs, &progress.hooks};
+    emg_compare_opts co = {H, steps, every, o.ref_kind, K, kmax, o.ref_tol, 0, (int)o.jobs, &progress.hooks};
     emg_error err;
     if (emg_converge_check(&scene, ne, K, &co, &err) != EMG_OK) {
         fprintf(stderr, "emgyro converge: %s\n", err.message);
@@ -133,7 +133,8 @@ int cli_cmd_converge(int argc, char **argv)
     }
     emg_convergence cv;
     if (emg_converge(&scene, engines, ne, K, &co, &cv, &err) != EMG_OK) {
-        fprintf(stderr, "emgyro converge: the RK4 reference failed: %s\n", err.message);
+        fprintf(stderr, "emgyro converge: the %s reference failed: %s\n", emg_reference_kind_name(o.ref_kind),
+                err.message);
         emg_scene_free(&scene);
         return CLI_EXIT_FAILURE;
     }

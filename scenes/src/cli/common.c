@@ -29,11 +29,14 @@ static void rp_end(void *ctx)
     cli_progress_end(&rp->bar);
 }
 
-static void rp_reference_level(void *ctx, double h, double change)
+static void rp_reference_level(void *ctx, const emg_reference *ref)
 {
     cli_run_progress *rp = ctx;
-    if (!rp->quiet && cli_progress_is_on() && isatty(STDERR_FILENO))
-        fprintf(stderr, "reference: RK4 h = %.6g s, change on halving %.3g\n", h, change);
+    if (rp->quiet || !cli_progress_is_on() || !isatty(STDERR_FILENO)) return;
+    if (ref->kind == EMG_REF_RK4_HALVING)
+        fprintf(stderr, "reference: RK4 h = %.6g s, change on halving %.3g\n", ref->h, ref->change);
+    else
+        fprintf(stderr, "reference: DOP853, %ld steps, estimated error %.3g\n", ref->steps, ref->error_estimate);
 }
 
 void cli_run_progress_init(cli_run_progress *rp, int quiet)

@@ -17,7 +17,8 @@ typedef struct cmp_opts {
     cli_step_opts step;      /* --dt, --t-end, --every */
     long levels;             /* --levels (converge), 2 to 12, default 4 */
     double ref_tol;          /* --ref-tol, default 1e-10 */
-    long ref_max_halvings;   /* --ref-max-halvings, 1 to 24, default 10 */
+    long ref_max_halvings;   /* --ref-max-halvings, 1 to 24, default 10 (the rk4 reference) */
+    emg_reference_kind ref_kind; /* --ref dop853 (default) or rk4 */
     long jobs;               /* --jobs, 1 to 64; 0 (default): the online CPUs */
 } cmp_opts;
 

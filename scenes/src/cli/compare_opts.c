@@ -40,6 +40,16 @@ int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FIL
             if (r < 0 || cli_parse_positive("--ref-tol", v, 0, &o->ref_tol)) return -1;
         } else if ((r = cli_take_value(argc, argv, &i, "--ref-max-halvings", &v))) {
             if (r < 0 || cli_parse_long("--ref-max-halvings", v, 1, 24, &o->ref_max_halvings)) return -1;
+        } else if ((r = cli_take_value(argc, argv, &i, "--ref", &v))) {
+            if (r < 0) return -1;
+            if (strcmp(v, "dop853") == 0) {
+                o->ref_kind = EMG_REF_DOP853;
+            } else if (strcmp(v, "rk4") == 0) {
+                o->ref_kind = EMG_REF_RK4_HALVING;
+            } else {
+                fprintf(stderr, "emgyro %s: --ref \"%s\" is not a reference (allowed: dop853, rk4)\n", cmd, v);
+                return -1;
+            }
         } else if ((r = cli_take_value(argc, argv, &i, "--jobs", &v))) {
             if (r < 0 || cli_parse_long("--jobs", v, 1, 64, &o->jobs)) return -1;
         } else if (!converge && (r = cli_take_value(argc, argv, &i, "--plot", &v))) {
@@ -67,6 +77,12 @@ int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FIL
 void cmp_help_common(FILE *f)
 {
     fprintf(f,
+            "--ref dop853 (default) measures against the core's DOP853 integrator (order 8,\n"
+            "error control with rtol = atol = TOL/1000, dense output at the samples); --ref rk4\n"
+            "against RK4 refined by halving its step from H/2 until the samples change by\n"
+            "less than TOL (at most K halvings). Which reference was used and its estimated\n"
+            "error are printed (JSON: \"reference\").\n"
+            "\n"
             "Errors (one definition each, docs/physics.md \"Error metrics\"): err_axis_world is\n"
             "the angle [rad] between the engine's and the reference's world-frame symmetry\n"
             "axes, atan2(|a x b|, a . b); err_theta, err_psi (modulo 2 pi) [rad]; err_|w| and\n"
@@ -98,13 +114,24 @@ void cmp_json_errors(cJSON *o, const emg_run_errors *e)
 void cmp_json_reference(cJSON *root, const emg_reference *ref)
 {
     cJSON *r = cJSON_AddObjectToObject(root, "reference");
-    cJSON_AddStringToObject(r, "engine", "rk4");
-    cli_json_number(r, "h", ref->h);
-    cli_json_number(r, "halvings", ref->halvings);
-    cli_json_number(r, "steps", (double)ref->steps);
-    cli_json_number(r, "change_on_halving", ref->change);
+    cJSON_AddStringToObject(r, "engine", emg_reference_kind_name(ref->kind));
     cli_json_number(r, "tolerance", ref->tol);
     cJSON_AddBoolToObject(r, "converged", ref->converged);
+    cli_json_number(r, "error_estimate", ref->error_estimate);
+    cli_json_number(r, "steps", (double)ref->steps);
+    cli_json_number(r, "wall_s", ref->wall_s);
+    if (ref->kind == EMG_REF_RK4_HALVING) {
+        cli_json_number(r, "h", ref->h);
+        cli_json_number(r, "halvings", ref->halvings);
+        cli_json_number(r, "change_on_halving", ref->change);
+    } else {
+        cli_json_number(r, "rtol", ref->tol * EMG_REF_DOP853_TOL_FACTOR);
+        cli_json_number(r, "change_on_check", ref->change);
+        cli_json_number(r, "integrator_error_estimate", ref->integrator_estimate);
+        cli_json_number(r, "rejected", (double)ref->rejected);
+        cli_json_number(r, "h_min", ref->h_min);
+        cli_json_number(r, "h_max", ref->h_max);
+    }
 }
 
 int cmp_print_json(cJSON *root)
@@ -123,9 +150,17 @@ void cmp_print_reference(const emg_reference *ref, double dt)
     char h[32], d[32];
     cli_fmt_shortest(ref->h, h);
     cli_fmt_shortest(dt, d);
+    if (ref->kind == EMG_REF_DOP853) {
+        printf("reference: DOP853 (rtol = atol = %.3g, %ld steps, h from %.3g to %.3g s, dense output at the samples): "
+               "estimated error %.3g (from a check run at %g x rtol, which differs by %.3g)%s\n",
+               ref->tol * EMG_REF_DOP853_TOL_FACTOR, ref->steps, ref->h_min, ref->h_max, ref->error_estimate,
+               EMG_REF_DOP853_CHECK_FACTOR, ref->change, ref->converged ? "" : ": NOT below --ref-tol");
+        return;
+    }
     if (ref->converged)
-        printf("reference: RK4 at h = %s s (dt/2^%d, %ld steps): halving it changes the states by %.3g < %.3g\n", h,
-               ref->halvings, ref->steps, ref->change, ref->tol);
+        printf("reference: RK4 at h = %s s (dt/2^%d, %ld steps): halving it changes the states by %.3g < %.3g, "
+               "estimated error %.3g\n",
+               h, ref->halvings, ref->steps, ref->change, ref->tol, ref->error_estimate);
     else
         printf("reference: RK4 at h = %s s (dt/2^%d = %s/2^%d, %ld steps): NOT converged, halving it still "
                "changes the states by %.3g >= %.3g (raise --ref-max-halvings or loosen --ref-tol)\n",

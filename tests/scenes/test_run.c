@@ -1,0 +1,259 @@
+/* The run layer (emgyro/run.h): the metrics against hand-computed values,
+ * the results of concurrent jobs identical bit for bit to a serial run, the
+ * work and storage checks, the DOP853 reference against RK4's refinement,
+ * and the flags of a convergence study. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "emg_test.h"
+#include "emgyro/emgyro.h"
+#include "emgyro/run.h"
+
+static void scene_load(const char *name, emg_scene *scene)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s.json", EMGYRO_SCENES_DIR, name);
+    emg_error err;
+    if (emg_scene_load_file(path, scene, &err) != EMG_OK) fail_msg("%s", err.message);
+}
+
+static emg_state state_of(double psi, double theta, double phi, const double w[3])
+{
+    emg_state s;
+    const double e[3] = {psi, theta, phi};
+    assert_int_equal(emg_state_from_euler(&s, 0.0, e, w, NULL), EMG_OK);
+    return s;
+}
+
+static emg_compare_opts opts_for(const emg_scene *scene, double t_end, long every, int jobs)
+{
+    emg_compare_opts o;
+    memset(&o, 0, sizeof o);
+    o.dt = scene->dt;
+    o.steps = emg_run_steps_for(t_end, scene->dt);
+    o.every = every;
+    o.ref_kind = EMG_REF_DOP853;
+    o.ref_k_min = 1;
+    o.ref_k_max = 10;
+    o.ref_tol = 1e-10;
+    o.jobs = jobs;
+    return o;
+}
+
+/* The axis error is the angle between the symmetry axes: tilting theta from
+ * 0.2 to 0.7 rad at psi = 0 turns the axis by 0.5 rad; from 0.05 to 3.05 by
+ * 3.0 rad (where the chord |a - b| = 2 sin 1.5 = 1.995 would be far off). */
+static void test_axis_error_is_the_angle(void **unused)
+{
+    (void)unused;
+    const double w[3] = {0.1, 0.2, 30.0};
+    emg_state a = state_of(0.0, 0.2, 0.4, w), b = state_of(0.0, 0.7, -1.0, w);
+    EMG_ASSERT_NEAR(emg_run_axis_error(&a, &b), 0.5, 1e-15);
+    emg_state c = state_of(0.0, 0.05, 0.0, w), d = state_of(0.0, 3.05, 0.0, w);
+    EMG_ASSERT_NEAR(emg_run_axis_error(&c, &d), 3.0, 1e-14);
+    EMG_ASSERT_NEAR(emg_run_axis_error(&a, &a), 0.0, 0.0);
+}
+
+/* Errors of a stored run against a reference: each metric a hand-computed
+ * value (theta offset 0.3 rad, psi offset 2 pi + 0.1 read modulo 2 pi as
+ * 0.1, a body w offset (0, 0.4, -0.3): 0.5 rad/s); per gyro and merged. */
+static void test_errors_against_hand_values(void **unused)
+{
+    (void)unused;
+    emg_scene scene;
+    scene_load("many-gyros", &scene); /* 4 gyros */
+    int G = scene.gyro_count;
+    emg_traj ref, run;
+    assert_int_equal(emg_traj_init(&ref, G, 3, NULL), EMG_OK);
+    assert_int_equal(emg_traj_init(&run, G, 3, NULL), EMG_OK);
+    for (long i = 0; i < 3; ++i) {
+        ref.t[i] = run.t[i] = 0.01 * (double)i;
+        for (int g = 0; g < G; ++g) {
+            const double *e0 = scene.gyros[g].euler0, *w0 = scene.gyros[g].state0.w_body;
+            double wr[3] = {w0[0], w0[1], w0[2]}, we[3] = {w0[0], w0[1] + 0.4, w0[2] - 0.3};
+            double dtheta = g == 1 && i == 2 ? 0.3 : 0.0;
+            ref.s[i * G + g] = state_of(e0[0], e0[1], e0[2], wr);
+            run.s[i * G + g] = state_of(e0[0] + (g == 2 ? 0.1 : 0.0), e0[1] + dtheta, e0[2], g == 3 ? we : wr);
+        }
+        ref.n = run.n = i + 1;
+    }
+    emg_run_errors per[4], merged;
+    assert_int_equal(emg_run_errors_eval(&scene, &run, &ref, per, &merged, NULL), EMG_OK);
+    EMG_ASSERT_NEAR(per[0].axis, 0.0, 1e-15);
+    EMG_ASSERT_NEAR(per[1].theta, 0.3, 1e-14);
+    EMG_ASSERT_NEAR(per[1].axis, 0.3, 1e-14); /* a pure tilt turns the axis by the tilt */
+    EMG_ASSERT_NEAR(per[2].psi, 0.1, 1e-14);
+    EMG_ASSERT_NEAR(per[3].w_body, 0.5, 1e-14);
+    EMG_ASSERT_NEAR(per[3].axis, 0.0, 1e-15);
+    EMG_ASSERT_NEAR(merged.theta, 0.3, 1e-14);
+    EMG_ASSERT_NEAR(merged.w_body, 0.5, 1e-14);
+    EMG_ASSERT_NEAR(merged.axis, fmax(per[1].axis, per[2].axis), 0.0);
+    emg_run_errors self;
+    assert_int_equal(emg_run_errors_eval(&scene, &ref, &ref, NULL, &self, NULL), EMG_OK);
+    EMG_ASSERT_NEAR(self.axis + self.theta + self.psi + self.w_body + self.d_energy + self.d_p_psi, 0.0, 0.0);
+    emg_traj_free(&ref);
+    emg_traj_free(&run);
+    emg_scene_free(&scene);
+}
+
+static void assert_rows_equal(const emg_compare_row *a, const emg_compare_row *b, int G)
+{
+    assert_string_equal(a->engine->name, b->engine->name);
+    if (memcmp(&a->errors, &b->errors, sizeof a->errors) != 0)
+        fail_msg("%s: axis error %.17g serially, %.17g on threads", a->engine->name, a->errors.axis, b->errors.axis);
+    assert_int_equal(a->ok, b->ok);
+    assert_int_equal(a->steps, b->steps);
+    assert_int_equal(a->samples, b->samples);
+    assert_memory_equal(&a->errors, &b->errors, sizeof a->errors);
+    assert_memory_equal(a->per_gyro, b->per_gyro, (size_t)G * sizeof *a->per_gyro);
+}
+
+/* compare with every engine on 1 thread and on 3: the same rows, bit for
+ * bit (one engine instance per thread; ODE's per-thread data). 2e-3 of
+ * many-gyros every 10 steps. */
+static void test_compare_jobs_bit_identical(void **unused)
+{
+    (void)unused;
+    emg_scene scene;
+    scene_load("many-gyros", &scene);
+    const emg_engine *engines[EMG_COMPARE_MAX_ENGINES];
+    int ne = emg_engine_count() < EMG_COMPARE_MAX_ENGINES ? emg_engine_count() : EMG_COMPARE_MAX_ENGINES;
+    for (int i = 0; i < ne; ++i) engines[i] = emg_engine_at(i);
+    emg_comparison serial, threaded;
+    emg_compare_opts o1 = opts_for(&scene, 0.3, 10, 1), o3 = opts_for(&scene, 0.3, 10, 3);
+    assert_int_equal(emg_compare(&scene, engines, ne, &o1, &serial, NULL), EMG_OK);
+    assert_int_equal(emg_compare(&scene, engines, ne, &o3, &threaded, NULL), EMG_OK);
+    assert_int_equal(serial.row_count, ne);
+    for (int r = 0; r < ne; ++r) {
+        assert_rows_equal(&serial.rows[r], &threaded.rows[r], scene.gyro_count);
+        /* and every row is a real comparison: rk4 close, the others not exact */
+        if (serial.rows[r].ok && strcmp(serial.rows[r].engine->name, "rk4") == 0)
+            EMG_ASSERT_IN(serial.rows[r].errors.axis, 1e-14, 1e-6);
+    }
+    emg_comparison_free(&serial);
+    emg_comparison_free(&threaded);
+    emg_scene_free(&scene);
+}
+
+/* converge on 1 thread and on 2: the same levels bit for bit. */
+static void test_converge_jobs_bit_identical(void **unused)
+{
+    (void)unused;
+    emg_scene scene;
+    scene_load("lagrange-top", &scene);
+    const emg_engine *engines[3] = {emg_engine_find("rk4"), emg_engine_find("averaged"), NULL};
+    int ne = 2;
+    if (emg_engine_find("ode")) engines[ne++] = emg_engine_find("ode");
+    emg_convergence a, b;
+    emg_compare_opts o1 = opts_for(&scene, 0.5, 10, 1), o2 = opts_for(&scene, 0.5, 10, 2);
+    o1.dt = o2.dt = 4e-3;
+    o1.steps = o2.steps = 125;
+    o1.every = o2.every = 5;
+    assert_int_equal(emg_converge(&scene, engines, ne, 3, &o1, &a, NULL), EMG_OK);
+    assert_int_equal(emg_converge(&scene, engines, ne, 3, &o2, &b, NULL), EMG_OK);
+    for (int r = 0; r < ne; ++r) {
+        assert_int_equal(a.rows[r].levels_done, b.rows[r].levels_done);
+        for (int j = 0; j < a.rows[r].levels_done; ++j) {
+            assert_memory_equal(&a.rows[r].levels[j].err_axis, &b.rows[r].levels[j].err_axis, sizeof(double));
+            assert_memory_equal(&a.rows[r].levels[j].err_w_body, &b.rows[r].levels[j].err_w_body, sizeof(double));
+        }
+    }
+    /* rk4: order 4 at each level, neither flag */
+    EMG_ASSERT_IN(a.rows[0].levels[2].order_axis, 3.7, 4.3);
+    assert_false(a.rows[0].h_independent);
+    assert_false(a.rows[0].not_asymptotic);
+    /* averaged: a closed form, h-independent, not flagged as pre-asymptotic */
+    assert_true(a.rows[1].h_independent);
+    assert_false(a.rows[1].not_asymptotic);
+    emg_convergence_free(&a);
+    emg_convergence_free(&b);
+    emg_scene_free(&scene);
+}
+
+/* ODE on the paper's fast top at dt = 1e-3: orders ~0.1, not yet
+ * asymptotic; flagged. */
+static void test_converge_flags_pre_asymptotic(void **unused)
+{
+    (void)unused;
+    const emg_engine *ode = emg_engine_find("ode");
+    if (!ode) skip();
+    emg_scene scene;
+    scene_load("paper-fig3", &scene);
+    emg_convergence cv;
+    emg_compare_opts o = opts_for(&scene, 3.0, 10, 0);
+    assert_int_equal(emg_converge(&scene, &ode, 1, 3, &o, &cv, NULL), EMG_OK);
+    EMG_ASSERT_IN(cv.rows[0].levels[2].order_axis, 0.0, 0.5);
+    assert_true(cv.rows[0].not_asymptotic);
+    assert_false(cv.rows[0].h_independent);
+    emg_convergence_free(&cv);
+    emg_scene_free(&scene);
+}
+
+/* The checks before any work: an unbounded rk4 reference (24 halvings of
+ * 10^4 steps: 3.4e11 gyro-steps) and a DOP853 tolerance below double
+ * precision are refused; so is a plot of 5e6 samples from 2 engines (4
+ * trajectories: 2e7 + 4 states). The defaults pass. */
+static void test_checks_before_work(void **unused)
+{
+    (void)unused;
+    emg_scene scene;
+    scene_load("lagrange-top", &scene);
+    emg_compare_opts o = opts_for(&scene, 10.0, 10, 1);
+    emg_error err;
+    assert_int_equal(emg_compare_check(&scene, 5, &o, &err), EMG_OK);
+    o.ref_kind = EMG_REF_RK4_HALVING;
+    assert_int_equal(emg_compare_check(&scene, 5, &o, &err), EMG_OK);
+    o.ref_k_max = 24;
+    o.ref_tol = 1e-300;
+    assert_int_equal(emg_compare_check(&scene, 1, &o, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "work");
+    o.ref_kind = EMG_REF_DOP853;
+    assert_int_equal(emg_compare_check(&scene, 1, &o, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "ref_tol");
+    o = opts_for(&scene, 5e3, 1, 1); /* 5e6 + 1 samples, 2 held by the reference */
+    o.ref_kind = EMG_REF_RK4_HALVING;
+    o.ref_k_max = 1;
+    assert_int_equal(emg_compare_check(&scene, 2, &o, &err), EMG_OK);
+    o.keep_trajectories = 1;
+    assert_int_equal(emg_compare_check(&scene, 2, &o, &err), EMG_ERR_NOMEM);
+    assert_string_equal(err.field, "every");
+    emg_scene_free(&scene);
+}
+
+/* The DOP853 reference agrees with RK4's refinement to 1e-10 (the
+ * refinement's own tolerance) and says so in its estimate. */
+static void test_dop853_reference_matches_rk4_refinement(void **unused)
+{
+    (void)unused;
+    static const char *const names[] = {"lagrange-top", "lorentz-strong", "damped", "newtonian"};
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; ++k) {
+        emg_scene scene;
+        scene_load(names[k], &scene);
+        emg_compare_opts o = opts_for(&scene, 2.0, 10, 1);
+        emg_reference dop, rk4;
+        assert_int_equal(emg_reference_build(&scene, &o, 0.0, &dop, NULL), EMG_OK);
+        o.ref_kind = EMG_REF_RK4_HALVING;
+        assert_int_equal(emg_reference_build(&scene, &o, 0.0, &rk4, NULL), EMG_OK);
+        assert_true(dop.converged && rk4.converged);
+        assert_int_equal(dop.tr.n, rk4.tr.n);
+        EMG_ASSERT_IN(emg_traj_diff(&dop.tr, &rk4.tr), 0.0, 1e-10);
+        EMG_ASSERT_IN(dop.error_estimate, 0.0, 1e-10);
+        emg_reference_free(&dop);
+        emg_reference_free(&rk4);
+        emg_scene_free(&scene);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_axis_error_is_the_angle),
+        cmocka_unit_test(test_errors_against_hand_values),
+        cmocka_unit_test(test_compare_jobs_bit_identical),
+        cmocka_unit_test(test_converge_jobs_bit_identical),
+        cmocka_unit_test(test_converge_flags_pre_asymptotic),
+        cmocka_unit_test(test_checks_before_work),
+        cmocka_unit_test(test_dop853_reference_matches_rk4_refinement),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
