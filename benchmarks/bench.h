@@ -104,12 +104,6 @@ emg_status bench_model(emg_model *model_out, emg_error *err);
  * psi = 0.37 i rad (so the N gyros differ), w_body = (0.5, 0.2, 20) rad/s. */
 void bench_state(int i, emg_state *state_out);
 
-/* Angle [rad] between the world-frame symmetry axes R(q_a) e_z and R(q_b) e_z. */
-double bench_axis_error(const double q_a[4], const double q_b[4]);
-
-/* |w_a - w_b| [rad/s] of two body angular velocities. */
-double bench_w_error(const double w_a[3], const double w_b[3]);
-
 /* Load scenes_dir/<name>.json into *scene. Prints the loader's message and
  * returns its status on failure. */
 emg_status bench_load_scene(const bench_run *run, const char *name, struct emg_scene *scene);

@@ -138,22 +138,6 @@ void bench_state(int i, emg_state *state_out)
     emg_state_from_euler(state_out, 0.0, euler, w_body, NULL);
 }
 
-double bench_axis_error(const double q_a[4], const double q_b[4])
-{
-    const double ez[3] = {0.0, 0.0, 1.0};
-    double a[3], b[3], c[3];
-    emg_quat_rotate(q_a, ez, a);
-    emg_quat_rotate(q_b, ez, b);
-    emg_vec3_cross(a, b, c);
-    return atan2(emg_vec3_norm(c), emg_vec3_dot(a, b));
-}
-
-double bench_w_error(const double w_a[3], const double w_b[3])
-{
-    const double d[3] = {w_a[0] - w_b[0], w_a[1] - w_b[1], w_a[2] - w_b[2]};
-    return emg_vec3_norm(d);
-}
-
 emg_status bench_load_scene(const bench_run *run, const char *name, emg_scene *scene)
 {
     char path[4096];

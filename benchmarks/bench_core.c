@@ -6,6 +6,7 @@
 #include <string.h>
 #include <math.h>
 #include "bench.h"
+#include "emgyro/run.h"
 
 #define STATE_RING 64   /* distinct states cycled through by the torque loops */
 
@@ -247,8 +248,8 @@ static int bench_averaged_scene(bench_run *run, FILE *csv, const char *scene_nam
         emg_scene_free(&scene);
         return 1;
     }
-    double err_avg = bench_axis_error(sample.state.q, truth.q);
-    double err_rk4 = bench_axis_error(s_rk4.q, truth.q);
+    double err_avg = emg_run_axis_error(&sample.state, &truth);
+    double err_rk4 = emg_run_axis_error(&s_rk4, &truth);
     double speedup = s_rk.median / s_eval.median;
     double speedup_with_init = s_rk.median / (s_eval.median + s_init.median);
     bench_putf(run, t_far, "core.averaged.%s.t_far_s", scene_name);

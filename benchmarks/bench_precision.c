@@ -17,7 +17,7 @@
 #include <string.h>
 #include <math.h>
 #include "bench.h"
-#include "emgyro/engine.h"
+#include "emgyro/run.h"
 
 #define SAMPLE_DT 0.02      /* s: error samples (every h below divides it) */
 #define TRUTH_H 2.5e-5      /* s: the RK4 truth's step */
@@ -89,8 +89,8 @@ static int run_engine(const emg_engine *engine, const emg_scene *scene, const tr
             return 1;
         }
         if (want_errors) {
-            double ea = bench_axis_error(s.q, truth->state[k].q);
-            double ew = bench_w_error(s.w_body, truth->state[k].w_body);
+            double ea = emg_run_axis_error(&s, &truth->state[k]);
+            double ew = emg_run_w_body_error(&s, &truth->state[k]);
             if (!(ea <= max_axis)) max_axis = ea; /* a NaN propagates */
             if (!(ew <= max_w)) max_w = ew;
             end_axis = ea;
@@ -106,6 +106,8 @@ static int run_engine(const emg_engine *engine, const emg_scene *scene, const tr
     }
     return 0;
 }
+
+static int interface_overhead(bench_run *run, const emg_scene *scene, const truth_table *truth, int reps);
 
 static int precision_scene(bench_run *run, FILE *csv, const char *scene_name)
 {
@@ -128,6 +130,7 @@ static int precision_scene(bench_run *run, FILE *csv, const char *scene_name)
         return 1;
     }
     int failed = 0;
+    if (strcmp(scene_name, "lagrange-top") == 0) interface_overhead(run, &scene, &truth, reps);
     for (int e = 0; e < emg_engine_count(); ++e) {
         const emg_engine *engine = emg_engine_at(e);
         const double *hs = k_h_engine;
@@ -178,6 +181,39 @@ static int precision_scene(bench_run *run, FILE *csv, const char *scene_name)
     free(truth.state);
     emg_scene_free(&scene);
     return failed;
+}
+
+/* The engine interface's cost: each engine on `scene` at h = INTERFACE_H to
+ * t_end, stepped directly (run_engine above: steps and a read per sample)
+ * and through the run layer (emg_run_engine, what compare uses: the same
+ * steps and reads, plus its finiteness and blow-up checks per sample), the
+ * ratio of the median wall times: engine_interface.<engine>.overhead_ratio. */
+#define INTERFACE_H 1e-3
+
+static int interface_overhead(bench_run *run, const emg_scene *scene, const truth_table *truth, int reps)
+{
+    double direct[MAX_PRECISION_REPS], layered[MAX_PRECISION_REPS];
+    long steps = lround((double)(truth->samples - 1) * SAMPLE_DT / INTERFACE_H);
+    long every = lround(SAMPLE_DT / INTERFACE_H);
+    for (int e = 0; e < emg_engine_count(); ++e) {
+        const emg_engine *engine = emg_engine_at(e);
+        int ok = 1;
+        for (int r = 0; r < reps && ok; ++r) {
+            run_result res = {0, 0, 0, 0};
+            ok = run_engine(engine, scene, truth, INTERFACE_H, SAMPLE_DT, 0, &res) == 0;
+            direct[r] = res.wall_ns * 1e-9;
+            emg_run_info info;
+            ok = ok && emg_run_engine(engine, scene, INTERFACE_H, steps, every, NULL, NULL, NULL, &info, NULL) == EMG_OK;
+            layered[r] = info.wall_s;
+        }
+        if (!ok) continue; /* refused or failed: reported by the precision runs */
+        bench_stats sd = bench_stats_of(direct, reps), sl = bench_stats_of(layered, reps);
+        double ratio = sd.median > 0.0 ? sl.median / sd.median : 0.0;
+        bench_putf(run, ratio, "engine_interface.%s.overhead_ratio", engine->name);
+        printf("  %-18s through the run layer / stepped directly: %.3f (%.6f s / %.6f s, %ld steps)\n", engine->name,
+               ratio, sl.median, sd.median, steps);
+    }
+    return 0;
 }
 
 int bench_precision_run(bench_run *run)

@@ -223,6 +223,12 @@ static void ode_stats(void *instance, emg_engine_stats *stats_out) { *stats_out 
 
 /* A thread's ODE data: ODE initialised and its per-thread data allocated
  * before the thread's first instance (the run layer's threads). */
+/* Threads: ODE 0.16 as packaged here is built without thread support
+ * (its synchronisation is the "fake" kind), and two worlds stepped at once
+ * in two threads trip its job-list assertions even with a threading
+ * implementation per world; so every ODE engine is one_at_a_time (the run
+ * layer runs them one after the other in one thread, beside the other
+ * engines), and each thread still gets ODE's per-thread data. */
 static _Thread_local int t_ode_thread_ready; /* this thread's dInitODE2 succeeded */
 
 static void ode_thread_begin(void)
@@ -248,7 +254,7 @@ const emg_engine emg_engine_ode = {
     .destroy = ode_destroy,
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
-    .one_at_a_time = 0,
+    .one_at_a_time = 1,
 };
 
 const emg_engine emg_engine_ode_quick = {
@@ -273,7 +279,9 @@ const emg_engine emg_engine_ode_accurate = {
     .read = ode_read,
     .stats = ode_stats,
     .warning = NULL,
-    .destroy = ode_destroy,
+    .destroy = ode_destroy,    .thread_begin = ode_thread_begin,
+    .thread_end = ode_thread_end,
+    .one_at_a_time = 1,
 };
 
 const emg_engine emg_engine_ode_quick_accurate = {
@@ -284,5 +292,7 @@ const emg_engine emg_engine_ode_quick_accurate = {
     .read = ode_read,
     .stats = ode_stats,
     .warning = NULL,
-    .destroy = ode_destroy,
+    .destroy = ode_destroy,    .thread_begin = ode_thread_begin,
+    .thread_end = ode_thread_end,
+    .one_at_a_time = 1,
 };

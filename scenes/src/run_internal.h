@@ -21,7 +21,7 @@ typedef const emg_engine *emg_job_engine_fn(void *ctx, int job);
 /* Run jobs 0 .. job_count - 1 on up to `jobs` threads (<= 0: the online
  * CPUs; 1: in the calling thread, in order). A thread calls an engine's
  * thread_begin before its first job with that engine and thread_end when
- * done; every job of an engine marked one_at_a_time runs in order in one
+ * done; every job of the engines marked one_at_a_time runs in order in one
  * thread. Each job writes only its own results, so they do not depend on
  * `jobs`. */
 void emg_run_jobs(int job_count, int jobs, emg_job_fn *fn, emg_job_engine_fn *engine_of, void *ctx,

@@ -12,7 +12,7 @@
 #include "run_internal.h"
 
 /* A chain: jobs run one after the other in one thread (a single job, or
- * every job of an engine marked one_at_a_time). */
+ * every job of the engines marked one_at_a_time). */
 typedef struct chain {
     int first;        /* index into pool.order */
     int count;
@@ -168,19 +168,19 @@ void emg_run_jobs(int job_count, int jobs, emg_job_fn *fn, emg_job_engine_fn *en
         free(p.order);
         return;
     }
-    /* the chains: one per job, but one per one_at_a_time engine, in the
-     * order of their first job */
-    int placed = 0;
+    /* the chains: one per job, but a single one for every job of the
+     * one_at_a_time engines (they share process-wide state), in job order,
+     * placed where the first of them comes */
+    int placed = 0, shared_placed = 0;
     for (int j = 0; j < job_count; ++j) {
         const emg_engine *e = engine_of(ctx, j);
         if (e->one_at_a_time) {
-            int seen = 0;
-            for (int k = 0; k < j; ++k) seen |= engine_of(ctx, k) == e;
-            if (seen) continue;
+            if (shared_placed) continue;
+            shared_placed = 1;
             chain *c = &p.chains[p.chain_count++];
             c->first = placed;
             for (int k = j; k < job_count; ++k)
-                if (engine_of(ctx, k) == e) p.order[placed++] = k, c->count++;
+                if (engine_of(ctx, k)->one_at_a_time) p.order[placed++] = k, c->count++;
         } else {
             chain *c = &p.chains[p.chain_count++];
             c->first = placed;

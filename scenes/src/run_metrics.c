@@ -16,6 +16,12 @@ void emg_run_axis_world(const emg_state *state, double axis_world[3])
 
 double emg_run_axis_error(const emg_state *a, const emg_state *b) { return emg_axis_angle(a->q, b->q); }
 
+double emg_run_w_body_error(const emg_state *a, const emg_state *b)
+{
+    const double d[3] = {a->w_body[0] - b->w_body[0], a->w_body[1] - b->w_body[1], a->w_body[2] - b->w_body[2]};
+    return emg_vec3_norm(d);
+}
+
 void emg_run_euler_unwrapped(const emg_state *state, double prev_euler[3])
 {
     double e[3];
@@ -32,7 +38,6 @@ static void errors_add(const emg_model *m, const emg_state *se, const emg_state 
 {
     emg_run_euler_unwrapped(se, euler_run);
     emg_run_euler_unwrapped(sr, euler_ref);
-    double dw[3] = {se->w_body[0] - sr->w_body[0], se->w_body[1] - sr->w_body[1], se->w_body[2] - sr->w_body[2]};
     emg_invariants ie, ir;
     emg_invariants_eval(m, se, &ie);
     emg_invariants_eval(m, sr, &ir);
@@ -41,7 +46,7 @@ static void errors_add(const emg_model *m, const emg_state *se, const emg_state 
     /* modulo 2 pi: robust to a wrap that sparse samples miss in one of the two */
     out->psi = fmax(out->psi, fabs(remainder(euler_run[0] - euler_ref[0], 2.0 * EMG_PI)));
     out->w_norm = fmax(out->w_norm, fabs(emg_vec3_norm(se->w_body) - emg_vec3_norm(sr->w_body)));
-    out->w_body = fmax(out->w_body, emg_vec3_norm(dw));
+    out->w_body = fmax(out->w_body, emg_run_w_body_error(se, sr));
     out->d_energy = fmax(out->d_energy, fabs(ie.energy - ir.energy));
     out->d_axial = fmax(out->d_axial, fabs(ie.axial_momentum - ir.axial_momentum));
     out->d_p_psi = fmax(out->d_p_psi, fabs(ie.p_psi - ir.p_psi));

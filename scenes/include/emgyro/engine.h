@@ -52,8 +52,9 @@ typedef struct emg_engine {
     void (*thread_end)(void);
     /* 1 when instances share process-wide state that their steps change
      * (ode-quick: ODE's random generator), so results depend on the order
-     * of the runs: the run layer never runs two at once, and runs them in
-     * order. 0 otherwise. */
+     * of the runs: the run layer never runs two instances of such engines
+     * at once (of any engine so marked), and runs them in order. 0
+     * otherwise. */
     int one_at_a_time;
 } emg_engine;
 

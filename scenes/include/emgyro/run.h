@@ -134,6 +134,9 @@ void emg_run_axis_world(const emg_state *state, double axis_world[3]);
  * axes of two states, atan2(|a x b|, a . b). */
 double emg_run_axis_error(const emg_state *a, const emg_state *b);
 
+/* The body angular velocity error |w_body,a - w_body,b| [rad/s]. */
+double emg_run_w_body_error(const emg_state *a, const emg_state *b);
+
 /* Euler angles (psi, theta, phi) [rad] of a state with psi and phi
  * unwrapped against prev_euler (updated in place: pass the previous output,
  * or the scene's initial angles). */
