@@ -20,7 +20,7 @@ endif()
 # The Bullet example program (scenes/examples/bullet_tops.cpp), run and checked.
 if(TARGET emgyro_bullet_tops)
   emgyro_add_test(bullet_example SOURCES test_bullet_example.cpp LIBS emgyro_bullet emgyro_scenes TIMEOUT 120 LABELS bullet)
-  target_compile_definitions(bullet_example PRIVATE EMG_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  target_compile_definitions(bullet_example PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
     EMG_BULLET_TOPS_EXE="$<TARGET_FILE:emgyro_bullet_tops>")
   set_target_properties(bullet_example PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
   add_dependencies(bullet_example emgyro_bullet_tops)
