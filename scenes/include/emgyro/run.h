@@ -91,17 +91,17 @@ typedef struct emg_run_info {
  * `hooks` may be NULL. `info` (required) is filled in every case. Returns
  * EMG_OK or the first error (err filled: create's, step's, read's, the
  * guard's, or the callback's). */
-emg_status emg_run_engine(const emg_engine *engine, const emg_scene *scene, double h, long steps, long sample_every,
+EMG_API emg_status emg_run_engine(const emg_engine *engine, const emg_scene *scene, double h, long steps, long sample_every,
                           emg_sample_fn *on_sample, void *ctx, const emg_run_hooks *hooks, emg_run_info *info,
                           emg_error *err);
 
 /* Number of steps of size h covering t_end (at least 1): round(t_end / h),
  * capped at LONG_MAX / 4. */
-long emg_run_steps_for(double t_end, double h);
+EMG_API long emg_run_steps_for(double t_end, double h);
 
 /* Samples a run of `steps` steps sampled every `every` steps stores
  * (step 0, the multiples of every, and the last step). */
-long emg_run_sample_count(long steps, long every);
+EMG_API long emg_run_sample_count(long steps, long every);
 
 /* ---- trajectories ------------------------------------------------------ */
 
@@ -116,31 +116,31 @@ typedef struct emg_traj {
 
 /* Allocate room for `samples` samples of `gyro_count` gyros. Returns EMG_OK,
  * or EMG_ERR_NOMEM (tr left empty, safe to free). */
-emg_status emg_traj_init(emg_traj *tr, int gyro_count, long samples, emg_error *err);
+EMG_API emg_status emg_traj_init(emg_traj *tr, int gyro_count, long samples, emg_error *err);
 
 /* Free what tr owns and zero it. Accepts a zeroed trajectory. */
-void emg_traj_free(emg_traj *tr);
+EMG_API void emg_traj_free(emg_traj *tr);
 
 /* An emg_sample_fn that appends the sample to the emg_traj `ctx`; fails
  * (EMG_ERR_INVALID) when it is full. */
-int emg_traj_append(void *ctx, long step, double t, const emg_state *states, int gyro_count, emg_error *err);
+EMG_API int emg_traj_append(void *ctx, long step, double t, const emg_state *states, int gyro_count, emg_error *err);
 
 /* ---- metrics ----------------------------------------------------------- */
 
 /* World-frame symmetry axis R e_z of a state (unit vector). */
-void emg_run_axis_world(const emg_state *state, double axis_world[3]);
+EMG_API void emg_run_axis_world(const emg_state *state, double axis_world[3]);
 
 /* The axis error: the angle [rad, 0 to pi] between the world-frame symmetry
  * axes of two states, atan2(|a x b|, a . b). */
-double emg_run_axis_error(const emg_state *a, const emg_state *b);
+EMG_API double emg_run_axis_error(const emg_state *a, const emg_state *b);
 
 /* The body angular velocity error |w_body,a - w_body,b| [rad/s]. */
-double emg_run_w_body_error(const emg_state *a, const emg_state *b);
+EMG_API double emg_run_w_body_error(const emg_state *a, const emg_state *b);
 
 /* Euler angles (psi, theta, phi) [rad] of a state with psi and phi
  * unwrapped against prev_euler (updated in place: pass the previous output,
  * or the scene's initial angles). */
-void emg_run_euler_unwrapped(const emg_state *state, double prev_euler[3]);
+EMG_API void emg_run_euler_unwrapped(const emg_state *state, double prev_euler[3]);
 
 /* The maxima over the samples of every metric (see the top of this file). */
 typedef struct emg_run_errors {
@@ -167,27 +167,27 @@ typedef struct emg_run_errors_acc {
 
 /* Start accumulating errors against `ref` (kept, not copied). Returns EMG_OK
  * or EMG_ERR_NOMEM. */
-emg_status emg_run_errors_acc_init(emg_run_errors_acc *acc, const emg_scene *scene, const emg_traj *ref,
+EMG_API emg_status emg_run_errors_acc_init(emg_run_errors_acc *acc, const emg_scene *scene, const emg_traj *ref,
                                    emg_error *err);
 
 /* Free what acc owns. Accepts a zeroed accumulator. */
-void emg_run_errors_acc_free(emg_run_errors_acc *acc);
+EMG_API void emg_run_errors_acc_free(emg_run_errors_acc *acc);
 
 /* An emg_sample_fn adding one sample (the next one of the reference) to the
  * emg_run_errors_acc `ctx`; samples past the reference's end are ignored. */
-int emg_run_errors_acc_add(void *ctx, long step, double t, const emg_state *states, int gyro_count,
+EMG_API int emg_run_errors_acc_add(void *ctx, long step, double t, const emg_state *states, int gyro_count,
                            emg_error *err);
 
 /* Errors of a stored run against a reference (both sampled alike):
  * per_gyro[gyro_count] (may be NULL) and the merged maxima. Returns EMG_OK
  * or EMG_ERR_NOMEM. */
-emg_status emg_run_errors_eval(const emg_scene *scene, const emg_traj *run, const emg_traj *ref,
+EMG_API emg_status emg_run_errors_eval(const emg_scene *scene, const emg_traj *run, const emg_traj *ref,
                                emg_run_errors *per_gyro, emg_run_errors *merged, emg_error *err);
 
 /* Largest difference between two trajectories sampled at the same times:
  * the max over samples and gyros of the axis error [rad] and of
  * |w_body - w_body,b| / max(1, |w_body,b|) (dimensionless). */
-double emg_traj_diff(const emg_traj *a, const emg_traj *b);
+EMG_API double emg_traj_diff(const emg_traj *a, const emg_traj *b);
 
 /* ---- the reference ----------------------------------------------------- */
 
@@ -237,10 +237,10 @@ typedef struct emg_reference {
 } emg_reference;
 
 /* "dop853" or "rk4". */
-const char *emg_reference_kind_name(emg_reference_kind kind);
+EMG_API const char *emg_reference_kind_name(emg_reference_kind kind);
 
 /* Free what ref owns. */
-void emg_reference_free(emg_reference *ref);
+EMG_API void emg_reference_free(emg_reference *ref);
 
 /* ---- comparisons and convergence studies -------------------------------- */
 
@@ -287,7 +287,7 @@ typedef struct emg_comparison {
  * engine work of the command (dop853's step budget is what it leaves).
  * Returns EMG_OK (ref filled, converged or not), or the error of a failed
  * run (ref left empty). */
-emg_status emg_reference_build(const emg_scene *scene, const emg_compare_opts *opts, double engine_steps,
+EMG_API emg_status emg_reference_build(const emg_scene *scene, const emg_compare_opts *opts, double engine_steps,
                                emg_reference *ref, emg_error *err);
 
 /* Check a comparison of `engine_count` engines before any work: its work
@@ -297,7 +297,7 @@ emg_status emg_reference_build(const emg_scene *scene, const emg_compare_opts *o
  * EMG_RUN_MAX_WORK and EMG_RUN_MAX_STORED_STATES. Returns EMG_OK, or
  * EMG_ERR_INVALID (work, ref_tol) / EMG_ERR_NOMEM (storage) with a message
  * giving the estimate. */
-emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg_compare_opts *opts,
+EMG_API emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg_compare_opts *opts,
                              emg_error *err);
 
 /* Build the reference and run each engine against it (emg_compare_check
@@ -305,11 +305,11 @@ emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg
  * succeeds). The rows are the same, bit for bit, whatever opts->jobs.
  * Returns EMG_OK, or the check's or the reference's error (out left
  * empty). Free with emg_comparison_free. */
-emg_status emg_compare(const emg_scene *scene, const emg_engine *const *engines, int engine_count,
+EMG_API emg_status emg_compare(const emg_scene *scene, const emg_engine *const *engines, int engine_count,
                        const emg_compare_opts *opts, emg_comparison *out, emg_error *err);
 
 /* Free what a comparison owns. Accepts a zeroed one. */
-void emg_comparison_free(emg_comparison *cmp);
+EMG_API void emg_comparison_free(emg_comparison *cmp);
 
 /* One step size of a convergence study. */
 typedef struct emg_converge_level {
@@ -344,7 +344,7 @@ typedef struct emg_convergence {
 
 /* Check a convergence study of `levels` levels (steps dt, dt/2, ...)
  * before any work, as emg_compare_check. */
-emg_status emg_converge_check(const emg_scene *scene, int engine_count, int levels, const emg_compare_opts *opts,
+EMG_API emg_status emg_converge_check(const emg_scene *scene, int engine_count, int levels, const emg_compare_opts *opts,
                               emg_error *err);
 
 /* Run each engine at dt, dt/2, ..., dt/2^(levels-1) (2 <= levels <=
@@ -355,11 +355,11 @@ emg_status emg_converge_check(const emg_scene *scene, int engine_count, int leve
  * is more than 0.5 from every whole number >= 1 (the errors are not yet in
  * the regime e ~ h^p). Results identical whatever opts->jobs. Returns as
  * emg_compare. */
-emg_status emg_converge(const emg_scene *scene, const emg_engine *const *engines, int engine_count, int levels,
+EMG_API emg_status emg_converge(const emg_scene *scene, const emg_engine *const *engines, int engine_count, int levels,
                         const emg_compare_opts *opts, emg_convergence *out, emg_error *err);
 
 /* Free what a convergence study owns. */
-void emg_convergence_free(emg_convergence *cv);
+EMG_API void emg_convergence_free(emg_convergence *cv);
 
 #ifdef __cplusplus
 }
