@@ -337,6 +337,7 @@ emg_status emg_dop853_step(emg_dop853 *ig, double t_limit, emg_error *err)
     const int n = ig->dim;
     const int fixed = ig->opts.h_fixed > 0.0;
     double k[16][EMG_DOP853_MAX_DIM], y1[EMG_DOP853_MAX_DIM];
+    int nonfinite_trials = 0;
     for (;;) {
         if (ig->stats.accepted + ig->stats.rejected >= ig->opts.max_steps)
             return emg_fail(err, EMG_ERR_REFUSED, "opts.max_steps",
@@ -349,17 +350,30 @@ emg_status emg_dop853_step(emg_dop853 *ig, double t_limit, emg_error *err)
             h = t_limit - ig->t;
             last = 1;
         }
+        if (!(h > 1e-14 * fmax(fabs(ig->t), fabs(t_limit))) && ig->h_nonfinite > 0.0)
+            return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                            "DOP853: the equations of motion give a non-finite value just after t = %.17g s (every "
+                            "trial step reaching past it, down to %g s, did)",
+                            ig->t, ig->h_nonfinite);
         if (!(h > 1e-14 * fmax(fabs(ig->t), fabs(t_limit))))
             return emg_fail(err, EMG_ERR_REFUSED, "h",
                             "DOP853 step h = %g s at t = %.17g s is below what double precision resolves (tolerances "
                             "rtol = %g, atol = %g too tight for this problem?)",
                             h, ig->t, ig->opts.rtol, ig->opts.atol);
         double e = trial(ig, h, k, y1);
-        if (!all_finite(y1, n) || !all_finite(k[12], n)) {
+        if (!all_finite(y1, n) || !all_finite(k[12], n) || !isfinite(e)) {
             if (fixed)
                 return emg_fail(err, EMG_ERR_NONFINITE, "state",
                                 "DOP853 step from t = %.17g s with h = %g s gave a non-finite state", ig->t, h);
-            ig->h = 0.25 * h; /* an overflowing trial: retry much shorter */
+            /* an overflowing trial: retry much shorter, but not forever (the equations themselves
+             * may be non-finite from here on) */
+            if (++nonfinite_trials > 20)
+                return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                                "DOP853: the equations of motion give a non-finite value after t = %.17g s, even "
+                                "with a step of %g s",
+                                ig->t, h);
+            ig->h = 0.25 * h;
+            ig->h_nonfinite = h;
             ig->stats.rejected++;
             ig->rejected_last = 1;
             continue;
@@ -385,6 +399,7 @@ emg_status emg_dop853_step(emg_dop853 *ig, double t_limit, emg_error *err)
         memcpy(ig->y, y1, (size_t)n * sizeof y1[0]);
         memcpy(ig->f, k[12], (size_t)n * sizeof y1[0]);
         ig->h_last = h;
+        if (h >= ig->h_nonfinite) ig->h_nonfinite = 0.0;
         ig->stats.accepted++;
         ig->stats.h_min = ig->stats.accepted == 1 ? h : fmin(ig->stats.h_min, h);
         ig->stats.h_max = fmax(ig->stats.h_max, h);

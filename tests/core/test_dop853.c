@@ -231,6 +231,45 @@ static void test_free_body(void **unused)
     EMG_ASSERT_NEAR(dp.x_cm_world[2], f0.x_cm_world[2] + f0.v_cm_world[2] * T - 0.5 * 9.81 * T * T, 1e-12);
 }
 
+static void nan_after(const emg_model *m, const emg_state *s, double out[3], void *ctx)
+{
+    (void)m;
+    (void)ctx;
+    if (s->t > 0.055) out[0] += NAN;
+}
+
+/* Equations that turn non-finite: the adaptive run stops with NONFINITE
+ * before that time (not after a million ever-shorter retries, not with a
+ * NaN state), the fixed-step run at the step that meets it. */
+static void test_nonfinite_equations(void **unused)
+{
+    (void)unused;
+    emg_model m = charged_top();
+    emg_model_def d = m.def;
+    d.perturb = nan_after;
+    assert_int_equal(emg_model_init(&m, &d, NULL), EMG_OK);
+    emg_state s0 = start(), s;
+    emg_dop853 ig;
+    emg_error err;
+    assert_int_equal(emg_dop853_init(&ig, &m, &s0, NULL, NULL), EMG_OK);
+    emg_status st = EMG_OK;
+    while (st == EMG_OK && ig.t < 1.0) st = emg_dop853_step(&ig, 1.0, &err);
+    print_message("%s\n", err.message);
+    assert_int_equal(st, EMG_ERR_NONFINITE);
+    assert_string_equal(err.field, "state");
+    assert_true(ig.t <= 0.055);
+    assert_true(ig.stats.rhs_evals < 2000);
+    assert_int_equal(emg_dop853_current(&ig, &s, NULL), EMG_OK);
+    for (int i = 0; i < 3; ++i) assert_true(isfinite(s.w_body[i]));
+    emg_dop853_options o = emg_dop853_options_default();
+    o.h_fixed = 0.01;
+    assert_int_equal(emg_dop853_init(&ig, &m, &s0, &o, NULL), EMG_OK);
+    st = EMG_OK;
+    while (st == EMG_OK && ig.t < 1.0) st = emg_dop853_step(&ig, 1.0, &err);
+    assert_int_equal(st, EMG_ERR_NONFINITE);
+    EMG_ASSERT_NEAR(ig.t, 0.05, 1e-12);
+}
+
 static void test_refusals(void **unused)
 {
     (void)unused;
@@ -281,6 +320,7 @@ int main(void)
         cmocka_unit_test(test_dense_output_order),
         cmocka_unit_test(test_error_falls_with_tolerance),
         cmocka_unit_test(test_free_body),
+        cmocka_unit_test(test_nonfinite_equations),
         cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -85,6 +85,7 @@ typedef struct emg_dop853 {
     double f[EMG_DOP853_MAX_DIM];        /* f(t, y) */
     double cont[8][EMG_DOP853_MAX_DIM];  /* dense output of the last accepted step */
     double h_last;            /* s: the last accepted step (0 before the first) */
+    double h_nonfinite;       /* s: the last trial that gave a non-finite value, until a step as long passes */
 } emg_dop853;
 
 /* Defaults: rtol = atol = 1e-12, automatic first step, no h_max, adaptive,
@@ -110,8 +111,9 @@ EMG_API emg_status emg_dop853_init_free(emg_dop853 *ig, const emg_model *model, 
  * EMG_ERR_REFUSED (field "opts.max_steps") when the step budget is spent,
  * or (field "h") when the step falls below 1e-14 |t| (the tolerances cannot
  * be met in double precision); EMG_ERR_NONFINITE (field "state") when the
- * equations give a non-finite value; the integration is then left at its
- * last accepted step. EMG_OK otherwise. */
+ * equations give a non-finite value (with h_fixed: at once; adaptive: when
+ * even ever shorter trials keep meeting it); the integration is then left
+ * at its last accepted step. EMG_OK otherwise. */
 EMG_API emg_status emg_dop853_step(emg_dop853 *ig, double t_limit, emg_error *err);
 
 /* The state at time t [s] inside the last accepted step [t_old, t] from the
