@@ -5,13 +5,29 @@
 # precision, gnuplot pngcairo) and profile.txt (instruction counts per call
 # from one callgrind run, when valgrind is installed). About 2-3 minutes on
 # a 2-core machine.
-# Usage: scripts/bench.sh [emgyro_bench options, e.g. --smoke or --parts ode]
+# Usage: scripts/bench.sh [--update-results] [emgyro_bench options, e.g. --smoke or --parts ode]
 # Build folder: build-bench/ (override with EMGYRO_BENCH_BUILD); results
-# folder: benchmarks/results/ (override with EMGYRO_BENCH_OUT).
+# folder: build-bench/results/ (override with EMGYRO_BENCH_OUT). The
+# committed benchmarks/results/ is refreshed only with --update-results
+# (or EMGYRO_BENCH_OUT pointing there).
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${EMGYRO_BENCH_BUILD:-$here/build-bench}"
-out="${EMGYRO_BENCH_OUT:-$here/benchmarks/results}"
+# --update-results is this script's own flag: strip it before the other
+# arguments go on to emgyro_bench (which refuses unknown arguments).
+update=0
+args=()
+for arg in "$@"; do
+  if [ "$arg" = --update-results ]; then update=1; else args+=("$arg"); fi
+done
+set -- ${args[@]+"${args[@]}"}
+if [ -n "${EMGYRO_BENCH_OUT:-}" ]; then
+  out="$EMGYRO_BENCH_OUT"
+elif [ "$update" = 1 ]; then
+  out="$here/benchmarks/results"
+else
+  out="$build/results"
+fi
 jobs=2
 start=$(date +%s)
 smoke=0
@@ -93,4 +109,5 @@ if [ "${EMGYRO_BENCH_PROFILE:-1}" != 0 ] && [ "$smoke" = 0 ] && command -v valgr
   mv "$out/profile.txt.tmp" "$out/profile.txt"
   echo "bench.sh: wrote $out/profile.txt"
 fi
+echo "bench.sh: results in $out"
 echo "bench.sh: done in $(( $(date +%s) - start )) s (build + run)"
