@@ -534,8 +534,10 @@ static void test_compare_plot(void **state)
                               (const char *[]){"compare", path, "--engines", "rk4", "--t-end", "0.5", "--plot", png,
                                                NULL}),
                      0);
-    assert_int_equal(r.exit_status, 0);
+    /* a plot asked for and not drawn: exit 1, and stdout says only the CSV was written */
+    assert_int_equal(r.exit_status, 1);
     assert_non_null(strstr(r.err, "gnuplot is not installed"));
+    assert_non_null(strstr(r.out, "not drawn; wrote only"));
     assert_true(file_exists(data));
     assert_false(file_exists(png));
     assert_int_equal(dir_count_matching(g_scratch, ".tmp-"), 0);

@@ -158,12 +158,12 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
             rc = CLI_EXIT_FAILURE;
         } else {
             int p = plot_draw(o->plot, csv_path, scene, &cmp, t_end);
-            if (p < 0) rc = CLI_EXIT_FAILURE;
+            if (p != 0) rc = CLI_EXIT_FAILURE; /* a plot asked for and not drawn is a failure (docs/cli.md) */
             if (!o->json) {
                 if (p == 0)
                     printf("plot: %s (|w|, theta, psi against t), data: %s\n", o->plot, csv_path);
                 else
-                    printf("plot: not drawn (gnuplot missing or failed), data: %s\n", csv_path);
+                    printf("plot: %s not drawn; wrote only %s\n", o->plot, csv_path);
             }
         }
     }

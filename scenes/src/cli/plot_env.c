@@ -195,8 +195,7 @@ int plot_script_write(FILE *f, const plot_desc *d)
                  d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
     else
         snprintf(title, sizeof title,
-             "%s: engines at dt = %.3g s against the reference (%s), t = 0 to %g s%s; min/max of every sample "
-             "per pixel column",
+             "%s: engines at dt = %.3g s against the reference (%s), t = 0 to %g s%s",
              d->scene_name, d->dt, d->ref_text, d->t_end, d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
     fprintf(f, "set multiplot layout %d,1 title ", d->no_reference ? 4 : 5);
     gp_quoted(f, title);
