@@ -267,6 +267,8 @@ static const bad_input k_bad_inputs[] = {
      "cannot both go to standard output"},
     {"run: --json is the scene", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --json {scene}", 2,
      "is the same file as the input"},
+    {"compare: --plot is the scene", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL,
+     "compare --engines rk4 --t-end 0.1 --plot {scene}", 2, "is the same file as the input"},
     {"run: --json and --csv the same file", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL,
      RUN " --json {tmp}/outdir/a --csv {tmp}/outdir/a", 2, "are the same file"},
     {"oracle: bad scene", REL_PLAIN, REL_GYRO, "C", "2.5", EMG_ERR_INVALID, "gyros[0].C", "oracle", 2,
