@@ -26,6 +26,10 @@ array hmin[ne]
 array hmax[ne]
 # the label of a point: its step h, on the coarsest and finest point of a line only
 hlabel(i) = (column(c_h) == hmin[i] || column(c_h) == hmax[i]) ? sprintf('h=%g', column(c_h)) : ''
+# a colour and a point type of its own for each engine (10 colours, then they repeat with other points)
+array pal[10] = ['#1f77b4', '#2ca02c', '#ff7f0e', '#d62728', '#9467bd', '#8c564b', '#e377c2', '#17becf', '#bcbd22', '#000000']
+col(i) = pal[(i - 1) % 10 + 1]
+ptype(i) = word('7 5 9 11 13 15 4 6 8 10 12 14', (i - 1) % 12 + 1) + 0
 in_line(s, i) = strcol(c_scene) eq s && strcol(c_engine) eq word(engines, i)
 set multiplot layout 2,2 title 'emgyro: error against RK4 truth vs wall time (one point per step size h; '.machine.')'
 do for [s in scenes] {
@@ -39,14 +43,14 @@ do for [s in scenes] {
   set title s.': max world-frame axis error'
   set ylabel 'max axis error [rad]'
   plot for [i = 1:ne] csv every ::1 using (in_line(s, i) ? column(c_wall) : NaN):(column(c_axis)) \
-       with linespoints lw 2 pt 7 lc i title word(engines, i), \
+       with linespoints lw 2 pt ptype(i) ps 1.2 lc rgb col(i) title word(engines, i), \
        for [i = 1:ne] csv every ::1 using (in_line(s, i) ? column(c_wall) : NaN):(column(c_axis)):(hlabel(i)) \
-       with labels offset char 0, char (i % 2 ? 0.8 : -0.8) font ',8' tc lt i notitle
+       with labels offset char 0, char (i % 2 ? 0.8 : -0.8) font ',8' tc rgb col(i) notitle
   set title s.': max body angular velocity error'
   set ylabel 'max |w_{body} error| [rad/s]'
   plot for [i = 1:ne] csv every ::1 using (in_line(s, i) ? column(c_wall) : NaN):(column(c_w)) \
-       with linespoints lw 2 pt 7 lc i title word(engines, i), \
+       with linespoints lw 2 pt ptype(i) ps 1.2 lc rgb col(i) title word(engines, i), \
        for [i = 1:ne] csv every ::1 using (in_line(s, i) ? column(c_wall) : NaN):(column(c_w)):(hlabel(i)) \
-       with labels offset char 0, char (i % 2 ? 0.8 : -0.8) font ',8' tc lt i notitle
+       with labels offset char 0, char (i % 2 ? 0.8 : -0.8) font ',8' tc rgb col(i) notitle
 }
 unset multiplot
