@@ -34,7 +34,7 @@ static void compare_help(FILE *f)
             "--plot FILE.png draws |w|(t), theta(t), psi(t) for the reference and every\n"
             "engine with gnuplot (pngcairo) and writes the data to FILE.csv (columns per\n"
             "gyro: w_norm, theta, psi, err_axis = the axis error in rad); without gnuplot it\n"
-            "says so and still writes the CSV.\n"
+            "says so, still writes the CSV and exits 1 (a plot asked for was not drawn).\n"
             "\n");
     cmp_help_common(f);
     fprintf(f, "\nengines:\n");
