@@ -279,7 +279,8 @@ const emg_engine emg_engine_ode_accurate = {
     .read = ode_read,
     .stats = ode_stats,
     .warning = NULL,
-    .destroy = ode_destroy,    .thread_begin = ode_thread_begin,
+    .destroy = ode_destroy,
+    .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
 };
@@ -292,7 +293,8 @@ const emg_engine emg_engine_ode_quick_accurate = {
     .read = ode_read,
     .stats = ode_stats,
     .warning = NULL,
-    .destroy = ode_destroy,    .thread_begin = ode_thread_begin,
+    .destroy = ode_destroy,
+    .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
 };

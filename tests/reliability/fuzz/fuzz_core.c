@@ -26,8 +26,6 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-#define REL_PI 3.14159265358979323846
-
 typedef struct reader {
     const uint8_t *p;
     size_t left;
@@ -44,7 +42,7 @@ static unsigned next_byte(reader *r)
 static double next_value(reader *r)
 {
     static const double table[] = {0.0,  1e-300, 1e-12, 1e-6, 1e-3, 0.1,   0.5,    1.0,   1.3,    1.5,
-                                   2.0,  3.0,    10.0,  100.0, 1e6,  1e12, 1e300, REL_PI, REL_PI / 2, 2 * REL_PI,
+                                   2.0,  3.0,    10.0,  100.0, 1e6,  1e12, 1e300, EMG_PI, EMG_PI / 2, 2 * EMG_PI,
                                    0.25, 0.7,    9.81,  50.0,  DBL_MIN, 5e-324};
     const unsigned n = sizeof table / sizeof table[0];
     unsigned mode = next_byte(r);
@@ -180,7 +178,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             st ? err.message : "", st ? 0.0 : nut.theta_min, st ? 0.0 : nut.theta_max, st ? 0.0 : nut.period);
 #endif
     if (st == EMG_OK) {
-        require(nut.theta_min >= 0.0 && nut.theta_min <= nut.theta_max && nut.theta_max <= REL_PI + 1e-12,
+        require(nut.theta_min >= 0.0 && nut.theta_min <= nut.theta_max && nut.theta_max <= EMG_PI + 1e-12,
                 "nutation: 0 <= theta_min <= theta_max <= pi");
         require(nut.period > 0.0, "nutation: period > 0");
     } else {
