@@ -8,6 +8,7 @@
 #include "emgyro/rotation.h"
 #include "emgyro/model.h"
 #include "emgyro/torque.h"
+#include "emgyro/apply.h"
 #include "emgyro/motion.h"
 #include "emgyro/rk4.h"
 #include "emgyro/free_body.h"

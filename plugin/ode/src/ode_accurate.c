@@ -239,7 +239,7 @@ static void load_clones(emg_ode_gyros *set, int with_load)
         }
         dBodySetGravityMode(g->acc.clone, dBodyGetGravityMode(g->body));
         ode_priv_pose_set(g->acc.clone, &g->acc.before);
-        ode_priv_apply_one(g, g->acc.clone, set->applied_t);
+        ode_priv_apply_one(set, i, g->acc.clone, set->applied_t);
         if (with_load) {
             const emg_accurate_load *l = &g->acc.load;
             if (!g->fixed) dBodyAddForce(g->acc.clone, l->force_world[0], l->force_world[1], l->force_world[2]);

@@ -44,13 +44,6 @@ static void couples_body(const ode_gyro *g, const emg_state *st, unsigned terms,
     }
 }
 
-static int dvec_finite(const dReal *v, int n)
-{
-    for (int i = 0; i < n; ++i)
-        if (!isfinite((double)v[i])) return 0;
-    return 1;
-}
-
 void ode_priv_pose_get(dBodyID body, ode_pose *out)
 {
     const dReal *p = dBodyGetPosition(body), *q = dBodyGetQuaternion(body);
@@ -72,64 +65,69 @@ void ode_priv_pose_set(dBodyID body, const ode_pose *s)
     dBodySetAngularVel(body, s->w[0], s->w[1], s->w[2]);
 }
 
-/* Every term in the world frame, in one pass, from ODE's own rotation matrix
- * (R[4i + j], body to world; the body z axis is its third column):
- * - Newtonian: body c x (I c) with I = diag(Ixx, Ixx, Izz) is
- *   (Izz - Ixx) c_z (c x e_z), so in the world N (Izz - Ixx) (d . z)(d x z);
- * - dissipative: (-I1 wx, -I1 wy, -I3 wz + tau3) in the body is
- *   -I1 w + (I1 - I3)(w . z) z + tau3 z in the world;
- * - perturbation: the user's body-frame torque, rotated by R;
- * - Lorentz: Q (v x B) at the charge, p + (l - z_G) z, whose velocity is
- *   v + w x (l - z_G) z (what dBodyGetPointVel computes).
- * emg_ode_model_torque and the tests check these against the core's forms. */
-void ode_priv_apply_one(const ode_gyro *g, dBodyID body, double t)
+/* The loads of the set's gyro `slot` at a body's rotation R (ODE's R[4i + j],
+ * body to world), angular and linear velocity [world], time t: out[0..2]
+ * the force at the centre of mass [N], out[3..5] the couple [N m], world.
+ * The world-frame kernel of the core (emgyro/apply.h), plus the user's
+ * body-frame perturbation rotated by R. */
+static inline void gyro_loads(const emg_ode_gyros *set, int slot, const dReal *R, const dReal *w, const dReal *v,
+                              double t, double out[6])
 {
-    const ode_hot *h = &g->hot;
-    const dReal *R = dBodyGetRotation(body);
-    const dReal *w = dBodyGetAngularVel(body);
+    const ode_hot *h = &set->hot[slot];
     const double z[3] = {(double)R[2], (double)R[6], (double)R[10]};
     const double w_world[3] = {(double)w[0], (double)w[1], (double)w[2]};
-    double torque_world[3] = {0.0, 0.0, 0.0};
-    if (h->newtonian) {
-        const double *d = h->dir_world;
-        double a = h->newton_coeff * (d[0] * z[0] + d[1] * z[1] + d[2] * z[2]);
-        torque_world[0] += a * (d[1] * z[2] - d[2] * z[1]);
-        torque_world[1] += a * (d[2] * z[0] - d[0] * z[2]);
-        torque_world[2] += a * (d[0] * z[1] - d[1] * z[0]);
-    }
-    if (h->dissipative) {
-        double wz = w_world[0] * z[0] + w_world[1] * z[1] + w_world[2] * z[2];
-        double b = (h->I1 - h->I3) * wz + h->tau3;
-        for (int k = 0; k < 3; ++k) torque_world[k] += -h->I1 * w_world[k] + b * z[k];
-    }
+    const double v_world[3] = {(double)v[0], (double)v[1], (double)v[2]};
+    emg_apply_world(&h->coeffs, z, w_world, v_world, out, out + 3);
     if (h->perturb) {
+        /* the body's state from R: q from ODE, w_body = R^T w */
         emg_state st;
-        const dReal *q = dBodyGetQuaternion(body);
+        const dReal *q = dBodyGetQuaternion(h->body);
         st.t = t;
         for (int k = 0; k < 4; ++k) st.q[k] = (double)q[k];
         for (int j = 0; j < 3; ++j) st.w_body[j] = (double)R[j] * w_world[0] + (double)R[4 + j] * w_world[1] +
                                                   (double)R[8 + j] * w_world[2];
         double tp[3];
-        emg_torque_perturb(&g->model, &st, tp);
+        emg_torque_perturb(&set->gyros[slot].model, &st, tp);
         for (int k = 0; k < 3; ++k)
-            torque_world[k] += (double)R[4 * k] * tp[0] + (double)R[4 * k + 1] * tp[1] + (double)R[4 * k + 2] * tp[2];
+            out[3 + k] += (double)R[4 * k] * tp[0] + (double)R[4 * k + 1] * tp[1] + (double)R[4 * k + 2] * tp[2];
     }
-    if (h->newtonian || h->dissipative || h->perturb)
-        dBodyAddTorque(body, torque_world[0], torque_world[1], torque_world[2]);
-    if (h->lorentz) {
-        const dReal *p = dBodyGetPosition(body);
-        const dReal *v = dBodyGetLinearVel(body);
-        double r[3] = {h->charge_from_com * z[0], h->charge_from_com * z[1], h->charge_from_com * z[2]};
-        double vq[3] = {(double)v[0] + w_world[1] * r[2] - w_world[2] * r[1],
-                        (double)v[1] + w_world[2] * r[0] - w_world[0] * r[2],
-                        (double)v[2] + w_world[0] * r[1] - w_world[1] * r[0]};
-        const double *B = h->field_world;
-        double f[3] = {h->charge * (vq[1] * B[2] - vq[2] * B[1]), h->charge * (vq[2] * B[0] - vq[0] * B[2]),
-                       h->charge * (vq[0] * B[1] - vq[1] * B[0])};
-        dBodyAddForceAtPos(body, f[0], f[1], f[2], (double)p[0] + r[0], (double)p[1] + r[1],
-                           (double)p[2] + r[2]);
+}
+
+void ode_priv_apply_one(const emg_ode_gyros *set, int slot, dBodyID body, double t)
+{
+    double l[6];
+    gyro_loads(set, slot, dBodyGetRotation(body), dBodyGetAngularVel(body), dBodyGetLinearVel(body), t, l);
+    dBodyAddForce(body, l[0], l[1], l[2]);
+    dBodyAddTorque(body, l[3], l[4], l[5]);
+}
+
+/* 0 when every one of the n values is finite (x - x is 0 exactly for a
+ * finite x, NaN otherwise): one sum, no branch per value. */
+static inline double not_finite_sum(const dReal *x, int n)
+{
+    double s = 0.0;
+    for (int i = 0; i < n; ++i) s += (double)x[i] - (double)x[i];
+    return s;
+}
+
+/* The failure of gyro i's checks (only called when one failed). */
+static emg_status apply_fail(const ode_hot *h, int i, double t, const dVector3 grav, int finite, emg_error *err)
+{
+    if (!finite) {
+        char field[32];
+        snprintf(field, sizeof field, "gyros[%d]", i);
+        return emg_fail(err, EMG_ERR_NONFINITE, field, "emg_ode_apply: gyro %d's body has a non-finite pose or "
+                        "velocity at t = %.17g s", i, t);
     }
-    if (h->weight_force != 0.0) dBodyAddForce(body, 0.0, 0.0, -h->weight_force);
+    if (h->world_gravity) {
+        emg_status s = ode_priv_check_world_gravity(grav, h->g, err);
+        if (s != EMG_OK) return s;
+        return emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
+                        "emg_ode_apply: gyro %d's body has its gravity mode off, so its weight would be lost", i);
+    }
+    return emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
+                    "emg_ode_apply: gyro %d (weight EMG_ODE_WEIGHT_FORCE) has its body's gravity mode on "
+                    "again, so the world's gravity would apply its weight a second time", i);
 }
 
 emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
@@ -138,35 +136,35 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
     if (!isfinite(t)) return emg_fail(err, EMG_ERR_INVALID, "t", "emg_ode_apply: t = %g s is not finite", t);
     dVector3 grav;
     dWorldGetGravity(set->world, grav);
-    /* check everything first: all or nothing */
+    /* One pass over the compact array: read each body, compute its loads into
+     * the scratch, check it; nothing is added before every gyro passed (all or
+     * nothing). */
     for (int i = 0; i < set->capacity; ++i) {
-        const ode_gyro *g = &set->gyros[i];
-        if (!g->used) continue;
-        if (!(dvec_finite(dBodyGetQuaternion(g->body), 4) && dvec_finite(dBodyGetAngularVel(g->body), 3) &&
-              dvec_finite(dBodyGetPosition(g->body), 3) && dvec_finite(dBodyGetLinearVel(g->body), 3))) {
-            char field[32];
-            snprintf(field, sizeof field, "gyros[%d]", i);
-            return emg_fail(err, EMG_ERR_NONFINITE, field, "emg_ode_apply: gyro %d's body has a non-finite pose or "
-                            "velocity at t = %.17g s", i, t);
-        }
-        if (g->hot.world_gravity) {
-            emg_status s = ode_priv_check_world_gravity(grav, g->hot.g, err);
-            if (s != EMG_OK) return s;
-            if (!dBodyGetGravityMode(g->body))
-                return emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
-                                "emg_ode_apply: gyro %d's body has its gravity mode off, so its weight would be lost",
-                                i);
-        } else if (dBodyGetGravityMode(g->body)) {
-            return emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
-                            "emg_ode_apply: gyro %d (weight EMG_ODE_WEIGHT_FORCE) has its body's gravity mode on "
-                            "again, so the world's gravity would apply its weight a second time", i);
-        }
+        const ode_hot *h = &set->hot[i];
+        if (!h->body) continue;
+        const dReal *R = dBodyGetRotation(h->body), *w = dBodyGetAngularVel(h->body);
+        const dReal *p = dBodyGetPosition(h->body), *v = dBodyGetLinearVel(h->body);
+        /* the pose (R's nine entries, the position) and the velocities */
+        const double bad = not_finite_sum(R, 3) + not_finite_sum(R + 4, 3) + not_finite_sum(R + 8, 3) +
+                           not_finite_sum(p, 3) + not_finite_sum(w, 3) + not_finite_sum(v, 3);
+        const int mode_ok = dBodyGetGravityMode(h->body) ? h->world_gravity : !h->world_gravity;
+        const int grav_ok = !h->world_gravity ||
+                            (grav[0] == 0.0 && grav[1] == 0.0 && grav[2] == -h->g) ||
+                            ode_priv_check_world_gravity(grav, h->g, NULL) == EMG_OK;
+        if (!(bad == 0.0) || !mode_ok || !grav_ok) return apply_fail(h, i, t, grav, bad == 0.0, err);
+        gyro_loads(set, i, R, w, v, t, set->loads[i]);
     }
+    if (set->accurate_count > 0)
+        for (int i = 0; i < set->capacity; ++i) {
+            ode_gyro *g = &set->gyros[i];
+            if (g->used && g->acc.on) ode_priv_pose_get(g->body, &g->acc.before);
+        }
     for (int i = 0; i < set->capacity; ++i) {
-        ode_gyro *g = &set->gyros[i];
-        if (!g->used) continue;
-        if (g->acc.on) ode_priv_pose_get(g->body, &g->acc.before);
-        ode_priv_apply_one(g, g->body, t);
+        const ode_hot *h = &set->hot[i];
+        if (!h->body) continue;
+        const double *l = set->loads[i];
+        dBodyAddForce(h->body, l[0], l[1], l[2]);
+        dBodyAddTorque(h->body, l[3], l[4], l[5]);
     }
     set->applied = 1;
     set->applied_t = t;

@@ -16,18 +16,15 @@
 /* The value the _default() functions put in a def's `cookie`. */
 #define ODE_DEF_COOKIE 0x656d6731
 
-/* What emg_ode_apply needs per gyro, precomputed at attach, kept together
- * at the front of the record (one or two cache lines per gyro per step). */
+/* What emg_ode_apply reads per gyro: the set's compact array `hot`, indexed
+ * like `gyros` (120 bytes a slot, apart from the ~900-byte record, so the
+ * apply pass walks contiguous memory). */
 typedef struct ode_hot {
-    double newton_coeff;        /* N m: N (I_zz - I_xx), inertia about O (fixed) or the centre of mass (free) */
-    double dir_world[3];        /* unit vector towards the Newtonian centre, world */
-    double I1, I3, tau3;        /* dissipative coefficients (paper 3.1) */
-    double charge;              /* C: Q */
-    double field_world[3];      /* T: B */
-    double charge_from_com;     /* m: l - z_G along the body z axis */
-    double weight_force;        /* N: m g, applied as a force in EMG_ODE_WEIGHT_FORCE mode (else 0) */
+    dBodyID body;               /* the gyro's body (not owned), NULL for a free slot */
+    emg_apply_coeffs coeffs;    /* the constants of the world-frame kernel (emgyro/apply.h), folded at attach */
     double g;                   /* m/s^2: the model's g, checked against the world's in WORLD_GRAVITY mode */
-    int newtonian, dissipative, lorentz, perturb, world_gravity; /* which parts act */
+    int world_gravity;          /* 1: weight by the world's gravity (gravity mode on); 0: as a force (mode off) */
+    int perturb;                /* 1: the model has a user perturbation (read from the record) */
 } ode_hot;
 
 /* A body's pose and velocity (world frame), as ODE stores it. */
@@ -51,7 +48,6 @@ typedef struct ode_accurate {
 typedef struct ode_gyro {
     int used;                   /* 1 while the slot holds an attached gyro */
     dBodyID body;               /* not owned */
-    ode_hot hot;                /* the coefficients of the apply path */
     emg_model model;            /* copy of the attached model */
     int fixed;                  /* 1: about a fixed point O */
     double fixed_point_world[3];/* m */
@@ -67,7 +63,9 @@ struct emg_ode_gyros {
     dWorldID world;             /* not owned */
     int capacity;
     int count;                  /* attached gyros */
-    ode_gyro *gyros;            /* capacity slots */
+    ode_gyro *gyros;            /* capacity slots: the records */
+    ode_hot *hot;               /* capacity slots: what apply reads (hot[i].body is NULL where gyros[i] is free) */
+    double (*loads)[6];         /* capacity slots: apply's scratch, force then torque [N, N m, world] */
     int *free_slots;            /* capacity entries: a stack of the free slot indices */
     int free_count;
     int accurate_count;         /* gyros in accurate mode */
@@ -92,8 +90,9 @@ emg_status ode_priv_check_world_gravity(const dVector3 grav, double g, emg_error
 emg_status ode_priv_check_body_mass(dBodyID body, const emg_model *model, emg_error *err);
 /* The body's state about O in the core's conventions; returns 0 if it is not finite. */
 int ode_priv_body_state(const ode_gyro *g, double t, emg_state *st);
-/* Add gyro g's forces and couples at time t to `body` (the gyro's body or its clone). */
-void ode_priv_apply_one(const ode_gyro *g, dBodyID body, double t);
+/* Add the forces and couples of the set's gyro `slot` at time t to `body`
+ * (the gyro's body or its accurate-mode clone), read at that body's state. */
+void ode_priv_apply_one(const emg_ode_gyros *set, int slot, dBodyID body, double t);
 /* Save pose and velocity of `body` / set them. */
 void ode_priv_pose_get(dBodyID body, ode_pose *out);
 void ode_priv_pose_set(dBodyID body, const ode_pose *pose);

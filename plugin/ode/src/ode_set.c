@@ -64,6 +64,8 @@ void emg_ode_gyros_destroy(emg_ode_gyros *set)
     ode_priv_registry_remove_set(set);
     ode_priv_accurate_destroy(set);
     free(set->gyros);
+    free(set->hot);
+    free(set->loads);
     free(set->free_slots);
     free(set);
 }
@@ -144,40 +146,31 @@ static emg_status grow_slots(emg_ode_gyros *set, emg_error *err)
     ode_gyro *grown = realloc(set->gyros, (size_t)cap * sizeof *grown);
     if (!grown) return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_attach: out of memory for %d gyros", cap);
     set->gyros = grown;
+    memset(grown + set->capacity, 0, (size_t)(cap - set->capacity) * sizeof *grown);
+    ode_hot *hot = realloc(set->hot, (size_t)cap * sizeof *hot);
+    if (!hot) return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_attach: out of memory for %d gyros", cap);
+    set->hot = hot;
+    memset(hot + set->capacity, 0, (size_t)(cap - set->capacity) * sizeof *hot);
+    double(*loads)[6] = realloc(set->loads, (size_t)cap * sizeof *loads);
+    if (!loads) return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_attach: out of memory for %d gyros", cap);
+    set->loads = loads;
     int *stack = realloc(set->free_slots, (size_t)cap * sizeof *stack);
     if (!stack) return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_attach: out of memory for %d gyros", cap);
     set->free_slots = stack;
-    memset(grown + set->capacity, 0, (size_t)(cap - set->capacity) * sizeof *grown);
     for (int i = cap - 1; i >= set->capacity; --i) set->free_slots[set->free_count++] = i;
     set->capacity = cap;
     return EMG_OK;
 }
 
-/* The apply coefficients of a gyro whose model, fixed flag and weight mode are set. */
-static void fill_hot(ode_gyro *g)
+/* The apply slot of a gyro whose model, body, fixed flag and weight mode are set. */
+static void fill_hot(ode_hot *h, const ode_gyro *g)
 {
-    ode_hot *h = &g->hot;
-    const emg_model_def *md = &g->model.def;
-    double zg = md->com_offset;
-    double ixx = g->fixed ? md->A : g->inertia_cm[0];
     memset(h, 0, sizeof *h);
-    h->newton_coeff = g->model.N * (md->C - ixx);
-    for (int i = 0; i < 3; ++i) {
-        h->dir_world[i] = g->model.newtonian_dir_world[i];
-        h->field_world[i] = g->model.field_world[i];
-    }
-    h->I1 = md->I1;
-    h->I3 = md->I3;
-    h->tau3 = md->tau3;
-    h->charge = md->charge;
-    h->charge_from_com = md->charge_offset - zg;
-    h->weight_force = g->weight == EMG_ODE_WEIGHT_FORCE ? md->mass * md->gravity : 0.0;
-    h->g = md->gravity;
-    h->newtonian = h->newton_coeff != 0.0;
-    h->dissipative = md->I1 != 0.0 || md->I3 != 0.0 || md->tau3 != 0.0;
-    h->lorentz = md->charge != 0.0 && emg_vec3_norm(g->model.field_world) != 0.0;
-    h->perturb = md->perturb != NULL;
+    h->body = g->body;
+    emg_apply_coeffs_init(&h->coeffs, &g->model, g->fixed, g->weight == EMG_ODE_WEIGHT_FORCE);
+    h->g = g->model.def.gravity;
     h->world_gravity = g->weight == EMG_ODE_WEIGHT_WORLD_GRAVITY;
+    h->perturb = g->model.def.perturb != NULL;
 }
 
 emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int *index_out, emg_error *err)
@@ -244,7 +237,7 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     double zg = g->model.def.com_offset;
     g->inertia_cm[0] = g->inertia_cm[1] = g->model.def.A - g->model.def.mass * zg * zg;
     g->inertia_cm[2] = g->model.def.C;
-    fill_hot(g);
+    fill_hot(&set->hot[slot], g);
     if (g->weight == EMG_ODE_WEIGHT_FORCE) dBodySetGravityMode(g->body, 0);
     set->count += 1;
     if (index_out) *index_out = slot;
@@ -259,6 +252,7 @@ emg_status emg_ode_detach(emg_ode_gyros *set, int index, emg_error *err)
     if (g->weight == EMG_ODE_WEIGHT_FORCE) dBodySetGravityMode(g->body, g->saved_gravity_mode);
     ode_priv_registry_remove(g->body);
     g->used = 0;
+    set->hot[index].body = NULL;
     set->free_slots[set->free_count++] = index;
     set->count -= 1;
     return EMG_OK;
@@ -306,7 +300,7 @@ emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err)
                                         "emg_ode_validate: gyro %d (weight EMG_ODE_WEIGHT_FORCE) has its body's gravity "
                                         "mode on again, so its weight would be applied twice", i), i, err);
         if (g->weight == EMG_ODE_WEIGHT_WORLD_GRAVITY) {
-            st = ode_priv_check_world_gravity(grav, g->hot.g, err);
+            st = ode_priv_check_world_gravity(grav, g->model.def.gravity, err);
             if (st != EMG_OK) return st;
             if (!dBodyGetGravityMode(g->body))
                 return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
