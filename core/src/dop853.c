@@ -8,6 +8,8 @@
 #include <string.h>
 #include "emgyro/emgyro.h"
 
+/* The Dormand-Prince coefficient tables keep their hand layout (rows by stage). */
+/* clang-format off */
 /* nodes c_i */
 static const double C[16] = {
     0.0, 0.526001519587677318785587544488e-01, 0.789002279381515978178381316732e-01,
@@ -117,6 +119,7 @@ static const double D[4][16] = {
         [12] = -0.43533456590011143754432175058e2, [13] = 0.96324553959188282948394950600e2,
         [14] = -0.39177261675615439165231486172e2, [15] = -0.14972683625798562581422125276e3},
 };
+/* clang-format on */
 
 emg_dop853_options emg_dop853_options_default(void)
 {

@@ -5,6 +5,8 @@
 
 /* Base scale: each case has eps ~ 0.02 (precession rate / nutation
  * frequency and |w_perp| / nu about 0.02), horizon ~ 1.5 rad of precession. */
+/* The table keeps its aligned columns. */
+/* clang-format off */
 static const avg_case k_cases[] = {
     /* name        A    C    mass zG   g      Q       l    Bz   N     I1   I3    tau3  euler0            w_perp0      wz0   H */
     {"gravity",    1.0, 1.3, 1.0, 0.3, 45.0,  0.0,    0.0, 0.0, 0.0,  0.0, 0.0,  0.0,  {0.3, 0.7, 0.2}, {0.2, 0.45}, 20.0, 3.0},
@@ -18,6 +20,7 @@ static const avg_case k_cases[] = {
     /* a prolate body (C < A: the nutation turns against the spin in the body frame), with damping */
     {"prolate-C<A", 1.3, 1.0, 1.0, 0.3, 25.0, 800.0,  0.1, 1.0, 20.0, 0.25, 0.25, 3.75, {0.2, 0.7, 0.0}, {0.25, 0.1}, 25.0, 4.0},
 };
+/* clang-format on */
 
 const avg_case *avg_cases(int *n)
 {

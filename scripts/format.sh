@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Check or apply the project's C/C++ formatting (.clang-format, clang-format 14).
+# Usage: scripts/format.sh --check   list the files that differ from the style, exit 1 if any (no file changed)
+#        scripts/format.sh --fix     reformat those files in place
+# The files are the tracked C and C++ sources and headers (git ls-files): core, plugin, scenes, tests,
+# benchmarks and examples. Generated files (emgyro/version.h, the embedded scene) live in the build folder,
+# are not tracked and so are not formatted.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+mode="${1:-}"
+case "$mode" in
+  --check|--fix) ;;
+  -h|--help) sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  *) echo "format.sh: unknown or missing option '${mode}' (allowed: --check, --fix)" >&2; exit 2 ;;
+esac
+
+clang_format=""
+for c in clang-format-14 clang-format; do
+  if command -v "$c" >/dev/null 2>&1; then clang_format="$c"; break; fi
+done
+if [ -z "$clang_format" ]; then
+  echo "format.sh: clang-format not found (need clang-format 14: apt-get install clang-format, or scripts/install-deps.sh)" >&2
+  exit 2
+fi
+
+version="$("$clang_format" --version | grep -oE 'version [0-9]+' | grep -oE '[0-9]+' || true)"
+if [ "$version" != 14 ]; then
+  echo "format.sh: warning: $clang_format is version ${version:-unknown}; .clang-format is written for 14 (other versions may format differently)" >&2
+fi
+
+mapfile -t files < <(git ls-files -- '*.c' '*.h' '*.cpp' '*.hpp' '*.cc')
+if [ ${#files[@]} -eq 0 ]; then
+  echo "format.sh: no tracked C/C++ files (run inside the git checkout)" >&2
+  exit 2
+fi
+
+if [ "$mode" = --fix ]; then
+  printf '%s\0' "${files[@]}" | xargs -0 -n 20 -P 2 "$clang_format" -i --style=file
+  echo "format.sh: ${#files[@]} files formatted with $clang_format"
+  exit 0
+fi
+
+# --check: compare each file with clang-format's output; nothing is written.
+differ=()
+for f in "${files[@]}"; do
+  if ! "$clang_format" --style=file "$f" | cmp -s - "$f"; then differ+=("$f"); fi
+done
+if [ ${#differ[@]} -gt 0 ]; then
+  echo "format.sh: ${#differ[@]} of ${#files[@]} files differ from .clang-format (scripts/format.sh --fix rewrites them):" >&2
+  printf '  %s\n' "${differ[@]}" >&2
+  exit 1
+fi
+echo "format.sh: ${#files[@]} files match .clang-format"
