@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "bullet_internal.h"
+#include "emgyro/apply.h"
 #include "emgyro/torque.h"
 
 using namespace emg_bullet_detail;
@@ -74,25 +75,44 @@ emg_state body_state(const btRigidBody *body, double t)
     return s;
 }
 
+namespace {
+
+// The user's body-frame perturbation at the body's state and time t, rotated to the world [N m].
+btVector3 perturb_world(const Gyro &g, double t)
+{
+    const emg_state s = body_state(g.body, t);
+    double p_body[3];
+    emg_torque_terms(&g.model, &s, EMG_TERM_PERTURB, p_body);
+    return g.body->getCenterOfMassTransform().getBasis() * to_bt(p_body);
+}
+
+// Gyro g's loads at the body's state and time t, world frame: the force at
+// the centre of mass [N] and the couple about it [N m], from the core's
+// world-frame kernel (emgyro/apply.h; the weight is Bullet's gravity), the
+// Lorentz part only when `lorentz`, plus the perturbation.
+void loads_world(const Gyro &g, double t, bool lorentz, btVector3 &force, btVector3 &torque)
+{
+    emg_apply_coeffs c;
+    emg_apply_coeffs_init(&c, &g.model, g.fixed ? 1 : 0, 0);
+    if (!lorentz) c.charge_field_world[0] = c.charge_field_world[1] = c.charge_field_world[2] = 0;
+    const btMatrix3x3 &R = g.body->getCenterOfMassTransform().getBasis();
+    const double z[3] = {R[0].z(), R[1].z(), R[2].z()};   // the body's symmetry axis, world
+    double w[3], v[3], f[3], tau[3];
+    from_bt(g.body->getAngularVelocity(), w);
+    from_bt(g.body->getLinearVelocity(), v);
+    emg_apply_world(&c, z, w, v, f, tau);
+    force = to_bt(f);
+    torque = to_bt(tau);
+    if (g.model.def.perturb) torque += perturb_world(g, t);
+}
+
+}  // namespace
+
 btVector3 couple_world(const Gyro &g, double t)
 {
-    const btMatrix3x3 &R = g.body->getCenterOfMassTransform().getBasis();
-    const btVector3 z(R[0].z(), R[1].z(), R[2].z());   // the body's symmetry axis, world
-    const btVector3 &w = g.body->getAngularVelocity();
-    const emg_model_def &d = g.model.def;
-    btVector3 tau(0, 0, 0);
-    if (g.newton_coeff != 0) {
-        const btVector3 dir = to_bt(g.model.newtonian_dir_world);
-        tau += (g.newton_coeff * dir.dot(z)) * dir.cross(z);
-    }
-    if (d.I1 != 0 || d.I3 != 0 || d.tau3 != 0) tau += -d.I1 * w + ((d.I1 - d.I3) * w.dot(z) + d.tau3) * z;
-    if (d.perturb) {
-        const emg_state s = body_state(g.body, t);
-        double p_body[3];
-        emg_torque_terms(&g.model, &s, EMG_TERM_PERTURB, p_body);
-        tau += R * to_bt(p_body);
-    }
-    return tau;
+    btVector3 force, torque;
+    loads_world(g, t, false, force, torque);
+    return torque;
 }
 
 }  // namespace emg_bullet_detail
@@ -144,18 +164,14 @@ void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
         g.saved_force = body->getTotalForce();
         g.saved_torque = body->getTotalTorque();
         g.applied = true;
-        const btMatrix3x3 &R = body->getCenterOfMassTransform().getBasis();
-        // Lorentz: Q (v x B) at the charge, v that point's velocity v + w x rel.
-        if (g.lorentz) {
-            const btVector3 rel(R[0].z() * g.charge_from_com, R[1].z() * g.charge_from_com,
-                                R[2].z() * g.charge_from_com);
-            double v[3], f[3];
-            from_bt(body->getVelocityInLocalPoint(rel), v);
-            emg_lorentz_force_world(&g.model, v, f);
-            body->applyForce(to_bt(f), rel);
+        // Lorentz (the force at the charge: at G with its couple) and the other terms as one couple (the
+        // weight is Bullet's gravity).
+        if (g.lorentz || g.couples) {
+            btVector3 force, torque;
+            loads_world(g, set->t, g.lorentz, force, torque);
+            if (g.lorentz) body->applyCentralForce(force);
+            body->applyTorque(torque);
         }
-        // The other terms as one couple (the weight is Bullet's gravity).
-        if (g.couples) body->applyTorque(couple_world(g, set->t));
     }
 }
 
