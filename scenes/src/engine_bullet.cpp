@@ -3,6 +3,9 @@
 // (double precision), with the core's forces applied once per internal
 // substep by the Bullet adapter (emgyro/bullet.h). One stepSimulation of
 // exactly one internal substep h per engine step.
+// "bullet-accurate": the same with every gyro in the adapter's accurate mode
+// (emg_bullet_accurate_enable with the default settings; the post-tick
+// callback corrects each substep; docs/accurate-mode.md).
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -34,11 +37,12 @@ struct BulletInstance {
 
 void bullet_destroy(void *instance) { delete static_cast<BulletInstance *>(instance); }
 
-emg_status bullet_create(const emg_scene *scene, void **instance_out, emg_error *err)
+emg_status create_common(const emg_scene *scene, bool accurate, void **instance_out, emg_error *err)
 {
     *instance_out = nullptr;
     if (!scene || scene->gyro_count < 1 || !scene->gyros)
-        return emg_fail(err, EMG_ERR_INVALID, "gyros", "bullet: the scene has no gyros (need at least 1)");
+        return emg_fail(err, EMG_ERR_INVALID, "gyros", "%s: the scene has no gyros (need at least 1)",
+                        accurate ? "bullet-accurate" : "bullet");
     BulletInstance *self = new (std::nothrow) BulletInstance;
     if (!self) return emg_fail(err, EMG_ERR_NOMEM, nullptr, "bullet: out of memory");
     try {
@@ -87,6 +91,7 @@ emg_status bullet_create(const emg_scene *scene, void **instance_out, emg_error 
         ad.weight = sg.model.def.gravity == g0 ? EMG_BULLET_WEIGHT_WORLD_GRAVITY : EMG_BULLET_WEIGHT_BODY_GRAVITY;
         int index = -1;
         st = emg_bullet_attach(self->gyros, &ad, &index, err);
+        if (st == EMG_OK && accurate) st = emg_bullet_accurate_enable(self->gyros, index, nullptr, err);
         if (st != EMG_OK) {
             emg_error_prefix(err, st, nullptr, "bullet: gyro %d: ", i);
             bullet_destroy(self);
@@ -96,6 +101,16 @@ emg_status bullet_create(const emg_scene *scene, void **instance_out, emg_error 
     }
     *instance_out = self;
     return EMG_OK;
+}
+
+emg_status bullet_create(const emg_scene *scene, void **instance_out, emg_error *err)
+{
+    return create_common(scene, false, instance_out, err);
+}
+
+emg_status bullet_accurate_create(const emg_scene *scene, void **instance_out, emg_error *err)
+{
+    return create_common(scene, true, instance_out, err);
 }
 
 emg_status bullet_step(void *instance, double h, emg_error *err)
@@ -142,6 +157,20 @@ extern "C" const emg_engine emg_engine_bullet = {
     "bullet",
     "Bullet 3 btDiscreteDynamicsWorld (double), point constraint at O, implicit gyroscopic term, first order",
     bullet_create,
+    bullet_step,
+    bullet_read,
+    bullet_stats,
+    bullet_warning,
+    bullet_destroy,
+    nullptr,
+    nullptr,
+    0,
+};
+
+extern "C" const emg_engine emg_engine_bullet_accurate = {
+    "bullet-accurate",
+    "Bullet 3 with emgyro's accurate mode: each internal substep corrected to the core's RK4 with substeps",
+    bullet_accurate_create,
     bullet_step,
     bullet_read,
     bullet_stats,

@@ -13,6 +13,7 @@ static const emg_engine *const k_engines[] = {
 #endif
 #ifdef EMGYRO_HAVE_BULLET
     &emg_engine_bullet,
+    &emg_engine_bullet_accurate,
 #endif
 #ifdef EMGYRO_HAVE_MUJOCO
     &emg_engine_mujoco_euler,

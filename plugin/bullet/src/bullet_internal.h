@@ -1,13 +1,16 @@
 // Private to the Bullet adapter: the set's layout and the helpers its files
 // share (bullet_set.cpp: create, attach, detach, validate; bullet_tick.cpp:
 // the substep callbacks and the status; bullet_read.cpp: readings, model
-// torque, monitor; bullet_build.cpp: the build check, build and destroy).
+// torque, monitor; bullet_build.cpp: the build check, build and destroy;
+// bullet_accurate.cpp: the accurate mode and its private world).
 #ifndef EMGYRO_BULLET_INTERNAL_H
 #define EMGYRO_BULLET_INTERNAL_H
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
+#include "emgyro/accurate.h"
 #include "emgyro/bullet.h"
 
 namespace emg_bullet_detail {
@@ -22,6 +25,27 @@ constexpr double kComTol = 1e-9;
 // of (0, 0, -g): the rule of the ODE adapter's world-gravity check.
 constexpr double kGravityRelTol = 1e-12;
 
+// A body's pose and velocities (centre of mass, world).
+struct Pose {
+    btTransform transform = btTransform::getIdentity();
+    btVector3 v{0, 0, 0};          // m/s: linear velocity of the centre of mass
+    btVector3 w{0, 0, 0};          // rad/s: angular velocity
+};
+
+// The accurate mode of one gyro (bullet_accurate.cpp).
+struct Accurate {
+    bool on = false;
+    bool saved = false;            // this substep's pre-tick saved x_n (before) and the forces
+    emg_accurate_settings settings{};
+    const btTypedConstraint *joint = nullptr;   // the body's point constraint to the static world (fixed gyro)
+    btRigidBody *copy = nullptr;   // the gyro's copy in the set's private world (owned)
+    btPoint2PointConstraint *copy_joint = nullptr;  // its point constraint there (owned; NULL for a free gyro)
+    Pose before;                   // x_n
+    Pose after;                    // engine(x_n)
+    emg_accurate_load load{};      // the contacts' load of this substep
+    int last_substeps = 0;
+};
+
 // One attached gyro (a slot; `attached` false when free).
 struct Gyro {
     bool attached = false;
@@ -35,6 +59,10 @@ struct Gyro {
     double charge_from_com = 0;    // m: the charge's position on body z, from the centre of mass (l - z_G)
     btVector3 saved_force{0, 0, 0};   // the accumulators as they were before this substep's pre-tick
     btVector3 saved_torque{0, 0, 0};
+    // The gyro's loads this substep's pre-tick added (the accurate mode gives its copy the same).
+    btVector3 gyro_force{0, 0, 0};     // N, world, at the centre of mass (applied when `lorentz`)
+    btVector3 gyro_torque{0, 0, 0};    // N m, world, about the centre of mass (applied when lorentz or couples)
+    Accurate acc{};
     emg_model model{};
     btVector3 fixed_point_world{0, 0, 0};
     double inertia_cm[3] = {0, 0, 0}; // kg m^2: (A - m z_G^2, A - m z_G^2, C)
@@ -130,6 +158,24 @@ btVector3 couple_world(const Gyro &g, double t);
 emg_status install_callbacks(emg_bullet_gyros *set, emg_error *err);
 void remove_callbacks(emg_bullet_gyros *set);
 
+// Record the set's first problem (later ones are dropped).
+void record(emg_bullet_gyros *set, emg_status status, const char *field, const char *message);
+
+// The accurate mode (bullet_accurate.cpp). Leave it for gyro g (its copy
+// removed and deleted; the private world too when no copy is left).
+void accurate_release(emg_bullet_gyros *set, Gyro &g);
+// The post-tick correction of every accurate gyro for a substep of dt [s]
+// that started at the set's time.
+void accurate_post_tick(emg_bullet_gyros *set, double dt);
+// emg_bullet_validate's part for an accurate gyro i (field prefix `prefix`).
+emg_status accurate_validate(const emg_bullet_gyros *set, const Gyro &g, const char *prefix, emg_error *err);
+
+// The private world of the accurate mode: one copy per accurate gyro.
+struct PrivateWorld;
+struct PrivateWorldDeleter {
+    void operator()(PrivateWorld *w) const;
+};
+
 }  // namespace emg_bullet_detail
 
 struct emg_bullet_gyros {
@@ -140,6 +186,9 @@ struct emg_bullet_gyros {
     std::vector<emg_bullet_detail::Gyro> gyros;
     std::vector<int> free_slots;   // detached slots, reused last-in first-out
     int attached_count = 0;
+    int accurate_count = 0;        // gyros in accurate mode
+    int accurate_constraints_seen = -1;  // the world's constraint count at the last scan that found them valid
+    std::unique_ptr<emg_bullet_detail::PrivateWorld, emg_bullet_detail::PrivateWorldDeleter> private_world;
     bool bad_dt = false;           // this substep's dt was refused (pre-tick), so post-tick skips it
     // Recorded problems.
     emg_error first_error{};

@@ -243,6 +243,7 @@ void emg_bullet_gyros_destroy(emg_bullet_gyros *set)
     if (!set) return;
     for (Gyro &g : set->gyros)
         if (g.attached) {
+            accurate_release(set, g);
             restore_body(g);
             registry_release(g.body);
         }
@@ -334,6 +335,7 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
     g.attached = true;
     g.applied = false;
     g.has_avg = false;
+    g.acc = Accurate{};
     g.fixed = def->fixed != 0;
     g.model = m;
     g.body = body;
@@ -368,6 +370,7 @@ emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err)
         !set->gyros[static_cast<size_t>(index)].attached)
         return not_attached(set, index, "emg_bullet_detach", err);
     Gyro &g = set->gyros[static_cast<size_t>(index)];
+    accurate_release(set, g);
     restore_body(g);
     registry_release(g.body);
     g.attached = false;
@@ -416,6 +419,7 @@ emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err)
                             fn, static_cast<int>(i), gr.x(), gr.y(), gr.z(),
                             own_gravity ? "" : " (BT_DISABLE_WORLD_GRAVITY was cleared)", -g.model.def.gravity);
         }
+        if ((st = accurate_validate(set, g, prefix, err)) != EMG_OK) return st;
     }
     emg_error_clear(err);
     return EMG_OK;

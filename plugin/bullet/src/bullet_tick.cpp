@@ -9,14 +9,17 @@
 
 using namespace emg_bullet_detail;
 
-namespace {
+namespace emg_bullet_detail {
 
-// Record the first problem of the set (later ones are dropped).
 void record(emg_bullet_gyros *set, emg_status status, const char *field, const char *message)
 {
     if (set->first_error.status != EMG_OK) return;
     emg_fail(&set->first_error, status, field, "%s", message);
 }
+
+}  // namespace emg_bullet_detail
+
+namespace {
 
 // Record gyro i's non-finite state (formatted only on failure: the loops run every substep).
 void record_nonfinite(emg_bullet_gyros *set, size_t i, const char *when)
@@ -130,12 +133,13 @@ void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
                       "> 0); no forces were applied and the set's time was kept",
                       dt, set->t);
         record(set, EMG_ERR_INVALID, "dt", msg);
-        for (Gyro &g : set->gyros) g.applied = false;
+        for (Gyro &g : set->gyros) g.applied = g.acc.saved = false;
         return;
     }
     for (size_t i = 0; i < set->gyros.size(); ++i) {
         Gyro &g = set->gyros[i];
         g.applied = false;
+        g.acc.saved = false;
         if (!g.attached) continue;
         btRigidBody *body = g.body;
         if (!body_in_world(body, set->world)) {
@@ -165,12 +169,18 @@ void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
         g.saved_torque = body->getTotalTorque();
         g.applied = true;
         // Lorentz (the force at the charge: at G with its couple) and the other terms as one couple (the
-        // weight is Bullet's gravity).
+        // weight is Bullet's gravity). Kept for the accurate mode's copy.
         if (g.lorentz || g.couples) {
-            btVector3 force, torque;
-            loads_world(g, set->t, g.lorentz, force, torque);
-            if (g.lorentz) body->applyCentralForce(force);
-            body->applyTorque(torque);
+            loads_world(g, set->t, g.lorentz, g.gyro_force, g.gyro_torque);
+            if (g.lorentz) body->applyCentralForce(g.gyro_force);
+            body->applyTorque(g.gyro_torque);
+        }
+        // The accurate mode's x_n.
+        if (g.acc.on) {
+            g.acc.before.transform = body->getCenterOfMassTransform();
+            g.acc.before.v = body->getLinearVelocity();
+            g.acc.before.w = body->getAngularVelocity();
+            g.acc.saved = true;
         }
     }
 }
@@ -199,11 +209,19 @@ void emg_bullet_post_tick(emg_bullet_gyros *set, double dt)
             g.body->applyTorque(g.saved_torque);
             g.applied = false;
         }
+    }
+    // The accurate gyros' correction (their copies never touch the bodies' accumulators).
+    if (set->accurate_count > 0) accurate_post_tick(set, dt);
+    for (size_t i = 0; i < set->gyros.size(); ++i) {
+        Gyro &g = set->gyros[i];
+        if (!g.attached) continue;
         // This substep's result: a blow-up is reported by the step that made it.
         if (!body_finite(g.body)) {
             record_nonfinite(set, i, "after the substep ending at");
             continue;
         }
+        // An accurate gyro's rotation is the core's, not Bullet's: the cap does not apply.
+        if (g.acc.on && g.acc.saved) continue;
         // Bullet's own test in btTransformUtil::integrateTransform, on the
         // angular velocity this substep's integration used.
         const double w_norm = g.body->getAngularVelocity().length();

@@ -78,6 +78,7 @@ extern EMG_API const emg_engine emg_engine_ode_quick_accurate; /* dWorldQuickSte
 #endif
 #ifdef EMGYRO_HAVE_BULLET
 extern EMG_API const emg_engine emg_engine_bullet;
+extern EMG_API const emg_engine emg_engine_bullet_accurate;  /* every gyro in the Bullet adapter's accurate mode */
 #endif
 #ifdef EMGYRO_HAVE_MUJOCO
 extern EMG_API const emg_engine emg_engine_mujoco_euler;

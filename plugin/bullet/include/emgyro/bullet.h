@@ -81,6 +81,10 @@
  * install_callbacks = 0 and call emg_bullet_pre_tick / emg_bullet_post_tick
  * first and last from the program's own pre-tick and post-tick callbacks.
  *
+ * Accurate mode (docs/accurate-mode.md): emg_bullet_accurate_enable(gyros,
+ * index, nullptr, &err) per gyro; stepSimulation then corrects it in every
+ * internal substep (no other call).
+ *
  * What each substep checks (a few ns per gyro): the body is still in the
  * world, its state is finite before and after the substep, its gravity
  * still matches (WORLD_GRAVITY), the substep's dt is finite and > 0, and
@@ -96,6 +100,7 @@
 #include "emgyro/export.h"
 
 #include <btBulletDynamicsCommon.h>
+#include "emgyro/accurate.h"
 #include "emgyro/averaged.h"
 #include "emgyro/model.h"
 #include "emgyro/oracle.h"
@@ -359,6 +364,58 @@ EMG_API const emg_avg *emg_bullet_monitor_predictor(const emg_bullet_gyros *set,
 /* Stop gyro `index`'s monitor (nothing if none runs). Returns
  * EMG_ERR_INVALID for a bad index. Detach stops it too. */
 EMG_API emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg_error *err);
+
+/* Put gyro `index` in accurate mode (docs/accurate-mode.md): after every
+ * internal substep its state is the core's RK4 over that substep
+ * (emgyro/accurate.h, with `settings`, NULL for
+ * emg_accurate_settings_default(), copied) plus what the world's contacts
+ * did to it, by defect correction against a copy of the gyro stepped alone
+ * by Bullet in the set's private btDiscreteDynamicsWorld: the contacts'
+ * load (force and torque, from the difference of the world's substep and
+ * the copy's) is held constant over the substep in both the core's
+ * integration and a second substep of the copy, and the body ends at
+ * core_loaded(x_n) + (engine(x_n) - copy_loaded(x_n)), the orientation
+ * composed on the rotation group. The post-tick callback does it (x_n is
+ * saved by the pre-tick), so a program calling stepSimulation as usual,
+ * with any maxSubSteps, gets it with no extra call; a program with its own
+ * callbacks gets it from emg_bullet_post_tick. The other bodies still feel
+ * the gyro through Bullet's own contact solve. Enabling again replaces the
+ * settings and copies the body afresh. Cost per internal substep and gyro:
+ * one lone substep of Bullet (two in a substep with contacts) plus n RK4
+ * steps, n = emg_accurate_substeps (about 0.08 rad of motion per substep by
+ * default: 7 at 60 Hz on a 20 rad/s top). An accurate gyro is not counted
+ * against Bullet's rotation cap (its rotation is the core's).
+ * Handles a fixed gyro whose body has exactly one btPoint2PointConstraint
+ * to a static body, holding the body's point O at the fixed point, and
+ * contacts (core: emg_accurate_advance about O), and a free gyro with
+ * contacts only (core: the free rigid body, emg_accurate_advance_free).
+ * Refuses (EMG_ERR_UNSUPPORTED, field "gyros[i].<what>" with the reason):
+ * another constraint on the body, or a fixed gyro without its point
+ * constraint ("body.constraints"), a static or kinematic body ("body"), a
+ * body that may sleep ("body.activation_state": Bullet stops integrating a
+ * body slower than its sleeping thresholds for 2 s, while the correction
+ * would still move it; attach sets DISABLE_DEACTIVATION), a world whose
+ * solver is not btSequentialImpulseConstraintSolver ("world.solver");
+ * EMG_ERR_INVALID for a bad index, bad settings (their field), a point
+ * constraint away from O ("fixed_point_world", 1e-9 (1 + |O|) m);
+ * EMG_ERR_NOMEM. The copy takes the body's mass, inertia, flags and
+ * damping now (enable again after changing them; emg_bullet_validate
+ * reports it), and the body's gravity, the world's solver info and the
+ * constraint's settings at every substep. A constraint added or a
+ * deactivation allowed after enable is recorded at the next substep
+ * (emg_bullet_status, same fields) and the body keeps Bullet's step. */
+EMG_API emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const emg_accurate_settings *settings,
+                                              emg_error *err);
+
+/* Leave accurate mode (nothing if not in it): the copy is deleted, and the
+ * private world with the last one. EMG_ERR_INVALID for a bad index. Detach
+ * and destroy do it too. */
+EMG_API emg_status emg_bullet_accurate_disable(emg_bullet_gyros *set, int index, emg_error *err);
+
+/* RK4 substeps the last internal substep of gyro `index` took in accurate
+ * mode; 0 if it is not in accurate mode or has not stepped, or for a bad
+ * index. */
+EMG_API int emg_bullet_accurate_substeps(const emg_bullet_gyros *set, int index);
 
 /* Build the paper's gyro in `world` from def: a body with its origin at the
  * centre of mass O + R (0,0,z_G), mass m and inertia diag(A - m z_G^2,

@@ -1,0 +1,516 @@
+// The Bullet adapter's accurate mode (emgyro/bullet.h, docs/accurate-mode.md):
+// defect correction of every internal substep, done in the post-tick,
+//     x_{n+1} = core_F(x_n) + (engine(x_n) - free_F(x_n)),
+// free_F being Bullet's own step of a copy of the gyro (same mass, flags,
+// gravity, forces and point constraint, no contacts) in the set's private
+// btDiscreteDynamicsWorld, core_F the RK4 of emgyro/accurate.h with
+// substeps, both under the contacts' load F held over the substep.
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <new>
+
+#include "bullet_internal.h"
+#include "emgyro/rotation.h"
+
+using namespace emg_bullet_detail;
+
+namespace emg_bullet_detail {
+
+// The private world: the copies collide with nothing (group and mask 0),
+// so its collision configuration keeps small pools.
+struct PrivateWorld {
+    btDefaultCollisionConfiguration config;
+    btCollisionDispatcher dispatcher;
+    btDbvtBroadphase broadphase;
+    btSequentialImpulseConstraintSolver solver;
+    btDiscreteDynamicsWorld world;
+    btSphereShape shape{1};   // every copy's (unused) collision shape
+
+    static btDefaultCollisionConstructionInfo small_pools()
+    {
+        btDefaultCollisionConstructionInfo info;
+        info.m_defaultMaxPersistentManifoldPoolSize = 16;
+        info.m_defaultMaxCollisionAlgorithmPoolSize = 16;
+        return info;
+    }
+    PrivateWorld() : config(small_pools()), dispatcher(&config), world(&dispatcher, &broadphase, &solver, &config)
+    {
+        world.setGravity(btVector3(0, 0, 0));   // each copy has its body's own gravity
+    }
+};
+
+void PrivateWorldDeleter::operator()(PrivateWorld *w) const { delete w; }
+
+}  // namespace emg_bullet_detail
+
+namespace {
+
+// Relative difference of the world's and the copy's velocities below which
+// they count as equal (no contact load): the rule of the ODE adapter.
+constexpr double kLoadRoundoff = 1e-12;
+// How far [m] the point constraint's pivot may be from the gyro's fixed point, times (1 + |O|).
+constexpr double kPivotTol = 1e-9;
+
+emg_status gyro_fail(emg_error *err, emg_status st, int index, const char *what, const char *fmt, int a)
+{
+    char field[64];
+    std::snprintf(field, sizeof field, "gyros[%d].%s", index, what);
+    return emg_fail(err, st, field, fmt, a);
+}
+
+// The body's point constraint to a static body in `world` (NULL if none);
+// *others counts every other constraint of the world on it. The world's
+// list, not the body's constraint refs: addConstraint records a ref only
+// when it disables collisions between the linked bodies.
+const btTypedConstraint *find_point_constraint(const btDiscreteDynamicsWorld *world, const btRigidBody *body,
+                                               int *others)
+{
+    const btTypedConstraint *p2p = nullptr;
+    *others = 0;
+    for (int k = 0; k < world->getNumConstraints(); ++k) {
+        const btTypedConstraint *c = world->getConstraint(k);
+        if (&c->getRigidBodyA() != body && &c->getRigidBodyB() != body) continue;
+        const btRigidBody &other = &c->getRigidBodyA() == body ? c->getRigidBodyB() : c->getRigidBodyA();
+        if (c->getConstraintType() == POINT2POINT_CONSTRAINT_TYPE && other.isStaticObject() && !p2p)
+            p2p = c;
+        else
+            *others += 1;
+    }
+    return p2p;
+}
+
+// The pivot of point constraint c in the gyro body's frame and in the world (on the static body).
+void pivots(const btTypedConstraint *c, const btRigidBody *body, btVector3 *in_body, btVector3 *world)
+{
+    const btPoint2PointConstraint *p = static_cast<const btPoint2PointConstraint *>(c);
+    const bool gyro_is_a = &p->getRigidBodyA() == body;
+    *in_body = gyro_is_a ? p->getPivotInA() : p->getPivotInB();
+    const btRigidBody &other = gyro_is_a ? p->getRigidBodyB() : p->getRigidBodyA();
+    *world = other.getCenterOfMassTransform() * (gyro_is_a ? p->getPivotInB() : p->getPivotInA());
+}
+
+// A mass M whose inverse is exactly `inverse` (so the copy's inverse mass,
+// gravity force and solver terms are the body's bit for bit).
+double mass_for_inverse(double inverse)
+{
+    double m = 1.0 / inverse;
+    for (int k = 0; k < 16 && 1.0 / m != inverse; ++k)
+        m = 1.0 / m > inverse ? std::nextafter(m, std::numeric_limits<double>::infinity()) : std::nextafter(m, 0.0);
+    return m;
+}
+
+// What Bullet's update of a lone body depends on, from `body` to `copy`.
+void copy_body_params(const btRigidBody *body, btRigidBody *copy)
+{
+    copy->setMassProps(mass_for_inverse(body->getInvMass()), btVector3(1, 1, 1));
+    copy->setInvInertiaDiagLocal(body->getInvInertiaDiagLocal());
+    copy->setFlags(body->getFlags() | BT_DISABLE_WORLD_GRAVITY);
+    copy->setDamping(body->getLinearDamping(), body->getAngularDamping());
+    copy->setLinearFactor(body->getLinearFactor());
+    copy->setAngularFactor(body->getAngularFactor());
+    copy->setGravity(body->getGravity());
+    copy->updateInertiaTensor();
+}
+
+// The point constraint's settings that Bullet's solver reads, from `joint` to `copy`.
+void copy_joint_params(const btTypedConstraint *joint, btPoint2PointConstraint *copy)
+{
+    const btPoint2PointConstraint *p = static_cast<const btPoint2PointConstraint *>(joint);
+    copy->m_setting = p->m_setting;
+    if (p->getFlags() & BT_P2P_FLAGS_ERP) copy->setParam(BT_CONSTRAINT_ERP, p->getParam(BT_CONSTRAINT_ERP));
+    if (p->getFlags() & BT_P2P_FLAGS_CFM) copy->setParam(BT_CONSTRAINT_CFM, p->getParam(BT_CONSTRAINT_CFM));
+    copy->setEnabled(p->isEnabled());
+    copy->setOverrideNumSolverIterations(p->getOverrideNumSolverIterations());
+    copy->setBreakingImpulseThreshold(p->getBreakingImpulseThreshold());
+}
+
+void pose_get(const btRigidBody *body, Pose *out)
+{
+    out->transform = body->getCenterOfMassTransform();
+    out->v = body->getLinearVelocity();
+    out->w = body->getAngularVelocity();
+}
+
+void pose_set(btRigidBody *body, const Pose &p)
+{
+    body->setCenterOfMassTransform(p.transform);
+    body->setLinearVelocity(p.v);
+    body->setAngularVelocity(p.w);
+    body->setInterpolationLinearVelocity(p.v);
+    body->setInterpolationAngularVelocity(p.w);
+}
+
+// Every accurate gyro's copy at x_n with the forces of x_n (the pre-tick's,
+// exactly) and, when with_load, its contacts' load held over the substep.
+void load_copies(emg_bullet_gyros *set, bool with_load)
+{
+    PrivateWorld &pw = *set->private_world;
+    pw.world.getSolverInfo() = set->world->getSolverInfo();
+    for (Gyro &g : set->gyros) {
+        if (!g.attached || !g.acc.on || !g.acc.saved) continue;
+        btRigidBody *copy = g.acc.copy;
+        copy->setGravity(g.body->getGravity());
+        if (g.acc.copy_joint) copy_joint_params(g.acc.joint, g.acc.copy_joint);
+        pose_set(copy, g.acc.before);
+        copy->clearForces();
+        if (g.lorentz) copy->applyCentralForce(g.gyro_force);
+        if (g.lorentz || g.couples) copy->applyTorque(g.gyro_torque);
+        if (with_load) {
+            const emg_accurate_load &l = g.acc.load;
+            if (!g.fixed) copy->applyCentralForce(to_bt(l.force_world));
+            copy->applyTorque(to_bt(l.torque_world));
+        }
+    }
+}
+
+// One substep of dt for every copy (exactly one internal substep: the
+// private world's local time is back at 0 after each).
+void step_copies(emg_bullet_gyros *set, double dt) { set->private_world->world.stepSimulation(dt, 1, dt); }
+
+// The contacts' load over the substep from the engine's and the free step's
+// velocities: F = m (v_eng - v_free) / h, and the torque I (w_eng - w_free) / h
+// with the inertia at x_n in the world frame, about O (fixed) or the centre
+// of mass (free). Returns true if it is not zero.
+bool contact_load(Gyro &g, const Pose &eng, const Pose &fr, double h)
+{
+    emg_accurate_load &l = g.acc.load;
+    const double dw_norm = (eng.w - fr.w).length(), dv_norm = (eng.v - fr.v).length();
+    if (dw_norm <= kLoadRoundoff * fr.w.length() && dv_norm <= kLoadRoundoff * fr.v.length()) {
+        l = emg_accurate_load{};
+        return false;
+    }
+    const double I_xx = g.fixed ? g.model.def.A : g.inertia_cm[0];
+    const btVector3 inertia(I_xx, I_xx, g.model.def.C);
+    const btMatrix3x3 &R = g.acc.before.transform.getBasis();
+    const btVector3 dw_body = R.transpose() * ((eng.w - fr.w) / h);
+    from_bt(R * (inertia * dw_body), l.torque_world);
+    const btVector3 force = g.fixed ? btVector3(0, 0, 0) : (g.model.def.mass / h) * (eng.v - fr.v);
+    from_bt(force, l.force_world);
+    return true;
+}
+
+// The core's step from x_n under the held load: the pose of the body (its
+// origin is the centre of mass) at the substep's end.
+emg_status core_step(Gyro &g, double t, double h, Pose *core, emg_error *err)
+{
+    const Pose &x = g.acc.before;
+    double q[4], w_body[3];
+    quat_from_bt(x.transform.getRotation(), q);
+    from_bt(x.transform.getBasis().transpose() * x.w, w_body);
+    double q_out[4], w_out[3];
+    if (!g.fixed) {
+        emg_free_state fs;
+        fs.t = t;
+        from_bt(x.transform.getOrigin(), fs.x_cm_world);
+        from_bt(x.v, fs.v_cm_world);
+        std::memcpy(fs.q, q, sizeof q);
+        std::memcpy(fs.w_body, w_body, sizeof w_body);
+        const emg_status st = emg_accurate_advance_free_loaded(&g.model, &g.acc.settings, &fs, h, &g.acc.load,
+                                                               &g.acc.last_substeps, err);
+        if (st != EMG_OK) return st;
+        std::memcpy(q_out, fs.q, sizeof q_out);
+        std::memcpy(w_out, fs.w_body, sizeof w_out);
+        core->transform.setOrigin(to_bt(fs.x_cm_world));
+        core->v = to_bt(fs.v_cm_world);
+    } else {
+        emg_state s;
+        s.t = t;
+        std::memcpy(s.q, q, sizeof q);
+        std::memcpy(s.w_body, w_body, sizeof w_body);
+        const emg_status st =
+            emg_accurate_advance_loaded(&g.model, &g.acc.settings, &s, h, &g.acc.load, &g.acc.last_substeps, err);
+        if (st != EMG_OK) return st;
+        std::memcpy(q_out, s.q, sizeof q_out);
+        std::memcpy(w_out, s.w_body, sizeof w_out);
+    }
+    const btMatrix3x3 R(quat_to_bt(q_out));
+    core->transform.setBasis(R);
+    core->w = R * to_bt(w_out);
+    if (g.fixed) {
+        const btVector3 com_rel = R * btVector3(0, 0, g.model.def.com_offset);
+        core->transform.setOrigin(g.fixed_point_world + com_rel);
+        core->v = core->w.cross(com_rel);
+    }
+    return EMG_OK;
+}
+
+bool pose_finite(const Pose &p)
+{
+    double s = 0;
+    const btMatrix3x3 &R = p.transform.getBasis();
+    for (int i = 0; i < 3; ++i)
+        s += nan_if_not_finite(R[i].x()) + nan_if_not_finite(R[i].y()) + nan_if_not_finite(R[i].z()) +
+             nan_if_not_finite(p.transform.getOrigin()[i]) + nan_if_not_finite(p.v[i]) + nan_if_not_finite(p.w[i]);
+    return s == 0;
+}
+
+// Body i from the engine's step, its copy's free step and the core's step
+// from x_n; a failure is recorded and the body keeps the engine's step.
+void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
+{
+    Pose fr, core;
+    pose_get(g.acc.copy, &fr);
+    emg_error err;
+    char field[48], msg[400];
+    std::snprintf(field, sizeof field, "gyros[%d]", static_cast<int>(i));
+    if (core_step(g, set->t, h, &core, &err) != EMG_OK) {
+        std::snprintf(msg, sizeof msg, "bullet: accurate gyro %d at t = %.17g s: the core's step failed (%.40s: %.200s); "
+                      "the body keeps Bullet's step", static_cast<int>(i), set->t, err.field, err.message);
+        record(set, err.status, field, msg);
+        return;
+    }
+    const Pose &eng = g.acc.after;
+    Pose out;
+    double q_eng[4], q_free[4], q_core[4], q_out[4], a[3], b[3], c[3], o[3];
+    quat_from_bt(eng.transform.getRotation(), q_eng);
+    quat_from_bt(fr.transform.getRotation(), q_free);
+    quat_from_bt(core.transform.getRotation(), q_core);
+    emg_accurate_correct_quat(q_eng, q_free, q_core, q_out);
+    out.transform.setRotation(quat_to_bt(q_out));
+    const btVector3 *vecs[3][3] = {{&eng.transform.getOrigin(), &fr.transform.getOrigin(), &core.transform.getOrigin()},
+                                   {&eng.v, &fr.v, &core.v},
+                                   {&eng.w, &fr.w, &core.w}};
+    btVector3 res[3];
+    for (int k = 0; k < 3; ++k) {
+        from_bt(*vecs[k][0], a);
+        from_bt(*vecs[k][1], b);
+        from_bt(*vecs[k][2], c);
+        emg_accurate_correct_vec3(a, b, c, o);
+        res[k] = to_bt(o);
+    }
+    out.transform.setOrigin(res[0]);
+    out.v = res[1];
+    out.w = res[2];
+    if (!pose_finite(out)) {
+        std::snprintf(msg, sizeof msg, "bullet: accurate gyro %d's corrected state is not finite at t = %.17g s "
+                      "(Bullet's step blew up); the body keeps Bullet's step", static_cast<int>(i), set->t);
+        record(set, EMG_ERR_NONFINITE, field, msg);
+        return;
+    }
+    pose_set(g.body, out);
+}
+
+// True if the gyro's body still has what enable checked (its point
+// constraint and nothing else, no deactivation); records the problem otherwise.
+bool still_valid(emg_bullet_gyros *set, const Gyro &g, size_t i, bool scan_constraints)
+{
+    int others = 0;
+    const btTypedConstraint *p2p = scan_constraints ? find_point_constraint(set->world, g.body, &others) : g.acc.joint;
+    char field[64], msg[300];
+    if (others > 0 || p2p != g.acc.joint) {
+        std::snprintf(field, sizeof field, "gyros[%d].body.constraints", static_cast<int>(i));
+        std::snprintf(msg, sizeof msg, "bullet: accurate gyro %d's body has a constraint other than its point "
+                      "constraint, or lost it, at t = %.17g s (disable the accurate mode before changing its "
+                      "constraints); the body keeps Bullet's step", static_cast<int>(i), set->t);
+        record(set, EMG_ERR_UNSUPPORTED, field, msg);
+        return false;
+    }
+    if (g.body->getActivationState() != DISABLE_DEACTIVATION) {
+        std::snprintf(field, sizeof field, "gyros[%d].body.activation_state", static_cast<int>(i));
+        std::snprintf(msg, sizeof msg, "bullet: accurate gyro %d's body may sleep again (activation state %d at "
+                      "t = %.17g s, not DISABLE_DEACTIVATION); the body keeps Bullet's step", static_cast<int>(i),
+                      g.body->getActivationState(), set->t);
+        record(set, EMG_ERR_UNSUPPORTED, field, msg);
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+namespace emg_bullet_detail {
+
+void accurate_release(emg_bullet_gyros *set, Gyro &g)
+{
+    if (!g.acc.on) return;
+    PrivateWorld &pw = *set->private_world;
+    if (g.acc.copy_joint) pw.world.removeConstraint(g.acc.copy_joint);
+    pw.world.removeRigidBody(g.acc.copy);
+    delete g.acc.copy_joint;
+    delete g.acc.copy;
+    g.acc = Accurate{};
+    set->accurate_count -= 1;
+    if (set->accurate_count == 0) set->private_world.reset();
+}
+
+void accurate_post_tick(emg_bullet_gyros *set, double dt)
+{
+    // The constraints are scanned again only when the world's count changed
+    // since the last scan that found every accurate gyro as enabled.
+    const int n_constraints = set->world->getNumConstraints();
+    const bool scan = n_constraints != set->accurate_constraints_seen;
+    bool any = false, all_valid = true;
+    for (size_t i = 0; i < set->gyros.size(); ++i) {
+        Gyro &g = set->gyros[i];
+        if (!g.attached || !g.acc.on || !g.acc.saved) continue;
+        if (!still_valid(set, g, i, scan)) {
+            g.acc.saved = false;
+            all_valid = false;
+            continue;
+        }
+        pose_get(g.body, &g.acc.after);
+        any = true;
+    }
+    if (scan && all_valid) set->accurate_constraints_seen = n_constraints;
+    if (!any) return;
+    load_copies(set, false);
+    step_copies(set, dt);
+    // the contacts' load; where there is one, the free step again under it
+    bool loaded = false;
+    for (Gyro &g : set->gyros) {
+        if (!g.attached || !g.acc.on || !g.acc.saved) continue;
+        Pose fr;
+        pose_get(g.acc.copy, &fr);
+        loaded |= contact_load(g, g.acc.after, fr, dt);
+    }
+    if (loaded) {
+        load_copies(set, true);
+        step_copies(set, dt);
+    }
+    for (size_t i = 0; i < set->gyros.size(); ++i) {
+        Gyro &g = set->gyros[i];
+        if (g.attached && g.acc.on && g.acc.saved) correct_one(set, g, i, dt);
+    }
+}
+
+emg_status accurate_validate(const emg_bullet_gyros *set, const Gyro &g, const char *prefix, emg_error *err)
+{
+    if (!g.acc.on) return EMG_OK;
+    char field[64];
+    int others = 0;
+    const btTypedConstraint *p2p = find_point_constraint(set->world, g.body, &others);
+    if (others > 0 || p2p != g.acc.joint) {
+        std::snprintf(field, sizeof field, "%sbody.constraints", prefix);
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, field,
+                        "emg_bullet_validate: an accurate gyro's body has constraints other than its point "
+                        "constraint, or lost it");
+    }
+    const btRigidBody *c = g.acc.copy;
+    if (c->getInvMass() != g.body->getInvMass() || c->getInvInertiaDiagLocal() != g.body->getInvInertiaDiagLocal() ||
+        (c->getFlags() & ~BT_DISABLE_WORLD_GRAVITY) != (g.body->getFlags() & ~BT_DISABLE_WORLD_GRAVITY) ||
+        c->getLinearDamping() != g.body->getLinearDamping() || c->getAngularDamping() != g.body->getAngularDamping()) {
+        std::snprintf(field, sizeof field, "%sbody", prefix);
+        return emg_fail(err, EMG_ERR_INVALID, field,
+                        "emg_bullet_validate: an accurate gyro's body changed its mass, inertia, flags or damping "
+                        "after emg_bullet_accurate_enable (call it again)");
+    }
+    if (g.body->getActivationState() != DISABLE_DEACTIVATION) {
+        std::snprintf(field, sizeof field, "%sbody.activation_state", prefix);
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, field,
+                        "emg_bullet_validate: an accurate gyro's body may sleep (activation state %d, not "
+                        "DISABLE_DEACTIVATION)", g.body->getActivationState());
+    }
+    return EMG_OK;
+}
+
+}  // namespace emg_bullet_detail
+
+extern "C" {
+
+emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const emg_accurate_settings *settings,
+                                      emg_error *err)
+{
+    const char *fn = "emg_bullet_accurate_enable";
+    if (!set || index < 0 || index >= static_cast<int>(set->gyros.size()) ||
+        !set->gyros[static_cast<size_t>(index)].attached)
+        return not_attached(set, index, fn, err);
+    Gyro &g = set->gyros[static_cast<size_t>(index)];
+    const emg_accurate_settings s = settings ? *settings : emg_accurate_settings_default();
+    emg_status st = emg_accurate_settings_validate(&s, err);
+    if (st != EMG_OK) return st;
+    btRigidBody *body = g.body;
+    if (body->isStaticOrKinematicObject())
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body",
+                         "emg_bullet_accurate_enable: gyro %d's body is static or kinematic (Bullet does not "
+                         "integrate it)", index);
+    if (body->getActivationState() != DISABLE_DEACTIVATION)
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.activation_state",
+                         "emg_bullet_accurate_enable: gyro %d's body may sleep: Bullet stops integrating a body "
+                         "that stays slow for 2 s (ISLAND_SLEEPING) while the correction would still move it "
+                         "(forceActivationState(DISABLE_DEACTIVATION), as attach does)", index);
+    if (set->world->getConstraintSolver()->getSolverType() != BT_SEQUENTIAL_IMPULSE_SOLVER)
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "world.solver",
+                         "emg_bullet_accurate_enable: gyro %d's world does not use btSequentialImpulseConstraintSolver, "
+                         "the solver the private copy is stepped with", index);
+    int others = 0;
+    const btTypedConstraint *p2p = find_point_constraint(set->world, body, &others);
+    if (!g.fixed && p2p) others += 1;
+    if (others > 0)
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.constraints",
+                         g.fixed ? "emg_bullet_accurate_enable: gyro %d's body has a constraint other than its "
+                                   "point constraint to the static world; the accurate mode cannot replay it in "
+                                   "the free step"
+                                 : "emg_bullet_accurate_enable: gyro %d is free but its body has a constraint; the "
+                                   "accurate mode cannot replay it in the free step",
+                         index);
+    if (g.fixed && !p2p)
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.constraints",
+                         "emg_bullet_accurate_enable: gyro %d is fixed but its body has no btPoint2PointConstraint "
+                         "to a static body (emg_bullet_build_gyro makes one)", index);
+    btVector3 pivot_body(0, 0, 0), pivot_world(0, 0, 0);
+    if (g.fixed) {
+        pivots(p2p, body, &pivot_body, &pivot_world);
+        const double tol = kPivotTol * (1 + g.fixed_point_world.length());
+        const btVector3 o_body(0, 0, -g.model.def.com_offset);
+        if (!((pivot_world - g.fixed_point_world).length() <= tol && (pivot_body - o_body).length() <= tol))
+            return gyro_fail(err, EMG_ERR_INVALID, index, "fixed_point_world",
+                             "emg_bullet_accurate_enable: gyro %d's point constraint does not hold the body's point "
+                             "O at its fixed point O", index);
+    }
+    accurate_release(set, g);   // enabling again starts from the body as it is now
+    {
+        try {
+            if (!set->private_world) set->private_world.reset(new PrivateWorld);
+            PrivateWorld &pw = *set->private_world;
+            std::unique_ptr<btRigidBody> copy(new btRigidBody(1, nullptr, &pw.shape, btVector3(1, 1, 1)));
+            std::unique_ptr<btPoint2PointConstraint> cj;
+            copy_body_params(body, copy.get());
+            copy->forceActivationState(DISABLE_DEACTIVATION);
+            Pose now;
+            pose_get(body, &now);
+            pose_set(copy.get(), now);
+            if (g.fixed) {
+                cj.reset(new btPoint2PointConstraint(*copy, pivot_body));
+                cj->setPivotB(pivot_world);
+                copy_joint_params(p2p, cj.get());
+            }
+            pw.world.addRigidBody(copy.get(), 0, 0);
+            copy->setGravity(body->getGravity());
+            if (cj) pw.world.addConstraint(cj.get(), true);
+            g.acc.copy = copy.release();
+            g.acc.copy_joint = cj.release();
+        } catch (const std::bad_alloc &) {
+            if (set->accurate_count == 0) set->private_world.reset();
+            return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_accurate_enable: out of memory");
+        }
+        set->accurate_count += 1;
+    }
+    g.acc.joint = p2p;
+    set->accurate_constraints_seen = -1;   // scan at the next substep
+    g.acc.settings = s;
+    g.acc.on = true;
+    g.acc.saved = false;
+    g.acc.last_substeps = 0;
+    emg_error_clear(err);
+    return EMG_OK;
+}
+
+emg_status emg_bullet_accurate_disable(emg_bullet_gyros *set, int index, emg_error *err)
+{
+    if (!set || index < 0 || index >= static_cast<int>(set->gyros.size()) ||
+        !set->gyros[static_cast<size_t>(index)].attached)
+        return not_attached(set, index, "emg_bullet_accurate_disable", err);
+    accurate_release(set, set->gyros[static_cast<size_t>(index)]);
+    emg_error_clear(err);
+    return EMG_OK;
+}
+
+int emg_bullet_accurate_substeps(const emg_bullet_gyros *set, int index)
+{
+    if (!set || index < 0 || index >= static_cast<int>(set->gyros.size())) return 0;
+    const Gyro &g = set->gyros[static_cast<size_t>(index)];
+    return g.attached && g.acc.on ? g.acc.last_substeps : 0;
+}
+
+}  // extern "C"

@@ -1,0 +1,352 @@
+// The Bullet accurate mode (emg_bullet_accurate_*), against truths:
+// - the copy stepped alone in the private world IS Bullet's step of the
+//   body in the main world for an isolated gyro: with the correction on,
+//   the body equals the core's emg_accurate_advance (fixed) and
+//   emg_accurate_advance_free (free) chain step by step to 1e-12, in a
+//   world with other bodies (boxes landing on a floor far away, a plain
+//   gyro), with one internal substep per stepSimulation and with four;
+// - refusals of the constraints and bodies the mode cannot handle, at
+//   enable, at the next substep and in emg_bullet_validate.
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "bullet_fixture.h"
+
+namespace {
+
+const double kDt60 = 1.0 / 60.0;
+
+emg_model top_model(double charge)
+{
+    emg_model_def d = emg_model_def_default();
+    d.A = 1.0;
+    d.C = 1.3;
+    d.mass = 1.0;
+    d.com_offset = 0.4;
+    d.gravity = 9.81;
+    d.charge = charge;
+    d.charge_offset = 0.3;
+    d.field_world[0] = 0.2;
+    d.field_world[2] = 1.0;
+    d.newtonian = EMG_NEWTONIAN_N;
+    d.newtonian_N = 3.0;
+    d.I1 = 0.01;
+    emg_model m;
+    emg_error err;
+    if (emg_model_init(&m, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    return m;
+}
+
+emg_state top_state(double spin)
+{
+    emg_state s;
+    const double e0[3] = {0.2, 0.6, 0.1}, w0[3] = {0.4, -0.3, spin};
+    emg_error err;
+    if (emg_state_from_euler(&s, 0.0, e0, w0, &err) != EMG_OK) fail_msg("%s", err.message);
+    return s;
+}
+
+// A world with a floor and boxes landing on it far from the gyros.
+struct BusyWorld {
+    TestWorld tw;
+    btBoxShape floor_shape{btVector3(5, 5, 0.5)};
+    btBoxShape box_shape{btVector3(0.25, 0.25, 0.25)};
+    std::unique_ptr<btRigidBody> floor;
+    std::vector<std::unique_ptr<btRigidBody>> boxes;
+
+    explicit BusyWorld(double g) : tw(g)
+    {
+        floor.reset(new btRigidBody(0, nullptr, &floor_shape));
+        floor->setWorldTransform(btTransform(btQuaternion::getIdentity(), btVector3(-20, 0, -0.5)));
+        tw.world.addRigidBody(floor.get());
+        for (int b = 0; b < 3; ++b) {
+            btVector3 inertia;
+            box_shape.calculateLocalInertia(2.0, inertia);
+            boxes.emplace_back(new btRigidBody(2.0, nullptr, &box_shape, inertia));
+            btRigidBody *box = boxes.back().get();
+            box->setWorldTransform(btTransform(btQuaternion(0.1 * b, 0.2, 0.3), btVector3(-21.0 + b, 0.0, 0.5 + b)));
+            box->setAngularVelocity(btVector3(1, 2, 3));
+            tw.world.addRigidBody(box);
+        }
+    }
+    ~BusyWorld()
+    {
+        for (auto &b : boxes) tw.world.removeRigidBody(b.get());
+        tw.world.removeRigidBody(floor.get());
+    }
+};
+
+emg_bullet_built build_at(btDiscreteDynamicsWorld *world, const emg_model *m, const emg_state &s0, double x, int fixed)
+{
+    emg_bullet_build_def bd = emg_bullet_build_def_default();
+    bd.model = m;
+    bd.state0 = s0;
+    bd.fixed_point_world[0] = x;
+    bd.fixed = fixed;
+    bd.collision_group = 1;
+    bd.collision_mask = -1;   // it could collide: nothing comes near it
+    emg_bullet_built built{};
+    emg_error err;
+    if (emg_bullet_build_gyro(world, &bd, &built, &err) != EMG_OK) fail_msg("build: %s", err.message);
+    return built;
+}
+
+int attach_at(emg_bullet_gyros *set, const emg_model *m, btRigidBody *body, double x, int fixed)
+{
+    emg_bullet_attach_def ad = emg_bullet_attach_def_default();
+    ad.model = m;
+    ad.body = body;
+    ad.fixed = fixed;
+    ad.fixed_point_world[0] = x;
+    int index = -1;
+    emg_error err;
+    if (emg_bullet_attach(set, &ad, &index, &err) != EMG_OK) fail_msg("attach: %s: %s", err.field, err.message);
+    return index;
+}
+
+// The body's free state (centre of mass, orientation, w_body).
+emg_free_state free_state_of(const btRigidBody *body, double t)
+{
+    emg_free_state s{};
+    s.t = t;
+    const btTransform &tr = body->getCenterOfMassTransform();
+    const btQuaternion q = tr.getRotation();
+    s.q[0] = q.w();
+    s.q[1] = q.x();
+    s.q[2] = q.y();
+    s.q[3] = q.z();
+    const btVector3 wb = tr.getBasis().transpose() * body->getAngularVelocity();
+    for (int k = 0; k < 3; ++k) {
+        s.x_cm_world[k] = tr.getOrigin()[k];
+        s.v_cm_world[k] = body->getLinearVelocity()[k];
+        s.w_body[k] = wb[k];
+    }
+    return s;
+}
+
+double quat_diff(const double a[4], const double b[4])
+{
+    const double dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+    const double sign = dot < 0 ? -1.0 : 1.0;
+    double d = 0;
+    for (int i = 0; i < 4; ++i) d = std::fmax(d, std::fabs(a[i] - sign * b[i]));
+    return d;
+}
+
+// Largest difference of the quaternions and of w_body relative to |w_body|.
+double state_rel_diff(const emg_state &a, const emg_state &b)
+{
+    double d = quat_diff(a.q, b.q);
+    for (int i = 0; i < 3; ++i) d = std::fmax(d, std::fabs(a.w_body[i] - b.w_body[i]) / emg_vec3_norm(b.w_body));
+    return d;
+}
+
+// The same for free states, with the position and velocity relative to their scale.
+double free_rel_diff(const emg_free_state &a, const emg_free_state &b)
+{
+    double d = quat_diff(a.q, b.q);
+    const double xs = 1 + emg_vec3_norm(b.x_cm_world), vs = 1 + emg_vec3_norm(b.v_cm_world);
+    for (int i = 0; i < 3; ++i) {
+        d = std::fmax(d, std::fabs(a.w_body[i] - b.w_body[i]) / emg_vec3_norm(b.w_body));
+        d = std::fmax(d, std::fabs(a.x_cm_world[i] - b.x_cm_world[i]) / xs);
+        d = std::fmax(d, std::fabs(a.v_cm_world[i] - b.v_cm_world[i]) / vs);
+    }
+    return d;
+}
+
+// An isolated accurate gyro (fixed and free) next to a plain one and the
+// boxes; `internal` internal substeps of kDt60 per stepSimulation.
+void isolated_run(int internal)
+{
+    emg_model m = top_model(5.0);
+    const emg_state s0 = top_state(25.0);
+    BusyWorld bw(m.def.gravity);
+    btDiscreteDynamicsWorld *world = &bw.tw.world;
+    emg_bullet_gyros *set = nullptr;
+    emg_error err;
+    assert_int_equal(emg_bullet_gyros_create(world, nullptr, &set, &err), EMG_OK);
+    emg_bullet_built fixed_b = build_at(world, &m, s0, 0.0, 1);
+    emg_bullet_built plain_b = build_at(world, &m, s0, 5.0, 1);
+    emg_bullet_built free_b = build_at(world, &m, s0, 10.0, 0);
+    const int i_fixed = attach_at(set, &m, fixed_b.body, 0.0, 1);
+    const int i_plain = attach_at(set, &m, plain_b.body, 5.0, 1);
+    const int i_free = attach_at(set, &m, free_b.body, 10.0, 0);
+    assert_int_equal(emg_bullet_accurate_enable(set, i_fixed, nullptr, &err), EMG_OK);
+    assert_int_equal(emg_bullet_accurate_enable(set, i_free, nullptr, &err), EMG_OK);
+    const emg_accurate_settings settings = emg_accurate_settings_default();
+    emg_state chain = s0;
+    emg_free_state free_chain = free_state_of(free_b.body, 0.0);
+    double worst_step = 0, worst_chain = 0, worst_free_step = 0, worst_free_chain = 0, plain_gap = 0;
+    const int frames = 240 / internal;
+    for (int frame = 0; frame < frames; ++frame) {
+        const double t = frame * internal * kDt60;
+        emg_bullet_reading before;
+        assert_int_equal(emg_bullet_read(set, i_fixed, &before, &err), EMG_OK);
+        emg_free_state free_before = free_state_of(free_b.body, t);
+        assert_int_equal(world->stepSimulation(internal * kDt60, internal, kDt60), internal);
+        assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
+        emg_bullet_reading r;
+        assert_int_equal(emg_bullet_read(set, i_fixed, &r, &err), EMG_OK);
+        // this frame: the core's steps from the body's state before it
+        emg_state one = before.state;
+        emg_free_state free_one = free_before;
+        int n = 0, n_free = 0;
+        for (int k = 0; k < internal; ++k) {
+            assert_int_equal(emg_accurate_advance(&m, &settings, &one, kDt60, &n, nullptr), EMG_OK);
+            assert_int_equal(emg_accurate_advance_free(&m, &settings, &free_one, kDt60, &n_free, nullptr), EMG_OK);
+            chain.t = free_chain.t = t + k * kDt60;
+            assert_int_equal(emg_accurate_advance(&m, &settings, &chain, kDt60, nullptr, nullptr), EMG_OK);
+            assert_int_equal(emg_accurate_advance_free(&m, &settings, &free_chain, kDt60, nullptr, nullptr), EMG_OK);
+        }
+        assert_int_equal(emg_bullet_accurate_substeps(set, i_fixed), n);
+        assert_int_equal(emg_bullet_accurate_substeps(set, i_free), n_free);
+        worst_step = std::fmax(worst_step, state_rel_diff(r.state, one));
+        worst_chain = std::fmax(worst_chain, state_rel_diff(r.state, chain));
+        const emg_free_state fs = free_state_of(free_b.body, t + internal * kDt60);
+        worst_free_step = std::fmax(worst_free_step, free_rel_diff(fs, free_one));
+        worst_free_chain = std::fmax(worst_free_chain, free_rel_diff(fs, free_chain));
+        // the body stays on its pivot where the core's state puts it
+        assert_true(r.joint_drift <= 1e-12);
+        emg_bullet_reading rp;
+        assert_int_equal(emg_bullet_read(set, i_plain, &rp, &err), EMG_OK);
+        plain_gap = std::fmax(plain_gap, state_rel_diff(rp.state, chain));
+    }
+    print_message("%d internal substep(s) per call: fixed vs the core per frame %.3e, chain %.3e; free per frame "
+                  "%.3e, chain %.3e; the plain gyro is %.3e away\n",
+                  internal, worst_step, worst_chain, worst_free_step, worst_free_chain, plain_gap);
+    assert_true(worst_step <= 1e-12);
+    assert_true(worst_chain <= 1e-12);
+    assert_true(worst_free_step <= 1e-12);
+    assert_true(worst_free_chain <= 1e-12);
+    assert_true(plain_gap > 1e-3);   // the correction is what makes the difference
+    assert_int_equal(emg_bullet_accurate_substeps(set, i_plain), 0);
+    // the boxes moved: the world's solver had their contacts to solve
+    assert_true(bw.boxes[0]->getCenterOfMassPosition().z() < 0.3);
+    emg_bullet_gyros_destroy(set);
+    emg_bullet_destroy_gyro(world, &fixed_b);
+    emg_bullet_destroy_gyro(world, &plain_b);
+    emg_bullet_destroy_gyro(world, &free_b);
+}
+
+void test_isolated_gyro_is_the_core_step_by_step(void **)
+{
+    isolated_run(1);
+    isolated_run(4);
+}
+
+void test_refusals(void **)
+{
+    emg_model m = top_model(0.0);
+    const emg_state s0 = top_state(20.0);
+    TestWorld tw(m.def.gravity);
+    btDiscreteDynamicsWorld *world = &tw.world;
+    emg_bullet_gyros *set = nullptr;
+    emg_error err;
+    assert_int_equal(emg_bullet_gyros_create(world, nullptr, &set, &err), EMG_OK);
+    emg_bullet_built b0 = build_at(world, &m, s0, 0.0, 1);
+    const int i0 = attach_at(set, &m, b0.body, 0.0, 1);
+    // a hinge to another body: refused, with the reason
+    btRigidBody other(1.0, nullptr, b0.shape, btVector3(1, 1, 1));
+    world->addRigidBody(&other, 0, 0);
+    btHingeConstraint hinge(*b0.body, other, btVector3(0, 0, 0), btVector3(0, 0, 1), btVector3(0, 0, 0),
+                            btVector3(0, 0, 1));
+    world->addConstraint(&hinge);
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.constraints");
+    assert_non_null(std::strstr(err.message, "constraint other than its point constraint"));
+    world->removeConstraint(&hinge);
+    // no point constraint for a fixed gyro
+    world->removeConstraint(b0.joint);
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.constraints");
+    assert_non_null(std::strstr(err.message, "no btPoint2PointConstraint"));
+    // a point constraint away from O
+    const double zg = m.def.com_offset;
+    btPoint2PointConstraint off(*b0.body, btVector3(0, 0, -zg + 0.1));
+    world->addConstraint(&off);
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "gyros[0].fixed_point_world");
+    world->removeConstraint(&off);
+    world->addConstraint(b0.joint, true);
+    // bad settings
+    emg_accurate_settings bad = emg_accurate_settings_default();
+    bad.max_angle_per_substep = -1.0;
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, &bad, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "max_angle_per_substep");
+    // a body that may sleep
+    b0.body->forceActivationState(ACTIVE_TAG);
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.activation_state");
+    assert_non_null(std::strstr(err.message, "ISLAND_SLEEPING"));
+    b0.body->forceActivationState(DISABLE_DEACTIVATION);
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_OK);
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_OK);
+    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+    assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
+    assert_true(emg_bullet_accurate_substeps(set, i0) > 0);
+    // a constraint added after enable: validate reports it, the next substep records it
+    world->addConstraint(&hinge);
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.constraints");
+    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+    assert_int_equal(emg_bullet_status(set, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.constraints");
+    world->removeConstraint(&hinge);
+    emg_bullet_clear_status(set);
+    // deactivation allowed after enable
+    b0.body->forceActivationState(ACTIVE_TAG);
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.activation_state");
+    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+    assert_int_equal(emg_bullet_status(set, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.activation_state");
+    b0.body->forceActivationState(DISABLE_DEACTIVATION);
+    emg_bullet_clear_status(set);
+    // damping changed after enable
+    b0.body->setDamping(0.5, 0.0);
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "gyros[0].body.damping");   // attach's own check comes first
+    b0.body->setDamping(0.0, 0.0);
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_OK);
+    // a free gyro with a point constraint is refused; one with contacts only is not
+    emg_bullet_built b1 = build_at(world, &m, s0, 4.0, 1);
+    const int i1 = attach_at(set, &m, b1.body, 4.0, 0);
+    assert_int_equal(emg_bullet_accurate_enable(set, i1, nullptr, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[1].body.constraints");
+    assert_non_null(std::strstr(err.message, "is free"));
+    world->removeConstraint(b1.joint);
+    assert_int_equal(emg_bullet_accurate_enable(set, i1, nullptr, &err), EMG_OK);
+    assert_int_equal(emg_bullet_accurate_disable(set, i1, &err), EMG_OK);
+    assert_int_equal(emg_bullet_accurate_substeps(set, i1), 0);
+    // kinematic
+    b1.body->setCollisionFlags(b1.body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+    assert_int_equal(emg_bullet_accurate_enable(set, i1, nullptr, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[1].body");
+    b1.body->setCollisionFlags(b1.body->getCollisionFlags() & ~btCollisionObject::CF_KINEMATIC_OBJECT);
+    // bad indices
+    assert_int_equal(emg_bullet_accurate_enable(set, 9, nullptr, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "index");
+    assert_int_equal(emg_bullet_accurate_disable(set, -1, &err), EMG_ERR_INVALID);
+    assert_int_equal(emg_bullet_accurate_substeps(set, 9), 0);
+    assert_int_equal(emg_bullet_accurate_substeps(nullptr, 0), 0);
+    // detach releases the copy; destroy the rest
+    assert_int_equal(emg_bullet_detach(set, i0, &err), EMG_OK);
+    assert_int_equal(emg_bullet_accurate_substeps(set, i0), 0);
+    assert_int_equal(emg_bullet_accurate_enable(set, i1, nullptr, &err), EMG_OK);
+    emg_bullet_gyros_destroy(set);
+    world->removeRigidBody(&other);
+    emg_bullet_destroy_gyro(world, &b0);
+    emg_bullet_destroy_gyro(world, &b1);
+}
+
+}  // namespace
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_isolated_gyro_is_the_core_step_by_step),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
