@@ -320,6 +320,76 @@ int attach_detach_cell(bench_run *run, const emg_model *model, int n)
     return 0;
 }
 
+// One world of n benchmark gyros stepped by stepSimulation(h, 1, h) with the
+// set's own tick callbacks, plain or with every gyro in accurate mode: the
+// median over reps of the ns per gyro and step (the world's step, the
+// adapter's callbacks and, when accurate, the correction).
+int accurate_cell(bench_run *run, const emg_model *model, int n, double h, bool accurate, double *ns_out)
+{
+    btDefaultCollisionConfiguration config;
+    btCollisionDispatcher dispatcher(&config);
+    btDbvtBroadphase broadphase;
+    btSequentialImpulseConstraintSolver solver;
+    btDiscreteDynamicsWorld world(&dispatcher, &broadphase, &solver, &config);
+    world.setGravity(btVector3(0, 0, -model->def.gravity));
+    std::vector<emg_bullet_built> built(static_cast<size_t>(n));
+    emg_bullet_gyros *set = nullptr;
+    emg_error err;
+    int failed = emg_bullet_gyros_create(&world, nullptr, &set, &err) != EMG_OK;
+    for (int i = 0; i < n && !failed; ++i) {
+        emg_bullet_build_def bd = emg_bullet_build_def_default();
+        bd.model = model;
+        bench_state(i, &bd.state0);
+        bd.fixed_point_world[0] = static_cast<double>(i);
+        emg_bullet_attach_def ad = emg_bullet_attach_def_default();
+        ad.model = model;
+        ad.fixed_point_world[0] = static_cast<double>(i);
+        int index = -1;
+        failed = emg_bullet_build_gyro(&world, &bd, &built[static_cast<size_t>(i)], &err) != EMG_OK;
+        ad.body = built[static_cast<size_t>(i)].body;
+        failed = failed || emg_bullet_attach(set, &ad, &index, &err) != EMG_OK;
+        failed = failed || (accurate && emg_bullet_accurate_enable(set, index, nullptr, &err) != EMG_OK);
+    }
+    const int reps = run->config->smoke ? 1 : run->config->reps;
+    const long steps = run->config->smoke ? 2 : 200;
+    std::vector<double> samples(static_cast<size_t>(reps));
+    for (int r = 0; r <= reps && !failed; ++r) {
+        const double t0 = bench_now_ns();
+        for (long k = 0; k < steps && !failed; ++k) failed = world.stepSimulation(h, 1, h) != 1;
+        if (r > 0) samples[static_cast<size_t>(r - 1)] = (bench_now_ns() - t0) / static_cast<double>(steps * n);
+    }
+    if (!failed && emg_bullet_status(set, &err) != EMG_OK) failed = 1;
+    if (failed) std::fprintf(stderr, "emgyro_bench: bullet accurate: %s\n", err.message);
+    else *ns_out = bench_stats_of(samples.data(), reps).median;
+    emg_bullet_gyros_destroy(set);
+    for (emg_bullet_built &b : built) emg_bullet_destroy_gyro(&world, &b);
+    return failed;
+}
+
+// The accurate mode's cost: bullet.accurate.stepSimulation.<h60Hz|h1kHz>.
+// {plain,accurate}_ns_per_gyro and .cost_ratio, 100 pivoted gyros (the
+// names of the ODE part's ode.accurate.* keys).
+int accurate_part(bench_run *run, const emg_model *model)
+{
+    std::printf("\n# bullet: accurate mode, per gyro and step (100 pivoted gyros, the benchmark model)\n");
+    const int n = run->config->smoke ? 2 : 100;
+    const double hs[2] = {1.0 / 60.0, 1e-3};
+    const char *h_names[2] = {"h60Hz", "h1kHz"};
+    int failed = 0;
+    for (int k = 0; k < 2 && !failed; ++k) {
+        double plain = 0.0, acc = 0.0;
+        failed |= accurate_cell(run, model, n, hs[k], false, &plain);
+        failed |= !failed && accurate_cell(run, model, n, hs[k], true, &acc);
+        if (failed) break;
+        bench_putf(run, plain, "bullet.accurate.stepSimulation.%s.plain_ns_per_gyro", h_names[k]);
+        bench_putf(run, acc, "bullet.accurate.stepSimulation.%s.accurate_ns_per_gyro", h_names[k]);
+        bench_putf(run, acc / plain, "bullet.accurate.stepSimulation.%s.cost_ratio", h_names[k]);
+        std::printf("  stepSimulation %s: plain %.0f ns, accurate %.0f ns per gyro and step (x%.2f)\n", h_names[k],
+                    plain, acc, acc / plain);
+    }
+    return failed;
+}
+
 } // namespace
 
 extern "C" int bench_bullet_run(bench_run *run)
@@ -356,6 +426,7 @@ extern "C" int bench_bullet_run(bench_run *run)
         // Attach + detach at 1e3, 1e4, 1e5 gyros in a full run (up to 10 max_gyros).
         for (int n = 1000; n <= 10 * run->config->max_gyros && n <= 100000 && !failed; n *= 10)
             failed |= attach_detach_cell(run, &model, n);
+        if (!failed) failed |= accurate_part(run, &model);
     } catch (const std::bad_alloc &) {
         std::fprintf(stderr, "emgyro_bench: bullet: out of memory\n");
         failed = 1;
