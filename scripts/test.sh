@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite on a fresh Debian 12 machine: install what is
 # missing, then
-#   1. a normal build (RelWithDebInfo, warnings as errors) and ctest, which
+#   1. a normal build (Release, -O3 as scripts/run.sh builds it: the
+#      optimiser's warnings such as -Wformat-truncation show only there;
+#      warnings as errors) and ctest, which
 #      includes the fuzz smoke tests (libFuzzer, clang) and the bad-input table;
 #   2. the same suite again in a build with EMGYRO_SANITIZE
 #      (-fsanitize=address,undefined -fno-sanitize-recover=all, leak checks on);
@@ -20,7 +22,7 @@ stamp() { echo "test.sh: $1 ($(( $(date +%s) - t_start )) s since start)"; }
 scripts/install-deps.sh
 
 # 1. normal build
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEMGYRO_BUILD_TESTS=ON \
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DEMGYRO_BUILD_TESTS=ON \
       -DEMGYRO_BUILD_BENCHMARKS=ON -DEMGYRO_WERROR=ON -DEMGYRO_SANITIZE=OFF
 cmake --build "$build" -j"$jobs"
 ctest --test-dir "$build" --output-on-failure -j"$jobs"

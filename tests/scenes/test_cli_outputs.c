@@ -258,6 +258,33 @@ static void test_long_output_name(void **state)
     assert_no_tmp_left();
 }
 
+/* Two new output names longer than any path the system resolves, alike up
+ * to their last characters (the plot and its CSV): not taken for one file
+ * (a name cut to a buffer's size would be): the open refuses the name,
+ * exit 1. */
+static void test_too_long_names_not_same_file(void **state)
+{
+    (void)state;
+    size_t n = 5000;
+    char *png = malloc(n + 64);
+    assert_non_null(png);
+    int k = snprintf(png, n + 64, "%s/", g_scratch);
+    memset(png + k, 'a', n);
+    memcpy(png + k + n, ".png", 5);
+    proc_result r;
+    assert_int_equal(proc_run(&r, g_scratch, NULL, NULL,
+                              (const char *[]){"compare", g_scene, "--engines", "rk4", "--t-end", "0.05", "--plot", png,
+                                               NULL}),
+                     0);
+    if (strstr(r.err, "same file")) fail_msg("two distinct long names refused as one file: %s", r.err);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err, "too long"));
+    assert_string_equal(r.out, "");
+    proc_free(&r);
+    free(png);
+    assert_no_tmp_left();
+}
+
 /* Run emgyro with `args`, its stdout on `stdout_path` (NULL: closed),
  * stderr captured; returns the exit status (128 + signal), stderr in
  * err_out (malloc'd). */
@@ -340,7 +367,7 @@ int main(void)
         cmocka_unit_test(test_dash_and_dev_fd_are_stdout), cmocka_unit_test(test_char_device_in_place),
         cmocka_unit_test(test_fifo_in_place),              cmocka_unit_test(test_symlink_followed),
         cmocka_unit_test(test_output_is_input_refused),    cmocka_unit_test(test_long_output_name),
-        cmocka_unit_test(test_failed_stdout_exits_1),
+        cmocka_unit_test(test_failed_stdout_exits_1),      cmocka_unit_test(test_too_long_names_not_same_file),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

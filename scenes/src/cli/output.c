@@ -174,7 +174,10 @@ void cli_tmp_remove(const char *tmp_path)
 static int link_target(const char *path, char *out, size_t size)
 {
     char cur[4096];
-    snprintf(cur, sizeof cur, "%s", path);
+    if ((size_t)snprintf(cur, sizeof cur, "%s", path) >= sizeof cur) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
     for (int hops = 0; hops < 40; ++hops) {
         struct stat sb;
         if (lstat(cur, &sb) != 0 || !S_ISLNK(sb.st_mode)) {
@@ -190,7 +193,7 @@ static int link_target(const char *path, char *out, size_t size)
         link[n] = '\0';
         char next[4096];
         if (link[0] == '/') {
-            snprintf(next, sizeof next, "%s", link);
+            memcpy(next, link, (size_t)n + 1);
         } else {
             char dir[4096];
             const char *base;
@@ -200,7 +203,7 @@ static int link_target(const char *path, char *out, size_t size)
                 return -1;
             }
         }
-        snprintf(cur, sizeof cur, "%s", next);
+        memcpy(cur, next, sizeof cur);
     }
     errno = ELOOP;
     return -1;
@@ -377,9 +380,10 @@ void cli_out_abort(cli_out *out)
 typedef struct file_id {
     int exists;           /* stat succeeded */
     int repeatable;       /* a character device or FIFO */
+    int unnamed;          /* a new name too long to resolve: same as nothing (its open reports why) */
     dev_t dev;
     ino_t ino;
-    char name[4200];      /* for a new name: its folder's real path + "/" + name */
+    char name[PATH_MAX];  /* for a new name: its folder's real path + "/" + name */
 } file_id;
 
 static void file_id_of(const char *path, file_id *id)
@@ -393,20 +397,27 @@ static void file_id_of(const char *path, file_id *id)
         id->ino = sb.st_ino;
         return;
     }
-    char target[4096], dir[4096], real_dir[PATH_MAX];
+    char target[PATH_MAX], dir[PATH_MAX], real_dir[PATH_MAX];
     const char *base;
-    if (link_target(path, target, sizeof target) != 0) snprintf(target, sizeof target, "%s", path);
-    split_path(target, dir, sizeof dir, &base);
-    if (realpath(dir, real_dir))
-        snprintf(id->name, sizeof id->name, "%s/%s", real_dir, base);
+    int fits;
+    if (link_target(path, target, sizeof target) == 0)
+        fits = 1;
     else
-        snprintf(id->name, sizeof id->name, "%s", target);
+        fits = (size_t)snprintf(target, sizeof target, "%s", path) < sizeof target;
+    split_path(target, dir, sizeof dir, &base);
+    if (fits && realpath(dir, real_dir))
+        fits = (size_t)snprintf(id->name, sizeof id->name, "%s/%s", real_dir, base) < sizeof id->name;
+    else if (fits)
+        fits = (size_t)snprintf(id->name, sizeof id->name, "%s", target) < sizeof id->name;
+    /* a cut name could equal another cut name: no name at all instead */
+    id->unnamed = !fits;
 }
 
 static int same_file(const file_id *a, const file_id *b)
 {
     if (a->exists != b->exists) return 0;
     if (a->exists) return !a->repeatable && a->dev == b->dev && a->ino == b->ino;
+    if (a->unnamed || b->unnamed) return 0;
     return strcmp(a->name, b->name) == 0;
 }
 
