@@ -20,6 +20,39 @@ double emg_run_now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* ---- the phase profile ---------------------------------------------------- */
+
+static pthread_once_t g_profile_once = PTHREAD_ONCE_INIT;
+static int g_profile_on;
+static double g_profile_t0;
+static int g_profile_threads;
+static pthread_mutex_t g_profile_lock = PTHREAD_MUTEX_INITIALIZER;
+static _Thread_local int t_profile_thread; /* 1-based once numbered */
+
+static void profile_init(void)
+{
+    const char *on = getenv("EMGYRO_PROFILE");
+    g_profile_on = on && on[0] && strcmp(on, "0") != 0;
+    const char *t0 = getenv("EMGYRO_PROFILE_T0");
+    g_profile_t0 = t0 ? strtod(t0, NULL) : emg_run_now_s();
+}
+
+int emg_run_profiling(void)
+{
+    pthread_once(&g_profile_once, profile_init);
+    return g_profile_on;
+}
+
+void emg_run_profile(const char *what, double t_start_s, double t_end_s)
+{
+    if (!emg_run_profiling()) return;
+    pthread_mutex_lock(&g_profile_lock);
+    if (!t_profile_thread) t_profile_thread = ++g_profile_threads;
+    fprintf(stderr, "emgyro profile: %-34s thread %d %8.3f .. %8.3f s (%.3f s)\n", what, t_profile_thread,
+            t_start_s - g_profile_t0, t_end_s - g_profile_t0, t_end_s - t_start_s);
+    pthread_mutex_unlock(&g_profile_lock);
+}
+
 static pthread_mutex_t g_engine_lock = PTHREAD_MUTEX_INITIALIZER;
 
 void emg_run_engine_lock(int take)
@@ -36,6 +69,15 @@ long emg_run_steps_for(double t_end, double h)
     if (!(n >= 1.0)) n = 1.0;
     if (n > (double)LONG_MAX / 4) n = (double)LONG_MAX / 4;
     return (long)n;
+}
+
+const char *emg_run_fmt_shortest(double value, char buf[32])
+{
+    for (int digits = 15; digits <= 17; ++digits) {
+        snprintf(buf, 32, "%.*g", digits, value);
+        if (digits == 17 || strtod(buf, NULL) == value) break;
+    }
+    return buf;
 }
 
 long emg_run_sample_count(long steps, long every)

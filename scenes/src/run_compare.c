@@ -52,6 +52,7 @@ static void row_run(emg_compare_row *row, const emg_scene *scene, double h, long
     if (keep) c.keep = &row->tr;
     char label[64];
     snprintf(label, sizeof label, "engine %s", row->engine->name);
+    double t_start = emg_run_now_s();
     hooks_begin(hooks, label);
     emg_run_info info;
     emg_status st = emg_run_engine(row->engine, scene, h, steps, every, row_sample, &c, hooks, &info, &err);
@@ -74,6 +75,7 @@ static void row_run(emg_compare_row *row, const emg_scene *scene, double h, long
     row->errors = c.acc.merged;
     memcpy(row->per_gyro, c.acc.per_gyro, (size_t)scene->gyro_count * sizeof *row->per_gyro);
     emg_run_errors_acc_free(&c.acc);
+    emg_run_profile(label, t_start, emg_run_now_s());
 }
 
 static void row_free(emg_compare_row *row)

@@ -54,39 +54,45 @@ static emg_status check_common(const emg_scene *scene, double engine_steps, doub
 {
     int G = scene->gyro_count;
     if (o->ref_kind == EMG_REF_DOP853) {
+        char tol_text[32], min_text[32];
         if (!(dop853_tol(o->ref_tol) >= EMG_REF_DOP853_MIN_RTOL))
             return emg_fail(err, EMG_ERR_INVALID, "ref_tol",
-                            "reference tolerance %.3g is not allowed with the dop853 reference (allowed: >= %.3g, "
+                            "reference tolerance %s is not allowed with the dop853 reference (allowed: >= %s, "
                             "its rtol = atol = tol x %g must stay above what double precision resolves; the rk4 "
                             "reference takes any tolerance)",
-                            o->ref_tol, EMG_REF_DOP853_MIN_RTOL / EMG_REF_DOP853_TOL_FACTOR,
+                            emg_run_fmt_shortest(o->ref_tol, tol_text),
+                            emg_run_fmt_shortest(EMG_REF_DOP853_MIN_RTOL / EMG_REF_DOP853_TOL_FACTOR, min_text),
                             EMG_REF_DOP853_TOL_FACTOR);
         double budget = dop853_budget(G, engine_steps);
+        char budget_text[32];
         if (!(budget >= EMG_REF_DOP853_MIN_STEPS))
             return emg_fail(err, EMG_ERR_INVALID, "work",
                             "this command may take %.3g gyro-steps (%d gyro%s x %.3g engine steps), which leaves the "
-                            "dop853 reference %.3g steps a gyro (it needs at least %g) of the %.3g allowed: shorten "
+                            "dop853 reference %s steps a gyro (it needs at least %g) of the %.3g allowed: shorten "
                             "--t-end or raise --dt",
-                            engine_steps * G, G, G == 1 ? "" : "s", engine_steps, fmax(budget, 0.0),
-                            (double)EMG_REF_DOP853_MIN_STEPS, (double)EMG_RUN_MAX_WORK);
+                            engine_steps * G, G, G == 1 ? "" : "s", engine_steps,
+                            emg_run_fmt_shortest(fmax(budget, 0.0), budget_text), (double)EMG_REF_DOP853_MIN_STEPS,
+                            (double)EMG_RUN_MAX_WORK);
     } else {
         double ref_steps = rk4_reference_work(o);
         double work = (engine_steps + ref_steps) * G;
+        char text[32];
         if (!(work <= EMG_RUN_MAX_WORK))
             return emg_fail(err, EMG_ERR_INVALID, "work",
-                            "this command may take %.3g gyro-steps (%d gyro%s x (%.3g engine steps + up to %.3g steps "
+                            "this command may take %s gyro-steps (%d gyro%s x (%.3g engine steps + up to %.3g steps "
                             "of the rk4 reference's %d levels, dt/2^%d to dt/2^%d)), more than the %.3g allowed: "
                             "lower --ref-max-halvings, shorten --t-end or raise --dt",
-                            work, G, G == 1 ? "" : "s", engine_steps, ref_steps, o->ref_k_max - o->ref_k_min + 1,
+                            emg_run_fmt_shortest(work, text), G, G == 1 ? "" : "s", engine_steps, ref_steps, o->ref_k_max - o->ref_k_min + 1,
                             o->ref_k_min, o->ref_k_max, (double)EMG_RUN_MAX_WORK);
     }
     double samples = (double)emg_run_sample_count(o->steps, o->every);
     double states = samples * G * stored_runs;
+    char text[32];
     if (!(states <= (double)EMG_RUN_MAX_STORED_STATES))
         return emg_fail(err, EMG_ERR_NOMEM, "every",
-                        "%.0f samples x %d gyros x %.0f trajectories held at once is %.3g states, more than the %ld a "
+                        "%.0f samples x %d gyros x %.0f trajectories held at once is %s states, more than the %ld a "
                         "command may store; sample less often (raise --every) or shorten --t-end",
-                        samples, G, stored_runs, states, EMG_RUN_MAX_STORED_STATES);
+                        samples, G, stored_runs, emg_run_fmt_shortest(states, text), EMG_RUN_MAX_STORED_STATES);
     return EMG_OK;
 }
 
@@ -223,11 +229,13 @@ static emg_status dop853_run(const emg_scene *scene, const emg_compare_opts *o, 
     dopts.max_steps = max_steps;
     const emg_run_hooks *hooks = o->hooks;
     if (hooks && hooks->begin) hooks->begin(hooks->ctx, label);
+    double t_start = emg_run_now_s();
     emg_reference *r = stats_into;
     emg_traj keep = r->tr;
     r->tr = *out; /* dop853_gyro writes into r->tr */
     for (int g = 0; st == EMG_OK && g < G; ++g) st = dop853_gyro(scene, g, o, times, n, &dopts, r, err);
     r->tr = keep;
+    emg_run_profile(label, t_start, emg_run_now_s());
     if (hooks && hooks->end) hooks->end(hooks->ctx);
     if (st != EMG_OK) emg_traj_free(out);
     return st;

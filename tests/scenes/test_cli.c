@@ -458,6 +458,71 @@ static void test_compare_engine_refuses(void **state)
     proc_free(&r);
 }
 
+/* Start offsets of the whitespace-separated fields of `line` (up to its
+ * newline) into starts[cap]; returns the count. */
+static int field_starts(const char *line, int *starts, int cap)
+{
+    int n = 0;
+    for (int i = 0; line[i] && line[i] != '\n'; ++i)
+        if (line[i] != ' ' && (i == 0 || line[i - 1] == ' ') && n < cap) starts[n++] = i;
+    return n;
+}
+
+/* In `table`, every line whose first field is one of the engines and that
+ * has as many fields as the header line (which starts with "engine ") has
+ * them at the header's offsets; returns the rows checked. */
+static int assert_table_aligned(const char *table)
+{
+    const char *header = strstr(table, "\nengine ");
+    assert_non_null(header);
+    ++header;
+    int hs[32], nh = field_starts(header, hs, 32), checked = 0;
+    for (const char *line = table; line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL) {
+        if (!*line) break;
+        int rs[32], nr = field_starts(line, rs, 32);
+        size_t len = strcspn(line, " \n");
+        char name[64];
+        snprintf(name, sizeof name, "%.*s", (int)(len < 63 ? len : 63), line);
+        if (nr != nh || !emg_engine_find(name)) continue;
+        for (int k = 0; k < nh; ++k)
+            if (rs[k] != hs[k]) fail_msg("%s: field %d starts at %d, the header's at %d:\n%s", name, k, rs[k], hs[k], table);
+        ++checked;
+    }
+    return checked;
+}
+
+/* The compare and converge tables: the columns after the engine's name line
+ * up with the header whatever the engines' names (ode-quick-accurate,
+ * mujoco-implicit are longer than 10 characters). */
+static void test_tables_aligned(void **state)
+{
+    (void)state;
+    char path[1024];
+    scene_path(path, sizeof path, "lagrange-top");
+    proc_result r;
+    run_ok(&r, (const char *[]){"compare", path, "--t-end", "0.05", NULL});
+    int rows = assert_table_aligned(r.out);
+    assert_true(rows >= 2 && rows <= emg_engine_count());
+    /* the longest built-in name sets the width: its row was checked */
+    const char *longest = "rk4";
+    for (int i = 0; i < emg_engine_count(); ++i)
+        if (strlen(emg_engine_at(i)->name) > strlen(longest)) longest = emg_engine_at(i)->name;
+    char row_start[80];
+    snprintf(row_start, sizeof row_start, "\n%s ", longest);
+    assert_non_null(strstr(r.out, row_start));
+    proc_free(&r);
+    run_ok(&r, (const char *[]){"converge", path, "--engines", "rk4,averaged", "--dt", "1e-2", "--levels", "2",
+                                "--t-end", "0.05", NULL});
+    assert_true(assert_table_aligned(r.out) >= 2);
+    proc_free(&r);
+    if (emg_engine_find("ode-quick-accurate")) {
+        run_ok(&r, (const char *[]){"converge", path, "--engines", "rk4,ode-quick-accurate", "--dt", "1e-2",
+                                    "--levels", "2", "--t-end", "0.05", NULL});
+        assert_true(assert_table_aligned(r.out) >= 4);
+        proc_free(&r);
+    }
+}
+
 /* converge --json: rk4's observed order is 4 at every level; averaged is flagged h-independent. */
 static void test_converge_json(void **state)
 {
@@ -807,6 +872,7 @@ static void test_default_command(void **state)
     assert_non_null(strstr(r.out, "scene paper-fig3: 1 gyro"));
     assert_non_null(strstr(r.out, "reference: DOP853 (rtol = atol = 1e-13, "));
     assert_non_null(strstr(r.out, "\nrk4        "));
+    assert_true(assert_table_aligned(r.out) >= 2);
     assert_non_null(strstr(r.out, "wrote emgyro-default.png"));
     char *bytes = proc_slurp(png);
     assert_memory_equal(bytes, "\x89PNG", 4);
@@ -832,6 +898,7 @@ int main(void)
         cmocka_unit_test(test_error_paths),          cmocka_unit_test(test_interrupt_leaves_no_file),
         cmocka_unit_test(test_default_command),      cmocka_unit_test(test_oracle_conservation_notes),
         cmocka_unit_test(test_run_json_summary),     cmocka_unit_test(test_run_plot),
+        cmocka_unit_test(test_tables_aligned),
     };
     /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */
     if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));

@@ -217,6 +217,14 @@ static void test_checks_before_work(void **unused)
     o.keep_trajectories = 1;
     assert_int_equal(emg_compare_check(&scene, 2, &o, &err), EMG_ERR_NOMEM);
     assert_string_equal(err.field, "every");
+    /* the message gives the count exactly: 4 over the limit, not "2e+07" */
+    if (!strstr(err.message, " is 20000004 states, more than the 20000000 ")) fail_msg("%s", err.message);
+    /* a tolerance just below the dop853 floor is printed as given */
+    o = opts_for(&scene, 10.0, 10, 1);
+    o.ref_tol = 0.99999 * EMG_REF_DOP853_MIN_RTOL / EMG_REF_DOP853_TOL_FACTOR;
+    assert_int_equal(emg_compare_check(&scene, 1, &o, &err), EMG_ERR_INVALID);
+    if (!strstr(err.message, "tolerance 9.9999e-13 is not allowed") || !strstr(err.message, "(allowed: >= 1e-12,"))
+        fail_msg("%s", err.message);
     emg_scene_free(&scene);
 }
 

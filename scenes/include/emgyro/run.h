@@ -95,6 +95,12 @@ EMG_API emg_status emg_run_engine(const emg_engine *engine, const emg_scene *sce
                           emg_sample_fn *on_sample, void *ctx, const emg_run_hooks *hooks, emg_run_info *info,
                           emg_error *err);
 
+/* `value` in the shortest of %.15g, %.16g, %.17g that strtod reads back as
+ * the same double (0.0005, not 0.00050000000000000001; 20000004, not
+ * 2e+07): the form of every number in a table or a message that must not
+ * round. Writes buf (at least 32 bytes) and returns it. */
+EMG_API const char *emg_run_fmt_shortest(double value, char buf[32]);
+
 /* Number of steps of size h covering t_end (at least 1): round(t_end / h),
  * capped at LONG_MAX / 4. */
 EMG_API long emg_run_steps_for(double t_end, double h);

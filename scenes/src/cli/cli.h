@@ -87,6 +87,16 @@ void cli_run_progress_init(cli_run_progress *rp, int quiet);
  * (emg_run_euler_unwrapped). */
 #define cli_euler_unwrapped emg_run_euler_unwrapped
 
+/* ---- the phase profile (EMGYRO_PROFILE=1, docs/cli.md) ------------------ */
+
+/* Start the profile clock when EMGYRO_PROFILE is set (and pass it on to the
+ * run layer through EMGYRO_PROFILE_T0). */
+void cli_profile_init(void);
+/* The clock [s] (0 when off). */
+double cli_profile_now(void);
+/* One line on stderr for the phase `what` begun at t_start_s and ending now. */
+void cli_profile(const char *what, double t_start_s);
+
 /* ---- JSON ---------------------------------------------------------- */
 
 struct cJSON;
@@ -94,10 +104,9 @@ struct cJSON;
  * own printer may drop the last digit); a non-finite value becomes null. */
 void cli_json_number(struct cJSON *obj, const char *key, double value);
 
-/* `value` in the shortest of %.15g, %.16g, %.17g that strtod reads back
- * as the same double (0.0005, not 0.00050000000000000001), for tables; CSV
- * and JSON keep %.17g. Writes buf (at least 32 bytes) and returns it. */
-const char *cli_fmt_shortest(double value, char buf[32]);
+/* `value` in its shortest round-trip form (emg_run_fmt_shortest), for
+ * tables; CSV and JSON keep %.17g. */
+#define cli_fmt_shortest emg_run_fmt_shortest
 
 /* ---- subcommands ------------------------------------------------------- */
 

@@ -89,22 +89,25 @@ static void compare_table(const emg_scene *scene, const emg_comparison *cmp, dou
     cmp_print_reference(&cmp->ref, dt);
     printf("max over the run, against the reference; err_axis_world = angle between the symmetry axes; "
            "drift = max |I - I_ref| of each invariant\n");
-    printf("%-10s %-23s %-23s %-23s %-23s %-23s %-23s %-23s %-23s %-10s %s\n", "engine", "err_axis_world[rad]",
+    const char *names[EMG_COMPARE_MAX_ENGINES];
+    for (int r = 0; r < cmp->row_count; ++r) names[r] = cmp->rows[r].engine->name;
+    int w = cmp_name_width(names, cmp->row_count);
+    printf("%-*s %-23s %-23s %-23s %-23s %-23s %-23s %-23s %-23s %-10s %s\n", w, "engine", "err_axis_world[rad]",
            "err_theta[rad]", "err_psi[rad]", "err_|w|[rad/s]", "err_w_body[rad/s]", "drift_energy[J]", "drift_C_wz",
            "drift_p_psi", "steps", "wall_s/step");
     for (int r = 0; r < cmp->row_count; ++r) {
         const emg_compare_row *row = &cmp->rows[r];
         if (!row->ok && row->samples <= 1) {
-            printf("%-10s %s\n", row->engine->name, row->reason);
+            printf("%-*s %s\n", w, row->engine->name, row->reason);
             continue;
         }
         const emg_run_errors *e = &row->errors;
         const double v[8] = {e->axis, e->theta, e->psi, e->w_norm, e->w_body, e->d_energy, e->d_axial, e->d_p_psi};
-        printf("%-10s", row->engine->name);
+        printf("%-*s", w, row->engine->name);
         for (int k = 0; k < 8; ++k) printf(" %-23s", cli_fmt_shortest(v[k], a));
         printf(" %-10ld %.3g\n", row->steps, row->wall_per_step_s);
-        if (!row->ok) printf("%-10s   (errors up to the failure) %s\n", "", row->reason);
-        if (row->warning[0]) printf("%-10s   warning: %s\n", "", row->warning);
+        if (!row->ok) printf("%-*s   (errors up to the failure) %s\n", w, "", row->reason);
+        if (row->warning[0]) printf("%-*s   warning: %s\n", w, "", row->warning);
     }
 }
 
@@ -143,11 +146,14 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     }
 
     emg_comparison cmp;
+    double t_phase = cli_profile_now();
     if (emg_compare(scene, engines, ne, &co, &cmp, &err) != EMG_OK) {
         fprintf(stderr, "emgyro compare: the %s reference failed: %s\n", emg_reference_kind_name(o->ref_kind),
                 err.message);
         return CLI_EXIT_FAILURE;
     }
+    cli_profile("compare (reference and engines)", t_phase);
+    t_phase = cli_profile_now();
     int rc = CLI_EXIT_OK;
     if (o->json) {
         cJSON *root = cJSON_CreateObject();
@@ -156,11 +162,17 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     } else {
         compare_table(scene, &cmp, dt, t_end, steps, every, note);
     }
+    cli_profile("table", t_phase);
     if (o->plot) {
-        if (plot_write_csv(csv_path, scene, &cmp) != 0) {
+        t_phase = cli_profile_now();
+        int csv_rc = plot_write_csv(csv_path, scene, &cmp);
+        cli_profile("csv", t_phase);
+        if (csv_rc != 0) {
             rc = CLI_EXIT_FAILURE;
         } else {
+            t_phase = cli_profile_now();
             int p = plot_draw(o->plot, csv_path, scene, &cmp, t_end);
+            cli_profile("plot (envelope and gnuplot)", t_phase);
             if (p != 0) rc = CLI_EXIT_FAILURE; /* a plot asked for and not drawn is a failure (docs/cli.md) */
             if (!o->json) {
                 if (p == 0)

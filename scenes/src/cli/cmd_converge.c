@@ -79,7 +79,10 @@ static void converge_table(const emg_scene *scene, const emg_convergence *cv, do
            scene->gyro_count == 1 ? "" : "s", cli_fmt_shortest(H, a), cli_fmt_shortest(t_end, b), cv->level_count,
            1L << (cv->level_count - 1));
     cmp_print_reference(&cv->ref, H);
-    printf("%-10s %-23s %-23s %-8s %-23s %-8s %-10s %s\n", "engine", "h[s]", "err_axis_world[rad]", "order",
+    const char *names[EMG_COMPARE_MAX_ENGINES];
+    for (int r = 0; r < cv->row_count; ++r) names[r] = cv->rows[r].engine->name;
+    int w = cmp_name_width(names, cv->row_count);
+    printf("%-*s %-23s %-23s %-8s %-23s %-8s %-10s %s\n", w, "engine", "h[s]", "err_axis_world[rad]", "order",
            "err_w_body[rad/s]", "order", "steps", "wall_s/step");
     for (int r = 0; r < cv->row_count; ++r) {
         const emg_converge_row *row = &cv->rows[r];
@@ -91,16 +94,16 @@ static void converge_table(const emg_scene *scene, const emg_convergence *cv, do
                 snprintf(so, sizeof so, "%.3f", l->order_axis);
                 snprintf(sw, sizeof sw, "%.3f", l->order_w_body);
             }
-            printf("%-10s %-23s %-23s %-8s ", name, cli_fmt_shortest(l->h, a), cli_fmt_shortest(l->err_axis, b), so);
+            printf("%-*s %-23s %-23s %-8s ", w, name, cli_fmt_shortest(l->h, a), cli_fmt_shortest(l->err_axis, b), so);
             printf("%-23s %-8s %-10ld %.3g\n", cli_fmt_shortest(l->err_w_body, c), sw, l->steps, l->wall_per_step_s);
         }
-        if (strcmp(row->status, "ok") != 0) printf("%-10s %-23s %s\n", name, cli_fmt_shortest(row->failed_h, a), row->reason);
+        if (strcmp(row->status, "ok") != 0) printf("%-*s %-23s %s\n", w, name, cli_fmt_shortest(row->failed_h, a), row->reason);
         if (row->h_independent)
-            printf("%-10s the error does not depend on h (|order| < 0.05): no order of convergence to observe\n", name);
+            printf("%-*s the error does not depend on h (|order| < 0.05): no order of convergence to observe\n", w, name);
         if (row->not_asymptotic)
-            printf("%-10s not yet in its asymptotic regime (the orders have not settled near a whole number): "
+            printf("%-*s not yet in its asymptotic regime (the orders have not settled near a whole number): "
                    "these orders are not its order of convergence; try smaller steps\n",
-                   name);
+                   w, name);
     }
 }
 

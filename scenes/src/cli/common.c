@@ -1,8 +1,10 @@
 /* Shared pieces of the `emgyro` command: the progress hooks of the run
  * layer, JSON numbers, the shortest round-trip form of a double. */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -50,6 +52,40 @@ void cli_run_progress_init(cli_run_progress *rp, int quiet)
     rp->hooks.ctx = rp;
 }
 
+/* ---- the phase profile ------------------------------------------------ */
+
+static double g_profile_t0 = -1.0; /* < 0: off */
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void cli_profile_init(void)
+{
+    const char *on = getenv("EMGYRO_PROFILE");
+    if (!on || !on[0] || strcmp(on, "0") == 0) return;
+    g_profile_t0 = now_s();
+    char text[40];
+    snprintf(text, sizeof text, "%.9f", g_profile_t0);
+    setenv("EMGYRO_PROFILE_T0", text, 1); /* the run layer's times count from here too */
+}
+
+double cli_profile_now(void)
+{
+    return g_profile_t0 < 0.0 ? 0.0 : now_s();
+}
+
+void cli_profile(const char *what, double t_start_s)
+{
+    if (g_profile_t0 < 0.0) return;
+    double t_end_s = now_s();
+    fprintf(stderr, "emgyro profile: %-34s main     %8.3f .. %8.3f s (%.3f s)\n", what, t_start_s - g_profile_t0,
+            t_end_s - g_profile_t0, t_end_s - t_start_s);
+}
+
 /* ---- JSON ---------------------------------------------------------- */
 
 void cli_json_number(cJSON *obj, const char *key, double value)
@@ -63,11 +99,3 @@ void cli_json_number(cJSON *obj, const char *key, double value)
     cJSON_AddRawToObject(obj, key, text);
 }
 
-const char *cli_fmt_shortest(double value, char buf[32])
-{
-    for (int digits = 15; digits <= 17; ++digits) {
-        snprintf(buf, 32, "%.*g", digits, value);
-        if (digits == 17 || strtod(buf, NULL) == value) break;
-    }
-    return buf;
-}

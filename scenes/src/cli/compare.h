@@ -44,4 +44,8 @@ int cmp_print_json(struct cJSON *root);
 /* The reference line of the human output. */
 void cmp_print_reference(const emg_reference *ref, double dt);
 
+/* Width of a table's engine column: the longest of `names` (n of them),
+ * at least 10 (the columns after it line up whatever the engines). */
+int cmp_name_width(const char *const *names, int n);
+
 #endif

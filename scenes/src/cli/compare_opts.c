@@ -166,3 +166,11 @@ void cmp_print_reference(const emg_reference *ref, double dt)
                "changes the states by %.3g >= %.3g (raise --ref-max-halvings or loosen --ref-tol)\n",
                h, ref->halvings, d, ref->halvings, ref->steps, ref->change, ref->tol);
 }
+
+int cmp_name_width(const char *const *names, int n)
+{
+    size_t w = 10;
+    for (int i = 0; i < n; ++i)
+        if (strlen(names[i]) > w) w = strlen(names[i]);
+    return (int)w;
+}

@@ -62,6 +62,7 @@ static int dispatch(int argc, char **argv)
 int main(int argc, char **argv)
 {
     cli_streams_init();
+    cli_profile_init();
     /* --quiet / -q, anywhere on the line and for every command: no progress */
     int kept = 0;
     for (int i = 0; i < argc; ++i) {

@@ -69,9 +69,12 @@ int cli_load_scene(const char *path, emg_scene *scene_out)
 
 void cli_print_engines(FILE *f)
 {
+    size_t w = 10;
+    for (int i = 0; i < emg_engine_count(); ++i)
+        if (strlen(emg_engine_at(i)->name) > w) w = strlen(emg_engine_at(i)->name);
     for (int i = 0; i < emg_engine_count(); ++i) {
         const emg_engine *e = emg_engine_at(i);
-        fprintf(f, "  %-10s %s\n", e->name, e->description);
+        fprintf(f, "  %-*s %s\n", (int)w, e->name, e->description);
     }
 }
 

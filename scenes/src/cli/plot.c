@@ -147,7 +147,9 @@ int plot_draw(const char *png_path, const char *csv_path, const emg_scene *scene
     plot_desc d = {NULL, NULL, NULL, scene->name, ref_text, dt, t_end, t_zoom, zoom_why, G, G < 4 ? G : 4, ns,
                    names, 0.0, 0.0, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, zlo, zhi, 0};
     plot_error_range(max_err, ns - 1, min_pos, &d.err_lo, &d.err_hi);
+    double t_render = cli_profile_now();
     int rc = plot_render(png_path, &d, &env, &zoom);
+    cli_profile("plot: gnuplot", t_render);
     plot_env_free(&env);
     plot_env_free(&zoom);
     return rc;
