@@ -236,7 +236,7 @@ static const bad_input k_bad_inputs[] = {
      "converge --engines rk4,ode --t-end 1e4 --levels 8 --ref rk4", 2, "more than the 2e+10 allowed"},
     {"stored states count every trajectory", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL,
      "compare --engines rk4,ode --t-end 10000 --every 1 --ref rk4 --ref-max-halvings 1 --plot {tmp}/p.png", 2,
-     "x 4 trajectories held at once is 4e+07 states, more than the 20000000"},
+     "x 4 trajectories held at once is 40000004 states, more than the 20000000"},
     {"--ref unknown", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, "compare --engines rk4 --ref euler", 2,
      "--ref \"euler\" is not a reference (allowed: dop853, rk4)"},
     {"--every 0", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --every 0", 2,
