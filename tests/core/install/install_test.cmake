@@ -76,7 +76,10 @@ foreach(l ${libs})
     string(REGEX MATCHALL "[^\n]+" syms "${last_out}")
     set(count 0)
     foreach(line ${syms})
-      if(line MATCHES " [TDRB] ([A-Za-z_][A-Za-z0-9_]*)$")
+      # every kind nm gives a defined dynamic symbol: text, data, read-only,
+      # bss, weak (W, V: the standard library's template instances), unique
+      # (u), small data (G, S), indirect (i)
+      if(line MATCHES " [TDRBWVuGSi] ([A-Za-z_][A-Za-z0-9_.]*)$")
         set(sym ${CMAKE_MATCH_1})
         if(sym MATCHES "^(__bss_start|_edata|_end|_init|_fini)$")
           continue() # the linker's own markers
