@@ -458,6 +458,29 @@ static void test_compare_engine_refuses(void **state)
     proc_free(&r);
 }
 
+/* `run` reads the engine at the scene's sampling interval (output_every =
+ * 10 steps for paper-fig3), not at every step: mujoco-euler's blow-up on
+ * paper-fig3 (near step 14605) is caught at a sample, a multiple of 10. */
+static void test_run_samples_at_the_scene_interval(void **state)
+{
+    (void)state;
+    if (!emg_engine_find("mujoco-euler")) skip();
+    char path[1024];
+    scene_path(path, sizeof path, "paper-fig3");
+    proc_result r;
+    assert_int_equal(proc_run(&r, g_scratch, NULL, NULL,
+                              (const char *[]){"run", path, "--engine", "mujoco-euler", "--t-end", "20", "--csv",
+                                               "/dev/null", "--quiet", NULL}),
+                     0);
+    assert_int_equal(r.exit_status, 1);
+    const char *at = strstr(r.err, "failed after ");
+    if (!at) fail_msg("no blow-up reported: %s", r.err);
+    long steps = strtol(at + strlen("failed after "), NULL, 10);
+    EMG_ASSERT_IN((double)steps, 14000.0, 15000.0);
+    if (steps % 10 != 0) fail_msg("the blow-up was seen at step %ld, not at a sample (every 10 steps)", steps);
+    proc_free(&r);
+}
+
 /* Start offsets of the whitespace-separated fields of `line` (up to its
  * newline) into starts[cap]; returns the count. */
 static int field_starts(const char *line, int *starts, int cap)
@@ -898,7 +921,7 @@ int main(void)
         cmocka_unit_test(test_error_paths),          cmocka_unit_test(test_interrupt_leaves_no_file),
         cmocka_unit_test(test_default_command),      cmocka_unit_test(test_oracle_conservation_notes),
         cmocka_unit_test(test_run_json_summary),     cmocka_unit_test(test_run_plot),
-        cmocka_unit_test(test_tables_aligned),
+        cmocka_unit_test(test_tables_aligned),       cmocka_unit_test(test_run_samples_at_the_scene_interval),
     };
     /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */
     if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));

@@ -23,7 +23,9 @@ static void run_help(FILE *f)
             "  t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n"
             "\n"
             "t [s]; w [rad/s] in body axes; z-x-z Euler angles [rad] with psi and phi\n"
-            "continuous (unwrapped step by step, starting from the scene's angles); energy [J],\n"
+            "continuous (unwrapped from the scene's angles at every sample: the engine is\n"
+            "read every gcd(N, output_every) steps, the scene's sampling interval when N is\n"
+            "a multiple of it, as compare samples; the blow-up check runs there too); energy [J],\n"
             "axial momentum C wz and p_psi [kg m^2/s] as in docs/physics.md section 4 (the\n"
             "core's emg_invariants_eval). Every number with %%.17g. FILE defaults to\n"
             "standard output (also \"-\"); a file is written to a temporary name and renamed\n"
@@ -65,9 +67,10 @@ typedef struct run_ctx {
     double lo[3], hi[3], zlo, zhi, t_zoom; /* the panels' data ranges */
 } run_ctx;
 
-/* Called at every step: psi and phi are unwrapped step by step (so they
- * stay continuous however sparse the rows), a row is written every
- * `every` steps and at the last. */
+/* Called at every sampled step (the scene's sampling interval dividing
+ * `every`): psi and phi are unwrapped sample by sample (so they stay
+ * continuous however sparse the rows), a row is written every `every`
+ * steps and at the last. */
 static int on_row(void *ctx_, long step, double t, const emg_state *states, int gyro_count, emg_error *err)
 {
     run_ctx *ctx = ctx_;
@@ -287,7 +290,16 @@ int cli_cmd_run(int argc, char **argv)
     progress.hooks.begin(progress.hooks.ctx, label);
     emg_run_info info;
     emg_error err;
-    emg_status st = emg_run_engine(engine, &scene, dt, steps, 1, on_row, &ctx, &progress.hooks, &info, &err);
+    /* the engine is read (and its states checked, and psi and phi
+     * unwrapped) every `sample` steps, the scene's sampling interval that
+     * divides the row interval: gcd(every, output_every), as compare samples */
+    long sample = every, other = scene.output_every > 0 ? scene.output_every : 1;
+    while (other != 0) {
+        long r = sample % other;
+        sample = other;
+        other = r;
+    }
+    emg_status st = emg_run_engine(engine, &scene, dt, steps, sample, on_row, &ctx, &progress.hooks, &info, &err);
     progress.hooks.end(progress.hooks.ctx);
     if (out.write_errno) {
         /* the output failed, not the engine: blame it, with the system's reason */
