@@ -14,9 +14,15 @@ add_dependencies(scenes_cli_outputs emgyro)
 
 # The plot's envelope and error range: the command's plot_env.c compiled in.
 emgyro_add_test(scenes_plot_env SOURCES test_plot_env.c ${PROJECT_SOURCE_DIR}/scenes/src/cli/plot_env.c
+  ${PROJECT_SOURCE_DIR}/scenes/src/cli/numfmt.c
   ${PROJECT_SOURCE_DIR}/scenes/src/cli/output.c LIBS emgyro_scenes m LABELS scenes TIMEOUT 60)
 target_include_directories(scenes_plot_env PRIVATE ${PROJECT_SOURCE_DIR}/scenes/src/cli)
 
 # The run layer (emgyro/run.h) on its own: metrics, threads, checks, reference.
 emgyro_add_test(scenes_run SOURCES test_run.c LIBS emgyro_scenes LABELS scenes TIMEOUT 120)
 target_compile_definitions(scenes_run PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+
+# The command's printf-free %.17g (numfmt.c) against printf itself.
+emgyro_add_test(scenes_numfmt SOURCES test_numfmt.c ${PROJECT_SOURCE_DIR}/scenes/src/cli/numfmt.c LIBS m
+  LABELS scenes TIMEOUT 60)
+target_include_directories(scenes_numfmt PRIVATE ${PROJECT_SOURCE_DIR}/scenes/src/cli)

@@ -164,15 +164,21 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     }
     cli_profile("table", t_phase);
     if (o->plot) {
+        /* gnuplot draws (its own process) while the CSV is written */
+        t_phase = cli_profile_now();
+        plot_job job;
+        int p = plot_draw_start(o->plot, scene, &cmp, t_end, &job);
+        cli_profile("plot: envelope, gnuplot started", t_phase);
         t_phase = cli_profile_now();
         int csv_rc = plot_write_csv(csv_path, scene, &cmp);
         cli_profile("csv", t_phase);
+        t_phase = cli_profile_now();
         if (csv_rc != 0) {
+            if (p == 0) plot_render_abort(&job);
             rc = CLI_EXIT_FAILURE;
         } else {
-            t_phase = cli_profile_now();
-            int p = plot_draw(o->plot, csv_path, scene, &cmp, t_end);
-            cli_profile("plot (envelope and gnuplot)", t_phase);
+            if (p == 0) p = plot_render_finish(&job);
+            cli_profile("plot: waited for gnuplot", t_phase);
             if (p != 0) rc = CLI_EXIT_FAILURE; /* a plot asked for and not drawn is a failure (docs/cli.md) */
             if (!o->json) {
                 if (p == 0)

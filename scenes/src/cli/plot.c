@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "numfmt.h"
 #include "plot.h"
 #include "plot_env.h"
 #include "emgyro/rotation.h"
@@ -41,30 +42,47 @@ int plot_write_csv(const char *path, const emg_scene *scene, const emg_compariso
     }
     for (int s = 0; s < ns; ++s)
         for (int g = 0; g < G; ++g) memcpy(&prev[(s * G + g) * 3], scene->gyros[g].euler0, 3 * sizeof(double));
+    /* one row at a time into a buffer: 4 numbers of at most 24 characters
+     * and a comma per series and gyro */
+    size_t line_cap = 32 + (size_t)ns * (size_t)G * 4 * 25;
+    char *line = malloc(line_cap);
+    if (!line) {
+        free(prev);
+        cli_out_abort(&out);
+        fprintf(stderr, "emgyro: out of memory\n");
+        return -1;
+    }
     for (long i = 0; i < ref->tr.n; ++i) {
-        fprintf(out.f, "%.17g", ref->tr.t[i]);
+        char *p = line;
+        p += numfmt_g(ref->tr.t[i], 17, p);
         for (int s = 0; s < ns; ++s)
             for (int g = 0; g < G; ++g) {
                 if (i >= series[s]->n) {
-                    fprintf(out.f, ",,,,");
+                    memcpy(p, ",,,,", 4);
+                    p += 4;
                     continue;
                 }
                 const emg_state *st = &series[s]->s[i * G + g];
                 double *e = &prev[(s * G + g) * 3];
                 emg_run_euler_unwrapped(st, e);
-                double err_axis = emg_run_axis_error(st, &ref->tr.s[i * G + g]);
-                fprintf(out.f, ",%.17g,%.17g,%.17g,%.17g", emg_vec3_norm(st->w_body), e[1], e[0], err_axis);
+                const double v[4] = {emg_vec3_norm(st->w_body), e[1], e[0], emg_run_axis_error(st, &ref->tr.s[i * G + g])};
+                for (int k = 0; k < 4; ++k) {
+                    *p++ = ',';
+                    p += numfmt_g(v[k], 17, p);
+                }
             }
-        fprintf(out.f, "\n");
+        *p++ = '\n';
+        if (fwrite(line, 1, (size_t)(p - line), out.f) != (size_t)(p - line)) break;
     }
+    free(line);
     free(prev);
     return cli_out_commit(&out);
 }
 
-int plot_draw(const char *png_path, const char *csv_path, const emg_scene *scene, const emg_comparison *cmp,
-              double t_end)
+int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, double t_end,
+                    plot_job *job)
 {
-    (void)csv_path;
+    memset(job, 0, sizeof *job);
     const emg_reference *ref = &cmp->ref;
     int G = scene->gyro_count, ns = 0, in_range[EMG_COMPARE_MAX_ENGINES + 1];
     const emg_traj *series[EMG_COMPARE_MAX_ENGINES + 1];
@@ -147,9 +165,7 @@ int plot_draw(const char *png_path, const char *csv_path, const emg_scene *scene
     plot_desc d = {NULL, NULL, NULL, scene->name, ref_text, dt, t_end, t_zoom, zoom_why, G, G < 4 ? G : 4, ns,
                    names, 0.0, 0.0, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, zlo, zhi, 0};
     plot_error_range(max_err, ns - 1, min_pos, &d.err_lo, &d.err_hi);
-    double t_render = cli_profile_now();
-    int rc = plot_render(png_path, &d, &env, &zoom);
-    cli_profile("plot: gnuplot", t_render);
+    int rc = plot_render_start(png_path, &d, &env, &zoom, job);
     plot_env_free(&env);
     plot_env_free(&zoom);
     return rc;

@@ -5,6 +5,7 @@
 
 #include <stddef.h>
 #include "emgyro/run.h"
+#include "plot_env.h"
 
 /* FILE.png -> FILE.csv (or FILE.png.csv when it does not end in .png). */
 void plot_csv_path_for(const char *png, char *out, size_t size);
@@ -17,11 +18,13 @@ void plot_csv_path_for(const char *png, char *out, size_t size);
  * on stderr). */
 int plot_write_csv(const char *path, const emg_scene *scene, const emg_comparison *cmp);
 
-/* Draw |w|(t), theta(t), psi(t) of every series and each engine's axis
- * error (log scale) from the data CSV into png_path with gnuplot
- * (pngcairo), through a temporary file. Returns 0, 1 when gnuplot is
- * missing (said on stderr), -1 on failure (said on stderr). */
-int plot_draw(const char *png_path, const char *csv_path, const emg_scene *scene, const emg_comparison *cmp,
-              double t_end);
+/* Start drawing |w|(t), theta(t), psi(t) of every series and each engine's
+ * axis error (log scale), from the min/max envelopes of every sample, into
+ * png_path with gnuplot (pngcairo), through a temporary file. Returns 0
+ * (gnuplot started: plot_render_finish or plot_render_abort on `job` must
+ * follow), 1 when gnuplot is missing (said on stderr), -1 on failure (said
+ * on stderr). */
+int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, double t_end,
+                    plot_job *job);
 
 #endif

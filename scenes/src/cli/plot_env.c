@@ -3,6 +3,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <spawn.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include "emgyro/oracle.h"
+#include "numfmt.h"
 #include "plot_env.h"
 #include "output.h"
 
@@ -52,22 +54,34 @@ void plot_env_add(plot_env *env, double t, const double *vals)
     }
 }
 
-int plot_env_write(const plot_env *env, FILE *f)
+int plot_env_write_cols(const plot_env *env, int first, int count, FILE *f)
 {
+    char text[32];
     for (int c = 0; c < env->ncols; ++c) {
         if (env->count[c] == 0) continue;
         double t = env->t0 + (c + 0.5) * (env->t1 - env->t0) / env->ncols;
         for (int side = 0; side < 2; ++side) {
             const double *v = &(side ? env->hi : env->lo)[(size_t)c * (size_t)env->nvals];
-            if (fprintf(f, "%.9g", t) < 0) return -1;
-            for (int k = 0; k < env->nvals; ++k) {
-                int w = isnan(v[k]) ? fprintf(f, ",NaN") : fprintf(f, ",%.9g", v[k]);
-                if (w < 0) return -1;
+            numfmt_g(t, 9, text);
+            if (fputs(text, f) == EOF) return -1;
+            for (int k = first; k < first + count; ++k) {
+                if (isnan(v[k])) {
+                    memcpy(text, ",NaN", 5);
+                } else {
+                    text[0] = ',';
+                    numfmt_g(v[k], 9, text + 1);
+                }
+                if (fputs(text, f) == EOF) return -1;
             }
             if (fputc('\n', f) == EOF) return -1;
         }
     }
     return ferror(f) ? -1 : 0;
+}
+
+int plot_env_write(const plot_env *env, FILE *f)
+{
+    return plot_env_write_cols(env, 0, env->nvals, f);
 }
 
 void plot_env_free(plot_env *env)
@@ -144,8 +158,9 @@ static void yrange(FILE *f, double lo, double hi)
 }
 
 /* One panel: quantity q (0 |w|, 1 theta, 2 psi, 3 axis error) of every
- * series from `data`. */
-static void panel(FILE *f, const plot_desc *d, const char *data, int q)
+ * series from its datablock $<block><s> (block "E": the envelope, "Z": the
+ * zoom). */
+static void panel(FILE *f, const plot_desc *d, const char *block, int q)
 {
     fprintf(f, "plot ");
     int first = 1;
@@ -153,10 +168,10 @@ static void panel(FILE *f, const plot_desc *d, const char *data, int q)
         if (q == 3 && s == 0 && !d->no_reference) continue; /* the reference has no error */
         engine_style st = style_of(d->names[s], s);
         for (int g = 0; g < d->gyro_shown; ++g) {
-            int col = 2 + (s * d->gyro_count + g) * 4 + q;
+            int col = 2 + g * 4 + q;
             if (!first) fprintf(f, ", \\\n     ");
             first = 0;
-            gp_quoted(f, data);
+            fprintf(f, "$%s%d", block, s);
             char title[160];
             const char *label = s == 0 && !d->no_reference ? "reference" : d->names[s];
             if (d->gyro_count > 1) snprintf(title, sizeof title, "%s gyro %d", label, g);
@@ -179,8 +194,23 @@ static void panel(FILE *f, const plot_desc *d, const char *data, int q)
     fprintf(f, "\n");
 }
 
+/* The envelope `env` as one datablock per series, $<block><s>: t and the
+ * series' 4 quantities per gyro (gnuplot parses only those columns for
+ * each curve, a twelfth of the wide table with 12 series). */
+static int write_blocks(FILE *f, const plot_desc *d, const plot_env *env, const char *block)
+{
+    int per_series = d->gyro_count * 4;
+    for (int s = 0; s < d->series_count; ++s) {
+        fprintf(f, "$%s%d << EOD\n", block, s);
+        if (plot_env_write_cols(env, s * per_series, per_series, f) != 0) return -1;
+        fprintf(f, "EOD\n");
+    }
+    return 0;
+}
+
 int plot_script_write(FILE *f, const plot_desc *d)
 {
+    if (write_blocks(f, d, d->env, "E") != 0 || write_blocks(f, d, d->zoom, "Z") != 0) return -1;
     fprintf(f, "set terminal pngcairo size 1200,1900 enhanced font 'Sans,11'\nset output ");
     gp_quoted(f, d->png_path);
     fprintf(f, "\nset datafile separator ','\nset datafile missing 'NaN'\nset key outside right top\nset grid\n");
@@ -202,21 +232,21 @@ int plot_script_write(FILE *f, const plot_desc *d)
     fprintf(f, " noenhanced\n");
     fprintf(f, "set xrange [0:%.17g]\nset ylabel '|w| [rad/s]'\n", d->t_end);
     yrange(f, d->lo[0], d->hi[0]);
-    panel(f, d, d->env_path, 0);
+    panel(f, d, "E", 0);
     fprintf(f, "set ylabel 'theta [rad]'\n");
     yrange(f, d->lo[1], d->hi[1]);
-    panel(f, d, d->env_path, 1);
+    panel(f, d, "E", 1);
     fprintf(f, "set xrange [0:%.17g]\nset ylabel 'theta [rad]'\nset title ", d->t_zoom);
     char zt[200];
     snprintf(zt, sizeof zt, "theta, zoomed: t = 0 to %.3g s (%s)", d->t_zoom, d->zoom_why);
     gp_quoted(f, zt);
     fprintf(f, "\n");
     yrange(f, d->zoom_lo, d->zoom_hi);
-    panel(f, d, d->zoom_path, 1);
+    panel(f, d, "Z", 1);
     fprintf(f, "unset title\nset xrange [0:%.17g]\nset ylabel 'psi [rad]'\n", d->t_end);
     yrange(f, d->lo[2], d->hi[2]);
     if (d->no_reference) fprintf(f, "set xlabel 't [s]'\n");
-    panel(f, d, d->env_path, 2);
+    panel(f, d, "E", 2);
     if (d->no_reference) {
         fprintf(f, "unset multiplot\nset output\n");
         return ferror(f) ? -1 : 0;
@@ -224,7 +254,7 @@ int plot_script_write(FILE *f, const plot_desc *d)
     fprintf(f, "set ylabel 'axis error [rad]'\nset logscale y\nset format y '10^{%%L}'\nset yrange [%.3g:%.3g]\n"
                "set xlabel 't [s]'\n",
             d->err_lo, d->err_hi);
-    panel(f, d, d->env_path, 3);
+    panel(f, d, "E", 3);
     fprintf(f, "unset multiplot\nset output\n");
     return ferror(f) ? -1 : 0;
 }
@@ -250,70 +280,83 @@ static int on_path(const char *name)
     return 0;
 }
 
-/* Write an envelope to a temporary file beside `near` (name in path_out). */
-static int write_env_tmp(const plot_env *env, const char *near, char *path_out)
+int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom, plot_job *job)
 {
-    FILE *f = cli_tmp_create(near, ".csv", path_out);
-    if (!f) return -1;
-    int bad = plot_env_write(env, f) != 0;
-    bad |= fclose(f) != 0;
-    if (bad) {
-        fprintf(stderr, "emgyro: cannot write the plot's data beside %s: %s\n", near, strerror(errno));
-        cli_tmp_remove(path_out);
-        return -1;
-    }
-    return 0;
-}
-
-int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom)
-{
+    memset(job, 0, sizeof *job);
+    job->png_path = png_path;
     if (!on_path("gnuplot")) {
         fprintf(stderr, "emgyro: no plot drawn: gnuplot is not installed (not on PATH); %s was not written\n",
                 png_path);
         return 1;
     }
-    cli_out png;
-    if (cli_out_open_named(&png, png_path) != 0) return -1;
-    if (png.f && png.f != stdout) fclose(png.f); /* a device or FIFO: gnuplot opens it by name */
-    png.f = NULL;
-    /* the temporary files go beside the PNG's target (or here, for a device) */
-    const char *near = png.tmp_path[0] ? png.target : "./plot";
-    char env_path[4096] = "", zoom_path[4096] = "", script_path[4096] = "";
-    int rc = -1;
-    if (write_env_tmp(env, near, env_path) != 0 || write_env_tmp(zoom, near, zoom_path) != 0) goto done;
-    FILE *f = cli_tmp_create(near, ".gp", script_path);
-    if (!f) goto done;
-    d->png_path = png.tmp_path[0] ? png.tmp_path : png_path;
-    d->env_path = env_path;
-    d->zoom_path = zoom_path;
+    if (cli_out_open_named(&job->png, png_path) != 0) return -1;
+    job->png_open = 1;
+    if (job->png.f && job->png.f != stdout) fclose(job->png.f); /* a device or FIFO: gnuplot opens it by name */
+    job->png.f = NULL;
+    /* the temporary script goes beside the PNG's target (or here, for a device) */
+    const char *near = job->png.tmp_path[0] ? job->png.target : "./plot";
+    FILE *f = cli_tmp_create(near, ".gp", job->script_path);
+    if (!f) {
+        plot_render_abort(job);
+        return -1;
+    }
+    d->png_path = job->png.tmp_path[0] ? job->png.tmp_path : png_path;
+    d->env = env;
+    d->zoom = zoom;
     int bad = plot_script_write(f, d) != 0;
     bad |= fclose(f) != 0;
     if (bad) {
-        fprintf(stderr, "emgyro: cannot write the gnuplot script %s\n", script_path);
-        goto done;
+        fprintf(stderr, "emgyro: cannot write the gnuplot script %s\n", job->script_path);
+        plot_render_abort(job);
+        return -1;
     }
-    char *argv[] = {"gnuplot", script_path, NULL};
-    pid_t pid;
-    int sp = posix_spawnp(&pid, "gnuplot", NULL, NULL, argv, environ);
+    char *argv[] = {"gnuplot", job->script_path, NULL};
+    job->spawn_error = posix_spawnp(&job->pid, "gnuplot", NULL, NULL, argv, environ);
+    job->running = job->spawn_error == 0;
+    return 0;
+}
+
+int plot_render_finish(plot_job *job)
+{
     int status = 0;
-    if (sp == 0) {
-        while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    if (job->running) {
+        while (waitpid(job->pid, &status, 0) < 0 && errno == EINTR) {
         }
+        job->running = 0;
     }
     struct stat sb;
-    if (sp != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
-        (png.tmp_path[0] && (stat(png.tmp_path, &sb) != 0 || sb.st_size == 0))) {
-        fprintf(stderr, "emgyro: gnuplot failed to draw %s (%s)\n", png_path,
-                sp != 0 ? strerror(sp) : "non-zero exit status");
-        goto done;
+    int rc = -1;
+    if (job->spawn_error != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
+        (job->png.tmp_path[0] && (stat(job->png.tmp_path, &sb) != 0 || sb.st_size == 0))) {
+        fprintf(stderr, "emgyro: gnuplot failed to draw %s (%s)\n", job->png_path,
+                job->spawn_error != 0 ? strerror(job->spawn_error) : "non-zero exit status");
+    } else {
+        rc = job->png.tmp_path[0] ? (cli_out_commit(&job->png) == 0 ? 0 : -1) : 0;
     }
-    rc = png.tmp_path[0] ? (cli_out_commit(&png) == 0 ? 0 : -1) : 0;
-done:
-    cli_tmp_remove(script_path);
-    cli_tmp_remove(env_path);
-    cli_tmp_remove(zoom_path);
-    cli_out_abort(&png);
+    plot_render_abort(job);
     return rc;
+}
+
+void plot_render_abort(plot_job *job)
+{
+    if (job->running) {
+        /* the gnuplot this job started, and only it */
+        kill(job->pid, SIGTERM);
+        while (waitpid(job->pid, NULL, 0) < 0 && errno == EINTR) {
+        }
+        job->running = 0;
+    }
+    if (job->script_path[0]) cli_tmp_remove(job->script_path);
+    job->script_path[0] = '\0';
+    if (job->png_open) cli_out_abort(&job->png);
+    job->png_open = 0;
+}
+
+int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom)
+{
+    plot_job job;
+    int rc = plot_render_start(png_path, d, env, zoom, &job);
+    return rc != 0 ? rc : plot_render_finish(&job);
 }
 
 void plot_zoom_window(const struct emg_model *model, const struct emg_state *state0, double t_end, double *t_zoom,

@@ -9,6 +9,9 @@
 #define EMGYRO_CLI_PLOT_ENV_H
 
 #include <stdio.h>
+#include <sys/types.h>
+
+#include "output.h"
 
 /* Min/max envelope of `nvals` quantities over `ncols` equal columns of the
  * time range [t0, t1]. */
@@ -33,17 +36,21 @@ void plot_env_add(plot_env *env, double t, const double *vals);
  * had no sample. Returns 0, or -1 on a write error (errno set). */
 int plot_env_write(const plot_env *env, FILE *f);
 
+/* The same with only the values first .. first + count - 1 after t. */
+int plot_env_write_cols(const plot_env *env, int first, int count, FILE *f);
+
 /* Free what the envelope holds (safe on a zeroed one). */
 void plot_env_free(plot_env *env);
 
-/* What the gnuplot script draws. The data files have the wide CSV layout
- * of the plot data (plot_write_csv): column 1 is t, then per series s and
- * gyro g the four quantities w_norm, theta, psi, err_axis at column
- * 2 + (s * gyro_count + g) * 4 + q. Series 0 is the reference. */
+/* What the gnuplot script draws. The envelopes hold, per series s and
+ * gyro g, the four quantities w_norm, theta, psi, err_axis at value
+ * (s * gyro_count + g) * 4 + q (the wide layout of the plot data,
+ * plot_write_csv); the script carries them as one datablock per series.
+ * Series 0 is the reference. */
 typedef struct plot_desc {
     const char *png_path;      /* where gnuplot writes (the temporary name) */
-    const char *env_path;      /* the envelope over [0, t_end] */
-    const char *zoom_path;     /* the envelope over [0, t_zoom] */
+    const struct plot_env *env;  /* the envelope over [0, t_end] */
+    const struct plot_env *zoom; /* the envelope over [0, t_zoom] */
     const char *scene_name;
     const char *ref_text;      /* the reference, e.g. "RK4 h = 3.1e-05 s" */
     double dt;                 /* s: the engines' step */
@@ -59,8 +66,8 @@ typedef struct plot_desc {
     int no_reference;          /* 1: series 0 is an engine like the others (run --plot), no error panel */
 } plot_desc;
 
-/* Write the gnuplot script for `d` to f (d->png_path, env_path and
- * zoom_path set). Returns 0 or -1 (write error). */
+/* Write the gnuplot script for `d` to f (d->png_path, env and zoom set),
+ * the data inline. Returns 0 or -1 (write error). */
 int plot_script_write(FILE *f, const plot_desc *d);
 
 /* The axis-error range of a plot: from 3 decades below the smallest of the
@@ -82,11 +89,31 @@ void plot_zoom_window(const struct emg_model *model, const struct emg_state *sta
 /* Draw the picture `d` describes from the envelopes `env` (over [0,
  * t_end]) and `zoom` (over [0, t_zoom]) into png_path with gnuplot
  * (pngcairo): the PNG through a temporary file renamed when complete (a
- * symlink followed, a device or FIFO written in place), the data and the
- * script in temporary files beside it, removed at the end (d's paths are
- * filled here). Returns 0; 1 when gnuplot is not on PATH ("emgyro: no plot
+ * symlink followed, a device or FIFO written in place), the script with
+ * its data in a temporary file beside it, removed at the end (d's png_path,
+ * env and zoom are filled here). Returns 0; 1 when gnuplot is not on PATH ("emgyro: no plot
  * drawn: gnuplot is not installed ..." on stderr, nothing written); -1 on
  * any other failure (said on stderr, no PNG left). */
 int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom);
+
+/* plot_render in two halves, so that other work runs while gnuplot draws:
+ * plot_render_start writes the script and starts gnuplot (returns as
+ * plot_render, except that gnuplot's own failure is told by
+ * plot_render_finish); after a 0, exactly one of plot_render_finish (wait
+ * for gnuplot, commit the PNG: 0 or -1) or plot_render_abort (stop that
+ * gnuplot, leave no PNG) must follow. `env` and `zoom` are written out at
+ * the start (free to go after it). */
+typedef struct plot_job {
+    const char *png_path;
+    cli_out png;              /* the PNG's temporary name */
+    int png_open;
+    char script_path[4096];   /* the temporary script ("" when none) */
+    pid_t pid;                /* gnuplot, when running */
+    int running;
+    int spawn_error;          /* posix_spawnp's error (0: started) */
+} plot_job;
+int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom, plot_job *job);
+int plot_render_finish(plot_job *job);
+void plot_render_abort(plot_job *job);
 
 #endif
