@@ -15,10 +15,9 @@
  * medians over the pairs, with min and max.
  *
  * A third kind of repetition, "lean", applies the same forces with a
- * benchmark-only reference (lean_apply below: one pass, world frame, ODE's
- * own rotation matrix, constants folded at set-up) to show what the apply
- * path can cost; the run checks first that it adds the same forces and
- * torques as emg_ode_apply (ode.lean_reference.max_rel_diff).
+ * benchmark-only loop (lean_apply below) to show what the adapter's checks
+ * cost; the run checks first that it adds the same forces and torques as
+ * emg_ode_apply (ode.lean_reference.max_rel_diff).
  */
 #include <stdlib.h>
 #include <string.h>
@@ -32,69 +31,39 @@
 #define ODE_H 1e-3             /* s: the step */
 #define ODE_QUICK_ITERATIONS 20 /* dWorldQuickStep iterations (ODE's default) */
 
-/* The benchmark-only reference apply: the same forces as emg_ode_apply for
- * a fixed gyro with its weight by world gravity and no perturbation,
- * written for speed. World frame throughout (e_z = the body's symmetry axis,
- * ODE's rotation matrix column 2):
- *   dissipative  -I1 (w - wz e_z) + (-I3 wz + tau3) e_z,  wz = w . e_z
- *   Newtonian    N c x (I_O c) = N (C - A) (e_z . c) (c x e_z)
- *   Lorentz      Q (v_Q x B) at r_Q = p + (l - z_G) e_z, v_Q = v + w x (r_Q - p). */
+/* The benchmark-only lean apply: the adapter's reads and its kernel (the
+ * core's emg_apply_world on constants folded at set-up, in a compact array)
+ * and the adds, and nothing else: no finiteness or gravity checks and no
+ * all-or-nothing scratch pass. What it measures that the adapter cannot is
+ * the floor of the apply path, so emg_ode_apply minus lean_apply is the
+ * cost of the adapter's checks. Never inlined, so that profiles show it
+ * apart. */
 typedef struct lean_gyro {
     dBodyID body;
-    double I1, I3, tau3;      /* N m s, N m s, N m */
-    double n_c_minus_a;       /* N (C - A) [kg m^2 s^-2] */
-    double dir[3];            /* unit O -> Newtonian centre, world */
-    double q_b[3];            /* Q B [C T], world */
-    double charge_from_com;   /* m: l - z_G along e_z */
+    emg_apply_coeffs coeffs;
 } lean_gyro;
 
 static void lean_init(lean_gyro *g, dBodyID body, const emg_model *model)
 {
     g->body = body;
-    g->I1 = model->def.I1;
-    g->I3 = model->def.I3;
-    g->tau3 = model->def.tau3;
-    g->n_c_minus_a = model->N * (model->def.C - model->def.A);
-    for (int k = 0; k < 3; ++k) {
-        g->dir[k] = model->newtonian_dir_world[k];
-        g->q_b[k] = model->def.charge * model->field_world[k];
-    }
-    g->charge_from_com = model->def.charge_offset - model->def.com_offset;
+    emg_apply_coeffs_init(&g->coeffs, model, 1, 0);
 }
 
-/* Returns 0, or 1 if a body's state is not finite (nothing is added for it).
- * Never inlined, so that profiles show it apart. */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
-static int lean_apply(const lean_gyro *gyros, int n)
+static void lean_apply(const lean_gyro *gyros, int n)
 {
-    int bad = 0;
     for (int i = 0; i < n; ++i) {
         const lean_gyro *g = &gyros[i];
         const dReal *R = dBodyGetRotation(g->body), *w = dBodyGetAngularVel(g->body);
-        const dReal *p = dBodyGetPosition(g->body), *v = dBodyGetLinearVel(g->body);
-        const double ez[3] = {R[2], R[6], R[10]};
-        if (!isfinite(w[0] + w[1] + w[2] + p[0] + p[1] + p[2] + v[0] + v[1] + v[2] + ez[0] + ez[1] + ez[2])) {
-            bad = 1;
-            continue;
-        }
-        const double wz = w[0] * ez[0] + w[1] * ez[1] + w[2] * ez[2];
-        const double cz = g->dir[0] * ez[0] + g->dir[1] * ez[1] + g->dir[2] * ez[2];
-        const double c_x_ez[3] = {g->dir[1] * ez[2] - g->dir[2] * ez[1], g->dir[2] * ez[0] - g->dir[0] * ez[2],
-                                  g->dir[0] * ez[1] - g->dir[1] * ez[0]};
-        const double kn = g->n_c_minus_a * cz, axial = -g->I3 * wz + g->tau3;
-        double t[3];
-        for (int k = 0; k < 3; ++k) t[k] = -g->I1 * (w[k] - wz * ez[k]) + axial * ez[k] + kn * c_x_ez[k];
+        const dReal *v = dBodyGetLinearVel(g->body);
+        const double z[3] = {R[2], R[6], R[10]}, w_world[3] = {w[0], w[1], w[2]}, v_world[3] = {v[0], v[1], v[2]};
+        double f[3], t[3];
+        emg_apply_world(&g->coeffs, z, w_world, v_world, f, t);
+        dBodyAddForce(g->body, f[0], f[1], f[2]);
         dBodyAddTorque(g->body, t[0], t[1], t[2]);
-        const double r[3] = {g->charge_from_com * ez[0], g->charge_from_com * ez[1], g->charge_from_com * ez[2]};
-        const double vq[3] = {v[0] + w[1] * r[2] - w[2] * r[1], v[1] + w[2] * r[0] - w[0] * r[2],
-                              v[2] + w[0] * r[1] - w[1] * r[0]};
-        const double *b = g->q_b;
-        dBodyAddForceAtPos(g->body, vq[1] * b[2] - vq[2] * b[1], vq[2] * b[0] - vq[0] * b[2],
-                           vq[0] * b[1] - vq[1] * b[0], p[0] + r[0], p[1] + r[1], p[2] + r[2]);
     }
-    return bad;
 }
 
 typedef struct ode_world {
@@ -218,7 +187,7 @@ static int lean_check(ode_world *w, double *max_rel_diff)
         dBodySetForce(w->lean[i].body, 0, 0, 0);
         dBodySetTorque(w->lean[i].body, 0, 0, 0);
     }
-    int failed = lean_apply(w->lean, w->n);
+    lean_apply(w->lean, w->n);
     double worst = 0.0;
     for (int i = 0; i < w->n; ++i) {
         double df = rel_diff3(&saved[6 * i], dBodyGetForce(w->lean[i].body));
@@ -230,7 +199,7 @@ static int lean_check(ode_world *w, double *max_rel_diff)
     }
     free(saved);
     *max_rel_diff = worst;
-    return failed;
+    return 0;
 }
 
 enum { MODE_OFF = 0, MODE_ON = 1, MODE_LEAN = 2 };
@@ -246,10 +215,7 @@ static int ode_rep_run(ode_world *w, int quick, int mode, long steps, ode_rep *r
             fprintf(stderr, "emgyro_bench: ode: apply at t = %.17g s: %s\n", w->t, err.message);
             return 1;
         }
-        if (mode == MODE_LEAN && lean_apply(w->lean, w->n) != 0) {
-            fprintf(stderr, "emgyro_bench: ode: a body is not finite at t = %.17g s\n", w->t);
-            return 1;
-        }
+        if (mode == MODE_LEAN) lean_apply(w->lean, w->n);
         double t1 = bench_now_ns();
         bench_alloc_counts c1 = bench_alloc_now();
         int ok = quick ? dWorldQuickStep(w->world, ODE_H) : dWorldStep(w->world, ODE_H);
