@@ -67,24 +67,40 @@ static inline void kernel_torque_terms(const emg_model *model, const emg_state *
     if ((terms & EMG_TERM_PERTURB) && model->def.perturb) model->def.perturb(model, state, out, model->def.perturb_ctx);
 }
 
-/* Euler's equations dw = I^-1 (torque - w x I w), I = diag(inertia_body). */
-static inline void kernel_euler_equations(const emg_model *model, const double w[3], const double torque[3],
-                                          double dw[3])
+/* The inertia constants of Euler's equations, I = diag(A, A, C): folded
+ * once per step (RK4) or call, so the stages multiply instead of divide. */
+typedef struct kernel_inertia {
+    double c_minus_a; /* kg m^2: C - A */
+    double inv_a;     /* 1/kg m^2: 1 / A */
+    double inv_c;     /* 1/kg m^2: 1 / C */
+} kernel_inertia;
+
+static inline kernel_inertia kernel_inertia_of(const emg_model *model)
 {
     const double *I = model->inertia_body;
-    const double Iw0 = I[0] * w[0], Iw1 = I[1] * w[1], Iw2 = I[2] * w[2];
-    dw[0] = (torque[0] - (w[1] * Iw2 - w[2] * Iw1)) / I[0];
-    dw[1] = (torque[1] - (w[2] * Iw0 - w[0] * Iw2)) / I[1];
-    dw[2] = (torque[2] - (w[0] * Iw1 - w[1] * Iw0)) / I[2];
+    kernel_inertia k = {I[2] - I[0], 1.0 / I[0], 1.0 / I[2]};
+    return k;
+}
+
+/* Euler's equations dw = I^-1 (torque - w x I w) for the symmetric body
+ * I = diag(A, A, C), where w x I w = (C - A) wz (wy, -wx, 0). */
+static inline void kernel_euler_equations(const kernel_inertia *k, const double w[3], const double torque[3],
+                                          double dw[3])
+{
+    const double a = k->c_minus_a * w[2];
+    dw[0] = (torque[0] - a * w[1]) * k->inv_a;
+    dw[1] = (torque[1] + a * w[0]) * k->inv_a;
+    dw[2] = torque[2] * k->inv_c;
 }
 
 /* The quaternion form: dq = q * (0, w) / 2, dw from every torque term at `state`. */
-static inline void kernel_rhs_quat(const emg_model *model, const emg_state *state, double dq[4], double dw[3])
+static inline void kernel_rhs_quat(const emg_model *model, const kernel_inertia *k, const emg_state *state,
+                                   double dq[4], double dw[3])
 {
     double torque[3];
     kernel_torque_terms(model, state, EMG_TERM_ALL, torque);
     const double *w = state->w_body, *q = state->q;
-    kernel_euler_equations(model, w, torque, dw);
+    kernel_euler_equations(k, w, torque, dw);
     /* emg_quat_mul(q, (0, w)) without its products by the zero scalar part (x + 0 * y = x) */
     dq[0] = 0.5 * (-q[1] * w[0] - q[2] * w[1] - q[3] * w[2]);
     dq[1] = 0.5 * (q[0] * w[0] + q[2] * w[2] - q[3] * w[1]);

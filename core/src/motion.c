@@ -4,12 +4,14 @@
 
 void emg_motion_euler_equations(const emg_model *model, const double w[3], const double torque[3], double dw[3])
 {
-    kernel_euler_equations(model, w, torque, dw);
+    const kernel_inertia k = kernel_inertia_of(model);
+    kernel_euler_equations(&k, w, torque, dw);
 }
 
 void emg_motion_rhs_quat(const emg_model *model, const emg_state *state, double dq[4], double dw[3])
 {
-    kernel_rhs_quat(model, state, dq, dw);
+    const kernel_inertia k = kernel_inertia_of(model);
+    kernel_rhs_quat(model, &k, state, dq, dw);
 }
 
 emg_status emg_motion_rhs_euler(const emg_model *model, double t, const double y[6], double dy[6], emg_error *err)

@@ -196,6 +196,23 @@ static void test_quaternion_stays_unit(void **unused)
     EMG_ASSERT_NEAR(n, 1.0, 4e-16);
 }
 
+/* The end-of-step projection: a quaternion off the unit sphere by 1e-10
+ * (the Newton band) or by 1e-3 (the division by the norm) comes back to it
+ * to round-off in one step. */
+static void test_one_step_renormalizes(void **unused)
+{
+    (void)unused;
+    emg_model m = charged_top(0.0, 0.3);
+    const double off[2] = {1e-10, 1e-3};
+    for (int k = 0; k < 2; ++k) {
+        emg_state s = start();
+        for (int i = 0; i < 4; ++i) s.q[i] *= sqrt(1.0 + off[k]);
+        assert_int_equal(emg_rk4_step(&m, &s, 1e-3, NULL), EMG_OK);
+        double n = sqrt(s.q[0] * s.q[0] + s.q[1] * s.q[1] + s.q[2] * s.q[2] + s.q[3] * s.q[3]);
+        EMG_ASSERT_NEAR(n, 1.0, 3e-16);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -205,6 +222,7 @@ int main(void)
         cmocka_unit_test(test_stage_times),
         cmocka_unit_test(test_refuses_bad_step_and_nonfinite),
         cmocka_unit_test(test_quaternion_stays_unit),
+        cmocka_unit_test(test_one_step_renormalizes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
