@@ -7,7 +7,8 @@
 // its charge). The bodies are made by emg_bullet_build_gyro, which gives
 // Bullet the centre of mass, inertia and flags the adapter needs.
 //
-// Usage: emgyro_bullet_tops [--steps N] [--h SECONDS] [--no-emgyro]
+// Usage: emgyro_bullet_tops [--steps N] [--h SECONDS] [--no-emgyro] [--accurate]
+// (--accurate: both gyros in the adapter's accurate mode, one more call each.)
 // Prints key=value lines (full precision), one `row` per 100 steps and a
 // summary: the total mechanical energy at the start and its largest value,
 // the spins at the start and the end, the free top's final position, the
@@ -65,7 +66,7 @@ int main(int argc, char **argv)
 {
     long steps = 3000;
     double h = 1e-3;
-    bool use_emgyro = true;
+    bool use_emgyro = true, accurate = false;
     for (int i = 1; i < argc; ++i) {
         double v;
         if (!std::strcmp(argv[i], "--steps") && i + 1 < argc && parse_double(argv[i + 1], &v) && v >= 1 &&
@@ -78,9 +79,11 @@ int main(int argc, char **argv)
             ++i;
         } else if (!std::strcmp(argv[i], "--no-emgyro")) {
             use_emgyro = false;
+        } else if (!std::strcmp(argv[i], "--accurate")) {
+            accurate = true;
         } else {
             std::fprintf(stderr, "bullet_tops: bad argument '%s' (allowed: --steps N with 1 <= N <= 1e7, --h "
-                                 "SECONDS with 0 < h <= 0.01, --no-emgyro)\n", argv[i]);
+                                 "SECONDS with 0 < h <= 0.01, --no-emgyro, --accurate)\n", argv[i]);
             return 1;
         }
     }
@@ -166,6 +169,9 @@ int main(int argc, char **argv)
         ad.body = top.body;
         ad.fixed = 0;   // free: it spins on the floor
         if (emg_bullet_attach(gyros, &ad, nullptr, &err) != EMG_OK) goto fail;
+        // emgyro (optional): the core's RK4 in every substep, contacts kept
+        for (int i = 0; accurate && i < 2; ++i)
+            if (emg_bullet_accurate_enable(gyros, i, nullptr, &err) != EMG_OK) goto fail;
     }
 
     // ---- the ordinary simulation loop ----

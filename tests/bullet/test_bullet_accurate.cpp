@@ -6,7 +6,8 @@
 //   world with other bodies (boxes landing on a floor far away, a plain
 //   gyro), with one internal substep per stepSimulation and with four;
 // - refusals of the constraints and bodies the mode cannot handle, at
-//   enable, at the next substep and in emg_bullet_validate.
+//   enable, at the next substep and in emg_bullet_validate;
+// - the averaged monitor in accurate mode reports the core's deviation.
 #include <cstring>
 #include <memory>
 #include <vector>
@@ -340,6 +341,45 @@ void test_refusals(void **)
     emg_bullet_destroy_gyro(world, &b1);
 }
 
+// The averaged monitor keeps working in accurate mode: on lagrange-top at
+// 60 Hz the deviation it reports equals the deviation of the core's chain
+// from the same prediction (to 1e-9 rad), which plain Bullet's does not.
+void test_monitor_in_accurate_mode(void **)
+{
+    emg_scene scene;
+    load_scene("lagrange-top", &scene);
+    const emg_model &model = scene.gyros[0].model;
+    TestGyro acc(model, scene.gyros[0].state0, scene.gyros[0].fixed_point);
+    TestGyro plain(model, scene.gyros[0].state0, scene.gyros[0].fixed_point);
+    emg_error err;
+    assert_int_equal(emg_bullet_accurate_enable(acc.set, acc.index, nullptr, &err), EMG_OK);
+    const double t_end = 2.0;
+    assert_int_equal(emg_bullet_monitor_start(acc.set, acc.index, t_end, nullptr, &err), EMG_OK);
+    assert_int_equal(emg_bullet_monitor_start(plain.set, plain.index, t_end, nullptr, &err), EMG_OK);
+    const emg_avg *avg = emg_bullet_monitor_predictor(acc.set, acc.index);
+    assert_non_null(avg);
+    const emg_accurate_settings settings = emg_accurate_settings_default();
+    emg_state chain = scene.gyros[0].state0;
+    double gap = 0, gap_plain = 0, dev_acc = 0;
+    for (int k = 0; k < 120; ++k) {
+        assert_int_equal(acc.tw.world.stepSimulation(kDt60, 1, kDt60), 1);
+        assert_int_equal(plain.tw.world.stepSimulation(kDt60, 1, kDt60), 1);
+        assert_int_equal(emg_accurate_advance(&model, &settings, &chain, kDt60, nullptr, nullptr), EMG_OK);
+        emg_avg_deviation d_acc, d_plain, d_chain;
+        assert_int_equal(emg_bullet_monitor_deviation(acc.set, acc.index, &d_acc, &err), EMG_OK);
+        assert_int_equal(emg_bullet_monitor_deviation(plain.set, plain.index, &d_plain, &err), EMG_OK);
+        assert_int_equal(emg_avg_deviation_eval(avg, &chain, &d_chain, &err), EMG_OK);
+        gap = std::fmax(gap, std::fabs(d_acc.d_axis - d_chain.d_axis));
+        gap_plain = std::fmax(gap_plain, std::fabs(d_plain.d_axis - d_chain.d_axis));
+        dev_acc = std::fmax(dev_acc, d_acc.d_axis);
+    }
+    print_message("monitor over 2 s: accurate deviation up to %.6e rad, minus the core's %.3e (plain Bullet's minus "
+                  "the core's %.3e)\n", dev_acc, gap, gap_plain);
+    assert_true(gap <= 1e-9);
+    assert_true(gap_plain > 1e-4);
+    emg_scene_free(&scene);
+}
+
 }  // namespace
 
 int main(void)
@@ -347,6 +387,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_isolated_gyro_is_the_core_step_by_step),
+        cmocka_unit_test(test_monitor_in_accurate_mode),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

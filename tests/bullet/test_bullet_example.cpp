@@ -7,6 +7,8 @@
 //   invariant of the Lagrange top, to 1e-9 relative over 3000 steps);
 // - the box rests on the floor (its centre 0.1 m up, within 1 mm);
 // - emgyro changes the motion (the free top ends elsewhere without it);
+// - the same with --accurate (both gyros in accurate mode), whose free top
+//   ends elsewhere than plain Bullet's;
 // - a bad argument is refused with a non-zero exit.
 #include <cstdlib>
 #include <cstring>
@@ -66,6 +68,16 @@ void test_example_runs(void **)
     const double moved = dist3(o.top_final, plain.top_final);
     std::printf("free top's final position with and without emgyro differs by %.3e m\n", moved);
     assert_true(moved > 1e-6);
+    // --accurate: the same checks, and the free top's motion is not plain Bullet's
+    const TopsOutput acc = run_tops("--steps 3000 --h 1e-3 --accurate");
+    assert_int_equal(acc.rows, 30);
+    EMG_ASSERT_IN(acc.energy_max, acc.energy_initial, acc.energy_initial * (1 + 1e-9));
+    EMG_ASSERT_NEAR(acc.spin_final[0], acc.spin_initial[0], 1e-9 * std::fabs(acc.spin_initial[0]));
+    assert_true(std::fabs(acc.spin_final[1]) > 1.0);
+    EMG_ASSERT_NEAR(acc.box_final_z, 0.1, 1e-3);
+    const double moved_acc = dist3(acc.top_final, o.top_final);
+    std::printf("free top's final position in accurate mode and without differs by %.3e m\n", moved_acc);
+    assert_true(moved_acc > 1e-6);
     char cmd[2048];
     std::snprintf(cmd, sizeof cmd, "'%s' --h -1 2>/dev/null", EMG_BULLET_TOPS_EXE);
     assert_int_not_equal(std::system(cmd), 0);
