@@ -261,9 +261,13 @@ EMG_API int emg_bullet_gyro_count(const emg_bullet_gyros *set);
  * changing bodies, or in a debug build after every step): the body is in
  * the world and finite, its mass, inertia, gyroscopic flag, damping and
  * factors still match the model, its gravity is (0, 0, -g) (and still its
- * own in BODY_GRAVITY mode). Returns EMG_OK or the first mismatch, the
- * field prefixed "gyros[i]." ("gyros[i].body.mass", ...; EMG_ERR_NONFINITE
- * "gyros[i]"). Records nothing. */
+ * own in BODY_GRAVITY mode); for an accurate gyro also its constraints
+ * (EMG_ERR_UNSUPPORTED "gyros[i].body.constraints"), its activation state
+ * (EMG_ERR_UNSUPPORTED "gyros[i].body.activation_state") and its mass,
+ * inertia, flags and damping against its copy's (EMG_ERR_INVALID
+ * "gyros[i].body": changed after emg_bullet_accurate_enable). Returns EMG_OK
+ * or the first mismatch, the field prefixed "gyros[i]." ("gyros[i].body.mass",
+ * ...; EMG_ERR_NONFINITE "gyros[i]"). Records nothing. */
 EMG_API emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err);
 
 /* The pre-tick work for one internal substep of dt [s]: for every gyro,
@@ -297,7 +301,11 @@ EMG_API emg_status emg_bullet_set_time(emg_bullet_gyros *set, double t, emg_erro
  * became non-finite; EMG_ERR_INVALID with field "body.gravity" if a
  * WORLD_GRAVITY body's gravity stopped matching its model, "body.world" if
  * a body was removed from the world while attached, "dt" for a substep
- * that was not finite and > 0; with
+ * that was not finite and > 0; for an accurate gyro EMG_ERR_UNSUPPORTED
+ * "gyros[i].body.constraints" / "gyros[i].body.activation_state" (a
+ * constraint added or deactivation allowed after enable; that substep keeps
+ * Bullet's step) and the core's failure or EMG_ERR_NONFINITE "gyros[i]" if
+ * its step or the corrected state is not finite; with
  * EMG_BULLET_CAP_ERROR, EMG_ERR_INVALID (field "h") if a substep exceeded
  * the rotation cap, naming the gyro, the time, |w| h and the largest
  * allowed substep pi / (4 |w|). The first problem is kept. */
