@@ -2,7 +2,8 @@
 // - every scene in scenes/*.json at dt = 1/60 s over its t_end: the largest
 //   world-frame axis angle and relative w_body error <= 1e-5 against RK4 at
 //   dt/64 (a reference whose own error is below 1e-7 on these scenes: RK4's
-//   error falls as h^4, 16^4 times below the accurate mode's substeps);
+//   error falls as h^4, 16^4 times below the accurate mode's substeps), with
+//   no rotation-cap warning (plain Bullet warns on paper-fig3);
 // - on paper-fig3 (300 s, damping and tau3) and lagrange-top the energy and
 //   C wz drifts equal those of the core's RK4 with the same substeps
 //   (emg_accurate_advance chained), and so does their whole history,
@@ -27,6 +28,7 @@ struct RunErrors {
     double energy_drift = 0;        // J: largest |E(t) - E(0)| of the engine, over the gyros
     double cwz_drift = 0;           // kg m^2/s: largest |C wz(t) - C wz(0)|
     std::vector<double> energy, cwz;   // gyro 0's invariants after each step
+    bool warned = false;            // the engine had a warning at the end (Bullet's rotation cap)
 };
 
 // Run `engine_name` over the scene at kDt60 to t_end; compare each step with
@@ -70,6 +72,7 @@ RunErrors run_scene(const char *scene_name, const char *engine_name)
             }
         }
     }
+    e.warned = eng->warning && eng->warning(inst) != nullptr;
     eng->destroy(inst);
     emg_scene_free(&scene);
     return e;
@@ -94,6 +97,7 @@ void test_every_scene_at_60hz(void **)
         print_message("%-14s bullet-accurate axis %.3e rad, w_body %.3e relative\n", name.c_str(), e.axis, e.w_rel);
         assert_true(e.axis <= 1e-5);
         assert_true(e.w_rel <= 1e-5);
+        assert_false(e.warned);   // an accurate gyro is not counted against Bullet's rotation cap
     }
 }
 
@@ -156,6 +160,8 @@ void test_long_run_drift_is_the_cores(void **)
         assert_true(cwz_gap <= 1e-6 * c.cwz_drift + 1e-12 * std::fabs(c.cwz0));
         // plain Bullet's history is not (the check tells them apart)
         assert_true(e_gap_plain > 1e3 * e_gap);
+        // paper-fig3 at 60 Hz turns by 1.7 rad per step, past Bullet's cap of pi/4: plain Bullet warns
+        if (std::string(name) == "paper-fig3") assert_true(p.warned);
     }
 }
 
