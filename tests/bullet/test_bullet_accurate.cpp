@@ -286,6 +286,17 @@ void test_refusals(void **)
     assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
     assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
     assert_true(emg_bullet_accurate_substeps(set, i0) > 0);
+    // enabling again replaces the settings: the substeps follow emg_accurate_substeps with the new ones
+    emg_accurate_settings fine = emg_accurate_settings_default();
+    fine.max_angle_per_substep = 0.01;
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, &fine, &err), EMG_OK);
+    assert_int_equal(emg_bullet_accurate_substeps(set, i0), 0);
+    emg_bullet_reading before;
+    assert_int_equal(emg_bullet_read(set, i0, &before, &err), EMG_OK);
+    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+    const int n_fine = emg_accurate_substeps(&fine, &m, before.state.w_body, kDt60);
+    assert_true(n_fine > 8);
+    assert_int_equal(emg_bullet_accurate_substeps(set, i0), n_fine);
     // a constraint added after enable: validate reports it, the next substep records it
     world->addConstraint(&hinge);
     assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_UNSUPPORTED);
