@@ -165,6 +165,7 @@ extern "C" const emg_engine emg_engine_bullet = {
     nullptr,
     nullptr,
     0,
+    7.0, /* relative_cost */
 };
 
 extern "C" const emg_engine emg_engine_bullet_accurate = {
@@ -179,4 +180,5 @@ extern "C" const emg_engine emg_engine_bullet_accurate = {
     nullptr,
     nullptr,
     0,
+    17.0, /* relative_cost */
 };

@@ -127,6 +127,13 @@ static emg_status mujoco_step(void *instance, double h, emg_error *err)
     if (st != EMG_OK) return emg_error_prefix(err, st, NULL, "%s: ", self->name);
     self->stats.steps += 1;
     self->stats.torque_evals += (emg_mujoco_evaluations(self->set) - evals) * self->gyro_count;
+    /* one sum over the state (a NaN or inf anywhere makes it non-finite);
+     * only then each gyro's reading, to name it (the runner checks each
+     * sample in full) */
+    double sum = 0.0;
+    for (int i = 0; i < self->m->nq; ++i) sum += d->qpos[i];
+    for (int i = 0; i < self->m->nv; ++i) sum += d->qvel[i];
+    if (isfinite(sum)) return EMG_OK;
     for (int i = 0; i < self->gyro_count; ++i) {
         emg_mujoco_reading r;
         if (emg_mujoco_read(self->set, self->index[i], &r, NULL) != EMG_OK)
@@ -134,7 +141,9 @@ static emg_status mujoco_step(void *instance, double h, emg_error *err)
                             "%s: gyro %d's state is not finite at t = %.17g s (step h = %.17g s too large?)",
                             self->name, i, d->time, h);
     }
-    return EMG_OK;
+    return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                    "%s: the gyros' state overflows at t = %.17g s (step h = %.17g s too large?)", self->name, d->time,
+                    h);
 }
 
 static emg_status mujoco_read(void *instance, int gyro, emg_state *state_out, emg_error *err)
@@ -164,6 +173,7 @@ const emg_engine emg_engine_mujoco_euler = {
     .stats = mujoco_stats,
     .warning = NULL,
     .destroy = mujoco_destroy,
+    .relative_cost = 3.0,
 };
 
 const emg_engine emg_engine_mujoco_implicit = {
@@ -175,6 +185,7 @@ const emg_engine emg_engine_mujoco_implicit = {
     .stats = mujoco_stats,
     .warning = NULL,
     .destroy = mujoco_destroy,
+    .relative_cost = 8.7,
 };
 
 const emg_engine emg_engine_mujoco_rk4 = {
@@ -187,4 +198,5 @@ const emg_engine emg_engine_mujoco_rk4 = {
     .stats = mujoco_stats,
     .warning = NULL,
     .destroy = mujoco_destroy,
+    .relative_cost = 19.0,
 };

@@ -255,6 +255,7 @@ const emg_engine emg_engine_ode = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
+    .relative_cost = 3.7,
 };
 
 const emg_engine emg_engine_ode_quick = {
@@ -269,6 +270,7 @@ const emg_engine emg_engine_ode_quick = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
+    .relative_cost = 6.0,
 };
 
 const emg_engine emg_engine_ode_accurate = {
@@ -283,6 +285,7 @@ const emg_engine emg_engine_ode_accurate = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
+    .relative_cost = 9.3,
 };
 
 const emg_engine emg_engine_ode_quick_accurate = {
@@ -297,4 +300,5 @@ const emg_engine emg_engine_ode_quick_accurate = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
+    .relative_cost = 16.5,
 };

@@ -93,4 +93,5 @@ const emg_engine emg_engine_rk4 = {
     .stats = rk4_stats,
     .warning = NULL,
     .destroy = rk4_destroy,
+    .relative_cost = 1.0,
 };

@@ -136,8 +136,37 @@ static int online_cpus(void)
     return n >= 1 && n < 1024 ? (int)n : 1;
 }
 
-void emg_run_jobs(int job_count, int jobs, emg_job_fn *fn, emg_job_engine_fn *engine_of, void *ctx,
-                  const emg_run_hooks *hooks)
+double emg_run_job_cost(const emg_engine *engine, double steps, int gyro_count)
+{
+    double c = engine->relative_cost > 0.0 ? engine->relative_cost : 1.0;
+    return c * steps * (double)gyro_count;
+}
+
+/* Put the chains in order of decreasing cost (stable: equal costs keep job
+ * order; an infinite cost goes first). */
+static void order_chains(pool *p, emg_job_cost_fn *cost_of, void *ctx)
+{
+    if (!cost_of) return;
+    double *cost = calloc((size_t)p->chain_count, sizeof *cost);
+    if (!cost) return;
+    for (int c = 0; c < p->chain_count; ++c)
+        for (int i = 0; i < p->chains[c].count; ++i) cost[c] += cost_of(ctx, p->order[p->chains[c].first + i]);
+    for (int c = 1; c < p->chain_count; ++c) {
+        chain moving = p->chains[c];
+        double mc = cost[c];
+        int k = c;
+        for (; k > 0 && cost[k - 1] < mc; --k) {
+            p->chains[k] = p->chains[k - 1];
+            cost[k] = cost[k - 1];
+        }
+        p->chains[k] = moving;
+        cost[k] = mc;
+    }
+    free(cost);
+}
+
+void emg_run_jobs(int job_count, int jobs, emg_job_fn *fn, emg_job_engine_fn *engine_of, emg_job_cost_fn *cost_of,
+                  void *ctx, const emg_run_hooks *hooks)
 {
     if (job_count <= 0) return;
     if (jobs <= 0) jobs = online_cpus();
@@ -188,6 +217,7 @@ void emg_run_jobs(int job_count, int jobs, emg_job_fn *fn, emg_job_engine_fn *en
             p.order[placed++] = j;
         }
     }
+    order_chains(&p, cost_of, ctx);
     shared_hooks shared;
     if (hooks) {
         memset(&shared, 0, sizeof shared);

@@ -177,13 +177,26 @@ static emg_status rk4_reference(const emg_scene *scene, const emg_compare_opts *
 
 /* ---- DOP853 with dense output ---------------------------------------------- */
 
-/* Gyro g's reference at every sample time into ref->tr (sample i at
- * ref->tr.s[i * G + g]). */
-static emg_status dop853_gyro(const emg_scene *scene, int g, const emg_compare_opts *o, const double *times, long n,
-                              const emg_dop853_options *dopts, emg_reference *ref, emg_error *err)
+/* Samples of the main run published to the engines that wait for them
+ * (NULL: nobody waits). */
+static void publish(emg_ref_progress *pr, long ready, int failed)
+{
+    if (!pr) return;
+    pthread_mutex_lock(&pr->lock);
+    if (ready > pr->ready) pr->ready = ready;
+    if (failed) pr->failed = 1;
+    pthread_cond_broadcast(&pr->cond);
+    pthread_mutex_unlock(&pr->lock);
+}
+
+/* Gyro g's reference at every sample time into out (sample i at
+ * out->s[i * G + g]); its statistics into stats. The last gyro's samples are
+ * published to `pr` as they come (every sample of the others is then done). */
+static emg_status dop853_gyro(const emg_scene *scene, int g, const double *times, long n,
+                              const emg_dop853_options *dopts, const emg_run_hooks *hooks, emg_traj *out,
+                              emg_reference *stats, emg_ref_progress *pr, emg_error *err)
 {
     const emg_scene_gyro *sg = &scene->gyros[g];
-    const emg_run_hooks *hooks = o->hooks;
     int G = scene->gyro_count;
     emg_dop853 ig;
     emg_status st = emg_dop853_init(&ig, &sg->model, &sg->state0, dopts, err);
@@ -197,48 +210,104 @@ static emg_status dop853_gyro(const emg_scene *scene, int g, const emg_compare_o
             }
         }
         if (st != EMG_OK) break;
-        emg_state *out = &ref->tr.s[i * G + g];
-        st = ig.stats.accepted == 0 ? emg_dop853_current(&ig, out, err) : emg_dop853_dense(&ig, times[i], out, err);
-        if (st == EMG_OK && emg_kinetic_energy_blew_up(&sg->model, &sg->state0, times[i], out))
+        emg_state *o = &out->s[i * G + g];
+        st = ig.stats.accepted == 0 ? emg_dop853_current(&ig, o, err) : emg_dop853_dense(&ig, times[i], o, err);
+        if (st == EMG_OK && emg_kinetic_energy_blew_up(&sg->model, &sg->state0, times[i], o))
             st = emg_fail(err, EMG_ERR_NONFINITE, "state", "dop853: gyro %d blew up at t = %.17g s", g, times[i]);
+        if (st == EMG_OK && g == G - 1 && ((i & 63) == 63 || i == n - 1)) publish(pr, i + 1, 0);
     }
-    ref->total_steps += ig.stats.accepted + ig.stats.rejected;
-    ref->rejected += ig.stats.rejected;
-    ref->steps += ig.stats.accepted;
+    stats->total_steps += ig.stats.accepted + ig.stats.rejected;
+    stats->rejected += ig.stats.rejected;
+    stats->steps += ig.stats.accepted;
     if (ig.stats.accepted > 0) {
-        ref->h_min = ref->h_min > 0.0 ? fmin(ref->h_min, ig.stats.h_min) : ig.stats.h_min;
-        ref->h_max = fmax(ref->h_max, ig.stats.h_max);
+        stats->h_min = stats->h_min > 0.0 ? fmin(stats->h_min, ig.stats.h_min) : ig.stats.h_min;
+        stats->h_max = fmax(stats->h_max, ig.stats.h_max);
     }
-    ref->error_estimate = fmax(ref->error_estimate, ig.stats.error_estimate);
+    stats->error_estimate = fmax(stats->error_estimate, ig.stats.error_estimate);
     return st;
 }
 
-/* One DOP853 run of every gyro at tolerance rtol into out (allocated here,
- * n samples at `times`); its statistics into stats_into. */
-static emg_status dop853_run(const emg_scene *scene, const emg_compare_opts *o, const double *times, long n,
-                             double rtol, long max_steps, const char *label, emg_traj *out, emg_reference *stats_into,
-                             emg_error *err)
+/* One DOP853 run of every gyro at tolerance rtol into out (allocated by the
+ * caller, n samples at `times`); its statistics into stats. */
+static emg_status dop853_run(const emg_scene *scene, const emg_run_hooks *hooks, const double *times, long n,
+                             double rtol, long max_steps, const char *label, emg_traj *out, emg_reference *stats,
+                             emg_ref_progress *pr, emg_error *err)
 {
     int G = scene->gyro_count;
-    emg_status st = emg_traj_init(out, G, n, err);
-    if (st != EMG_OK) return st;
-    memcpy(out->t, times, (size_t)n * sizeof *times);
-    out->n = n;
     emg_dop853_options dopts = emg_dop853_options_default();
     dopts.rtol = dopts.atol = rtol;
     dopts.max_steps = max_steps;
-    const emg_run_hooks *hooks = o->hooks;
     if (hooks && hooks->begin) hooks->begin(hooks->ctx, label);
     double t_start = emg_run_now_s();
-    emg_reference *r = stats_into;
-    emg_traj keep = r->tr;
-    r->tr = *out; /* dop853_gyro writes into r->tr */
-    for (int g = 0; st == EMG_OK && g < G; ++g) st = dop853_gyro(scene, g, o, times, n, &dopts, r, err);
-    r->tr = keep;
+    emg_status st = EMG_OK;
+    for (int g = 0; st == EMG_OK && g < G; ++g)
+        st = dop853_gyro(scene, g, times, n, &dopts, hooks, out, stats, pr, err);
+    if (st != EMG_OK) publish(pr, 0, 1);
+    stats->wall_s += emg_run_now_s() - t_start;
     emg_run_profile(label, t_start, emg_run_now_s());
     if (hooks && hooks->end) hooks->end(hooks->ctx);
-    if (st != EMG_OK) emg_traj_free(out);
     return st;
+}
+
+void emg_dop853_plan_free(emg_dop853_plan *plan)
+{
+    free(plan->times);
+    emg_traj_free(&plan->check);
+    memset(plan, 0, sizeof *plan);
+}
+
+emg_status emg_dop853_plan_init(const emg_scene *scene, const emg_compare_opts *o, double engine_steps,
+                                emg_reference *ref, emg_dop853_plan *plan, emg_error *err)
+{
+    memset(plan, 0, sizeof *plan);
+    int G = scene->gyro_count;
+    long n = emg_run_sample_count(o->steps, o->every);
+    plan->scene = scene;
+    plan->n = n;
+    plan->rtol = dop853_tol(o->ref_tol);
+    /* the budget covers both runs (the check run takes fewer steps) */
+    plan->budget = (long)(dop853_budget(G, engine_steps) / 2.0);
+    plan->ref_tol = o->ref_tol;
+    plan->times = malloc((size_t)n * sizeof *plan->times);
+    if (!plan->times) return emg_fail(err, EMG_ERR_NOMEM, NULL, "out of memory for %ld sample times", n);
+    for (long i = 0; i < n; ++i) plan->times[i] = (double)sample_step(i, n, o->steps, o->every) * o->dt;
+    emg_status st = emg_traj_init(&ref->tr, G, n, err);
+    if (st == EMG_OK) st = emg_traj_init(&plan->check, G, n, err);
+    if (st != EMG_OK) {
+        emg_dop853_plan_free(plan);
+        emg_traj_free(&ref->tr);
+        return st;
+    }
+    for (emg_traj *tr = &ref->tr; tr; tr = tr == &ref->tr ? &plan->check : NULL) {
+        memcpy(tr->t, plan->times, (size_t)n * sizeof *plan->times);
+        tr->n = n;
+    }
+    return EMG_OK;
+}
+
+emg_status emg_dop853_plan_main(emg_dop853_plan *plan, emg_reference *ref, const emg_run_hooks *hooks,
+                                emg_ref_progress *pr, emg_error *err)
+{
+    return dop853_run(plan->scene, hooks, plan->times, plan->n, plan->rtol, plan->budget, "reference dop853", &ref->tr,
+                      ref, pr, err);
+}
+
+emg_status emg_dop853_plan_check(emg_dop853_plan *plan, const emg_run_hooks *hooks, emg_error *err)
+{
+    return dop853_run(plan->scene, hooks, plan->times, plan->n, plan->rtol * EMG_REF_DOP853_CHECK_FACTOR,
+                      plan->budget, "reference dop853 check", &plan->check, &plan->check_stats, NULL, err);
+}
+
+void emg_dop853_plan_finish(emg_dop853_plan *plan, emg_reference *ref)
+{
+    ref->wall_s += plan->check_stats.wall_s;
+    ref->total_steps += plan->check_stats.total_steps;
+    ref->integrator_estimate = ref->error_estimate;
+    ref->change = emg_traj_diff(&plan->check, &ref->tr);
+    /* global error ~ tol^(8/9) for an order-8 pair with error-per-step
+     * control: the looser run's error is F^(8/9) times this one's */
+    ref->error_estimate = ref->change / (pow(EMG_REF_DOP853_CHECK_FACTOR, 8.0 / 9.0) - 1.0);
+    ref->converged = ref->error_estimate < plan->ref_tol;
 }
 
 /* The samples at rtol, and again at EMG_REF_DOP853_CHECK_FACTOR x rtol: their
@@ -246,36 +315,17 @@ static emg_status dop853_run(const emg_scene *scene, const emg_compare_opts *o, 
 static emg_status dop853_reference(const emg_scene *scene, const emg_compare_opts *o, double engine_steps,
                                    emg_reference *ref, emg_error *err)
 {
-    int G = scene->gyro_count;
-    long n = emg_run_sample_count(o->steps, o->every);
-    double *times = malloc((size_t)n * sizeof *times);
-    if (!times) return emg_fail(err, EMG_ERR_NOMEM, NULL, "out of memory for %ld sample times", n);
-    for (long i = 0; i < n; ++i) times[i] = (double)sample_step(i, n, o->steps, o->every) * o->dt;
-    double rtol = dop853_tol(o->ref_tol);
-    /* the budget covers both runs (the check run takes fewer steps) */
-    long budget = (long)(dop853_budget(G, engine_steps) / 2.0);
-    double t0 = emg_run_now_s();
-    emg_reference check_stats;
-    memset(&check_stats, 0, sizeof check_stats);
-    emg_traj check = {0};
-    emg_status st = dop853_run(scene, o, times, n, rtol, budget, "reference dop853", &ref->tr, ref, err);
-    if (st == EMG_OK)
-        st = dop853_run(scene, o, times, n, rtol * EMG_REF_DOP853_CHECK_FACTOR, budget, "reference dop853 check",
-                        &check, &check_stats, err);
-    ref->wall_s = emg_run_now_s() - t0;
-    free(times);
+    emg_dop853_plan plan;
+    emg_status st = emg_dop853_plan_init(scene, o, engine_steps, ref, &plan, err);
+    if (st != EMG_OK) return st;
+    st = emg_dop853_plan_main(&plan, ref, o->hooks, NULL, err);
+    if (st == EMG_OK) st = emg_dop853_plan_check(&plan, o->hooks, err);
+    if (st == EMG_OK) emg_dop853_plan_finish(&plan, ref);
+    emg_dop853_plan_free(&plan);
     if (st != EMG_OK) {
         emg_traj_free(&ref->tr);
         return st;
     }
-    ref->total_steps += check_stats.total_steps;
-    ref->integrator_estimate = ref->error_estimate;
-    ref->change = emg_traj_diff(&check, &ref->tr);
-    emg_traj_free(&check);
-    /* global error ~ tol^(8/9) for an order-8 pair with error-per-step
-     * control: the looser run's error is F^(8/9) times this one's */
-    ref->error_estimate = ref->change / (pow(EMG_REF_DOP853_CHECK_FACTOR, 8.0 / 9.0) - 1.0);
-    ref->converged = ref->error_estimate < o->ref_tol;
     if (o->hooks && o->hooks->reference_level) o->hooks->reference_level(o->hooks->ctx, ref);
     return EMG_OK;
 }

@@ -124,6 +124,21 @@ static void test_compare_jobs_bit_identical(void **unused)
     assert_int_equal(emg_compare(&scene, engines, ne, &o1, &serial, NULL), EMG_OK);
     assert_int_equal(emg_compare(&scene, engines, ne, &o3, &threaded, NULL), EMG_OK);
     assert_int_equal(serial.row_count, ne);
+    /* the reference, made beside the engines on threads, is the one
+     * emg_reference_build makes alone, bit for bit (samples, change, estimate) */
+    emg_reference alone;
+    assert_int_equal(emg_reference_build(&scene, &o1, (double)ne * (double)o1.steps, &alone, NULL), EMG_OK);
+    const emg_reference *refs[2] = {&serial.ref, &threaded.ref};
+    for (int k = 0; k < 2; ++k) {
+        assert_int_equal(refs[k]->tr.n, alone.tr.n);
+        assert_memory_equal(refs[k]->tr.s, alone.tr.s, (size_t)alone.tr.n * (size_t)scene.gyro_count * sizeof *alone.tr.s);
+        assert_memory_equal(&refs[k]->change, &alone.change, sizeof alone.change);
+        assert_memory_equal(&refs[k]->error_estimate, &alone.error_estimate, sizeof alone.error_estimate);
+        assert_int_equal(refs[k]->total_steps, alone.total_steps);
+        assert_int_equal(refs[k]->converged, alone.converged);
+    }
+    EMG_ASSERT_IN(alone.change, 1e-16, 1e-8);
+    emg_reference_free(&alone);
     for (int r = 0; r < ne; ++r) {
         assert_rows_equal(&serial.rows[r], &threaded.rows[r], scene.gyro_count);
         /* and every row is a real comparison: rk4 close, the others not exact */

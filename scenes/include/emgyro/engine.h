@@ -56,6 +56,11 @@ typedef struct emg_engine {
      * at once (of any engine so marked), and runs them in order. 0
      * otherwise. */
     int one_at_a_time;
+    /* optional (0: unknown, taken as 1): the wall time of one step of one
+     * gyro in RK4 steps (measured, e.g. mujoco-rk4 about 19). The run layer
+     * starts the costliest runs first so the threads finish together; it
+     * never changes a result. */
+    double relative_cost;
 } emg_engine;
 
 /* Number of engines built into this library. */

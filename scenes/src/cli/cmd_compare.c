@@ -166,12 +166,19 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     if (o->plot) {
         /* gnuplot draws (its own process) while the CSV is written */
         t_phase = cli_profile_now();
+        plot_values pv;
         plot_job job;
-        int p = plot_draw_start(o->plot, scene, &cmp, t_end, &job);
-        cli_profile("plot: envelope, gnuplot started", t_phase);
-        t_phase = cli_profile_now();
-        int csv_rc = plot_write_csv(csv_path, scene, &cmp);
-        cli_profile("csv", t_phase);
+        int p = -1, csv_rc = -1;
+        if (plot_values_compute(scene, &cmp, &pv) == 0) {
+            cli_profile("plot: values", t_phase);
+            t_phase = cli_profile_now();
+            p = plot_draw_start(o->plot, scene, &cmp, &pv, t_end, &job);
+            cli_profile("plot: envelope, gnuplot started", t_phase);
+            t_phase = cli_profile_now();
+            csv_rc = plot_write_csv(csv_path, &pv);
+            cli_profile("csv", t_phase);
+        }
+        plot_values_free(&pv);
         t_phase = cli_profile_now();
         if (csv_rc != 0) {
             if (p == 0) plot_render_abort(&job);

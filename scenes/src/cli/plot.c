@@ -1,6 +1,8 @@
-/* The compare command's plot: the data CSV and the gnuplot picture. */
+/* The compare command's plot: the values it shows, the data CSV and the
+ * gnuplot picture. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -10,62 +12,119 @@
 #include "plot_env.h"
 #include "emgyro/rotation.h"
 
-int plot_write_csv(const char *path, const emg_scene *scene, const emg_comparison *cmp)
+/* ---- the values ----------------------------------------------------------- */
+
+typedef struct values_part {
+    plot_values *pv;
+    const emg_scene *scene;
+    const emg_traj *ref;
+    int s_first, s_end;       /* series of this part */
+} values_part;
+
+/* The four quantities of series s_first .. s_end - 1 at every sample (psi
+ * and phi unwrapped sample by sample from the scene's angles). */
+static void *values_fill(void *arg)
 {
+    values_part *part = arg;
+    plot_values *pv = part->pv;
+    int G = pv->G, ns = pv->ns;
+    for (int s = part->s_first; s < part->s_end; ++s)
+        for (int g = 0; g < G; ++g) {
+            double e[3];
+            memcpy(e, part->scene->gyros[g].euler0, sizeof e);
+            for (long i = 0; i < pv->n; ++i) {
+                double *v = &pv->v[(((size_t)i * (size_t)ns + (size_t)s) * (size_t)G + (size_t)g) * 4];
+                if (i >= pv->len[s]) {
+                    v[0] = v[1] = v[2] = v[3] = NAN;
+                    continue;
+                }
+                const emg_state *st = &pv->series[s]->s[i * G + g];
+                emg_run_euler_unwrapped(st, e);
+                v[0] = emg_vec3_norm(st->w_body);
+                v[1] = e[1];
+                v[2] = e[0];
+                v[3] = emg_run_axis_error(st, &part->ref->s[i * G + g]);
+            }
+        }
+    return NULL;
+}
+
+int plot_values_compute(const emg_scene *scene, const emg_comparison *cmp, plot_values *pv)
+{
+    memset(pv, 0, sizeof *pv);
     const emg_reference *ref = &cmp->ref;
-    const emg_compare_row *rows = cmp->rows;
-    int nrows = cmp->row_count;
+    pv->G = scene->gyro_count;
+    pv->n = ref->tr.n;
+    pv->t = ref->tr.t;
+    pv->series[pv->ns] = &ref->tr;
+    pv->in_range[pv->ns] = 1;
+    pv->len[pv->ns] = ref->tr.n;
+    pv->names[pv->ns++] = "reference";
+    for (int r = 0; r < cmp->row_count; ++r)
+        if (cmp->rows[r].tr.n > 0) {
+            pv->series[pv->ns] = &cmp->rows[r].tr;
+            pv->in_range[pv->ns] = cmp->rows[r].ok; /* a blow-up would squash every other curve: it leaves the panel */
+            pv->len[pv->ns] = cmp->rows[r].tr.n < ref->tr.n ? cmp->rows[r].tr.n : ref->tr.n;
+            pv->names[pv->ns++] = cmp->rows[r].engine->name;
+        }
+    pv->v = malloc((size_t)pv->n * (size_t)pv->ns * (size_t)pv->G * 4 * sizeof *pv->v);
+    if (!pv->v) {
+        fprintf(stderr, "emgyro: out of memory for the plot's values\n");
+        return -1;
+    }
+    /* two threads, half of the series each (the engines are done: both
+     * cores are free) */
+    values_part parts[2] = {{pv, scene, &ref->tr, 0, pv->ns / 2}, {pv, scene, &ref->tr, pv->ns / 2, pv->ns}};
+    pthread_t other;
+    int threaded = pthread_create(&other, NULL, values_fill, &parts[1]) == 0;
+    values_fill(&parts[0]);
+    if (threaded)
+        pthread_join(other, NULL);
+    else
+        values_fill(&parts[1]);
+    return 0;
+}
+
+void plot_values_free(plot_values *pv)
+{
+    free(pv->v);
+    memset(pv, 0, sizeof *pv);
+}
+
+/* ---- the CSV ---------------------------------------------------------------- */
+
+int plot_write_csv(const char *path, const plot_values *pv)
+{
     cli_out out;
     if (cli_out_open(&out, path) != 0) return -1;
-    int G = scene->gyro_count;
-    const emg_traj *series[EMG_COMPARE_MAX_ENGINES + 1];
-    const char *names[EMG_COMPARE_MAX_ENGINES + 1];
-    int ns = 0;
-    series[ns] = &ref->tr;
-    names[ns++] = "reference";
-    for (int r = 0; r < nrows; ++r)
-        if (rows[r].tr.n > 0) {
-            series[ns] = &rows[r].tr;
-            names[ns++] = rows[r].engine->name;
-        }
+    int G = pv->G, ns = pv->ns;
     fprintf(out.f, "t");
     for (int s = 0; s < ns; ++s)
         for (int g = 0; g < G; ++g)
-            fprintf(out.f, ",%s.g%d.w_norm,%s.g%d.theta,%s.g%d.psi,%s.g%d.err_axis", names[s], g, names[s], g,
-                    names[s], g, names[s], g);
+            fprintf(out.f, ",%s.g%d.w_norm,%s.g%d.theta,%s.g%d.psi,%s.g%d.err_axis", pv->names[s], g, pv->names[s],
+                    g, pv->names[s], g, pv->names[s], g);
     fprintf(out.f, "\n");
-    double *prev = malloc((size_t)ns * (size_t)G * 3 * sizeof *prev);
-    if (!prev) {
-        cli_out_abort(&out);
-        fprintf(stderr, "emgyro: out of memory\n");
-        return -1;
-    }
-    for (int s = 0; s < ns; ++s)
-        for (int g = 0; g < G; ++g) memcpy(&prev[(s * G + g) * 3], scene->gyros[g].euler0, 3 * sizeof(double));
     /* one row at a time into a buffer: 4 numbers of at most 24 characters
      * and a comma per series and gyro */
     size_t line_cap = 32 + (size_t)ns * (size_t)G * 4 * 25;
     char *line = malloc(line_cap);
     if (!line) {
-        free(prev);
         cli_out_abort(&out);
         fprintf(stderr, "emgyro: out of memory\n");
         return -1;
     }
-    for (long i = 0; i < ref->tr.n; ++i) {
+    for (long i = 0; i < pv->n; ++i) {
         char *p = line;
-        p += numfmt_g(ref->tr.t[i], 17, p);
+        p += numfmt_g(pv->t[i], 17, p);
+        const double *row = &pv->v[(size_t)i * (size_t)ns * (size_t)G * 4];
         for (int s = 0; s < ns; ++s)
             for (int g = 0; g < G; ++g) {
-                if (i >= series[s]->n) {
+                if (i >= pv->len[s]) {
                     memcpy(p, ",,,,", 4);
                     p += 4;
                     continue;
                 }
-                const emg_state *st = &series[s]->s[i * G + g];
-                double *e = &prev[(s * G + g) * 3];
-                emg_run_euler_unwrapped(st, e);
-                const double v[4] = {emg_vec3_norm(st->w_body), e[1], e[0], emg_run_axis_error(st, &ref->tr.s[i * G + g])};
+                const double *v = &row[((size_t)s * (size_t)G + (size_t)g) * 4];
                 for (int k = 0; k < 4; ++k) {
                     *p++ = ',';
                     p += numfmt_g(v[k], 17, p);
@@ -75,30 +134,20 @@ int plot_write_csv(const char *path, const emg_scene *scene, const emg_compariso
         if (fwrite(line, 1, (size_t)(p - line), out.f) != (size_t)(p - line)) break;
     }
     free(line);
-    free(prev);
     return cli_out_commit(&out);
 }
 
-int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, double t_end,
-                    plot_job *job)
+/* ---- the picture ------------------------------------------------------------ */
+
+int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, const plot_values *pv,
+                    double t_end, plot_job *job)
 {
     memset(job, 0, sizeof *job);
     const emg_reference *ref = &cmp->ref;
-    int G = scene->gyro_count, ns = 0, in_range[EMG_COMPARE_MAX_ENGINES + 1];
-    const emg_traj *series[EMG_COMPARE_MAX_ENGINES + 1];
-    const char *names[EMG_COMPARE_MAX_ENGINES + 1];
+    int G = pv->G, ns = pv->ns;
     double max_err[EMG_COMPARE_MAX_ENGINES] = {0}, min_pos = INFINITY, dt = 0.0;
-    series[ns] = &ref->tr;
-    in_range[ns] = 1;
-    names[ns++] = "reference";
-    for (int r = 0; r < cmp->row_count; ++r) {
+    for (int r = 0; r < cmp->row_count; ++r)
         if (dt == 0.0 && cmp->rows[r].steps > 0 && cmp->rows[r].ok) dt = t_end / (double)cmp->rows[r].steps;
-        if (cmp->rows[r].tr.n > 0) {
-            series[ns] = &cmp->rows[r].tr;
-            in_range[ns] = cmp->rows[r].ok; /* a blow-up would squash every other curve: it leaves the panel */
-            names[ns++] = cmp->rows[r].engine->name;
-        }
-    }
     double t_zoom;
     char zoom_why[96];
     plot_zoom_window(&scene->gyros[0].model, &scene->gyros[0].state0, t_end, &t_zoom, zoom_why, sizeof zoom_why);
@@ -107,37 +156,21 @@ int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comp
     plot_env env, zoom;
     memset(&env, 0, sizeof env);
     memset(&zoom, 0, sizeof zoom);
-    double *vals = malloc((size_t)nvals * sizeof *vals);
-    double *prev = malloc((size_t)nvals * sizeof *prev);
-    if (!vals || !prev || plot_env_init(&env, 800, nvals, 0.0, t_end) != 0 ||
-        plot_env_init(&zoom, 800, nvals, 0.0, t_zoom) != 0) {
-        free(vals);
-        free(prev);
+    if (plot_env_init(&env, 800, nvals, 0.0, t_end) != 0 || plot_env_init(&zoom, 800, nvals, 0.0, t_zoom) != 0) {
         plot_env_free(&env);
         fprintf(stderr, "emgyro: out of memory for the plot\n");
         return -1;
     }
-    for (int s = 0; s < ns; ++s)
-        for (int g = 0; g < G; ++g) memcpy(&prev[(s * G + g) * 4], scene->gyros[g].euler0, 3 * sizeof(double));
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     double zlo = INFINITY, zhi = -INFINITY;
-    for (long i = 0; i < ref->tr.n; ++i) {
-        double t = ref->tr.t[i];
-        for (int s = 0; s < ns; ++s)
+    for (long i = 0; i < pv->n; ++i) {
+        double t = pv->t[i];
+        const double *vals = &pv->v[(size_t)i * (size_t)nvals];
+        for (int s = 0; s < ns; ++s) {
+            if (i >= pv->len[s]) continue;
             for (int g = 0; g < G; ++g) {
-                double *v = &vals[(s * G + g) * 4];
-                if (i >= series[s]->n) {
-                    v[0] = v[1] = v[2] = v[3] = NAN;
-                    continue;
-                }
-                const emg_state *st = &series[s]->s[i * G + g];
-                double *e = &prev[(s * G + g) * 4];
-                emg_run_euler_unwrapped(st, e);
-                v[0] = emg_vec3_norm(st->w_body);
-                v[1] = e[1];
-                v[2] = e[0];
-                v[3] = emg_run_axis_error(st, &ref->tr.s[i * G + g]);
-                if (in_range[s]) {
+                const double *v = &vals[(s * G + g) * 4];
+                if (pv->in_range[s]) {
                     for (int q = 0; q < 3; ++q) {
                         lo[q] = fmin(lo[q], v[q]);
                         hi[q] = fmax(hi[q], v[q]);
@@ -152,18 +185,17 @@ int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comp
                     if (v[3] > 0.0) min_pos = fmin(min_pos, v[3]);
                 }
             }
+        }
         plot_env_add(&env, t, vals);
         plot_env_add(&zoom, t, vals);
     }
-    free(vals);
-    free(prev);
     char ref_text[160];
     if (ref->kind == EMG_REF_RK4_HALVING)
         snprintf(ref_text, sizeof ref_text, "RK4 h = %.3g s", ref->h);
     else
         snprintf(ref_text, sizeof ref_text, "DOP853, estimated error %.2g", ref->error_estimate);
     plot_desc d = {NULL, NULL, NULL, scene->name, ref_text, dt, t_end, t_zoom, zoom_why, G, G < 4 ? G : 4, ns,
-                   names, 0.0, 0.0, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, zlo, zhi, 0};
+                   pv->names, 0.0, 0.0, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, zlo, zhi, 0};
     plot_error_range(max_err, ns - 1, min_pos, &d.err_lo, &d.err_hi);
     int rc = plot_render_start(png_path, &d, &env, &zoom, job);
     plot_env_free(&env);
