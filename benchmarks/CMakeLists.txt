@@ -11,7 +11,8 @@ add_executable(emgyro_bench
   bench_ode.c
   bench_ode_extra.c
   bench_mujoco.c
-  bench_precision.c)
+  bench_precision.c
+  bench_cli.c)
 target_link_libraries(emgyro_bench PRIVATE emgyro_scenes emgyro_core PkgConfig::CJSON)
 set_target_properties(emgyro_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 emgyro_warnings(emgyro_bench)
@@ -34,6 +35,12 @@ target_compile_definitions(emgyro_bench PRIVATE
 # not with the sanitizers, which own malloc.
 if(NOT EMGYRO_SANITIZE AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
   target_compile_definitions(emgyro_bench PRIVATE EMGYRO_BENCH_ALLOC_HOOK=1)
+endif()
+
+# The command's figures (bench_cli.c) run the emgyro built beside it.
+if(TARGET emgyro)
+  add_dependencies(emgyro_bench emgyro)
+  target_compile_definitions(emgyro_bench PRIVATE EMGYRO_BENCH_CLI_EXE="$<TARGET_FILE:emgyro>")
 endif()
 
 if(TARGET emgyro_ode)

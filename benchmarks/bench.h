@@ -118,6 +118,8 @@ int bench_ode_extra_run(bench_run *run, const emg_model *model);
 int bench_bullet_run(bench_run *run);
 int bench_mujoco_run(bench_run *run);
 int bench_precision_run(bench_run *run);
+/* The emgyro command's wall times (bench_cli.c): cli.default_job_s, cli.compare_no_plot_s. */
+int bench_cli_run(bench_run *run);
 
 #ifdef __cplusplus
 }

@@ -1,6 +1,6 @@
 /* emgyro_bench: every benchmark in one program.
  *
- *   emgyro_bench --out DIR [--smoke] [--parts core,ode,bullet,mujoco,precision]
+ *   emgyro_bench --out DIR [--smoke] [--parts core,ode,bullet,mujoco,precision,cli]
  *                [--reps N] [--max-gyros N] [--gyro-steps X] [--scenes DIR]
  *
  * Writes DIR/<part>.csv, DIR/summary.json (a flat object: every figure under its
@@ -50,7 +50,7 @@ int bench_bullet_run(bench_run *run)
 }
 #endif
 
-enum { PART_CORE = 1, PART_ODE = 2, PART_BULLET = 4, PART_PRECISION = 8, PART_MUJOCO = 16, PART_ALL = 31 };
+enum { PART_CORE = 1, PART_ODE = 2, PART_BULLET = 4, PART_PRECISION = 8, PART_MUJOCO = 16, PART_CLI = 32, PART_ALL = 63 };
 
 static void usage(FILE *f)
 {
@@ -58,7 +58,7 @@ static void usage(FILE *f)
             "usage: emgyro_bench --out DIR [options]\n"
             "  --out DIR          folder for the CSV and JSON results (created if missing; its parent must exist)\n"
             "  --smoke            tiny sizes and one repetition: checks that every benchmark runs\n"
-            "  --parts LIST       comma-separated subset of core,ode,bullet,mujoco,precision (default: all)\n"
+            "  --parts LIST       comma-separated subset of core,ode,bullet,mujoco,precision,cli (default: all)\n"
             "  --reps N           repetitions per figure after a warm-up, 1..1000 (default 15; smoke 1)\n"
             "  --max-gyros N      largest N of the sweeps N = 1, 10, ... (MuJoCo: at most 1000), 1..100000 (default 10000; smoke 10)\n"
             "  --gyros N          sweep this one N only, 1..100000 (for profiling)\n"
@@ -95,15 +95,16 @@ static int parse_parts(const char *text, int *parts)
         else if (strcmp(tok, "bullet") == 0) *parts |= PART_BULLET;
         else if (strcmp(tok, "precision") == 0) *parts |= PART_PRECISION;
         else if (strcmp(tok, "mujoco") == 0) *parts |= PART_MUJOCO;
+        else if (strcmp(tok, "cli") == 0) *parts |= PART_CLI;
         else {
             fprintf(stderr, "emgyro_bench: --parts: unknown part '%s' (allowed: core, ode, bullet, mujoco, "
-                            "precision)\n", tok);
+                            "precision, cli)\n", tok);
             return 0;
         }
     }
     if (!*parts) {
         fprintf(stderr, "emgyro_bench: --parts '%s' names no part (allowed: core, ode, bullet, mujoco, "
-                        "precision)\n", text);
+                        "precision, cli)\n", text);
         return 0;
     }
     return 1;
@@ -450,6 +451,7 @@ int main(int argc, char **argv)
     if (parts & PART_BULLET) failed |= bench_bullet_run(&run);
     if (parts & PART_MUJOCO) failed |= bench_mujoco_run(&run);
     if (parts & PART_PRECISION) failed |= bench_precision_run(&run);
+    if (parts & PART_CLI) failed |= bench_cli_run(&run);
     put_targets(&run);
     bench_put(&run, "machine.loadavg_1min_end", read_loadavg());
     bench_put(&run, "run.wall_s", (bench_now_ns() - t_start) * 1e-9);
