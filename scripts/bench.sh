@@ -2,9 +2,11 @@
 # Build the benchmarks in Release and run them all: writes
 # benchmarks/results/*.csv, summary.json (every figure under its dotted
 # path), summary.md (the README table) and precision.png (work against
-# precision, gnuplot pngcairo) and profile.txt (instruction counts per call
-# from one callgrind run, when valgrind is installed). About 2-3 minutes on
-# a 2-core machine.
+# precision, gnuplot pngcairo), profile.txt (instruction counts per call
+# from one callgrind run, when valgrind is installed) and cli_profile.txt
+# (the phases of one `emgyro` default job, EMGYRO_PROFILE=1; the command's
+# wall times are cli.default_job_s and cli.compare_no_plot_s). About 3
+# minutes on a 2-core machine.
 # Usage: scripts/bench.sh [--update-results] [emgyro_bench options, e.g. --smoke or --parts ode]
 # Build folder: build-bench/ (override with EMGYRO_BENCH_BUILD); results
 # folder: build-bench/results/ (override with EMGYRO_BENCH_OUT). The
