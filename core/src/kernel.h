@@ -34,36 +34,37 @@ static inline void kernel_torque_terms(const emg_model *model, const emg_state *
     double R[9];
     kernel_mat_from_quat(state->q, R);
     const double *w = state->w_body;
-    double sx = 0.0, sy = 0.0, sz = 0.0;
+    /* each term apart, then one sum (a tree: the terms do not wait for each other) */
+    double gx = 0.0, gy = 0.0, nx = 0.0, ny = 0.0, nz = 0.0, lx = 0.0, ly = 0.0, dx = 0.0, dy = 0.0, dz = 0.0;
     if (terms & EMG_TERM_GRAVITY) { /* k (g2, -g1, 0) */
-        sx += model->k * R[7];
-        sy -= model->k * R[6];
+        gx = model->k * R[7];
+        gy = -model->k * R[6];
     }
     if ((terms & EMG_TERM_NEWTONIAN) && model->N != 0.0) { /* N c x (I c) */
         const double *d = model->newtonian_dir_world, *I = model->inertia_body;
         double c0 = R[0] * d[0] + R[3] * d[1] + R[6] * d[2];
         double c1 = R[1] * d[0] + R[4] * d[1] + R[7] * d[2];
         double c2 = R[2] * d[0] + R[5] * d[1] + R[8] * d[2];
-        sx += model->N * (I[2] - I[1]) * c1 * c2;
-        sy += model->N * (I[0] - I[2]) * c2 * c0;
-        sz += model->N * (I[1] - I[0]) * c0 * c1;
+        nx = model->N * (I[2] - I[1]) * (c1 * c2);
+        ny = model->N * (I[0] - I[2]) * (c2 * c0);
+        nz = model->N * (I[1] - I[0]) * (c0 * c1);
     }
     if ((terms & EMG_TERM_LORENTZ) && model->def.charge != 0.0) {
         /* r_Q x Q ((w x r_Q) x B) = Q l^2 B_z,body (wy, -wx, 0) for r_Q = (0, 0, l) */
         const double *B = model->field_world;
         double l = model->def.charge_offset;
         double a = model->def.charge * l * l * (R[2] * B[0] + R[5] * B[1] + R[8] * B[2]);
-        sx += a * w[1];
-        sy -= a * w[0];
+        lx = a * w[1];
+        ly = -a * w[0];
     }
     if (terms & EMG_TERM_DISSIPATIVE) {
-        sx -= model->def.I1 * w[0];
-        sy -= model->def.I1 * w[1];
-        sz += model->def.tau3 - model->def.I3 * w[2];
+        dx = -model->def.I1 * w[0];
+        dy = -model->def.I1 * w[1];
+        dz = model->def.tau3 - model->def.I3 * w[2];
     }
-    out[0] = sx;
-    out[1] = sy;
-    out[2] = sz;
+    out[0] = (gx + nx) + (lx + dx);
+    out[1] = (gy + ny) + (ly + dy);
+    out[2] = nz + dz;
     if ((terms & EMG_TERM_PERTURB) && model->def.perturb) model->def.perturb(model, state, out, model->def.perturb_ctx);
 }
 

@@ -14,7 +14,7 @@ static inline double kinetic(double A, double C, const double w[3])
 #define NORM_NEWTON_BAND 1e-9
 
 /* One step, `err` written only on failure (the callers clear it on success). */
-static emg_status rk4_step(const emg_model *model, emg_state *state, double h, emg_error *err)
+static inline emg_status rk4_step(const emg_model *model, emg_state *state, double h, emg_error *err)
 {
     if (!(h > 0.0) || !isfinite(h))
         return emg_fail(err, EMG_ERR_INVALID, "h", "step h = %g s must be finite and > 0", h);
