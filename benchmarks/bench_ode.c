@@ -60,7 +60,7 @@ static void lean_apply(const lean_gyro *gyros, int n)
         const dReal *v = dBodyGetLinearVel(g->body);
         const double z[3] = {R[2], R[6], R[10]}, w_world[3] = {w[0], w[1], w[2]}, v_world[3] = {v[0], v[1], v[2]};
         double f[3], t[3];
-        emg_apply_world(&g->coeffs, z, w_world, v_world, f, t);
+        emg_apply_world_inline(&g->coeffs, z, w_world, v_world, f, t);
         dBodyAddForce(g->body, f[0], f[1], f[2]);
         dBodyAddTorque(g->body, t[0], t[1], t[2]);
     }

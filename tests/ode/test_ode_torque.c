@@ -338,6 +338,16 @@ static void test_refusals(void **u)
     assert_int_equal(emg_ode_apply(set, 0.0, &err), EMG_ERR_NONFINITE);
     const dReal *f2 = dBodyGetForce(body2), *t2 = dBodyGetTorque(body2);
     assert_true(f2[0] == 0.0 && f2[1] == 0.0 && f2[2] == 0.0 && t2[0] == 0.0 && t2[1] == 0.0 && t2[2] == 0.0);
+    /* and the other way round: a healthy first gyro keeps the accumulators it had, exactly */
+    dBodySetAngularVel(body, 0.5, -0.25, 20.0);
+    dBodySetAngularVel(body2, 0, NAN, 0);
+    dBodySetForce(body, 1.0, 2.0, 3.0);
+    dBodySetTorque(body, 4.0, 5.0, 6.0);
+    assert_int_equal(emg_ode_apply(set, 0.0, &err), EMG_ERR_NONFINITE);
+    assert_string_equal(err.field, "gyros[1]");
+    const dReal *f1 = dBodyGetForce(body), *t1 = dBodyGetTorque(body);
+    assert_true(f1[0] == 1.0 && f1[1] == 2.0 && f1[2] == 3.0 && t1[0] == 4.0 && t1[1] == 5.0 && t1[2] == 6.0);
+    dBodySetAngularVel(body, NAN, 0, 0);
     emg_ode_reading rd;
     assert_int_equal(emg_ode_read(set, idx, 0.0, &rd, &err), EMG_ERR_NONFINITE);
     assert_int_equal(emg_ode_read(set, 5, 0.0, &rd, &err), EMG_ERR_INVALID);

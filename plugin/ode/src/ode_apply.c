@@ -77,7 +77,7 @@ static inline void gyro_loads(const emg_ode_gyros *set, int slot, const dReal *R
     const double z[3] = {(double)R[2], (double)R[6], (double)R[10]};
     const double w_world[3] = {(double)w[0], (double)w[1], (double)w[2]};
     const double v_world[3] = {(double)v[0], (double)v[1], (double)v[2]};
-    emg_apply_world(&h->coeffs, z, w_world, v_world, out, out + 3);
+    emg_apply_world_inline(&h->coeffs, z, w_world, v_world, out, out + 3);
     if (h->perturb) {
         /* the body's state from R: q from ODE, w_body = R^T w */
         emg_state st;
@@ -110,6 +110,18 @@ static inline double not_finite_sum(const dReal *x, int n)
     return s;
 }
 
+/* Put back the accumulators emg_ode_apply saved for the gyros before slot `end`. */
+static void restore_accumulators(emg_ode_gyros *set, int end)
+{
+    for (int i = 0; i < end; ++i) {
+        const ode_hot *h = &set->hot[i];
+        if (!h->body) continue;
+        const double *saved = set->loads[i];
+        dBodySetForce(h->body, saved[0], saved[1], saved[2]);
+        dBodySetTorque(h->body, saved[3], saved[4], saved[5]);
+    }
+}
+
 /* The failure of gyro i's checks (only called when one failed). */
 static emg_status apply_fail(const ode_hot *h, int i, double t, const dVector3 grav, int finite, emg_error *err)
 {
@@ -136,9 +148,12 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
     if (!isfinite(t)) return emg_fail(err, EMG_ERR_INVALID, "t", "emg_ode_apply: t = %g s is not finite", t);
     dVector3 grav;
     dWorldGetGravity(set->world, grav);
-    /* One pass over the compact array: read each body, compute its loads into
-     * the scratch, check it; nothing is added before every gyro passed (all or
-     * nothing). */
+    /* the g a WORLD_GRAVITY gyro needs if the world's gravity is exactly (0, 0, -g) (else the tolerant check) */
+    const double exact_g = grav[0] == 0.0 && grav[1] == 0.0 ? -(double)grav[2] : NAN;
+    /* One pass over the compact array (each body's memory is touched once):
+     * read the body, check it, compute its loads, keep its accumulators as
+     * they were (the scratch), add. All or nothing: when a gyro fails, the
+     * accumulators of those before it are put back exactly as they were. */
     for (int i = 0; i < set->capacity; ++i) {
         const ode_hot *h = &set->hot[i];
         if (!h->body) continue;
@@ -147,25 +162,30 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
         /* the pose (R's nine entries, the position) and the velocities */
         const double bad = not_finite_sum(R, 3) + not_finite_sum(R + 4, 3) + not_finite_sum(R + 8, 3) +
                            not_finite_sum(p, 3) + not_finite_sum(w, 3) + not_finite_sum(v, 3);
-        const int mode_ok = dBodyGetGravityMode(h->body) ? h->world_gravity : !h->world_gravity;
-        const int grav_ok = !h->world_gravity ||
-                            (grav[0] == 0.0 && grav[1] == 0.0 && grav[2] == -h->g) ||
-                            ode_priv_check_world_gravity(grav, h->g, NULL) == EMG_OK;
-        if (!(bad == 0.0) || !mode_ok || !grav_ok) return apply_fail(h, i, t, grav, bad == 0.0, err);
-        gyro_loads(set, i, R, w, v, t, set->loads[i]);
+        const int gravity_mode = dBodyGetGravityMode(h->body) != 0;
+        const int ok = bad == 0.0 && gravity_mode == h->world_gravity &&
+                       (!h->world_gravity || h->g == exact_g ||
+                        ode_priv_check_world_gravity(grav, h->g, NULL) == EMG_OK);
+        if (!ok) {
+            restore_accumulators(set, i);
+            return apply_fail(h, i, t, grav, bad == 0.0, err);
+        }
+        double l[6];
+        gyro_loads(set, i, R, w, v, t, l);
+        const dReal *f = dBodyGetForce(h->body), *tq = dBodyGetTorque(h->body);
+        double *saved = set->loads[i];
+        for (int k = 0; k < 3; ++k) {
+            saved[k] = (double)f[k];
+            saved[3 + k] = (double)tq[k];
+        }
+        dBodyAddForce(h->body, l[0], l[1], l[2]);
+        dBodyAddTorque(h->body, l[3], l[4], l[5]);
     }
     if (set->accurate_count > 0)
         for (int i = 0; i < set->capacity; ++i) {
             ode_gyro *g = &set->gyros[i];
             if (g->used && g->acc.on) ode_priv_pose_get(g->body, &g->acc.before);
         }
-    for (int i = 0; i < set->capacity; ++i) {
-        const ode_hot *h = &set->hot[i];
-        if (!h->body) continue;
-        const double *l = set->loads[i];
-        dBodyAddForce(h->body, l[0], l[1], l[2]);
-        dBodyAddTorque(h->body, l[3], l[4], l[5]);
-    }
     set->applied = 1;
     set->applied_t = t;
     return EMG_OK;

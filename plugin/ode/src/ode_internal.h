@@ -65,7 +65,8 @@ struct emg_ode_gyros {
     int count;                  /* attached gyros */
     ode_gyro *gyros;            /* capacity slots: the records */
     ode_hot *hot;               /* capacity slots: what apply reads (hot[i].body is NULL where gyros[i] is free) */
-    double (*loads)[6];         /* capacity slots: apply's scratch, force then torque [N, N m, world] */
+    double (*loads)[6];         /* capacity slots: apply's scratch, each body's force and torque accumulators as they
+                                   were before it added (to put back if a later gyro fails) [N, N m, world] */
     int *free_slots;            /* capacity entries: a stack of the free slot indices */
     int free_count;
     int accurate_count;         /* gyros in accurate mode */
