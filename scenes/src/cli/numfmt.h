@@ -1,6 +1,10 @@
 /* numfmt.h: printf's "%.<P>g" of a double, the same characters, about ten
  * times faster than printf for the CSV files of the command (1.4 million
- * numbers for the default comparison's data file). */
+ * numbers for the default comparison's data file). Hand-written because no
+ * C library in Debian 12 formats a double at a given precision faster than
+ * printf ({fmt} and double-conversion are C++); it stays small by handling
+ * only what it can do exactly in 128-bit integers and handing the rest to
+ * snprintf, and tests/scenes/test_numfmt.c holds it to printf's output. */
 #ifndef EMGYRO_NUMFMT_H
 #define EMGYRO_NUMFMT_H
 
