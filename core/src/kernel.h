@@ -94,19 +94,29 @@ static inline void kernel_euler_equations(const kernel_inertia *k, const double 
     dw[2] = torque[2] * k->inv_c;
 }
 
-/* The quaternion form: dq = q * (0, w) / 2, dw from every torque term at `state`. */
-static inline void kernel_rhs_quat(const emg_model *model, const kernel_inertia *k, const emg_state *state,
-                                   double dq[4], double dw[3])
+/* The quaternion form with the rate of q doubled: dq2 = q * (0, w) = 2 dq
+ * (RK4 folds the 1/2 into its step factors, exactly: a product by a power
+ * of two), dw from every torque term at `state`. */
+static inline void kernel_rhs_quat2(const emg_model *model, const kernel_inertia *k, const emg_state *state,
+                                    double dq2[4], double dw[3])
 {
     double torque[3];
     kernel_torque_terms(model, state, EMG_TERM_ALL, torque);
     const double *w = state->w_body, *q = state->q;
     kernel_euler_equations(k, w, torque, dw);
     /* emg_quat_mul(q, (0, w)) without its products by the zero scalar part (x + 0 * y = x) */
-    dq[0] = 0.5 * (-q[1] * w[0] - q[2] * w[1] - q[3] * w[2]);
-    dq[1] = 0.5 * (q[0] * w[0] + q[2] * w[2] - q[3] * w[1]);
-    dq[2] = 0.5 * (q[0] * w[1] - q[1] * w[2] + q[3] * w[0]);
-    dq[3] = 0.5 * (q[0] * w[2] + q[1] * w[1] - q[2] * w[0]);
+    dq2[0] = -q[1] * w[0] - q[2] * w[1] - q[3] * w[2];
+    dq2[1] = q[0] * w[0] + q[2] * w[2] - q[3] * w[1];
+    dq2[2] = q[0] * w[1] - q[1] * w[2] + q[3] * w[0];
+    dq2[3] = q[0] * w[2] + q[1] * w[1] - q[2] * w[0];
+}
+
+/* The quaternion form: dq = q * (0, w) / 2, dw from every torque term at `state`. */
+static inline void kernel_rhs_quat(const emg_model *model, const kernel_inertia *k, const emg_state *state,
+                                   double dq[4], double dw[3])
+{
+    kernel_rhs_quat2(model, k, state, dq, dw);
+    for (int i = 0; i < 4; ++i) dq[i] *= 0.5;
 }
 
 #endif

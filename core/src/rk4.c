@@ -19,24 +19,25 @@ static inline emg_status rk4_step(const emg_model *model, emg_state *state, doub
     if (!(h > 0.0) || !isfinite(h))
         return emg_fail(err, EMG_ERR_INVALID, "h", "step h = %g s must be finite and > 0", h);
     const kernel_inertia inertia = kernel_inertia_of(model);
+    /* kNq hold twice the quaternion rates (kernel_rhs_quat2), so their factors are halved */
     double k1q[4], k1w[3], k2q[4], k2w[3], k3q[4], k3w[3], k4q[4], k4w[3];
-    const double t0 = state->t, half = 0.5 * h;
+    const double t0 = state->t, half = 0.5 * h, quarter = 0.25 * h;
     emg_state s;
-    kernel_rhs_quat(model, &inertia, state, k1q, k1w);
+    kernel_rhs_quat2(model, &inertia, state, k1q, k1w);
     s.t = t0 + half;
-    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + half * k1q[i];
+    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + quarter * k1q[i];
     for (int i = 0; i < 3; ++i) s.w_body[i] = state->w_body[i] + half * k1w[i];
-    kernel_rhs_quat(model, &inertia, &s, k2q, k2w);
-    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + half * k2q[i];
+    kernel_rhs_quat2(model, &inertia, &s, k2q, k2w);
+    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + quarter * k2q[i];
     for (int i = 0; i < 3; ++i) s.w_body[i] = state->w_body[i] + half * k2w[i];
-    kernel_rhs_quat(model, &inertia, &s, k3q, k3w);
+    kernel_rhs_quat2(model, &inertia, &s, k3q, k3w);
     s.t = t0 + h;
-    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + h * k3q[i];
+    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + half * k3q[i];
     for (int i = 0; i < 3; ++i) s.w_body[i] = state->w_body[i] + h * k3w[i];
-    kernel_rhs_quat(model, &inertia, &s, k4q, k4w);
+    kernel_rhs_quat2(model, &inertia, &s, k4q, k4w);
     /* the new state, into s (the last stage is no longer needed) */
-    const double h6 = h / 6.0;
-    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + h6 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i]);
+    const double h6 = h / 6.0, h12 = 0.5 * h6;
+    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + h12 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i]);
     for (int i = 0; i < 3; ++i)
         s.w_body[i] = state->w_body[i] + h6 * (k1w[i] + 2.0 * k2w[i] + 2.0 * k3w[i] + k4w[i]);
     const double n2 = (s.q[0] * s.q[0] + s.q[1] * s.q[1]) + (s.q[2] * s.q[2] + s.q[3] * s.q[3]);
