@@ -4,6 +4,10 @@
 #include "emgyro/emgyro.h"
 #include "emgyro/version.h"
 
+/* The definitions, not emgyro/status.h's stand-ins for the static analyzer. */
+#undef emg_fail
+#undef emg_error_prefix
+
 const char *emg_status_name(emg_status status)
 {
     switch (status) {

@@ -65,6 +65,20 @@ EMG_API emg_status emg_error_prefix(emg_error *err, emg_status status, const cha
 #endif
     ;
 
+#if defined(__clang_analyzer__)
+/* For clang's static analyzer only (clang-tidy, scan-build; never in a build): emg_fail and emg_error_prefix
+ * return their `status` argument, which the analyzer cannot see from another translation unit. Without this
+ * it follows paths where a failure returns EMG_OK. The functions are still called. */
+static inline emg_status emg_status_returned_(emg_status returned, emg_status status)
+{
+    (void)returned;
+    return status;
+}
+#define emg_fail(err, status, ...) emg_status_returned_((emg_fail)((err), (status), __VA_ARGS__), (status))
+#define emg_error_prefix(err, status, ...) \
+    emg_status_returned_((emg_error_prefix)((err), (status), __VA_ARGS__), (status))
+#endif
+
 #ifdef __cplusplus
 }
 #endif
