@@ -69,7 +69,7 @@ static int poly_degree(const double *c, int deg)
 static int real_roots(const double *c, int deg, double lo, double hi, double *roots)
 {
     deg = poly_degree(c, deg);
-    if (deg == 0) return 0;
+    if (deg <= 0) return 0; /* (never negative: `<=` keeps the analyzer off that path too) */
     if (deg == 1) {
         double r = -c[0] / c[1];
         if (r >= lo && r <= hi) {
@@ -79,6 +79,8 @@ static int real_roots(const double *c, int deg, double lo, double hi, double *ro
         return 0;
     }
     double d[4], crit[4];
+    /* c has deg + 1 <= 5 coefficients set, d gets deg <= 4 (the analyzer loses the bounds in the recursion) */
+    /* NOLINTNEXTLINE(clang-analyzer-core.UndefinedBinaryOperatorResult) */
     for (int i = 1; i <= deg; ++i) d[i - 1] = (double)i * c[i];
     int nc = real_roots(d, deg - 1, lo, hi, crit);
     double pts[6];
