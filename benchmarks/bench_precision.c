@@ -202,7 +202,7 @@ static int interface_overhead(bench_run *run, const emg_scene *scene, const trut
             run_result res = {0, 0, 0, 0};
             ok = run_engine(engine, scene, truth, INTERFACE_H, SAMPLE_DT, 0, &res) == 0;
             direct[r] = res.wall_ns * 1e-9;
-            emg_run_info info;
+            emg_run_info info = {0};
             ok = ok && emg_run_engine(engine, scene, INTERFACE_H, steps, every, NULL, NULL, NULL, &info, NULL) == EMG_OK;
             layered[r] = info.wall_s;
         }

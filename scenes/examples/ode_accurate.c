@@ -173,6 +173,7 @@ static int on_path(const char *name)
         const char *end = strchr(p, ':');
         size_t len = end ? (size_t)(end - p) : strlen(p);
         if (len > 0 && len + strlen(name) + 2 < sizeof buf) {
+            /* NOLINTNEXTLINE(bugprone-not-null-terminated-result): the snprintf below terminates it */
             memcpy(buf, p, len);
             snprintf(buf + len, sizeof buf - len, "/%s", name);
             FILE *f = fopen(buf, "r");
@@ -227,7 +228,7 @@ int main(int argc, char **argv)
     const double e0[3] = {0.0, 0.7, 0.0}, w0[3] = {0.0, 0.5, 20.0};
     emg_state_from_euler(&truth, 0.0, e0, w0, NULL);
     dInitODE2(0);
-    world plain, accurate;
+    world plain = {0}, accurate = {0}; /* destroy_world on both even when the first build fails */
     int failed = build_world(&plain, &pivoted, &truth, &free_top, 0) ||
                  build_world(&accurate, &pivoted, &truth, &free_top, 1);
     char path[4096];
