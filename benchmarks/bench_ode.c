@@ -98,7 +98,7 @@ static int ode_world_build(ode_world *w, const emg_model *model, int n)
     w->world = dWorldCreate();
     dWorldSetGravity(w->world, 0, 0, -model->def.gravity);
     dWorldSetQuickStepNumIterations(w->world, ODE_QUICK_ITERATIONS);
-    dBodyID *bodies = malloc((size_t)n * sizeof *bodies);
+    dBodyID *bodies = malloc((size_t)n * sizeof(dBodyID));
     if (!bodies) return 1;
     bench_alloc_counts c0 = bench_alloc_now();
     for (int i = 0; i < n; ++i) {
@@ -170,6 +170,7 @@ static int lean_check(ode_world *w, double *max_rel_diff)
     double *saved = malloc((size_t)w->n * 6 * sizeof *saved);
     if (!saved) return 1;
     for (int i = 0; i < w->n; ++i) {
+        /* NOLINTNEXTLINE(clang-analyzer-core.CallAndMessage): ode_world_build set every w->lean[i] of w->n */
         dBodySetForce(w->lean[i].body, 0, 0, 0);
         dBodySetTorque(w->lean[i].body, 0, 0, 0);
     }

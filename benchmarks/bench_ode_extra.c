@@ -21,7 +21,7 @@ static int attach_cell(bench_run *run, const emg_model *model, int n)
 {
     dWorldID world = dWorldCreate();
     dWorldSetGravity(world, 0, 0, -model->def.gravity);
-    dBodyID *bodies = malloc((size_t)n * sizeof *bodies);
+    dBodyID *bodies = malloc((size_t)n * sizeof(dBodyID));
     int *index = malloc((size_t)n * sizeof *index);
     int reps = run->config->smoke ? 1 : run->config->reps;
     double *ns = malloc((size_t)reps * sizeof *ns);

@@ -24,7 +24,7 @@ static int count_files(const char *dir)
     int n = 0;
     struct dirent *e;
     while ((e = readdir(d)) != NULL)
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) ++n;
+        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) ++n;
     closedir(d);
     return n;
 }
@@ -35,7 +35,7 @@ static void print_files(const char *dir)
     if (!d) return;
     struct dirent *e;
     while ((e = readdir(d)) != NULL)
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) print_error("  left: %s/%s\n", dir, e->d_name);
+        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) print_error("  left: %s/%s\n", dir, e->d_name);
     closedir(d);
 }
 
