@@ -301,6 +301,7 @@ static void expect_refused(char *const argv[])
 static void test_bad_command_lines(void **state)
 {
     (void)state;
+    /* NOLINTBEGIN(bugprone-suspicious-missing-comma): EMGYRO_BENCH_SMOKE_DIR "-bad" is one path */
     char *const no_out[] = {"emgyro_bench", "--smoke", NULL};
     char *const reps0[] = {"emgyro_bench", "--reps", "0", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
     char *const reps_text[] = {"emgyro_bench", "--reps", "3x", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
@@ -311,6 +312,7 @@ static void test_bad_command_lines(void **state)
     char *const unknown[] = {"emgyro_bench", "--fast", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
     char *const missing[] = {"emgyro_bench", "--out", NULL};
     char *const bad_dir[] = {"emgyro_bench", "--out", EMGYRO_BENCH_SMOKE_DIR "/no/such/folder", NULL};
+    /* NOLINTEND(bugprone-suspicious-missing-comma) */
     expect_refused(no_out);
     expect_refused(reps0);
     expect_refused(reps_text);

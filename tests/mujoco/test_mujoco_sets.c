@@ -228,6 +228,7 @@ static mjModel *load_mjcf(const char *xml)
     assert_non_null(vfs);
     mj_defaultVFS(vfs);
     assert_int_equal(mj_makeEmptyFileVFS(vfs, "t.xml", (int)strlen(xml)), 0);
+    /* NOLINTNEXTLINE(bugprone-not-null-terminated-result): a VFS file holds its bytes, not a C string */
     memcpy(vfs->filedata[mj_findFileVFS(vfs, "t.xml")], xml, strlen(xml));
     char msg[300] = "";
     mjModel *m = mj_loadXML("t.xml", vfs, msg, (int)sizeof msg);

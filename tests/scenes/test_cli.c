@@ -727,6 +727,7 @@ static void test_oracle_conservation_notes(void **state)
     char *text = proc_slurp(vertical);
     char *field = strstr(text, "[0, 0, 1.0]");
     assert_non_null(field);
+    /* NOLINTNEXTLINE(bugprone-not-null-terminated-result): overwrites 11 characters inside the text */
     memcpy(field, "[0.6,0,0.8]", 11);
     assert_int_equal(write_text(tilted, text), 0);
     free(text);

@@ -99,6 +99,7 @@ static void test_errors_against_hand_values(void **unused)
 static void assert_rows_equal(const emg_compare_row *a, const emg_compare_row *b, int G)
 {
     assert_string_equal(a->engine->name, b->engine->name);
+    /* NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): serial and threaded runs agree bit for bit */
     if (memcmp(&a->errors, &b->errors, sizeof a->errors) != 0)
         fail_msg("%s: axis error %.17g serially, %.17g on threads", a->engine->name, a->errors.axis, b->errors.axis);
     assert_int_equal(a->ok, b->ok);

@@ -45,6 +45,7 @@ emg_status emg_bullet_model_torque(const emg_bullet_gyros *set, int index, unsig
     if (st != EMG_OK) return st;
     if (!torque_body)
         return emg_fail(err, EMG_ERR_INVALID, "torque_body", "emg_bullet_model_torque: torque_body is NULL");
+    // NOLINTNEXTLINE(clang-analyzer-core.NullDereference): readable() fails whenever it leaves g NULL
     const emg_state s = body_state(g->body, set->t);
     if (g->fixed || !(terms & EMG_TERM_NEWTONIAN)) {
         emg_torque_terms(&g->model, &s, terms, torque_body);
@@ -68,6 +69,7 @@ emg_status emg_bullet_read(const emg_bullet_gyros *set, int index, emg_bullet_re
     emg_status st = readable(set, index, "emg_bullet_read", &g, err);
     if (st != EMG_OK) return st;
     if (!out) return emg_fail(err, EMG_ERR_INVALID, "out", "emg_bullet_read: out is NULL");
+    // NOLINTNEXTLINE(clang-analyzer-core.NullDereference): readable() fails whenever it leaves g NULL
     out->state = body_state(g->body, set->t);
     emg_euler_from_quat(out->state.q, out->euler);
     emg_invariants_eval(&g->model, &out->state, &out->invariants);

@@ -185,6 +185,7 @@ emg_status ode_priv_accurate_validate(const emg_ode_gyros *set, const ode_gyro *
     dMass a, b;
     dBodyGetMass(g->body, &a);
     dBodyGetMass(g->acc.clone, &b);
+    /* NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the clone's mass must be the body's bit for bit */
     if (memcmp(&a, &b, sizeof a) != 0 || dBodyGetFiniteRotationMode(g->body) != dBodyGetFiniteRotationMode(g->acc.clone) ||
         dBodyGetLinearDamping(g->body) != dBodyGetLinearDamping(g->acc.clone) ||
         dBodyGetAngularDamping(g->body) != dBodyGetAngularDamping(g->acc.clone) ||

@@ -191,6 +191,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (st != EMG_OK) {
             require(st == EMG_ERR_INVALID || st == EMG_ERR_NONFINITE, "rk4: a documented status");
             check_error(st, &err, "rk4: error filled");
+            /* NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): unchanged means bit for bit */
             require(memcmp(&before, &s, sizeof s) == 0, "rk4: state unchanged on failure");
             break;
         }
