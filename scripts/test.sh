@@ -5,12 +5,14 @@
 #      optimiser's warnings such as -Wformat-truncation show only there;
 #      warnings as errors) and ctest, which
 #      includes the fuzz smoke tests (libFuzzer, clang) and the bad-input table;
+#      then clang-tidy (scripts/tidy.sh, .clang-tidy) on that build's
+#      compile_commands.json, every finding an error;
 #   2. the same suite again in a build with EMGYRO_SANITIZE
 #      (-fsanitize=address,undefined -fno-sanitize-recover=all, leak checks on);
 #   3. one valgrind run of the emgyro command on a shipped scene with the ODE
 #      engine: no memory errors, no definite leaks.
 # Usage: scripts/test.sh [build-dir]   (default: build-test; the sanitizer
-# build goes to <build-dir>-asan). Exit status 0 only when all three pass.
+# build goes to <build-dir>-asan). Exit status 0 only when all of them pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${1:-build-test}"
@@ -27,6 +29,8 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DEMGYRO_BUILD_TESTS=ON \
 cmake --build "$build" -j"$jobs"
 ctest --test-dir "$build" --output-on-failure -j"$jobs"
 stamp "normal build: suite passed"
+scripts/tidy.sh "$build"
+stamp "clang-tidy: clean"
 
 # 2. sanitizer build: the same suite under ASan + UBSan. The fuzz smoke tests
 # run in build 1 only (their binaries carry their own sanitizers already).
