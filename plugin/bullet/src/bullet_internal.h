@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "emgyro/accurate.h"
+#include "emgyro/apply.h"
 #include "emgyro/bullet.h"
 
 namespace emg_bullet_detail {
@@ -55,8 +56,9 @@ struct Gyro {
     bool couples = false;          // a Newtonian, dissipative or perturbing couple is applied
     emg_bullet_weight weight = EMG_BULLET_WEIGHT_WORLD_GRAVITY;
     btRigidBody *body = nullptr;
-    double newton_coeff = 0;       // N m: N (I_zz - I_xx), inertia about O (fixed) or the centre of mass (free)
-    double charge_from_com = 0;    // m: the charge's position on body z, from the centre of mass (l - z_G)
+    // emg_apply_world's constants, folded at attach (the weight is Bullet's gravity; the charge's field
+    // is zero when `lorentz` is false).
+    emg_apply_coeffs coeffs{};
     btVector3 saved_force{0, 0, 0};   // the accumulators as they were before this substep's pre-tick
     btVector3 saved_torque{0, 0, 0};
     // The gyro's loads this substep's pre-tick added (the accurate mode gives its copy the same).
@@ -151,7 +153,6 @@ emg_status check_body_matches(const btRigidBody *body, const emg_model *model, c
 // at the body's state and time t: the world-frame forms of the core's terms
 // (Newtonian N (I_zz - I_xx)(d . z)(d x z); dissipative -I1 w + (I1 - I3)
 // (w . z) z + tau3 z; the perturbation rotated by R), z the body axis.
-btVector3 couple_world(const Gyro &g, double t);
 
 // Install (on the first attached gyro) or remove (when none is left) the
 // set's tick callbacks, for a set created with install_callbacks = 1.

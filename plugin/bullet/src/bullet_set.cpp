@@ -343,13 +343,13 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
     g.weight = def->weight;
     g.inertia_cm[0] = g.inertia_cm[1] = m.inertia_body[0] - m.def.mass * zg * zg;
     g.inertia_cm[2] = m.inertia_body[2];
-    g.newton_coeff = m.N * (m.inertia_body[2] - (g.fixed ? m.inertia_body[0] : g.inertia_cm[0]));
-    g.charge_from_com = m.charge_pos_body[2] - zg;
+    emg_apply_coeffs_init(&g.coeffs, &g.model, g.fixed ? 1 : 0, 0);
     // A fixed gyro's charge at O (l = 0) has no moment about O; a free body's
     // charge pushes the centre of mass wherever it sits.
     const bool field = m.field_world[0] != 0 || m.field_world[1] != 0 || m.field_world[2] != 0;
     g.lorentz = m.def.charge != 0 && field && (!g.fixed || m.lorentz_coeff != 0);
-    g.couples = g.newton_coeff != 0 || m.def.I1 != 0 || m.def.I3 != 0 || m.def.tau3 != 0 || m.def.perturb;
+    if (!g.lorentz) g.coeffs.charge_field_world[0] = g.coeffs.charge_field_world[1] = g.coeffs.charge_field_world[2] = 0;
+    g.couples = g.coeffs.newton_coeff != 0 || m.def.I1 != 0 || m.def.I3 != 0 || m.def.tau3 != 0 || m.def.perturb;
     g.saved_activation_state = body->getActivationState();
     g.saved_flags = body->getFlags();
     g.saved_gravity = body->getGravity();

@@ -91,32 +91,22 @@ btVector3 perturb_world(const Gyro &g, double t)
 
 // Gyro g's loads at the body's state and time t, world frame: the force at
 // the centre of mass [N] and the couple about it [N m], from the core's
-// world-frame kernel (emgyro/apply.h; the weight is Bullet's gravity), the
-// Lorentz part only when `lorentz`, plus the perturbation.
-void loads_world(const Gyro &g, double t, bool lorentz, btVector3 &force, btVector3 &torque)
+// world-frame kernel (emgyro/apply.h) with the constants folded at attach,
+// plus the perturbation.
+void loads_world(const Gyro &g, double t, btVector3 &force, btVector3 &torque)
 {
-    emg_apply_coeffs c;
-    emg_apply_coeffs_init(&c, &g.model, g.fixed ? 1 : 0, 0);
-    if (!lorentz) c.charge_field_world[0] = c.charge_field_world[1] = c.charge_field_world[2] = 0;
     const btMatrix3x3 &R = g.body->getCenterOfMassTransform().getBasis();
     const double z[3] = {R[0].z(), R[1].z(), R[2].z()};   // the body's symmetry axis, world
     double w[3], v[3], f[3], tau[3];
     from_bt(g.body->getAngularVelocity(), w);
     from_bt(g.body->getLinearVelocity(), v);
-    emg_apply_world(&c, z, w, v, f, tau);
+    emg_apply_world(&g.coeffs, z, w, v, f, tau);
     force = to_bt(f);
     torque = to_bt(tau);
     if (g.model.def.perturb) torque += perturb_world(g, t);
 }
 
 }  // namespace
-
-btVector3 couple_world(const Gyro &g, double t)
-{
-    btVector3 force, torque;
-    loads_world(g, t, false, force, torque);
-    return torque;
-}
 
 }  // namespace emg_bullet_detail
 
@@ -171,7 +161,7 @@ void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
         // Lorentz (the force at the charge: at G with its couple) and the other terms as one couple (the
         // weight is Bullet's gravity). Kept for the accurate mode's copy.
         if (g.lorentz || g.couples) {
-            loads_world(g, set->t, g.lorentz, g.gyro_force, g.gyro_torque);
+            loads_world(g, set->t, g.gyro_force, g.gyro_torque);
             if (g.lorentz) body->applyCentralForce(g.gyro_force);
             body->applyTorque(g.gyro_torque);
         }
