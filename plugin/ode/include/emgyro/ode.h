@@ -181,8 +181,9 @@ EMG_API int emg_ode_gyro_count(const emg_ode_gyros *set);
 /* Add, for the coming step, every attached gyro's forces and couples to its
  * body's accumulators, evaluated at the bodies' current poses and
  * velocities and at time t [s] (passed to the perturbation callback). Call
- * once before every dWorldStep / dWorldQuickStep. No allocation. Checks
- * first, then applies (all or nothing): EMG_ERR_NONFINITE (field
+ * once before every dWorldStep / dWorldQuickStep. No allocation. All or
+ * nothing: on a failure every accumulator is left exactly as it was.
+ * EMG_ERR_NONFINITE (field
  * "gyros[i]", i the index) if a body's pose or velocity is not finite,
  * EMG_ERR_INVALID ("world.gravity" / "body.gravity_mode") if the world's
  * gravity or a body's gravity mode no longer match a WORLD_GRAVITY gyro,
