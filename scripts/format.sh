@@ -41,11 +41,17 @@ if [ "$mode" = --fix ]; then
   exit 0
 fi
 
-# --check: compare each file with clang-format's output; nothing is written.
-differ=()
-for f in "${files[@]}"; do
-  if ! "$clang_format" --style=file "$f" | cmp -s - "$f"; then differ+=("$f"); fi
-done
+# --check: clang-format --dry-run reports each file that would change (one "file:line:col: error:" line, as
+# --ferror-limit=1 asks); nothing is written. Twenty files per process, one process at a time (so that
+# their reports do not interleave).
+report="$(printf '%s\0' "${files[@]}" |
+  xargs -0 -n 20 "$clang_format" --style=file --dry-run -Werror --ferror-limit=1 2>&1 || true)"
+mapfile -t differ < <(printf '%s\n' "$report" | sed -n 's/^\([^:]*\):[0-9]*:[0-9]*: error: .*/\1/p' | sort -u)
+if [ ${#differ[@]} -eq 0 ] && printf '%s\n' "$report" | grep -q .; then
+  echo "format.sh: clang-format failed:" >&2
+  printf '%s\n' "$report" >&2
+  exit 2
+fi
 if [ ${#differ[@]} -gt 0 ]; then
   echo "format.sh: ${#differ[@]} of ${#files[@]} files differ from .clang-format (scripts/format.sh --fix rewrites them):" >&2
   printf '  %s\n' "${differ[@]}" >&2
