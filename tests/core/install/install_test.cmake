@@ -13,6 +13,14 @@
 # Arguments: -DBUILD_DIR -DSOURCE_DIR (this folder) -DPROJECT_DIR -DWORK_DIR
 #            -DCC -DCXX -DHAVE_ODE -DHAVE_BULLET -DHAVE_MUJOCO -DLIBDIR -DVERSION
 cmake_minimum_required(VERSION 3.21)
+# WORK_DIR is one fixed folder of the build tree: two ctest runs of the same
+# build at once (two shells, a loop beside the suite) would each wipe and
+# rebuild it under the other. The second waits here until the first ends
+# (the lock is the kernel's, released when this process exits, however).
+file(LOCK ${WORK_DIR}.lock GUARD PROCESS RESULT_VARIABLE lock_rc)
+if(NOT lock_rc EQUAL 0)
+  message(FATAL_ERROR "cannot lock ${WORK_DIR}.lock: ${lock_rc}")
+endif()
 file(REMOVE_RECURSE ${WORK_DIR})
 set(prefix ${WORK_DIR}/prefix)
 set(libdir ${prefix}/${LIBDIR})
