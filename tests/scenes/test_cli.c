@@ -868,14 +868,18 @@ static void test_interrupt_leaves_no_file(void **state)
         execl(EMGYRO_CLI_EXE, EMGYRO_CLI_EXE, "run", path, "--dt", "1e-5", "--csv", out_csv, (char *)NULL);
         _exit(127);
     }
-    int seen = 0;
-    for (int i = 0; i < 500 && !seen; ++i) {
+    /* Wait for the event (the temporary file appears), however long a
+     * loaded machine takes to get there; no time limit: the child's own end
+     * (its 3e7 steps) bounds the wait, and ctest's TIMEOUT a hung child. */
+    int seen = 0, status = 0;
+    pid_t ended = 0;
+    while (!seen && ended == 0) {
         seen = dir_count_matching(g_scratch, "interrupted.csv.tmp-") > 0;
-        if (!seen) nanosleep(&(struct timespec){0, 10000000L}, NULL);
+        if (!seen) ended = waitpid(pid, &status, WNOHANG);
+        if (!seen && ended == 0) nanosleep(&(struct timespec){0, 2000000L}, NULL); /* polling, not a margin */
     }
-    assert_true(seen); /* the temporary file exists while it runs */
+    if (!seen) fail_msg("emgyro run ended (status %d) before its temporary CSV appeared", status);
     assert_int_equal(kill(pid, SIGINT), 0);
-    int status = 0;
     assert_int_equal(waitpid(pid, &status, 0), pid);
     assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT);
     assert_int_equal(dir_count_matching(g_scratch, "interrupted.csv"), 0);
