@@ -61,7 +61,8 @@ static char *read_text(const char *path)
 
 static void path_in(char *out, size_t size, const char *dir, const char *name)
 {
-    snprintf(out, size, "%s/%s", dir, name);
+    int n = snprintf(out, size, "%s/%s", dir, name);
+    if (n < 0 || (size_t)n >= size) abort(); /* test paths are short */
 }
 
 static const char *const k_files[] = {"summary.json", "summary.md", "core.csv", "averaged.csv", "precision.csv",
@@ -76,6 +77,12 @@ static void remove_results(const char *dir)
     }
 }
 
+/* This run's output folder, <EMGYRO_BENCH_SMOKE_DIR>-XXXXXX (mkdtemp): two
+ * ctest runs of one build at once never write or clear each other's files.
+ * g_bad_out: a folder that is never created (the refused command lines). */
+static char g_out[4096];
+static char g_bad_out[4200];
+
 /* What the smoke run wrote, read once in the group setup (the group state). */
 typedef struct smoke_results {
     cJSON *summary;           /* summary.json, parsed */
@@ -87,21 +94,25 @@ static int setup(void **state)
     smoke_results *results = calloc(1, sizeof *results);
     if (!results) return -1;
     *state = results;
-    mkdir(EMGYRO_BENCH_SMOKE_DIR, 0777);
-    remove_results(EMGYRO_BENCH_SMOKE_DIR);
-    char *argv[] = {"emgyro_bench", "--smoke", "--out", EMGYRO_BENCH_SMOKE_DIR, NULL};
+    snprintf(g_out, sizeof g_out, "%s-XXXXXX", EMGYRO_BENCH_SMOKE_DIR);
+    if (!mkdtemp(g_out)) {
+        fprintf(stderr, "cannot create %s: %s\n", g_out, strerror(errno));
+        return -1;
+    }
+    snprintf(g_bad_out, sizeof g_bad_out, "%s/refused", g_out);
+    char *argv[] = {"emgyro_bench", "--smoke", "--out", g_out, NULL};
     int rc = run_bench(argv);
     if (rc != 0) {
         fprintf(stderr, "emgyro_bench --smoke exited with %d\n", rc);
         return -1;
     }
     char p[4096];
-    path_in(p, sizeof p, EMGYRO_BENCH_SMOKE_DIR, "summary.json");
+    path_in(p, sizeof p, g_out, "summary.json");
     char *text = read_text(p);
     if (!text) return -1;
     results->summary = cJSON_Parse(text);
     free(text);
-    path_in(p, sizeof p, EMGYRO_BENCH_SMOKE_DIR, "precision.csv");
+    path_in(p, sizeof p, g_out, "precision.csv");
     results->precision_csv = read_text(p);
     return results->summary && results->precision_csv ? 0 : -1;
 }
@@ -112,6 +123,12 @@ static int teardown(void **state)
     cJSON_Delete(r->summary);
     free(r->precision_csv);
     free(r);
+    if (g_out[0]) {
+        remove_results(g_bad_out);
+        rmdir(g_bad_out); /* a refused command line may have created it, empty */
+        remove_results(g_out);
+        rmdir(g_out);
+    }
     return 0;
 }
 
@@ -289,11 +306,11 @@ static void test_precision_rows(void **state)
 
 static void expect_refused(char *const argv[])
 {
-    remove_results(EMGYRO_BENCH_SMOKE_DIR "-bad");
+    remove_results(g_bad_out);
     int rc = run_bench(argv);
     if (rc != 2) fail_msg("emgyro_bench %s %s: exit status %d, expected 2", argv[1], argv[2] ? argv[2] : "", rc);
     char p[4096];
-    path_in(p, sizeof p, EMGYRO_BENCH_SMOKE_DIR "-bad", "summary.json");
+    path_in(p, sizeof p, g_bad_out, "summary.json");
     struct stat sb;
     assert_true(stat(p, &sb) != 0); /* nothing written */
 }
@@ -301,18 +318,18 @@ static void expect_refused(char *const argv[])
 static void test_bad_command_lines(void **state)
 {
     (void)state;
-    /* NOLINTBEGIN(bugprone-suspicious-missing-comma): EMGYRO_BENCH_SMOKE_DIR "-bad" is one path */
     char *const no_out[] = {"emgyro_bench", "--smoke", NULL};
-    char *const reps0[] = {"emgyro_bench", "--reps", "0", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
-    char *const reps_text[] = {"emgyro_bench", "--reps", "3x", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
-    char *const part[] = {"emgyro_bench", "--parts", "core,warp", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
-    char *const gyros[] = {"emgyro_bench", "--max-gyros", "1000000", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
+    char *const reps0[] = {"emgyro_bench", "--reps", "0", "--out", g_bad_out, NULL};
+    char *const reps_text[] = {"emgyro_bench", "--reps", "3x", "--out", g_bad_out, NULL};
+    char *const part[] = {"emgyro_bench", "--parts", "core,warp", "--out", g_bad_out, NULL};
+    char *const gyros[] = {"emgyro_bench", "--max-gyros", "1000000", "--out", g_bad_out, NULL};
     char *const gyros_order[] = {"emgyro_bench", "--gyros", "100", "--max-gyros", "10", "--out",
-                                 EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
-    char *const unknown[] = {"emgyro_bench", "--fast", "--out", EMGYRO_BENCH_SMOKE_DIR "-bad", NULL};
+                                 g_bad_out, NULL};
+    char *const unknown[] = {"emgyro_bench", "--fast", "--out", g_bad_out, NULL};
     char *const missing[] = {"emgyro_bench", "--out", NULL};
-    char *const bad_dir[] = {"emgyro_bench", "--out", EMGYRO_BENCH_SMOKE_DIR "/no/such/folder", NULL};
-    /* NOLINTEND(bugprone-suspicious-missing-comma) */
+    char bad_dir_path[4300];
+    snprintf(bad_dir_path, sizeof bad_dir_path, "%s/no/such/folder", g_out);
+    char *const bad_dir[] = {"emgyro_bench", "--out", bad_dir_path, NULL};
     expect_refused(no_out);
     expect_refused(reps0);
     expect_refused(reps_text);
