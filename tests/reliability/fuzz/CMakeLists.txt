@@ -69,10 +69,11 @@ function(rel_fuzz_target name)
     VERBATIM)
   add_custom_target(${name}_build ALL DEPENDS ${out})
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus-${name})
-  # A fresh working corpus each run (the seeds are read, never written), a
-  # fixed seed, bounded runs, input length and time.
+  # A fresh working corpus each run, in its own folder (mktemp: two ctest
+  # runs of one build at once never share one; removed afterwards; the seeds
+  # are read, never written), a fixed seed, bounded runs, input length and time.
   add_test(NAME ${test_name}
-    COMMAND sh -c "rm -rf '${work}' && mkdir -p '${work}' && exec '${out}' -runs=${F_RUNS} -seed=1 -max_len=${F_MAXLEN} -timeout=20 -max_total_time=600 -print_final_stats=1 ${F_FLAGS} -dict='${F_DICT}' -artifact_prefix='${CMAKE_CURRENT_BINARY_DIR}/crash-${name}-' '${work}' '${F_SEEDS}' '${CMAKE_CURRENT_SOURCE_DIR}/../regressions/${name}'")
+    COMMAND sh -c "work=$(mktemp -d '${work}-XXXXXX') || exit 1; '${out}' -runs=${F_RUNS} -seed=1 -max_len=${F_MAXLEN} -timeout=20 -max_total_time=600 -print_final_stats=1 ${F_FLAGS} -dict='${F_DICT}' -artifact_prefix='${CMAKE_CURRENT_BINARY_DIR}/crash-${name}-' \"$work\" '${F_SEEDS}' '${CMAKE_CURRENT_SOURCE_DIR}/../regressions/${name}'; rc=$?; rm -rf \"$work\"; exit $rc")
   set_tests_properties(${test_name} PROPERTIES LABELS "reliability;fuzz" TIMEOUT 900
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1")
 endfunction()
