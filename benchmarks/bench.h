@@ -20,22 +20,22 @@ extern "C" {
 
 /* Sizes and options of one run (filled by main from the command line). */
 typedef struct bench_config {
-    const char *out_dir;      /* folder for the CSV and JSON files (must exist) */
-    const char *scenes_dir;   /* folder holding lagrange-top.json and lorentz-strong.json */
-    int smoke;                /* 1: tiny sizes, one repetition: checks that everything runs */
-    int reps;                 /* repetitions per figure (after one warm-up), >= 1 */
-    int min_gyros;            /* smallest N of the engine sweeps N = min, 10 min, ... (1 in a full run) */
-    int max_gyros;            /* largest N of the engine sweeps (10000 in a full run) */
-    double gyro_steps;        /* ODE/Bullet sweeps: about this many gyro-steps per repetition */
+    const char *out_dir;    /* folder for the CSV and JSON files (must exist) */
+    const char *scenes_dir; /* folder holding lagrange-top.json and lorentz-strong.json */
+    int smoke;              /* 1: tiny sizes, one repetition: checks that everything runs */
+    int reps;               /* repetitions per figure (after one warm-up), >= 1 */
+    int min_gyros;          /* smallest N of the engine sweeps N = min, 10 min, ... (1 in a full run) */
+    int max_gyros;          /* largest N of the engine sweeps (10000 in a full run) */
+    double gyro_steps;      /* ODE/Bullet sweeps: about this many gyro-steps per repetition */
 } bench_config;
 
 /* The results of a run: a flat JSON object of dotted paths (cJSON, owned)
  * and the configuration. One per run, passed to every part. */
 typedef struct bench_run {
     const bench_config *config;
-    void *summary;            /* cJSON object; owned, freed by bench_run_free */
-    double timer_ns;          /* cost of one bench_now_ns call [ns], median of a calibration */
-    int failures;             /* parts that failed (not skipped) */
+    void *summary;   /* cJSON object; owned, freed by bench_run_free */
+    double timer_ns; /* cost of one bench_now_ns call [ns], median of a calibration */
+    int failures;    /* parts that failed (not skipped) */
 } bench_run;
 
 /* Median, minimum and maximum of a sample. */
@@ -84,9 +84,9 @@ int bench_close_csv(const bench_run *run, FILE *f, const char *name, int ok);
  * other fields are then 0 and mean nothing. */
 typedef struct bench_alloc_counts {
     int active;
-    long long allocations;    /* malloc, calloc, realloc, posix_memalign, aligned_alloc, memalign, new */
-    long long frees;          /* free of a non-NULL pointer (realloc counts as one allocation and one free) */
-    long long live_bytes;     /* usable bytes currently allocated (malloc_usable_size) */
+    long long allocations; /* malloc, calloc, realloc, posix_memalign, aligned_alloc, memalign, new */
+    long long frees;       /* free of a non-NULL pointer (realloc counts as one allocation and one free) */
+    long long live_bytes;  /* usable bytes currently allocated (malloc_usable_size) */
 } bench_alloc_counts;
 
 /* Snapshot of the allocation counters. */

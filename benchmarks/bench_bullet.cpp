@@ -20,13 +20,13 @@
 
 namespace {
 
-const double kBulletH = 1e-3; // s: the step (= the one substep)
+const double kBulletH = 1e-3;  // s: the step (= the one substep)
 
 struct TickContext {
     emg_bullet_gyros *set = nullptr;
     int on = 0;
-    double cb_ns = 0.0;        // time inside the two callbacks
-    long long cb_allocs = 0;   // allocations inside the two callbacks
+    double cb_ns = 0.0;       // time inside the two callbacks
+    long long cb_allocs = 0;  // allocations inside the two callbacks
 };
 
 void pre_tick(btDynamicsWorld *world, btScalar dt)
@@ -176,10 +176,8 @@ int bullet_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model
     for (int r = -1; r < reps; ++r) {
         Rep off, on;
         int failed;
-        if (r >= 0 && r % 2 == 1)
-            failed = run_rep(w, 1, steps, on) | run_rep(w, 0, steps, off);
-        else
-            failed = run_rep(w, 0, steps, off) | run_rep(w, 1, steps, on);
+        if (r >= 0 && r % 2 == 1) failed = run_rep(w, 1, steps, on) | run_rep(w, 0, steps, off);
+        else failed = run_rep(w, 0, steps, off) | run_rep(w, 1, steps, on);
         if (failed) return 1;
         if (r < 0) continue;
         const double per = 1.0 / static_cast<double>(steps);
@@ -238,16 +236,18 @@ int bullet_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model
         emg_bullet_gyros_destroy(w.ctx.set);
         w.ctx.set = nullptr;
         bench_alloc_counts after = bench_alloc_now();
-        const double kept = static_cast<double>(w.attach_bytes) - static_cast<double>(before.live_bytes - after.live_bytes);
+        const double kept = static_cast<double>(w.attach_bytes) -
+            static_cast<double>(before.live_bytes - after.live_bytes);
         bench_putf(run, attach_b, "memory.bullet.N%d.attach_bytes_per_gyro", n);
         bench_putf(run, attach_a, "memory.bullet.N%d.attach_allocs_per_gyro", n);
         bench_putf(run, build_b, "memory.bullet.N%d.bullet_body_constraint_bytes_per_gyro", n);
         bench_putf(run, kept, "memory.bullet.N%d.bytes_kept_after_destroy", n);
         if (mem_csv)
-            std::fprintf(mem_csv, "bullet,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", n, attach_b, attach_a, build_b,
-                         build_a, kept);
+            std::fprintf(mem_csv, "bullet,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", n, attach_b, attach_a, build_b, build_a,
+                         kept);
         std::printf("  %-15s N=%-6d memory: %.1f bytes and %.3g allocations per attached gyro (set), "
-                    "%.1f bytes per Bullet body + constraint + shape\n", "", n, attach_b, attach_a, build_b);
+                    "%.1f bytes per Bullet body + constraint + shape\n",
+                    "", n, attach_b, attach_a, build_b);
     }
     return 0;
 }
@@ -295,11 +295,11 @@ int attach_detach_cell(bench_run *run, const emg_model *model, int n)
     std::vector<double> first(static_cast<size_t>(reps)), again(first);
     std::vector<int> index(static_cast<size_t>(n));
     for (int r = 0; r < reps; ++r) {
-        for (int pass = 0; pass < 2; ++pass) {   // 0: into a set grown from empty (first rep) or freed slots
+        for (int pass = 0; pass < 2; ++pass) {  // 0: into a set grown from empty (first rep) or freed slots
             const double t0 = bench_now_ns();
             for (int i = 0; i < n; ++i)
-                if (emg_bullet_attach(w.ctx.set, &defs[static_cast<size_t>(i)], &index[static_cast<size_t>(i)],
-                                      &err) != EMG_OK) {
+                if (emg_bullet_attach(w.ctx.set, &defs[static_cast<size_t>(i)], &index[static_cast<size_t>(i)], &err) !=
+                    EMG_OK) {
                     std::fprintf(stderr, "emgyro_bench: bullet: attach gyro %d: %s\n", i, err.message);
                     return 1;
                 }
@@ -390,7 +390,7 @@ int accurate_part(bench_run *run, const emg_model *model)
     return failed;
 }
 
-} // namespace
+}  // namespace
 
 extern "C" int bench_bullet_run(bench_run *run)
 {
@@ -411,15 +411,18 @@ extern "C" int bench_bullet_run(bench_run *run)
     FILE *mem_csv = bench_open_csv(run, "memory_bullet.csv");
     int failed = !csv || !mem_csv;
     if (csv)
-        std::fprintf(csv, "stepper,N,steps_per_rep,reps,step_off_ns_median,step_off_ns_min,step_off_ns_max,"
-                          "step_on_ns_median,step_on_ns_min,step_on_ns_max,apply_ns_median,apply_ns_min,apply_ns_max,"
-                          "step_off_ns_per_gyro,overhead_ns_per_gyro,overhead_pct,overhead_pct_min,overhead_pct_max,"
-                          "total_diff_pct,apply_allocs_per_step,step_allocs_per_step\n");
+        std::fprintf(csv,
+                     "stepper,N,steps_per_rep,reps,step_off_ns_median,step_off_ns_min,step_off_ns_max,"
+                     "step_on_ns_median,step_on_ns_min,step_on_ns_max,apply_ns_median,apply_ns_min,apply_ns_max,"
+                     "step_off_ns_per_gyro,overhead_ns_per_gyro,overhead_pct,overhead_pct_min,overhead_pct_max,"
+                     "total_diff_pct,apply_allocs_per_step,step_allocs_per_step\n");
     if (mem_csv)
-        std::fprintf(mem_csv, "engine,N,attach_bytes_per_gyro,attach_allocs_per_gyro,engine_bytes_per_gyro,"
-                              "engine_allocs_per_gyro,bytes_kept_after_destroy\n");
+        std::fprintf(mem_csv,
+                     "engine,N,attach_bytes_per_gyro,attach_allocs_per_gyro,engine_bytes_per_gyro,"
+                     "engine_allocs_per_gyro,bytes_kept_after_destroy\n");
     std::printf("\n# bullet: stepSimulation(h, 1, h), N gyros with point constraints, h = %g s, plugin off/on "
-                "interleaved (%d reps after a warm-up)\n", kBulletH, run->config->reps);
+                "interleaved (%d reps after a warm-up)\n",
+                kBulletH, run->config->reps);
     try {
         for (int n = run->config->min_gyros; n <= run->config->max_gyros && !failed; n *= 10)
             failed |= bullet_cell(run, csv, mem_csv, &model, n);

@@ -28,7 +28,7 @@ static double children_cpu_s(void)
     struct rusage ru;
     if (getrusage(RUSAGE_CHILDREN, &ru) != 0) return 0.0;
     return (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec + (double)ru.ru_stime.tv_sec +
-           1e-6 * (double)ru.ru_stime.tv_usec;
+        1e-6 * (double)ru.ru_stime.tv_usec;
 }
 
 /* Run the command with `args` (NULL-terminated, after argv[0]) in folder
@@ -54,10 +54,8 @@ static int run_cli(const char *dir, const char *const *args, const char *err_pat
         if (out < 0 || err < 0 || chdir(dir) != 0) _exit(126);
         dup2(out, 1);
         dup2(err, 2);
-        if (profile)
-            setenv("EMGYRO_PROFILE", "1", 1);
-        else
-            unsetenv("EMGYRO_PROFILE");
+        if (profile) setenv("EMGYRO_PROFILE", "1", 1);
+        else unsetenv("EMGYRO_PROFILE");
         execv(argv[0], (char *const *)argv);
         _exit(127);
     }

@@ -8,7 +8,7 @@
 #include "bench.h"
 #include "emgyro/run.h"
 
-#define STATE_RING 64   /* distinct states cycled through by the torque loops */
+#define STATE_RING 64 /* distinct states cycled through by the torque loops */
 
 typedef void torque_fn(const emg_model *model, const emg_state *state, double torque_body[3]);
 
@@ -33,7 +33,8 @@ static void torque_none(const emg_model *model, const emg_state *state, double t
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
-static void torque_lean_reference(const emg_model *model, const emg_state *state, double out[3])
+static void
+torque_lean_reference(const emg_model *model, const emg_state *state, double out[3])
 {
     const double w = state->q[0], x = state->q[1], y = state->q[2], z = state->q[3];
     /* rows of R^T = columns of R (body to world) */
@@ -56,8 +57,7 @@ static void torque_lean_reference(const emg_model *model, const emg_state *state
 
 static void csv_row(FILE *f, const char *figure, const char *unit, bench_stats s, long calls)
 {
-    if (f)
-        fprintf(f, "%s,%s,%.17g,%.17g,%.17g,%d,%ld\n", figure, unit, s.median, s.min, s.max, s.n, calls);
+    if (f) fprintf(f, "%s,%s,%.17g,%.17g,%.17g,%d,%ld\n", figure, unit, s.median, s.min, s.max, s.n, calls);
 }
 
 /* ns per call of fn over `calls` calls cycling through ring[], median of reps. */
@@ -95,9 +95,12 @@ static int bench_torque(bench_run *run, FILE *csv, const emg_model *model, doubl
         const char *name;
         torque_fn *fn;
     } terms[] = {
-        {"call_overhead", torque_none},      {"gravity", emg_torque_gravity},
-        {"newtonian", emg_torque_newtonian}, {"lorentz", emg_torque_lorentz},
-        {"dissipative", emg_torque_dissipative}, {"total", emg_torque_total},
+        {"call_overhead", torque_none},
+        {"gravity", emg_torque_gravity},
+        {"newtonian", emg_torque_newtonian},
+        {"lorentz", emg_torque_lorentz},
+        {"dissipative", emg_torque_dissipative},
+        {"total", emg_torque_total},
         {"lean_reference", torque_lean_reference},
     };
     /* the reference must give emg_torque_total's numbers */
@@ -167,7 +170,8 @@ static int bench_rk4(bench_run *run, FILE *csv, const emg_model *model, double *
         bench_put(run, "core.rk4_step.torque_share_pct", 100.0 * 4.0 * total / s.median);
         bench_put(run, "core.rk4_step.estimated_with_lean_torque_ns", est);
         printf("  (4 torque evaluations are %.0f%% of the step; with the lean reference torque the step would be "
-               "about %.0f ns)\n", 100.0 * 4.0 * total / s.median, est);
+               "about %.0f ns)\n",
+               100.0 * 4.0 * total / s.median, est);
     }
     return 0;
 }
@@ -188,8 +192,8 @@ static int bench_averaged_scene(bench_run *run, FILE *csv, const char *scene_nam
     emg_avg avg;
     emg_status st = emg_avg_init(&avg, model, &s0, t_far, &err);
     if (st != EMG_OK) {
-        printf("  averaged on %s: skipped: the predictor refuses it (%s: %s)\n", scene_name,
-               emg_status_name(st), err.message);
+        printf("  averaged on %s: skipped: the predictor refuses it (%s: %s)\n", scene_name, emg_status_name(st),
+               err.message);
         bench_putf(run, 1.0, "core.averaged.%s.skipped", scene_name);
         emg_scene_free(&scene);
         return 0;
@@ -267,8 +271,8 @@ static int bench_averaged_scene(bench_run *run, FILE *csv, const char *scene_nam
                 s_eval.max, s_rk.median, s_rk.min, s_rk.max, speedup, err_avg, err_rk4);
     printf("  %-15s t = %5.2f s: init %8.1f ns, eval %8.1f ns; RK4 (%ld steps of %g s) %12.0f ns; "
            "speed-up %.3g (with init %.3g); axis error at t: averaged %.3g rad, RK4 %.3g rad\n",
-           scene_name, t_far, s_init.median, s_eval.median, steps, scene.dt, s_rk.median, speedup,
-           speedup_with_init, err_avg, err_rk4);
+           scene_name, t_far, s_init.median, s_eval.median, steps, scene.dt, s_rk.median, speedup, speedup_with_init,
+           err_avg, err_rk4);
     emg_scene_free(&scene);
     return 0;
 }
@@ -294,9 +298,10 @@ int bench_core_run(bench_run *run)
     FILE *acsv = bench_open_csv(run, "averaged.csv");
     if (!acsv) failed = 1;
     if (acsv)
-        fprintf(acsv, "scene,t_far_s,rk4_dt_s,rk4_steps,init_ns_median,init_ns_min,init_ns_max,eval_ns_median,"
-                      "eval_ns_min,eval_ns_max,rk4_ns_median,rk4_ns_min,rk4_ns_max,speedup_eval_over_rk4,"
-                      "axis_error_avg_rad,axis_error_rk4_rad\n");
+        fprintf(acsv,
+                "scene,t_far_s,rk4_dt_s,rk4_steps,init_ns_median,init_ns_min,init_ns_max,eval_ns_median,"
+                "eval_ns_min,eval_ns_max,rk4_ns_median,rk4_ns_min,rk4_ns_max,speedup_eval_over_rk4,"
+                "axis_error_avg_rad,axis_error_rk4_rad\n");
     printf("\n# core: averaged predictor at a far t against RK4 to the same t (axis errors against RK4 at dt/10)\n");
     failed |= bench_averaged_scene(run, acsv, "lagrange-top", values);
     failed |= bench_averaged_scene(run, acsv, "lorentz-strong", values);

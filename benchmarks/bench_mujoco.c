@@ -24,14 +24,14 @@
 #include <mujoco/mujoco.h>
 #include "emgyro/mujoco.h"
 
-#define MJ_H 1e-3              /* s: the step */
-#define MJ_MAX_GYROS 1000      /* the sweep's largest N */
+#define MJ_H 1e-3                 /* s: the step */
+#define MJ_MAX_GYROS 1000         /* the sweep's largest N */
 #define MJ_MAX_IMPLICIT_GYROS 100 /* the implicit sweep's largest N (see bench_mujoco_run) */
 
 /* The timing callback's state (one benchmark cell at a time). */
-static mjfGeneric g_dispatch;  /* the emgyro dispatcher */
-static int g_on;               /* 1: call it */
-static double g_callback_ns;   /* time inside the callback, this repetition */
+static mjfGeneric g_dispatch; /* the emgyro dispatcher */
+static int g_on;              /* 1: call it */
+static double g_callback_ns;  /* time inside the callback, this repetition */
 
 static void timed_passive(const mjModel *m, mjData *d)
 {
@@ -72,8 +72,7 @@ static int mj_rep_run(const mjModel *m, mjData *d, emg_mujoco_gyros *set, int on
     return 0;
 }
 
-static int mj_cell(bench_run *run, FILE *csv, const emg_model *model, mjtIntegrator integrator, const char *key,
-                   int n)
+static int mj_cell(bench_run *run, FILE *csv, const emg_model *model, mjtIntegrator integrator, const char *key, int n)
 {
     int reps = run->config->reps;
     long steps = lround(run->config->gyro_steps / (double)n / (integrator == mjINT_RK4 ? 4.0 : 1.0));
@@ -189,11 +188,13 @@ int bench_mujoco_run(bench_run *run)
     FILE *csv = bench_open_csv(run, "mujoco.csv");
     int failed = !csv;
     if (csv)
-        fprintf(csv, "integrator,N,steps_per_rep,reps,step_off_ns_median,step_off_ns_min,step_off_ns_max,"
-                     "apply_ns_median,apply_ns_min,apply_ns_max,step_off_ns_per_gyro,overhead_ns_per_gyro,"
-                     "overhead_pct,overhead_pct_min,overhead_pct_max,apply_allocs_per_step\n");
+        fprintf(csv,
+                "integrator,N,steps_per_rep,reps,step_off_ns_median,step_off_ns_min,step_off_ns_max,"
+                "apply_ns_median,apply_ns_min,apply_ns_max,step_off_ns_per_gyro,overhead_ns_per_gyro,"
+                "overhead_pct,overhead_pct_min,overhead_pct_max,apply_allocs_per_step\n");
     printf("\n# mujoco: mj_step per step, N ball-jointed gyros, h = %g s, dispatcher off/on interleaved (%d reps after "
-           "a warm-up)\n", MJ_H, run->config->reps);
+           "a warm-up)\n",
+           MJ_H, run->config->reps);
     static const mjtIntegrator ints[3] = {mjINT_EULER, mjINT_IMPLICIT, mjINT_RK4};
     static const char *const keys[3] = {"euler", "implicit", "rk4"};
     int max_n = run->config->max_gyros < MJ_MAX_GYROS ? run->config->max_gyros : MJ_MAX_GYROS;
@@ -203,7 +204,8 @@ int bench_mujoco_run(bench_run *run)
                 /* MuJoCo 2.2.2's implicit step grows faster than N (85 us per gyro at N = 100 against 10 at
                  * N = 10) and overflows its stack at N = 1000 (mj_loadXML: "engine error: Stack overflow") */
                 printf("  %-9s N=%-5d skipped: MuJoCo 2.2.2's implicit step does not scale to it (stack overflow at "
-                       "N = 1000)\n", keys[i], n);
+                       "N = 1000)\n",
+                       keys[i], n);
                 bench_putf(run, 1.0, "mujoco.%s.N%d.skipped", keys[i], n);
                 continue;
             }

@@ -28,7 +28,7 @@
 #include <ode/ode.h>
 #include "emgyro/ode.h"
 
-#define ODE_H 1e-3             /* s: the step */
+#define ODE_H 1e-3              /* s: the step */
 #define ODE_QUICK_ITERATIONS 20 /* dWorldQuickStep iterations (ODE's default) */
 
 /* The benchmark-only lean apply: the adapter's reads and its kernel (the
@@ -52,7 +52,8 @@ static void lean_init(lean_gyro *g, dBodyID body, const emg_model *model)
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
-static void lean_apply(const lean_gyro *gyros, int n)
+static void
+lean_apply(const lean_gyro *gyros, int n)
 {
     for (int i = 0; i < n; ++i) {
         const lean_gyro *g = &gyros[i];
@@ -69,7 +70,7 @@ static void lean_apply(const lean_gyro *gyros, int n)
 typedef struct ode_world {
     dWorldID world;
     emg_ode_gyros *set;
-    lean_gyro *lean;          /* n entries, owned: the reference apply's gyros */
+    lean_gyro *lean; /* n entries, owned: the reference apply's gyros */
     int n;
     double t;
     long long build_bytes, build_allocs;   /* bodies + joints (ODE) */
@@ -263,8 +264,8 @@ static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *m
     double lean_rel_diff = 0.0;
     int failed = lean_check(&w, &lean_rel_diff);
     long long apply_allocs = 0, step_allocs = 0;
-    static const int orders[3][3] = {{MODE_OFF, MODE_ON, MODE_LEAN}, {MODE_ON, MODE_LEAN, MODE_OFF},
-                                     {MODE_LEAN, MODE_OFF, MODE_ON}};
+    static const int orders[3][3] = {
+        {MODE_OFF, MODE_ON, MODE_LEAN}, {MODE_ON, MODE_LEAN, MODE_OFF}, {MODE_LEAN, MODE_OFF, MODE_ON}};
     for (int r = -1; r < reps && !failed; ++r) {
         ode_rep res[3];
         const int *order = orders[r < 0 ? 0 : r % 3];
@@ -333,8 +334,8 @@ static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *m
            "overhead %6.2f%% [%.2f, %.2f] (on-off totals %+.2f%%), allocs/step in apply %g\n",
            stepper, n, steps, reps, s_off.median, s_off.median / (double)n, s_apply.median, apply_per_gyro,
            s_pct.median, s_pct.min, s_pct.max, s_diff.median, alloc_active ? apply_allocs_per_step : NAN);
-    printf("  %-15s N=%-6d lean reference apply: %6.1f ns/gyro, %6.2f%% of the step (same forces within %.1e)\n", "",
-           n, s_lean.median / (double)n, s_lean_pct.median, lean_rel_diff);
+    printf("  %-15s N=%-6d lean reference apply: %6.1f ns/gyro, %6.2f%% of the step (same forces within %.1e)\n", "", n,
+           s_lean.median / (double)n, s_lean_pct.median, lean_rel_diff);
 
     if (!quick && alloc_active) {
         double attach_b = (double)w.attach_bytes / (double)n, attach_a = (double)w.attach_allocs / (double)n;
@@ -353,7 +354,8 @@ static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *m
             fprintf(mem_csv, "ode,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", n, attach_b, attach_a, build_b, build_a,
                     (double)w.attach_bytes - returned);
         printf("  %-15s N=%-6d memory: %.1f bytes and %.3g allocations per attached gyro (set), "
-               "%.1f bytes per ODE body + ball joint\n", "", n, attach_b, attach_a, build_b);
+               "%.1f bytes per ODE body + ball joint\n",
+               "", n, attach_b, attach_a, build_b);
     }
     free(v);
     ode_world_destroy(&w);
@@ -382,14 +384,16 @@ int bench_ode_run(bench_run *run)
     FILE *mem_csv = bench_open_csv(run, "memory_ode.csv");
     int failed = !csv || !mem_csv;
     if (csv)
-        fprintf(csv, "stepper,N,steps_per_rep,reps,step_off_ns_median,step_off_ns_min,step_off_ns_max,"
-                     "step_on_ns_median,step_on_ns_min,step_on_ns_max,apply_ns_median,apply_ns_min,apply_ns_max,"
-                     "step_off_ns_per_gyro,overhead_ns_per_gyro,overhead_pct,overhead_pct_min,overhead_pct_max,"
-                     "total_diff_pct,total_off_ns_median,total_on_ns_median,apply_allocs_per_step,"
-                     "step_allocs_per_step,lean_reference_ns_per_gyro,lean_reference_pct,lean_reference_max_rel_diff\n");
+        fprintf(csv,
+                "stepper,N,steps_per_rep,reps,step_off_ns_median,step_off_ns_min,step_off_ns_max,"
+                "step_on_ns_median,step_on_ns_min,step_on_ns_max,apply_ns_median,apply_ns_min,apply_ns_max,"
+                "step_off_ns_per_gyro,overhead_ns_per_gyro,overhead_pct,overhead_pct_min,overhead_pct_max,"
+                "total_diff_pct,total_off_ns_median,total_on_ns_median,apply_allocs_per_step,"
+                "step_allocs_per_step,lean_reference_ns_per_gyro,lean_reference_pct,lean_reference_max_rel_diff\n");
     if (mem_csv)
-        fprintf(mem_csv, "engine,N,attach_bytes_per_gyro,attach_allocs_per_gyro,engine_bytes_per_gyro,"
-                         "engine_allocs_per_gyro,bytes_kept_after_destroy\n");
+        fprintf(mem_csv,
+                "engine,N,attach_bytes_per_gyro,attach_allocs_per_gyro,engine_bytes_per_gyro,"
+                "engine_allocs_per_gyro,bytes_kept_after_destroy\n");
     printf("\n# ode: per step, N ball-jointed gyros, h = %g s, plugin off/on interleaved (%d reps after a warm-up)\n",
            ODE_H, run->config->reps);
     for (int quick = 0; quick <= 1 && !failed; ++quick)
@@ -412,8 +416,8 @@ int bench_ode_run(bench_run *run)
                 double bare = off / (double)n / rk4_ns;
                 bench_putf(run, with_plugin, "ratio.ode_step_over_rk4_step.%s.N%d", stepper, n);
                 bench_putf(run, bare, "ratio.ode_bare_step_over_rk4_step.%s.N%d", stepper, n);
-                printf("  %s N=%d: ODE step (+ plugin) per gyro / RK4 step = %.3g (bare step %.3g)\n", stepper,
-                       n, with_plugin, bare);
+                printf("  %s N=%d: ODE step (+ plugin) per gyro / RK4 step = %.3g (bare step %.3g)\n", stepper, n,
+                       with_plugin, bare);
             }
         }
     }

@@ -69,7 +69,8 @@ static int attach_cell(bench_run *run, const emg_model *model, int n)
         bench_put_statsf(run, s, "ode.attach_detach.N%d.ns_per_gyro", n);
         bench_put_statsf(run, b, "ode.attach_detach.N%d.body_read_ns_per_gyro", n);
         printf("  attach+detach N=%-7d %.1f ns per gyro (median of %d); reading each body's mass and pose alone: "
-               "%.1f ns\n", n, s.median, reps, b.median);
+               "%.1f ns\n",
+               n, s.median, reps, b.median);
     }
     emg_ode_gyros_destroy(set);
     dWorldDestroy(world);

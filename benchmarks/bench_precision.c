@@ -19,8 +19,8 @@
 #include "bench.h"
 #include "emgyro/run.h"
 
-#define SAMPLE_DT 0.02      /* s: error samples (every h below divides it) */
-#define TRUTH_H 2.5e-5      /* s: the RK4 truth's step */
+#define SAMPLE_DT 0.02 /* s: error samples (every h below divides it) */
+#define TRUTH_H 2.5e-5 /* s: the RK4 truth's step */
 #define MAX_PRECISION_REPS 5
 
 static const double k_h_rk4[] = {2e-2, 1e-2, 5e-3, 2e-3, 1e-3};
@@ -28,8 +28,8 @@ static const double k_h_averaged[] = {2e-2, 2e-3, 2e-4};
 static const double k_h_engine[] = {1e-2, 5e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4};
 
 typedef struct truth_table {
-    int samples;            /* t_k = k * SAMPLE_DT, k = 0 .. samples - 1 */
-    emg_state *state;       /* samples entries, owned */
+    int samples;      /* t_k = k * SAMPLE_DT, k = 0 .. samples - 1 */
+    emg_state *state; /* samples entries, owned */
 } truth_table;
 
 static int make_truth(const emg_scene *scene, double t_end, double sample_dt, truth_table *out)
@@ -169,9 +169,8 @@ static int precision_scene(bench_run *run, FILE *csv, const char *scene_name)
             bench_putf(run, res.max_w, "%s.max_w_error_rad_s", p);
             bench_putf(run, res.end_axis, "%s.end_axis_error_rad", p);
             if (csv)
-                fprintf(csv, "%s,%s,%.17g,%ld,%.17g,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g\n", scene_name,
-                        engine->name, h, steps, t_end, s.median, s.min, s.max, reps, res.max_axis, res.max_w,
-                        res.end_axis);
+                fprintf(csv, "%s,%s,%.17g,%ld,%.17g,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g\n", scene_name, engine->name,
+                        h, steps, t_end, s.median, s.min, s.max, reps, res.max_axis, res.max_w, res.end_axis);
             printf("  %-10s %-15s h = %-7g %7ld steps: wall %10.6f s [%.6f, %.6f]; max axis error %.3e rad, "
                    "max |w| error %.3e rad/s, axis error at t_end %.3e rad\n",
                    engine->name, scene_name, h, steps, s.median, s.min, s.max, res.max_axis, res.max_w, res.end_axis);
@@ -203,7 +202,8 @@ static int interface_overhead(bench_run *run, const emg_scene *scene, const trut
             ok = run_engine(engine, scene, truth, INTERFACE_H, SAMPLE_DT, 0, &res) == 0;
             direct[r] = res.wall_ns * 1e-9;
             emg_run_info info = {0};
-            ok = ok && emg_run_engine(engine, scene, INTERFACE_H, steps, every, NULL, NULL, NULL, &info, NULL) == EMG_OK;
+            ok = ok &&
+                emg_run_engine(engine, scene, INTERFACE_H, steps, every, NULL, NULL, NULL, &info, NULL) == EMG_OK;
             layered[r] = info.wall_s;
         }
         if (!ok) continue; /* refused or failed: reported by the precision runs */
@@ -220,16 +220,18 @@ int bench_precision_run(bench_run *run)
 {
     FILE *csv = bench_open_csv(run, "precision.csv");
     if (!csv) return 1;
-    fprintf(csv, "scene,engine,h_s,steps,t_end_s,wall_s_median,wall_s_min,wall_s_max,reps,max_axis_error_rad,"
-                 "max_w_error_rad_s,end_axis_error_rad\n");
+    fprintf(csv,
+            "scene,engine,h_s,steps,t_end_s,wall_s_median,wall_s_min,wall_s_max,reps,max_axis_error_rad,"
+            "max_w_error_rad_s,end_axis_error_rad\n");
     printf("\n# precision: error against RK4 (h = %g s) vs wall time to t_end; errors = max over samples every %g s\n",
            TRUTH_H, SAMPLE_DT);
     bench_put(run, "precision.truth_h_s", TRUTH_H);
     bench_put(run, "precision.sample_dt_s", SAMPLE_DT);
-    bench_put_str(run, "precision.error_measure",
-                  "max over the run (samples every sample_dt_s) of the world-frame symmetry axis angle error and of "
-                  "|w_body error| against RK4 with truth_h_s (docs/physics.md section 8); end_axis_error_rad is the axis "
-                  "error at t_end");
+    bench_put_str(
+        run, "precision.error_measure",
+        "max over the run (samples every sample_dt_s) of the world-frame symmetry axis angle error and of "
+        "|w_body error| against RK4 with truth_h_s (docs/physics.md section 8); end_axis_error_rad is the axis "
+        "error at t_end");
     int failed = 0;
     failed |= precision_scene(run, csv, "lagrange-top");
     failed |= precision_scene(run, csv, "lorentz-strong");

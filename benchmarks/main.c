@@ -50,21 +50,30 @@ int bench_bullet_run(bench_run *run)
 }
 #endif
 
-enum { PART_CORE = 1, PART_ODE = 2, PART_BULLET = 4, PART_PRECISION = 8, PART_MUJOCO = 16, PART_CLI = 32, PART_ALL = 63 };
+enum {
+    PART_CORE = 1,
+    PART_ODE = 2,
+    PART_BULLET = 4,
+    PART_PRECISION = 8,
+    PART_MUJOCO = 16,
+    PART_CLI = 32,
+    PART_ALL = 63
+};
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: emgyro_bench --out DIR [options]\n"
-            "  --out DIR          folder for the CSV and JSON results (created if missing; its parent must exist)\n"
-            "  --smoke            tiny sizes and one repetition: checks that every benchmark runs\n"
-            "  --parts LIST       comma-separated subset of core,ode,bullet,mujoco,precision,cli (default: all)\n"
-            "  --reps N           repetitions per figure after a warm-up, 1..1000 (default 15; smoke 1)\n"
-            "  --max-gyros N      largest N of the sweeps N = 1, 10, ... (MuJoCo: at most 1000), 1..100000 (default 10000; smoke 10)\n"
-            "  --gyros N          sweep this one N only, 1..100000 (for profiling)\n"
-            "  --gyro-steps X     gyro-steps per repetition in the sweeps, 1..1e9 (default 20000; smoke 4)\n"
-            "  --scenes DIR       folder with lagrange-top.json and lorentz-strong.json (default %s)\n",
-            EMGYRO_SCENES_DIR);
+    fprintf(
+        f,
+        "usage: emgyro_bench --out DIR [options]\n"
+        "  --out DIR          folder for the CSV and JSON results (created if missing; its parent must exist)\n"
+        "  --smoke            tiny sizes and one repetition: checks that every benchmark runs\n"
+        "  --parts LIST       comma-separated subset of core,ode,bullet,mujoco,precision,cli (default: all)\n"
+        "  --reps N           repetitions per figure after a warm-up, 1..1000 (default 15; smoke 1)\n"
+        "  --max-gyros N      largest N of the sweeps N = 1, 10, ... (MuJoCo: at most 1000), 1..100000 (default 10000; smoke 10)\n"
+        "  --gyros N          sweep this one N only, 1..100000 (for profiling)\n"
+        "  --gyro-steps X     gyro-steps per repetition in the sweeps, 1..1e9 (default 20000; smoke 4)\n"
+        "  --scenes DIR       folder with lagrange-top.json and lorentz-strong.json (default %s)\n",
+        EMGYRO_SCENES_DIR);
 }
 
 static int parse_long(const char *opt, const char *text, long lo, long hi, long *out)
@@ -97,14 +106,18 @@ static int parse_parts(const char *text, int *parts)
         else if (strcmp(tok, "mujoco") == 0) *parts |= PART_MUJOCO;
         else if (strcmp(tok, "cli") == 0) *parts |= PART_CLI;
         else {
-            fprintf(stderr, "emgyro_bench: --parts: unknown part '%s' (allowed: core, ode, bullet, mujoco, "
-                            "precision, cli)\n", tok);
+            fprintf(stderr,
+                    "emgyro_bench: --parts: unknown part '%s' (allowed: core, ode, bullet, mujoco, "
+                    "precision, cli)\n",
+                    tok);
             return 0;
         }
     }
     if (!*parts) {
-        fprintf(stderr, "emgyro_bench: --parts '%s' names no part (allowed: core, ode, bullet, mujoco, "
-                        "precision, cli)\n", text);
+        fprintf(stderr,
+                "emgyro_bench: --parts '%s' names no part (allowed: core, ode, bullet, mujoco, "
+                "precision, cli)\n",
+                text);
         return 0;
     }
     return 1;
@@ -278,9 +291,10 @@ static int write_markdown(const bench_run *run)
             double pct = get_or_nan(run, k);
             if (pct != pct) continue;
             if (!any) {
-                fprintf(f, "\n| engine | N | step (ns/gyro) | plugin (ns/gyro) | overhead %% of the step [min, max] "
-                           "| on-off totals %% | allocations/step in apply | lean reference apply (ns/gyro, %% of step) "
-                           "|\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
+                fprintf(f,
+                        "\n| engine | N | step (ns/gyro) | plugin (ns/gyro) | overhead %% of the step [min, max] "
+                        "| on-off totals %% | allocations/step in apply | lean reference apply (ns/gyro, %% of step) "
+                        "|\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
                 any = 1;
             }
             char p[160];
@@ -322,8 +336,8 @@ static int write_markdown(const bench_run *run)
     }
     double met = get_or_nan(run, "targets.ode.dWorldStep.N1000.overhead_met");
     if (met == met)
-        fprintf(f, "- target: plugin overhead <= 2 %% of dWorldStep at N = 1000: %s (%.3g %%)\n", met ? "met" : "NOT met",
-                get_or_nan(run, "ode.dWorldStep.N1000.overhead_pct"));
+        fprintf(f, "- target: plugin overhead <= 2 %% of dWorldStep at N = 1000: %s (%.3g %%)\n",
+                met ? "met" : "NOT met", get_or_nan(run, "ode.dWorldStep.N1000.overhead_pct"));
     met = get_or_nan(run, "targets.ode.dWorldStep.N1.rk4_ratio_met");
     if (met == met)
         fprintf(f, "- target: RK4 step >= 5x cheaper than ODE's step for the same gyro (N = 1): %s (%.3g x)\n",
@@ -356,12 +370,9 @@ static int write_summary(const bench_run *run)
         fputs("  ", f);
         failed |= print_json_string(f, item->string);
         fputs(": ", f);
-        if (cJSON_IsString(item))
-            failed |= print_json_string(f, item->valuestring);
-        else if (isfinite(item->valuedouble))
-            fprintf(f, "%.17g", item->valuedouble);
-        else
-            fputs("null", f);
+        if (cJSON_IsString(item)) failed |= print_json_string(f, item->valuestring);
+        else if (isfinite(item->valuedouble)) fprintf(f, "%.17g", item->valuedouble);
+        else fputs("null", f);
         fputs(item->next ? ",\n" : "\n", f);
     }
     fputs("}\n", f);
@@ -382,7 +393,8 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--smoke") == 0) {
             cfg.smoke = 1;
         } else if (strcmp(a, "--out") == 0 || strcmp(a, "--parts") == 0 || strcmp(a, "--reps") == 0 ||
-                   strcmp(a, "--max-gyros") == 0 || strcmp(a, "--gyros") == 0 || strcmp(a, "--gyro-steps") == 0 || strcmp(a, "--scenes") == 0) {
+                   strcmp(a, "--max-gyros") == 0 || strcmp(a, "--gyros") == 0 || strcmp(a, "--gyro-steps") == 0 ||
+                   strcmp(a, "--scenes") == 0) {
             if (!val) {
                 fprintf(stderr, "emgyro_bench: %s needs a value\n", a);
                 usage(stderr);

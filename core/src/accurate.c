@@ -100,7 +100,7 @@ typedef struct loaded_ctx {
     const emg_model *model;
     const emg_accurate_load *load;
     int free_body;
-    double inertia[3];      /* about O (fixed) or the centre of mass (free) */
+    double inertia[3]; /* about O (fixed) or the centre of mass (free) */
     double t;
 } loaded_ctx;
 
@@ -164,9 +164,8 @@ static int loaded_rk4(const loaded_ctx *c, double *y, int dim, int q_at, double 
     return 1;
 }
 
-emg_status emg_accurate_advance_loaded(const emg_model *model, const emg_accurate_settings *settings,
-                                       emg_state *state, double h, const emg_accurate_load *load, int *substeps_out,
-                                       emg_error *err)
+emg_status emg_accurate_advance_loaded(const emg_model *model, const emg_accurate_settings *settings, emg_state *state,
+                                       double h, const emg_accurate_load *load, int *substeps_out, emg_error *err)
 {
     if (load_is_zero(load)) return emg_accurate_advance(model, settings, state, h, substeps_out, err);
     emg_error_clear(err);
@@ -181,7 +180,8 @@ emg_status emg_accurate_advance_loaded(const emg_model *model, const emg_accurat
     if (!loaded_rk4(&c, y, 7, 0, state->t, h, n))
         return emg_fail(err, EMG_ERR_NONFINITE, "state",
                         "accurate step from t = %.17g s with h = %g s under the held contact load gave a non-finite "
-                        "state", state->t, h);
+                        "state",
+                        state->t, h);
     for (int i = 0; i < 4; ++i) state->q[i] = y[i];
     for (int i = 0; i < 3; ++i) state->w_body[i] = y[4 + i];
     state->t += h;
@@ -211,7 +211,8 @@ emg_status emg_accurate_advance_free_loaded(const emg_model *model, const emg_ac
     if (!loaded_rk4(&c, y, 13, 6, state->t, h, n))
         return emg_fail(err, EMG_ERR_NONFINITE, "state",
                         "accurate free step from t = %.17g s with h = %g s under the held contact load gave a "
-                        "non-finite state", state->t, h);
+                        "non-finite state",
+                        state->t, h);
     unpack_free(y, state->t + h, state);
     return EMG_OK;
 }
@@ -229,8 +230,7 @@ void emg_accurate_correct_quat(const double q_engine[4], const double q_free[4],
     emg_quat_normalize(q_out);
 }
 
-void emg_accurate_correct_vec3(const double engine[3], const double free_step[3], const double core[3],
-                               double out[3])
+void emg_accurate_correct_vec3(const double engine[3], const double free_step[3], const double core[3], double out[3])
 {
     /* core + (engine - free): exactly core when the engine did what the free step did */
     for (int i = 0; i < 3; ++i) out[i] = core[i] + (engine[i] - free_step[i]);

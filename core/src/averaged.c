@@ -17,7 +17,6 @@
 #include "emgyro/oracle.h"
 #include "emgyro/rotation.h"
 
-
 /* expm1(x)/x, 1 at x = 0 (expm1 keeps full relative accuracy near 0). */
 static double avg_h(double x) { return x == 0.0 ? 1.0 : expm1(x) / x; }
 
@@ -61,14 +60,10 @@ static double avg_G(double y)
 
 /* Gauss-Legendre 16-point rule on [-1, 1]: the positive nodes and their weights. */
 static const double k_gl16[8][2] = {
-    {0.0950125098376374401853, 0.189450610455068496285},
-    {0.28160355077925891323, 0.182603415044923588867},
-    {0.458016777657227386342, 0.169156519395002538189},
-    {0.617876244402643748447, 0.149595988816576732082},
-    {0.755404408355003033895, 0.124628971255533872052},
-    {0.86563120238783174388, 0.0951585116824927848099},
-    {0.944575023073232576078, 0.0622535239386478928628},
-    {0.989400934991649932596, 0.0271524594117540948518},
+    {0.0950125098376374401853, 0.189450610455068496285}, {0.28160355077925891323, 0.182603415044923588867},
+    {0.458016777657227386342, 0.169156519395002538189},  {0.617876244402643748447, 0.149595988816576732082},
+    {0.755404408355003033895, 0.124628971255533872052},  {0.86563120238783174388, 0.0951585116824927848099},
+    {0.944575023073232576078, 0.0622535239386478928628}, {0.989400934991649932596, 0.0271524594117540948518},
 };
 
 /* J(tau) = \int_0^tau (tau - s) / D(s)^2 ds, D = C wz(s) - q: the time
@@ -93,12 +88,12 @@ static double avg_drift_integral(double C, double q, double I3, double tau3, dou
 
 /* The slowly varying quantities of the closed form at elapsed time tau [s]. */
 typedef struct avg_slow {
-    double wz;        /* rad/s */
-    double wz_int;    /* rad: \int_0^tau wz */
-    double inv_d;     /* s/(kg m^2): \int_0^tau ds / (C wz - q) */
-    double inv_d2;    /* s/(kg m^2)^2: \int_0^tau ds / (C wz - q)^2 */
-    double beta;      /* kg m^2/s: C wz(tau) - q */
-    double one_plus_y;/* D(tau) / (D0 exp(-x)) */
+    double wz;         /* rad/s */
+    double wz_int;     /* rad: \int_0^tau wz */
+    double inv_d;      /* s/(kg m^2): \int_0^tau ds / (C wz - q) */
+    double inv_d2;     /* s/(kg m^2)^2: \int_0^tau ds / (C wz - q)^2 */
+    double beta;       /* kg m^2/s: C wz(tau) - q */
+    double one_plus_y; /* D(tau) / (D0 exp(-x)) */
 } avg_slow;
 
 static void avg_slow_eval(double C, double q, double I3, double tau3, double wz0, double tau, avg_slow *o)
@@ -126,8 +121,7 @@ emg_avg_options emg_avg_options_default(void)
     return o;
 }
 
-emg_status emg_avg_init(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
-                        emg_error *err)
+emg_status emg_avg_init(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon, emg_error *err)
 {
     return emg_avg_init_with(out, model, state0, horizon, NULL, err);
 }
@@ -146,9 +140,8 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
     if (!out || !model || !state0)
         return emg_fail(err, EMG_ERR_INVALID, NULL, "averaged: NULL predictor, model or state");
     emg_avg_options o = opts ? *opts : emg_avg_options_default();
-    if (!(o.eps_max > 0.0) || !(o.sin_theta_min > 0.0 && o.sin_theta_min < 1.0) ||
-        !(o.inertia_rel_min > 0.0) || !(o.beta_rel_min > 0.0 && o.beta_rel_min < 1.0) || !isfinite(o.eps_max) ||
-        !isfinite(o.inertia_rel_min))
+    if (!(o.eps_max > 0.0) || !(o.sin_theta_min > 0.0 && o.sin_theta_min < 1.0) || !(o.inertia_rel_min > 0.0) ||
+        !(o.beta_rel_min > 0.0 && o.beta_rel_min < 1.0) || !isfinite(o.eps_max) || !isfinite(o.inertia_rel_min))
         return emg_fail(err, EMG_ERR_INVALID, "options",
                         "averaged: options must be finite with eps_max > 0, 0 < sin_theta_min < 1, "
                         "inertia_rel_min > 0, 0 < beta_rel_min < 1 (got %g, %g, %g, %g)",
@@ -183,12 +176,14 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
     if (def->charge != 0.0 && b_horiz > 1e-12 * fabs(B[2]) && b_horiz > 0.0)
         return emg_fail(err, EMG_ERR_REFUSED, "field_world",
                         "averaged: the field (%g, %g, %g) T is not along the vertical Z axis; the predictor "
-                        "needs a vertical field", B[0], B[1], B[2]);
+                        "needs a vertical field",
+                        B[0], B[1], B[2]);
     const double *dn = model->newtonian_dir_world;
     if (model->N != 0.0 && hypot(dn[0], dn[1]) > 1e-12)
         return emg_fail(err, EMG_ERR_REFUSED, "newtonian_dir_world",
                         "averaged: the Newtonian centre direction (%g, %g, %g) is not along the Z axis; the "
-                        "predictor needs the centre on the vertical through O", dn[0], dn[1], dn[2]);
+                        "predictor needs the centre on the vertical through O",
+                        dn[0], dn[1], dn[2]);
     if (fabs(C - A) < o.inertia_rel_min * A)
         return emg_fail(err, EMG_ERR_REFUSED, "C",
                         "averaged: |C - A| / A = %.3g is below %.3g (A = %.17g, C = %.17g kg m^2): with A = C "
@@ -202,7 +197,8 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
     if (s < o.sin_theta_min)
         return emg_fail(err, EMG_ERR_REFUSED, "theta",
                         "averaged: sin(theta0) = %.3g (theta0 = %.17g rad) is below %.3g: the precession and "
-                        "the Euler angles are undefined on the vertical", s, theta0, o.sin_theta_min);
+                        "the Euler angles are undefined on the vertical",
+                        s, theta0, o.sin_theta_min);
 
     const double wx0 = state0->w_body[0], wy0 = state0->w_body[1], wz0 = state0->w_body[2];
     const double I1 = def->I1, I3 = def->I3, tau3 = def->tau3;
@@ -252,10 +248,16 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
     e.lorentz = fabs(qbl2) * e.precession / beta_min;
     e.damping = I1 / (A * nu);
     e.axial = wz0 != 0.0 ? (I3 * fabs(wz0) + fabs(tau3)) / (C * fabs(wz0) * nu) : INFINITY;
-    struct { const char *name; double v; } parts[] = {
-        {"transverse |w_perp(0)|/nu", e.transverse}, {"precession |psi'|/nu", e.precession},
-        {"Newtonian |N (C-A)|/(|C wz - q| nu)", e.newtonian}, {"Lorentz |Q Bz l^2 psi'|/(|C wz - q| nu)", e.lorentz},
-        {"damping I1/(A nu)", e.damping}, {"axial (I3 |wz0| + |tau3|)/(C |wz0| nu)", e.axial},
+    struct {
+        const char *name;
+        double v;
+    } parts[] = {
+        {"transverse |w_perp(0)|/nu", e.transverse},
+        {"precession |psi'|/nu", e.precession},
+        {"Newtonian |N (C-A)|/(|C wz - q| nu)", e.newtonian},
+        {"Lorentz |Q Bz l^2 psi'|/(|C wz - q| nu)", e.lorentz},
+        {"damping I1/(A nu)", e.damping},
+        {"axial (I3 |wz0| + |tau3|)/(C |wz0| nu)", e.axial},
     };
     int worst = 0;
     for (int i = 1; i < (int)(sizeof parts / sizeof parts[0]); ++i)
@@ -327,7 +329,7 @@ emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_e
     /* free part c0 exp(i Gamma - I1 tau / A) */
     double m = 0.5 * avg->qbl2;
     double gamma = (C - A) / A * sl.wz_int - avg->q_c * tau / A - u * dpsi +
-                   s * s * (m * avg->K * sl.inv_d2 + 0.5 * avg->N * (C - A) * sl.inv_d);
+        s * s * (m * avg->K * sl.inv_d2 + 0.5 * avg->N * (C - A) * sl.inv_d);
     /* the centre of the nutation drifts at O(eps^2): by the axial torque,
      * theta_c(t) - theta_c(0) = (A s K / 2)(1/beta(t)^2 - 1/beta0^2) (p_psi and
      * C wz change together, C wz by tau_z, p_psi by tau_z cos(theta), so the
@@ -337,7 +339,7 @@ emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_e
     gamma += 0.5 * avg->qbl2 * s * s * avg->K * (sl.inv_d2 - tau / (avg->beta0 * avg->beta0));
     if (avg->qbl2 != 0.0 && avg->I1 != 0.0 && avg->K != 0.0)
         gamma += avg->qbl2 * avg->K * s * s * avg->I1 / A *
-                 avg_drift_integral(C, avg->q, avg->I3, avg->tau3, avg->wz0, tau);
+            avg_drift_integral(C, avg->q, avg->I3, avg->tau3, avg->wz0, tau);
     double decay = exp(-avg->I1 * tau / A);
     double cg = cos(gamma), sg = sin(gamma);
     double c_re = decay * (avg->c0[0] * cg - avg->c0[1] * sg);

@@ -172,8 +172,8 @@ static emg_status check_options(const emg_dop853_options *o, emg_error *err)
     if (!(o->atol > 0.0) || !isfinite(o->atol))
         return emg_fail(err, EMG_ERR_INVALID, "opts.atol", "atol = %g must be finite and > 0", o->atol);
     if (!(o->h_initial >= 0.0) || !isfinite(o->h_initial))
-        return emg_fail(err, EMG_ERR_INVALID, "opts.h_initial", "h_initial = %g s must be finite and >= 0 (0: automatic)",
-                        o->h_initial);
+        return emg_fail(err, EMG_ERR_INVALID, "opts.h_initial",
+                        "h_initial = %g s must be finite and >= 0 (0: automatic)", o->h_initial);
     if (!(o->h_max >= 0.0) || !isfinite(o->h_max))
         return emg_fail(err, EMG_ERR_INVALID, "opts.h_max", "h_max = %g s must be finite and >= 0 (0: no limit)",
                         o->h_max);
@@ -231,8 +231,9 @@ static emg_status start(emg_dop853 *ig, const emg_model *model, int free_body, c
     if (!all_finite(ig->f, ig->dim))
         return emg_fail(err, EMG_ERR_NONFINITE, "state",
                         "the equations of motion are not finite at the initial state (t = %.17g s)", t0);
-    ig->h = ig->opts.h_fixed > 0.0 ? ig->opts.h_fixed : ig->opts.h_initial > 0.0 ? ig->opts.h_initial
-                                                                                 : initial_step(ig);
+    ig->h = ig->opts.h_fixed > 0.0 ? ig->opts.h_fixed
+        : ig->opts.h_initial > 0.0 ? ig->opts.h_initial
+                                   : initial_step(ig);
     if (ig->opts.h_max > 0.0) ig->h = fmin(ig->h, ig->opts.h_max);
     emg_error_clear(err);
     return EMG_OK;
@@ -450,9 +451,9 @@ static void unpack_free(const double *y, double t, emg_free_state *out)
 static emg_status want_kind(const emg_dop853 *ig, int free_body, emg_error *err)
 {
     if (ig->free_body != free_body)
-        return emg_fail(err, EMG_ERR_INVALID, "model",
-                        "this DOP853 integration is of the %s; use emg_dop853_%s", ig->free_body ? "free body" :
-                        "fixed-point model", ig->free_body ? "dense_free / current_free" : "dense / current");
+        return emg_fail(err, EMG_ERR_INVALID, "model", "this DOP853 integration is of the %s; use emg_dop853_%s",
+                        ig->free_body ? "free body" : "fixed-point model",
+                        ig->free_body ? "dense_free / current_free" : "dense / current");
     return EMG_OK;
 }
 
@@ -497,8 +498,8 @@ emg_status emg_dop853_current_free(const emg_dop853 *ig, emg_free_state *out, em
 }
 
 /* The sampling loop shared by both models: out is an array of emg_state or emg_free_state. */
-static emg_status sample(emg_dop853 *ig, double t0, const double *t_samples, long n, void *out,
-                         emg_dop853_stats *stats, emg_error *err)
+static emg_status sample(emg_dop853 *ig, double t0, const double *t_samples, long n, void *out, emg_dop853_stats *stats,
+                         emg_error *err)
 {
     for (long i = 0; i < n; ++i)
         if (!isfinite(t_samples[i]) || t_samples[i] < (i ? t_samples[i - 1] : t0))
@@ -511,15 +512,11 @@ static emg_status sample(emg_dop853 *ig, double t0, const double *t_samples, lon
         while (st == EMG_OK && ig->t < t) st = emg_dop853_step(ig, n ? t_samples[n - 1] : t, err);
         if (st != EMG_OK) break;
         double y[EMG_DOP853_MAX_DIM];
-        if (t == ig->t)
-            memcpy(y, ig->y, sizeof y);
-        else
-            st = dense_at(ig, t, y, err);
+        if (t == ig->t) memcpy(y, ig->y, sizeof y);
+        else st = dense_at(ig, t, y, err);
         if (st != EMG_OK) break;
-        if (ig->free_body)
-            unpack_free(y, t, (emg_free_state *)out + i);
-        else
-            unpack_state(y, t, (emg_state *)out + i);
+        if (ig->free_body) unpack_free(y, t, (emg_free_state *)out + i);
+        else unpack_state(y, t, (emg_state *)out + i);
     }
     if (stats) *stats = ig->stats;
     if (st == EMG_OK) emg_error_clear(err);
@@ -527,8 +524,7 @@ static emg_status sample(emg_dop853 *ig, double t0, const double *t_samples, lon
 }
 
 emg_status emg_dop853_sample(const emg_model *model, const emg_state *state0, const double *t_samples, long n,
-                             emg_state *out, const emg_dop853_options *opts, emg_dop853_stats *stats,
-                             emg_error *err)
+                             emg_state *out, const emg_dop853_options *opts, emg_dop853_stats *stats, emg_error *err)
 {
     emg_dop853 ig;
     emg_status st = emg_dop853_init(&ig, model, state0, opts, err);
@@ -536,9 +532,9 @@ emg_status emg_dop853_sample(const emg_model *model, const emg_state *state0, co
     return sample(&ig, state0->t, t_samples, n, out, stats, err);
 }
 
-emg_status emg_dop853_sample_free(const emg_model *model, const emg_free_state *state0, const double *t_samples,
-                                  long n, emg_free_state *out, const emg_dop853_options *opts,
-                                  emg_dop853_stats *stats, emg_error *err)
+emg_status emg_dop853_sample_free(const emg_model *model, const emg_free_state *state0, const double *t_samples, long n,
+                                  emg_free_state *out, const emg_dop853_options *opts, emg_dop853_stats *stats,
+                                  emg_error *err)
 {
     emg_dop853 ig;
     emg_status st = emg_dop853_init_free(&ig, model, state0, opts, err);

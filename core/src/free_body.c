@@ -160,14 +160,13 @@ emg_status emg_free_rk4_step(const emg_model *model, emg_free_state *state, doub
     next.t = t0 + h;
     for (int i = 0; i < 3; ++i) {
         next.x_cm_world[i] = state->x_cm_world[i] +
-                             c * (k1.dx_world[i] + 2.0 * k2.dx_world[i] + 2.0 * k3.dx_world[i] + k4.dx_world[i]);
+            c * (k1.dx_world[i] + 2.0 * k2.dx_world[i] + 2.0 * k3.dx_world[i] + k4.dx_world[i]);
         next.v_cm_world[i] = state->v_cm_world[i] +
-                             c * (k1.dv_world[i] + 2.0 * k2.dv_world[i] + 2.0 * k3.dv_world[i] + k4.dv_world[i]);
-        next.w_body[i] =
-            state->w_body[i] + c * (k1.dw_body[i] + 2.0 * k2.dw_body[i] + 2.0 * k3.dw_body[i] + k4.dw_body[i]);
+            c * (k1.dv_world[i] + 2.0 * k2.dv_world[i] + 2.0 * k3.dv_world[i] + k4.dv_world[i]);
+        next.w_body[i] = state->w_body[i] +
+            c * (k1.dw_body[i] + 2.0 * k2.dw_body[i] + 2.0 * k3.dw_body[i] + k4.dw_body[i]);
     }
-    for (int i = 0; i < 4; ++i)
-        next.q[i] = state->q[i] + c * (k1.dq[i] + 2.0 * k2.dq[i] + 2.0 * k3.dq[i] + k4.dq[i]);
+    for (int i = 0; i < 4; ++i) next.q[i] = state->q[i] + c * (k1.dq[i] + 2.0 * k2.dq[i] + 2.0 * k3.dq[i] + k4.dq[i]);
     double norm = emg_quat_normalize(next.q);
     if (!(norm > 0.0) || !free_state_finite(&next))
         return emg_fail(err, EMG_ERR_NONFINITE, "state",
@@ -179,8 +178,7 @@ emg_status emg_free_rk4_step(const emg_model *model, emg_free_state *state, doub
     return EMG_OK;
 }
 
-emg_status emg_free_rk4_integrate(const emg_model *model, emg_free_state *state, double h, long steps,
-                                  emg_error *err)
+emg_status emg_free_rk4_integrate(const emg_model *model, emg_free_state *state, double h, long steps, emg_error *err)
 {
     if (steps < 0) return emg_fail(err, EMG_ERR_INVALID, "steps", "steps = %ld must be >= 0", steps);
     emg_error_clear(err);

@@ -28,8 +28,7 @@ static inline void kernel_mat_from_quat(const double q[4], double R[9])
  * has body components v_body[j] = sum_i R[3i + j] v[i]; gamma = the third
  * row of R. The per-term functions of torque.c are the independent vector
  * forms this is tested against. */
-static inline void kernel_torque_terms(const emg_model *model, const emg_state *state, unsigned terms,
-                                       double out[3])
+static inline void kernel_torque_terms(const emg_model *model, const emg_state *state, unsigned terms, double out[3])
 {
     double R[9];
     kernel_mat_from_quat(state->q, R);

@@ -17,8 +17,7 @@ emg_model_def emg_model_def_default(void)
 
 static emg_status check_finite(emg_error *err, const char *field, double v)
 {
-    if (!isfinite(v))
-        return emg_fail(err, EMG_ERR_INVALID, field, "%s = %g is not a finite number", field, v);
+    if (!isfinite(v)) return emg_fail(err, EMG_ERR_INVALID, field, "%s = %g is not a finite number", field, v);
     return EMG_OK;
 }
 
@@ -26,16 +25,29 @@ emg_status emg_model_validate(const emg_model_def *def, emg_error *err)
 {
     emg_error_clear(err);
     if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "the model definition is NULL");
-    struct { const char *name; double v; } scalars[] = {
-        {"A", def->A}, {"C", def->C}, {"mass", def->mass}, {"com_offset", def->com_offset},
-        {"gravity", def->gravity}, {"charge", def->charge}, {"charge_offset", def->charge_offset},
-        {"field_world[0]", def->field_world[0]}, {"field_world[1]", def->field_world[1]},
-        {"field_world[2]", def->field_world[2]}, {"newtonian_N", def->newtonian_N},
-        {"newtonian_lambda", def->newtonian_lambda}, {"newtonian_distance", def->newtonian_distance},
+    struct {
+        const char *name;
+        double v;
+    } scalars[] = {
+        {"A", def->A},
+        {"C", def->C},
+        {"mass", def->mass},
+        {"com_offset", def->com_offset},
+        {"gravity", def->gravity},
+        {"charge", def->charge},
+        {"charge_offset", def->charge_offset},
+        {"field_world[0]", def->field_world[0]},
+        {"field_world[1]", def->field_world[1]},
+        {"field_world[2]", def->field_world[2]},
+        {"newtonian_N", def->newtonian_N},
+        {"newtonian_lambda", def->newtonian_lambda},
+        {"newtonian_distance", def->newtonian_distance},
         {"newtonian_dir_world[0]", def->newtonian_dir_world[0]},
         {"newtonian_dir_world[1]", def->newtonian_dir_world[1]},
         {"newtonian_dir_world[2]", def->newtonian_dir_world[2]},
-        {"I1", def->I1}, {"I3", def->I3}, {"tau3", def->tau3},
+        {"I1", def->I1},
+        {"I3", def->I3},
+        {"tau3", def->tau3},
     };
     for (size_t i = 0; i < sizeof scalars / sizeof scalars[0]; ++i) {
         emg_status st = check_finite(err, scalars[i].name, scalars[i].v);
@@ -46,10 +58,9 @@ emg_status emg_model_validate(const emg_model_def *def, emg_error *err)
     if (!(def->C > 0.0))
         return emg_fail(err, EMG_ERR_INVALID, "C", "C = %.15g kg m^2 must be > 0 (moment of inertia about O)", def->C);
     if (def->C > 2.0 * def->A)
-        return emg_fail(err, EMG_ERR_INVALID, "C",
-                        "C = %.15g kg m^2 must be <= 2A = %.15g (no real body has C > 2A)", def->C, 2.0 * def->A);
-    if (!(def->mass > 0.0))
-        return emg_fail(err, EMG_ERR_INVALID, "mass", "mass = %.15g kg must be > 0", def->mass);
+        return emg_fail(err, EMG_ERR_INVALID, "C", "C = %.15g kg m^2 must be <= 2A = %.15g (no real body has C > 2A)",
+                        def->C, 2.0 * def->A);
+    if (!(def->mass > 0.0)) return emg_fail(err, EMG_ERR_INVALID, "mass", "mass = %.15g kg must be > 0", def->mass);
     {
         double a_cm = def->A - def->mass * def->com_offset * def->com_offset;
         /* triangle inequality at the centre of mass, with a relative slack of 1e-12 */
@@ -62,20 +73,19 @@ emg_status emg_model_validate(const emg_model_def *def, emg_error *err)
                             def->A - 0.5 * def->C >= 0.0 ? sqrt((def->A - 0.5 * def->C) / def->mass) : 0.0);
     }
     if (def->gravity < 0.0)
-        return emg_fail(err, EMG_ERR_INVALID, "gravity",
-                        "gravity = %.15g m/s^2 must be >= 0 (weight acts along -Z)", def->gravity);
+        return emg_fail(err, EMG_ERR_INVALID, "gravity", "gravity = %.15g m/s^2 must be >= 0 (weight acts along -Z)",
+                        def->gravity);
     if (def->I1 < 0.0)
         return emg_fail(err, EMG_ERR_INVALID, "I1", "I1 = %.15g N m s must be >= 0 (dissipative)", def->I1);
     if (def->I3 < 0.0)
         return emg_fail(err, EMG_ERR_INVALID, "I3", "I3 = %.15g N m s must be >= 0 (dissipative)", def->I3);
     switch (def->newtonian) {
     case EMG_NEWTONIAN_NONE:
-    case EMG_NEWTONIAN_N:
-        break;
+    case EMG_NEWTONIAN_N: break;
     case EMG_NEWTONIAN_LAMBDA:
         if (!(def->newtonian_distance > 0.0))
-            return emg_fail(err, EMG_ERR_INVALID, "newtonian_distance",
-                            "newtonian_distance = %.15g m must be > 0", def->newtonian_distance);
+            return emg_fail(err, EMG_ERR_INVALID, "newtonian_distance", "newtonian_distance = %.15g m must be > 0",
+                            def->newtonian_distance);
         break;
     default:
         return emg_fail(err, EMG_ERR_INVALID, "newtonian",
@@ -111,7 +121,7 @@ emg_status emg_model_init(emg_model *model_out, const emg_model_def *def, emg_er
     case EMG_NEWTONIAN_N: m.N = def->newtonian_N; break;
     case EMG_NEWTONIAN_LAMBDA:
         m.N = 3.0 * def->newtonian_lambda /
-              (def->newtonian_distance * def->newtonian_distance * def->newtonian_distance);
+            (def->newtonian_distance * def->newtonian_distance * def->newtonian_distance);
         break;
     default: m.N = 0.0; break;
     }
@@ -120,8 +130,7 @@ emg_status emg_model_init(emg_model *model_out, const emg_model_def *def, emg_er
     m.lorentz_coeff = def->charge * emg_vec3_norm(def->field_world) * def->charge_offset * def->charge_offset;
     if (!isfinite(m.N) || !isfinite(m.k) || !isfinite(m.lorentz_coeff))
         return emg_fail(err, EMG_ERR_INVALID, "newtonian_lambda",
-                        "the derived coefficients overflow (N = %g, k = %g, Q B l^2 = %g)", m.N, m.k,
-                        m.lorentz_coeff);
+                        "the derived coefficients overflow (N = %g, k = %g, Q B l^2 = %g)", m.N, m.k, m.lorentz_coeff);
     *model_out = m;
     return EMG_OK;
 }

@@ -10,7 +10,7 @@ void emg_invariants_eval(const emg_model *model, const emg_state *state, emg_inv
     emg_state_gamma(state, gamma);
     emg_quat_rotate_inv(state->q, model->newtonian_dir_world, c);
     out->energy = 0.5 * (A * (w[0] * w[0] + w[1] * w[1]) + C * w[2] * w[2]) + model->k * gamma[2] +
-                  0.5 * model->N * (C - A) * c[2] * c[2];
+        0.5 * model->N * (C - A) * c[2] * c[2];
     out->axial_momentum = C * w[2];
     double l = model->def.charge_offset;
     double m = 0.5 * model->def.charge * model->field_world[2] * l * l;
@@ -236,8 +236,8 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
     }
     if (!(period > 0.0) || !isfinite(period))
         return emg_fail(err, EMG_ERR_SINGULAR, "state",
-                        "no nutation period: the quadrature gave %g s on theta in [%.17g, %.17g] rad", period,
-                        acos(u2), acos(u1));
+                        "no nutation period: the quadrature gave %g s on theta in [%.17g, %.17g] rad", period, acos(u2),
+                        acos(u1));
     out->u_min = u1;
     out->u_max = u2;
     out->theta_min = acos(u2);
@@ -259,11 +259,10 @@ double emg_kinetic_energy_bound(const emg_model *model, const emg_state *state0,
     const double C = model->def.C, tau3 = fabs(model->def.tau3);
     double vmax = fabs(model->k) + 0.5 * fabs(model->N * (C - model->def.A));
     return emg_kinetic_energy(model, state0) + 2.0 * vmax +
-           tau3 * elapsed * (fabs(state0->w_body[2]) + tau3 * elapsed / C);
+        tau3 * elapsed * (fabs(state0->w_body[2]) + tau3 * elapsed / C);
 }
 
-int emg_kinetic_energy_blew_up(const emg_model *model, const emg_state *state0, double elapsed,
-                               const emg_state *state)
+int emg_kinetic_energy_blew_up(const emg_model *model, const emg_state *state0, double elapsed, const emg_state *state)
 {
     if (model->def.perturb) return 0;
     double bound = emg_kinetic_energy_bound(model, state0, elapsed);

@@ -38,13 +38,12 @@ static inline emg_status rk4_step(const emg_model *model, emg_state *state, doub
     /* the new state, into s (the last stage is no longer needed) */
     const double h6 = h / 6.0, h12 = 0.5 * h6;
     for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + h12 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i]);
-    for (int i = 0; i < 3; ++i)
-        s.w_body[i] = state->w_body[i] + h6 * (k1w[i] + 2.0 * k2w[i] + 2.0 * k3w[i] + k4w[i]);
+    for (int i = 0; i < 3; ++i) s.w_body[i] = state->w_body[i] + h6 * (k1w[i] + 2.0 * k2w[i] + 2.0 * k3w[i] + k4w[i]);
     const double n2 = (s.q[0] * s.q[0] + s.q[1] * s.q[1]) + (s.q[2] * s.q[2] + s.q[3] * s.q[3]);
     if (!(n2 > 0.0) || !isfinite(n2 + s.w_body[0] + s.w_body[1] + s.w_body[2] + s.t))
         return emg_fail(err, EMG_ERR_NONFINITE, "state",
-                        "RK4 step from t = %.17g s with h = %g s gave a non-finite state (t, w_body or quaternion)",
-                        t0, h);
+                        "RK4 step from t = %.17g s with h = %g s gave a non-finite state (t, w_body or quaternion)", t0,
+                        h);
     const double inv_norm = fabs(n2 - 1.0) < NORM_NEWTON_BAND ? 1.5 - 0.5 * n2 : 1.0 / sqrt(n2);
     for (int i = 0; i < 4; ++i) s.q[i] *= inv_norm;
     /* A blown-up step (h beyond RK4's stability limit): the kinetic energy far above what the torques can

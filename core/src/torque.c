@@ -64,8 +64,7 @@ void emg_lorentz_force_world(const emg_model *model, const double v_world[3], do
 
 static emg_status require_vertical(const emg_model *model, int need_field, int need_newton)
 {
-    if (need_field && (model->field_world[0] != 0.0 || model->field_world[1] != 0.0))
-        return EMG_ERR_INVALID;
+    if (need_field && (model->field_world[0] != 0.0 || model->field_world[1] != 0.0)) return EMG_ERR_INVALID;
     if (need_newton && (model->newtonian_dir_world[0] != 0.0 || model->newtonian_dir_world[1] != 0.0))
         return EMG_ERR_INVALID;
     return EMG_OK;

@@ -69,8 +69,8 @@ int main(int argc, char **argv)
     bool use_emgyro = true, accurate = false;
     for (int i = 1; i < argc; ++i) {
         double v;
-        if (!std::strcmp(argv[i], "--steps") && i + 1 < argc && parse_double(argv[i + 1], &v) && v >= 1 &&
-            v <= 1e7 && v == std::floor(v)) {
+        if (!std::strcmp(argv[i], "--steps") && i + 1 < argc && parse_double(argv[i + 1], &v) && v >= 1 && v <= 1e7 &&
+            v == std::floor(v)) {
             steps = static_cast<long>(v);
             ++i;
         } else if (!std::strcmp(argv[i], "--h") && i + 1 < argc && parse_double(argv[i + 1], &v) && v > 0 &&
@@ -82,8 +82,10 @@ int main(int argc, char **argv)
         } else if (!std::strcmp(argv[i], "--accurate")) {
             accurate = true;
         } else {
-            std::fprintf(stderr, "bullet_tops: bad argument '%s' (allowed: --steps N with 1 <= N <= 1e7, --h "
-                                 "SECONDS with 0 < h <= 0.01, --no-emgyro, --accurate)\n", argv[i]);
+            std::fprintf(stderr,
+                         "bullet_tops: bad argument '%s' (allowed: --steps N with 1 <= N <= 1e7, --h "
+                         "SECONDS with 0 < h <= 0.01, --no-emgyro, --accurate)\n",
+                         argv[i]);
             return 1;
         }
     }
@@ -127,13 +129,13 @@ int main(int argc, char **argv)
         // The free top: a disc 0.2 m in radius standing on its base (O at the base's centre), charged.
         d = emg_model_def_default();
         d.mass = 1.0;
-        d.C = 0.02;                        // m r^2 / 2 with r = 0.2 m
-        d.com_offset = 0.05;               // half its 0.1 m height
-        d.A = 0.13 / 12 + 0.0025;          // m (3 r^2 + L^2) / 12 + m z_G^2, L = 0.1 m
+        d.C = 0.02;                // m r^2 / 2 with r = 0.2 m
+        d.com_offset = 0.05;       // half its 0.1 m height
+        d.A = 0.13 / 12 + 0.0025;  // m (3 r^2 + L^2) / 12 + m z_G^2, L = 0.1 m
         d.gravity = g;
-        d.charge = 0.5;                    // C
-        d.charge_offset = 0.1;             // m: on the axis at the top face
-        d.field_world[2] = 1.0;            // T, vertical
+        d.charge = 0.5;          // C
+        d.charge_offset = 0.1;   // m: on the axis at the top face
+        d.field_world[2] = 1.0;  // T, vertical
         if (emg_model_init(&top_model, &d, &err) != EMG_OK) goto fail;
     }
     {
@@ -149,14 +151,14 @@ int main(int argc, char **argv)
         const double euler_top[3] = {0, 0.02, 0}, w_top[3] = {0, 0, 60};
         if (emg_state_from_euler(&bd.state0, 0, euler_top, w_top, &err) != EMG_OK) goto fail;
         bd.fixed = 0;
-        bd.fixed_point_world[2] = 0.002;   // the base's centre, just above the floor
+        bd.fixed_point_world[2] = 0.002;  // the base's centre, just above the floor
         bd.collision_group = btBroadphaseProxy::DefaultFilter;
-        bd.collision_mask = btBroadphaseProxy::AllFilter;   // it stands on the floor
+        bd.collision_mask = btBroadphaseProxy::AllFilter;  // it stands on the floor
         if (emg_bullet_build_gyro(&world, &bd, &top, &err) != EMG_OK) goto fail;
         top.body->setLinearVelocity(btVector3(0, 0, 0));
         top.body->setFriction(0.2);
     }
-    if (use_emgyro) {   // emgyro: a set for the world, one attach per gyro
+    if (use_emgyro) {  // emgyro: a set for the world, one attach per gyro
         if (emg_bullet_gyros_create(&world, nullptr, &gyros, &err) != EMG_OK) goto fail;
         emg_bullet_attach_def ad = emg_bullet_attach_def_default();
         ad.model = &pivoted_model;
@@ -167,7 +169,7 @@ int main(int argc, char **argv)
         ad = emg_bullet_attach_def_default();
         ad.model = &top_model;
         ad.body = top.body;
-        ad.fixed = 0;   // free: it spins on the floor
+        ad.fixed = 0;  // free: it spins on the floor
         if (emg_bullet_attach(gyros, &ad, nullptr, &err) != EMG_OK) goto fail;
         // emgyro (optional): the core's RK4 in every substep, contacts kept
         for (int i = 0; accurate && i < 2; ++i)
@@ -184,7 +186,7 @@ int main(int argc, char **argv)
         std::printf("spin_initial0=%.17g\nspin_initial1=%.17g\n", spin(pivoted.body), spin(top.body));
         for (long k = 0; k < steps; ++k) {
             world.stepSimulation(h, 1, h);
-            if (use_emgyro && emg_bullet_status(gyros, &err) != EMG_OK) goto fail;   // emgyro: after each step
+            if (use_emgyro && emg_bullet_status(gyros, &err) != EMG_OK) goto fail;  // emgyro: after each step
             const double e = total_energy(world, g);
             if (!std::isfinite(e)) {
                 std::fprintf(stderr, "bullet_tops: the energy is not finite after step %ld\n", k + 1);
@@ -192,8 +194,8 @@ int main(int argc, char **argv)
             }
             if (e > e_max) e_max = e;
             if ((k + 1) % 100 == 0)
-                std::printf("row t=%.17g energy=%.17g spin0=%.17g spin1=%.17g\n", (k + 1) * h, e,
-                            spin(pivoted.body), spin(top.body));
+                std::printf("row t=%.17g energy=%.17g spin0=%.17g spin1=%.17g\n", (k + 1) * h, e, spin(pivoted.body),
+                            spin(top.body));
         }
         const btVector3 p = top.body->getCenterOfMassPosition();
         std::printf("energy_max=%.17g\n", e_max);
@@ -201,7 +203,7 @@ int main(int argc, char **argv)
         std::printf("top_final=%.17g,%.17g,%.17g\n", p.x(), p.y(), p.z());
         std::printf("box_final_z=%.17g\n", box.getCenterOfMassPosition().z());
     }
-    emg_bullet_gyros_destroy(gyros);   // emgyro: before the world and bodies go
+    emg_bullet_gyros_destroy(gyros);  // emgyro: before the world and bodies go
     emg_bullet_destroy_gyro(&world, &top);
     emg_bullet_destroy_gyro(&world, &pivoted);
     world.removeRigidBody(&box);

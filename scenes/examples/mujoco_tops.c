@@ -104,16 +104,18 @@ int main(int argc, char **argv)
             h = v;
             ++i;
         } else if (!strcmp(argv[i], "--integrator") && i + 1 < argc &&
-                   (!strcmp(argv[i + 1], "euler") || !strcmp(argv[i + 1], "implicit") ||
-                    !strcmp(argv[i + 1], "rk4"))) {
+                   (!strcmp(argv[i + 1], "euler") || !strcmp(argv[i + 1], "implicit") || !strcmp(argv[i + 1], "rk4"))) {
             integrator = !strcmp(argv[i + 1], "euler") ? mjINT_EULER
-                         : !strcmp(argv[i + 1], "rk4") ? mjINT_RK4 : mjINT_IMPLICIT;
+                : !strcmp(argv[i + 1], "rk4")          ? mjINT_RK4
+                                                       : mjINT_IMPLICIT;
             ++i;
         } else if (!strcmp(argv[i], "--no-emgyro")) {
             use_emgyro = 0;
         } else {
-            fprintf(stderr, "mujoco_tops: bad argument '%s' (allowed: --steps N with 1 <= N <= 1e7, --h SECONDS "
-                            "with 0 < h <= 0.01, --integrator euler|implicit|rk4, --no-emgyro)\n", argv[i]);
+            fprintf(stderr,
+                    "mujoco_tops: bad argument '%s' (allowed: --steps N with 1 <= N <= 1e7, --h SECONDS "
+                    "with 0 < h <= 0.01, --integrator euler|implicit|rk4, --no-emgyro)\n",
+                    argv[i]);
             return 1;
         }
     }
@@ -137,8 +139,8 @@ int main(int argc, char **argv)
         snprintf(name, sizeof name, "disc%d", i);
         disc[i] = mj_name2id(m, mjOBJ_GEOM, name);
         int dof = m->jnt_dofadr[m->body_jntadr[top[i]]];
-        d->qvel[dof + 5] = spin0[i];          /* spin about the body axis */
-        if (i == 1) d->qvel[dof + 0] = -0.4;  /* slide into top 0 */
+        d->qvel[dof + 5] = spin0[i];         /* spin about the body axis */
+        if (i == 1) d->qvel[dof + 0] = -0.4; /* slide into top 0 */
     }
 
     /* ---- emgyro: charged tops in a vertical field, in a handful of lines ---- */
@@ -153,9 +155,9 @@ int main(int argc, char **argv)
             /* O at the tip (the body origin): the centre of mass is 4 cm up the axis */
             if (emg_mujoco_model_def_from_body(m, top[i], &def, &err) != EMG_OK) goto fail;
             def.gravity = 9.81;
-            def.charge = 0.5 * (i + 1);      /* C */
-            def.charge_offset = 0.04;        /* m: at the disc's centre */
-            def.field_world[2] = 1.0;        /* T */
+            def.charge = 0.5 * (i + 1); /* C */
+            def.charge_offset = 0.04;   /* m: at the disc's centre */
+            def.field_world[2] = 1.0;   /* T */
             if (emg_model_init(&models[i], &def, &err) != EMG_OK) goto fail;
             emg_mujoco_attach_def ad = emg_mujoco_attach_def_default();
             ad.model = &models[i];
@@ -172,8 +174,8 @@ int main(int argc, char **argv)
            emg_mujoco_integrator_name(integrator), use_emgyro);
     printf("energy_initial=%.17g\n", e0);
     for (long k = 0; k < steps; ++k) {
-        mj_step(m, d);                                                           /* emgyro: forces inside */
-        if (use_emgyro && emg_mujoco_check(gyros, &err) != EMG_OK) goto fail;    /* emgyro: after each step */
+        mj_step(m, d);                                                        /* emgyro: forces inside */
+        if (use_emgyro && emg_mujoco_check(gyros, &err) != EMG_OK) goto fail; /* emgyro: after each step */
         for (int c = 0; c < d->ncon; ++c) {
             int a = d->contact[c].geom1, b = d->contact[c].geom2;
             for (int i = 0; i < TOP_COUNT; ++i)

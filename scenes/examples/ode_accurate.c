@@ -34,7 +34,7 @@ typedef struct world {
     dSpaceID space;
     dJointGroupID contacts;
     dBodyID pivoted, free_top, box;
-    emg_ode_gyros *gyros;     /* emgyro: the set */
+    emg_ode_gyros *gyros; /* emgyro: the set */
     int pivoted_index, free_index;
 } world;
 
@@ -131,8 +131,9 @@ static int build_world(world *w, const emg_model *pivoted, const emg_state *pivo
     ad.fixed = 0;
     if (emg_ode_attach(w->gyros, &ad, &w->free_index, &err) != EMG_OK) return fail("attach", &err);
     /* emgyro: the accurate mode, per gyro */
-    if (accurate && (emg_ode_accurate_enable(w->gyros, w->pivoted_index, NULL, &err) != EMG_OK ||
-                     emg_ode_accurate_enable(w->gyros, w->free_index, NULL, &err) != EMG_OK))
+    if (accurate &&
+        (emg_ode_accurate_enable(w->gyros, w->pivoted_index, NULL, &err) != EMG_OK ||
+         emg_ode_accurate_enable(w->gyros, w->free_index, NULL, &err) != EMG_OK))
         return fail("accurate mode", &err);
     return 0;
 }
@@ -193,12 +194,13 @@ static int plot(const char *prefix)
     if (!on_path("gnuplot")) return 0;
     FILE *g = popen("gnuplot", "w");
     if (!g) return 0;
-    fprintf(g, "set terminal pngcairo size 1000,600\nset output '%s.png'\nset datafile separator ','\n"
-               "set termoption noenhanced\nset xlabel 't [s]'\nset ylabel 'theta [rad]'\n"
-               "set title 'Pivoted heavy top at 60 Hz: plain ODE, accurate mode and the RK4 truth'\n"
-               "plot '%s.csv' every ::1 using 1:2 with lines lw 2 title 'plain ODE', "
-               "'' every ::1 using 1:3 with lines lw 4 title 'accurate mode', "
-               "'' every ::1 using 1:4 with lines lw 1 dt 2 lc rgb 'black' title 'RK4 truth'\n",
+    fprintf(g,
+            "set terminal pngcairo size 1000,600\nset output '%s.png'\nset datafile separator ','\n"
+            "set termoption noenhanced\nset xlabel 't [s]'\nset ylabel 'theta [rad]'\n"
+            "set title 'Pivoted heavy top at 60 Hz: plain ODE, accurate mode and the RK4 truth'\n"
+            "plot '%s.csv' every ::1 using 1:2 with lines lw 2 title 'plain ODE', "
+            "'' every ::1 using 1:3 with lines lw 4 title 'accurate mode', "
+            "'' every ::1 using 1:4 with lines lw 1 dt 2 lc rgb 'black' title 'RK4 truth'\n",
             prefix, prefix);
     return pclose(g) == 0;
 }
@@ -230,7 +232,7 @@ int main(int argc, char **argv)
     dInitODE2(0);
     world plain = {0}, accurate = {0}; /* destroy_world on both even when the first build fails */
     int failed = build_world(&plain, &pivoted, &truth, &free_top, 0) ||
-                 build_world(&accurate, &pivoted, &truth, &free_top, 1);
+        build_world(&accurate, &pivoted, &truth, &free_top, 1);
     char path[4096];
     snprintf(path, sizeof path, "%s.csv", prefix);
     FILE *csv = failed ? NULL : fopen(path, "w");
@@ -239,8 +241,10 @@ int main(int argc, char **argv)
         failed = 1;
     }
     double err_plain = 0.0, err_accurate = 0.0, tilt_plain = 0.0, tilt_accurate = 0.0;
-    if (csv) fprintf(csv, "t,theta_plain,theta_accurate,theta_truth,free_tilt_plain,free_tilt_accurate,box_x_plain,"
-                          "box_x_accurate\n");
+    if (csv)
+        fprintf(csv,
+                "t,theta_plain,theta_accurate,theta_truth,free_tilt_plain,free_tilt_accurate,box_x_plain,"
+                "box_x_accurate\n");
     long steps = lround(t_end / H);
     for (long k = 0; k < steps && !failed; ++k) {
         double t = (double)k * H;
@@ -266,7 +270,7 @@ int main(int argc, char **argv)
     if (failed) return 1;
     int plotted = plot(prefix);
     printf("csv=%s.csv\nplot=%s\ntheta_err_plain=%.17g\ntheta_err_accurate=%.17g\nfree_tilt_max_plain=%.17g\n"
-           "free_tilt_max_accurate=%.17g\n", prefix, plotted ? "drawn" : "not drawn (no gnuplot)", err_plain,
-           err_accurate, tilt_plain, tilt_accurate);
+           "free_tilt_max_accurate=%.17g\n",
+           prefix, plotted ? "drawn" : "not drawn (no gnuplot)", err_plain, err_accurate, tilt_plain, tilt_accurate);
     return 0;
 }

@@ -31,7 +31,7 @@ typedef struct scene {
     dBodyID top[TOP_COUNT];
     dGeomID top_disc[TOP_COUNT];
     dGeomID top_tip[TOP_COUNT];
-    long top_top_contacts;    /* contact points between two tops, whole run */
+    long top_top_contacts; /* contact points between two tops, whole run */
 } scene;
 
 /* The usual ODE near callback: contact joints with friction. */
@@ -42,8 +42,7 @@ static void near_callback(void *data, dGeomID a, dGeomID b)
     if (ba && bb && dAreConnected(ba, bb)) return;
     dContact c[MAX_CONTACTS];
     int n = dCollide(a, b, MAX_CONTACTS, &c[0].geom, sizeof c[0]);
-    if (ba && bb && dGeomGetClass(a) == dCylinderClass && dGeomGetClass(b) == dCylinderClass)
-        s->top_top_contacts += n;
+    if (ba && bb && dGeomGetClass(a) == dCylinderClass && dGeomGetClass(b) == dCylinderClass) s->top_top_contacts += n;
     for (int i = 0; i < n; ++i) {
         c[i].surface.mode = dContactApprox1 | dContactSoftCFM | dContactBounce;
         c[i].surface.mu = 0.1;
@@ -109,8 +108,10 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--no-emgyro")) {
             use_emgyro = 0;
         } else {
-            fprintf(stderr, "ode_tops: bad argument '%s' (allowed: --steps N with 1 <= N <= 1e7, --h SECONDS "
-                            "with 0 < h <= 0.01, --no-emgyro)\n", argv[i]);
+            fprintf(stderr,
+                    "ode_tops: bad argument '%s' (allowed: --steps N with 1 <= N <= 1e7, --h SECONDS "
+                    "with 0 < h <= 0.01, --no-emgyro)\n",
+                    argv[i]);
             return 1;
         }
     }
@@ -166,9 +167,9 @@ int main(int argc, char **argv)
             /* O at the tip's centre: the centre of mass is `stem` up the axis */
             if (emg_ode_model_def_from_body(s.top[i], stem, &def, &err) != EMG_OK) goto fail;
             def.gravity = g;
-            def.charge = 0.5 * (i + 1);       /* C */
-            def.charge_offset = stem;         /* m: at the disc's centre */
-            def.field_world[2] = 1.0;         /* T */
+            def.charge = 0.5 * (i + 1); /* C */
+            def.charge_offset = stem;   /* m: at the disc's centre */
+            def.field_world[2] = 1.0;   /* T */
             if (emg_model_init(&models[i], &def, &err) != EMG_OK) goto fail;
             emg_ode_attach_def ad = emg_ode_attach_def_default();
             ad.model = &models[i];
@@ -200,7 +201,8 @@ int main(int argc, char **argv)
                    spin(s.top[0]), spin(s.top[1]), spin(s.top[2]), s.top_top_contacts);
     }
     printf("energy_max=%.17g\nenergy_min=%.17g\n", e_max, e_min);
-    for (int i = 0; i < TOP_COUNT; ++i) printf("spin_initial%d=%.17g\nspin_final%d=%.17g\n", i, spin0[i], i, spin(s.top[i]));
+    for (int i = 0; i < TOP_COUNT; ++i)
+        printf("spin_initial%d=%.17g\nspin_final%d=%.17g\n", i, spin0[i], i, spin(s.top[i]));
     printf("top_top_contacts=%ld\n", s.top_top_contacts);
 
     emg_ode_gyros_destroy(gyros); /* emgyro: before the bodies go */

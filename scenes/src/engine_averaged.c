@@ -10,11 +10,11 @@
 
 typedef struct avg_instance {
     int gyro_count;
-    emg_model *models;        /* gyro_count copies (kept to rebuild a predictor for a longer horizon) */
-    emg_state *states0;       /* gyro_count initial states */
-    emg_avg *predictors;      /* gyro_count */
-    double t0;                /* s: common start time of the scene */
-    double t;                 /* s: current time */
+    emg_model *models;   /* gyro_count copies (kept to rebuild a predictor for a longer horizon) */
+    emg_state *states0;  /* gyro_count initial states */
+    emg_avg *predictors; /* gyro_count */
+    double t0;           /* s: common start time of the scene */
+    double t;            /* s: current time */
     long steps;
 } avg_instance;
 

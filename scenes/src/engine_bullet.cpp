@@ -121,8 +121,8 @@ emg_status bullet_step(void *instance, double h, emg_error *err)
     // One internal substep of exactly h (fixed step h, at most one substep).
     const int substeps = self->world->stepSimulation(h, 1, h);
     if (substeps != 1)
-        return emg_fail(err, EMG_ERR_INVALID, "h", "bullet: stepSimulation(%.17g, 1, %.17g) took %d substeps, not 1",
-                        h, h, substeps);
+        return emg_fail(err, EMG_ERR_INVALID, "h", "bullet: stepSimulation(%.17g, 1, %.17g) took %d substeps, not 1", h,
+                        h, substeps);
     self->stats.steps += 1;
     self->stats.torque_evals += static_cast<long>(self->index.size());
     return emg_bullet_status(self->gyros, err);

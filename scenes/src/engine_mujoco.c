@@ -21,12 +21,12 @@
 #include "emgyro/mujoco.h"
 
 typedef struct mujoco_instance {
-    const char *name;         /* the engine's name */
-    mjModel *m;               /* owned */
-    mjData *d;                /* owned */
-    emg_mujoco_gyros *set;    /* owned */
+    const char *name;      /* the engine's name */
+    mjModel *m;            /* owned */
+    mjData *d;             /* owned */
+    emg_mujoco_gyros *set; /* owned */
     int gyro_count;
-    int *index;               /* gyro_count attach indices */
+    int *index; /* gyro_count attach indices */
     emg_engine_stats stats;
 } mujoco_instance;
 
@@ -120,9 +120,10 @@ static emg_status mujoco_step(void *instance, double h, emg_error *err)
     mj_step(self->m, self->d);
     const mjData *d = self->d;
     if (d->warning[mjWARN_BADQPOS].number || d->warning[mjWARN_BADQVEL].number || d->warning[mjWARN_BADQACC].number)
-        return emg_fail(err, EMG_ERR_NONFINITE, "state", "%s: MuJoCo found a bad position, velocity or acceleration "
-                        "in the step from t = %.17g s and reset the data (step h = %.17g s too large?)", self->name, t,
-                        h);
+        return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                        "%s: MuJoCo found a bad position, velocity or acceleration "
+                        "in the step from t = %.17g s and reset the data (step h = %.17g s too large?)",
+                        self->name, t, h);
     emg_status st = emg_mujoco_check(self->set, err);
     if (st != EMG_OK) return emg_error_prefix(err, st, NULL, "%s: ", self->name);
     self->stats.steps += 1;

@@ -42,16 +42,16 @@
 #define ENGINE_QUICK_ITERATIONS 20
 
 typedef struct ode_instance {
-    const char *name;         /* the engine's name */
-    int quick;                /* 1: dWorldQuickStep */
-    int accurate;             /* 1: every gyro in accurate mode */
-    int ode_initialized;      /* 1 after a successful dInitODE2 */
-    dWorldID world;           /* owned */
+    const char *name;                     /* the engine's name */
+    int quick;                            /* 1: dWorldQuickStep */
+    int accurate;                         /* 1: every gyro in accurate mode */
+    int ode_initialized;                  /* 1 after a successful dInitODE2 */
+    dWorldID world;                       /* owned */
     dThreadingImplementationID threading; /* owned: this world's own (ODE's default one is shared by every world) */
-    emg_ode_gyros *set;       /* owned */
+    emg_ode_gyros *set;                   /* owned */
     int gyro_count;
-    int *index;               /* gyro_count attach indices */
-    double t;                 /* s */
+    int *index; /* gyro_count attach indices */
+    double t;   /* s */
     emg_engine_stats stats;
 } ode_instance;
 
@@ -199,8 +199,8 @@ static emg_status ode_step(void *instance, double h, emg_error *err)
                                 i, self->t, h);
         }
         return emg_fail(err, EMG_ERR_NONFINITE, "state",
-                        "%s: the gyros' angular velocities overflow at t = %.17g s (step h = %.17g s too large?)",
-                        name, self->t, h);
+                        "%s: the gyros' angular velocities overflow at t = %.17g s (step h = %.17g s too large?)", name,
+                        self->t, h);
     }
     return EMG_OK;
 }
@@ -290,7 +290,8 @@ const emg_engine emg_engine_ode_accurate = {
 
 const emg_engine emg_engine_ode_quick_accurate = {
     .name = "ode-quick-accurate",
-    .description = "ODE dWorldQuickStep with emgyro's accurate mode: each step corrected to the core's RK4 with substeps",
+    .description =
+        "ODE dWorldQuickStep with emgyro's accurate mode: each step corrected to the core's RK4 with substeps",
     .create = ode_quick_accurate_create,
     .step = ode_step,
     .read = ode_read,

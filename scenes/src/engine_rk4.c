@@ -9,8 +9,8 @@ typedef struct rk4_instance {
     emg_model *model_store;
     emg_state *states;
     emg_engine_stats stats;
-    double t;                 /* s: time of every state, summed with Kahan compensation */
-    double t_carry;           /* s: the compensation term of that sum */
+    double t;       /* s: time of every state, summed with Kahan compensation */
+    double t_carry; /* s: the compensation term of that sum */
 } rk4_instance;
 
 static void rk4_destroy(void *instance)
@@ -79,10 +79,7 @@ static emg_status rk4_read(void *instance, int gyro, emg_state *state_out, emg_e
     return EMG_OK;
 }
 
-static void rk4_stats(void *instance, emg_engine_stats *stats_out)
-{
-    *stats_out = ((rk4_instance *)instance)->stats;
-}
+static void rk4_stats(void *instance, emg_engine_stats *stats_out) { *stats_out = ((rk4_instance *)instance)->stats; }
 
 const emg_engine emg_engine_rk4 = {
     .name = "rk4",

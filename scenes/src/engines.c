@@ -3,22 +3,15 @@
 #include "emgyro/engine.h"
 
 static const emg_engine *const k_engines[] = {
-    &emg_engine_rk4,
-    &emg_engine_averaged,
+    &emg_engine_rk4,          &emg_engine_averaged,
 #ifdef EMGYRO_HAVE_ODE
-    &emg_engine_ode,
-    &emg_engine_ode_quick,
-    &emg_engine_ode_accurate,
-    &emg_engine_ode_quick_accurate,
+    &emg_engine_ode,          &emg_engine_ode_quick,       &emg_engine_ode_accurate, &emg_engine_ode_quick_accurate,
 #endif
 #ifdef EMGYRO_HAVE_BULLET
-    &emg_engine_bullet,
-    &emg_engine_bullet_accurate,
+    &emg_engine_bullet,       &emg_engine_bullet_accurate,
 #endif
 #ifdef EMGYRO_HAVE_MUJOCO
-    &emg_engine_mujoco_euler,
-    &emg_engine_mujoco_implicit,
-    &emg_engine_mujoco_rk4,
+    &emg_engine_mujoco_euler, &emg_engine_mujoco_implicit, &emg_engine_mujoco_rk4,
 #endif
 };
 

@@ -57,10 +57,8 @@ static pthread_mutex_t g_engine_lock = PTHREAD_MUTEX_INITIALIZER;
 
 void emg_run_engine_lock(int take)
 {
-    if (take)
-        pthread_mutex_lock(&g_engine_lock);
-    else
-        pthread_mutex_unlock(&g_engine_lock);
+    if (take) pthread_mutex_lock(&g_engine_lock);
+    else pthread_mutex_unlock(&g_engine_lock);
 }
 
 long emg_run_steps_for(double t_end, double h)
@@ -80,10 +78,7 @@ const char *emg_run_fmt_shortest(double value, char buf[32])
     return buf;
 }
 
-long emg_run_sample_count(long steps, long every)
-{
-    return steps / every + 1 + (steps % every != 0);
-}
+long emg_run_sample_count(long steps, long every) { return steps / every + 1 + (steps % every != 0); }
 
 /* ---- the blow-up guard -------------------------------------------------- */
 
@@ -96,8 +91,8 @@ static int state_finite(const emg_state *s)
     return 1;
 }
 
-static emg_status read_all(const emg_engine *engine, void *inst, const emg_scene *scene, double t,
-                           emg_state *states, emg_error *err)
+static emg_status read_all(const emg_engine *engine, void *inst, const emg_scene *scene, double t, emg_state *states,
+                           emg_error *err)
 {
     for (int g = 0; g < scene->gyro_count; ++g) {
         emg_status st = engine->read(inst, g, &states[g], err);

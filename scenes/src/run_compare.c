@@ -25,9 +25,9 @@ static void hooks_end(const emg_run_hooks *h)
 /* Sample callback of an engine run: the errors, and the trajectory if kept. */
 typedef struct row_ctx {
     emg_run_errors_acc acc;
-    emg_traj *keep;           /* NULL: not kept */
-    emg_ref_progress *pr;     /* the reference still being made (NULL: it is complete) */
-    long ready;               /* reference samples known to be written */
+    emg_traj *keep;       /* NULL: not kept */
+    emg_ref_progress *pr; /* the reference still being made (NULL: it is complete) */
+    long ready;           /* reference samples known to be written */
 } row_ctx;
 
 /* Wait until the reference's sample i is written; 0, or -1 when the
@@ -82,8 +82,7 @@ static void row_run(emg_compare_row *row, const emg_scene *scene, double h, long
     row->wall_per_step_s = info.steps_done > 0 ? info.wall_s / (double)info.steps_done : 0.0;
     snprintf(row->warning, sizeof row->warning, "%s", info.warning);
     if (st != EMG_OK) {
-        if (!info.created)
-            snprintf(row->reason, sizeof row->reason, "cannot run this scene: %s", err.message);
+        if (!info.created) snprintf(row->reason, sizeof row->reason, "cannot run this scene: %s", err.message);
         else
             snprintf(row->reason, sizeof row->reason, "failed after %ld steps (t = %.17g s): %s", info.steps_done,
                      (double)info.steps_done * h, err.message);
@@ -114,7 +113,7 @@ typedef struct compare_job_ctx {
     const emg_scene *scene;
     const emg_compare_opts *opts;
     emg_comparison *out;
-    int first_engine;         /* 1 with the DOP853 jobs, else 0 */
+    int first_engine; /* 1 with the DOP853 jobs, else 0 */
     emg_dop853_plan plan;
     emg_ref_progress pr;
     emg_status ref_status, check_status;
@@ -134,8 +133,8 @@ static void compare_job(void *ctx_, int job, const emg_run_hooks *hooks)
     } else if (c->first_engine && row == c->out->row_count) {
         c->check_status = emg_dop853_plan_check(&c->plan, hooks, &c->check_err);
     } else {
-        row_run(&c->out->rows[row], c->scene, o->dt, o->steps, o->every, &c->out->ref,
-                c->first_engine ? &c->pr : NULL, o->keep_trajectories, hooks);
+        row_run(&c->out->rows[row], c->scene, o->dt, o->steps, o->every, &c->out->ref, c->first_engine ? &c->pr : NULL,
+                o->keep_trajectories, hooks);
     }
 }
 
@@ -238,8 +237,8 @@ static void converge_job(void *ctx_, int job, const emg_run_hooks *hooks)
     const emg_compare_opts *o = c->opts;
     int j = job % c->levels;
     long scale = 1L << j;
-    row_run(&c->runs[job], c->scene, o->dt / (double)scale, o->steps * scale, o->every * scale, &c->out->ref, NULL,
-            0, hooks);
+    row_run(&c->runs[job], c->scene, o->dt / (double)scale, o->steps * scale, o->every * scale, &c->out->ref, NULL, 0,
+            hooks);
 }
 
 static const emg_engine *converge_job_engine(void *ctx_, int job)

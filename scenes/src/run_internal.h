@@ -40,10 +40,10 @@ typedef struct emg_ref_progress {
 typedef struct emg_dop853_plan {
     const emg_scene *scene;
     long n;
-    double *times;            /* [n] s */
+    double *times; /* [n] s */
     double rtol, ref_tol;
-    long budget;              /* steps each run may take */
-    emg_traj check;           /* the check run's samples */
+    long budget;    /* steps each run may take */
+    emg_traj check; /* the check run's samples */
     emg_reference check_stats;
 } emg_dop853_plan;
 emg_status emg_dop853_plan_init(const emg_scene *scene, const emg_compare_opts *o, double engine_steps,

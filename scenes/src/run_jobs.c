@@ -14,7 +14,7 @@
 /* A chain: jobs run one after the other in one thread (a single job, or
  * every job of the engines marked one_at_a_time). */
 typedef struct chain {
-    int first;        /* index into pool.order */
+    int first; /* index into pool.order */
     int count;
 } chain;
 
@@ -23,7 +23,7 @@ typedef struct chain {
 typedef struct shared_hooks {
     pthread_mutex_t lock;
     const emg_run_hooks *real;
-    const void *owner;   /* the thread's view that is on display, or NULL */
+    const void *owner; /* the thread's view that is on display, or NULL */
 } shared_hooks;
 
 /* One thread's view of the shared hooks. */
@@ -34,14 +34,14 @@ typedef struct thread_hooks {
 
 typedef struct pool {
     pthread_mutex_t lock;
-    int next_chain;           /* next chain to take */
+    int next_chain; /* next chain to take */
     int chain_count;
     chain *chains;
-    int *order;               /* job indices, chain by chain */
+    int *order; /* job indices, chain by chain */
     emg_job_fn *fn;
     emg_job_engine_fn *engine_of;
     void *ctx;
-    shared_hooks *shared;     /* NULL: no hooks */
+    shared_hooks *shared; /* NULL: no hooks */
 } pool;
 
 static void th_begin(void *ctx, const char *label)

@@ -64,8 +64,7 @@ static void errors_merge(const emg_run_errors *a, emg_run_errors *into)
     into->d_p_psi = fmax(into->d_p_psi, a->d_p_psi);
 }
 
-emg_status emg_run_errors_acc_init(emg_run_errors_acc *acc, const emg_scene *scene, const emg_traj *ref,
-                                   emg_error *err)
+emg_status emg_run_errors_acc_init(emg_run_errors_acc *acc, const emg_scene *scene, const emg_traj *ref, emg_error *err)
 {
     memset(acc, 0, sizeof *acc);
     int G = scene->gyro_count;
@@ -91,8 +90,7 @@ void emg_run_errors_acc_free(emg_run_errors_acc *acc)
     memset(acc, 0, sizeof *acc);
 }
 
-int emg_run_errors_acc_add(void *ctx, long step, double t, const emg_state *states, int gyro_count,
-                           emg_error *err)
+int emg_run_errors_acc_add(void *ctx, long step, double t, const emg_state *states, int gyro_count, emg_error *err)
 {
     emg_run_errors_acc *acc = ctx;
     (void)step;
@@ -101,8 +99,8 @@ int emg_run_errors_acc_add(void *ctx, long step, double t, const emg_state *stat
     if (acc->next >= acc->ref->n) return 0;
     const emg_state *ref_states = &acc->ref->s[acc->next * gyro_count];
     for (int g = 0; g < gyro_count; ++g) {
-        errors_add(&acc->scene->gyros[g].model, &states[g], &ref_states[g], &acc->euler[6 * g],
-                   &acc->euler[6 * g + 3], &acc->per_gyro[g]);
+        errors_add(&acc->scene->gyros[g].model, &states[g], &ref_states[g], &acc->euler[6 * g], &acc->euler[6 * g + 3],
+                   &acc->per_gyro[g]);
         errors_merge(&acc->per_gyro[g], &acc->merged);
     }
     acc->next += 1;

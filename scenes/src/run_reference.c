@@ -17,20 +17,14 @@ void emg_reference_free(emg_reference *ref)
     memset(ref, 0, sizeof *ref);
 }
 
-const char *emg_reference_kind_name(emg_reference_kind kind)
-{
-    return kind == EMG_REF_RK4_HALVING ? "rk4" : "dop853";
-}
+const char *emg_reference_kind_name(emg_reference_kind kind) { return kind == EMG_REF_RK4_HALVING ? "rk4" : "dop853"; }
 
 /* The tolerance DOP853 is given for a reference tolerance `tol`. */
 static double dop853_tol(double tol) { return tol * EMG_REF_DOP853_TOL_FACTOR; }
 
 /* Sample i of a run of `steps` steps sampled every `every`: its step number
  * (the engines' runner samples at the same steps, at t = step * dt). */
-static long sample_step(long i, long n, long steps, long every)
-{
-    return i == n - 1 ? steps : i * every;
-}
+static long sample_step(long i, long n, long steps, long every) { return i == n - 1 ? steps : i * every; }
 
 /* ---- checks before any work --------------------------------------------- */
 
@@ -82,8 +76,8 @@ static emg_status check_common(const emg_scene *scene, double engine_steps, doub
                             "this command may take %s gyro-steps (%d gyro%s x (%.3g engine steps + up to %.3g steps "
                             "of the rk4 reference's %d levels, dt/2^%d to dt/2^%d)), more than the %.3g allowed: "
                             "lower --ref-max-halvings, shorten --t-end or raise --dt",
-                            emg_run_fmt_shortest(work, text), G, G == 1 ? "" : "s", engine_steps, ref_steps, o->ref_k_max - o->ref_k_min + 1,
-                            o->ref_k_min, o->ref_k_max, (double)EMG_RUN_MAX_WORK);
+                            emg_run_fmt_shortest(work, text), G, G == 1 ? "" : "s", engine_steps, ref_steps,
+                            o->ref_k_max - o->ref_k_min + 1, o->ref_k_min, o->ref_k_max, (double)EMG_RUN_MAX_WORK);
     }
     double samples = (double)emg_run_sample_count(o->steps, o->every);
     double states = samples * G * stored_runs;
@@ -103,8 +97,7 @@ static double reference_stored(const emg_compare_opts *o)
     return 2.0; /* rk4: two levels while it refines; dop853: the run and its check */
 }
 
-emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg_compare_opts *opts,
-                             emg_error *err)
+emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg_compare_opts *opts, emg_error *err)
 {
     /* the engines' runs are streamed into their errors unless kept for a plot */
     double stored = reference_stored(opts) + (opts->keep_trajectories ? engine_count : 0);
@@ -120,8 +113,7 @@ emg_status emg_converge_check(const emg_scene *scene, int engine_count, int leve
 
 /* ---- RK4 refined by halving ---------------------------------------------- */
 
-static emg_status rk4_reference(const emg_scene *scene, const emg_compare_opts *o, emg_reference *ref,
-                                emg_error *err)
+static emg_status rk4_reference(const emg_scene *scene, const emg_compare_opts *o, emg_reference *ref, emg_error *err)
 {
     const emg_run_hooks *hooks = o->hooks;
     if (o->ref_k_min < 0 || o->ref_k_max < o->ref_k_min || o->ref_k_max > 30)
@@ -294,8 +286,8 @@ emg_status emg_dop853_plan_main(emg_dop853_plan *plan, emg_reference *ref, const
 
 emg_status emg_dop853_plan_check(emg_dop853_plan *plan, const emg_run_hooks *hooks, emg_error *err)
 {
-    return dop853_run(plan->scene, hooks, plan->times, plan->n, plan->rtol * EMG_REF_DOP853_CHECK_FACTOR,
-                      plan->budget, "reference dop853 check", &plan->check, &plan->check_stats, NULL, err);
+    return dop853_run(plan->scene, hooks, plan->times, plan->n, plan->rtol * EMG_REF_DOP853_CHECK_FACTOR, plan->budget,
+                      "reference dop853 check", &plan->check, &plan->check_stats, NULL, err);
 }
 
 void emg_dop853_plan_finish(emg_dop853_plan *plan, emg_reference *ref)

@@ -45,8 +45,7 @@ static emg_status fail(const loader *ld, emg_status status, const char *path, co
     va_start(ap, fmt);
     vsnprintf(body, sizeof body, fmt, ap);
     va_end(ap);
-    if (path && path[0])
-        return emg_fail(ld->err, status, path, "%.60s: %.63s: %s", ld->source, path, body);
+    if (path && path[0]) return emg_fail(ld->err, status, path, "%.60s: %.63s: %s", ld->source, path, body);
     return emg_fail(ld->err, status, path, "%.60s: %s", ld->source, body);
 }
 
@@ -134,8 +133,7 @@ static emg_status get_number(const loader *ld, const cJSON *obj, const char *pat
         return fail(ld, EMG_ERR_PARSE, kp, "%s is %s, expected a number", v, json_type_name(item));
     }
     if (!isfinite(item->valuedouble))
-        return fail(ld, EMG_ERR_INVALID, kp, "%g is not a finite number (allowed: a finite number)",
-                    item->valuedouble);
+        return fail(ld, EMG_ERR_INVALID, kp, "%g is not a finite number (allowed: a finite number)", item->valuedouble);
     *out = item->valuedouble;
     return EMG_OK;
 }
@@ -194,8 +192,7 @@ static emg_status get_string(const loader *ld, const cJSON *obj, const char *pat
     return EMG_OK;
 }
 
-static emg_status get_object(const loader *ld, const cJSON *obj, const char *path, const char *key,
-                             const cJSON **out)
+static emg_status get_object(const loader *ld, const cJSON *obj, const char *path, const char *key, const cJSON **out)
 {
     const cJSON *item = cJSON_GetObjectItemCaseSensitive(obj, key);
     *out = NULL;
@@ -213,33 +210,44 @@ static emg_status get_object(const loader *ld, const cJSON *obj, const char *pat
 /* The scene key path of a model def field reported by emg_model_init. */
 static void model_field_path(char *out, size_t size, int gyro, const char *field)
 {
-    static const struct { const char *def; const char *scene; int per_gyro; } map[] = {
-        {"A", "A", 1}, {"C", "C", 1}, {"mass", "mass", 1}, {"com_offset", "com_offset", 1},
-        {"charge", "charge", 1}, {"charge_offset", "charge_offset", 1},
-        {"I1", "damping.I1", 1}, {"I3", "damping.I3", 1}, {"tau3", "damping.tau3", 1},
-        {"gravity", "gravity", 0}, {"field_world", "magnetic_field", 0},
-        {"newtonian_N", "newtonian.N", 0}, {"newtonian_lambda", "newtonian.lambda", 0},
-        {"newtonian_distance", "newtonian.distance", 0}, {"newtonian_dir_world", "newtonian.direction", 0},
+    static const struct {
+        const char *def;
+        const char *scene;
+        int per_gyro;
+    } map[] = {
+        {"A", "A", 1},
+        {"C", "C", 1},
+        {"mass", "mass", 1},
+        {"com_offset", "com_offset", 1},
+        {"charge", "charge", 1},
+        {"charge_offset", "charge_offset", 1},
+        {"I1", "damping.I1", 1},
+        {"I3", "damping.I3", 1},
+        {"tau3", "damping.tau3", 1},
+        {"gravity", "gravity", 0},
+        {"field_world", "magnetic_field", 0},
+        {"newtonian_N", "newtonian.N", 0},
+        {"newtonian_lambda", "newtonian.lambda", 0},
+        {"newtonian_distance", "newtonian.distance", 0},
+        {"newtonian_dir_world", "newtonian.direction", 0},
         {"newtonian", "newtonian", 0},
     };
     for (size_t i = 0; i < sizeof map / sizeof map[0]; ++i) {
         size_t n = strlen(map[i].def);
         if (strncmp(field, map[i].def, n) == 0 && (field[n] == '\0' || field[n] == '[')) {
-            if (map[i].per_gyro)
-                snprintf(out, size, "gyros[%d].%s%s", gyro, map[i].scene, field + n);
-            else
-                snprintf(out, size, "%s%s", map[i].scene, field + n);
+            if (map[i].per_gyro) snprintf(out, size, "gyros[%d].%s%s", gyro, map[i].scene, field + n);
+            else snprintf(out, size, "%s%s", map[i].scene, field + n);
             return;
         }
     }
     snprintf(out, size, "gyros[%d].%s", gyro, field);
 }
 
-static const char *const k_top_keys[] = {"name", "description", "gravity", "magnetic_field", "newtonian",
-                                         "dt", "t_end", "output_every", "gyros", NULL};
+static const char *const k_top_keys[] = {"name", "description", "gravity",      "magnetic_field", "newtonian",
+                                         "dt",   "t_end",       "output_every", "gyros",          NULL};
 static const char *const k_newtonian_keys[] = {"N", "lambda", "distance", "direction", NULL};
-static const char *const k_gyro_keys[] = {"A", "C", "mass", "com_offset", "charge", "charge_offset",
-                                          "fixed_point", "euler", "w_body", "damping", NULL};
+static const char *const k_gyro_keys[] = {"A",           "C",     "mass",   "com_offset", "charge", "charge_offset",
+                                          "fixed_point", "euler", "w_body", "damping",    NULL};
 static const char *const k_damping_keys[] = {"I1", "I3", "tau3", NULL};
 
 /* Fill the world part of `def` (gravity, field, Newtonian centre) from the top level. */
@@ -258,8 +266,7 @@ static emg_status load_world(const loader *ld, const cJSON *root, emg_model_def 
         int has_n = 0, has_lambda = 0, has_distance = 0, has_dir = 0;
         if ((st = get_number(ld, newt, "newtonian", "N", &world->newtonian_N, &has_n))) return st;
         if ((st = get_number(ld, newt, "newtonian", "lambda", &world->newtonian_lambda, &has_lambda))) return st;
-        if ((st = get_number(ld, newt, "newtonian", "distance", &world->newtonian_distance, &has_distance)))
-            return st;
+        if ((st = get_number(ld, newt, "newtonian", "distance", &world->newtonian_distance, &has_distance))) return st;
         if ((st = get_vec3(ld, newt, "newtonian", "direction", world->newtonian_dir_world, &has_dir))) return st;
         if (has_n && (has_lambda || has_distance))
             return fail(ld, EMG_ERR_PARSE, "newtonian",
@@ -402,13 +409,12 @@ static emg_status load_root(const loader *ld, const cJSON *root, emg_scene *scen
         return fail(ld, EMG_ERR_INVALID, "t_end", "%.17g s is not > 0 (allowed: a duration > 0)", scene->t_end);
     if (scene->t_end / scene->dt > SCENE_MAX_STEPS)
         return fail(ld, EMG_ERR_INVALID, "t_end",
-                    "t_end / dt = %.17g / %.17g = %.3g steps (allowed: at most %.0f steps)", scene->t_end,
-                    scene->dt, scene->t_end / scene->dt, SCENE_MAX_STEPS);
+                    "t_end / dt = %.17g / %.17g = %.3g steps (allowed: at most %.0f steps)", scene->t_end, scene->dt,
+                    scene->t_end / scene->dt, SCENE_MAX_STEPS);
     if ((st = get_number(ld, root, "", "output_every", &every, NULL))) return st;
     if (!(every >= 1.0 && every <= (double)INT_MAX && floor(every) == every))
         return fail(ld, EMG_ERR_INVALID, "output_every",
-                    "%.17g is not a whole number >= 1 (allowed: steps between output rows, 1 to %d)", every,
-                    INT_MAX);
+                    "%.17g is not a whole number >= 1 (allowed: steps between output rows, 1 to %d)", every, INT_MAX);
     scene->output_every = (int)every;
 
     emg_model_def world = emg_model_def_default();
@@ -459,8 +465,8 @@ emg_status emg_scene_load_string(const char *json, size_t len, const char *sourc
         near[k] = '\0';
         /* cJSON reports running out of input at the last byte (len - 1) */
         if (pos >= len || emg_scene_text_blank(json, len))
-            return emg_fail(err, EMG_ERR_PARSE, "", "%.200s:%d:%d: malformed JSON: unexpected end of input",
-                            ld.source, line, column);
+            return emg_fail(err, EMG_ERR_PARSE, "", "%.200s:%d:%d: malformed JSON: unexpected end of input", ld.source,
+                            line, column);
         if (emg_scene_text_depth_at(json, pos) >= CJSON_NESTING_LIMIT)
             return emg_fail(err, EMG_ERR_PARSE, "",
                             "%.200s:%d:%d: malformed JSON: nested more than %d levels deep (the reader's limit)",
@@ -470,8 +476,8 @@ emg_status emg_scene_load_string(const char *json, size_t len, const char *sourc
     }
     /* trailing garbage after the document */
     size_t pos = (size_t)(end - json);
-    while (pos < len && (json[pos] == ' ' || json[pos] == '\t' || json[pos] == '\n' || json[pos] == '\r' ||
-                         json[pos] == '\0'))
+    while (pos < len &&
+           (json[pos] == ' ' || json[pos] == '\t' || json[pos] == '\n' || json[pos] == '\r' || json[pos] == '\0'))
         ++pos;
     if (pos < len) {
         int line, column;
@@ -505,11 +511,11 @@ emg_status emg_scene_load_file(const char *path, emg_scene *scene_out, emg_error
         return emg_fail(err, EMG_ERR_IO, "path",
                         "%.300s: is not a regular file (a pipe, device or socket), expected a scene file (JSON)", path);
     if ((unsigned long long)sb.st_size > (unsigned long long)EMG_SCENE_MAX_FILE_BYTES)
-        return emg_fail(err, EMG_ERR_IO, "path", "%.300s: %lld bytes is larger than %u bytes (the limit for a scene file)",
-                        path, (long long)sb.st_size, EMG_SCENE_MAX_FILE_BYTES);
+        return emg_fail(err, EMG_ERR_IO, "path",
+                        "%.300s: %lld bytes is larger than %u bytes (the limit for a scene file)", path,
+                        (long long)sb.st_size, EMG_SCENE_MAX_FILE_BYTES);
     FILE *f = fopen(path, "rb");
-    if (!f)
-        return emg_fail(err, EMG_ERR_IO, "path", "%.300s: cannot open the scene file: %s", path, strerror(errno));
+    if (!f) return emg_fail(err, EMG_ERR_IO, "path", "%.300s: cannot open the scene file: %s", path, strerror(errno));
     size_t cap = 65536, len = 0;
     char *buf = malloc(cap);
     if (!buf) {

@@ -58,13 +58,21 @@ static size_t utf8_sequence(const unsigned char *s, size_t n)
     size_t len;
     unsigned char lo = 0x80, hi = 0xBF;
     if (c >= 0xC2 && c <= 0xDF) len = 2;
-    else if (c == 0xE0) { len = 3; lo = 0xA0; }
-    else if (c == 0xED) { len = 3; hi = 0x9F; }
-    else if (c >= 0xE1 && c <= 0xEF) len = 3;
-    else if (c == 0xF0) { len = 4; lo = 0x90; }
-    else if (c >= 0xF1 && c <= 0xF3) len = 4;
-    else if (c == 0xF4) { len = 4; hi = 0x8F; }
-    else return 0;
+    else if (c == 0xE0) {
+        len = 3;
+        lo = 0xA0;
+    } else if (c == 0xED) {
+        len = 3;
+        hi = 0x9F;
+    } else if (c >= 0xE1 && c <= 0xEF) len = 3;
+    else if (c == 0xF0) {
+        len = 4;
+        lo = 0x90;
+    } else if (c >= 0xF1 && c <= 0xF3) len = 4;
+    else if (c == 0xF4) {
+        len = 4;
+        hi = 0x8F;
+    } else return 0;
     if (n < len || s[1] < lo || s[1] > hi) return 0;
     for (size_t k = 2; k < len; ++k)
         if (s[k] < 0x80 || s[k] > 0xBF) return 0;
@@ -75,7 +83,11 @@ static size_t utf8_sequence(const unsigned char *s, size_t n)
 enum { PATH_LEVELS = 16 };
 typedef struct json_path {
     int depth;
-    struct { int is_array; long index; char key[48]; } level[PATH_LEVELS];
+    struct {
+        int is_array;
+        long index;
+        char key[48];
+    } level[PATH_LEVELS];
 } json_path;
 
 /* The key path of the value being read ("gyros[0].A"), as the loader's

@@ -53,8 +53,8 @@ static void scene_row(const char *dir, const char *name)
             printf("| %s[%d] | failed: %s | | | | | |\n", name, g, err.message);
             continue;
         }
-        printf("| %s[%d] | %.3g | %.4g | %.3e | %.3e | %.3e | %.3e | %.3e |\n", name, g, avg.eps, sc.t_end, e_psi,
-               e_th, e_axis, e_w, e_wp);
+        printf("| %s[%d] | %.3g | %.4g | %.3e | %.3e | %.3e | %.3e | %.3e |\n", name, g, avg.eps, sc.t_end, e_psi, e_th,
+               e_axis, e_w, e_wp);
     }
     emg_scene_free(&sc);
 }
@@ -96,8 +96,8 @@ int main(int argc, char **argv)
     printf("| scene[gyro] | eps | t_end [s] | max err psi [rad] | max err theta [rad] | max err axis [rad] | "
            "max rel err abs(w) | max err w_perp / wz |\n");
     printf("|---|---|---|---|---|---|---|---|\n");
-    const char *scenes[] = {"paper-fig3", "paper-fig4", "lagrange-top", "damped", "newtonian",
-                            "lorentz-strong", "resonance-3-2", "many-gyros"};
+    const char *scenes[] = {"paper-fig3", "paper-fig4",     "lagrange-top",  "damped",
+                            "newtonian",  "lorentz-strong", "resonance-3-2", "many-gyros"};
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; ++i) scene_row(dir, scenes[i]);
     return 0;
 }

@@ -16,22 +16,22 @@ typedef struct avg_case {
     double N;
     double I1, I3, tau3;
     double euler0[3];
-    double w_perp0[2];        /* rad/s at f = 1 */
+    double w_perp0[2]; /* rad/s at f = 1 */
     double wz0;
-    double horizon;           /* s at f = 1 */
+    double horizon; /* s at f = 1 */
 } avg_case;
 
 /* Errors of the predictor against RK4 over [0, horizon / f], maxima over
  * every RK4 step. */
 typedef struct avg_errors {
-    double eps;               /* the predictor's eps */
-    double horizon;           /* s */
-    long steps;               /* RK4 steps */
-    double psi;               /* rad: max |psi_rk4 - psi_avg| */
-    double theta;             /* rad: max |theta_rk4 - theta_avg| */
-    double w_norm_rel;        /* max ||w|_rk4 - |w|_avg| / |w|_avg */
-    double w_perp_rel;        /* max |w_perp,rk4 - w_perp,avg| / |wz| */
-    double wz_rel;            /* max |wz_rk4 - wz_avg| / |wz_avg| */
+    double eps;        /* the predictor's eps */
+    double horizon;    /* s */
+    long steps;        /* RK4 steps */
+    double psi;        /* rad: max |psi_rk4 - psi_avg| */
+    double theta;      /* rad: max |theta_rk4 - theta_avg| */
+    double w_norm_rel; /* max ||w|_rk4 - |w|_avg| / |w|_avg */
+    double w_perp_rel; /* max |w_perp,rk4 - w_perp,avg| / |wz| */
+    double wz_rel;     /* max |wz_rk4 - wz_avg| / |wz_avg| */
 } avg_errors;
 
 /* The shipped cases (count in *n). */

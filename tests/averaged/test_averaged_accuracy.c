@@ -68,14 +68,46 @@ static void check_orders(const char *name)
     }
 }
 
-static void test_gravity(void **state) { (void)state; check_orders("gravity"); }
-static void test_newtonian(void **state) { (void)state; check_orders("newtonian"); }
-static void test_lorentz(void **state) { (void)state; check_orders("lorentz"); }
-static void test_dissipative(void **state) { (void)state; check_orders("dissipative"); }
-static void test_resonance(void **state) { (void)state; check_orders("resonance-3/2"); }
-static void test_q_negative(void **state) { (void)state; check_orders("q-negative"); }
-static void test_all_terms_reversed_spin(void **state) { (void)state; check_orders("all-terms-wz<0"); }
-static void test_prolate(void **state) { (void)state; check_orders("prolate-C<A"); }
+static void test_gravity(void **state)
+{
+    (void)state;
+    check_orders("gravity");
+}
+static void test_newtonian(void **state)
+{
+    (void)state;
+    check_orders("newtonian");
+}
+static void test_lorentz(void **state)
+{
+    (void)state;
+    check_orders("lorentz");
+}
+static void test_dissipative(void **state)
+{
+    (void)state;
+    check_orders("dissipative");
+}
+static void test_resonance(void **state)
+{
+    (void)state;
+    check_orders("resonance-3/2");
+}
+static void test_q_negative(void **state)
+{
+    (void)state;
+    check_orders("q-negative");
+}
+static void test_all_terms_reversed_spin(void **state)
+{
+    (void)state;
+    check_orders("all-terms-wz<0");
+}
+static void test_prolate(void **state)
+{
+    (void)state;
+    check_orders("prolate-C<A");
+}
 
 /* The truth is converged: RK4 at the tests' resolution and at twice it
  * end in states that differ by less than 1e-8 (quaternion components) and
@@ -101,8 +133,7 @@ static void test_truth_is_converged(void **state)
         for (int j = 0; j < 4; ++j) dq = fmax(dq, fabs(st[0].q[j] - st[1].q[j]));
         for (int j = 0; j < 3; ++j) dw = fmax(dw, fabs(st[0].w_body[j] - st[1].w_body[j]));
         dw /= emg_vec3_norm(st[1].w_body);
-        printf("%s (eps/4): RK4 truth change at the end, quaternion %.3g, w_body %.3g relative\n", cs[i].name, dq,
-               dw);
+        printf("%s (eps/4): RK4 truth change at the end, quaternion %.3g, w_body %.3g relative\n", cs[i].name, dq, dw);
         assert_true(dq < 1e-8);
         assert_true(dw < 1e-9);
     }
@@ -111,10 +142,14 @@ static void test_truth_is_converged(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_gravity),     cmocka_unit_test(test_newtonian),
-        cmocka_unit_test(test_lorentz),     cmocka_unit_test(test_dissipative),
-        cmocka_unit_test(test_resonance),   cmocka_unit_test(test_q_negative),
-        cmocka_unit_test(test_all_terms_reversed_spin), cmocka_unit_test(test_prolate),
+        cmocka_unit_test(test_gravity),
+        cmocka_unit_test(test_newtonian),
+        cmocka_unit_test(test_lorentz),
+        cmocka_unit_test(test_dissipative),
+        cmocka_unit_test(test_resonance),
+        cmocka_unit_test(test_q_negative),
+        cmocka_unit_test(test_all_terms_reversed_spin),
+        cmocka_unit_test(test_prolate),
         cmocka_unit_test(test_truth_is_converged),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -22,12 +22,12 @@ static emg_model_def base_def(void)
     d.gravity = 10.0;
     d.charge = 500.0;
     d.charge_offset = 0.1;
-    d.field_world[2] = 1.0;   /* Q B l^2 = 5 */
+    d.field_world[2] = 1.0; /* Q B l^2 = 5 */
     d.newtonian = EMG_NEWTONIAN_N;
     d.newtonian_N = 10.0;
     d.I1 = 0.2;
     d.I3 = 0.3;
-    d.tau3 = 3.0;             /* ws = 10 rad/s */
+    d.tau3 = 3.0; /* ws = 10 rad/s */
     return d;
 }
 
@@ -254,7 +254,9 @@ static void test_crossovers_continuous(void **state)
 
 static void perturb_fn(const emg_model *m, const emg_state *s, double out[3], void *ctx)
 {
-    (void)m; (void)s; (void)ctx;
+    (void)m;
+    (void)s;
+    (void)ctx;
     out[0] += 0.0;
 }
 

@@ -65,8 +65,9 @@ static void path_in(char *out, size_t size, const char *dir, const char *name)
     if (n < 0 || (size_t)n >= size) abort(); /* test paths are short */
 }
 
-static const char *const k_files[] = {"summary.json", "summary.md", "core.csv", "averaged.csv", "precision.csv",
-                                      "ode.csv", "memory_ode.csv", "bullet.csv", "memory_bullet.csv", "mujoco.csv"};
+static const char *const k_files[] = {"summary.json",      "summary.md", "core.csv",       "averaged.csv",
+                                      "precision.csv",     "ode.csv",    "memory_ode.csv", "bullet.csv",
+                                      "memory_bullet.csv", "mujoco.csv"};
 
 static void remove_results(const char *dir)
 {
@@ -85,8 +86,8 @@ static char g_bad_out[4200];
 
 /* What the smoke run wrote, read once in the group setup (the group state). */
 typedef struct smoke_results {
-    cJSON *summary;           /* summary.json, parsed */
-    char *precision_csv;      /* precision.csv, text */
+    cJSON *summary;      /* summary.json, parsed */
+    char *precision_csv; /* precision.csv, text */
 } smoke_results;
 
 static int setup(void **state)
@@ -218,7 +219,8 @@ static void check_engine(const smoke_results *r, const char *engine, const char 
             snprintf(k, sizeof k, "memory.%s.N%d.attach_bytes_per_gyro", memory_engine, n);
             assert_true(num(r, k) > 0.0);
             snprintf(k, sizeof k, "memory.%s.N%d.bytes_kept_after_destroy", memory_engine, n);
-            if (num(r, k) != 0.0) fail_msg("%s = %.17g: destroying the set does not free what attach took", k, num(r, k));
+            if (num(r, k) != 0.0)
+                fail_msg("%s = %.17g: destroying the set does not free what attach took", k, num(r, k));
         }
     }
 }
@@ -266,7 +268,8 @@ static double precision_axis_error(const smoke_results *r, const char *scene, co
 {
     char prefix[128];
     snprintf(prefix, sizeof prefix, "%s,%s,", scene, engine);
-    for (const char *line = r->precision_csv; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL) {
+    for (const char *line = r->precision_csv; line && *line;
+         line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL) {
         if (strncmp(line, prefix, strlen(prefix)) != 0) continue;
         /* h_s,steps,t_end_s,wall_s_median,wall_s_min,wall_s_max,reps,max_axis_error_rad */
         const char *c = line + strlen(prefix);
@@ -299,8 +302,8 @@ static void test_precision_rows(void **state)
          * than ODE's) RK4 must still be the more accurate by far. */
         assert_true(h_rk4 >= h_ode);
         if (!(e_rk4 < 1e-2 * e_ode))
-            fail_msg("%s: RK4 (h = %g) axis error %.3g is not 100x below ODE's (h = %g) %.3g", scenes[s], h_rk4,
-                     e_rk4, h_ode, e_ode);
+            fail_msg("%s: RK4 (h = %g) axis error %.3g is not 100x below ODE's (h = %g) %.3g", scenes[s], h_rk4, e_rk4,
+                     h_ode, e_ode);
     }
 }
 
@@ -323,8 +326,7 @@ static void test_bad_command_lines(void **state)
     char *const reps_text[] = {"emgyro_bench", "--reps", "3x", "--out", g_bad_out, NULL};
     char *const part[] = {"emgyro_bench", "--parts", "core,warp", "--out", g_bad_out, NULL};
     char *const gyros[] = {"emgyro_bench", "--max-gyros", "1000000", "--out", g_bad_out, NULL};
-    char *const gyros_order[] = {"emgyro_bench", "--gyros", "100", "--max-gyros", "10", "--out",
-                                 g_bad_out, NULL};
+    char *const gyros_order[] = {"emgyro_bench", "--gyros", "100", "--max-gyros", "10", "--out", g_bad_out, NULL};
     char *const unknown[] = {"emgyro_bench", "--fast", "--out", g_bad_out, NULL};
     char *const missing[] = {"emgyro_bench", "--out", NULL};
     char bad_dir_path[4300];

@@ -86,7 +86,7 @@ emg_bullet_built build_at(btDiscreteDynamicsWorld *world, const emg_model *m, co
     bd.fixed_point_world[0] = x;
     bd.fixed = fixed;
     bd.collision_group = 1;
-    bd.collision_mask = -1;   // it could collide: nothing comes near it
+    bd.collision_mask = -1;  // it could collide: nothing comes near it
     emg_bullet_built built{};
     emg_error err;
     if (emg_bullet_build_gyro(world, &bd, &built, &err) != EMG_OK) fail_msg("build: %s", err.message);
@@ -220,7 +220,7 @@ void isolated_run(int internal)
     assert_true(worst_chain <= 1e-12);
     assert_true(worst_free_step <= 1e-12);
     assert_true(worst_free_chain <= 1e-12);
-    assert_true(plain_gap > 1e-3);   // the correction is what makes the difference
+    assert_true(plain_gap > 1e-3);  // the correction is what makes the difference
     assert_int_equal(emg_bullet_accurate_substeps(set, i_plain), 0);
     // the boxes moved: the world's solver had their contacts to solve
     assert_true(bw.boxes[0]->getCenterOfMassPosition().z() < 0.3);
@@ -318,7 +318,7 @@ void test_refusals(void **)
     // damping changed after enable
     b0.body->setDamping(0.5, 0.0);
     assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_INVALID);
-    assert_string_equal(err.field, "gyros[0].body.damping");   // attach's own check comes first
+    assert_string_equal(err.field, "gyros[0].body.damping");  // attach's own check comes first
     b0.body->setDamping(0.0, 0.0);
     assert_int_equal(emg_bullet_validate(set, &err), EMG_OK);
     // a free gyro with a point constraint is refused; one with contacts only is not
@@ -385,7 +385,8 @@ void test_monitor_in_accurate_mode(void **)
         dev_acc = std::fmax(dev_acc, d_acc.d_axis);
     }
     print_message("monitor over 2 s: accurate deviation up to %.6e rad, minus the core's %.3e (plain Bullet's minus "
-                  "the core's %.3e)\n", dev_acc, gap, gap_plain);
+                  "the core's %.3e)\n",
+                  dev_acc, gap, gap_plain);
     assert_true(gap <= 1e-9);
     assert_true(gap_plain > 1e-4);
     emg_scene_free(&scene);

@@ -122,9 +122,9 @@ void strike_build(ContactScene &s, bool accurate)
 }
 
 struct StrikeResult {
-    double v[2] = {0, 0};      // m/s: the box's horizontal velocity at t = 1 s
+    double v[2] = {0, 0};         // m/s: the box's horizontal velocity at t = 1 s
     double energy_rise = -1e300;  // J: largest total energy above the start
-    double box_energy = 0;     // J: the box's kinetic energy at the end
+    double box_energy = 0;        // J: the box's kinetic energy at the end
 };
 
 StrikeResult strike_run(bool accurate, double h)

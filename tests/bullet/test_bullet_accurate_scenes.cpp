@@ -22,13 +22,13 @@ const double kDt60 = 1.0 / 60.0;
 const int kRefDivisions = 64;
 
 struct RunErrors {
-    double energy0 = 0, cwz0 = 0;   // J, kg m^2/s: gyro 0's invariants at the start
-    double axis = 0;                // rad: largest angle between the symmetry axes
-    double w_rel = 0;               // largest |w_body - w_ref| / |w_ref|
-    double energy_drift = 0;        // J: largest |E(t) - E(0)| of the engine, over the gyros
-    double cwz_drift = 0;           // kg m^2/s: largest |C wz(t) - C wz(0)|
-    std::vector<double> energy, cwz;   // gyro 0's invariants after each step
-    bool warned = false;            // the engine had a warning at the end (Bullet's rotation cap)
+    double energy0 = 0, cwz0 = 0;     // J, kg m^2/s: gyro 0's invariants at the start
+    double axis = 0;                  // rad: largest angle between the symmetry axes
+    double w_rel = 0;                 // largest |w_body - w_ref| / |w_ref|
+    double energy_drift = 0;          // J: largest |E(t) - E(0)| of the engine, over the gyros
+    double cwz_drift = 0;             // kg m^2/s: largest |C wz(t) - C wz(0)|
+    std::vector<double> energy, cwz;  // gyro 0's invariants after each step
+    bool warned = false;              // the engine had a warning at the end (Bullet's rotation cap)
 };
 
 // Run `engine_name` over the scene at kDt60 to t_end; compare each step with
@@ -91,13 +91,13 @@ std::vector<std::string> shipped_scenes()
 void test_every_scene_at_60hz(void **)
 {
     const std::vector<std::string> names = shipped_scenes();
-    assert_true(names.size() >= 8);   // paper-fig3 and the rest
+    assert_true(names.size() >= 8);  // paper-fig3 and the rest
     for (const std::string &name : names) {
         const RunErrors e = run_scene(name.c_str(), "bullet-accurate");
         print_message("%-14s bullet-accurate axis %.3e rad, w_body %.3e relative\n", name.c_str(), e.axis, e.w_rel);
         assert_true(e.axis <= 1e-5);
         assert_true(e.w_rel <= 1e-5);
-        assert_false(e.warned);   // an accurate gyro is not counted against Bullet's rotation cap
+        assert_false(e.warned);  // an accurate gyro is not counted against Bullet's rotation cap
     }
 }
 

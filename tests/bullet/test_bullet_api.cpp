@@ -82,7 +82,7 @@ void test_create_refusals(void **)
     assert_int_equal(emg_bullet_gyros_create(&tw.world, nullptr, &set, &err), EMG_ERR_INVALID);
     assert_string_equal(err.field, "world.user_info");
     gd = emg_bullet_gyros_def_default();
-    gd.install_callbacks = 0;   // the program drives the callbacks: allowed
+    gd.install_callbacks = 0;  // the program drives the callbacks: allowed
     assert_int_equal(emg_bullet_gyros_create(&tw.world, &gd, &set, &err), EMG_OK);
     assert_ptr_equal(tw.world.getWorldUserInfo(), &dummy);
     emg_bullet_gyros_destroy(set);
@@ -98,7 +98,7 @@ void test_attach_refusals(void **)
     f.expect_refused(ad, "body");
 
     emg_model other = f.model;
-    other.def.mass = 2.0;   // the body has 1 kg
+    other.def.mass = 2.0;  // the body has 1 kg
     emg_error err;
     assert_int_equal(emg_model_init(&other, &other.def, &err), EMG_OK);
     ad = f.def();
@@ -112,7 +112,7 @@ void test_attach_refusals(void **)
     f.expect_refused(ad, "body.inertia");
 
     ad = f.def();
-    ad.fixed_point_world[2] = 0.01;   // O is at the origin
+    ad.fixed_point_world[2] = 0.01;  // O is at the origin
     f.expect_refused(ad, "body.com");
     ad.fixed_point_world[2] = NAN;
     f.expect_refused(ad, "fixed_point_world");
@@ -133,7 +133,7 @@ void test_attach_refusals(void **)
     f.expect_refused(f.def(), "body.angular_factor");
     b->setAngularFactor(btVector3(1, 1, 1));
 
-    b->setGravity(btVector3(0, -9.81, 0));   // a Y-up world
+    b->setGravity(btVector3(0, -9.81, 0));  // a Y-up world
     f.expect_refused(f.def(), "body.gravity");
     // ... which the body gravity mode accepts, and detach undoes.
     ad = f.def();
@@ -142,7 +142,7 @@ void test_attach_refusals(void **)
     assert_int_equal(emg_bullet_attach(f.set, &ad, &index, &err), EMG_OK);
     assert_true(b->getGravity() == btVector3(0, 0, -9.81));
     assert_true((b->getFlags() & BT_DISABLE_WORLD_GRAVITY) != 0);
-    assert_int_equal(emg_bullet_attach(f.set, &ad, nullptr, &err), EMG_ERR_INVALID);   // twice
+    assert_int_equal(emg_bullet_attach(f.set, &ad, nullptr, &err), EMG_ERR_INVALID);  // twice
     assert_int_equal(emg_bullet_detach(f.set, index, &err), EMG_OK);
     assert_true(b->getGravity() == btVector3(0, -9.81, 0));
     assert_int_equal(b->getFlags() & BT_DISABLE_WORLD_GRAVITY, 0);

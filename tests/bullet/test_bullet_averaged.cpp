@@ -44,7 +44,7 @@ void test_monitor_matches_truth(void **)
     std::printf("monitor: max RK4 axis deviation from the prediction %.17g rad; max |bullet - RK4| of it "
                 "%.17g rad (bound 5 h = %.3g), of the w_body deviation %.17g rad/s (bound 85 h = %.3g)\n",
                 max_dev, max_diff, 5 * h, max_wdiff, 85 * h);
-    assert_true(max_dev > 1e-4);   // the prediction is only O(eps): the deviation is real
+    assert_true(max_dev > 1e-4);  // the prediction is only O(eps): the deviation is real
     EMG_ASSERT_IN(max_diff, 0.0, 5 * h);
     EMG_ASSERT_IN(max_wdiff, 0.0, 85 * h);
     assert_non_null(emg_bullet_monitor_predictor(g.set, g.index));

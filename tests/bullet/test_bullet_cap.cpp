@@ -98,7 +98,7 @@ void test_above_cap_wrong_warned(void **)
     assert_true(std::fabs(r.angle - angle) > 0.02);
     assert_int_equal(r.cap_count, 1);
     assert_true(r.warned);
-    assert_int_equal(r.status, EMG_OK);   // WARN: reported, not an error
+    assert_int_equal(r.status, EMG_OK);  // WARN: reported, not an error
 }
 
 void test_above_cap_error_on_request(void **)
@@ -127,10 +127,8 @@ void test_engine_warning(void **)
         for (int i = 0; i < 3; ++i) assert_int_equal(eng->step(inst, hs[k], &err), EMG_OK);
         const char *w = eng->warning(inst);
         std::printf("engine h = %g: warning %s\n", hs[k], w ? w : "(none)");
-        if (k == 0)
-            assert_null(w);
-        else
-            assert_non_null(w);
+        if (k == 0) assert_null(w);
+        else assert_non_null(w);
         eng->destroy(inst);
     }
     emg_scene_free(&scene);

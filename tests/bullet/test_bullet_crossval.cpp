@@ -10,13 +10,13 @@
 
 namespace {
 
-constexpr double k_t_end = 2.0;   // s
-constexpr double k_h = 1e-3;      // s; and h/2
-constexpr int k_truth_sub = 16;   // RK4 steps of h/16 per engine step
+constexpr double k_t_end = 2.0;  // s
+constexpr double k_h = 1e-3;     // s; and h/2
+constexpr int k_truth_sub = 16;  // RK4 steps of h/16 per engine step
 
 struct Errors {
-    double axis;   // max |z - z_true| (dimensionless)
-    double w;      // max |w_body - w_true| [rad/s]
+    double axis;  // max |z - z_true| (dimensionless)
+    double w;     // max |w_body - w_true| [rad/s]
 };
 
 Errors run(const emg_scene &scene, double h)
@@ -58,8 +58,8 @@ void check_scene(const char *name, double k_axis, double k_w)
     const double r_axis = e1.axis / e2.axis, r_w = e1.w / e2.w;
     std::printf("%-15s h=%.17g: axis %.17g  w %.17g\n", name, k_h, e1.axis, e1.w);
     std::printf("%-15s h=%.17g: axis %.17g  w %.17g\n", name, k_h / 2, e2.axis, e2.w);
-    std::printf("%-15s ratios: axis %.17g  w %.17g; constants e/h: axis %.6g %.6g, w %.6g %.6g\n", name, r_axis,
-                r_w, e1.axis / k_h, e2.axis / (k_h / 2), e1.w / k_h, e2.w / (k_h / 2));
+    std::printf("%-15s ratios: axis %.17g  w %.17g; constants e/h: axis %.6g %.6g, w %.6g %.6g\n", name, r_axis, r_w,
+                e1.axis / k_h, e2.axis / (k_h / 2), e1.w / k_h, e2.w / (k_h / 2));
     EMG_ASSERT_IN(r_axis, 1.7, 2.3);
     EMG_ASSERT_IN(r_w, 1.7, 2.3);
     EMG_ASSERT_IN(e1.axis, 0.0, k_axis * k_h);

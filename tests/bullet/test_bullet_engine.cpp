@@ -42,7 +42,7 @@ void check_each_alone(emg_scene &scene, const char *label)
     assert_true(scene.gyro_count >= 2);
     for (int i = 0; i < scene.gyro_count; ++i) {
         const emg_state together = run_gyro(scene, i);
-        emg_scene alone = scene;   // shares the gyro array; not freed
+        emg_scene alone = scene;  // shares the gyro array; not freed
         alone.gyro_count = 1;
         alone.gyros = &scene.gyros[i];
         const emg_state single = run_gyro(alone, 0);

@@ -55,14 +55,13 @@ TopsOutput run_tops(const char *args)
 void test_example_runs(void **)
 {
     const TopsOutput o = run_tops("--steps 3000 --h 1e-3");
-    std::printf("energy initial %.17g max %.17g; spins %.17g -> %.17g, %.17g -> %.17g; box z %.17g\n",
-                o.energy_initial, o.energy_max, o.spin_initial[0], o.spin_final[0], o.spin_initial[1],
-                o.spin_final[1], o.box_final_z);
+    std::printf("energy initial %.17g max %.17g; spins %.17g -> %.17g, %.17g -> %.17g; box z %.17g\n", o.energy_initial,
+                o.energy_max, o.spin_initial[0], o.spin_final[0], o.spin_initial[1], o.spin_final[1], o.box_final_z);
     assert_int_equal(o.rows, 30);
     assert_true(std::isfinite(o.energy_initial) && o.energy_initial > 0);
     EMG_ASSERT_IN(o.energy_max, o.energy_initial, o.energy_initial * (1 + 1e-9));
     EMG_ASSERT_NEAR(o.spin_final[0], o.spin_initial[0], 1e-9 * std::fabs(o.spin_initial[0]));
-    assert_true(std::fabs(o.spin_final[1]) > 1.0);   // the top still spins
+    assert_true(std::fabs(o.spin_final[1]) > 1.0);  // the top still spins
     EMG_ASSERT_NEAR(o.box_final_z, 0.1, 1e-3);
     const TopsOutput plain = run_tops("--steps 3000 --h 1e-3 --no-emgyro");
     const double moved = dist3(o.top_final, plain.top_final);

@@ -64,8 +64,7 @@ struct FreeGyro {
     emg_bullet_gyros *set = nullptr;
     emg_bullet_built built{};
     int index = -1;
-    FreeGyro(const emg_model &m, const emg_state &s0, int install_callbacks, double world_g)
-        : tw(world_g)
+    FreeGyro(const emg_model &m, const emg_state &s0, int install_callbacks, double world_g) : tw(world_g)
     {
         emg_error err;
         emg_bullet_gyros_def gd = emg_bullet_gyros_def_default();
@@ -175,7 +174,7 @@ double cyclotron_error(double h)
     if (emg_state_from_euler(&s0, 0, euler, w, &err) != EMG_OK) fail_msg("%s", err.message);
     FreeGyro f(m, s0, 1, 0);
     const btVector3 p0 = f.built.body->getCenterOfMassPosition();
-    const double v0 = 0.5;   // m/s along x: radius m v / (Q B) = 0.5 m, centre at p0 + (0, -0.5, 0) for Q B > 0
+    const double v0 = 0.5;  // m/s along x: radius m v / (Q B) = 0.5 m, centre at p0 + (0, -0.5, 0) for Q B > 0
     f.built.body->setLinearVelocity(btVector3(v0, 0, 0));
     const double omega = d.charge * d.field_world[2] / d.mass, radius = v0 / omega;
     const double t_end = 2.0;
@@ -202,7 +201,7 @@ void test_cyclotron_first_order(void **)
     std::printf("cyclotron: errors %.3e %.3e %.3e m, orders %.3f %.3f\n", e[0], e[1], e[2], p1, p2);
     EMG_ASSERT_IN(p1, 0.9, 1.1);
     EMG_ASSERT_IN(p2, 0.9, 1.1);
-    assert_true(e[2] < 2e-3);   // and small: 1 ms steps over two seconds
+    assert_true(e[2] < 2e-3);  // and small: 1 ms steps over two seconds
 }
 
 void test_free_fall_velocity_exact(void **)
@@ -269,10 +268,8 @@ void test_free_body_refusals(void **)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_newtonian_couple_about_com),
-        cmocka_unit_test(test_lorentz_at_the_charge),
-        cmocka_unit_test(test_cyclotron_first_order),
-        cmocka_unit_test(test_free_fall_velocity_exact),
+        cmocka_unit_test(test_newtonian_couple_about_com), cmocka_unit_test(test_lorentz_at_the_charge),
+        cmocka_unit_test(test_cyclotron_first_order),      cmocka_unit_test(test_free_fall_velocity_exact),
         cmocka_unit_test(test_free_body_refusals),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

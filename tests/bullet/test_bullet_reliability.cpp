@@ -221,8 +221,8 @@ void test_empty_set_destroyed_after_world(void **)
         btDbvtBroadphase broadphase;
         btSequentialImpulseConstraintSolver solver;
         alignas(16) static unsigned char buffer[sizeof(btDiscreteDynamicsWorld)];
-        btDiscreteDynamicsWorld *world =
-            new (buffer) btDiscreteDynamicsWorld(&dispatcher, &broadphase, &solver, &config);
+        btDiscreteDynamicsWorld *world = new (buffer)
+            btDiscreteDynamicsWorld(&dispatcher, &broadphase, &solver, &config);
         world->setGravity(btVector3(0, 0, -m.def.gravity));
         emg_bullet_gyros *set = nullptr;
         emg_error err;
@@ -317,16 +317,11 @@ void test_slots_reused(void **)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_body_removed_from_world),
-        cmocka_unit_test(test_body_in_two_sets),
-        cmocka_unit_test(test_blow_up_reported_by_its_step),
-        cmocka_unit_test(test_bad_step_sizes),
-        cmocka_unit_test(test_model_torque_of_nan_state),
-        cmocka_unit_test(test_zeroed_defs_refused),
-        cmocka_unit_test(test_validate_finds_changed_body),
-        cmocka_unit_test(test_empty_set_destroyed_after_world),
-        cmocka_unit_test(test_callbacks_only_while_attached),
-        cmocka_unit_test(test_slots_reused),
+        cmocka_unit_test(test_body_removed_from_world),       cmocka_unit_test(test_body_in_two_sets),
+        cmocka_unit_test(test_blow_up_reported_by_its_step),  cmocka_unit_test(test_bad_step_sizes),
+        cmocka_unit_test(test_model_torque_of_nan_state),     cmocka_unit_test(test_zeroed_defs_refused),
+        cmocka_unit_test(test_validate_finds_changed_body),   cmocka_unit_test(test_empty_set_destroyed_after_world),
+        cmocka_unit_test(test_callbacks_only_while_attached), cmocka_unit_test(test_slots_reused),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -9,7 +9,7 @@
 namespace {
 
 constexpr double k_h = 1e-3;
-constexpr int k_calls = 50;   // of stepSimulation(4h, 4, h): 200 substeps, 0.2 s
+constexpr int k_calls = 50;  // of stepSimulation(4h, 4, h): 200 substeps, 0.2 s
 
 // A time-dependent perturbation [N m, body]: tau = (0.2 sin 3t, 0.1 cos 2t, 0.05 t).
 void perturb_fn(const emg_model *, const emg_state *s, double out[3], void *)

@@ -61,10 +61,10 @@ struct Snapshot {
     emg_bullet_gyros *set = nullptr;
     btRigidBody *body = nullptr;
     int pre_calls = 0, post_calls = 0;
-    btVector3 force, torque;            // accumulated [N, N m about the centre of mass, world] after pre-tick
-    btVector3 com, w_world;             // body pose and angular velocity at the substep's start
+    btVector3 force, torque;  // accumulated [N, N m about the centre of mass, world] after pre-tick
+    btVector3 com, w_world;   // body pose and angular velocity at the substep's start
     btQuaternion rot;
-    btVector3 force_after, torque_after;// after post-tick
+    btVector3 force_after, torque_after;  // after post-tick
 };
 
 void pre_cb(btDynamicsWorld *world, btScalar dt)
@@ -144,7 +144,7 @@ void check_case(Case c, const char *label)
     std::printf("%-12s |core torque about O| = %.17g, |weight torque| = %.17g, |Bullet - core| = %.3g, "
                 "|weight - core weight| = %.3g\n",
                 label, norm3(tau_world), norm3(weight_world), norm3(diff), norm3(wdiff));
-    assert_true(scale > 0.1);   // the term is really there
+    assert_true(scale > 0.1);  // the term is really there
     EMG_ASSERT_NEAR(norm3(diff), 0.0, 1e-12 * scale);
     EMG_ASSERT_NEAR(norm3(wdiff), 0.0, 1e-12 * std::fmax(norm3(weight_world), 1e-300));
 
@@ -180,9 +180,9 @@ void test_all_terms(void **) { check_case(ALL, "all"); }
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_gravity_alone),   cmocka_unit_test(test_newtonian_alone),
-        cmocka_unit_test(test_lorentz_alone),   cmocka_unit_test(test_dissipative_alone),
-        cmocka_unit_test(test_perturb_alone),   cmocka_unit_test(test_all_terms),
+        cmocka_unit_test(test_gravity_alone), cmocka_unit_test(test_newtonian_alone),
+        cmocka_unit_test(test_lorentz_alone), cmocka_unit_test(test_dissipative_alone),
+        cmocka_unit_test(test_perturb_alone), cmocka_unit_test(test_all_terms),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -123,7 +123,8 @@ static void test_error_falls_as_angle_to_the_fourth(void **unused)
         s.max_angle_per_substep = 0.2 / (double)(1 << level);
         emg_state st = start();
         n[level] = emg_accurate_substeps(&s, &m, st.w_body, 1.0 / 60.0);
-        for (int k = 0; k < 60; ++k) assert_int_equal(emg_accurate_advance(&m, &s, &st, 1.0 / 60.0, NULL, NULL), EMG_OK);
+        for (int k = 0; k < 60; ++k)
+            assert_int_equal(emg_accurate_advance(&m, &s, &st, 1.0 / 60.0, NULL, NULL), EMG_OK);
         double d = 0.0;
         for (int i = 0; i < 3; ++i) d = fmax(d, fabs(st.w_body[i] - ref.w_body[i]));
         e[level] = d;
@@ -131,8 +132,8 @@ static void test_error_falls_as_angle_to_the_fourth(void **unused)
     /* the substep count is a ceiling: the order is measured against the counts' ratio */
     for (int level = 0; level < 2; ++level) {
         double order = log(e[level] / e[level + 1]) / log(n[level + 1] / n[level]);
-        print_message("accurate advance: %g -> %g substeps, error %.3e -> %.3e, order %.2f\n", n[level],
-                      n[level + 1], e[level], e[level + 1], order);
+        print_message("accurate advance: %g -> %g substeps, error %.3e -> %.3e, order %.2f\n", n[level], n[level + 1],
+                      e[level], e[level + 1], order);
         assert_true(order > 3.5 && order < 4.6);
     }
 }

@@ -126,8 +126,8 @@ static void test_dense_output_matches_stepping(void **unused)
         assert_true(dense[i].t == times[i]);
         worst = fmax(worst, distance(&dense[i], &stepped));
     }
-    print_message("dense vs stepped: largest difference %.3e over %d samples (mean step %.4f s, %ld steps)\n", worst,
-                  N, h_mean, st.accepted);
+    print_message("dense vs stepped: largest difference %.3e over %d samples (mean step %.4f s, %ld steps)\n", worst, N,
+                  h_mean, st.accepted);
     EMG_ASSERT_IN(worst, 0.0, 1e-10);
     /* the interpolant is of high order: the mean step is long enough that a cubic one would be off by far more */
     assert_true(h_mean > 0.01);
@@ -314,14 +314,10 @@ static void test_refusals(void **unused)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_observed_order_is_eight),
-        cmocka_unit_test(test_same_flow_as_rk4),
-        cmocka_unit_test(test_dense_output_matches_stepping),
-        cmocka_unit_test(test_dense_output_order),
-        cmocka_unit_test(test_error_falls_with_tolerance),
-        cmocka_unit_test(test_free_body),
-        cmocka_unit_test(test_nonfinite_equations),
-        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_observed_order_is_eight),       cmocka_unit_test(test_same_flow_as_rk4),
+        cmocka_unit_test(test_dense_output_matches_stepping), cmocka_unit_test(test_dense_output_order),
+        cmocka_unit_test(test_error_falls_with_tolerance),    cmocka_unit_test(test_free_body),
+        cmocka_unit_test(test_nonfinite_equations),           cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -316,8 +316,8 @@ static void drifts(const emg_model *m, double h, double T, double out[4])
         emg_free_invariants_eval(m, &s, &i);
         out[0] = fmax(out[0], fabs(i.energy - i0.energy));
         out[1] = fmax(out[1], fabs(i.axial_momentum - i0.axial_momentum));
-        out[2] = fmax(out[2], hypot(i.momentum_world[0] - i0.momentum_world[0],
-                                    i.momentum_world[1] - i0.momentum_world[1]));
+        out[2] = fmax(out[2],
+                      hypot(i.momentum_world[0] - i0.momentum_world[0], i.momentum_world[1] - i0.momentum_world[1]));
         out[3] = fmax(out[3], fabs(i.momentum_world[2] - (i0.momentum_world[2] - m->def.mass * m->def.gravity * s.t)));
     }
 }

@@ -4,8 +4,8 @@
 #include "emgyro/emgyro.h"
 
 typedef struct bad_case {
-    const char *field;   /* expected err.field */
-    const char *needle;  /* expected substring of err.message */
+    const char *field;  /* expected err.field */
+    const char *needle; /* expected substring of err.message */
     void (*mutate)(emg_model_def *);
 } bad_case;
 
@@ -73,7 +73,7 @@ static void test_invalid_models_are_refused(void **unused)
             fail_msg("case %zu: field '%s', expected '%s' (%s)", i, err.field, k_bad[i].field, err.message);
         if (!strstr(err.message, k_bad[i].needle))
             fail_msg("case %zu: message '%s' lacks '%s'", i, err.message, k_bad[i].needle);
-        assert_memory_equal(&m, &before, sizeof m); /* untouched on failure */
+        assert_memory_equal(&m, &before, sizeof m);                      /* untouched on failure */
         assert_int_equal(emg_model_validate(&d, NULL), EMG_ERR_INVALID); /* NULL err is fine */
     }
 }

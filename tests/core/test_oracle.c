@@ -56,10 +56,8 @@ static emg_state refine(const emg_model *m, const emg_state *s, double h)
         double d = 0.5 * (lo + hi);
         mid = *s;
         if (d > 0.0) emg_rk4_step(m, &mid, d, NULL);
-        if ((du_of(&mid) > 0.0) == (d0 > 0.0))
-            lo = d;
-        else
-            hi = d;
+        if ((du_of(&mid) > 0.0) == (d0 > 0.0)) lo = d;
+        else hi = d;
     }
     return mid;
 }
@@ -198,7 +196,7 @@ static void test_scaled_bodies_give_the_same_nutation(void **unused)
     const struct {
         double theta0, w[3], Q, N;
     } cases[] = {
-        {0.5, {0.0, 0.0, 20.0}, 0.0, 0.0},   /* a turning-point start */
+        {0.5, {0.0, 0.0, 20.0}, 0.0, 0.0},  /* a turning-point start */
         {0.7, {0.4, -0.3, 20.0}, 2.0, 1.5}, /* moving, with the Lorentz and Newtonian terms */
         {1.1, {0.0, 6.0, 4.0}, 1.0, 0.5},   /* a slow top that rises */
     };

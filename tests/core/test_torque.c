@@ -232,7 +232,6 @@ static void test_lorentz_does_no_work(void **unused)
     }
 }
 
-
 static void test_one_pass_sum_matches_each_vector_form(void **unused)
 {
     (void)unused;
@@ -258,9 +257,13 @@ static void test_one_pass_sum_matches_each_vector_form(void **unused)
         emg_state s;
         emg_state_from_euler(&s, 0.0, e, w, NULL);
         double one[3], each[3];
-        const struct { unsigned term; void (*fn)(const emg_model *, const emg_state *, double *); } k[] = {
-            {EMG_TERM_GRAVITY, emg_torque_gravity}, {EMG_TERM_NEWTONIAN, emg_torque_newtonian},
-            {EMG_TERM_LORENTZ, emg_torque_lorentz}, {EMG_TERM_DISSIPATIVE, emg_torque_dissipative}};
+        const struct {
+            unsigned term;
+            void (*fn)(const emg_model *, const emg_state *, double *);
+        } k[] = {{EMG_TERM_GRAVITY, emg_torque_gravity},
+                 {EMG_TERM_NEWTONIAN, emg_torque_newtonian},
+                 {EMG_TERM_LORENTZ, emg_torque_lorentz},
+                 {EMG_TERM_DISSIPATIVE, emg_torque_dissipative}};
         for (size_t j = 0; j < sizeof k / sizeof k[0]; ++j) {
             emg_torque_terms(&m, &s, k[j].term, one);
             k[j].fn(&m, &s, each);

@@ -52,8 +52,8 @@ static inline void mj_truth_free(mj_truth *tr)
 
 /* Errors of one run. */
 typedef struct mj_error {
-    double axis;              /* max |R e_z - R_true e_z| */
-    double w;                 /* rad/s: max |w_body - w_true| */
+    double axis; /* max |R e_z - R_true e_z| */
+    double w;    /* rad/s: max |w_body - w_true| */
 } mj_error;
 
 static inline mj_error mj_state_error(const emg_state *a, const emg_state *b)
@@ -75,8 +75,8 @@ typedef void mj_step_hook(void *instance, void *ctx);
 /* Run engine `eng` on gyro `gyro` of `scene` with step h (a multiple of
  * the truth's sampling step, or the reverse) to the truth's end and return
  * its errors at the truth's samples. */
-static inline mj_error mj_engine_error_gyro(const emg_engine *eng, const emg_scene *scene, int gyro,
-                                            const mj_truth *tr, double h, mj_step_hook *hook, void *ctx)
+static inline mj_error mj_engine_error_gyro(const emg_engine *eng, const emg_scene *scene, int gyro, const mj_truth *tr,
+                                            double h, mj_step_hook *hook, void *ctx)
 {
     void *inst = NULL;
     emg_error err;

@@ -30,7 +30,7 @@ static const double k_order[N_ENGINES] = {1, 1, 1, 1, 2};
 
 typedef struct scene_case {
     const char *scene;
-    double c_axis[N_ENGINES];   /* measured max axis error / h^p at h = 5e-4 */
+    double c_axis[N_ENGINES]; /* measured max axis error / h^p at h = 5e-4 */
 } scene_case;
 
 static const scene_case k_cases[] = {

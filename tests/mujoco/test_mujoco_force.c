@@ -100,8 +100,8 @@ static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] +
 static void test_ball_force_for_force(void **state)
 {
     (void)state;
-    const unsigned cases[] = {EMG_TERM_GRAVITY, EMG_TERM_NEWTONIAN, EMG_TERM_LORENTZ, EMG_TERM_DISSIPATIVE,
-                              EMG_TERM_PERTURB, EMG_TERM_ALL};
+    const unsigned cases[] = {EMG_TERM_GRAVITY,     EMG_TERM_NEWTONIAN, EMG_TERM_LORENTZ,
+                              EMG_TERM_DISSIPATIVE, EMG_TERM_PERTURB,   EMG_TERM_ALL};
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; ++c) {
         emg_model model = model_with(cases[c]);
         mjModel *m;

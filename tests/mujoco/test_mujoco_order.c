@@ -33,9 +33,9 @@
 typedef struct order_case {
     const char *scene;
     const char *engine;
-    double h0;                /* steps h0, h0/2, h0/4 */
-    double order;             /* asserted order of both errors (within 0.12) */
-    double c_axis, c_w;       /* measured err / h^order at h0/2 (bound: 1.5x) */
+    double h0;          /* steps h0, h0/2, h0/4 */
+    double order;       /* asserted order of both errors (within 0.12) */
+    double c_axis, c_w; /* measured err / h^order at h0/2 (bound: 1.5x) */
 } order_case;
 
 static const order_case k_cases[] = {
@@ -59,8 +59,8 @@ static void measure(const emg_engine *eng, const emg_scene *scene, const mj_trut
 {
     for (int i = 0; i < 3; ++i) e[i] = mj_engine_error_gyro(eng, scene, 0, tr, h0 / (1 << i), hook, ctx);
     printf("%-15s %-16s axis %.6e %.6e %.6e orders %.4f %.4f   w %.6e %.6e %.6e orders %.4f %.4f\n", scene->name,
-           eng->name, e[0].axis, e[1].axis, e[2].axis, log2(e[0].axis / e[1].axis), log2(e[1].axis / e[2].axis),
-           e[0].w, e[1].w, e[2].w, log2(e[0].w / e[1].w), log2(e[1].w / e[2].w));
+           eng->name, e[0].axis, e[1].axis, e[2].axis, log2(e[0].axis / e[1].axis), log2(e[1].axis / e[2].axis), e[0].w,
+           e[1].w, e[2].w, log2(e[0].w / e[1].w), log2(e[1].w / e[2].w));
 }
 
 /* 1 if both errors show `order` (within 0.12) at both halvings. */
@@ -107,8 +107,8 @@ static void test_orders(void **state)
 /* A frozen variant of the emgyro dispatcher: the forces of the first
  * evaluation of each step (its start) are reused at the three other
  * stages. Installed over the dispatcher in mjcb_passive. */
-static mjfGeneric g_dispatch;      /* the emgyro dispatcher */
-static int g_fresh_needed = 1;     /* set after each step: the next evaluation starts a step */
+static mjfGeneric g_dispatch;  /* the emgyro dispatcher */
+static int g_fresh_needed = 1; /* set after each step: the next evaluation starts a step */
 static mjtNum g_cache[64];
 
 static void frozen_passive(const mjModel *m, mjData *d)

@@ -333,7 +333,8 @@ static void test_bad_input(void **state)
     expect_refused(HEAD "<body><joint type=\"slide\"/><joint type=\"ball\"/>" INERTIAL "</body>" TAIL, &model,
                    EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "body_jntnum");
     expect_refused(HEAD "<body><joint type=\"ball\"/>" INERTIAL "<body><joint type=\"ball\"/>" INERTIAL
-                   "</body></body>" TAIL, &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 2, "body_parentid");
+                        "</body></body>" TAIL,
+                   &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 2, "body_parentid");
     expect_refused(HEAD "<body><joint type=\"ball\" pos=\"0 0 0.1\"/>" INERTIAL "</body>" TAIL, &model,
                    EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "jnt_pos");
     expect_refused(HEAD "<body><joint type=\"ball\" damping=\"0.1\"/>" INERTIAL "</body>" TAIL, &model,
@@ -341,26 +342,27 @@ static void test_bad_input(void **state)
     expect_refused(HEAD "<body><joint type=\"ball\" armature=\"0.1\"/>" INERTIAL "</body>" TAIL, &model,
                    EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "dof_armature");
     expect_refused(HEAD "<body><joint type=\"ball\"/><inertial pos=\"0 0 0.4\" mass=\"1.1\" "
-                   "diaginertia=\"0.84 0.84 1.3\"/></body>" TAIL, &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1,
-                   "body_mass");
+                        "diaginertia=\"0.84 0.84 1.3\"/></body>" TAIL,
+                   &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "body_mass");
     expect_refused(HEAD "<body><joint type=\"ball\"/><inertial pos=\"0 0 0.4\" mass=\"1\" "
-                   "diaginertia=\"1 1 1.3\"/></body>" TAIL, &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1,
-                   "body_inertia");
+                        "diaginertia=\"1 1 1.3\"/></body>" TAIL,
+                   &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "body_inertia");
     expect_refused(HEAD "<body><joint type=\"ball\"/><inertial pos=\"0 0 0.3\" mass=\"1\" "
-                   "diaginertia=\"0.84 0.84 1.3\"/></body>" TAIL, &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1,
-                   "body_ipos");
+                        "diaginertia=\"0.84 0.84 1.3\"/></body>" TAIL,
+                   &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "body_ipos");
     expect_refused(HEAD "<body><joint type=\"ball\"/><inertial pos=\"0 0 0.4\" quat=\"0.9 0.1 0 0\" mass=\"1\" "
-                   "diaginertia=\"0.84 0.84 1.3\"/></body>" TAIL, &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1,
-                   "body_iquat");
+                        "diaginertia=\"0.84 0.84 1.3\"/></body>" TAIL,
+                   &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "body_iquat");
     expect_refused("<mujoco><option gravity=\"0 0 -9.8\"/><worldbody><body><joint type=\"ball\"/>" INERTIAL
-                   "</body>" TAIL, &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "opt.gravity");
+                   "</body>" TAIL,
+                   &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "opt.gravity");
     expect_refused(HEAD "<body><joint type=\"ball\"/>" INERTIAL "</body>" TAIL, &model, EMG_MUJOCO_WEIGHT_FORCE, 1,
                    "opt.gravity");
     expect_refused(HEAD "<body><joint type=\"ball\"/>" INERTIAL "</body>" TAIL, &model, (emg_mujoco_weight)7, 1,
                    "weight");
     expect_refused("<mujoco><option gravity=\"0 0 -9.81\"><flag passive=\"disable\"/></option><worldbody><body>"
-                   "<joint type=\"ball\"/>" INERTIAL "</body>" TAIL, &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1,
-                   "opt.disableflags");
+                   "<joint type=\"ball\"/>" INERTIAL "</body>" TAIL,
+                   &model, EMG_MUJOCO_WEIGHT_MODEL_GRAVITY, 1, "opt.disableflags");
     /* mjtNum: the adapter refuses a single-precision MuJoCo at compile time; the run-time check passes */
     assert_int_equal((int)sizeof(mjtNum), (int)sizeof(double));
     assert_int_equal(emg_mujoco_check_build(NULL), EMG_OK);

@@ -17,11 +17,11 @@
 #define REF_DIVISIONS 64
 
 typedef struct run_errors {
-    double energy0, cwz0;   /* J, kg m^2/s: the invariants at the start (gyro 0) */
-    double axis;            /* rad: largest angle between the symmetry axes */
-    double w_rel;           /* largest |w_body - w_ref| / |w_ref| */
-    double energy_drift;    /* J: largest |E(t) - E(0)| of the engine */
-    double cwz_drift;       /* kg m^2/s: largest |C wz(t) - C wz(0)| of the engine */
+    double energy0, cwz0; /* J, kg m^2/s: the invariants at the start (gyro 0) */
+    double axis;          /* rad: largest angle between the symmetry axes */
+    double w_rel;         /* largest |w_body - w_ref| / |w_ref| */
+    double energy_drift;  /* J: largest |E(t) - E(0)| of the engine */
+    double cwz_drift;     /* kg m^2/s: largest |C wz(t) - C wz(0)| of the engine */
 } run_errors;
 
 /* Run `engine_name` over the scene at DT_60HZ to t_end; compare each step
@@ -73,8 +73,8 @@ static run_errors run_scene(const char *scene_name, const char *engine_name)
     return e;
 }
 
-static const char *const k_scenes[] = {"lagrange-top", "newtonian", "lorentz-strong", "damped", "many-gyros",
-                                       "resonance-3-2", "paper-fig3", "paper-fig4"};
+static const char *const k_scenes[] = {"lagrange-top", "newtonian",     "lorentz-strong", "damped",
+                                       "many-gyros",   "resonance-3-2", "paper-fig3",     "paper-fig4"};
 
 static void test_every_scene_at_60hz(void **unused)
 {
@@ -121,8 +121,8 @@ static void test_long_run_drift_is_the_cores(void **unused)
     for (int k = 0; k < 2; ++k) {
         run_errors a = run_scene(scenes[k], "ode-accurate");
         run_errors c = core_chain_drift(scenes[k]);
-        print_message("%s: energy drift %.6e (core %.6e) J, C wz drift %.6e (core %.6e)\n", scenes[k],
-                      a.energy_drift, c.energy_drift, a.cwz_drift, c.cwz_drift);
+        print_message("%s: energy drift %.6e (core %.6e) J, C wz drift %.6e (core %.6e)\n", scenes[k], a.energy_drift,
+                      c.energy_drift, a.cwz_drift, c.cwz_drift);
         /* equal to 1e-3 of the drift, or to round-off of the invariant (1e-12 of it) */
         EMG_ASSERT_NEAR(a.energy_drift, c.energy_drift, 1e-3 * c.energy_drift + 1e-12 * fabs(c.energy0));
         EMG_ASSERT_NEAR(a.cwz_drift, c.cwz_drift, 1e-3 * c.cwz_drift + 1e-12 * fabs(c.cwz0));

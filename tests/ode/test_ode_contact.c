@@ -19,7 +19,7 @@ typedef struct contact_scene {
     dBodyID gyro, box;
     emg_ode_gyros *set;
     emg_model model;
-    double mu;               /* friction of every contact */
+    double mu; /* friction of every contact */
 } contact_scene;
 
 static void near_cb(void *data, dGeomID a, dGeomID b)
@@ -204,7 +204,8 @@ static void test_free_top_on_floor(void **unused)
     top_run(0, 1e-3, &plain_min, &plain_max);
     top_run(1, 1e-3, &acc_min, &acc_max);
     print_message("tilt over 10 s: plain h=1e-4 [%.4f, %.4f], plain h=1e-3 [%.4f, %.4f], accurate h=1e-3 [%.4f, "
-                  "%.4f]\n", ref_min, ref_max, plain_min, plain_max, acc_min, acc_max);
+                  "%.4f]\n",
+                  ref_min, ref_max, plain_min, plain_max, acc_min, acc_max);
     assert_true(ref_max < 0.4);
     assert_true(plain_max > 1.0);
     assert_true(acc_max <= ref_max + 0.05);
@@ -213,9 +214,9 @@ static void test_free_top_on_floor(void **unused)
 }
 
 typedef struct strike_result {
-    double v[2];            /* m/s: the box's horizontal velocity at t = 1 s */
-    double energy_rise;     /* J: largest total energy above the start */
-    double box_energy;      /* J: the box's kinetic energy at the end */
+    double v[2];        /* m/s: the box's horizontal velocity at t = 1 s */
+    double energy_rise; /* J: largest total energy above the start */
+    double box_energy;  /* J: the box's kinetic energy at the end */
 } strike_result;
 
 static strike_result strike_run(int accurate, double h)
@@ -251,8 +252,9 @@ static void test_strike_converges_to_plain_odes_limit(void **unused)
         plain[k] = strike_run(0, h[k]);
         acc[k] = strike_run(1, h[k]);
         print_message("h = 1/%d s: box v plain (%.9f, %.9f), accurate (%.9f, %.9f) m/s; energy rise plain %.3e, "
-                      "accurate %.3e J\n", 120 << k, plain[k].v[0], plain[k].v[1], acc[k].v[0], acc[k].v[1],
-                      plain[k].energy_rise, acc[k].energy_rise);
+                      "accurate %.3e J\n",
+                      120 << k, plain[k].v[0], plain[k].v[1], acc[k].v[0], acc[k].v[1], plain[k].energy_rise,
+                      acc[k].energy_rise);
     }
     /* the strike happened: the box moves at about 0.37 m/s */
     assert_true(acc[2].v[0] > 0.3 && plain[2].v[0] > 0.3);

@@ -24,12 +24,12 @@
 #include "ode_test_util.h"
 
 #define T_END 2.0
-#define H_MIN 2.5e-4         /* the finest engine step; truth sampled at it */
-#define TRUTH_SUBSTEPS 25    /* RK4 truth step H_MIN / 25 = 1e-5 s */
-#define N_H 3                /* h = 1e-3, 5e-4, 2.5e-4 */
+#define H_MIN 2.5e-4      /* the finest engine step; truth sampled at it */
+#define TRUTH_SUBSTEPS 25 /* RK4 truth step H_MIN / 25 = 1e-5 s */
+#define N_H 3             /* h = 1e-3, 5e-4, 2.5e-4 */
 
 typedef struct truth_run {
-    long n;                  /* samples at t = i H_MIN, i = 0..n-1 */
+    long n; /* samples at t = i H_MIN, i = 0..n-1 */
     emg_state *s;
 } truth_run;
 
@@ -48,8 +48,8 @@ static void truth_make(const emg_scene *scene, truth_run *tr)
 }
 
 typedef struct run_error {
-    double axis;             /* max |axis - axis_true| */
-    double w_rel;            /* max |w - w_true| / |w_true(0)| */
+    double axis;  /* max |axis - axis_true| */
+    double w_rel; /* max |w - w_true| / |w_true(0)| */
 } run_error;
 
 static run_error engine_error(const emg_engine *eng, const emg_scene *scene, const truth_run *tr, double h)
@@ -82,8 +82,8 @@ static run_error engine_error(const emg_engine *eng, const emg_scene *scene, con
 /* Per scene: the stated bounds err <= c h for the axis and w errors. */
 typedef struct crossval_case {
     const char *scene;
-    double c_axis;           /* rad/s: axis error bound / h */
-    double c_w;              /* 1/s: relative w error bound / h */
+    double c_axis; /* rad/s: axis error bound / h */
+    double c_w;    /* 1/s: relative w error bound / h */
 } crossval_case;
 
 static void crossval(const crossval_case *cc)

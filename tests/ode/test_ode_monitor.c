@@ -102,7 +102,8 @@ static void monitor_case(const char *name, int check_order)
     for (int i = 0; i < 2; ++i) {
         monitored_run(&scene.gyros[0], hs[i], 2.0, &ga[i], &gt[i], &dev[i]);
         printf("%s h=%.17g: max ODE deviation from the prediction (axis) %.17g; |dev_ode - dev_rk4| axis "
-               "%.17g theta %.17g\n", name, hs[i], dev[i], ga[i], gt[i]);
+               "%.17g theta %.17g\n",
+               name, hs[i], dev[i], ga[i], gt[i]);
         if (check_order) {
             EMG_ASSERT_IN(ga[i], 0.0, 15.0 * hs[i]);
             EMG_ASSERT_IN(gt[i], 0.0, 15.0 * hs[i]);

@@ -38,8 +38,7 @@ static dBodyID build(dWorldID world, const emg_model *m, double x)
     return body;
 }
 
-static int attach(emg_ode_gyros *set, const emg_model *m, dBodyID body, double x, emg_ode_weight weight,
-                  emg_error *err)
+static int attach(emg_ode_gyros *set, const emg_model *m, dBodyID body, double x, emg_ode_weight weight, emg_error *err)
 {
     emg_ode_attach_def ad = emg_ode_attach_def_default();
     ad.model = m;

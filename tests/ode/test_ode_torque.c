@@ -154,12 +154,36 @@ static void check_terms(unsigned terms, const char *what)
     assert_rel(got, want, what);
 }
 
-static void test_gravity_alone(void **u) { (void)u; check_terms(EMG_TERM_GRAVITY, "weight"); }
-static void test_newtonian_alone(void **u) { (void)u; check_terms(EMG_TERM_NEWTONIAN, "newtonian"); }
-static void test_lorentz_alone(void **u) { (void)u; check_terms(EMG_TERM_LORENTZ, "lorentz"); }
-static void test_dissipative_alone(void **u) { (void)u; check_terms(EMG_TERM_DISSIPATIVE, "dissipative"); }
-static void test_perturb_alone(void **u) { (void)u; check_terms(EMG_TERM_PERTURB, "perturb"); }
-static void test_all_terms(void **u) { (void)u; check_terms(EMG_TERM_ALL, "all"); }
+static void test_gravity_alone(void **u)
+{
+    (void)u;
+    check_terms(EMG_TERM_GRAVITY, "weight");
+}
+static void test_newtonian_alone(void **u)
+{
+    (void)u;
+    check_terms(EMG_TERM_NEWTONIAN, "newtonian");
+}
+static void test_lorentz_alone(void **u)
+{
+    (void)u;
+    check_terms(EMG_TERM_LORENTZ, "lorentz");
+}
+static void test_dissipative_alone(void **u)
+{
+    (void)u;
+    check_terms(EMG_TERM_DISSIPATIVE, "dissipative");
+}
+static void test_perturb_alone(void **u)
+{
+    (void)u;
+    check_terms(EMG_TERM_PERTURB, "perturb");
+}
+static void test_all_terms(void **u)
+{
+    (void)u;
+    check_terms(EMG_TERM_ALL, "all");
+}
 
 /* The Lorentz force itself (not only its moment): F = Q (v_Q x B) with v_Q
  * = w x r_Q for a body at rest at O, and the Lorentz torque does no work. */
@@ -393,11 +417,16 @@ int main(void)
 {
     dInitODE2(0);
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_gravity_alone),       cmocka_unit_test(test_newtonian_alone),
-        cmocka_unit_test(test_lorentz_alone),       cmocka_unit_test(test_dissipative_alone),
-        cmocka_unit_test(test_perturb_alone),       cmocka_unit_test(test_all_terms),
-        cmocka_unit_test(test_lorentz_force_and_work), cmocka_unit_test(test_free_body_newtonian),
-        cmocka_unit_test(test_refusals),            cmocka_unit_test(test_model_def_from_body),
+        cmocka_unit_test(test_gravity_alone),
+        cmocka_unit_test(test_newtonian_alone),
+        cmocka_unit_test(test_lorentz_alone),
+        cmocka_unit_test(test_dissipative_alone),
+        cmocka_unit_test(test_perturb_alone),
+        cmocka_unit_test(test_all_terms),
+        cmocka_unit_test(test_lorentz_force_and_work),
+        cmocka_unit_test(test_free_body_newtonian),
+        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_model_def_from_body),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     dCloseODE();

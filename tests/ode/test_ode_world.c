@@ -55,7 +55,7 @@ static void one_world_free(one_world *w)
 
 /* Maximum relative invariant drift over [0, t_end] of the engine on gyro 0. */
 typedef struct drift {
-    double energy, axial, p_psi;  /* max |I(t) - I(0)| / scale */
+    double energy, axial, p_psi; /* max |I(t) - I(0)| / scale */
 } drift;
 
 static drift engine_invariant_drift(const char *engine, const emg_scene *scene, double h, double t_end)
@@ -141,7 +141,6 @@ static void test_invariant_drift(void **u)
     for (int i = 0; i < 3; ++i) invariant_drift_linear(&bounds[i]);
 }
 
-
 /* Run a one-gyro adapter world for `steps` steps of h; returns the largest
  * joint drift seen [m]. */
 static double run_one_world(one_world *w, int quick, double h, long steps)
@@ -151,10 +150,8 @@ static double run_one_world(one_world *w, int quick, double h, long steps)
     emg_error err;
     for (long k = 0; k < steps; ++k) {
         assert_int_equal(emg_ode_apply(w->set, t, &err), EMG_OK);
-        if (quick)
-            assert_int_equal(dWorldQuickStep(w->world, h), 1);
-        else
-            assert_int_equal(dWorldStep(w->world, h), 1);
+        if (quick) assert_int_equal(dWorldQuickStep(w->world, h), 1);
+        else assert_int_equal(dWorldStep(w->world, h), 1);
         t += h;
         emg_ode_reading r;
         assert_int_equal(emg_ode_read(w->set, w->idx, t, &r, &err), EMG_OK);
@@ -482,8 +479,8 @@ static void test_nutation_damped(void **u)
         assert_int_equal(emg_ode_read(w.set, w.idx, t_end, &r, NULL), EMG_OK);
         double wp = hypot(r.state.w_body[0], r.state.w_body[1]);
         lambda[i] = -log(wp / wp_truth) / t_end;
-        printf("paper-fig3 ODE h=%.17g: |w_perp|(%.3g s) = %.17g, lambda = %.17g /s, lambda/h = %.17g\n", hs[i],
-               t_end, wp, lambda[i], lambda[i] / hs[i]);
+        printf("paper-fig3 ODE h=%.17g: |w_perp|(%.3g s) = %.17g, lambda = %.17g /s, lambda/h = %.17g\n", hs[i], t_end,
+               wp, lambda[i], lambda[i] / hs[i]);
         EMG_ASSERT_IN(lambda[i] / hs[i], 2.5e3, 4.5e3);
         one_world_free(&w);
     }

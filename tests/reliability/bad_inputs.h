@@ -12,13 +12,13 @@
 
 /* Inputs too big to write in a row: made by the tests in a temp folder. */
 typedef enum rel_special {
-    REL_PLAIN = 0,     /* the scene text of (where, key, value) */
-    REL_DIRECTORY,     /* the scene path is a directory */
-    REL_NO_FILE,       /* the scene path does not exist */
-    REL_FIFO,          /* the scene path is a FIFO with no writer (opening it would block forever) */
-    REL_HUGE_FILE,     /* a 100 MB file (a valid scene padded with spaces) */
-    REL_MANY_GYROS,    /* 10^6 gyros */
-    REL_DEEP_NESTING   /* 100000 nested arrays as the value of "gyros" */
+    REL_PLAIN = 0,   /* the scene text of (where, key, value) */
+    REL_DIRECTORY,   /* the scene path is a directory */
+    REL_NO_FILE,     /* the scene path does not exist */
+    REL_FIFO,        /* the scene path is a FIFO with no writer (opening it would block forever) */
+    REL_HUGE_FILE,   /* a 100 MB file (a valid scene padded with spaces) */
+    REL_MANY_GYROS,  /* 10^6 gyros */
+    REL_DEEP_NESTING /* 100000 nested arrays as the value of "gyros" */
 } rel_special;
 
 typedef struct bad_input {
@@ -26,13 +26,13 @@ typedef struct bad_input {
     rel_special special;
     rel_where where;
     const char *key;
-    const char *value;   /* JSON text; NULL removes the key */
-    emg_status status;   /* the loader's status; EMG_OK: the scene loads, the command line is what is bad */
-    const char *field;   /* the loader's err.field (NULL: not checked) */
-    const char *cli;     /* emgyro arguments; the scene path goes after the first word; {tmp} is the
+    const char *value;  /* JSON text; NULL removes the key */
+    emg_status status;  /* the loader's status; EMG_OK: the scene loads, the command line is what is bad */
+    const char *field;  /* the loader's err.field (NULL: not checked) */
+    const char *cli;    /* emgyro arguments; the scene path goes after the first word; {tmp} is the
                           * temp folder, {scene} the scene's path */
-    int exit_status;     /* of emgyro */
-    const char *needle;  /* substring of the message (err.message, or emgyro's stderr) */
+    int exit_status;    /* of emgyro */
+    const char *needle; /* substring of the message (err.message, or emgyro's stderr) */
 } bad_input;
 
 #define RUN "run --engine rk4"
@@ -47,8 +47,7 @@ static const bad_input k_bad_inputs[] = {
      "gyros[0].mass: missing"},
     {"newtonian lambda without distance", REL_PLAIN, REL_TOP, "newtonian", "{\"lambda\": 1}", EMG_ERR_PARSE,
      "newtonian.distance", RUN, 2, "\"lambda\" and \"distance\" must be given together"},
-    {"newtonian empty", REL_PLAIN, REL_TOP, "newtonian", "{}", EMG_ERR_PARSE, "newtonian", RUN, 2,
-     "newtonian: empty"},
+    {"newtonian empty", REL_PLAIN, REL_TOP, "newtonian", "{}", EMG_ERR_PARSE, "newtonian", RUN, 2, "newtonian: empty"},
     /* ---- wrong types ---- */
     {"name a number", REL_PLAIN, REL_TOP, "name", "5", EMG_ERR_PARSE, "name", RUN, 2,
      "name: 5 is a number, expected a string"},
@@ -56,10 +55,10 @@ static const bad_input k_bad_inputs[] = {
      "expected a string"},
     {"gravity a string", REL_PLAIN, REL_TOP, "gravity", "\"9.81\"", EMG_ERR_PARSE, "gravity", RUN, 2,
      "gravity: \"9.81\" is a string, expected a number"},
-    {"magnetic_field a number", REL_PLAIN, REL_TOP, "magnetic_field", "0.05", EMG_ERR_PARSE, "magnetic_field", RUN,
-     2, "expected an array of 3 numbers"},
-    {"magnetic_field 2 elements", REL_PLAIN, REL_TOP, "magnetic_field", "[0, 0]", EMG_ERR_PARSE, "magnetic_field",
-     RUN, 2, "has 2 elements, expected an array of 3 numbers"},
+    {"magnetic_field a number", REL_PLAIN, REL_TOP, "magnetic_field", "0.05", EMG_ERR_PARSE, "magnetic_field", RUN, 2,
+     "expected an array of 3 numbers"},
+    {"magnetic_field 2 elements", REL_PLAIN, REL_TOP, "magnetic_field", "[0, 0]", EMG_ERR_PARSE, "magnetic_field", RUN,
+     2, "has 2 elements, expected an array of 3 numbers"},
     {"magnetic_field element a string", REL_PLAIN, REL_TOP, "magnetic_field", "[0, \"a\", 0]", EMG_ERR_PARSE,
      "magnetic_field[1]", RUN, 2, "magnetic_field[1]: \"a\" is a string, expected a number"},
     {"newtonian a number", REL_PLAIN, REL_TOP, "newtonian", "3", EMG_ERR_PARSE, "newtonian", RUN, 2,
@@ -77,18 +76,18 @@ static const bad_input k_bad_inputs[] = {
     {"C an array", REL_PLAIN, REL_GYRO, "C", "[1.3]", EMG_ERR_PARSE, "gyros[0].C", RUN, 2, "expected a number"},
     {"mass an object", REL_PLAIN, REL_GYRO, "mass", "{}", EMG_ERR_PARSE, "gyros[0].mass", RUN, 2,
      "is an object, expected a number"},
-    {"com_offset a boolean", REL_PLAIN, REL_GYRO, "com_offset", "false", EMG_ERR_PARSE, "gyros[0].com_offset", RUN,
-     2, "expected a number"},
+    {"com_offset a boolean", REL_PLAIN, REL_GYRO, "com_offset", "false", EMG_ERR_PARSE, "gyros[0].com_offset", RUN, 2,
+     "expected a number"},
     {"charge a string", REL_PLAIN, REL_GYRO, "charge", "\"big\"", EMG_ERR_PARSE, "gyros[0].charge", RUN, 2,
      "expected a number"},
-    {"charge_offset null", REL_PLAIN, REL_GYRO, "charge_offset", "null", EMG_ERR_PARSE, "gyros[0].charge_offset",
-     RUN, 2, "expected a number"},
+    {"charge_offset null", REL_PLAIN, REL_GYRO, "charge_offset", "null", EMG_ERR_PARSE, "gyros[0].charge_offset", RUN,
+     2, "expected a number"},
     {"fixed_point a string", REL_PLAIN, REL_GYRO, "fixed_point", "\"origin\"", EMG_ERR_PARSE, "gyros[0].fixed_point",
      RUN, 2, "expected an array of 3 numbers"},
     {"euler 2 elements", REL_PLAIN, REL_GYRO, "euler", "[0, 0.5]", EMG_ERR_PARSE, "gyros[0].euler", RUN, 2,
      "has 2 elements"},
-    {"w_body element a string", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, \"fast\"]", EMG_ERR_PARSE,
-     "gyros[0].w_body[2]", RUN, 2, "expected a number"},
+    {"w_body element a string", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, \"fast\"]", EMG_ERR_PARSE, "gyros[0].w_body[2]",
+     RUN, 2, "expected a number"},
     {"damping a number", REL_PLAIN, REL_GYRO, "damping", "1", EMG_ERR_PARSE, "gyros[0].damping", RUN, 2,
      "expected an object"},
     {"damping.I1 a string", REL_PLAIN, REL_GYRO, "damping", "{\"I1\": \"x\"}", EMG_ERR_PARSE, "gyros[0].damping.I1",
@@ -96,10 +95,9 @@ static const bad_input k_bad_inputs[] = {
     /* ---- unknown and duplicate keys ---- */
     {"unknown top key", REL_PLAIN, REL_TOP, "gravty", "9.81", EMG_ERR_PARSE, "gravty", RUN, 2,
      "unknown key \"gravty\" (allowed here: name, description, gravity"},
-    {"unknown gyro key", REL_PLAIN, REL_GYRO, "mas", "1", EMG_ERR_PARSE, "gyros[0].mas", RUN, 2,
-     "unknown key \"mas\""},
-    {"unknown damping key", REL_PLAIN, REL_GYRO, "damping", "{\"I2\": 1}", EMG_ERR_PARSE, "gyros[0].damping.I2",
-     RUN, 2, "unknown key \"I2\" (allowed here: I1, I3, tau3)"},
+    {"unknown gyro key", REL_PLAIN, REL_GYRO, "mas", "1", EMG_ERR_PARSE, "gyros[0].mas", RUN, 2, "unknown key \"mas\""},
+    {"unknown damping key", REL_PLAIN, REL_GYRO, "damping", "{\"I2\": 1}", EMG_ERR_PARSE, "gyros[0].damping.I2", RUN, 2,
+     "unknown key \"I2\" (allowed here: I1, I3, tau3)"},
     {"unknown newtonian key", REL_PLAIN, REL_TOP, "newtonian", "{\"M\": 1}", EMG_ERR_PARSE, "newtonian.M", RUN, 2,
      "unknown key \"M\""},
     {"duplicate key", REL_PLAIN, REL_GYRO, "A", "1.0, \"A\": 2.0", EMG_ERR_PARSE, "gyros[0].A", RUN, 2,
@@ -107,27 +105,26 @@ static const bad_input k_bad_inputs[] = {
     {"newtonian both forms", REL_PLAIN, REL_TOP, "newtonian", "{\"N\": 1, \"lambda\": 1, \"distance\": 2}",
      EMG_ERR_PARSE, "newtonian", RUN, 2, "not both forms"},
     /* ---- non-finite (JSON has no NaN: a literal that overflows a double) ---- */
-    {"A overflows", REL_PLAIN, REL_GYRO, "A", "1e999", EMG_ERR_INVALID, "gyros[0].A", RUN, 2,
-     "is not a finite number"},
+    {"A overflows", REL_PLAIN, REL_GYRO, "A", "1e999", EMG_ERR_INVALID, "gyros[0].A", RUN, 2, "is not a finite number"},
     {"gravity overflows", REL_PLAIN, REL_TOP, "gravity", "-1e999", EMG_ERR_INVALID, "gravity", RUN, 2,
      "not a finite number"},
-    {"w_body overflows", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, 1e400]", EMG_ERR_INVALID, "gyros[0].w_body[2]", RUN,
-     2, "not a finite number"},
+    {"w_body overflows", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, 1e400]", EMG_ERR_INVALID, "gyros[0].w_body[2]", RUN, 2,
+     "not a finite number"},
     {"dt overflows", REL_PLAIN, REL_TOP, "dt", "1e400", EMG_ERR_INVALID, "dt", RUN, 2, "not a finite number"},
     {"dt underflows", REL_PLAIN, REL_TOP, "dt", "1e-400", EMG_ERR_INVALID, "dt", RUN, 2,
      "dt: 1e-400 underflows: its magnitude is below the smallest normal double"},
-    {"A underflows to a denormal", REL_PLAIN, REL_GYRO, "A", "-4.9e-324", EMG_ERR_INVALID, "gyros[0].A", RUN,
-     2, "gyros[0].A: -4.9e-324 underflows"},
+    {"A underflows to a denormal", REL_PLAIN, REL_GYRO, "A", "-4.9e-324", EMG_ERR_INVALID, "gyros[0].A", RUN, 2,
+     "gyros[0].A: -4.9e-324 underflows"},
     {"magnetic_field element underflows", REL_PLAIN, REL_TOP, "magnetic_field", "[0, 1e-320, 0]", EMG_ERR_INVALID,
      "magnetic_field[1]", RUN, 2, "magnetic_field[1]: 1e-320 underflows"},
     {"name not UTF-8", REL_PLAIN, REL_TOP, "name", "\"top\xff\xfe\"", EMG_ERR_PARSE, "utf8", "oracle --json", 2,
      "the byte 0xFF is not UTF-8 (allowed: UTF-8 text"},
     {"description an overlong UTF-8 form", REL_PLAIN, REL_TOP, "description", "\"\xc0\xaf\"", EMG_ERR_PARSE, "utf8",
      RUN, 2, "the byte 0xC0 is not UTF-8"},
-    {"name a UTF-16 surrogate in UTF-8", REL_PLAIN, REL_TOP, "name", "\"\xed\xa0\x80\"", EMG_ERR_PARSE, "utf8",
-     RUN, 2, "the byte 0xED is not UTF-8"},
-    {"tau3 overflows", REL_PLAIN, REL_GYRO, "damping", "{\"tau3\": -1e309}", EMG_ERR_INVALID,
-     "gyros[0].damping.tau3", RUN, 2, "not a finite number"},
+    {"name a UTF-16 surrogate in UTF-8", REL_PLAIN, REL_TOP, "name", "\"\xed\xa0\x80\"", EMG_ERR_PARSE, "utf8", RUN, 2,
+     "the byte 0xED is not UTF-8"},
+    {"tau3 overflows", REL_PLAIN, REL_GYRO, "damping", "{\"tau3\": -1e309}", EMG_ERR_INVALID, "gyros[0].damping.tau3",
+     RUN, 2, "not a finite number"},
     {"w_body whose energy overflows", REL_PLAIN, REL_GYRO, "w_body", "[0, 0, 1e300]", EMG_ERR_INVALID,
      "gyros[0].w_body", RUN, 2, "gives an energy of inf J, beyond a double"},
     /* ---- zero or negative where not allowed ---- */
@@ -157,10 +154,10 @@ static const bad_input k_bad_inputs[] = {
      EMG_ERR_INVALID, "newtonian.direction", RUN, 2, "has zero length"},
     /* ---- out of range ---- */
     {"C > 2A", REL_PLAIN, REL_GYRO, "C", "2.5", EMG_ERR_INVALID, "gyros[0].C", RUN, 2, "C = 2.5 kg m^2 must be <= 2A"},
-    {"com_offset far outside", REL_PLAIN, REL_GYRO, "com_offset", "2", EMG_ERR_INVALID, "gyros[0].com_offset", RUN,
-     2, "com_offset = 2 m puts the centre of mass"},
-    {"com_offset breaks A_cm >= C/2", REL_PLAIN, REL_GYRO, "com_offset", "-0.6", EMG_ERR_INVALID,
-     "gyros[0].com_offset", RUN, 2, "allowed: |com_offset| <= sqrt((A - C/2)/mass)"},
+    {"com_offset far outside", REL_PLAIN, REL_GYRO, "com_offset", "2", EMG_ERR_INVALID, "gyros[0].com_offset", RUN, 2,
+     "com_offset = 2 m puts the centre of mass"},
+    {"com_offset breaks A_cm >= C/2", REL_PLAIN, REL_GYRO, "com_offset", "-0.6", EMG_ERR_INVALID, "gyros[0].com_offset",
+     RUN, 2, "allowed: |com_offset| <= sqrt((A - C/2)/mass)"},
     {"name empty", REL_PLAIN, REL_TOP, "name", "\"\"", EMG_ERR_INVALID, "name", RUN, 2,
      "a name of 0 characters (allowed: 1 to 127)"},
     {"name too long", REL_PLAIN, REL_TOP, "name",
@@ -189,8 +186,7 @@ static const bad_input k_bad_inputs[] = {
      "malformed JSON: syntax error"},
     {"deeply nested", REL_DEEP_NESTING, REL_NONE, NULL, NULL, EMG_ERR_PARSE, "", RUN, 2,
      "malformed JSON: nested more than 1000 levels deep"},
-    {"100 MB file", REL_HUGE_FILE, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
-     "(the limit for a scene file)"},
+    {"100 MB file", REL_HUGE_FILE, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2, "(the limit for a scene file)"},
     {"a directory", REL_DIRECTORY, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
      "is a directory, expected a scene file"},
     {"a FIFO with no writer", REL_FIFO, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
@@ -198,12 +194,12 @@ static const bad_input k_bad_inputs[] = {
     {"no such file", REL_NO_FILE, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
      "cannot open the scene file: No such file or directory"},
     /* ---- the Euler form at its singularity (the averaged predictor needs sin(theta) > 0) ---- */
-    {"theta 0 for the Euler form", REL_PLAIN, REL_GYRO, "euler", "[0, 0, 0]", EMG_OK, NULL, "run --engine averaged",
-     1, "sin(theta0) = 0 (theta0 = 0 rad) is below"},
+    {"theta 0 for the Euler form", REL_PLAIN, REL_GYRO, "euler", "[0, 0, 0]", EMG_OK, NULL, "run --engine averaged", 1,
+     "sin(theta0) = 0 (theta0 = 0 rad) is below"},
     {"theta pi for the Euler form", REL_PLAIN, REL_GYRO, "euler", "[0, 3.141592653589793, 0]", EMG_OK, NULL,
      "run --engine averaged", 1, "the Euler angles are undefined on the vertical"},
-    {"averaged over a horizon its closed form overflows", REL_PLAIN, REL_GYRO, "damping", "{\"I3\": 1e5}", EMG_OK,
-     NULL, "run --engine averaged", 1, "exceeds 700 (I3 = 100000 N m s"},
+    {"averaged over a horizon its closed form overflows", REL_PLAIN, REL_GYRO, "damping", "{\"I3\": 1e5}", EMG_OK, NULL,
+     "run --engine averaged", 1, "exceeds 700 (I3 = 100000 N m s"},
     /* ---- the command line ---- */
     {"--dt 0", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --dt 0", 2,
      "--dt = \"0\" is not allowed (allowed: a finite number > 0)"},
@@ -243,8 +239,7 @@ static const bad_input k_bad_inputs[] = {
      "--every = \"0\" is not allowed (allowed: a whole number from 1"},
     {"--dt without its value", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --dt", 2,
      "option --dt needs a value"},
-    {"unknown option", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --fast", 2,
-     "unknown option \"--fast\""},
+    {"unknown option", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --fast", 2, "unknown option \"--fast\""},
     {"unknown engine", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, "run --engine havok", 2,
      "unknown engine \"havok\""},
     {"unknown engine in a list", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, "compare --engines rk4,havok", 2,
@@ -259,8 +254,7 @@ static const bad_input k_bad_inputs[] = {
     {"plot path is a directory", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL,
      "compare --engines rk4 --plot {tmp}/outdir", 1, "outdir: Is a directory (give a file name)"},
     {"unwritable plot path", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL,
-     "compare --engines rk4 --plot {tmp}/no-such-folder/p.png", 1,
-     "no-such-folder/p.png: No such file or directory"},
+     "compare --engines rk4 --plot {tmp}/no-such-folder/p.png", 1, "no-such-folder/p.png: No such file or directory"},
     {"output is the scene (run --csv)", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --csv {scene}", 2,
      "is the same file as the input"},
     {"run: CSV and --json both on stdout", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --json - --csv -", 2,
@@ -271,8 +265,7 @@ static const bad_input k_bad_inputs[] = {
      "compare --engines rk4 --t-end 0.1 --plot {scene}", 2, "is the same file as the input"},
     {"run: --json and --csv the same file", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL,
      RUN " --json {tmp}/outdir/a --csv {tmp}/outdir/a", 2, "are the same file"},
-    {"oracle: bad scene", REL_PLAIN, REL_GYRO, "C", "2.5", EMG_ERR_INVALID, "gyros[0].C", "oracle", 2,
-     "must be <= 2A"},
+    {"oracle: bad scene", REL_PLAIN, REL_GYRO, "C", "2.5", EMG_ERR_INVALID, "gyros[0].C", "oracle", 2, "must be <= 2A"},
     {"compare: bad scene", REL_PLAIN, REL_GYRO, "mass", "-1", EMG_ERR_INVALID, "gyros[0].mass", "compare", 2,
      "must be > 0"},
     {"converge: bad scene", REL_PLAIN, REL_TOP, "dt", "0", EMG_ERR_INVALID, "dt", "converge", 2, "is not > 0"},

@@ -24,14 +24,10 @@ typedef struct rel_kv {
 /* The valid scene: 10 steps of 1 ms, one gyro (A = 1, C = 1.3 kg m^2,
  * z_G = 0.1 m, Q = 1 C at l = 0.1 m, B = 0.05 T along Z, light damping). */
 static const rel_kv k_rel_top[] = {
-    {"name", "\"rel\""},
-    {"description", "\"reliability test scene\""},
-    {"gravity", "9.81"},
-    {"magnetic_field", "[0, 0, 0.05]"},
-    {"dt", "1e-3"},
-    {"t_end", "0.01"},
-    {"output_every", "1"},
-    {NULL, NULL},
+    {"name", "\"rel\""},   {"description", "\"reliability test scene\""},
+    {"gravity", "9.81"},   {"magnetic_field", "[0, 0, 0.05]"},
+    {"dt", "1e-3"},        {"t_end", "0.01"},
+    {"output_every", "1"}, {NULL, NULL},
 };
 static const rel_kv k_rel_gyro[] = {
     {"A", "1.0"},

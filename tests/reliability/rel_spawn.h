@@ -16,13 +16,13 @@
 
 /* Outcome of one child run. */
 typedef struct rel_result {
-    int exited;       /* 1: exited normally (exit_status valid) */
+    int exited; /* 1: exited normally (exit_status valid) */
     int exit_status;
-    int signaled;     /* 1: killed by a signal (term_signal valid) */
+    int signaled; /* 1: killed by a signal (term_signal valid) */
     int term_signal;
-    int timed_out;    /* 1: the time limit was hit and the child was killed */
-    char *out;        /* captured stdout, malloc'd, NUL-terminated */
-    char *err;        /* captured stderr, malloc'd, NUL-terminated */
+    int timed_out; /* 1: the time limit was hit and the child was killed */
+    char *out;     /* captured stdout, malloc'd, NUL-terminated */
+    char *err;     /* captured stderr, malloc'd, NUL-terminated */
 } rel_result;
 
 /* out = "a/b"; aborts if it does not fit (test paths are short). */
@@ -121,8 +121,10 @@ static inline void rel_result_free(rel_result *r)
  * default, 1, is also the command's "run failed" status). */
 static inline void rel_sanitizer_exit_codes(void)
 {
-    static const struct { const char *var; const char *add; } opts[] = {
-        {"ASAN_OPTIONS", "exitcode=86"}, {"UBSAN_OPTIONS", "exitcode=87"}, {"LSAN_OPTIONS", "exitcode=88"}};
+    static const struct {
+        const char *var;
+        const char *add;
+    } opts[] = {{"ASAN_OPTIONS", "exitcode=86"}, {"UBSAN_OPTIONS", "exitcode=87"}, {"LSAN_OPTIONS", "exitcode=88"}};
     for (size_t i = 0; i < sizeof opts / sizeof opts[0]; ++i) {
         const char *old = getenv(opts[i].var);
         char v[1024];

@@ -75,8 +75,8 @@ static void test_bad_inputs_table(void **unused)
     char tmp[4096];
     assert_int_equal(rel_tmpdir(tmp, sizeof tmp), 0);
     char work[4200], cap[4200], outdir[4300], scenes[4200];
-    rel_join(work, sizeof work, tmp, "work");       /* the child's cwd: must stay empty */
-    rel_join(cap, sizeof cap, tmp, "cap");          /* captured stdout / stderr */
+    rel_join(work, sizeof work, tmp, "work"); /* the child's cwd: must stay empty */
+    rel_join(cap, sizeof cap, tmp, "cap");    /* captured stdout / stderr */
     rel_join(scenes, sizeof scenes, tmp, "scenes");
     rel_join(outdir, sizeof outdir, tmp, "outdir");
     assert_int_equal(mkdir(work, 0755), 0);

@@ -21,10 +21,7 @@
 #error "EMGYRO_BIN: the path of the emgyro binary"
 #endif
 
-static double rk4_amplification(double y)
-{
-    return sqrt(1.0 - pow(y, 6) / 72.0 + pow(y, 8) / 576.0);
-}
+static double rk4_amplification(double y) { return sqrt(1.0 - pow(y, 6) / 72.0 + pow(y, 8) / 576.0); }
 
 /* A free top: A = 1, C = 1.5, no gravity; wz = 60, so n = 30 rad/s. */
 static void free_top(emg_model *m, emg_state *s)
@@ -142,8 +139,9 @@ static void test_cli_blow_up_stops_with_a_message(void **unused)
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
         char scene[1024];
         snprintf(scene, sizeof scene, "%s/%s", EMGYRO_SCENES_DIR, cases[i].scene);
-        char *argv[] = {EMGYRO_BIN, "run", scene, "--engine", (char *)cases[i].engine, "--dt", (char *)cases[i].dt,
-                        "--t-end", "50", "--every", "1", NULL};
+        char *argv[] = {
+            EMGYRO_BIN, "run",     scene, "--engine", (char *)cases[i].engine, "--dt", (char *)cases[i].dt, "--t-end",
+            "50",       "--every", "1",   NULL};
         rel_result r = run_cli(argv, dir);
         print_message("%s %s h=%s: %s", cases[i].scene, cases[i].engine, cases[i].dt, r.err);
         assert_true(r.exited);
@@ -161,8 +159,9 @@ static void test_cli_blow_up_stops_with_a_message(void **unused)
         /* the same with --csv: the run fails, no file under any name */
         char csv[4200];
         rel_join(csv, sizeof csv, dir, "out.csv");
-        char *argv2[] = {EMGYRO_BIN, "run", scene, "--engine", (char *)cases[i].engine, "--dt", (char *)cases[i].dt,
-                         "--t-end", "50", "--csv", csv, NULL};
+        char *argv2[] = {
+            EMGYRO_BIN, "run",   scene, "--engine", (char *)cases[i].engine, "--dt", (char *)cases[i].dt, "--t-end",
+            "50",       "--csv", csv,   NULL};
         r = run_cli(argv2, dir);
         assert_int_equal(r.exit_status, 1);
         rel_result_free(&r);
@@ -183,9 +182,9 @@ static void test_cli_sound_runs_pass(void **unused)
     (void)unused;
     char dir[4096];
     assert_int_equal(rel_tmpdir(dir, sizeof dir), 0);
-    static const char *const scenes[] = {"paper-fig3.json", "paper-fig4.json", "lagrange-top.json", "damped.json",
-                                         "newtonian.json", "lorentz-strong.json", "resonance-3-2.json",
-                                         "many-gyros.json"};
+    static const char *const scenes[] = {"paper-fig3.json",    "paper-fig4.json", "lagrange-top.json",
+                                         "damped.json",        "newtonian.json",  "lorentz-strong.json",
+                                         "resonance-3-2.json", "many-gyros.json"};
     static const char *const engines[] = {"rk4", "ode", "ode-quick"};
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; ++i)
         for (size_t j = 0; j < sizeof engines / sizeof engines[0]; ++j) {

@@ -29,8 +29,8 @@ static int check_row(const bad_input *row, emg_status st, const emg_error *err, 
         bad = 1;
     }
     if (row->field && strcmp(err->field, row->field) != 0) {
-        print_error("row \"%s\": field \"%s\", expected \"%s\" (message: %s)\n", row->label, err->field,
-                    row->field, err->message);
+        print_error("row \"%s\": field \"%s\", expected \"%s\" (message: %s)\n", row->label, err->field, row->field,
+                    err->message);
         bad = 1;
     }
     if (!strstr(err->message, row->needle)) {

@@ -71,8 +71,8 @@ static void interrupt_and_check(char **argv, const char *out_dir, const char *ca
             waited_ms += 2;
         }
     }
-    if (!seen) fail_msg("%s never reached its long work (no %s)", argv[1], wait_for_file ? "temporary file" :
-                        "progress line");
+    if (!seen)
+        fail_msg("%s never reached its long work (no %s)", argv[1], wait_for_file ? "temporary file" : "progress line");
     assert_int_equal(kill(pid, sig), 0);
     rel_result r = rel_wait(pid, 60.0, cap_dir);
     print_message("%s, signal %d: %s", argv[1], sig, r.err);
@@ -101,7 +101,10 @@ static void test_signals_leave_no_file(void **unused)
     rel_join(png, sizeof png, out_dir, "plot.png");
     char scene[1024];
     snprintf(scene, sizeof scene, "%s/paper-fig3.json", EMGYRO_SCENES_DIR);
-    static const struct { int sig; const char *needle; } sigs[] = {
+    static const struct {
+        int sig;
+        const char *needle;
+    } sigs[] = {
         {SIGINT, "emgyro: interrupted (SIGINT)"},
         {SIGTERM, "emgyro: terminated (SIGTERM)"},
     };
@@ -112,8 +115,9 @@ static void test_signals_leave_no_file(void **unused)
         /* the reference's first level: 3e7 RK4 steps, far past its first progress line at 2 s */
         /* at most 6 reference halvings: the work the command may take stays
          * within its limit (the default 10 would be refused before any work) */
-        char *cmp_argv[] = {EMGYRO_BIN, "compare", scene, "--engines", "rk4,ode", "--dt", "2e-5", "--every", "1000",
-                            "--ref-max-halvings", "6", "--plot", png, NULL};
+        char *cmp_argv[] = {EMGYRO_BIN, "compare", scene,     "--engines", "rk4,ode",
+                            "--dt",     "2e-5",    "--every", "1000",      "--ref-max-halvings",
+                            "6",        "--plot",  png,       NULL};
         interrupt_and_check(cmp_argv, out_dir, cap_dir, sigs[i].sig, sigs[i].needle, 0);
     }
     rel_rmdir(dir);

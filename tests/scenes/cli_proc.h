@@ -16,9 +16,9 @@
 
 /* Output of one run. Free with proc_free. */
 typedef struct proc_result {
-    int exit_status;   /* exit code, or 128 + signal */
-    char *out;         /* stdout, NUL-terminated */
-    char *err;         /* stderr, NUL-terminated */
+    int exit_status; /* exit code, or 128 + signal */
+    char *out;       /* stdout, NUL-terminated */
+    char *err;       /* stderr, NUL-terminated */
 } proc_result;
 
 static char *proc_slurp(const char *path)
@@ -43,8 +43,7 @@ static char *proc_slurp(const char *path)
 /* Run EMGYRO_CLI_EXE with args (NULL-terminated, without argv[0]) in folder
  * `cwd` (NULL: the current one), with PATH set to `path_env` (NULL: as is).
  * stdout and stderr go through files in `scratch`. Returns 0 or -1. */
-static int proc_run(proc_result *r, const char *scratch, const char *cwd, const char *path_env,
-                    const char *const *args)
+static int proc_run(proc_result *r, const char *scratch, const char *cwd, const char *path_env, const char *const *args)
 {
     memset(r, 0, sizeof *r);
     char out_path[4096], err_path[4096];
@@ -100,10 +99,8 @@ static void scratch_remove(const char *dir)
         char p[4096];
         snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
         struct stat sb;
-        if (lstat(p, &sb) == 0 && S_ISDIR(sb.st_mode))
-            scratch_remove(p);
-        else
-            remove(p);
+        if (lstat(p, &sb) == 0 && S_ISDIR(sb.st_mode)) scratch_remove(p);
+        else remove(p);
     }
     closedir(d);
     rmdir(dir);

@@ -17,8 +17,8 @@
 
 static char g_scratch[256]; /* per-program scratch folder (test fixture state) */
 
-static const char *const k_scenes[] = {"paper-fig3", "paper-fig4", "lagrange-top", "damped", "newtonian",
-                                       "lorentz-strong", "resonance-3-2", "many-gyros"};
+static const char *const k_scenes[] = {"paper-fig3", "paper-fig4",     "lagrange-top",  "damped",
+                                       "newtonian",  "lorentz-strong", "resonance-3-2", "many-gyros"};
 #define SCENE_COUNT ((int)(sizeof k_scenes / sizeof k_scenes[0]))
 
 static void scene_path(char *out, size_t size, const char *name)
@@ -26,10 +26,7 @@ static void scene_path(char *out, size_t size, const char *name)
     snprintf(out, size, "%s/%s.json", EMGYRO_SCENES_DIR, name);
 }
 
-static void scratch_file(char *out, size_t size, const char *name)
-{
-    snprintf(out, size, "%s/%s", g_scratch, name);
-}
+static void scratch_file(char *out, size_t size, const char *name) { snprintf(out, size, "%s/%s", g_scratch, name); }
 
 static int setup(void **state)
 {
@@ -243,8 +240,8 @@ static void test_run_paper_spin(void **state)
          * section 6, O(eps) accurate) to well within pi, i.e. no lost turn */
         double C = d->C, I3 = d->I3, wz0 = scene.gyros[0].state0.w_body[2];
         double int_wz = ws * t + (wz0 - ws) * C / I3 * (1.0 - exp(-I3 * t / C));
-        double phi_slow = scene.gyros[0].euler0[2] + int_wz - cos(scene.gyros[0].euler0[1]) *
-                                                                 (c.v[3][5] - scene.gyros[0].euler0[0]);
+        double phi_slow = scene.gyros[0].euler0[2] + int_wz -
+            cos(scene.gyros[0].euler0[1]) * (c.v[3][5] - scene.gyros[0].euler0[0]);
         EMG_ASSERT_NEAR(c.v[3][7], phi_slow, 1.0);
         /* and it equals the dense run's last row */
         proc_result dense;
@@ -308,8 +305,8 @@ static void test_oracle_json(void **state)
             if (damped) {
                 assert_int_not_equal(st, EMG_OK);
                 assert_true(cJSON_IsNull(n));
-                assert_non_null(strstr(cJSON_GetObjectItemCaseSensitive(o, "nutation_unavailable")->valuestring,
-                                       "undamped"));
+                assert_non_null(
+                    strstr(cJSON_GetObjectItemCaseSensitive(o, "nutation_unavailable")->valuestring, "undamped"));
             } else {
                 assert_int_equal(st, EMG_OK);
                 assert_true(num(n, "theta_min") == nut.theta_min);
@@ -405,8 +402,9 @@ static void test_compare_json(void **state)
     static const char *const dts[2] = {"4e-3", "2e-3"};
     for (int i = 0; i < 2; ++i) {
         proc_result r;
-        run_ok(&r, (const char *[]){"compare", path, "--engines", "rk4", "--dt", dts[i], "--t-end", "2", "--every",
-                                    "5", "--ref", "rk4", "--json", NULL});
+        run_ok(&r,
+               (const char *[]){"compare", path, "--engines", "rk4", "--dt", dts[i], "--t-end", "2", "--every", "5",
+                                "--ref", "rk4", "--json", NULL});
         cJSON *root = parse_json(r.out);
         const cJSON *ref = cJSON_GetObjectItemCaseSensitive(root, "reference");
         assert_true(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(ref, "converged")));
@@ -439,8 +437,9 @@ static void test_compare_engine_refuses(void **state)
     if (!emg_engine_find("averaged")) skip();
     char path[4096];
     scratch_file(path, sizeof path, "sphere.json");
-    assert_int_equal(write_text(path, "{\"dt\": 1e-3, \"t_end\": 0.2, \"gyros\": [{\"A\": 1, \"C\": 1, \"mass\": 1, "
-                                      "\"com_offset\": 0.1, \"euler\": [0, 0.5, 0], \"w_body\": [0, 0, 10]}]}"),
+    assert_int_equal(write_text(path,
+                                "{\"dt\": 1e-3, \"t_end\": 0.2, \"gyros\": [{\"A\": 1, \"C\": 1, \"mass\": 1, "
+                                "\"com_offset\": 0.1, \"euler\": [0, 0.5, 0], \"w_body\": [0, 0, 10]}]}"),
                      0);
     proc_result r;
     run_ok(&r, (const char *[]){"compare", path, "--engines", "averaged,rk4", "--json", NULL});
@@ -508,7 +507,8 @@ static int assert_table_aligned(const char *table)
         snprintf(name, sizeof name, "%.*s", (int)(len < 63 ? len : 63), line);
         if (nr != nh || !emg_engine_find(name)) continue;
         for (int k = 0; k < nh; ++k)
-            if (rs[k] != hs[k]) fail_msg("%s: field %d starts at %d, the header's at %d:\n%s", name, k, rs[k], hs[k], table);
+            if (rs[k] != hs[k])
+                fail_msg("%s: field %d starts at %d, the header's at %d:\n%s", name, k, rs[k], hs[k], table);
         ++checked;
     }
     return checked;
@@ -534,13 +534,15 @@ static void test_tables_aligned(void **state)
     snprintf(row_start, sizeof row_start, "\n%s ", longest);
     assert_non_null(strstr(r.out, row_start));
     proc_free(&r);
-    run_ok(&r, (const char *[]){"converge", path, "--engines", "rk4,averaged", "--dt", "1e-2", "--levels", "2",
-                                "--t-end", "0.05", NULL});
+    run_ok(&r,
+           (const char *[]){"converge", path, "--engines", "rk4,averaged", "--dt", "1e-2", "--levels", "2", "--t-end",
+                            "0.05", NULL});
     assert_true(assert_table_aligned(r.out) >= 2);
     proc_free(&r);
     if (emg_engine_find("ode-quick-accurate")) {
-        run_ok(&r, (const char *[]){"converge", path, "--engines", "rk4,ode-quick-accurate", "--dt", "1e-2",
-                                    "--levels", "2", "--t-end", "0.05", NULL});
+        run_ok(&r,
+               (const char *[]){"converge", path, "--engines", "rk4,ode-quick-accurate", "--dt", "1e-2", "--levels",
+                                "2", "--t-end", "0.05", NULL});
         assert_true(assert_table_aligned(r.out) >= 4);
         proc_free(&r);
     }
@@ -553,8 +555,9 @@ static void test_converge_json(void **state)
     char path[1024];
     scene_path(path, sizeof path, "lagrange-top");
     proc_result r;
-    run_ok(&r, (const char *[]){"converge", path, "--engines", "rk4,averaged", "--dt", "8e-3", "--levels", "3",
-                                "--t-end", "2", "--json", NULL});
+    run_ok(&r,
+           (const char *[]){"converge", path, "--engines", "rk4,averaged", "--dt", "8e-3", "--levels", "3", "--t-end",
+                            "2", "--json", NULL});
     cJSON *root = parse_json(r.out);
     /* the averaged predictor's error is the same at every h (a closed form): flagged, not an "order 0" */
     assert_true(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(engine_entry(root, "averaged"), "h_independent")));
@@ -618,10 +621,10 @@ static void test_compare_plot(void **state)
     remove(data);
 
     /* no gnuplot on PATH */
-    assert_int_equal(proc_run(&r, g_scratch, NULL, "/nonexistent-emgyro-path",
-                              (const char *[]){"compare", path, "--engines", "rk4", "--t-end", "0.5", "--plot", png,
-                                               NULL}),
-                     0);
+    assert_int_equal(
+        proc_run(&r, g_scratch, NULL, "/nonexistent-emgyro-path",
+                 (const char *[]){"compare", path, "--engines", "rk4", "--t-end", "0.5", "--plot", png, NULL}),
+        0);
     /* a plot asked for and not drawn: exit 1, and stdout says only the CSV was written */
     assert_int_equal(r.exit_status, 1);
     assert_non_null(strstr(r.err, "gnuplot is not installed"));
@@ -640,41 +643,76 @@ typedef struct err_case {
     const char *text;    /* its content */
     const char *args[8]; /* after the command; "@" is replaced by the scene path */
     int exit_status;
-    const char *needle;  /* in stderr */
+    const char *needle; /* in stderr */
 } err_case;
 
 static const err_case k_err[] = {
-    {"syntax.json", "{\n  \"gyros\": [\n    {\"A\": 1 \"C\": 1.2, \"mass\": 1}\n  ]\n}\n", {"run", "@"}, 2,
+    {"syntax.json",
+     "{\n  \"gyros\": [\n    {\"A\": 1 \"C\": 1.2, \"mass\": 1}\n  ]\n}\n",
+     {"run", "@"},
+     2,
      "syntax.json:3:13: malformed JSON"},
-    {"unknown.json", "{\"gyros\": [{\"A\": 1, \"C\": 1.2, \"mass\": 1, \"Cx\": 2}]}", {"oracle", "@"}, 2,
+    {"unknown.json",
+     "{\"gyros\": [{\"A\": 1, \"C\": 1.2, \"mass\": 1, \"Cx\": 2}]}",
+     {"oracle", "@"},
+     2,
      "unknown.json: gyros[0].Cx: unknown key \"Cx\""},
-    {"type.json", "{\"gyros\": [{\"A\": \"1\", \"C\": 1.2, \"mass\": 1}]}", {"compare", "@"}, 2,
+    {"type.json",
+     "{\"gyros\": [{\"A\": \"1\", \"C\": 1.2, \"mass\": 1}]}",
+     {"compare", "@"},
+     2,
      "type.json: gyros[0].A: \"1\" is a string, expected a number"},
-    {"range.json", "{\"gyros\": [{\"A\": 1, \"C\": 3, \"mass\": 1}]}", {"converge", "@"}, 2,
+    {"range.json",
+     "{\"gyros\": [{\"A\": 1, \"C\": 3, \"mass\": 1}]}",
+     {"converge", "@"},
+     2,
      "range.json: gyros[0].C: C = 3 kg m^2 must be <= 2A = 2"},
-    {NULL, NULL, {"run", "/nonexistent/scene.json"}, 2,
+    {NULL,
+     NULL,
+     {"run", "/nonexistent/scene.json"},
+     2,
      "/nonexistent/scene.json: cannot open the scene file: No such file or directory"},
-    {NULL, NULL, {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--csv", "/nonexistent/dir/out.csv"}, 1,
+    {NULL,
+     NULL,
+     {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--csv", "/nonexistent/dir/out.csv"},
+     1,
      "cannot write /nonexistent/dir/out.csv: No such file or directory"},
-    {NULL, NULL, {"compare", EMGYRO_SCENES_DIR "/lagrange-top.json", "--plot", "/nonexistent/dir/p.png"}, 1,
+    {NULL,
+     NULL,
+     {"compare", EMGYRO_SCENES_DIR "/lagrange-top.json", "--plot", "/nonexistent/dir/p.png"},
+     1,
      "cannot write /nonexistent/dir/p.png"},
-    {NULL, NULL, {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--engine", "nope"}, 2,
+    {NULL, NULL, {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--engine", "nope"}, 2, "unknown engine \"nope\""},
+    {NULL,
+     NULL,
+     {"compare", EMGYRO_SCENES_DIR "/lagrange-top.json", "--engines", "rk4,nope"},
+     2,
      "unknown engine \"nope\""},
-    {NULL, NULL, {"compare", EMGYRO_SCENES_DIR "/lagrange-top.json", "--engines", "rk4,nope"}, 2,
-     "unknown engine \"nope\""},
-    {NULL, NULL, {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--dt", "0"}, 2,
+    {NULL,
+     NULL,
+     {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--dt", "0"},
+     2,
      "--dt = \"0\" is not allowed (allowed: a finite number > 0)"},
-    {NULL, NULL, {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--every", "1.5"}, 2,
+    {NULL,
+     NULL,
+     {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--every", "1.5"},
+     2,
      "--every = \"1.5\" is not allowed"},
-    {NULL, NULL, {"converge", EMGYRO_SCENES_DIR "/lagrange-top.json", "--levels", "1"}, 2,
+    {NULL,
+     NULL,
+     {"converge", EMGYRO_SCENES_DIR "/lagrange-top.json", "--levels", "1"},
+     2,
      "--levels = \"1\" is not allowed (allowed: a whole number from 2 to 12)"},
     {NULL, NULL, {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--frobnicate"}, 2, "unknown option \"--frobnicate\""},
     {NULL, NULL, {"run"}, 2, "no scene file given"},
     {NULL, NULL, {"frobnicate"}, 2, "unknown command \"frobnicate\""},
     /* a blow-up: RK4 with |w| ~ 1e150 overflows; no partial CSV */
-    {"blowup.json", "{\"dt\": 1e-3, \"t_end\": 1, \"gyros\": [{\"A\": 1, \"C\": 1.3, \"mass\": 1, \"euler\": [0, 0.5, 0],"
-                    " \"w_body\": [1e150, 1e150, 1e150]}]}",
-     {"run", "@", "--csv", "@blowup.csv"}, 1, "non-finite"},
+    {"blowup.json",
+     "{\"dt\": 1e-3, \"t_end\": 1, \"gyros\": [{\"A\": 1, \"C\": 1.3, \"mass\": 1, \"euler\": [0, 0.5, 0],"
+     " \"w_body\": [1e150, 1e150, 1e150]}]}",
+     {"run", "@", "--csv", "@blowup.csv"},
+     1,
+     "non-finite"},
 };
 
 static void test_error_paths(void **state)
@@ -918,15 +956,15 @@ static void test_default_command(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_version_and_help),     cmocka_unit_test(test_run_csv),
-        cmocka_unit_test(test_run_many_gyros),       cmocka_unit_test(test_run_paper_spin),
-        cmocka_unit_test(test_oracle_json),          cmocka_unit_test(test_oracle_agrees_with_run),
-        cmocka_unit_test(test_compare_json),         cmocka_unit_test(test_compare_engine_refuses),
-        cmocka_unit_test(test_converge_json),        cmocka_unit_test(test_compare_plot),
-        cmocka_unit_test(test_error_paths),          cmocka_unit_test(test_interrupt_leaves_no_file),
-        cmocka_unit_test(test_default_command),      cmocka_unit_test(test_oracle_conservation_notes),
-        cmocka_unit_test(test_run_json_summary),     cmocka_unit_test(test_run_plot),
-        cmocka_unit_test(test_tables_aligned),       cmocka_unit_test(test_run_samples_at_the_scene_interval),
+        cmocka_unit_test(test_version_and_help), cmocka_unit_test(test_run_csv),
+        cmocka_unit_test(test_run_many_gyros),   cmocka_unit_test(test_run_paper_spin),
+        cmocka_unit_test(test_oracle_json),      cmocka_unit_test(test_oracle_agrees_with_run),
+        cmocka_unit_test(test_compare_json),     cmocka_unit_test(test_compare_engine_refuses),
+        cmocka_unit_test(test_converge_json),    cmocka_unit_test(test_compare_plot),
+        cmocka_unit_test(test_error_paths),      cmocka_unit_test(test_interrupt_leaves_no_file),
+        cmocka_unit_test(test_default_command),  cmocka_unit_test(test_oracle_conservation_notes),
+        cmocka_unit_test(test_run_json_summary), cmocka_unit_test(test_run_plot),
+        cmocka_unit_test(test_tables_aligned),   cmocka_unit_test(test_run_samples_at_the_scene_interval),
     };
     /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */
     if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));

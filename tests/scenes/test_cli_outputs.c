@@ -20,10 +20,7 @@ static char g_scene[1024];  /* a copy of lagrange-top.json in the scratch folder
 
 #define CSV_HEADER "t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n"
 
-static void scratch_file(char *out, size_t size, const char *name)
-{
-    snprintf(out, size, "%s/%s", g_scratch, name);
-}
+static void scratch_file(char *out, size_t size, const char *name) { snprintf(out, size, "%s/%s", g_scratch, name); }
 
 static int setup(void **state)
 {
@@ -58,16 +55,13 @@ static int count_lines(const char *text)
  * scene's dt = 0.01 s) and the header. */
 static void run_csv(proc_result *r, const char *csv_path)
 {
-    assert_int_equal(proc_run(r, g_scratch, NULL, NULL, (const char *[]){"run", g_scene, "--t-end", "0.05",
-                                                                         "--csv", csv_path, NULL}),
+    assert_int_equal(proc_run(r, g_scratch, NULL, NULL,
+                              (const char *[]){"run", g_scene, "--t-end", "0.05", "--csv", csv_path, NULL}),
                      0);
 }
 
 /* No temporary file of any output left in the scratch folder. */
-static void assert_no_tmp_left(void)
-{
-    assert_int_equal(dir_count_matching(g_scratch, ".tmp-"), 0);
-}
+static void assert_no_tmp_left(void) { assert_int_equal(dir_count_matching(g_scratch, ".tmp-"), 0); }
 
 static void test_dash_and_dev_fd_are_stdout(void **state)
 {
@@ -272,10 +266,10 @@ static void test_too_long_names_not_same_file(void **state)
     memset(png + k, 'a', n);
     memcpy(png + k + n, ".png", 5);
     proc_result r;
-    assert_int_equal(proc_run(&r, g_scratch, NULL, NULL,
-                              (const char *[]){"compare", g_scene, "--engines", "rk4", "--t-end", "0.05", "--plot", png,
-                                               NULL}),
-                     0);
+    assert_int_equal(
+        proc_run(&r, g_scratch, NULL, NULL,
+                 (const char *[]){"compare", g_scene, "--engines", "rk4", "--t-end", "0.05", "--plot", png, NULL}),
+        0);
     if (strstr(r.err, "same file")) fail_msg("two distinct long names refused as one file: %s", r.err);
     assert_int_equal(r.exit_status, 1);
     assert_non_null(strstr(r.err, "too long"));
@@ -341,7 +335,9 @@ static void test_failed_stdout_exits_1(void **state)
         {"compare", g_scene, "--engines", "rk4", "--t-end", "0.1", "--json", NULL},
         {"converge", g_scene, "--engines", "rk4", "--t-end", "0.1", "--levels", "2", NULL},
     };
-    static const struct { const char *path, *reason; } sinks[] = {
+    static const struct {
+        const char *path, *reason;
+    } sinks[] = {
         {"/dev/full", "No space left on device"},
         {NULL, "Bad file descriptor"},
     };
@@ -364,10 +360,14 @@ static void test_failed_stdout_exits_1(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_dash_and_dev_fd_are_stdout), cmocka_unit_test(test_char_device_in_place),
-        cmocka_unit_test(test_fifo_in_place),              cmocka_unit_test(test_symlink_followed),
-        cmocka_unit_test(test_output_is_input_refused),    cmocka_unit_test(test_long_output_name),
-        cmocka_unit_test(test_failed_stdout_exits_1),      cmocka_unit_test(test_too_long_names_not_same_file),
+        cmocka_unit_test(test_dash_and_dev_fd_are_stdout),
+        cmocka_unit_test(test_char_device_in_place),
+        cmocka_unit_test(test_fifo_in_place),
+        cmocka_unit_test(test_symlink_followed),
+        cmocka_unit_test(test_output_is_input_refused),
+        cmocka_unit_test(test_long_output_name),
+        cmocka_unit_test(test_failed_stdout_exits_1),
+        cmocka_unit_test(test_too_long_names_not_same_file),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -99,8 +99,9 @@ static void test_edges(void **unused)
         check_all_precisions(9.5 * p);
         check_all_precisions(0.99999999999999999 * p);
     }
-    const double special[] = {0.0, -0.0, DBL_MIN, DBL_MAX, DBL_TRUE_MIN, 5e-324, INFINITY, -INFINITY, NAN, 1.0,
-                              0.1, 0.5, 1.5, 2.5, 1e16, 1e17, 123456789012345678.0, 0.0001, 0.00001, 3.14159};
+    const double special[] = {
+        0.0, -0.0, DBL_MIN, DBL_MAX, DBL_TRUE_MIN,         5e-324, INFINITY, -INFINITY, NAN, 1.0, 0.1, 0.5,
+        1.5, 2.5,  1e16,    1e17,    123456789012345678.0, 0.0001, 0.00001,  3.14159};
     for (size_t i = 0; i < sizeof special / sizeof special[0]; ++i)
         for (int p = 1; p <= 17; ++p) check(special[i], p);
     assert_true(g_checked > 1000);

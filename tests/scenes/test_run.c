@@ -132,7 +132,8 @@ static void test_compare_jobs_bit_identical(void **unused)
     const emg_reference *refs[2] = {&serial.ref, &threaded.ref};
     for (int k = 0; k < 2; ++k) {
         assert_int_equal(refs[k]->tr.n, alone.tr.n);
-        assert_memory_equal(refs[k]->tr.s, alone.tr.s, (size_t)alone.tr.n * (size_t)scene.gyro_count * sizeof *alone.tr.s);
+        assert_memory_equal(refs[k]->tr.s, alone.tr.s,
+                            (size_t)alone.tr.n * (size_t)scene.gyro_count * sizeof *alone.tr.s);
         assert_memory_equal(&refs[k]->change, &alone.change, sizeof alone.change);
         assert_memory_equal(&refs[k]->error_estimate, &alone.error_estimate, sizeof alone.error_estimate);
         assert_int_equal(refs[k]->total_steps, alone.total_steps);

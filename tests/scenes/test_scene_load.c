@@ -9,8 +9,8 @@
 #include "emgyro/emgyro.h"
 #include "emgyro/scene.h"
 
-static const char *const k_scenes[] = {"paper-fig3", "paper-fig4", "lagrange-top", "damped", "newtonian",
-                                       "lorentz-strong", "resonance-3-2", "many-gyros"};
+static const char *const k_scenes[] = {"paper-fig3", "paper-fig4",     "lagrange-top",  "damped",
+                                       "newtonian",  "lorentz-strong", "resonance-3-2", "many-gyros"};
 #define SCENE_COUNT ((int)(sizeof k_scenes / sizeof k_scenes[0]))
 
 static void scene_path(char *out, size_t size, const char *name)
@@ -183,9 +183,8 @@ static void test_defaults_and_newtonian(void **state)
     EMG_ASSERT_NEAR(s.gyros[1].model.k, 2.0 * 1.62 * -0.5, 1e-15);
     emg_scene_free(&s);
 
-    assert_int_equal(load_text("{\"newtonian\": {\"N\": -7}, \"gyros\": [{\"A\": 1, \"C\": 1.3, \"mass\": 1}]}", &s,
-                               &err),
-                     EMG_OK);
+    assert_int_equal(
+        load_text("{\"newtonian\": {\"N\": -7}, \"gyros\": [{\"A\": 1, \"C\": 1.3, \"mass\": 1}]}", &s, &err), EMG_OK);
     EMG_ASSERT_NEAR(s.gyros[0].model.N, -7.0, 0.0);
     emg_scene_free(&s);
 }
@@ -194,7 +193,7 @@ typedef struct bad_case {
     const char *json;
     emg_status status;
     const char *field;
-    const char *needle;  /* must be in the message */
+    const char *needle; /* must be in the message */
 } bad_case;
 
 #define G0 "{\"gyros\": [{\"A\": 1, \"C\": 1.3, \"mass\": 1, "
@@ -234,8 +233,7 @@ static const bad_case k_bad[] = {
     {G1 "\"output_every\": 2.5}", EMG_ERR_INVALID, "output_every", "2.5 is not a whole number >= 1"},
     {G1 "\"gravity\": -9.81}", EMG_ERR_INVALID, "gravity", "-9.8100000000000005 m/s^2 is negative"},
     {G1 "\"newtonian\": {\"lambda\": 1, \"distance\": 0}}", EMG_ERR_INVALID, "newtonian.distance", "is not > 0"},
-    {G1 "\"newtonian\": {\"N\": 1, \"direction\": [0, 0, 0]}}", EMG_ERR_INVALID, "newtonian.direction",
-     "zero length"},
+    {G1 "\"newtonian\": {\"N\": 1, \"direction\": [0, 0, 0]}}", EMG_ERR_INVALID, "newtonian.direction", "zero length"},
     {"{\"gyros\": [{\"A\": 1e999, \"C\": 1.3, \"mass\": 1}]}", EMG_ERR_INVALID, "gyros[0].A", "not a finite number"},
     {"{\"gyros\": []}", EMG_ERR_INVALID, "gyros", "0 gyros (allowed: 1 to 100000)"},
     {G1 "\"dt\": 1e-9, \"t_end\": 1e3}", EMG_ERR_INVALID, "t_end", "steps (allowed: at most"},
@@ -275,9 +273,12 @@ static void test_file_errors(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_shipped_scenes_load),  cmocka_unit_test(test_paper_fig3_values),
-        cmocka_unit_test(test_default_is_paper_fig3), cmocka_unit_test(test_defaults_and_newtonian),
-        cmocka_unit_test(test_bad_inputs),           cmocka_unit_test(test_file_errors),
+        cmocka_unit_test(test_shipped_scenes_load),
+        cmocka_unit_test(test_paper_fig3_values),
+        cmocka_unit_test(test_default_is_paper_fig3),
+        cmocka_unit_test(test_defaults_and_newtonian),
+        cmocka_unit_test(test_bad_inputs),
+        cmocka_unit_test(test_file_errors),
         cmocka_unit_test(test_ok_clears_error),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -93,16 +93,16 @@ EMG_API emg_status emg_accurate_advance_free(const emg_model *model, const emg_a
  * right for a contact at a point that stays put over the step (a tip on a
  * floor, a rim on a box): the body spins under it. */
 typedef struct emg_accurate_load {
-    double force_world[3];   /* N, world (unused for a fixed gyro: the pivot takes it) */
-    double torque_world[3];  /* N m, world: about O (fixed gyro) or the centre of mass (free gyro) */
+    double force_world[3];  /* N, world (unused for a fixed gyro: the pivot takes it) */
+    double torque_world[3]; /* N m, world: about O (fixed gyro) or the centre of mass (free gyro) */
 } emg_accurate_load;
 
 /* emg_accurate_advance with `load` (NULL, or all zero: exactly
  * emg_accurate_advance) added to the model's torques at every RK4 stage:
  * w' gains I^-1 R^T torque_world. Same substeps and returns. */
 EMG_API emg_status emg_accurate_advance_loaded(const emg_model *model, const emg_accurate_settings *settings,
-                                               emg_state *state, double h, const emg_accurate_load *load, int *substeps_out,
-                                               emg_error *err);
+                                               emg_state *state, double h, const emg_accurate_load *load,
+                                               int *substeps_out, emg_error *err);
 
 /* emg_accurate_advance_free with `load` (NULL or zero: exactly
  * emg_accurate_advance_free) added at every stage: v' gains force / m,

@@ -32,14 +32,14 @@ extern "C" {
  * (emg_apply_coeffs_init): 12 doubles, to keep in a compact array apart
  * from an adapter's larger per-gyro record. */
 typedef struct emg_apply_coeffs {
-    double newton_coeff;        /* N m: N (Izz - Ixx), inertia about O (fixed point) or about G (free body) */
-    double newton_dir_world[3]; /* unit vector towards the Newtonian centre, world */
-    double I1;                  /* N m s: transverse damping */
-    double I1_minus_I3;         /* N m s: I1 - I3 */
-    double tau3;                /* N m: constant axial torque */
+    double newton_coeff;          /* N m: N (Izz - Ixx), inertia about O (fixed point) or about G (free body) */
+    double newton_dir_world[3];   /* unit vector towards the Newtonian centre, world */
+    double I1;                    /* N m s: transverse damping */
+    double I1_minus_I3;           /* N m s: I1 - I3 */
+    double tau3;                  /* N m: constant axial torque */
     double charge_field_world[3]; /* C T: Q B, world */
-    double charge_from_com;     /* m: l - z_G, the charge's position from G along the body z axis */
-    double weight_force;        /* N: m g, added as -m g Z at G when the engine's gravity does not apply it, else 0 */
+    double charge_from_com;       /* m: l - z_G, the charge's position from G along the body z axis */
+    double weight_force;          /* N: m g, added as -m g Z at G when the engine's gravity does not apply it, else 0 */
 } emg_apply_coeffs;
 
 /* Fold the constants of `model` (validated: emg_model_init) into `out`.
@@ -48,8 +48,7 @@ typedef struct emg_apply_coeffs {
  * about G (A - m z_G^2, C). weight_as_force = 1: emg_apply_world adds the
  * weight -m g Z at G (the engine's gravity is off for the body); 0: the
  * engine's gravity applies it. */
-EMG_API void emg_apply_coeffs_init(emg_apply_coeffs *out, const emg_model *model, int fixed_point,
-                                   int weight_as_force);
+EMG_API void emg_apply_coeffs_init(emg_apply_coeffs *out, const emg_model *model, int fixed_point, int weight_as_force);
 
 /* The loads of one gyro at the body's state, world frame: axis_world the
  * body's symmetry axis (unit, the third column of body-to-world R),

@@ -51,10 +51,10 @@ extern "C" {
 
 /* Thresholds of the predictor's refusals. Fill with emg_avg_options_default(). */
 typedef struct emg_avg_options {
-    double eps_max;           /* refuse when eps (see emg_avg.eps) exceeds this; default 0.1 */
-    double sin_theta_min;     /* refuse when sin(theta0) is below this; default 1e-2 */
-    double inertia_rel_min;   /* refuse when |C - A| / A is below this (A = C); default 1e-3 */
-    double beta_rel_min;      /* refuse when |C wz(t) - q| over the horizon falls below
+    double eps_max;         /* refuse when eps (see emg_avg.eps) exceeds this; default 0.1 */
+    double sin_theta_min;   /* refuse when sin(theta0) is below this; default 1e-2 */
+    double inertia_rel_min; /* refuse when |C - A| / A is below this (A = C); default 1e-3 */
+    double beta_rel_min;    /* refuse when |C wz(t) - q| over the horizon falls below
                                  beta_rel_min * (C |wz0| + |q|); default 0.05 */
 } emg_avg_options;
 
@@ -62,59 +62,59 @@ typedef struct emg_avg_options {
  * a slow rate to the nutation frequency nu = min over the horizon of
  * |C wz(t) - q| / A [rad/s]. */
 typedef struct emg_avg_eps_parts {
-    double transverse;        /* |w_perp(0)| / nu */
-    double precession;        /* |K| / (|C wz - q| nu) = |psi'| / nu (max over the horizon) */
-    double newtonian;         /* |N (C-A)| / (|C wz - q| nu) */
-    double lorentz;           /* |Q Bz l^2| |psi'| / (|C wz - q| nu) (the shift of the nutation frequency) */
-    double damping;           /* I1 / (A nu) */
-    double axial;             /* (I3 |wz0| + |tau3|) / (C |wz0| nu): relative rate of change of wz */
+    double transverse; /* |w_perp(0)| / nu */
+    double precession; /* |K| / (|C wz - q| nu) = |psi'| / nu (max over the horizon) */
+    double newtonian;  /* |N (C-A)| / (|C wz - q| nu) */
+    double lorentz;    /* |Q Bz l^2| |psi'| / (|C wz - q| nu) (the shift of the nutation frequency) */
+    double damping;    /* I1 / (A nu) */
+    double axial;      /* (I3 |wz0| + |tau3|) / (C |wz0| nu): relative rate of change of wz */
 } emg_avg_eps_parts;
 
 /* A built predictor. Plain data, read-only after emg_avg_init; the fields
  * are public for reading, only emg_avg_init writes them. Owns nothing. */
 typedef struct emg_avg {
     /* model constants */
-    double A, C;              /* kg m^2: transverse and axial moments of inertia about O */
-    double K;                 /* N m: restoring coefficient k + N (C-A) cos(theta0) */
-    double N;                 /* s^-2: Newtonian coefficient */
-    double qbl2;              /* kg m^2/s: Q Bz l^2 (signed; Bz the field's world Z component) */
-    double q;                 /* kg m^2/s: Q Bz l^2 cos(theta0), the Lorentz term of the generating system */
-    double q_c;               /* kg m^2/s: Q Bz l^2 cos(theta_c), used in the nutation frequency */
-    double I1, I3, tau3;      /* N m s, N m s, N m: dissipative torque (paper 3.1) */
+    double A, C;         /* kg m^2: transverse and axial moments of inertia about O */
+    double K;            /* N m: restoring coefficient k + N (C-A) cos(theta0) */
+    double N;            /* s^-2: Newtonian coefficient */
+    double qbl2;         /* kg m^2/s: Q Bz l^2 (signed; Bz the field's world Z component) */
+    double q;            /* kg m^2/s: Q Bz l^2 cos(theta0), the Lorentz term of the generating system */
+    double q_c;          /* kg m^2/s: Q Bz l^2 cos(theta_c), used in the nutation frequency */
+    double I1, I3, tau3; /* N m s, N m s, N m: dissipative torque (paper 3.1) */
     /* initial state */
-    double t0;                /* s: time of the initial state */
-    double psi0, theta0, phi0;/* rad: z-x-z Euler angles at t0 */
-    double wz0;               /* rad/s: axial spin at t0 */
+    double t0;                 /* s: time of the initial state */
+    double psi0, theta0, phi0; /* rad: z-x-z Euler angles at t0 */
+    double wz0;                /* rad/s: axial spin at t0 */
     double sin_theta0, cos_theta0;
-    double theta_c;           /* rad: centre of the nutation at t0, theta0 - A s (psi'(0) - K/(C wz0 - q)) / (C wz0 - q)
+    double theta_c; /* rad: centre of the nutation at t0, theta0 - A s (psi'(0) - K/(C wz0 - q)) / (C wz0 - q)
                                  (= theta0 when the start is a regular precession) */
-    double c0[2];             /* rad/s: free (nutation) part of w_perp at t0, body axes, (re, im) */
-    double beta0;             /* kg m^2/s: C wz0 - q */
-    double horizon;           /* s: the predictor is valid on [t0, t0 + horizon] */
-    double nu;                /* rad/s: nutation frequency min |C wz - q| / A over the horizon */
-    double eps;               /* the small parameter: the largest of eps_parts */
+    double c0[2];   /* rad/s: free (nutation) part of w_perp at t0, body axes, (re, im) */
+    double beta0;   /* kg m^2/s: C wz0 - q */
+    double horizon; /* s: the predictor is valid on [t0, t0 + horizon] */
+    double nu;      /* rad/s: nutation frequency min |C wz - q| / A over the horizon */
+    double eps;     /* the small parameter: the largest of eps_parts */
     emg_avg_eps_parts eps_parts;
 } emg_avg;
 
 /* One evaluation of the prediction. */
 typedef struct emg_avg_sample {
-    double t;                 /* s */
-    double w_body[3];         /* rad/s: (wx, wy, wz), body axes */
-    double euler[3];          /* rad: (psi, theta, phi), z-x-z; psi and phi continuous (not wrapped) */
-    double w_norm;            /* rad/s: |w| */
-    emg_state state;          /* the same as a core state (t, body-to-world quaternion, w_body) */
+    double t;         /* s */
+    double w_body[3]; /* rad/s: (wx, wy, wz), body axes */
+    double euler[3];  /* rad: (psi, theta, phi), z-x-z; psi and phi continuous (not wrapped) */
+    double w_norm;    /* rad/s: |w| */
+    emg_state state;  /* the same as a core state (t, body-to-world quaternion, w_body) */
 } emg_avg_sample;
 
 /* The deviation of an engine's state from the prediction at the engine's time. */
 typedef struct emg_avg_deviation {
-    double t;                 /* s: the engine state's time, where the prediction was evaluated */
-    double d_psi;             /* rad: psi_engine - psi_pred, wrapped to (-pi, pi] */
-    double d_theta;           /* rad: theta_engine - theta_pred */
-    double d_phi;             /* rad: phi_engine - phi_pred, wrapped to (-pi, pi] */
-    double d_axis;            /* rad: angle between the engine's and the predicted world symmetry axes */
-    double d_w_norm;          /* rad/s: |w|_engine - |w|_pred */
-    double d_w_norm_rel;      /* d_w_norm / |w|_pred */
-    double d_w_body;          /* rad/s: |w_body,engine - w_body,pred| */
+    double t;            /* s: the engine state's time, where the prediction was evaluated */
+    double d_psi;        /* rad: psi_engine - psi_pred, wrapped to (-pi, pi] */
+    double d_theta;      /* rad: theta_engine - theta_pred */
+    double d_phi;        /* rad: phi_engine - phi_pred, wrapped to (-pi, pi] */
+    double d_axis;       /* rad: angle between the engine's and the predicted world symmetry axes */
+    double d_w_norm;     /* rad/s: |w|_engine - |w|_pred */
+    double d_w_norm_rel; /* d_w_norm / |w|_pred */
+    double d_w_body;     /* rad/s: |w_body,engine - w_body,pred| */
 } emg_avg_deviation;
 
 /* Default thresholds (see emg_avg_options). */

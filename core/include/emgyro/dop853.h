@@ -41,26 +41,26 @@ extern "C" {
 
 /* Settings. Fill with emg_dop853_options_default(). */
 typedef struct emg_dop853_options {
-    double rtol;       /* relative tolerance, > 0; default 1e-12 */
-    double atol;       /* absolute tolerance [units of each state component], > 0; default 1e-12. A step
+    double rtol;      /* relative tolerance, > 0; default 1e-12 */
+    double atol;      /* absolute tolerance [units of each state component], > 0; default 1e-12. A step
                           is kept when the weighted RMS of its error estimate, component i weighted by
                           1 / (atol + rtol max(|y_i|) over the step), is <= 1 */
-    double h_initial;  /* s: first trial step; 0 (default): chosen from the state (Hairer's rule) */
-    double h_max;      /* s: largest step; 0 (default): no limit */
-    double h_fixed;    /* s: > 0: no error control, every step h_fixed (the last one shortened to land on
+    double h_initial; /* s: first trial step; 0 (default): chosen from the state (Hairer's rule) */
+    double h_max;     /* s: largest step; 0 (default): no limit */
+    double h_fixed;   /* s: > 0: no error control, every step h_fixed (the last one shortened to land on
                           the requested time); 0 (default): adaptive. For convergence studies. */
-    long max_steps;    /* accepted + rejected steps allowed per emg_dop853_sample call (or since
+    long max_steps;   /* accepted + rejected steps allowed per emg_dop853_sample call (or since
                           emg_dop853_init); default 100 000 000 */
 } emg_dop853_options;
 
 /* What an integration cost and how accurate it estimates itself to be. */
 typedef struct emg_dop853_stats {
-    long accepted;          /* steps kept */
-    long rejected;          /* steps refused by the error test and retried shorter */
-    long rhs_evals;         /* evaluations of the equations of motion (each evaluates every torque term) */
-    double h_min;           /* s: shortest accepted step (0 before the first step) */
-    double h_max;           /* s: longest accepted step */
-    double error_estimate;  /* sum over accepted steps of the embedded local error estimate in absolute
+    long accepted;         /* steps kept */
+    long rejected;         /* steps refused by the error test and retried shorter */
+    long rhs_evals;        /* evaluations of the equations of motion (each evaluates every torque term) */
+    double h_min;          /* s: shortest accepted step (0 before the first step) */
+    double h_max;          /* s: longest accepted step */
+    double error_estimate; /* sum over accepted steps of the embedded local error estimate in absolute
                                units (its weighted RMS times the largest weight's scale): a pessimistic
                                estimate of the global error, no cancellation assumed. With h_fixed the
                                estimate is still computed, only not acted on */
@@ -71,21 +71,21 @@ typedef struct emg_dop853_stats {
  * the model: the model must outlive it. */
 typedef struct emg_dop853 {
     /* read-only */
-    double t;                 /* s: time reached */
-    double t_old;             /* s: start of the last accepted step (= t before the first step) */
-    emg_dop853_stats stats;   /* since emg_dop853_init */
+    double t;               /* s: time reached */
+    double t_old;           /* s: start of the last accepted step (= t before the first step) */
+    emg_dop853_stats stats; /* since emg_dop853_init */
     /* private */
     const emg_model *model;
-    int free_body;            /* 0: fixed-point model (7 components), 1: free body (13) */
+    int free_body; /* 0: fixed-point model (7 components), 1: free body (13) */
     int dim;
     int rejected_last;
-    double h;                 /* next trial step */
+    double h; /* next trial step */
     emg_dop853_options opts;
     double y[EMG_DOP853_MAX_DIM];
-    double f[EMG_DOP853_MAX_DIM];        /* f(t, y) */
-    double cont[8][EMG_DOP853_MAX_DIM];  /* dense output of the last accepted step */
-    double h_last;            /* s: the last accepted step (0 before the first) */
-    double h_nonfinite;       /* s: the last trial that gave a non-finite value, until a step as long passes */
+    double f[EMG_DOP853_MAX_DIM];       /* f(t, y) */
+    double cont[8][EMG_DOP853_MAX_DIM]; /* dense output of the last accepted step */
+    double h_last;                      /* s: the last accepted step (0 before the first) */
+    double h_nonfinite; /* s: the last trial that gave a non-finite value, until a step as long passes */
 } emg_dop853;
 
 /* Defaults: rtol = atol = 1e-12, automatic first step, no h_max, adaptive,

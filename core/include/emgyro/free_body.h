@@ -41,26 +41,26 @@ extern "C" {
 
 /* The mutable state of a free gyro. */
 typedef struct emg_free_state {
-    double t;               /* s */
-    double x_cm_world[3];   /* m: position of the centre of mass G, world */
-    double v_cm_world[3];   /* m/s: velocity of G, world */
-    double q[4];            /* unit quaternion (w, x, y, z), body to world (see rotation.h) */
-    double w_body[3];       /* rad/s: angular velocity in body axes */
+    double t;             /* s */
+    double x_cm_world[3]; /* m: position of the centre of mass G, world */
+    double v_cm_world[3]; /* m/s: velocity of G, world */
+    double q[4];          /* unit quaternion (w, x, y, z), body to world (see rotation.h) */
+    double w_body[3];     /* rad/s: angular velocity in body axes */
 } emg_free_state;
 
 /* Time derivative of an emg_free_state. */
 typedef struct emg_free_rate {
-    double dx_world[3];     /* m/s: = v_cm_world */
-    double dv_world[3];     /* m/s^2: F / m, world */
-    double dq[4];           /* 1/s: q * (0, w) / 2, of the quaternion as stored */
-    double dw_body[3];      /* rad/s^2: I_cm^-1 (M_G - w x I_cm w), body */
+    double dx_world[3]; /* m/s: = v_cm_world */
+    double dv_world[3]; /* m/s^2: F / m, world */
+    double dq[4];       /* 1/s: q * (0, w) / 2, of the quaternion as stored */
+    double dw_body[3];  /* rad/s^2: I_cm^-1 (M_G - w x I_cm w), body */
 } emg_free_rate;
 
 /* The first integrals of the free motion and what they are worth. */
 typedef struct emg_free_invariants {
-    double energy;          /* J: m |v|^2 / 2 + (A_cm (wx^2 + wy^2) + C wz^2) / 2 + m g z_G,world
+    double energy;            /* J: m |v|^2 / 2 + (A_cm (wx^2 + wy^2) + C wz^2) / 2 + m g z_G,world
                                + (N/2) c . (I_cm c); constant without damping, tau3 or a perturbation */
-    double axial_momentum;  /* kg m^2/s: C wz; constant without damping, tau3 or a perturbation (no
+    double axial_momentum;    /* kg m^2/s: C wz; constant without damping, tau3 or a perturbation (no
                                built-in torque about G has a body-z part) */
     double momentum_world[3]; /* kg m/s: m v + Q B x x_Q, x_Q the charge's world position; its rate is
                                exactly (0, 0, -m g) (the Lorentz force is Q d(x_Q)/dt x B), so its

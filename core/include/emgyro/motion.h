@@ -25,12 +25,11 @@ extern "C" {
 /* Time derivative of the state in quaternion form: dq_dt[4] (of the
  * quaternion as stored, not renormalized) and dw_body_dt[3] [rad/s^2, body],
  * with every torque term of the model evaluated at `state`. */
-EMG_API void emg_motion_rhs_quat(const emg_model *model, const emg_state *state, double dq_dt[4],
-                                 double dw_body_dt[3]);
+EMG_API void emg_motion_rhs_quat(const emg_model *model, const emg_state *state, double dq_dt[4], double dw_body_dt[3]);
 
 /* Euler's equations alone: dw_body_dt = I^-1 (torque_body - w x I w). */
-EMG_API void emg_motion_euler_equations(const emg_model *model, const double w_body[3],
-                                        const double torque_body[3], double dw_body_dt[3]);
+EMG_API void emg_motion_euler_equations(const emg_model *model, const double w_body[3], const double torque_body[3],
+                                        double dw_body_dt[3]);
 
 /* Time derivative in the paper's Euler-angle form at time t [s],
  * y = (wx, wy, wz [rad/s, body], psi, theta, phi [rad]); writes dy_dt[6].

@@ -19,11 +19,11 @@ extern "C" {
 
 /* The three first integrals of the undamped motion. */
 typedef struct emg_invariants {
-    double energy;          /* J: (A(wx^2+wy^2) + C wz^2)/2 + k cos th + (N/2)(C-A) c_z^2,
+    double energy;         /* J: (A(wx^2+wy^2) + C wz^2)/2 + k cos th + (N/2)(C-A) c_z^2,
                                c_z the body-z component of the Newtonian direction
                                (= cos th for a centre on the Z axis) */
-    double axial_momentum;  /* kg m^2/s: C wz */
-    double p_psi;           /* kg m^2/s: A (wx g1 + wy g2) + C wz g3 + (Q Bz l^2/2) sin^2 th,
+    double axial_momentum; /* kg m^2/s: C wz */
+    double p_psi;          /* kg m^2/s: A (wx g1 + wy g2) + C wz g3 + (Q Bz l^2/2) sin^2 th,
                                gamma = Z in body axes, Bz the field's Z component */
 } emg_invariants;
 
@@ -56,13 +56,13 @@ EMG_API int emg_kinetic_energy_blew_up(const emg_model *model, const emg_state *
 
 /* Exact nutation of the undamped motion from a state. */
 typedef struct emg_nutation {
-    double theta_min;   /* rad: smallest nutation angle reached */
-    double theta_max;   /* rad: largest nutation angle reached */
-    double u_min;       /* cos(theta_max) */
-    double u_max;       /* cos(theta_min) */
-    double period;      /* s: time from one theta_min to the next; for steady precession
+    double theta_min; /* rad: smallest nutation angle reached */
+    double theta_max; /* rad: largest nutation angle reached */
+    double u_min;     /* cos(theta_max) */
+    double u_max;     /* cos(theta_min) */
+    double period;    /* s: time from one theta_min to the next; for steady precession
                            (u_min = u_max) the small-nutation limit 2 pi A / sqrt(-q(u0)) */
-    double poly[5];     /* s^-2: coefficients of f(u) / A^2 = sum poly[i] u^i = u'^2 (the quartic in
+    double poly[5];   /* s^-2: coefficients of f(u) / A^2 = sum poly[i] u^i = u'^2 (the quartic in
                            units of A, so its size does not depend on the body's) */
 } emg_nutation;
 
@@ -83,8 +83,7 @@ typedef struct emg_nutation {
  * does not move: e.g. no torque and no transverse spin); EMG_ERR_NONFINITE
  * when the quartic's coefficients overflow (an absurdly large state);
  * EMG_OK otherwise. */
-EMG_API emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out,
-                                     emg_error *err);
+EMG_API emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out, emg_error *err);
 
 #ifdef __cplusplus
 }

@@ -28,8 +28,7 @@ EMG_API emg_status emg_rk4_step(const emg_model *model, emg_state *state, double
 
 /* Take `steps` steps of size h [s]. Stops at the first failing step, with
  * `state` at the last good step, and returns its status. */
-EMG_API emg_status emg_rk4_integrate(const emg_model *model, emg_state *state, double h, long steps,
-                                     emg_error *err);
+EMG_API emg_status emg_rk4_integrate(const emg_model *model, emg_state *state, double h, long steps, emg_error *err);
 
 #ifdef __cplusplus
 }

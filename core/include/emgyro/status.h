@@ -75,7 +75,7 @@ static inline emg_status emg_status_returned_(emg_status returned, emg_status st
     return status;
 }
 #define emg_fail(err, status, ...) emg_status_returned_((emg_fail)((err), (status), __VA_ARGS__), (status))
-#define emg_error_prefix(err, status, ...) \
+#define emg_error_prefix(err, status, ...)                                                                             \
     emg_status_returned_((emg_error_prefix)((err), (status), __VA_ARGS__), (status))
 #endif
 

@@ -46,8 +46,7 @@ EMG_API void emg_torque_dissipative(const emg_model *model, const emg_state *sta
 EMG_API void emg_torque_perturb(const emg_model *model, const emg_state *state, double torque_body[3]);
 
 /* Sum of the terms selected by `terms` (an OR of emg_term) [N m, body, about O]. */
-EMG_API void emg_torque_terms(const emg_model *model, const emg_state *state, unsigned terms,
-                              double torque_body[3]);
+EMG_API void emg_torque_terms(const emg_model *model, const emg_state *state, unsigned terms, double torque_body[3]);
 
 /* Sum of every term: emg_torque_terms(model, state, EMG_TERM_ALL, out). */
 EMG_API void emg_torque_total(const emg_model *model, const emg_state *state, double torque_body[3]);

@@ -25,7 +25,7 @@ struct PrivateWorld {
     btDbvtBroadphase broadphase;
     btSequentialImpulseConstraintSolver solver;
     btDiscreteDynamicsWorld world;
-    btSphereShape shape{1};   // every copy's (unused) collision shape
+    btSphereShape shape{1};  // every copy's (unused) collision shape
 
     static btDefaultCollisionConstructionInfo small_pools()
     {
@@ -36,7 +36,7 @@ struct PrivateWorld {
     }
     PrivateWorld() : config(small_pools()), dispatcher(&config), world(&dispatcher, &broadphase, &solver, &config)
     {
-        world.setGravity(btVector3(0, 0, 0));   // each copy has its body's own gravity
+        world.setGravity(btVector3(0, 0, 0));  // each copy has its body's own gravity
     }
 };
 
@@ -72,10 +72,8 @@ const btTypedConstraint *find_point_constraint(const btDiscreteDynamicsWorld *wo
         const btTypedConstraint *c = world->getConstraint(k);
         if (&c->getRigidBodyA() != body && &c->getRigidBodyB() != body) continue;
         const btRigidBody &other = &c->getRigidBodyA() == body ? c->getRigidBodyB() : c->getRigidBodyA();
-        if (c->getConstraintType() == POINT2POINT_CONSTRAINT_TYPE && other.isStaticObject() && !p2p)
-            p2p = c;
-        else
-            *others += 1;
+        if (c->getConstraintType() == POINT2POINT_CONSTRAINT_TYPE && other.isStaticObject() && !p2p) p2p = c;
+        else *others += 1;
     }
     return p2p;
 }
@@ -218,8 +216,8 @@ emg_status core_step(Gyro &g, double t, double h, Pose *core, emg_error *err)
         s.t = t;
         std::memcpy(s.q, q, sizeof q);
         std::memcpy(s.w_body, w_body, sizeof w_body);
-        const emg_status st =
-            emg_accurate_advance_loaded(&g.model, &g.acc.settings, &s, h, &g.acc.load, &g.acc.last_substeps, err);
+        const emg_status st = emg_accurate_advance_loaded(&g.model, &g.acc.settings, &s, h, &g.acc.load,
+                                                          &g.acc.last_substeps, err);
         if (st != EMG_OK) return st;
         std::memcpy(q_out, s.q, sizeof q_out);
         std::memcpy(w_out, s.w_body, sizeof w_out);
@@ -241,7 +239,7 @@ bool pose_finite(const Pose &p)
     const btMatrix3x3 &R = p.transform.getBasis();
     for (int i = 0; i < 3; ++i)
         s += nan_if_not_finite(R[i].x()) + nan_if_not_finite(R[i].y()) + nan_if_not_finite(R[i].z()) +
-             nan_if_not_finite(p.transform.getOrigin()[i]) + nan_if_not_finite(p.v[i]) + nan_if_not_finite(p.w[i]);
+            nan_if_not_finite(p.transform.getOrigin()[i]) + nan_if_not_finite(p.v[i]) + nan_if_not_finite(p.w[i]);
     return s == 0;
 }
 
@@ -255,8 +253,10 @@ void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
     char field[48], msg[400];
     std::snprintf(field, sizeof field, "gyros[%d]", static_cast<int>(i));
     if (core_step(g, set->t, h, &core, &err) != EMG_OK) {
-        std::snprintf(msg, sizeof msg, "bullet: accurate gyro %d at t = %.17g s: the core's step failed (%.40s: %.200s); "
-                      "the body keeps Bullet's step", static_cast<int>(i), set->t, err.field, err.message);
+        std::snprintf(msg, sizeof msg,
+                      "bullet: accurate gyro %d at t = %.17g s: the core's step failed (%.40s: %.200s); "
+                      "the body keeps Bullet's step",
+                      static_cast<int>(i), set->t, err.field, err.message);
         record(set, err.status, field, msg);
         return;
     }
@@ -283,8 +283,10 @@ void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
     out.v = res[1];
     out.w = res[2];
     if (!pose_finite(out)) {
-        std::snprintf(msg, sizeof msg, "bullet: accurate gyro %d's corrected state is not finite at t = %.17g s "
-                      "(Bullet's step blew up); the body keeps Bullet's step", static_cast<int>(i), set->t);
+        std::snprintf(msg, sizeof msg,
+                      "bullet: accurate gyro %d's corrected state is not finite at t = %.17g s "
+                      "(Bullet's step blew up); the body keeps Bullet's step",
+                      static_cast<int>(i), set->t);
         record(set, EMG_ERR_NONFINITE, field, msg);
         return;
     }
@@ -300,17 +302,20 @@ bool still_valid(emg_bullet_gyros *set, const Gyro &g, size_t i, bool scan_const
     char field[64], msg[300];
     if (others > 0 || p2p != g.acc.joint) {
         std::snprintf(field, sizeof field, "gyros[%d].body.constraints", static_cast<int>(i));
-        std::snprintf(msg, sizeof msg, "bullet: accurate gyro %d's body has a constraint other than its point "
+        std::snprintf(msg, sizeof msg,
+                      "bullet: accurate gyro %d's body has a constraint other than its point "
                       "constraint, or lost it, at t = %.17g s (disable the accurate mode before changing its "
-                      "constraints); the body keeps Bullet's step", static_cast<int>(i), set->t);
+                      "constraints); the body keeps Bullet's step",
+                      static_cast<int>(i), set->t);
         record(set, EMG_ERR_UNSUPPORTED, field, msg);
         return false;
     }
     if (g.body->getActivationState() != DISABLE_DEACTIVATION) {
         std::snprintf(field, sizeof field, "gyros[%d].body.activation_state", static_cast<int>(i));
-        std::snprintf(msg, sizeof msg, "bullet: accurate gyro %d's body may sleep again (activation state %d at "
-                      "t = %.17g s, not DISABLE_DEACTIVATION); the body keeps Bullet's step", static_cast<int>(i),
-                      g.body->getActivationState(), set->t);
+        std::snprintf(msg, sizeof msg,
+                      "bullet: accurate gyro %d's body may sleep again (activation state %d at "
+                      "t = %.17g s, not DISABLE_DEACTIVATION); the body keeps Bullet's step",
+                      static_cast<int>(i), g.body->getActivationState(), set->t);
         record(set, EMG_ERR_UNSUPPORTED, field, msg);
         return false;
     }
@@ -399,7 +404,8 @@ emg_status accurate_validate(const emg_bullet_gyros *set, const Gyro &g, const c
         std::snprintf(field, sizeof field, "%sbody.activation_state", prefix);
         return emg_fail(err, EMG_ERR_UNSUPPORTED, field,
                         "emg_bullet_validate: an accurate gyro's body may sleep (activation state %d, not "
-                        "DISABLE_DEACTIVATION)", g.body->getActivationState());
+                        "DISABLE_DEACTIVATION)",
+                        g.body->getActivationState());
     }
     return EMG_OK;
 }
@@ -423,16 +429,20 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
     if (body->isStaticOrKinematicObject())
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body",
                          "emg_bullet_accurate_enable: gyro %d's body is static or kinematic (Bullet does not "
-                         "integrate it)", index);
+                         "integrate it)",
+                         index);
     if (body->getActivationState() != DISABLE_DEACTIVATION)
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.activation_state",
                          "emg_bullet_accurate_enable: gyro %d's body may sleep: Bullet stops integrating a body "
                          "that stays slow for 2 s (ISLAND_SLEEPING) while the correction would still move it "
-                         "(forceActivationState(DISABLE_DEACTIVATION), as attach does)", index);
+                         "(forceActivationState(DISABLE_DEACTIVATION), as attach does)",
+                         index);
     if (set->world->getConstraintSolver()->getSolverType() != BT_SEQUENTIAL_IMPULSE_SOLVER)
-        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "world.solver",
-                         "emg_bullet_accurate_enable: gyro %d's world does not use btSequentialImpulseConstraintSolver, "
-                         "the solver the private copy is stepped with", index);
+        return gyro_fail(
+            err, EMG_ERR_UNSUPPORTED, index, "world.solver",
+            "emg_bullet_accurate_enable: gyro %d's world does not use btSequentialImpulseConstraintSolver, "
+            "the solver the private copy is stepped with",
+            index);
     int others = 0;
     const btTypedConstraint *p2p = find_point_constraint(set->world, body, &others);
     if (!g.fixed && p2p) others += 1;
@@ -447,7 +457,8 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
     if (g.fixed && !p2p)
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.constraints",
                          "emg_bullet_accurate_enable: gyro %d is fixed but its body has no btPoint2PointConstraint "
-                         "to a static body (emg_bullet_build_gyro makes one)", index);
+                         "to a static body (emg_bullet_build_gyro makes one)",
+                         index);
     btVector3 pivot_body(0, 0, 0), pivot_world(0, 0, 0);
     if (g.fixed) {
         pivots(p2p, body, &pivot_body, &pivot_world);
@@ -456,9 +467,10 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
         if (!((pivot_world - g.fixed_point_world).length() <= tol && (pivot_body - o_body).length() <= tol))
             return gyro_fail(err, EMG_ERR_INVALID, index, "fixed_point_world",
                              "emg_bullet_accurate_enable: gyro %d's point constraint does not hold the body's point "
-                             "O at its fixed point O", index);
+                             "O at its fixed point O",
+                             index);
     }
-    accurate_release(set, g);   // enabling again starts from the body as it is now
+    accurate_release(set, g);  // enabling again starts from the body as it is now
     {
         try {
             if (!set->private_world) set->private_world.reset(new PrivateWorld);
@@ -487,7 +499,7 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
         set->accurate_count += 1;
     }
     g.acc.joint = p2p;
-    set->accurate_constraints_seen = -1;   // scan at the next substep
+    set->accurate_constraints_seen = -1;  // scan at the next substep
     g.acc.settings = s;
     g.acc.on = true;
     g.acc.saved = false;

@@ -65,20 +65,27 @@ emg_status emg_bullet_build_gyro(btDiscreteDynamicsWorld *world, const emg_bulle
     for (int i = 0; i < 4; ++i) {
         q[i] = def->state0.q[i];
         if (!std::isfinite(q[i]))
-            return emg_fail(err, EMG_ERR_INVALID, "state0.q", "emg_bullet_build_gyro: state0.q[%d] = %g is not finite", i, q[i]);
+            return emg_fail(err, EMG_ERR_INVALID, "state0.q", "emg_bullet_build_gyro: state0.q[%d] = %g is not finite",
+                            i, q[i]);
     }
     if (emg_quat_normalize(q) == 0)
-        return emg_fail(err, EMG_ERR_INVALID, "state0.q", "emg_bullet_build_gyro: state0.q is zero (need a unit quaternion)");
+        return emg_fail(err, EMG_ERR_INVALID, "state0.q",
+                        "emg_bullet_build_gyro: state0.q is zero (need a unit quaternion)");
     for (int i = 0; i < 3; ++i) {
         if (!std::isfinite(def->state0.w_body[i]))
-            return emg_fail(err, EMG_ERR_INVALID, "state0.w_body", "emg_bullet_build_gyro: state0.w_body[%d] = %g is not finite", i, def->state0.w_body[i]);
+            return emg_fail(err, EMG_ERR_INVALID, "state0.w_body",
+                            "emg_bullet_build_gyro: state0.w_body[%d] = %g is not finite", i, def->state0.w_body[i]);
         if (!std::isfinite(def->fixed_point_world[i]))
-            return emg_fail(err, EMG_ERR_INVALID, "fixed_point_world", "emg_bullet_build_gyro: fixed_point_world[%d] = %g is not finite", i, def->fixed_point_world[i]);
+            return emg_fail(err, EMG_ERR_INVALID, "fixed_point_world",
+                            "emg_bullet_build_gyro: fixed_point_world[%d] = %g is not finite", i,
+                            def->fixed_point_world[i]);
     }
     if (!(def->joint_erp >= 0 && def->joint_erp <= 1))
-        return emg_fail(err, EMG_ERR_INVALID, "joint_erp", "emg_bullet_build_gyro: joint_erp = %g is outside [0, 1]", def->joint_erp);
+        return emg_fail(err, EMG_ERR_INVALID, "joint_erp", "emg_bullet_build_gyro: joint_erp = %g is outside [0, 1]",
+                        def->joint_erp);
     if (!(def->joint_cfm >= 0) || !std::isfinite(def->joint_cfm))
-        return emg_fail(err, EMG_ERR_INVALID, "joint_cfm", "emg_bullet_build_gyro: joint_cfm = %g must be finite and >= 0", def->joint_cfm);
+        return emg_fail(err, EMG_ERR_INVALID, "joint_cfm",
+                        "emg_bullet_build_gyro: joint_cfm = %g must be finite and >= 0", def->joint_cfm);
 
     const emg_model &m = *def->model;
     const double mass = m.def.mass;
@@ -100,8 +107,8 @@ emg_status emg_bullet_build_gyro(btDiscreteDynamicsWorld *world, const emg_bulle
     const btVector3 o_world = to_bt(def->fixed_point_world);
     const btVector3 com_world = o_world + R * btVector3(0, 0, zg);
     try {
-        shape.reset(new btCylinderShapeZ(
-            btVector3(radius, radius, half_len > 1e-3 * radius ? half_len : 1e-3 * radius)));
+        shape.reset(
+            new btCylinderShapeZ(btVector3(radius, radius, half_len > 1e-3 * radius ? half_len : 1e-3 * radius)));
         const btVector3 inertia(a_cm, a_cm, c_cm);
         btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape.get(), inertia);
         info.m_linearDamping = 0;

@@ -29,45 +29,45 @@ constexpr double kGravityRelTol = 1e-12;
 // A body's pose and velocities (centre of mass, world).
 struct Pose {
     btTransform transform = btTransform::getIdentity();
-    btVector3 v{0, 0, 0};          // m/s: linear velocity of the centre of mass
-    btVector3 w{0, 0, 0};          // rad/s: angular velocity
+    btVector3 v{0, 0, 0};  // m/s: linear velocity of the centre of mass
+    btVector3 w{0, 0, 0};  // rad/s: angular velocity
 };
 
 // The accurate mode of one gyro (bullet_accurate.cpp).
 struct Accurate {
     bool on = false;
-    bool saved = false;            // this substep's pre-tick saved x_n (before) and the forces
+    bool saved = false;  // this substep's pre-tick saved x_n (before) and the forces
     emg_accurate_settings settings{};
-    const btTypedConstraint *joint = nullptr;   // the body's point constraint to the static world (fixed gyro)
-    btRigidBody *copy = nullptr;   // the gyro's copy in the set's private world (owned)
+    const btTypedConstraint *joint = nullptr;       // the body's point constraint to the static world (fixed gyro)
+    btRigidBody *copy = nullptr;                    // the gyro's copy in the set's private world (owned)
     btPoint2PointConstraint *copy_joint = nullptr;  // its point constraint there (owned; NULL for a free gyro)
-    Pose before;                   // x_n
-    Pose after;                    // engine(x_n)
-    emg_accurate_load load{};      // the contacts' load of this substep
+    Pose before;                                    // x_n
+    Pose after;                                     // engine(x_n)
+    emg_accurate_load load{};                       // the contacts' load of this substep
     int last_substeps = 0;
 };
 
 // One attached gyro (a slot; `attached` false when free).
 struct Gyro {
     bool attached = false;
-    bool fixed = true;             // turns about fixed_point_world (false: a free body)
-    bool applied = false;          // this substep's pre-tick saved the accumulators
-    bool lorentz = false;          // the Lorentz force is applied
-    bool couples = false;          // a Newtonian, dissipative or perturbing couple is applied
+    bool fixed = true;     // turns about fixed_point_world (false: a free body)
+    bool applied = false;  // this substep's pre-tick saved the accumulators
+    bool lorentz = false;  // the Lorentz force is applied
+    bool couples = false;  // a Newtonian, dissipative or perturbing couple is applied
     emg_bullet_weight weight = EMG_BULLET_WEIGHT_WORLD_GRAVITY;
     btRigidBody *body = nullptr;
     // emg_apply_world's constants, folded at attach (the weight is Bullet's gravity; the charge's field
     // is zero when `lorentz` is false).
     emg_apply_coeffs coeffs{};
-    btVector3 saved_force{0, 0, 0};   // the accumulators as they were before this substep's pre-tick
+    btVector3 saved_force{0, 0, 0};  // the accumulators as they were before this substep's pre-tick
     btVector3 saved_torque{0, 0, 0};
     // The gyro's loads this substep's pre-tick added (the accurate mode gives its copy the same).
-    btVector3 gyro_force{0, 0, 0};     // N, world, at the centre of mass (applied when `lorentz`)
-    btVector3 gyro_torque{0, 0, 0};    // N m, world, about the centre of mass (applied when lorentz or couples)
+    btVector3 gyro_force{0, 0, 0};   // N, world, at the centre of mass (applied when `lorentz`)
+    btVector3 gyro_torque{0, 0, 0};  // N m, world, about the centre of mass (applied when lorentz or couples)
     Accurate acc{};
     emg_model model{};
     btVector3 fixed_point_world{0, 0, 0};
-    double inertia_cm[3] = {0, 0, 0}; // kg m^2: (A - m z_G^2, A - m z_G^2, C)
+    double inertia_cm[3] = {0, 0, 0};  // kg m^2: (A - m z_G^2, A - m z_G^2, C)
     // What attach changed, restored by detach.
     int saved_activation_state = 0;
     int saved_flags = 0;
@@ -111,7 +111,7 @@ inline bool body_finite(const btRigidBody *body)
     double s = 0;
     for (int i = 0; i < 3; ++i)
         s += nan_if_not_finite(R[i].x()) + nan_if_not_finite(R[i].y()) + nan_if_not_finite(R[i].z()) +
-             nan_if_not_finite(p[i]) + nan_if_not_finite(v[i]) + nan_if_not_finite(w[i]);
+            nan_if_not_finite(p[i]) + nan_if_not_finite(v[i]) + nan_if_not_finite(w[i]);
     return s == 0;
 }
 
@@ -146,8 +146,8 @@ emg_status not_attached(const emg_bullet_gyros *set, int index, const char *call
 // Compare the body's mass, inertia, flags, damping and factors with what a
 // gyro of `model` needs (field prefix `prefix`, e.g. "" or "gyros[3]."). The
 // checks attach and emg_bullet_validate share.
-emg_status check_body_matches(const btRigidBody *body, const emg_model *model, const char *prefix,
-                              const char *caller, emg_error *err);
+emg_status check_body_matches(const btRigidBody *body, const emg_model *model, const char *prefix, const char *caller,
+                              emg_error *err);
 
 // The couple (Newtonian, dissipative, perturbation) [N m, world] on gyro g
 // at the body's state and time t: the world-frame forms of the core's terms
@@ -182,21 +182,21 @@ struct PrivateWorldDeleter {
 struct emg_bullet_gyros {
     btDiscreteDynamicsWorld *world = nullptr;
     emg_bullet_gyros_def def{};
-    bool installed = false;        // the tick callbacks and user info are the set's now
+    bool installed = false;  // the tick callbacks and user info are the set's now
     double t = 0;
     std::vector<emg_bullet_detail::Gyro> gyros;
-    std::vector<int> free_slots;   // detached slots, reused last-in first-out
+    std::vector<int> free_slots;  // detached slots, reused last-in first-out
     int attached_count = 0;
-    int accurate_count = 0;        // gyros in accurate mode
+    int accurate_count = 0;              // gyros in accurate mode
     int accurate_constraints_seen = -1;  // the world's constraint count at the last scan that found them valid
     std::unique_ptr<emg_bullet_detail::PrivateWorld, emg_bullet_detail::PrivateWorldDeleter> private_world;
-    bool bad_dt = false;           // this substep's dt was refused (pre-tick), so post-tick skips it
+    bool bad_dt = false;  // this substep's dt was refused (pre-tick), so post-tick skips it
     // Recorded problems.
     emg_error first_error{};
     long cap_count = 0;
     int cap_first_gyro = -1;
     double cap_first_t = 0;
-    double cap_max_angle = 0;      // largest |w| h seen past the cap [rad]
+    double cap_max_angle = 0;  // largest |w| h seen past the cap [rad]
     char warning[256] = {0};
 };
 

@@ -108,8 +108,7 @@ emg_status emg_bullet_monitor_start(emg_bullet_gyros *set, int index, double hor
     return EMG_OK;
 }
 
-emg_status emg_bullet_monitor_deviation(const emg_bullet_gyros *set, int index, emg_avg_deviation *out,
-                                        emg_error *err)
+emg_status emg_bullet_monitor_deviation(const emg_bullet_gyros *set, int index, emg_avg_deviation *out, emg_error *err)
 {
     const char *fn = "emg_bullet_monitor_deviation";
     const Gyro *g = gyro_at(set, index);

@@ -101,8 +101,8 @@ emg_status not_attached(const emg_bullet_gyros *set, int index, const char *call
                     caller, index, static_cast<int>(set->gyros.size()), set->attached_count);
 }
 
-emg_status check_body_matches(const btRigidBody *body, const emg_model *model, const char *prefix,
-                              const char *caller, emg_error *err)
+emg_status check_body_matches(const btRigidBody *body, const emg_model *model, const char *prefix, const char *caller,
+                              emg_error *err)
 {
     char field[64];
     const double mass = model->def.mass;
@@ -128,8 +128,9 @@ emg_status check_body_matches(const btRigidBody *body, const emg_model *model, c
                             inv_i[2] > 0 ? 1 / inv_i[2] : 0.0, a_cm, a_cm, c_cm);
         }
     const int flags = body->getFlags();
-    if (!(flags & (BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY | BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_WORLD |
-                   BT_ENABLE_GYROSCOPIC_FORCE_EXPLICIT))) {
+    if (!(flags &
+          (BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY | BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_WORLD |
+           BT_ENABLE_GYROSCOPIC_FORCE_EXPLICIT))) {
         std::snprintf(field, sizeof field, "%sbody.flags", prefix);
         return emg_fail(err, EMG_ERR_INVALID, field,
                         "%s: the body has no gyroscopic flag (flags = 0x%x); set getFlags() | "
@@ -247,12 +248,11 @@ void emg_bullet_gyros_destroy(emg_bullet_gyros *set)
             restore_body(g);
             registry_release(g.body);
         }
-    remove_callbacks(set);   // installed only while a gyro is attached
+    remove_callbacks(set);  // installed only while a gyro is attached
     delete set;
 }
 
-emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def *def, int *index_out,
-                             emg_error *err)
+emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def *def, int *index_out, emg_error *err)
 {
     const char *fn = "emg_bullet_attach";
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_bullet_attach: set is NULL");
@@ -329,9 +329,9 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
         set->free_slots.pop_back();
     } else {
         slot = set->gyros.size();
-        set->gyros.emplace_back();   // capacity reserved above: no throw
+        set->gyros.emplace_back();  // capacity reserved above: no throw
     }
-    Gyro &g = set->gyros[slot];   // every field is set here (no whole-record reset: it is 768 bytes)
+    Gyro &g = set->gyros[slot];  // every field is set here (no whole-record reset: it is 768 bytes)
     g.attached = true;
     g.applied = false;
     g.has_avg = false;
@@ -348,7 +348,8 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
     // charge pushes the centre of mass wherever it sits.
     const bool field = m.field_world[0] != 0 || m.field_world[1] != 0 || m.field_world[2] != 0;
     g.lorentz = m.def.charge != 0 && field && (!g.fixed || m.lorentz_coeff != 0);
-    if (!g.lorentz) g.coeffs.charge_field_world[0] = g.coeffs.charge_field_world[1] = g.coeffs.charge_field_world[2] = 0;
+    if (!g.lorentz)
+        g.coeffs.charge_field_world[0] = g.coeffs.charge_field_world[1] = g.coeffs.charge_field_world[2] = 0;
     g.couples = g.coeffs.newton_coeff != 0 || m.def.I1 != 0 || m.def.I3 != 0 || m.def.tau3 != 0 || m.def.perturb;
     g.saved_activation_state = body->getActivationState();
     g.saved_flags = body->getFlags();
@@ -377,7 +378,7 @@ emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err)
     g.applied = false;
     g.has_avg = false;
     g.body = nullptr;
-    set->free_slots.push_back(index);   // capacity reserved at attach: no throw
+    set->free_slots.push_back(index);  // capacity reserved at attach: no throw
     set->attached_count -= 1;
     if (set->attached_count == 0) remove_callbacks(set);
     emg_error_clear(err);

@@ -96,7 +96,7 @@ btVector3 perturb_world(const Gyro &g, double t)
 void loads_world(const Gyro &g, double t, btVector3 &force, btVector3 &torque)
 {
     const btMatrix3x3 &R = g.body->getCenterOfMassTransform().getBasis();
-    const double z[3] = {R[0].z(), R[1].z(), R[2].z()};   // the body's symmetry axis, world
+    const double z[3] = {R[0].z(), R[1].z(), R[2].z()};  // the body's symmetry axis, world
     double w[3], v[3], f[3], tau[3];
     from_bt(g.body->getAngularVelocity(), w);
     from_bt(g.body->getLinearVelocity(), v);
@@ -178,14 +178,14 @@ void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
 void emg_bullet_post_tick(emg_bullet_gyros *set, double dt)
 {
     if (!set) return;
-    if (set->bad_dt) {   // recorded by the pre-tick; the clock stays
+    if (set->bad_dt) {  // recorded by the pre-tick; the clock stays
         set->bad_dt = false;
         return;
     }
-    if (!(dt > 0 && std::isfinite(dt))) {   // a program calling post-tick alone
+    if (!(dt > 0 && std::isfinite(dt))) {  // a program calling post-tick alone
         char msg[160];
-        std::snprintf(msg, sizeof msg, "bullet: a substep of dt = %g s at t = %.17g s; the set's time was kept",
-                      dt, set->t);
+        std::snprintf(msg, sizeof msg, "bullet: a substep of dt = %g s at t = %.17g s; the set's time was kept", dt,
+                      set->t);
         record(set, EMG_ERR_INVALID, "dt", msg);
         return;
     }

@@ -48,7 +48,8 @@ typedef struct text {
 #if defined(__GNUC__)
 __attribute__((format(printf, 2, 3)))
 #endif
-static void text_add(text *t, const char *fmt, ...)
+static void
+text_add(text *t, const char *fmt, ...)
 {
     if (t->failed) return;
     for (;;) {
@@ -81,8 +82,7 @@ static emg_status check_gyro(const emg_mujoco_build_gyro *g, int i, emg_error *e
 {
     char prefix[32];
     snprintf(prefix, sizeof prefix, "gyros[%d].model", i);
-    if (!g->model)
-        return emg_fail(err, EMG_ERR_INVALID, prefix, "emg_mujoco_build: gyro %d's model is NULL", i);
+    if (!g->model) return emg_fail(err, EMG_ERR_INVALID, prefix, "emg_mujoco_build: gyro %d's model is NULL", i);
     snprintf(prefix, sizeof prefix, "gyros[%d].model.", i);
     emg_status st = emg_mujoco_validate_model(g->model, "emg_mujoco_build", prefix, err);
     if (st != EMG_OK) return st;
@@ -91,8 +91,10 @@ static emg_status check_gyro(const emg_mujoco_build_gyro *g, int i, emg_error *e
     memcpy(q, g->state0.q, sizeof q);
     if (!(isfinite(q[0]) && vec3_finite(q + 1)) || emg_quat_normalize(q) < 1e-12) {
         snprintf(field, sizeof field, "gyros[%d].state0.q", i);
-        return emg_fail(err, EMG_ERR_INVALID, field, "emg_mujoco_build: gyro %d's state0.q = (%g, %g, %g, %g) is not a "
-                        "finite non-zero quaternion", i, q[0], q[1], q[2], q[3]);
+        return emg_fail(err, EMG_ERR_INVALID, field,
+                        "emg_mujoco_build: gyro %d's state0.q = (%g, %g, %g, %g) is not a "
+                        "finite non-zero quaternion",
+                        i, q[0], q[1], q[2], q[3]);
     }
     if (!vec3_finite(g->state0.w_body) || !isfinite(g->state0.t)) {
         snprintf(field, sizeof field, "gyros[%d].state0.w_body", i);
@@ -113,9 +115,10 @@ static emg_status check_gyro(const emg_mujoco_build_gyro *g, int i, emg_error *e
 /* The MJCF of def (gravity gz along Z) into t. */
 static void write_mjcf(const emg_mujoco_build_def *def, double gz, text *t)
 {
-    text_add(t, "<mujoco model=\"emgyro\">\n  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
-                "  <option timestep=\"%.17g\" integrator=\"%s\" gravity=\"0 0 %.17g\">\n"
-                "    <flag contact=\"disable\"/>\n  </option>\n  <worldbody>\n",
+    text_add(t,
+             "<mujoco model=\"emgyro\">\n  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
+             "  <option timestep=\"%.17g\" integrator=\"%s\" gravity=\"0 0 %.17g\">\n"
+             "    <flag contact=\"disable\"/>\n  </option>\n  <worldbody>\n",
              def->timestep, emg_mujoco_integrator_name(def->integrator), gz);
     for (int i = 0; i < def->gyro_count; ++i) {
         const emg_mujoco_build_gyro *g = &def->gyros[i];
@@ -123,12 +126,12 @@ static void write_mjcf(const emg_mujoco_build_def *def, double gz, text *t)
         double zg = md->com_offset, a_cm = md->A - md->mass * zg * zg;
         const double *o = g->fixed_point_world;
         text_add(t, "    <body name=\"gyro%d\" pos=\"%.17g %.17g %.17g\">\n", i, o[0], o[1], o[2]);
-        if (g->fixed)
-            text_add(t, "      <joint name=\"gyro%d_joint\" type=\"ball\" pos=\"0 0 0\"/>\n", i);
-        else
-            text_add(t, "      <freejoint name=\"gyro%d_joint\"/>\n", i);
-        text_add(t, "      <inertial pos=\"0 0 %.17g\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n"
-                    "    </body>\n", zg, md->mass, a_cm, a_cm, md->C);
+        if (g->fixed) text_add(t, "      <joint name=\"gyro%d_joint\" type=\"ball\" pos=\"0 0 0\"/>\n", i);
+        else text_add(t, "      <freejoint name=\"gyro%d_joint\"/>\n", i);
+        text_add(t,
+                 "      <inertial pos=\"0 0 %.17g\" mass=\"%.17g\" diaginertia=\"%.17g %.17g %.17g\"/>\n"
+                 "    </body>\n",
+                 zg, md->mass, a_cm, a_cm, md->C);
     }
     text_add(t, "  </worldbody>\n</mujoco>\n");
 }
@@ -136,7 +139,7 @@ static void write_mjcf(const emg_mujoco_build_def *def, double gz, text *t)
 /* Compile the MJCF text through a VFS. Returns the model or NULL with MuJoCo's message in msg. */
 static mjModel *compile_mjcf(const text *t, char *msg, int msg_size)
 {
-    mjVFS *vfs = malloc(sizeof *vfs);   /* about 2 MB in MuJoCo 2.2: not on the stack */
+    mjVFS *vfs = malloc(sizeof *vfs); /* about 2 MB in MuJoCo 2.2: not on the stack */
     if (!vfs) {
         snprintf(msg, (size_t)msg_size, "out of memory for the virtual file system");
         return NULL;
@@ -155,8 +158,8 @@ static mjModel *compile_mjcf(const text *t, char *msg, int msg_size)
     return m;
 }
 
-emg_status emg_mujoco_build(const emg_mujoco_build_def *def, mjModel **model_out, mjData **data_out,
-                            int *body_ids_out, emg_error *err)
+emg_status emg_mujoco_build(const emg_mujoco_build_def *def, mjModel **model_out, mjData **data_out, int *body_ids_out,
+                            emg_error *err)
 {
     if (model_out) *model_out = NULL;
     if (data_out) *data_out = NULL;
@@ -165,12 +168,15 @@ emg_status emg_mujoco_build(const emg_mujoco_build_def *def, mjModel **model_out
         return emg_fail(err, EMG_ERR_INVALID, model_out ? "data_out" : "model_out", "emg_mujoco_build: %s is NULL",
                         model_out ? "data_out" : "model_out");
     if (def->gyro_count < 1 || !def->gyros)
-        return emg_fail(err, EMG_ERR_INVALID, "gyro_count", "emg_mujoco_build: gyro_count = %d with gyros %s; need at "
-                        "least 1 gyro", def->gyro_count, def->gyros ? "set" : "NULL");
+        return emg_fail(err, EMG_ERR_INVALID, "gyro_count",
+                        "emg_mujoco_build: gyro_count = %d with gyros %s; need at "
+                        "least 1 gyro",
+                        def->gyro_count, def->gyros ? "set" : "NULL");
     if (!emg_mujoco_integrator_name(def->integrator))
-        return emg_fail(err, EMG_ERR_INVALID, "integrator", "emg_mujoco_build: integrator = %d is not mjINT_EULER (%d), "
-                        "mjINT_RK4 (%d) or mjINT_IMPLICIT (%d)", (int)def->integrator, mjINT_EULER, mjINT_RK4,
-                        mjINT_IMPLICIT);
+        return emg_fail(err, EMG_ERR_INVALID, "integrator",
+                        "emg_mujoco_build: integrator = %d is not mjINT_EULER (%d), "
+                        "mjINT_RK4 (%d) or mjINT_IMPLICIT (%d)",
+                        (int)def->integrator, mjINT_EULER, mjINT_RK4, mjINT_IMPLICIT);
     if (!(def->timestep > 0.0) || !isfinite(def->timestep))
         return emg_fail(err, EMG_ERR_INVALID, "timestep", "emg_mujoco_build: timestep = %g s must be finite and > 0",
                         def->timestep);

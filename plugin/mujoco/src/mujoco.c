@@ -19,33 +19,33 @@ _Static_assert(sizeof(mjtNum) == sizeof(double), "emgyro's MuJoCo adapter needs 
 
 /* What the dispatcher needs per gyro, fixed at attach. */
 typedef struct mj_gyro {
-    emg_model model;            /* copy of the attached model */
+    emg_model model; /* copy of the attached model */
     int body_id;
-    int free;                   /* 1: free joint, 0: ball joint */
-    int qpos_adr, dof_adr;      /* the joint's first qpos and dof */
-    int body_quat_identity;     /* ball joint: body_quat is the identity (world rotation = qpos) */
-    double body_quat[4];        /* ball joint: the body's rotation in the world before the joint's */
-    double point_o_world[3];    /* m: ball joint: O (the body origin, fixed) */
-    unsigned terms;             /* ball joint: the core terms the dispatcher adds (0: nothing to do) */
-    double newton_coeff;        /* free: N (C - A_cm), the couple's coefficient about the centre of mass */
-    int weight_force;           /* 1: EMG_MUJOCO_WEIGHT_FORCE */
+    int free;                /* 1: free joint, 0: ball joint */
+    int qpos_adr, dof_adr;   /* the joint's first qpos and dof */
+    int body_quat_identity;  /* ball joint: body_quat is the identity (world rotation = qpos) */
+    double body_quat[4];     /* ball joint: the body's rotation in the world before the joint's */
+    double point_o_world[3]; /* m: ball joint: O (the body origin, fixed) */
+    unsigned terms;          /* ball joint: the core terms the dispatcher adds (0: nothing to do) */
+    double newton_coeff;     /* free: N (C - A_cm), the couple's coefficient about the centre of mass */
+    int weight_force;        /* 1: EMG_MUJOCO_WEIGHT_FORCE */
 } mj_gyro;
 
 struct emg_mujoco_gyros {
-    const mjModel *m;           /* not owned */
-    mjData *d;                  /* not owned */
-    mj_gyro *gyros;             /* count used of capacity, owned */
+    const mjModel *m; /* not owned */
+    mjData *d;        /* not owned */
+    mj_gyro *gyros;   /* count used of capacity, owned */
     int count, capacity;
     long evaluations;
-    emg_error pending;          /* first problem met by an evaluation (status EMG_OK if none) */
-    emg_mujoco_gyros *next;     /* the dispatcher's list */
+    emg_error pending;      /* first problem met by an evaluation (status EMG_OK if none) */
+    emg_mujoco_gyros *next; /* the dispatcher's list */
 };
 
 /* ---- the dispatcher ------------------------------------------------------ */
 
-static emg_mujoco_gyros *g_sets;          /* every live set */
-static mjfGeneric g_previous;             /* mjcb_passive before the first set */
-static int g_installed;                   /* 1 while the dispatcher is installed */
+static emg_mujoco_gyros *g_sets; /* every live set */
+static mjfGeneric g_previous;    /* mjcb_passive before the first set */
+static int g_installed;          /* 1 while the dispatcher is installed */
 
 static int finite_n(const mjtNum *v, int n)
 {
@@ -83,8 +83,7 @@ static int gyro_state(const mj_gyro *g, const mjData *d, emg_state *st, double p
 
 /* The generalized force of gyro g at state st (see
  * emg_mujoco_generalized_force): ball 3 values, free 6. */
-static void gyro_force(const mj_gyro *g, const emg_state *st, const double vel[3], unsigned terms,
-                       double qfrc[6])
+static void gyro_force(const mj_gyro *g, const emg_state *st, const double vel[3], unsigned terms, double qfrc[6])
 {
     const emg_model *md = &g->model;
     if (!g->weight_force) terms &= ~(unsigned)EMG_TERM_GRAVITY;
@@ -138,7 +137,8 @@ static void set_apply(emg_mujoco_gyros *set, mjData *d)
             if (set->pending.status == EMG_OK)
                 emg_fail(&set->pending, EMG_ERR_NONFINITE, "gyros",
                          "emgyro MuJoCo dispatcher: gyro %d (body %d) has a non-finite qpos or qvel at t = %.17g s; "
-                         "its forces were not added", i, g->body_id, d->time);
+                         "its forces were not added",
+                         i, g->body_id, d->time);
             continue;
         }
         gyro_force(g, &st, vel, g->terms, qfrc);
@@ -169,9 +169,10 @@ emg_mujoco_attach_def emg_mujoco_attach_def_default(void)
 emg_status emg_mujoco_check_build(emg_error *err)
 {
     if (mj_version() != mjVERSION_HEADER)
-        return emg_fail(err, EMG_ERR_UNSUPPORTED, "mujoco",
-                        "emgyro MuJoCo adapter: the MuJoCo library is version %d but its header is %d (they must match)",
-                        mj_version(), mjVERSION_HEADER);
+        return emg_fail(
+            err, EMG_ERR_UNSUPPORTED, "mujoco",
+            "emgyro MuJoCo adapter: the MuJoCo library is version %d but its header is %d (they must match)",
+            mj_version(), mjVERSION_HEADER);
     return EMG_OK;
 }
 
@@ -241,90 +242,120 @@ static emg_status check_body(const mjModel *m, int b, const emg_model *md, emg_m
 {
     const char *fn = "emg_mujoco_attach";
     if (m->body_parentid[b] != 0)
-        return emg_fail(err, EMG_ERR_INVALID, "body_parentid", "%s: body %d's parent is body %d; a gyro's body must "
-                        "be a child of the world body (0)", fn, b, m->body_parentid[b]);
+        return emg_fail(err, EMG_ERR_INVALID, "body_parentid",
+                        "%s: body %d's parent is body %d; a gyro's body must "
+                        "be a child of the world body (0)",
+                        fn, b, m->body_parentid[b]);
     if (m->body_jntnum[b] != 1)
-        return emg_fail(err, EMG_ERR_INVALID, "body_jntnum", "%s: body %d has %d joints; a gyro's body needs exactly "
-                        "one, ball or free", fn, b, m->body_jntnum[b]);
+        return emg_fail(err, EMG_ERR_INVALID, "body_jntnum",
+                        "%s: body %d has %d joints; a gyro's body needs exactly "
+                        "one, ball or free",
+                        fn, b, m->body_jntnum[b]);
     int j = m->body_jntadr[b], type = m->jnt_type[j];
     if (type != mjJNT_BALL && type != mjJNT_FREE)
-        return emg_fail(err, EMG_ERR_INVALID, "jnt_type", "%s: body %d's joint %d has type %d (%s); allowed: ball (%d) "
-                        "or free (%d)", fn, b, j, type, type == mjJNT_HINGE ? "hinge" : type == mjJNT_SLIDE ? "slide" :
-                        "unknown", mjJNT_BALL, mjJNT_FREE);
+        return emg_fail(err, EMG_ERR_INVALID, "jnt_type",
+                        "%s: body %d's joint %d has type %d (%s); allowed: ball (%d) "
+                        "or free (%d)",
+                        fn, b, j, type,
+                        type == mjJNT_HINGE       ? "hinge"
+                            : type == mjJNT_SLIDE ? "slide"
+                                                  : "unknown",
+                        mjJNT_BALL, mjJNT_FREE);
     const mjtNum *jp = m->jnt_pos + 3 * j;
     if (jp[0] != 0.0 || jp[1] != 0.0 || jp[2] != 0.0)
-        return emg_fail(err, EMG_ERR_INVALID, "jnt_pos", "%s: body %d's joint is at (%g, %g, %g) m in the body frame; "
-                        "it must be at the body origin O", fn, b, jp[0], jp[1], jp[2]);
+        return emg_fail(err, EMG_ERR_INVALID, "jnt_pos",
+                        "%s: body %d's joint is at (%g, %g, %g) m in the body frame; "
+                        "it must be at the body origin O",
+                        fn, b, jp[0], jp[1], jp[2]);
     if (m->jnt_stiffness[j] != 0.0)
-        return emg_fail(err, EMG_ERR_INVALID, "jnt_stiffness", "%s: body %d's joint has stiffness %g; allowed: 0", fn, b,
-                        m->jnt_stiffness[j]);
+        return emg_fail(err, EMG_ERR_INVALID, "jnt_stiffness", "%s: body %d's joint has stiffness %g; allowed: 0", fn,
+                        b, m->jnt_stiffness[j]);
     int ndof = type == mjJNT_FREE ? 6 : 3, dadr = m->jnt_dofadr[j];
     for (int k = dadr; k < dadr + ndof; ++k) {
         if (m->dof_damping[k] != 0.0)
-            return emg_fail(err, EMG_ERR_INVALID, "dof_damping", "%s: body %d's dof %d has damping %g; allowed: 0 (use "
-                            "the model's I1, I3)", fn, b, k, m->dof_damping[k]);
+            return emg_fail(err, EMG_ERR_INVALID, "dof_damping",
+                            "%s: body %d's dof %d has damping %g; allowed: 0 (use "
+                            "the model's I1, I3)",
+                            fn, b, k, m->dof_damping[k]);
         if (m->dof_armature[k] != 0.0)
-            return emg_fail(err, EMG_ERR_INVALID, "dof_armature", "%s: body %d's dof %d has armature %g; allowed: 0", fn,
-                            b, k, m->dof_armature[k]);
+            return emg_fail(err, EMG_ERR_INVALID, "dof_armature", "%s: body %d's dof %d has armature %g; allowed: 0",
+                            fn, b, k, m->dof_armature[k]);
         if (m->dof_frictionloss[k] != 0.0)
-            return emg_fail(err, EMG_ERR_INVALID, "dof_frictionloss", "%s: body %d's dof %d has friction loss %g; "
-                            "allowed: 0", fn, b, k, m->dof_frictionloss[k]);
+            return emg_fail(err, EMG_ERR_INVALID, "dof_frictionloss",
+                            "%s: body %d's dof %d has friction loss %g; "
+                            "allowed: 0",
+                            fn, b, k, m->dof_frictionloss[k]);
     }
     const emg_model_def *d = &md->def;
     double zg = d->com_offset, a_cm = d->A - d->mass * zg * zg;
     if (rel_differ(m->body_mass[b], d->mass, d->mass, MASS_REL_TOL))
-        return emg_fail(err, EMG_ERR_INVALID, "body_mass", "%s: body %d's mass is %.17g kg, the model's %.17g kg", fn, b,
-                        m->body_mass[b], d->mass);
+        return emg_fail(err, EMG_ERR_INVALID, "body_mass", "%s: body %d's mass is %.17g kg, the model's %.17g kg", fn,
+                        b, m->body_mass[b], d->mass);
     const mjtNum *in = m->body_inertia + 3 * b;
     double scale = fmax(a_cm, d->C);
     if (rel_differ(in[0], a_cm, scale, MASS_REL_TOL) || rel_differ(in[1], a_cm, scale, MASS_REL_TOL) ||
         rel_differ(in[2], d->C, scale, MASS_REL_TOL))
-        return emg_fail(err, EMG_ERR_INVALID, "body_inertia", "%s: body %d's inertia is (%.17g, %.17g, %.17g) kg m^2; "
-                        "the model needs (A - m z_G^2, A - m z_G^2, C) = (%.17g, %.17g, %.17g)", fn, b, in[0], in[1],
-                        in[2], a_cm, a_cm, d->C);
+        return emg_fail(err, EMG_ERR_INVALID, "body_inertia",
+                        "%s: body %d's inertia is (%.17g, %.17g, %.17g) kg m^2; "
+                        "the model needs (A - m z_G^2, A - m z_G^2, C) = (%.17g, %.17g, %.17g)",
+                        fn, b, in[0], in[1], in[2], a_cm, a_cm, d->C);
     const mjtNum *ip = m->body_ipos + 3 * b;
     double lscale = fmax(fabs(zg), sqrt(d->C / d->mass));
     if (rel_differ(ip[0], 0.0, lscale, MASS_REL_TOL) || rel_differ(ip[1], 0.0, lscale, MASS_REL_TOL) ||
         rel_differ(ip[2], zg, lscale, MASS_REL_TOL))
-        return emg_fail(err, EMG_ERR_INVALID, "body_ipos", "%s: body %d's centre of mass is at (%.17g, %.17g, %.17g) m "
-                        "in the body frame; the model needs (0, 0, z_G = %.17g)", fn, b, ip[0], ip[1], ip[2], zg);
+        return emg_fail(err, EMG_ERR_INVALID, "body_ipos",
+                        "%s: body %d's centre of mass is at (%.17g, %.17g, %.17g) m "
+                        "in the body frame; the model needs (0, 0, z_G = %.17g)",
+                        fn, b, ip[0], ip[1], ip[2], zg);
     const mjtNum *iq = m->body_iquat + 4 * b;
     if (fabs(fabs(iq[0]) - 1.0) > MASS_REL_TOL || fabs(iq[1]) > MASS_REL_TOL || fabs(iq[2]) > MASS_REL_TOL ||
         fabs(iq[3]) > MASS_REL_TOL)
-        return emg_fail(err, EMG_ERR_INVALID, "body_iquat", "%s: body %d's inertial frame is rotated (iquat %g %g %g "
-                        "%g); it must be the body frame (identity), the symmetry axis along body z", fn, b, iq[0], iq[1],
-                        iq[2], iq[3]);
+        return emg_fail(err, EMG_ERR_INVALID, "body_iquat",
+                        "%s: body %d's inertial frame is rotated (iquat %g %g %g "
+                        "%g); it must be the body frame (identity), the symmetry axis along body z",
+                        fn, b, iq[0], iq[1], iq[2], iq[3]);
     if (m->opt.disableflags & mjDSBL_PASSIVE)
-        return emg_fail(err, EMG_ERR_INVALID, "opt.disableflags", "%s: passive forces are disabled in the model, so "
-                        "mjcb_passive is never called", fn);
+        return emg_fail(err, EMG_ERR_INVALID, "opt.disableflags",
+                        "%s: passive forces are disabled in the model, so "
+                        "mjcb_passive is never called",
+                        fn);
     if (m->opt.viscosity != 0.0 || m->opt.density != 0.0)
-        return emg_fail(err, EMG_ERR_INVALID, "opt.viscosity", "%s: the medium's viscosity %g and density %g must be 0 "
-                        "(they would add drag to the gyro)", fn, m->opt.viscosity, m->opt.density);
+        return emg_fail(err, EMG_ERR_INVALID, "opt.viscosity",
+                        "%s: the medium's viscosity %g and density %g must be 0 "
+                        "(they would add drag to the gyro)",
+                        fn, m->opt.viscosity, m->opt.density);
     const mjtNum *gr = m->opt.gravity;
     int gravity_on = !(m->opt.disableflags & mjDSBL_GRAVITY);
     if (weight == EMG_MUJOCO_WEIGHT_MODEL_GRAVITY) {
         double g = d->gravity;
         if (!gravity_on && g != 0.0)
-            return emg_fail(err, EMG_ERR_INVALID, "opt.gravity", "%s: gravity is disabled in the model but the weight "
-                            "is to come from it (g = %g)", fn, g);
+            return emg_fail(err, EMG_ERR_INVALID, "opt.gravity",
+                            "%s: gravity is disabled in the model but the weight "
+                            "is to come from it (g = %g)",
+                            fn, g);
         if (fabs(gr[0]) > GRAVITY_REL_TOL * g || fabs(gr[1]) > GRAVITY_REL_TOL * g ||
             fabs(gr[2] + g) > GRAVITY_REL_TOL * g)
-            return emg_fail(err, EMG_ERR_INVALID, "opt.gravity", "%s: the model's gravity (%.17g, %.17g, %.17g) m/s^2 "
-                            "is not (0, 0, -g) for the gyro's g = %.17g (use EMG_MUJOCO_WEIGHT_FORCE with zero gravity)",
-                            fn, gr[0], gr[1], gr[2], g);
+            return emg_fail(
+                err, EMG_ERR_INVALID, "opt.gravity",
+                "%s: the model's gravity (%.17g, %.17g, %.17g) m/s^2 "
+                "is not (0, 0, -g) for the gyro's g = %.17g (use EMG_MUJOCO_WEIGHT_FORCE with zero gravity)",
+                fn, gr[0], gr[1], gr[2], g);
     } else if (weight == EMG_MUJOCO_WEIGHT_FORCE) {
         if (gravity_on && (gr[0] != 0.0 || gr[1] != 0.0 || gr[2] != 0.0))
-            return emg_fail(err, EMG_ERR_INVALID, "opt.gravity", "%s: the model's gravity (%g, %g, %g) m/s^2 must be "
-                            "zero when the weight is added as a force", fn, gr[0], gr[1], gr[2]);
+            return emg_fail(err, EMG_ERR_INVALID, "opt.gravity",
+                            "%s: the model's gravity (%g, %g, %g) m/s^2 must be "
+                            "zero when the weight is added as a force",
+                            fn, gr[0], gr[1], gr[2]);
     } else {
-        return emg_fail(err, EMG_ERR_INVALID, "weight", "%s: weight mode %d is not EMG_MUJOCO_WEIGHT_MODEL_GRAVITY (0) "
-                        "or EMG_MUJOCO_WEIGHT_FORCE (1)", fn, (int)weight);
+        return emg_fail(err, EMG_ERR_INVALID, "weight",
+                        "%s: weight mode %d is not EMG_MUJOCO_WEIGHT_MODEL_GRAVITY (0) "
+                        "or EMG_MUJOCO_WEIGHT_FORCE (1)",
+                        fn, (int)weight);
     }
     return EMG_OK;
 }
 
-emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def *def, int *index_out,
-                             emg_error *err)
+emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def *def, int *index_out, emg_error *err)
 {
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_mujoco_attach: the set is NULL");
     if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "emg_mujoco_attach: the attach definition is NULL");
@@ -338,8 +369,8 @@ emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def 
                         m->nbody);
     for (int i = 0; i < set->count; ++i)
         if (set->gyros[i].body_id == b)
-            return emg_fail(err, EMG_ERR_INVALID, "body_id", "emg_mujoco_attach: body %d is already gyro %d of this set",
-                            b, i);
+            return emg_fail(err, EMG_ERR_INVALID, "body_id",
+                            "emg_mujoco_attach: body %d is already gyro %d of this set", b, i);
     st = check_body(m, b, def->model, def->weight, err);
     if (st != EMG_OK) return st;
     if (set->count == set->capacity) {
@@ -361,7 +392,7 @@ emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def 
     for (int k = 0; k < 4; ++k) g->body_quat[k] = bq[k];
     emg_quat_normalize(g->body_quat);
     g->body_quat_identity = g->body_quat[0] == 1.0 && g->body_quat[1] == 0.0 && g->body_quat[2] == 0.0 &&
-                            g->body_quat[3] == 0.0;
+        g->body_quat[3] == 0.0;
     for (int k = 0; k < 3; ++k) g->point_o_world[k] = m->body_pos[3 * b + k];
     g->weight_force = def->weight == EMG_MUJOCO_WEIGHT_FORCE;
     const emg_model *md = &g->model;
@@ -393,8 +424,10 @@ emg_status emg_mujoco_read(const emg_mujoco_gyros *set, int index, emg_mujoco_re
     emg_state st;
     double pos[3], vel[3];
     if (!gyro_state(g, set->d, &st, pos, vel))
-        return emg_fail(err, EMG_ERR_NONFINITE, "gyros", "emg_mujoco_read: gyro %d (body %d) has a non-finite qpos or "
-                        "qvel at t = %.17g s", index, g->body_id, set->d->time);
+        return emg_fail(err, EMG_ERR_NONFINITE, "gyros",
+                        "emg_mujoco_read: gyro %d (body %d) has a non-finite qpos or "
+                        "qvel at t = %.17g s",
+                        index, g->body_id, set->d->time);
     out->state = st;
     emg_euler_from_quat(st.q, out->euler);
     emg_invariants_eval(&g->model, &st, &out->invariants);
@@ -411,8 +444,10 @@ emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int index, 
     emg_state st;
     double pos[3], vel[3] = {0.0, 0.0, 0.0};
     if (!gyro_state(g, set->d, &st, pos, vel))
-        return emg_fail(err, EMG_ERR_NONFINITE, "gyros", "emg_mujoco_generalized_force: gyro %d has a non-finite qpos "
-                        "or qvel at t = %.17g s", index, set->d->time);
+        return emg_fail(err, EMG_ERR_NONFINITE, "gyros",
+                        "emg_mujoco_generalized_force: gyro %d has a non-finite qpos "
+                        "or qvel at t = %.17g s",
+                        index, set->d->time);
     gyro_force(g, &st, vel, terms, qfrc);
     return EMG_OK;
 }
@@ -430,15 +465,21 @@ emg_status emg_mujoco_model_def_from_body(const mjModel *m, int body_id, emg_mod
     double mass = m->body_mass[body_id], zg = ip[2], scale = fmax(fabs(in[0]), fabs(in[2]));
     double lscale = fmax(fabs(zg), mass > 0.0 ? sqrt(fabs(in[2]) / mass) : 1.0);
     if (fabs(ip[0]) > MASS_REL_TOL * lscale || fabs(ip[1]) > MASS_REL_TOL * lscale)
-        return emg_fail(err, EMG_ERR_INVALID, "body_ipos", "%s: body %d's centre of mass (%.17g, %.17g, %.17g) m is "
-                        "not on its z axis", fn, body_id, ip[0], ip[1], ip[2]);
+        return emg_fail(err, EMG_ERR_INVALID, "body_ipos",
+                        "%s: body %d's centre of mass (%.17g, %.17g, %.17g) m is "
+                        "not on its z axis",
+                        fn, body_id, ip[0], ip[1], ip[2]);
     if (fabs(fabs(iq[0]) - 1.0) > MASS_REL_TOL || fabs(iq[1]) > MASS_REL_TOL || fabs(iq[2]) > MASS_REL_TOL ||
         fabs(iq[3]) > MASS_REL_TOL)
-        return emg_fail(err, EMG_ERR_INVALID, "body_iquat", "%s: body %d's inertial frame is rotated (iquat %g %g %g "
-                        "%g); the symmetry axis must be body z", fn, body_id, iq[0], iq[1], iq[2], iq[3]);
+        return emg_fail(err, EMG_ERR_INVALID, "body_iquat",
+                        "%s: body %d's inertial frame is rotated (iquat %g %g %g "
+                        "%g); the symmetry axis must be body z",
+                        fn, body_id, iq[0], iq[1], iq[2], iq[3]);
     if (!(scale > 0.0) || fabs(in[0] - in[1]) > MASS_REL_TOL * scale)
-        return emg_fail(err, EMG_ERR_INVALID, "body_inertia", "%s: body %d's inertia (%.17g, %.17g, %.17g) kg m^2 is "
-                        "not (I, I, C)", fn, body_id, in[0], in[1], in[2]);
+        return emg_fail(err, EMG_ERR_INVALID, "body_inertia",
+                        "%s: body %d's inertia (%.17g, %.17g, %.17g) kg m^2 is "
+                        "not (I, I, C)",
+                        fn, body_id, in[0], in[1], in[2]);
     def->mass = mass;
     def->A = 0.5 * (in[0] + in[1]) + mass * zg * zg;
     def->C = in[2];

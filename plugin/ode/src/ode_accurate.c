@@ -35,10 +35,8 @@ static dJointID find_ball_joint(dBodyID body, int *others)
         if (is_contact(j)) continue;
         dBodyID b0 = dJointGetBody(j, 0), b1 = dJointGetBody(j, 1);
         int to_static = (b0 == body && !b1) || (b1 == body && !b0);
-        if (dJointGetType(j) == dJointTypeBall && to_static && !ball)
-            ball = j;
-        else
-            *others += 1;
+        if (dJointGetType(j) == dJointTypeBall && to_static && !ball) ball = j;
+        else *others += 1;
     }
     return ball;
 }
@@ -76,8 +74,7 @@ static void copy_body_params(dBodyID body, dBodyID clone)
     dBodySetAutoDisableFlag(clone, 0);
 }
 
-emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accurate_settings *settings,
-                                   emg_error *err)
+emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accurate_settings *settings, emg_error *err)
 {
     ode_gyro *g = ode_priv_gyro_at(set, index);
     if (!g) return ode_priv_bad_index(set, index, "emg_ode_accurate_enable", err);
@@ -90,7 +87,8 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
     if (dBodyGetAutoDisableFlag(g->body))
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.auto_disable",
                          "emg_ode_accurate_enable: gyro %d's body has auto-disable on; a disabled body would still "
-                         "be moved by the correction (dBodySetAutoDisableFlag(body, 0))", index);
+                         "be moved by the correction (dBodySetAutoDisableFlag(body, 0))",
+                         index);
     int others = 0;
     dJointID ball = find_ball_joint(g->body, &others);
     if (!g->fixed && ball) others += 1;
@@ -104,8 +102,10 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
     if (g->fixed && !ball)
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.joints",
                          "emg_ode_accurate_enable: gyro %d is fixed but its body has no ball joint to the static world "
-                         "(emg_ode_build_gyro makes one)", index);
-    if (g->fixed && !(anchor_distance(ball, g->fixed_point_world) <= ANCHOR_TOL * (1.0 + emg_vec3_norm(g->fixed_point_world))))
+                         "(emg_ode_build_gyro makes one)",
+                         index);
+    if (g->fixed &&
+        !(anchor_distance(ball, g->fixed_point_world) <= ANCHOR_TOL * (1.0 + emg_vec3_norm(g->fixed_point_world))))
         return gyro_fail(err, EMG_ERR_INVALID, index, "fixed_point_world",
                          "emg_ode_accurate_enable: gyro %d's ball joint is not anchored at its fixed point O", index);
     if (!g->acc.on) {
@@ -186,7 +186,8 @@ emg_status ode_priv_accurate_validate(const emg_ode_gyros *set, const ode_gyro *
     dBodyGetMass(g->body, &a);
     dBodyGetMass(g->acc.clone, &b);
     /* NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the clone's mass must be the body's bit for bit */
-    if (memcmp(&a, &b, sizeof a) != 0 || dBodyGetFiniteRotationMode(g->body) != dBodyGetFiniteRotationMode(g->acc.clone) ||
+    if (memcmp(&a, &b, sizeof a) != 0 ||
+        dBodyGetFiniteRotationMode(g->body) != dBodyGetFiniteRotationMode(g->acc.clone) ||
         dBodyGetLinearDamping(g->body) != dBodyGetLinearDamping(g->acc.clone) ||
         dBodyGetAngularDamping(g->body) != dBodyGetAngularDamping(g->acc.clone) ||
         dBodyGetMaxAngularSpeed(g->body) != dBodyGetMaxAngularSpeed(g->acc.clone))
@@ -214,7 +215,8 @@ static emg_status check_joints(const emg_ode_gyros *set, emg_error *err)
             if (j != g->acc.joint && !is_contact(j))
                 return gyro_fail(err, EMG_ERR_UNSUPPORTED, i, "body.joints",
                                  "emg_ode_accurate_finish: accurate gyro %d's body has a joint other than its ball "
-                                 "joint and contacts (disable the accurate mode before adding one)", i);
+                                 "joint and contacts (disable the accurate mode before adding one)",
+                                 i);
         }
     }
     return EMG_OK;
@@ -381,7 +383,8 @@ emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper
     if (loaded) {
         load_clones(set, 1);
         if (!world_step(set->clone_world, h, stepper))
-            return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_accurate_finish: ODE could not allocate its step memory");
+            return emg_fail(err, EMG_ERR_NOMEM, NULL,
+                            "emg_ode_accurate_finish: ODE could not allocate its step memory");
     }
     for (int i = 0; i < set->capacity; ++i) {
         ode_gyro *g = &set->gyros[i];

@@ -84,8 +84,8 @@ static inline void gyro_loads(const emg_ode_gyros *set, int slot, const dReal *R
         const dReal *q = dBodyGetQuaternion(h->body);
         st.t = t;
         for (int k = 0; k < 4; ++k) st.q[k] = (double)q[k];
-        for (int j = 0; j < 3; ++j) st.w_body[j] = (double)R[j] * w_world[0] + (double)R[4 + j] * w_world[1] +
-                                                  (double)R[8 + j] * w_world[2];
+        for (int j = 0; j < 3; ++j)
+            st.w_body[j] = (double)R[j] * w_world[0] + (double)R[4 + j] * w_world[1] + (double)R[8 + j] * w_world[2];
         double tp[3];
         emg_torque_perturb(&set->gyros[slot].model, &st, tp);
         for (int k = 0; k < 3; ++k)
@@ -128,8 +128,10 @@ static emg_status apply_fail(const ode_hot *h, int i, double t, const dVector3 g
     if (!finite) {
         char field[32];
         snprintf(field, sizeof field, "gyros[%d]", i);
-        return emg_fail(err, EMG_ERR_NONFINITE, field, "emg_ode_apply: gyro %d's body has a non-finite pose or "
-                        "velocity at t = %.17g s", i, t);
+        return emg_fail(err, EMG_ERR_NONFINITE, field,
+                        "emg_ode_apply: gyro %d's body has a non-finite pose or "
+                        "velocity at t = %.17g s",
+                        i, t);
     }
     if (h->world_gravity) {
         emg_status s = ode_priv_check_world_gravity(grav, h->g, err);
@@ -139,7 +141,8 @@ static emg_status apply_fail(const ode_hot *h, int i, double t, const dVector3 g
     }
     return emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
                     "emg_ode_apply: gyro %d (weight EMG_ODE_WEIGHT_FORCE) has its body's gravity mode on "
-                    "again, so the world's gravity would apply its weight a second time", i);
+                    "again, so the world's gravity would apply its weight a second time",
+                    i);
 }
 
 emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
@@ -161,11 +164,10 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
         const dReal *p = dBodyGetPosition(h->body), *v = dBodyGetLinearVel(h->body);
         /* the pose (R's nine entries, the position) and the velocities */
         const double bad = not_finite_sum(R, 3) + not_finite_sum(R + 4, 3) + not_finite_sum(R + 8, 3) +
-                           not_finite_sum(p, 3) + not_finite_sum(w, 3) + not_finite_sum(v, 3);
+            not_finite_sum(p, 3) + not_finite_sum(w, 3) + not_finite_sum(v, 3);
         const int gravity_mode = dBodyGetGravityMode(h->body) != 0;
         const int ok = bad == 0.0 && gravity_mode == h->world_gravity &&
-                       (!h->world_gravity || h->g == exact_g ||
-                        ode_priv_check_world_gravity(grav, h->g, NULL) == EMG_OK);
+            (!h->world_gravity || h->g == exact_g || ode_priv_check_world_gravity(grav, h->g, NULL) == EMG_OK);
         if (!ok) {
             restore_accumulators(set, i);
             return apply_fail(h, i, t, grav, bad == 0.0, err);
@@ -191,8 +193,8 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
     return EMG_OK;
 }
 
-emg_status emg_ode_model_torque(const emg_ode_gyros *set, int index, double t, unsigned terms,
-                                double torque_body[3], emg_error *err)
+emg_status emg_ode_model_torque(const emg_ode_gyros *set, int index, double t, unsigned terms, double torque_body[3],
+                                emg_error *err)
 {
     const ode_gyro *g = ode_priv_gyro_at(set, index);
     if (!g) return ode_priv_bad_index(set, index, "emg_ode_model_torque", err);
@@ -216,8 +218,10 @@ emg_status emg_ode_read(const emg_ode_gyros *set, int index, double t, emg_ode_r
     char field[32];
     snprintf(field, sizeof field, "gyros[%d]", index);
     if (!ode_priv_body_state(g, t, &st))
-        return emg_fail(err, EMG_ERR_NONFINITE, field, "emg_ode_read: gyro %d's body has a non-finite pose or "
-                        "velocity at t = %.17g s", index, t);
+        return emg_fail(err, EMG_ERR_NONFINITE, field,
+                        "emg_ode_read: gyro %d's body has a non-finite pose or "
+                        "velocity at t = %.17g s",
+                        index, t);
     out->state = st;
     emg_euler_from_quat(st.q, out->euler);
     emg_invariants_eval(&g->model, &st, &out->invariants);
@@ -233,4 +237,3 @@ emg_status emg_ode_read(const emg_ode_gyros *set, int index, double t, emg_ode_r
     out->joint_drift = g->fixed ? sqrt(d2) : 0.0;
     return EMG_OK;
 }
-

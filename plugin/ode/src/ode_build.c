@@ -4,15 +4,16 @@
 #include <string.h>
 #include "ode_internal.h"
 
-emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *def, dBodyID *body_out,
-                              dJointID *joint_out, emg_error *err)
+emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *def, dBodyID *body_out, dJointID *joint_out,
+                              emg_error *err)
 {
     if (body_out) *body_out = NULL;
     if (joint_out) *joint_out = NULL;
     if (!world) return emg_fail(err, EMG_ERR_INVALID, "world", "emg_ode_build_gyro: the world is NULL");
     if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "emg_ode_build_gyro: the build definition is NULL");
     if (def->cookie != ODE_DEF_COOKIE)
-        return emg_fail(err, EMG_ERR_INVALID, "def", "emg_ode_build_gyro: the definition was not made by "
+        return emg_fail(err, EMG_ERR_INVALID, "def",
+                        "emg_ode_build_gyro: the definition was not made by "
                         "emg_ode_build_def_default() (start from it, then change the fields you need)");
     if (!def->model) return emg_fail(err, EMG_ERR_INVALID, "model", "emg_ode_build_gyro: the model is NULL");
     if (!body_out) return emg_fail(err, EMG_ERR_INVALID, "body_out", "emg_ode_build_gyro: body_out is NULL");
@@ -31,15 +32,16 @@ emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *def, dBod
     if (!vec3_finite(def->state0.w_body))
         return emg_fail(err, EMG_ERR_INVALID, "state0.w_body", "emg_ode_build_gyro: state0.w_body is not finite");
     if (!vec3_finite(def->fixed_point_world))
-        return emg_fail(err, EMG_ERR_INVALID, "fixed_point_world", "emg_ode_build_gyro: fixed_point_world is not finite");
+        return emg_fail(err, EMG_ERR_INVALID, "fixed_point_world",
+                        "emg_ode_build_gyro: fixed_point_world is not finite");
     if (def->fixed != 0 && def->fixed != 1)
         return emg_fail(err, EMG_ERR_INVALID, "fixed", "emg_ode_build_gyro: fixed = %d must be 0 or 1", def->fixed);
     if (def->fixed && !(def->joint_erp >= 0.0 && def->joint_erp <= 1.0))
         return emg_fail(err, EMG_ERR_INVALID, "joint_erp", "emg_ode_build_gyro: joint_erp = %.17g must be in [0, 1]",
                         def->joint_erp);
     if (def->fixed && !(def->joint_cfm >= 0.0 && isfinite(def->joint_cfm)))
-        return emg_fail(err, EMG_ERR_INVALID, "joint_cfm", "emg_ode_build_gyro: joint_cfm = %.17g must be finite and >= 0",
-                        def->joint_cfm);
+        return emg_fail(err, EMG_ERR_INVALID, "joint_cfm",
+                        "emg_ode_build_gyro: joint_cfm = %.17g must be finite and >= 0", def->joint_cfm);
     const emg_model_def *md = &def->model->def;
     double zg = md->com_offset;
     double a_cm = md->A - md->mass * zg * zg;
@@ -83,8 +85,10 @@ emg_status emg_ode_model_def_from_body(dBodyID body, double com_offset, emg_mode
     dBodyGetMass(body, &m);
     double cnorm = sqrt((double)(m.c[0] * m.c[0] + m.c[1] * m.c[1] + m.c[2] * m.c[2]));
     if (cnorm > 0.0)
-        return emg_fail(err, EMG_ERR_INVALID, "body.com", "emg_ode_model_def_from_body: the body's centre of mass is "
-                        "%.17g m from its origin; it must be at the origin", cnorm);
+        return emg_fail(err, EMG_ERR_INVALID, "body.com",
+                        "emg_ode_model_def_from_body: the body's centre of mass is "
+                        "%.17g m from its origin; it must be at the origin",
+                        cnorm);
     double ixx = (double)m.I[0], iyy = (double)m.I[5], izz = (double)m.I[10];
     double scale = fmax(fabs(ixx), fabs(izz));
     double off = fmax(fmax(fabs((double)m.I[1]), fabs((double)m.I[2])), fabs((double)m.I[6]));
@@ -100,8 +104,8 @@ emg_status emg_ode_model_def_from_body(dBodyID body, double com_offset, emg_mode
     return EMG_OK;
 }
 
-emg_status emg_ode_monitor_start(emg_ode_gyros *set, int index, double t0, double horizon,
-                                 const emg_avg_options *opts, emg_error *err)
+emg_status emg_ode_monitor_start(emg_ode_gyros *set, int index, double t0, double horizon, const emg_avg_options *opts,
+                                 emg_error *err)
 {
     ode_gyro *g = ode_priv_gyro_at(set, index);
     if (!g) return ode_priv_bad_index(set, index, "emg_ode_monitor_start", err);
@@ -134,7 +138,8 @@ emg_status emg_ode_monitor_deviation(const emg_ode_gyros *set, int index, double
     if (!g) return ode_priv_bad_index(set, index, "emg_ode_monitor_deviation", err);
     if (!g->monitored)
         return emg_fail(err, EMG_ERR_INVALID, "monitor",
-                        "emg_ode_monitor_deviation: gyro %d has no running monitor (call emg_ode_monitor_start)", index);
+                        "emg_ode_monitor_deviation: gyro %d has no running monitor (call emg_ode_monitor_start)",
+                        index);
     emg_state st;
     char field[32];
     snprintf(field, sizeof field, "gyros[%d]", index);

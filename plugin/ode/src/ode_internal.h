@@ -20,11 +20,11 @@
  * like `gyros` (120 bytes a slot, apart from the ~900-byte record, so the
  * apply pass walks contiguous memory). */
 typedef struct ode_hot {
-    dBodyID body;               /* the gyro's body (not owned), NULL for a free slot */
-    emg_apply_coeffs coeffs;    /* the constants of the world-frame kernel (emgyro/apply.h), folded at attach */
-    double g;                   /* m/s^2: the model's g, checked against the world's in WORLD_GRAVITY mode */
-    int world_gravity;          /* 1: weight by the world's gravity (gravity mode on); 0: as a force (mode off) */
-    int perturb;                /* 1: the model has a user perturbation (read from the record) */
+    dBodyID body;            /* the gyro's body (not owned), NULL for a free slot */
+    emg_apply_coeffs coeffs; /* the constants of the world-frame kernel (emgyro/apply.h), folded at attach */
+    double g;                /* m/s^2: the model's g, checked against the world's in WORLD_GRAVITY mode */
+    int world_gravity;       /* 1: weight by the world's gravity (gravity mode on); 0: as a force (mode off) */
+    int perturb;             /* 1: the model has a user perturbation (read from the record) */
 } ode_hot;
 
 /* A body's pose and velocity (world frame), as ODE stores it. */
@@ -34,45 +34,45 @@ typedef struct ode_pose {
 
 /* Accurate mode of one gyro (ode_accurate.c). */
 typedef struct ode_accurate {
-    int on;                     /* 1 while the gyro is in accurate mode */
+    int on; /* 1 while the gyro is in accurate mode */
     emg_accurate_settings settings;
-    dBodyID clone;              /* its copy in the set's private world (owned by that world) */
-    dJointID clone_joint;       /* the copy's ball joint (fixed gyros), or NULL */
-    dJointID joint;             /* the gyro's own ball joint in the user's world (fixed gyros), or NULL */
-    ode_pose before;            /* x_n, saved by emg_ode_apply */
-    ode_pose after;             /* engine(x_n): the world's step, kept while the copy steps again */
-    emg_accurate_load load;     /* the contacts' load over the step, from engine(x_n) - engine_free(x_n) */
-    int last_substeps;          /* substeps of the last corrected step */
+    dBodyID clone;          /* its copy in the set's private world (owned by that world) */
+    dJointID clone_joint;   /* the copy's ball joint (fixed gyros), or NULL */
+    dJointID joint;         /* the gyro's own ball joint in the user's world (fixed gyros), or NULL */
+    ode_pose before;        /* x_n, saved by emg_ode_apply */
+    ode_pose after;         /* engine(x_n): the world's step, kept while the copy steps again */
+    emg_accurate_load load; /* the contacts' load over the step, from engine(x_n) - engine_free(x_n) */
+    int last_substeps;      /* substeps of the last corrected step */
 } ode_accurate;
 
 typedef struct ode_gyro {
-    int used;                   /* 1 while the slot holds an attached gyro */
-    dBodyID body;               /* not owned */
-    emg_model model;            /* copy of the attached model */
-    int fixed;                  /* 1: about a fixed point O */
-    double fixed_point_world[3];/* m */
+    int used;                    /* 1 while the slot holds an attached gyro */
+    dBodyID body;                /* not owned */
+    emg_model model;             /* copy of the attached model */
+    int fixed;                   /* 1: about a fixed point O */
+    double fixed_point_world[3]; /* m */
     emg_ode_weight weight;
-    int saved_gravity_mode;     /* the body's gravity mode before attach (FORCE mode: detach restores it) */
-    double inertia_cm[3];       /* kg m^2: (A - m z_G^2, A - m z_G^2, C) */
-    int monitored;              /* 1 while `avg` is a running monitor */
-    emg_avg avg;                /* the averaged predictor of the monitor */
-    ode_accurate acc;           /* accurate mode */
+    int saved_gravity_mode; /* the body's gravity mode before attach (FORCE mode: detach restores it) */
+    double inertia_cm[3];   /* kg m^2: (A - m z_G^2, A - m z_G^2, C) */
+    int monitored;          /* 1 while `avg` is a running monitor */
+    emg_avg avg;            /* the averaged predictor of the monitor */
+    ode_accurate acc;       /* accurate mode */
 } ode_gyro;
 
 struct emg_ode_gyros {
-    dWorldID world;             /* not owned */
+    dWorldID world; /* not owned */
     int capacity;
-    int count;                  /* attached gyros */
-    ode_gyro *gyros;            /* capacity slots: the records */
-    ode_hot *hot;               /* capacity slots: what apply reads (hot[i].body is NULL where gyros[i] is free) */
-    double (*loads)[6];         /* capacity slots: apply's scratch, each body's force and torque accumulators as they
+    int count;          /* attached gyros */
+    ode_gyro *gyros;    /* capacity slots: the records */
+    ode_hot *hot;       /* capacity slots: what apply reads (hot[i].body is NULL where gyros[i] is free) */
+    double (*loads)[6]; /* capacity slots: apply's scratch, each body's force and torque accumulators as they
                                    were before it added (to put back if a later gyro fails) [N, N m, world] */
-    int *free_slots;            /* capacity entries: a stack of the free slot indices */
+    int *free_slots;    /* capacity entries: a stack of the free slot indices */
     int free_count;
-    int accurate_count;         /* gyros in accurate mode */
-    dWorldID clone_world;       /* owned: the private world of the accurate mode's free steps, or NULL */
-    int applied;                /* 1 between emg_ode_apply and the accurate finish */
-    double applied_t;           /* s: the t of that apply */
+    int accurate_count;   /* gyros in accurate mode */
+    dWorldID clone_world; /* owned: the private world of the accurate mode's free steps, or NULL */
+    int applied;          /* 1 between emg_ode_apply and the accurate finish */
+    double applied_t;     /* s: the t of that apply */
 };
 
 static inline int vec3_finite(const double v[3]) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }

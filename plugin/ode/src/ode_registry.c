@@ -10,13 +10,13 @@
 #include "ode_internal.h"
 
 typedef struct reg_entry {
-    dBodyID body;               /* NULL: empty slot */
+    dBodyID body; /* NULL: empty slot */
     const emg_ode_gyros *set;
     int index;
 } reg_entry;
 
 static atomic_flag reg_lock = ATOMIC_FLAG_INIT;
-static reg_entry *reg_slots;    /* reg_cap slots (a power of two), or NULL */
+static reg_entry *reg_slots; /* reg_cap slots (a power of two), or NULL */
 static size_t reg_cap;
 static size_t reg_count;
 

@@ -135,8 +135,9 @@ ode_gyro *ode_priv_gyro_at(const emg_ode_gyros *set, int index)
 
 emg_status ode_priv_bad_index(const emg_ode_gyros *set, int index, const char *fn, emg_error *err)
 {
-    return emg_fail(err, EMG_ERR_INVALID, "index", "%s: gyro index %d is not attached (the set has %d slots, %d attached)",
-                    fn, index, set ? set->capacity : 0, set ? set->count : 0);
+    return emg_fail(err, EMG_ERR_INVALID, "index",
+                    "%s: gyro index %d is not attached (the set has %d slots, %d attached)", fn, index,
+                    set ? set->capacity : 0, set ? set->count : 0);
 }
 
 /* Double the slots; the new ones go on the free stack, lowest index on top. */
@@ -179,7 +180,8 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_ode_attach: the set is NULL");
     if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "emg_ode_attach: the attach definition is NULL");
     if (def->cookie != ODE_DEF_COOKIE)
-        return emg_fail(err, EMG_ERR_INVALID, "def", "emg_ode_attach: the definition was not made by "
+        return emg_fail(err, EMG_ERR_INVALID, "def",
+                        "emg_ode_attach: the definition was not made by "
                         "emg_ode_attach_def_default() (start from it, then change the fields you need)");
     if (!def->model) return emg_fail(err, EMG_ERR_INVALID, "model", "emg_ode_attach: the model is NULL");
     if (!def->body) return emg_fail(err, EMG_ERR_INVALID, "body", "emg_ode_attach: the body is NULL");
@@ -188,7 +190,8 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     st = ode_priv_validate_model(def->model, "emg_ode_attach", err);
     if (st != EMG_OK) return st;
     if (dBodyGetWorld(def->body) != set->world)
-        return emg_fail(err, EMG_ERR_INVALID, "body", "emg_ode_attach: the body belongs to another world than the set's");
+        return emg_fail(err, EMG_ERR_INVALID, "body",
+                        "emg_ode_attach: the body belongs to another world than the set's");
     if (def->fixed != 0 && def->fixed != 1)
         return emg_fail(err, EMG_ERR_INVALID, "fixed", "emg_ode_attach: fixed = %d must be 0 (free) or 1 (fixed point)",
                         def->fixed);
@@ -197,9 +200,10 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
                         "emg_ode_attach: fixed_point_world = (%g, %g, %g) m is not finite", def->fixed_point_world[0],
                         def->fixed_point_world[1], def->fixed_point_world[2]);
     if (def->weight != EMG_ODE_WEIGHT_WORLD_GRAVITY && def->weight != EMG_ODE_WEIGHT_FORCE)
-        return emg_fail(err, EMG_ERR_INVALID, "weight",
-                        "emg_ode_attach: weight = %d is not EMG_ODE_WEIGHT_WORLD_GRAVITY (0) or EMG_ODE_WEIGHT_FORCE (1)",
-                        (int)def->weight);
+        return emg_fail(
+            err, EMG_ERR_INVALID, "weight",
+            "emg_ode_attach: weight = %d is not EMG_ODE_WEIGHT_WORLD_GRAVITY (0) or EMG_ODE_WEIGHT_FORCE (1)",
+            (int)def->weight);
     st = ode_priv_check_body_mass(def->body, def->model, err);
     if (st != EMG_OK) return st;
     if (!dBodyGetGyroscopicMode(def->body))
@@ -283,29 +287,40 @@ emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err)
         const ode_gyro *g = &set->gyros[i];
         if (!g->used) continue;
         if (dBodyGetWorld(g->body) != set->world)
-            return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body", "emg_ode_validate: gyro %d's body belongs "
-                                        "to another world than the set's", i), i, err);
+            return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body",
+                                        "emg_ode_validate: gyro %d's body belongs "
+                                        "to another world than the set's",
+                                        i),
+                               i, err);
         emg_status st = ode_priv_check_body_mass(g->body, &g->model, err);
         if (st != EMG_OK) {
             char prefix[32];
             snprintf(prefix, sizeof prefix, "gyros[%d].", i);
-            return emg_error_prefix(err, st, prefix, "emg_ode_validate: gyro %d (dBodySetMass after attach? detach "
-                                    "and attach again with the new model): ", i);
+            return emg_error_prefix(err, st, prefix,
+                                    "emg_ode_validate: gyro %d (dBodySetMass after attach? detach "
+                                    "and attach again with the new model): ",
+                                    i);
         }
         if (!dBodyGetGyroscopicMode(g->body))
             return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body.gyroscopic_mode",
-                                        "emg_ode_validate: gyro %d's body has its gyroscopic mode off", i), i, err);
+                                        "emg_ode_validate: gyro %d's body has its gyroscopic mode off", i),
+                               i, err);
         if (g->weight == EMG_ODE_WEIGHT_FORCE && dBodyGetGravityMode(g->body))
-            return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
-                                        "emg_ode_validate: gyro %d (weight EMG_ODE_WEIGHT_FORCE) has its body's gravity "
-                                        "mode on again, so its weight would be applied twice", i), i, err);
+            return prefix_gyro(
+                emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
+                         "emg_ode_validate: gyro %d (weight EMG_ODE_WEIGHT_FORCE) has its body's gravity "
+                         "mode on again, so its weight would be applied twice",
+                         i),
+                i, err);
         if (g->weight == EMG_ODE_WEIGHT_WORLD_GRAVITY) {
             st = ode_priv_check_world_gravity(grav, g->model.def.gravity, err);
             if (st != EMG_OK) return st;
             if (!dBodyGetGravityMode(g->body))
                 return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
                                             "emg_ode_validate: gyro %d's body has its gravity mode off, so its weight "
-                                            "would be lost", i), i, err);
+                                            "would be lost",
+                                            i),
+                                   i, err);
         }
         st = ode_priv_accurate_validate(set, g, err);
         if (st != EMG_OK) return prefix_gyro(st, i, err);

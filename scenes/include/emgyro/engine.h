@@ -17,14 +17,14 @@ extern "C" {
 
 /* Cost counters of an engine instance since create. */
 typedef struct emg_engine_stats {
-    long steps;               /* calls to step */
-    long torque_evals;        /* evaluations of the core's total torque, all gyros */
+    long steps;        /* calls to step */
+    long torque_evals; /* evaluations of the core's total torque, all gyros */
 } emg_engine_stats;
 
 /* An engine. Instances are opaque; one scene per instance. */
 typedef struct emg_engine {
-    const char *name;         /* required: "rk4", "averaged", "ode", "ode-quick", "bullet", "mujoco-rk4", ... */
-    const char *description;  /* required: one line for --help */
+    const char *name;        /* required: "rk4", "averaged", "ode", "ode-quick", "bullet", "mujoco-rk4", ... */
+    const char *description; /* required: one line for --help */
     /* required: build an instance for `scene` (not retained: the instance
      * copies what it needs). Returns EMG_OK and sets *instance_out, or an
      * error with `err` filled and *instance_out NULL. */
@@ -83,7 +83,7 @@ extern EMG_API const emg_engine emg_engine_ode_quick_accurate; /* dWorldQuickSte
 #endif
 #ifdef EMGYRO_HAVE_BULLET
 extern EMG_API const emg_engine emg_engine_bullet;
-extern EMG_API const emg_engine emg_engine_bullet_accurate;  /* every gyro in the Bullet adapter's accurate mode */
+extern EMG_API const emg_engine emg_engine_bullet_accurate; /* every gyro in the Bullet adapter's accurate mode */
 #endif
 #ifdef EMGYRO_HAVE_MUJOCO
 extern EMG_API const emg_engine emg_engine_mujoco_euler;

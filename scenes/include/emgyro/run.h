@@ -74,12 +74,12 @@ typedef struct emg_run_hooks {
 
 /* Outcome of one run of an engine. */
 typedef struct emg_run_info {
-    int created;              /* create succeeded */
-    long steps_done;          /* steps taken */
-    double wall_s;            /* wall time of the stepping and the reads [s] */
-    emg_engine_stats stats;   /* the engine's own counters (zero if it has none) */
-    int has_stats;            /* the engine has a stats callback */
-    char warning[256];        /* the engine's warning at the end ("" if none) */
+    int created;            /* create succeeded */
+    long steps_done;        /* steps taken */
+    double wall_s;          /* wall time of the stepping and the reads [s] */
+    emg_engine_stats stats; /* the engine's own counters (zero if it has none) */
+    int has_stats;          /* the engine has a stats callback */
+    char warning[256];      /* the engine's warning at the end ("" if none) */
 } emg_run_info;
 
 /* Create `engine` for `scene`, sample at step 0, take `steps` steps of h [s],
@@ -91,9 +91,9 @@ typedef struct emg_run_info {
  * `hooks` may be NULL. `info` (required) is filled in every case. Returns
  * EMG_OK or the first error (err filled: create's, step's, read's, the
  * guard's, or the callback's). */
-EMG_API emg_status emg_run_engine(const emg_engine *engine, const emg_scene *scene, double h, long steps, long sample_every,
-                          emg_sample_fn *on_sample, void *ctx, const emg_run_hooks *hooks, emg_run_info *info,
-                          emg_error *err);
+EMG_API emg_status emg_run_engine(const emg_engine *engine, const emg_scene *scene, double h, long steps,
+                                  long sample_every, emg_sample_fn *on_sample, void *ctx, const emg_run_hooks *hooks,
+                                  emg_run_info *info, emg_error *err);
 
 /* `value` in the shortest of %.15g, %.16g, %.17g that strtod reads back as
  * the same double (0.0005, not 0.00050000000000000001; 20000004, not
@@ -114,10 +114,10 @@ EMG_API long emg_run_sample_count(long steps, long every);
 /* States of every gyro at the sampled steps of one run. Owns t and s. */
 typedef struct emg_traj {
     int gyro_count;
-    long n;           /* samples stored */
-    long cap;         /* samples allocated */
-    double *t;        /* [n] sample times, s */
-    emg_state *s;     /* [n * gyro_count]: sample i, gyro g at s[i * gyro_count + g] */
+    long n;       /* samples stored */
+    long cap;     /* samples allocated */
+    double *t;    /* [n] sample times, s */
+    emg_state *s; /* [n * gyro_count]: sample i, gyro g at s[i * gyro_count + g] */
 } emg_traj;
 
 /* Allocate room for `samples` samples of `gyro_count` gyros. Returns EMG_OK,
@@ -150,14 +150,14 @@ EMG_API void emg_run_euler_unwrapped(const emg_state *state, double prev_euler[3
 
 /* The maxima over the samples of every metric (see the top of this file). */
 typedef struct emg_run_errors {
-    double axis;      /* rad */
-    double theta;     /* rad */
-    double psi;       /* rad, modulo 2 pi */
-    double w_norm;    /* rad/s */
-    double w_body;    /* rad/s */
-    double d_energy;  /* J */
-    double d_axial;   /* kg m^2/s */
-    double d_p_psi;   /* kg m^2/s */
+    double axis;     /* rad */
+    double theta;    /* rad */
+    double psi;      /* rad, modulo 2 pi */
+    double w_norm;   /* rad/s */
+    double w_body;   /* rad/s */
+    double d_energy; /* J */
+    double d_axial;  /* kg m^2/s */
+    double d_p_psi;  /* kg m^2/s */
 } emg_run_errors;
 
 /* Errors of a run against a reference sampled at the same instants,
@@ -174,7 +174,7 @@ typedef struct emg_run_errors_acc {
 /* Start accumulating errors against `ref` (kept, not copied). Returns EMG_OK
  * or EMG_ERR_NOMEM. */
 EMG_API emg_status emg_run_errors_acc_init(emg_run_errors_acc *acc, const emg_scene *scene, const emg_traj *ref,
-                                   emg_error *err);
+                                           emg_error *err);
 
 /* Free what acc owns. Accepts a zeroed accumulator. */
 EMG_API void emg_run_errors_acc_free(emg_run_errors_acc *acc);
@@ -182,13 +182,13 @@ EMG_API void emg_run_errors_acc_free(emg_run_errors_acc *acc);
 /* An emg_sample_fn adding one sample (the next one of the reference) to the
  * emg_run_errors_acc `ctx`; samples past the reference's end are ignored. */
 EMG_API int emg_run_errors_acc_add(void *ctx, long step, double t, const emg_state *states, int gyro_count,
-                           emg_error *err);
+                                   emg_error *err);
 
 /* Errors of a stored run against a reference (both sampled alike):
  * per_gyro[gyro_count] (may be NULL) and the merged maxima. Returns EMG_OK
  * or EMG_ERR_NOMEM. */
 EMG_API emg_status emg_run_errors_eval(const emg_scene *scene, const emg_traj *run, const emg_traj *ref,
-                               emg_run_errors *per_gyro, emg_run_errors *merged, emg_error *err);
+                                       emg_run_errors *per_gyro, emg_run_errors *merged, emg_error *err);
 
 /* Largest difference between two trajectories sampled at the same times:
  * the max over samples and gyros of the axis error [rad] and of
@@ -199,10 +199,10 @@ EMG_API double emg_traj_diff(const emg_traj *a, const emg_traj *b);
 
 /* How the reference is made. */
 typedef enum emg_reference_kind {
-    EMG_REF_DOP853 = 0,      /* default: the core's DOP853 (emgyro/dop853.h), error-controlled with rtol = atol =
+    EMG_REF_DOP853 = 0,     /* default: the core's DOP853 (emgyro/dop853.h), error-controlled with rtol = atol =
                                 tol x EMG_REF_DOP853_TOL_FACTOR, its dense output at the sample times; run again at
                                 EMG_REF_DOP853_CHECK_FACTOR times that tolerance to measure its own error */
-    EMG_REF_RK4_HALVING = 1  /* RK4 at dt/2^k, k = k_min, k_min + 1, ... until halving the step changes the
+    EMG_REF_RK4_HALVING = 1 /* RK4 at dt/2^k, k = k_min, k_min + 1, ... until halving the step changes the
                                 samples by less than tol (emg_traj_diff), at most k_max */
 } emg_reference_kind;
 
@@ -222,24 +222,24 @@ typedef enum emg_reference_kind {
 /* The reference run every engine is measured against. */
 typedef struct emg_reference {
     emg_reference_kind kind;
-    emg_traj tr;          /* the samples, owned */
-    double tol;           /* the tolerance asked for */
-    int converged;        /* error_estimate (dop853) or change (rk4) < tol */
+    emg_traj tr;           /* the samples, owned */
+    double tol;            /* the tolerance asked for */
+    int converged;         /* error_estimate (dop853) or change (rk4) < tol */
     double error_estimate; /* its own estimated error (emg_traj_diff units: rad, relative w): rk4 change / 15
                              (Richardson, fourth order); dop853 change / (F^(8/9) - 1), F the check factor */
-    double change;        /* emg_traj_diff between the last two rk4 levels (INFINITY after one), or between
+    double change;         /* emg_traj_diff between the last two rk4 levels (INFINITY after one), or between
                              the dop853 run and its check run */
-    long steps;           /* rk4: steps of the accepted level; dop853: accepted steps, all gyros */
-    long total_steps;     /* every step taken (rk4: all levels; dop853: with the rejected ones) */
-    double wall_s;        /* wall time of it all [s] */
+    long steps;            /* rk4: steps of the accepted level; dop853: accepted steps, all gyros */
+    long total_steps;      /* every step taken (rk4: all levels; dop853: with the rejected ones) */
+    double wall_s;         /* wall time of it all [s] */
     /* rk4 */
-    double h;             /* s: the accepted level's step */
-    int halvings;         /* h = dt / 2^halvings */
+    double h;     /* s: the accepted level's step */
+    int halvings; /* h = dt / 2^halvings */
     /* dop853 */
     double integrator_estimate; /* the integrator's own bound: its summed local error estimates (max over
                                   gyros; pessimistic, no cancellation) */
-    long rejected;        /* steps rejected by the error control */
-    double h_min, h_max;  /* s: shortest and longest accepted step */
+    long rejected;              /* steps rejected by the error control */
+    double h_min, h_max;        /* s: shortest and longest accepted step */
 } emg_reference;
 
 /* "dop853" or "rk4". */
@@ -253,15 +253,15 @@ EMG_API void emg_reference_free(emg_reference *ref);
 /* What to run: engines at step dt over `steps` steps, sampled every `every`,
  * against a reference sampled at the same instants. */
 typedef struct emg_compare_opts {
-    double dt;                /* s, > 0 */
-    long steps;               /* >= 1 */
-    long every;               /* >= 1, <= steps */
+    double dt;                   /* s, > 0 */
+    long steps;                  /* >= 1 */
+    long every;                  /* >= 1, <= steps */
     emg_reference_kind ref_kind; /* EMG_REF_DOP853 (0) or EMG_REF_RK4_HALVING */
-    int ref_k_min, ref_k_max; /* rk4 reference halvings (compare: 1 and 10; converge: levels and more) */
-    double ref_tol;           /* > 0; dop853: >= EMG_REF_DOP853_MIN_RTOL / EMG_REF_DOP853_TOL_FACTOR */
-    int keep_trajectories;    /* 1: keep each engine's trajectory in its row (for a plot) */
-    int jobs;                 /* engines run at once (threads); <= 0: the number of online CPUs */
-    const emg_run_hooks *hooks; /* may be NULL */
+    int ref_k_min, ref_k_max;    /* rk4 reference halvings (compare: 1 and 10; converge: levels and more) */
+    double ref_tol;              /* > 0; dop853: >= EMG_REF_DOP853_MIN_RTOL / EMG_REF_DOP853_TOL_FACTOR */
+    int keep_trajectories;       /* 1: keep each engine's trajectory in its row (for a plot) */
+    int jobs;                    /* engines run at once (threads); <= 0: the number of online CPUs */
+    const emg_run_hooks *hooks;  /* may be NULL */
 } emg_compare_opts;
 
 /* One engine of a comparison. */
@@ -294,7 +294,7 @@ typedef struct emg_comparison {
  * Returns EMG_OK (ref filled, converged or not), or the error of a failed
  * run (ref left empty). */
 EMG_API emg_status emg_reference_build(const emg_scene *scene, const emg_compare_opts *opts, double engine_steps,
-                               emg_reference *ref, emg_error *err);
+                                       emg_reference *ref, emg_error *err);
 
 /* Check a comparison of `engine_count` engines before any work: its work
  * (gyro-steps of the engines, and of every rk4 reference level it may run;
@@ -304,7 +304,7 @@ EMG_API emg_status emg_reference_build(const emg_scene *scene, const emg_compare
  * EMG_ERR_INVALID (work, ref_tol) / EMG_ERR_NOMEM (storage) with a message
  * giving the estimate. */
 EMG_API emg_status emg_compare_check(const emg_scene *scene, int engine_count, const emg_compare_opts *opts,
-                             emg_error *err);
+                                     emg_error *err);
 
 /* Build the reference and run each engine against it (emg_compare_check
  * first). A failing engine gets a row saying why (the comparison still
@@ -312,17 +312,17 @@ EMG_API emg_status emg_compare_check(const emg_scene *scene, int engine_count, c
  * Returns EMG_OK, or the check's or the reference's error (out left
  * empty). Free with emg_comparison_free. */
 EMG_API emg_status emg_compare(const emg_scene *scene, const emg_engine *const *engines, int engine_count,
-                       const emg_compare_opts *opts, emg_comparison *out, emg_error *err);
+                               const emg_compare_opts *opts, emg_comparison *out, emg_error *err);
 
 /* Free what a comparison owns. Accepts a zeroed one. */
 EMG_API void emg_comparison_free(emg_comparison *cmp);
 
 /* One step size of a convergence study. */
 typedef struct emg_converge_level {
-    double h;                 /* s */
-    double err_axis;          /* rad, max over samples and gyros */
-    double err_w_body;        /* rad/s */
-    double order_axis;        /* log2(err(2h) / err(h)); NAN at the first level */
+    double h;          /* s */
+    double err_axis;   /* rad, max over samples and gyros */
+    double err_w_body; /* rad/s */
+    double order_axis; /* log2(err(2h) / err(h)); NAN at the first level */
     double order_w_body;
     long steps;
     double wall_per_step_s;
@@ -331,13 +331,13 @@ typedef struct emg_converge_level {
 /* One engine of a convergence study. */
 typedef struct emg_converge_row {
     const emg_engine *engine;
-    const char *status;       /* "ok", "failed", "unavailable" (static strings) */
-    char reason[640];         /* why not "ok" */
-    double failed_h;          /* s: the step that failed (when not ok) */
-    int levels_done;          /* levels that ran to the end (level 0 first) */
+    const char *status; /* "ok", "failed", "unavailable" (static strings) */
+    char reason[640];   /* why not "ok" */
+    double failed_h;    /* s: the step that failed (when not ok) */
+    int levels_done;    /* levels that ran to the end (level 0 first) */
     emg_converge_level levels[EMG_CONVERGE_MAX_LEVELS];
-    int h_independent;        /* the errors do not move with h (every |order| < 0.05) */
-    int not_asymptotic;       /* orders that do not settle: see emg_converge */
+    int h_independent;  /* the errors do not move with h (every |order| < 0.05) */
+    int not_asymptotic; /* orders that do not settle: see emg_converge */
 } emg_converge_row;
 
 /* A convergence study: the reference and a row per engine. */
@@ -350,8 +350,8 @@ typedef struct emg_convergence {
 
 /* Check a convergence study of `levels` levels (steps dt, dt/2, ...)
  * before any work, as emg_compare_check. */
-EMG_API emg_status emg_converge_check(const emg_scene *scene, int engine_count, int levels, const emg_compare_opts *opts,
-                              emg_error *err);
+EMG_API emg_status emg_converge_check(const emg_scene *scene, int engine_count, int levels,
+                                      const emg_compare_opts *opts, emg_error *err);
 
 /* Run each engine at dt, dt/2, ..., dt/2^(levels-1) (2 <= levels <=
  * EMG_CONVERGE_MAX_LEVELS; steps and every scale with it) against one
@@ -362,7 +362,7 @@ EMG_API emg_status emg_converge_check(const emg_scene *scene, int engine_count, 
  * the regime e ~ h^p). Results identical whatever opts->jobs. Returns as
  * emg_compare. */
 EMG_API emg_status emg_converge(const emg_scene *scene, const emg_engine *const *engines, int engine_count, int levels,
-                        const emg_compare_opts *opts, emg_convergence *out, emg_error *err);
+                                const emg_compare_opts *opts, emg_convergence *out, emg_error *err);
 
 /* Free what a convergence study owns. */
 EMG_API void emg_convergence_free(emg_convergence *cv);

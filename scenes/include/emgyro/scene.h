@@ -23,21 +23,21 @@ extern "C" {
 
 /* One gyro of a scene. */
 typedef struct emg_scene_gyro {
-    emg_model model;          /* validated model (world settings of the scene applied) */
-    emg_state state0;         /* initial state about the fixed point, t = 0 */
-    double euler0[3];         /* rad: (psi, theta, phi) as given in the file */
-    double fixed_point[3];    /* m: world position of the fixed point O */
+    emg_model model;       /* validated model (world settings of the scene applied) */
+    emg_state state0;      /* initial state about the fixed point, t = 0 */
+    double euler0[3];      /* rad: (psi, theta, phi) as given in the file */
+    double fixed_point[3]; /* m: world position of the fixed point O */
 } emg_scene_gyro;
 
 /* A loaded scene. Owns `gyros` and `description`; free with emg_scene_free. */
 typedef struct emg_scene {
-    char name[128];           /* scene name ("paper-fig3") */
-    char *description;        /* free text, owned; never NULL after a successful load */
-    double dt;                /* s: default step */
-    double t_end;             /* s: default duration */
-    int output_every;         /* steps between output rows, >= 1 */
-    int gyro_count;           /* >= 1 */
-    emg_scene_gyro *gyros;    /* gyro_count entries, owned */
+    char name[128];        /* scene name ("paper-fig3") */
+    char *description;     /* free text, owned; never NULL after a successful load */
+    double dt;             /* s: default step */
+    double t_end;          /* s: default duration */
+    int output_every;      /* steps between output rows, >= 1 */
+    int gyro_count;        /* >= 1 */
+    emg_scene_gyro *gyros; /* gyro_count entries, owned */
 } emg_scene;
 
 /* Load a scene from a JSON file. On failure `err` names the file and the key
@@ -52,8 +52,8 @@ EMG_API emg_status emg_scene_load_file(const char *path, emg_scene *scene_out, e
 
 /* Load a scene from JSON text of `len` bytes; `source_name` is used in
  * error messages in place of a file name. Returns as emg_scene_load_file. */
-EMG_API emg_status emg_scene_load_string(const char *json, size_t len, const char *source_name,
-                                         emg_scene *scene_out, emg_error *err);
+EMG_API emg_status emg_scene_load_string(const char *json, size_t len, const char *source_name, emg_scene *scene_out,
+                                         emg_error *err);
 
 /* Load the built-in default scene (the paper's Figure 3 set-up,
  * scenes/paper-fig3.json embedded at build time) into *scene_out, which

@@ -51,9 +51,9 @@ void cli_print_engines(FILE *f);
  * --every N (each unset: the scene's value). */
 typedef struct cli_step_opts {
     int have_dt, have_t_end, have_every;
-    double dt;      /* s, > 0 */
-    double t_end;   /* s, > 0 */
-    long every;     /* 1 to 1e9 */
+    double dt;    /* s, > 0 */
+    double t_end; /* s, > 0 */
+    long every;   /* 1 to 1e9 */
 } cli_step_opts;
 
 /* If argv[*index] is --dt, --t-end or --every (`--name V` or `--name=V`),
@@ -67,8 +67,8 @@ int cli_take_step_option(int argc, char **argv, int *index, cli_step_opts *o);
  * Refuses (message, returns -1) dt > t_end, a finest run of more than
  * EMG_RUN_MAX_STEPS steps, and more than EMG_RUN_MAX_WORK gyro-steps;
  * returns 0. */
-int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_opts *o, double finest_factor,
-                      double *dt, long *steps, double *t_end, long *every);
+int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_opts *o, double finest_factor, double *dt,
+                      long *steps, double *t_end, long *every);
 
 /* ---- progress of the run layer ------------------------------------------ */
 
@@ -77,7 +77,7 @@ int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_op
 typedef struct cli_run_progress {
     cli_progress bar;
     int quiet;
-    emg_run_hooks hooks;  /* ctx points to this struct */
+    emg_run_hooks hooks; /* ctx points to this struct */
 } cli_run_progress;
 
 /* Set up `rp` (its hooks point into it: do not copy it afterwards). */

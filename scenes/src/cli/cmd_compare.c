@@ -123,8 +123,8 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     if (cli_resolve_steps("compare", scene, &o->step, 1.0, &dt, &steps, &t_end, &every) != 0) return CLI_EXIT_USAGE;
     cli_run_progress progress;
     cli_run_progress_init(&progress, o->json);
-    emg_compare_opts co = {dt,     steps, every, o->ref_kind, 1, (int)o->ref_max_halvings, o->ref_tol, o->plot != NULL,
-                           (int)o->jobs, &progress.hooks};
+    emg_compare_opts co = {dt,         steps,           every,        o->ref_kind,    1, (int)o->ref_max_halvings,
+                           o->ref_tol, o->plot != NULL, (int)o->jobs, &progress.hooks};
     emg_error err;
     if (emg_compare_check(scene, ne, &co, &err) != EMG_OK) {
         fprintf(stderr, "emgyro compare: %s\n", err.message);
@@ -188,10 +188,8 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
             cli_profile("plot: waited for gnuplot", t_phase);
             if (p != 0) rc = CLI_EXIT_FAILURE; /* a plot asked for and not drawn is a failure (docs/cli.md) */
             if (!o->json) {
-                if (p == 0)
-                    printf("plot: %s (|w|, theta, psi against t), data: %s\n", o->plot, csv_path);
-                else
-                    printf("plot: %s not drawn; wrote only %s\n", o->plot, csv_path);
+                if (p == 0) printf("plot: %s (|w|, theta, psi against t), data: %s\n", o->plot, csv_path);
+                else printf("plot: %s not drawn; wrote only %s\n", o->plot, csv_path);
             }
         }
     }

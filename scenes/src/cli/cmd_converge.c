@@ -97,9 +97,11 @@ static void converge_table(const emg_scene *scene, const emg_convergence *cv, do
             printf("%-*s %-23s %-23s %-8s ", w, name, cli_fmt_shortest(l->h, a), cli_fmt_shortest(l->err_axis, b), so);
             printf("%-23s %-8s %-10ld %.3g\n", cli_fmt_shortest(l->err_w_body, c), sw, l->steps, l->wall_per_step_s);
         }
-        if (strcmp(row->status, "ok") != 0) printf("%-*s %-23s %s\n", w, name, cli_fmt_shortest(row->failed_h, a), row->reason);
+        if (strcmp(row->status, "ok") != 0)
+            printf("%-*s %-23s %s\n", w, name, cli_fmt_shortest(row->failed_h, a), row->reason);
         if (row->h_independent)
-            printf("%-*s the error does not depend on h (|order| < 0.05): no order of convergence to observe\n", w, name);
+            printf("%-*s the error does not depend on h (|order| < 0.05): no order of convergence to observe\n", w,
+                   name);
         if (row->not_asymptotic)
             printf("%-*s not yet in its asymptotic regime (the orders have not settled near a whole number): "
                    "these orders are not its order of convergence; try smaller steps\n",

@@ -44,12 +44,14 @@ static void conservation_eval(const emg_model *m, conservation *c)
     int damped = d->I1 != 0.0 || d->I3 != 0.0 || d->tau3 != 0.0;
     int axial = d->I3 != 0.0 || d->tau3 != 0.0;
     int tilted_field = d->charge != 0.0 && d->charge_offset != 0.0 &&
-                       (m->field_world[0] != 0.0 || m->field_world[1] != 0.0);
+        (m->field_world[0] != 0.0 || m->field_world[1] != 0.0);
     int tilted_centre = m->N != 0.0 && (m->newtonian_dir_world[0] != 0.0 || m->newtonian_dir_world[1] != 0.0);
     const char *perturbed = d->perturb ? ", a user perturbation" : "";
     if (damped || d->perturb)
-        snprintf(c->energy, sizeof c->energy, "not conserved: damping or an axial torque (I1 = %g, I3 = %g N m s, "
-                 "tau3 = %g N m)%s", d->I1, d->I3, d->tau3, perturbed);
+        snprintf(c->energy, sizeof c->energy,
+                 "not conserved: damping or an axial torque (I1 = %g, I3 = %g N m s, "
+                 "tau3 = %g N m)%s",
+                 d->I1, d->I3, d->tau3, perturbed);
     if (axial || d->perturb)
         snprintf(c->axial, sizeof c->axial, "not conserved: axial damping or torque (I3 = %g N m s, tau3 = %g N m)%s",
                  d->I3, d->tau3, perturbed);
@@ -100,8 +102,8 @@ int cli_cmd_oracle(int argc, char **argv)
         cJSON_AddStringToObject(root, "scene", scene.name);
         gyros = cJSON_AddArrayToObject(root, "gyros");
     } else {
-        printf("scene %s: %d gyro%s (oracle from the initial state, no time stepping)\n", scene.name,
-               scene.gyro_count, scene.gyro_count == 1 ? "" : "s");
+        printf("scene %s: %d gyro%s (oracle from the initial state, no time stepping)\n", scene.name, scene.gyro_count,
+               scene.gyro_count == 1 ? "" : "s");
     }
     for (int g = 0; g < scene.gyro_count; ++g) {
         const emg_scene_gyro *gy = &scene.gyros[g];
@@ -137,8 +139,7 @@ int cli_cmd_oracle(int argc, char **argv)
         } else {
             printf("gyro %d:\n", g);
             printf("  energy          %.17g J%s%s\n", inv.energy, cons.energy[0] ? "  " : "", cons.energy);
-            printf("  axial_momentum  %.17g kg m^2/s%s%s\n", inv.axial_momentum, cons.axial[0] ? "  " : "",
-                   cons.axial);
+            printf("  axial_momentum  %.17g kg m^2/s%s%s\n", inv.axial_momentum, cons.axial[0] ? "  " : "", cons.axial);
             printf("  p_psi           %.17g kg m^2/s%s%s\n", inv.p_psi, cons.p_psi[0] ? "  " : "", cons.p_psi);
             if (st == EMG_OK) {
                 printf("  theta_min       %.17g rad\n", nut.theta_min);

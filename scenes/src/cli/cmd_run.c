@@ -49,21 +49,21 @@ static void run_help(FILE *f)
 
 /* What the summary (--json) keeps per gyro. */
 typedef struct gyro_summary {
-    emg_invariants inv0;     /* at t = 0 */
-    emg_invariants drift;    /* max |I(t) - I(0)| over the rows */
+    emg_invariants inv0;  /* at t = 0 */
+    emg_invariants drift; /* max |I(t) - I(0)| over the rows */
 } gyro_summary;
 
 typedef struct run_ctx {
-    cli_out *out;            /* the CSV (NULL: none, with --json only) */
+    cli_out *out; /* the CSV (NULL: none, with --json only) */
     const emg_scene *scene;
-    double *prev_euler;      /* 3 per gyro */
-    gyro_summary *summary;   /* per gyro */
-    emg_state *last;         /* per gyro: the state of the last row */
-    double t_last;           /* s */
-    long every;              /* steps between rows */
-    long steps;              /* the last step (always a row) */
-    plot_env *env, *zoom;    /* --plot: the envelopes of |w|, theta, psi per gyro (NULL: no plot) */
-    double *vals;            /* [4 * gyro_count]: one row of the envelopes */
+    double *prev_euler;                    /* 3 per gyro */
+    gyro_summary *summary;                 /* per gyro */
+    emg_state *last;                       /* per gyro: the state of the last row */
+    double t_last;                         /* s */
+    long every;                            /* steps between rows */
+    long steps;                            /* the last step (always a row) */
+    plot_env *env, *zoom;                  /* --plot: the envelopes of |w|, theta, psi per gyro (NULL: no plot) */
+    double *vals;                          /* [4 * gyro_count]: one row of the envelopes */
     double lo[3], hi[3], zlo, zhi, t_zoom; /* the panels' data ranges */
 } run_ctx;
 
@@ -103,8 +103,9 @@ static int on_row(void *ctx_, long step, double t, const emg_state *states, int 
             }
         }
         const double *w = states[g].w_body;
-        if (ctx->out && fprintf(ctx->out->f, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t, g,
-                                w[0], w[1], w[2], e[0], e[1], e[2], inv.energy, inv.axial_momentum, inv.p_psi) < 0) {
+        if (ctx->out &&
+            fprintf(ctx->out->f, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t, g, w[0], w[1],
+                    w[2], e[0], e[1], e[2], inv.energy, inv.axial_momentum, inv.p_psi) < 0) {
             cli_out_write_failed(ctx->out, errno);
             emg_fail(err, EMG_ERR_IO, "csv", "cannot write %s at t = %.17g s", cli_out_name(ctx->out), t);
             return 1;
@@ -228,8 +229,9 @@ int cli_cmd_run(int argc, char **argv)
     int want_csv = csv_path || (!json_path && !plot_path);
     int csv_stdout = want_csv && (!csv_path || strcmp(csv_path, "-") == 0);
     if (json_path && csv_stdout && strcmp(json_path, "-") == 0) {
-        fprintf(stderr, "emgyro run: the CSV and the --json summary cannot both go to standard output (give "
-                        "--csv FILE, or --json FILE)\n");
+        fprintf(stderr,
+                "emgyro run: the CSV and the --json summary cannot both go to standard output (give "
+                "--csv FILE, or --json FILE)\n");
         emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }
@@ -253,10 +255,22 @@ int cli_cmd_run(int argc, char **argv)
     }
     cli_out_abort(&png_probe); /* the PNG is written at the end, by gnuplot */
     int G = scene.gyro_count;
-    run_ctx ctx = {want_csv ? &out : NULL, &scene, malloc(3 * sizeof(double) * (size_t)G),
-                   calloc((size_t)G, sizeof(gyro_summary)), malloc((size_t)G * sizeof(emg_state)), 0.0, every, steps,
-                   NULL, NULL, NULL, {INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY},
-                   INFINITY, -INFINITY, 0.0};
+    run_ctx ctx = {want_csv ? &out : NULL,
+                   &scene,
+                   malloc(3 * sizeof(double) * (size_t)G),
+                   calloc((size_t)G, sizeof(gyro_summary)),
+                   malloc((size_t)G * sizeof(emg_state)),
+                   0.0,
+                   every,
+                   steps,
+                   NULL,
+                   NULL,
+                   NULL,
+                   {INFINITY, INFINITY, INFINITY},
+                   {-INFINITY, -INFINITY, -INFINITY},
+                   INFINITY,
+                   -INFINITY,
+                   0.0};
     plot_env env, zoom;
     memset(&env, 0, sizeof env);
     memset(&zoom, 0, sizeof zoom);
@@ -331,8 +345,9 @@ int cli_cmd_run(int argc, char **argv)
         }
         if (rc == CLI_EXIT_OK && plot_path) {
             const char *names[1] = {engine->name};
-            plot_desc d = {NULL, NULL, NULL, scene.name, "", dt, (double)steps * dt, ctx.t_zoom, zoom_why, G,
-                           G < 4 ? G : 4, 1, names, 0.0, 0.0, {0}, {0}, ctx.zlo, ctx.zhi, 1};
+            plot_desc d = {NULL,       NULL,     NULL, scene.name,    "",      dt,    (double)steps * dt,
+                           ctx.t_zoom, zoom_why, G,    G < 4 ? G : 4, 1,       names, 0.0,
+                           0.0,        {0},      {0},  ctx.zlo,       ctx.zhi, 1};
             memcpy(d.lo, ctx.lo, sizeof d.lo);
             memcpy(d.hi, ctx.hi, sizeof d.hi);
             /* a plot asked for and not drawn is a failure (exit 1); the other outputs stay */

@@ -37,8 +37,7 @@ static void rp_reference_level(void *ctx, const emg_reference *ref)
     if (rp->quiet || !cli_progress_is_on() || !isatty(STDERR_FILENO)) return;
     if (ref->kind == EMG_REF_RK4_HALVING)
         fprintf(stderr, "reference: RK4 h = %.6g s, change on halving %.3g\n", ref->h, ref->change);
-    else
-        fprintf(stderr, "reference: DOP853, %ld steps, estimated error %.3g\n", ref->steps, ref->error_estimate);
+    else fprintf(stderr, "reference: DOP853, %ld steps, estimated error %.3g\n", ref->steps, ref->error_estimate);
 }
 
 void cli_run_progress_init(cli_run_progress *rp, int quiet)
@@ -73,10 +72,7 @@ void cli_profile_init(void)
     setenv("EMGYRO_PROFILE_T0", text, 1); /* the run layer's times count from here too */
 }
 
-double cli_profile_now(void)
-{
-    return g_profile_t0 < 0.0 ? 0.0 : now_s();
-}
+double cli_profile_now(void) { return g_profile_t0 < 0.0 ? 0.0 : now_s(); }
 
 void cli_profile(const char *what, double t_start_s)
 {
@@ -98,4 +94,3 @@ void cli_json_number(cJSON *obj, const char *key, double value)
     snprintf(text, sizeof text, "%.17g", value);
     cJSON_AddRawToObject(obj, key, text);
 }
-

@@ -10,16 +10,16 @@ struct cJSON;
 
 /* Options of compare and converge. */
 typedef struct cmp_opts {
-    const char *scene_path;  /* the scene file */
-    const char *engines;     /* NULL: all */
-    const char *plot;        /* --plot FILE.png or NULL (compare) */
-    int json;                /* --json */
-    cli_step_opts step;      /* --dt, --t-end, --every */
-    long levels;             /* --levels (converge), 2 to 12, default 4 */
-    double ref_tol;          /* --ref-tol, default 1e-10 */
-    long ref_max_halvings;   /* --ref-max-halvings, 1 to 24, default 10 (the rk4 reference) */
+    const char *scene_path;      /* the scene file */
+    const char *engines;         /* NULL: all */
+    const char *plot;            /* --plot FILE.png or NULL (compare) */
+    int json;                    /* --json */
+    cli_step_opts step;          /* --dt, --t-end, --every */
+    long levels;                 /* --levels (converge), 2 to 12, default 4 */
+    double ref_tol;              /* --ref-tol, default 1e-10 */
+    long ref_max_halvings;       /* --ref-max-halvings, 1 to 24, default 10 (the rk4 reference) */
     emg_reference_kind ref_kind; /* --ref dop853 (default) or rk4 */
-    long jobs;               /* --jobs, 1 to 64; 0 (default): the online CPUs */
+    long jobs;                   /* --jobs, 1 to 64; 0 (default): the online CPUs */
 } cmp_opts;
 
 /* Defaults of cmp_opts (no scene). */

@@ -89,12 +89,9 @@ int numfmt_g_exact(double value, int precision, char *out)
             }
             return -1;
         }
-        if (q >= k_pow10[precision])
-            ++x;
-        else if (q < k_pow10[precision - 1])
-            --x;
-        else
-            found = 1;
+        if (q >= k_pow10[precision]) ++x;
+        else if (q < k_pow10[precision - 1]) --x;
+        else found = 1;
     }
     if (!found) return -1;
     /* round to nearest, ties to even (printf's rounding) */

@@ -49,8 +49,8 @@ int cli_parse_long(const char *name, const char *text, long lo, long hi, long *o
     errno = 0;
     long v = strtol(text, &end, 10);
     if (end == text || *end != '\0' || errno == ERANGE || v < lo || v > hi) {
-        fprintf(stderr, "emgyro: %s = \"%s\" is not allowed (allowed: a whole number from %ld to %ld)\n", name,
-                text, lo, hi);
+        fprintf(stderr, "emgyro: %s = \"%s\" is not allowed (allowed: a whole number from %ld to %ld)\n", name, text,
+                lo, hi);
         return -1;
     }
     *out = v;
@@ -145,8 +145,8 @@ int cli_take_step_option(int argc, char **argv, int *index, cli_step_opts *o)
     return 0;
 }
 
-int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_opts *o, double finest_factor,
-                      double *dt, long *steps, double *t_end, long *every)
+int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_opts *o, double finest_factor, double *dt,
+                      long *steps, double *t_end, long *every)
 {
     double h = o->have_dt ? o->dt : scene->dt;
     double t = o->have_t_end ? o->t_end : scene->t_end;
@@ -164,8 +164,9 @@ int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_op
     }
     double work = n * scene->gyro_count;
     if (!(work <= EMG_RUN_MAX_WORK)) {
-        fprintf(stderr, "emgyro %s: %.17g steps x %d gyros = %.3g gyro-steps is too much work (allowed: at most %.3g)\n",
-                cmd, n, scene->gyro_count, work, (double)EMG_RUN_MAX_WORK);
+        fprintf(stderr,
+                "emgyro %s: %.17g steps x %d gyros = %.3g gyro-steps is too much work (allowed: at most %.3g)\n", cmd,
+                n, scene->gyro_count, work, (double)EMG_RUN_MAX_WORK);
         return -1;
     }
     *dt = h;

@@ -30,9 +30,9 @@ static void cleanup_on_signal(int sig)
     for (int i = 0; i < CLEANUP_SLOTS; ++i)
         if (g_cleanup[i].used) unlink(g_cleanup[i].path);
     /* say why the command stops (write(2) is async-signal-safe) */
-    const char *msg = sig == SIGINT    ? "emgyro: interrupted (SIGINT): stopped, no partial output file left\n"
-                      : sig == SIGTERM ? "emgyro: terminated (SIGTERM): stopped, no partial output file left\n"
-                                       : "emgyro: hung up (SIGHUP): stopped, no partial output file left\n";
+    const char *msg = sig == SIGINT ? "emgyro: interrupted (SIGINT): stopped, no partial output file left\n"
+        : sig == SIGTERM            ? "emgyro: terminated (SIGTERM): stopped, no partial output file left\n"
+                                    : "emgyro: hung up (SIGHUP): stopped, no partial output file left\n";
     ssize_t written = write(STDERR_FILENO, msg, strlen(msg));
     (void)written;
     signal(sig, SIG_DFL);
@@ -113,7 +113,7 @@ static int tmp_create_fd(const char *near, const char *suffix, char *tmp_out, si
         struct timespec ts;
         clock_gettime(CLOCK_REALTIME, &ts);
         uint64_t x = (uint64_t)getpid() * 0x9E3779B97F4A7C15ull ^ (uint64_t)ts.tv_nsec * 0xBF58476D1CE4E5B9ull ^
-                     (uint64_t)(++counter) * 0x94D049BB133111EBull;
+            (uint64_t)(++counter) * 0x94D049BB133111EBull;
         char tag[7];
         for (int i = 0; i < 6; ++i) {
             tag[i] = digits[x % 62];
@@ -215,7 +215,7 @@ static int names_stdout(const char *path)
 {
     struct stat l, s, o;
     return lstat(path, &l) == 0 && S_ISLNK(l.st_mode) && stat(path, &s) == 0 && fstat(STDOUT_FILENO, &o) == 0 &&
-           s.st_dev == o.st_dev && s.st_ino == o.st_ino;
+        s.st_dev == o.st_dev && s.st_ino == o.st_ino;
 }
 
 static int out_fail(cli_out *out, const char *path, const char *reason)
@@ -293,15 +293,9 @@ static int out_open(cli_out *out, const char *path, int keep_open)
     return 0;
 }
 
-int cli_out_open(cli_out *out, const char *path)
-{
-    return out_open(out, path, 1);
-}
+int cli_out_open(cli_out *out, const char *path) { return out_open(out, path, 1); }
 
-int cli_out_open_named(cli_out *out, const char *path)
-{
-    return out_open(out, path, 0);
-}
+int cli_out_open_named(cli_out *out, const char *path) { return out_open(out, path, 0); }
 
 /* Flush and close a stream; 0, or the errno of the first failure. */
 static int stream_close(FILE *f, int sync)
@@ -322,10 +316,7 @@ void cli_out_write_failed(cli_out *out, int e)
     if (!out->write_errno) out->write_errno = e ? e : EIO;
 }
 
-const char *cli_out_name(const cli_out *out)
-{
-    return out->is_stdout ? "standard output" : out->path;
-}
+const char *cli_out_name(const cli_out *out) { return out->is_stdout ? "standard output" : out->path; }
 
 int cli_out_commit(cli_out *out)
 {
@@ -378,12 +369,12 @@ void cli_out_abort(cli_out *out)
 /* ---- same-file check --------------------------------------------------- */
 
 typedef struct file_id {
-    int exists;           /* stat succeeded */
-    int repeatable;       /* a character device or FIFO */
-    int unnamed;          /* a new name too long to resolve: same as nothing (its open reports why) */
+    int exists;     /* stat succeeded */
+    int repeatable; /* a character device or FIFO */
+    int unnamed;    /* a new name too long to resolve: same as nothing (its open reports why) */
     dev_t dev;
     ino_t ino;
-    char name[PATH_MAX];  /* for a new name: its folder's real path + "/" + name */
+    char name[PATH_MAX]; /* for a new name: its folder's real path + "/" + name */
 } file_id;
 
 static void file_id_of(const char *path, file_id *id)
@@ -400,15 +391,12 @@ static void file_id_of(const char *path, file_id *id)
     char target[PATH_MAX], dir[PATH_MAX], real_dir[PATH_MAX];
     const char *base;
     int fits;
-    if (link_target(path, target, sizeof target) == 0)
-        fits = 1;
-    else
-        fits = (size_t)snprintf(target, sizeof target, "%s", path) < sizeof target;
+    if (link_target(path, target, sizeof target) == 0) fits = 1;
+    else fits = (size_t)snprintf(target, sizeof target, "%s", path) < sizeof target;
     split_path(target, dir, sizeof dir, &base);
     if (fits && realpath(dir, real_dir))
         fits = (size_t)snprintf(id->name, sizeof id->name, "%s/%s", real_dir, base) < sizeof id->name;
-    else if (fits)
-        fits = (size_t)snprintf(id->name, sizeof id->name, "%s", target) < sizeof id->name;
+    else if (fits) fits = (size_t)snprintf(id->name, sizeof id->name, "%s", target) < sizeof id->name;
     /* a cut name could equal another cut name: no name at all instead */
     id->unnamed = !fits;
 }
@@ -421,13 +409,9 @@ static int same_file(const file_id *a, const file_id *b)
     return strcmp(a->name, b->name) == 0;
 }
 
-static int skip_path(const char *p)
-{
-    return !p || !p[0] || strcmp(p, "-") == 0;
-}
+static int skip_path(const char *p) { return !p || !p[0] || strcmp(p, "-") == 0; }
 
-int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in, const char *const *outputs,
-                           int n_out)
+int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in, const char *const *outputs, int n_out)
 {
     for (int o = 0; o < n_out; ++o) {
         if (skip_path(outputs[o]) || names_stdout(outputs[o])) continue;
@@ -437,8 +421,10 @@ int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in,
             if (skip_path(inputs[i])) continue;
             file_id_of(inputs[i], &other);
             if (same_file(&out_id, &other)) {
-                fprintf(stderr, "emgyro %s: the output %s is the same file as the input %s (refused: writing it "
-                        "would destroy the input; choose another output name)\n", cmd, outputs[o], inputs[i]);
+                fprintf(stderr,
+                        "emgyro %s: the output %s is the same file as the input %s (refused: writing it "
+                        "would destroy the input; choose another output name)\n",
+                        cmd, outputs[o], inputs[i]);
                 return -1;
             }
         }
@@ -446,8 +432,10 @@ int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in,
             if (skip_path(outputs[j])) continue;
             file_id_of(outputs[j], &other);
             if (same_file(&out_id, &other)) {
-                fprintf(stderr, "emgyro %s: the outputs %s and %s are the same file (refused: one would overwrite "
-                        "the other; choose two names)\n", cmd, outputs[j], outputs[o]);
+                fprintf(stderr,
+                        "emgyro %s: the outputs %s and %s are the same file (refused: one would overwrite "
+                        "the other; choose two names)\n",
+                        cmd, outputs[j], outputs[o]);
                 return -1;
             }
         }
@@ -518,15 +506,9 @@ static void close_stdout_at_exit(void)
 
 static int g_progress_quiet;
 
-void cli_progress_set_quiet(int quiet)
-{
-    g_progress_quiet = quiet != 0;
-}
+void cli_progress_set_quiet(int quiet) { g_progress_quiet = quiet != 0; }
 
-int cli_progress_is_on(void)
-{
-    return !g_progress_quiet;
-}
+int cli_progress_is_on(void) { return !g_progress_quiet; }
 
 double cli_now_s(void)
 {

@@ -20,15 +20,15 @@
  *    so no partial file is ever left under the final name. A symbolic link
  *    is followed: its final target is replaced and the link kept. */
 typedef struct cli_out {
-    FILE *f;              /* where to write */
-    int is_stdout;        /* 1 when f is stdout */
-    int in_place;         /* 1 for a character device or FIFO written in place */
-    int keep_mode;        /* 1: give the new file existing_mode (it replaces a file) */
+    FILE *f;                /* where to write */
+    int is_stdout;          /* 1 when f is stdout */
+    int in_place;           /* 1 for a character device or FIFO written in place */
+    int keep_mode;          /* 1: give the new file existing_mode (it replaces a file) */
     unsigned existing_mode; /* permission bits of the file being replaced */
-    char path[4096];      /* the path as given ("" for stdout) */
-    char target[4096];    /* the file actually replaced (path, or a symlink's final target) */
-    char tmp_path[4096];  /* temporary path ("" unless atomic and open) */
-    int write_errno;      /* errno of the first failed write (cli_out_write_failed), 0 if none */
+    char path[4096];        /* the path as given ("" for stdout) */
+    char target[4096];      /* the file actually replaced (path, or a symlink's final target) */
+    char tmp_path[4096];    /* temporary path ("" unless atomic and open) */
+    int write_errno;        /* errno of the first failed write (cli_out_write_failed), 0 if none */
 } cli_out;
 
 /* Open `path` (NULL or "-": standard output). For an atomic output the
@@ -80,8 +80,7 @@ void cli_tmp_remove(const char *tmp_path);
  * target). Character devices and FIFOs (written in place) may repeat.
  * Returns 0, or -1 after printing "emgyro <cmd>: <output> is the same file
  * as the input/output <other>" (the caller exits 2). */
-int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in, const char *const *outputs,
-                           int n_out);
+int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in, const char *const *outputs, int n_out);
 
 /* ---- standard streams -------------------------------------------------- */
 
@@ -134,10 +133,10 @@ void cli_cleanup_remove(const char *path);
  * "emgyro: <label>: 42% done, 12.3 s" after the first 2 s and then every
  * 5 s. Nothing at all after cli_progress_set_quiet(1) (`--quiet`). */
 typedef struct cli_progress {
-    int mode;             /* 0 off, 1 bar (tty), 2 lines (not a tty) */
-    int drawn;            /* a bar is on the line */
-    double start_s;       /* monotonic start time */
-    double last_draw_s;   /* last redraw or line */
+    int mode;           /* 0 off, 1 bar (tty), 2 lines (not a tty) */
+    int drawn;          /* a bar is on the line */
+    double start_s;     /* monotonic start time */
+    double last_draw_s; /* last redraw or line */
     char label[64];
 } cli_progress;
 

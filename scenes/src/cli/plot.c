@@ -18,7 +18,7 @@ typedef struct values_part {
     plot_values *pv;
     const emg_scene *scene;
     const emg_traj *ref;
-    int s_first, s_end;       /* series of this part */
+    int s_first, s_end; /* series of this part */
 } values_part;
 
 /* The four quantities of series s_first .. s_end - 1 at every sample (psi
@@ -78,10 +78,8 @@ int plot_values_compute(const emg_scene *scene, const emg_comparison *cmp, plot_
     pthread_t other;
     int threaded = pthread_create(&other, NULL, values_fill, &parts[1]) == 0;
     values_fill(&parts[0]);
-    if (threaded)
-        pthread_join(other, NULL);
-    else
-        values_fill(&parts[1]);
+    if (threaded) pthread_join(other, NULL);
+    else values_fill(&parts[1]);
     return 0;
 }
 
@@ -101,8 +99,8 @@ int plot_write_csv(const char *path, const plot_values *pv)
     fprintf(out.f, "t");
     for (int s = 0; s < ns; ++s)
         for (int g = 0; g < G; ++g)
-            fprintf(out.f, ",%s.g%d.w_norm,%s.g%d.theta,%s.g%d.psi,%s.g%d.err_axis", pv->names[s], g, pv->names[s],
-                    g, pv->names[s], g, pv->names[s], g);
+            fprintf(out.f, ",%s.g%d.w_norm,%s.g%d.theta,%s.g%d.psi,%s.g%d.err_axis", pv->names[s], g, pv->names[s], g,
+                    pv->names[s], g, pv->names[s], g);
     fprintf(out.f, "\n");
     /* one row at a time into a buffer: 4 numbers of at most 24 characters
      * and a comma per series and gyro */
@@ -190,12 +188,28 @@ int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comp
         plot_env_add(&zoom, t, vals);
     }
     char ref_text[160];
-    if (ref->kind == EMG_REF_RK4_HALVING)
-        snprintf(ref_text, sizeof ref_text, "RK4 h = %.3g s", ref->h);
-    else
-        snprintf(ref_text, sizeof ref_text, "DOP853, estimated error %.2g", ref->error_estimate);
-    plot_desc d = {NULL, NULL, NULL, scene->name, ref_text, dt, t_end, t_zoom, zoom_why, G, G < 4 ? G : 4, ns,
-                   pv->names, 0.0, 0.0, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, zlo, zhi, 0};
+    if (ref->kind == EMG_REF_RK4_HALVING) snprintf(ref_text, sizeof ref_text, "RK4 h = %.3g s", ref->h);
+    else snprintf(ref_text, sizeof ref_text, "DOP853, estimated error %.2g", ref->error_estimate);
+    plot_desc d = {NULL,
+                   NULL,
+                   NULL,
+                   scene->name,
+                   ref_text,
+                   dt,
+                   t_end,
+                   t_zoom,
+                   zoom_why,
+                   G,
+                   G < 4 ? G : 4,
+                   ns,
+                   pv->names,
+                   0.0,
+                   0.0,
+                   {lo[0], lo[1], lo[2]},
+                   {hi[0], hi[1], hi[2]},
+                   zlo,
+                   zhi,
+                   0};
     plot_error_range(max_err, ns - 1, min_pos, &d.err_lo, &d.err_hi);
     int rc = plot_render_start(png_path, &d, &env, &zoom, job);
     plot_env_free(&env);
@@ -206,8 +220,6 @@ int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comp
 void plot_csv_path_for(const char *png, char *out, size_t size)
 {
     size_t n = strlen(png);
-    if (n > 4 && strcmp(png + n - 4, ".png") == 0)
-        snprintf(out, size, "%.*s.csv", (int)(n - 4), png);
-    else
-        snprintf(out, size, "%s.csv", png);
+    if (n > 4 && strcmp(png + n - 4, ".png") == 0) snprintf(out, size, "%.*s.csv", (int)(n - 4), png);
+    else snprintf(out, size, "%s.csv", png);
 }

@@ -15,14 +15,14 @@ void plot_csv_path_for(const char *png, char *out, size_t size);
  * psi (unwrapped) [rad] and err_axis (the axis error against the
  * reference, emg_run_axis_error [rad]; 0 for the reference). */
 typedef struct plot_values {
-    int ns, G;                /* series, gyros */
-    long n;                   /* samples (the reference's) */
-    const double *t;          /* [n] s: the sample times (the reference's, not owned) */
+    int ns, G;       /* series, gyros */
+    long n;          /* samples (the reference's) */
+    const double *t; /* [n] s: the sample times (the reference's, not owned) */
     const emg_traj *series[EMG_COMPARE_MAX_ENGINES + 1];
     const char *names[EMG_COMPARE_MAX_ENGINES + 1]; /* "reference", engine names */
     int in_range[EMG_COMPARE_MAX_ENGINES + 1];      /* 0: an engine that failed (left out of the y ranges) */
     long len[EMG_COMPARE_MAX_ENGINES + 1];          /* samples of each series (fewer after a failure) */
-    double *v;                /* owned: sample i, series s, gyro g, quantity q at ((i ns + s) G + g) 4 + q
+    double *v; /* owned: sample i, series s, gyro g, quantity q at ((i ns + s) G + g) 4 + q
                                  (NAN past len[s]) */
 } plot_values;
 

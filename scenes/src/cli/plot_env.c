@@ -79,10 +79,7 @@ int plot_env_write_cols(const plot_env *env, int first, int count, FILE *f)
     return ferror(f) ? -1 : 0;
 }
 
-int plot_env_write(const plot_env *env, FILE *f)
-{
-    return plot_env_write_cols(env, 0, env->nvals, f);
-}
+int plot_env_write(const plot_env *env, FILE *f) { return plot_env_write_cols(env, 0, env->nvals, f); }
 
 void plot_env_free(plot_env *env)
 {
@@ -134,9 +131,14 @@ typedef struct engine_style {
 static engine_style style_of(const char *name, int index)
 {
     static const engine_style k[] = {
-        {"rk4", "#1f77b4", 1, 7},      {"averaged", "#d62728", 2, 5},        {"ode", "#2ca02c", 3, 9},
-        {"ode-quick", "#ff7f0e", 4, 11}, {"bullet", "#9467bd", 5, 13},       {"mujoco-euler", "#8c564b", 6, 4},
-        {"mujoco-implicit", "#e377c2", 7, 6}, {"mujoco-rk4", "#17becf", 8, 8},
+        {"rk4", "#1f77b4", 1, 7},
+        {"averaged", "#d62728", 2, 5},
+        {"ode", "#2ca02c", 3, 9},
+        {"ode-quick", "#ff7f0e", 4, 11},
+        {"bullet", "#9467bd", 5, 13},
+        {"mujoco-euler", "#8c564b", 6, 4},
+        {"mujoco-implicit", "#e377c2", 7, 6},
+        {"mujoco-rk4", "#17becf", 8, 8},
     };
     for (size_t i = 0; i < sizeof k / sizeof k[0]; ++i)
         if (strcmp(k[i].name, name) == 0) return k[i];
@@ -183,8 +185,7 @@ static void panel(FILE *f, const plot_desc *d, const char *block, int q)
                 const char *y = q == 3 ? "($%d > 0 ? $%d : 1/0)" : "%d";
                 char ycol[64];
                 snprintf(ycol, sizeof ycol, y, col, col);
-                fprintf(f,
-                        " using 1:%s with linespoints lw 1.5 lc rgb '%s' dt %d pt %d ps 0.9 pi 40 title ", ycol,
+                fprintf(f, " using 1:%s with linespoints lw 1.5 lc rgb '%s' dt %d pt %d ps 0.9 pi 40 title ", ycol,
                         st.rgb, st.dash, st.point + g);
             }
             gp_quoted(f, title);
@@ -220,13 +221,12 @@ int plot_script_write(FILE *f, const plot_desc *d)
     fprintf(f, "set format y '%%.6g'\nset format x '%%g'\n");
     char title[768];
     if (d->no_reference)
-        snprintf(title, sizeof title, "%s: %s at dt = %.3g s, t = 0 to %g s%s; min/max of every sample per pixel column",
-                 d->scene_name, d->names[0], d->dt, d->t_end,
-                 d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
-    else
         snprintf(title, sizeof title,
-             "%s: engines at dt = %.3g s against the reference (%s), t = 0 to %g s%s",
-             d->scene_name, d->dt, d->ref_text, d->t_end, d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
+                 "%s: %s at dt = %.3g s, t = 0 to %g s%s; min/max of every sample per pixel column", d->scene_name,
+                 d->names[0], d->dt, d->t_end, d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
+    else
+        snprintf(title, sizeof title, "%s: engines at dt = %.3g s against the reference (%s), t = 0 to %g s%s",
+                 d->scene_name, d->dt, d->ref_text, d->t_end, d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
     fprintf(f, "set multiplot layout %d,1 title ", d->no_reference ? 4 : 5);
     gp_quoted(f, title);
     fprintf(f, " noenhanced\n");
@@ -251,8 +251,9 @@ int plot_script_write(FILE *f, const plot_desc *d)
         fprintf(f, "unset multiplot\nset output\n");
         return ferror(f) ? -1 : 0;
     }
-    fprintf(f, "set ylabel 'axis error [rad]'\nset logscale y\nset format y '10^{%%L}'\nset yrange [%.3g:%.3g]\n"
-               "set xlabel 't [s]'\n",
+    fprintf(f,
+            "set ylabel 'axis error [rad]'\nset logscale y\nset format y '10^{%%L}'\nset yrange [%.3g:%.3g]\n"
+            "set xlabel 't [s]'\n",
             d->err_lo, d->err_hi);
     panel(f, d, "E", 3);
     fprintf(f, "unset multiplot\nset output\n");

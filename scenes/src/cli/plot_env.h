@@ -48,22 +48,22 @@ void plot_env_free(plot_env *env);
  * plot_write_csv); the script carries them as one datablock per series.
  * Series 0 is the reference. */
 typedef struct plot_desc {
-    const char *png_path;      /* where gnuplot writes (the temporary name) */
+    const char *png_path;        /* where gnuplot writes (the temporary name) */
     const struct plot_env *env;  /* the envelope over [0, t_end] */
     const struct plot_env *zoom; /* the envelope over [0, t_zoom] */
     const char *scene_name;
-    const char *ref_text;      /* the reference, e.g. "RK4 h = 3.1e-05 s" */
-    double dt;                 /* s: the engines' step */
-    double t_end, t_zoom;      /* s */
-    const char *zoom_why;      /* what t_zoom is, e.g. "3 nutation periods" */
+    const char *ref_text; /* the reference, e.g. "RK4 h = 3.1e-05 s" */
+    double dt;            /* s: the engines' step */
+    double t_end, t_zoom; /* s */
+    const char *zoom_why; /* what t_zoom is, e.g. "3 nutation periods" */
     int gyro_count, gyro_shown;
-    int series_count;          /* reference + engines */
-    const char *const *names;  /* [series_count]: "reference", engine names */
-    double err_lo, err_hi;     /* rad: the axis-error panel's range (log scale) */
-    double lo[3], hi[3];       /* |w| [rad/s], theta, psi [rad]: each panel's data range (padded 5 %
+    int series_count;         /* reference + engines */
+    const char *const *names; /* [series_count]: "reference", engine names */
+    double err_lo, err_hi;    /* rad: the axis-error panel's range (log scale) */
+    double lo[3], hi[3];      /* |w| [rad/s], theta, psi [rad]: each panel's data range (padded 5 %
                                   here; not finite: gnuplot's own) */
-    double zoom_lo, zoom_hi;   /* rad: theta's range over [0, t_zoom] */
-    int no_reference;          /* 1: series 0 is an engine like the others (run --plot), no error panel */
+    double zoom_lo, zoom_hi;  /* rad: theta's range over [0, t_zoom] */
+    int no_reference;         /* 1: series 0 is an engine like the others (run --plot), no error panel */
 } plot_desc;
 
 /* Write the gnuplot script for `d` to f (d->png_path, env and zoom set),
@@ -105,12 +105,12 @@ int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const p
  * the start (free to go after it). */
 typedef struct plot_job {
     const char *png_path;
-    cli_out png;              /* the PNG's temporary name */
+    cli_out png; /* the PNG's temporary name */
     int png_open;
-    char script_path[4096];   /* the temporary script ("" when none) */
-    pid_t pid;                /* gnuplot, when running */
+    char script_path[4096]; /* the temporary script ("" when none) */
+    pid_t pid;              /* gnuplot, when running */
     int running;
-    int spawn_error;          /* posix_spawnp's error (0: started) */
+    int spawn_error; /* posix_spawnp's error (0: started) */
 } plot_job;
 int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom, plot_job *job);
 int plot_render_finish(plot_job *job);

@@ -14,8 +14,8 @@ int main(void)
     snprintf(from_macros, sizeof from_macros, "%d.%d.%d", EMGYRO_VERSION_MAJOR, EMGYRO_VERSION_MINOR,
              EMGYRO_VERSION_PATCH);
     if (strcmp(emg_version(), EMGYRO_VERSION) != 0 || strcmp(from_macros, EMGYRO_VERSION) != 0) {
-        fprintf(stderr, "version mismatch: library %s, EMGYRO_VERSION %s, macros %s\n", emg_version(),
-                EMGYRO_VERSION, from_macros);
+        fprintf(stderr, "version mismatch: library %s, EMGYRO_VERSION %s, macros %s\n", emg_version(), EMGYRO_VERSION,
+                from_macros);
         return 3;
     }
     emg_model_def def = emg_model_def_default();

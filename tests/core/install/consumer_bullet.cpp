@@ -27,12 +27,15 @@ int main()
     const double euler[3] = {0.0, 0.5, 0.0}, w_body[3] = {0.0, 0.0, 10.0};
     emg_state_from_euler(&build.state0, 0.0, euler, w_body, nullptr);
     emg_nutation nut;
-    if (emg_nutation_eval(&model, &build.state0, &nut, &err) != EMG_OK) return std::fprintf(stderr, "%s\n", err.message), 2;
+    if (emg_nutation_eval(&model, &build.state0, &nut, &err) != EMG_OK)
+        return std::fprintf(stderr, "%s\n", err.message), 2;
     emg_bullet_built built;
-    if (emg_bullet_build_gyro(&world, &build, &built, &err) != EMG_OK) return std::fprintf(stderr, "%s\n", err.message), 2;
+    if (emg_bullet_build_gyro(&world, &build, &built, &err) != EMG_OK)
+        return std::fprintf(stderr, "%s\n", err.message), 2;
     emg_bullet_gyros_def set_def = emg_bullet_gyros_def_default();
     emg_bullet_gyros *gyros = nullptr;
-    if (emg_bullet_gyros_create(&world, &set_def, &gyros, &err) != EMG_OK) return std::fprintf(stderr, "%s\n", err.message), 2;
+    if (emg_bullet_gyros_create(&world, &set_def, &gyros, &err) != EMG_OK)
+        return std::fprintf(stderr, "%s\n", err.message), 2;
     emg_bullet_attach_def att = emg_bullet_attach_def_default();
     att.model = &model;
     att.body = built.body;
@@ -46,8 +49,8 @@ int main()
         theta_lo = std::fmin(theta_lo, r.euler[1]);
         theta_hi = std::fmax(theta_hi, r.euler[1]);
     }
-    std::printf("emgyro-bullet: theta in [%.6f, %.6f], exact bounds [%.6f, %.6f]\n", theta_lo, theta_hi,
-                nut.theta_min, nut.theta_max);
+    std::printf("emgyro-bullet: theta in [%.6f, %.6f], exact bounds [%.6f, %.6f]\n", theta_lo, theta_hi, nut.theta_min,
+                nut.theta_max);
     int rc = (theta_lo > nut.theta_min - 1e-3 && theta_hi < nut.theta_max + 1e-3 && theta_hi - theta_lo > 1e-4) ? 0 : 1;
     emg_bullet_gyros_destroy(gyros);
     emg_bullet_destroy_gyro(&world, &built);

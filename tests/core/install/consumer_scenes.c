@@ -9,10 +9,9 @@
 #include <emgyro/engine.h>
 #include <emgyro/scene.h>
 
-static const char scene_json[] =
-    "{\"name\": \"consumer\", \"gravity\": 9.81, \"dt\": 0.001, \"t_end\": 1.0,"
-    " \"gyros\": [{\"A\": 1.0, \"C\": 1.5, \"mass\": 1.0, \"com_offset\": 0.1,"
-    " \"euler\": [0.0, 0.5, 0.0], \"w_body\": [0.0, 0.0, 10.0]}]}";
+static const char scene_json[] = "{\"name\": \"consumer\", \"gravity\": 9.81, \"dt\": 0.001, \"t_end\": 1.0,"
+                                 " \"gyros\": [{\"A\": 1.0, \"C\": 1.5, \"mass\": 1.0, \"com_offset\": 0.1,"
+                                 " \"euler\": [0.0, 0.5, 0.0], \"w_body\": [0.0, 0.0, 10.0]}]}";
 
 int main(void)
 {
@@ -41,8 +40,8 @@ int main(void)
     if (rk4->read(inst, 0, &s, &err) != EMG_OK) return 2;
     emg_invariants_eval(model, &s, &inv1);
     double rel = fabs(inv1.energy - inv0.energy) / fabs(inv0.energy);
-    printf("emgyro-scenes: %d engines, rk4 at t = %.3f s, energy drift %.3g, theta %.17g\n", emg_engine_count(), s.t, rel,
-           acos(1.0 - 2.0 * (s.q[1] * s.q[1] + s.q[2] * s.q[2])));
+    printf("emgyro-scenes: %d engines, rk4 at t = %.3f s, energy drift %.3g, theta %.17g\n", emg_engine_count(), s.t,
+           rel, acos(1.0 - 2.0 * (s.q[1] * s.q[1] + s.q[2] * s.q[2])));
     rk4->destroy(inst);
     emg_scene_free(&scene);
     return (rel < 1e-9 && fabs(s.t - 1.0) < 1e-9) ? 0 : 1;

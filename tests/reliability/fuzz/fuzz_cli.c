@@ -109,10 +109,11 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     require(home >= 0 && chdir(g_work) == 0, "chdir to the temp folder");
     FILE *f = fopen("small.json", "w");
     require(f != NULL, "small.json written");
-    fputs("{\"name\": \"small\", \"dt\": 1e-3, \"t_end\": 0.01, \"output_every\": 2, \"magnetic_field\": [0, 0, 0.05],\n"
-          " \"gyros\": [{\"A\": 1, \"C\": 1.3, \"mass\": 1, \"com_offset\": 0.1, \"charge\": 1, \"charge_offset\": 0.1,\n"
-          "  \"euler\": [0, 0.5, 0], \"w_body\": [0.5, 0, 50], \"damping\": {\"I1\": 1e-3}}]}\n",
-          f);
+    fputs(
+        "{\"name\": \"small\", \"dt\": 1e-3, \"t_end\": 0.01, \"output_every\": 2, \"magnetic_field\": [0, 0, 0.05],\n"
+        " \"gyros\": [{\"A\": 1, \"C\": 1.3, \"mass\": 1, \"com_offset\": 0.1, \"charge\": 1, \"charge_offset\": 0.1,\n"
+        "  \"euler\": [0, 0.5, 0], \"w_body\": [0.5, 0, 50], \"damping\": {\"I1\": 1e-3}}]}\n",
+        f);
     require(fclose(f) == 0, "small.json closed");
     g_scene_names[g_scene_count++] = "small.json";
     DIR *d = opendir(EMGYRO_SCENES_DIR);

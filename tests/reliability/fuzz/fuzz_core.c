@@ -41,9 +41,9 @@ static unsigned next_byte(reader *r)
 
 static double next_value(reader *r)
 {
-    static const double table[] = {0.0,  1e-300, 1e-12, 1e-6, 1e-3, 0.1,   0.5,    1.0,   1.3,    1.5,
-                                   2.0,  3.0,    10.0,  100.0, 1e6,  1e12, 1e300, EMG_PI, EMG_PI / 2, 2 * EMG_PI,
-                                   0.25, 0.7,    9.81,  50.0,  DBL_MIN, 5e-324};
+    static const double table[] = {0.0,        1e-300,     1e-12, 1e-6, 1e-3,  0.1,  0.5,     1.0,   1.3,
+                                   1.5,        2.0,        3.0,   10.0, 100.0, 1e6,  1e12,    1e300, EMG_PI,
+                                   EMG_PI / 2, 2 * EMG_PI, 0.25,  0.7,  9.81,  50.0, DBL_MIN, 5e-324};
     const unsigned n = sizeof table / sizeof table[0];
     unsigned mode = next_byte(r);
     double v;
@@ -167,15 +167,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fprintf(stderr, "A %.17g C %.17g mass %.17g z_G %.17g g %.17g Q %.17g l %.17g B (%.17g %.17g %.17g)\n", d.A, d.C,
             d.mass, d.com_offset, d.gravity, d.charge, d.charge_offset, d.field_world[0], d.field_world[1],
             d.field_world[2]);
-    fprintf(stderr, "newtonian %d N %.17g I1 %.17g I3 %.17g tau3 %.17g euler (%.17g %.17g %.17g) w (%.17g %.17g %.17g)"
-            " h %.17g horizon %.17g\n", (int)d.newtonian, m.N, d.I1, d.I3, d.tau3, euler[0], euler[1], euler[2], w[0],
-            w[1], w[2], h, horizon);
+    fprintf(stderr,
+            "newtonian %d N %.17g I1 %.17g I3 %.17g tau3 %.17g euler (%.17g %.17g %.17g) w (%.17g %.17g %.17g)"
+            " h %.17g horizon %.17g\n",
+            (int)d.newtonian, m.N, d.I1, d.I3, d.tau3, euler[0], euler[1], euler[2], w[0], w[1], w[2], h, horizon);
 #endif
     emg_nutation nut;
     st = emg_nutation_eval(&m, &s, &nut, &err);
 #ifdef FUZZ_CORE_VERBOSE
-    fprintf(stderr, "nutation: %s %s; theta [%.17g, %.17g] period %.17g\n", emg_status_name(st),
-            st ? err.message : "", st ? 0.0 : nut.theta_min, st ? 0.0 : nut.theta_max, st ? 0.0 : nut.period);
+    fprintf(stderr, "nutation: %s %s; theta [%.17g, %.17g] period %.17g\n", emg_status_name(st), st ? err.message : "",
+            st ? 0.0 : nut.theta_min, st ? 0.0 : nut.theta_max, st ? 0.0 : nut.period);
 #endif
     if (st == EMG_OK) {
         require(nut.theta_min >= 0.0 && nut.theta_min <= nut.theta_max && nut.theta_max <= EMG_PI + 1e-12,

@@ -129,8 +129,8 @@ typedef enum emg_bullet_weight {
 
 /* What to do when a substep rotates a gyro body by more than Bullet's cap. */
 typedef enum emg_bullet_cap_policy {
-    EMG_BULLET_CAP_WARN = 0,   /* record it; emg_bullet_warning describes it, emg_bullet_status stays EMG_OK */
-    EMG_BULLET_CAP_ERROR = 1   /* record it; emg_bullet_status also returns EMG_ERR_INVALID (field "h") */
+    EMG_BULLET_CAP_WARN = 0, /* record it; emg_bullet_warning describes it, emg_bullet_status stays EMG_OK */
+    EMG_BULLET_CAP_ERROR = 1 /* record it; emg_bullet_status also returns EMG_ERR_INVALID (field "h") */
 } emg_bullet_cap_policy;
 
 /* Options of a set: made by emg_bullet_gyros_def_default() only. */
@@ -145,49 +145,49 @@ typedef struct emg_bullet_gyros_def {
 
 /* What to attach: made by emg_bullet_attach_def_default() only. */
 typedef struct emg_bullet_attach_def {
-    const emg_model *model;        /* required: validated model, copied at attach (perturb_ctx is not copied:
+    const emg_model *model;      /* required: validated model, copied at attach (perturb_ctx is not copied:
                                       it must outlive the attachment) */
-    btRigidBody *body;             /* required: a dynamic body already in the set's world; not owned, must
+    btRigidBody *body;           /* required: a dynamic body already in the set's world; not owned, must
                                       outlive the attachment. Mass m, inertia diag(A - m z_G^2, A - m z_G^2, C)
                                       in body axes (relative 1e-9); for a fixed gyro the centre of mass
                                       (= body origin) at O + R (0,0,z_G) (within 1e-9 (1 + |z_G|) m) */
-    int fixed;                     /* 1 (default): turns about the fixed point O (a btPoint2PointConstraint
+    int fixed;                   /* 1 (default): turns about the fixed point O (a btPoint2PointConstraint
                                       holds it); 0: a free body */
-    double fixed_point_world[3];   /* m, world: the fixed point O when fixed = 1 (ignored otherwise) */
-    emg_bullet_weight weight;      /* how the weight acts (default EMG_BULLET_WEIGHT_WORLD_GRAVITY) */
-    int cookie;                    /* set by emg_bullet_attach_def_default(); do not touch */
+    double fixed_point_world[3]; /* m, world: the fixed point O when fixed = 1 (ignored otherwise) */
+    emg_bullet_weight weight;    /* how the weight acts (default EMG_BULLET_WEIGHT_WORLD_GRAVITY) */
+    int cookie;                  /* set by emg_bullet_attach_def_default(); do not touch */
 } emg_bullet_attach_def;
 
 /* Parameters for emg_bullet_build_gyro: made by emg_bullet_build_def_default() only. */
 typedef struct emg_bullet_build_def {
-    const emg_model *model;        /* required: validated model (not retained) */
-    emg_state state0;              /* initial orientation (body to world) and w_body [rad/s, body] about O */
-    double fixed_point_world[3];   /* m, world: the fixed point O (for a free body: where O starts) */
-    int fixed;                     /* 1 (default): a point constraint to the static world at O; 0: free body */
-    double joint_erp;              /* the point constraint's own ERP (BT_CONSTRAINT_ERP), in [0, 1] (default 0.2) */
-    double joint_cfm;              /* the point constraint's own CFM (BT_CONSTRAINT_CFM), >= 0 (default 0) */
-    int collision_group;           /* addRigidBody group (default 0) */
-    int collision_mask;            /* addRigidBody mask (default 0: the gyro collides with nothing) */
-    int cookie;                    /* set by emg_bullet_build_def_default(); do not touch */
+    const emg_model *model;      /* required: validated model (not retained) */
+    emg_state state0;            /* initial orientation (body to world) and w_body [rad/s, body] about O */
+    double fixed_point_world[3]; /* m, world: the fixed point O (for a free body: where O starts) */
+    int fixed;                   /* 1 (default): a point constraint to the static world at O; 0: free body */
+    double joint_erp;            /* the point constraint's own ERP (BT_CONSTRAINT_ERP), in [0, 1] (default 0.2) */
+    double joint_cfm;            /* the point constraint's own CFM (BT_CONSTRAINT_CFM), >= 0 (default 0) */
+    int collision_group;         /* addRigidBody group (default 0) */
+    int collision_mask;          /* addRigidBody mask (default 0: the gyro collides with nothing) */
+    int cookie;                  /* set by emg_bullet_build_def_default(); do not touch */
 } emg_bullet_build_def;
 
 /* The Bullet objects emg_bullet_build_gyro creates; the caller owns them
  * (free with emg_bullet_destroy_gyro). */
 typedef struct emg_bullet_built {
-    btRigidBody *body;             /* the gyro body, added to the world */
-    btPoint2PointConstraint *joint;/* the constraint to the static world at O, added to the world (NULL for
+    btRigidBody *body;              /* the gyro body, added to the world */
+    btPoint2PointConstraint *joint; /* the constraint to the static world at O, added to the world (NULL for
                                       a free body) */
-    btCollisionShape *shape;       /* a solid cylinder along body z with the body's inertia (for drawing) */
+    btCollisionShape *shape;        /* a solid cylinder along body z with the body's inertia (for drawing) */
 } emg_bullet_built;
 
 /* What emg_bullet_read reports for one gyro, in the core's conventions. */
 typedef struct emg_bullet_reading {
-    emg_state state;               /* the set's time, body-to-world quaternion (w,x,y,z) from btQuaternion
+    emg_state state;           /* the set's time, body-to-world quaternion (w,x,y,z) from btQuaternion
                                       (x,y,z,w), w_body = R^T w_world [rad/s] */
-    double euler[3];               /* rad: z-x-z (psi, theta, phi) of state.q (emg_euler_from_quat) */
-    emg_invariants invariants;     /* energy, C wz, p_psi of `state` about O (emg_invariants_eval) */
-    double point_o_world[3];       /* m, world: where the body's point O is now (centre of mass - R (0,0,z_G)) */
-    double joint_drift;            /* m: |point_o_world - fixed_point_world| for a fixed gyro, 0 for a free one */
+    double euler[3];           /* rad: z-x-z (psi, theta, phi) of state.q (emg_euler_from_quat) */
+    emg_invariants invariants; /* energy, C wz, p_psi of `state` about O (emg_invariants_eval) */
+    double point_o_world[3];   /* m, world: where the body's point O is now (centre of mass - R (0,0,z_G)) */
+    double joint_drift;        /* m: |point_o_world - fixed_point_world| for a fixed gyro, 0 for a free one */
 } emg_bullet_reading;
 
 /* Defaults: install_callbacks = 1, cap_policy = EMG_BULLET_CAP_WARN, t0 = 0, the cookie. */
@@ -338,8 +338,7 @@ EMG_API emg_status emg_bullet_model_torque(const emg_bullet_gyros *set, int inde
  * EMG_ERR_INVALID for a bad index or a body removed from the world (field
  * "body.world"), EMG_ERR_NONFINITE if the body's state is not finite (out
  * is then left unwritten). */
-EMG_API emg_status emg_bullet_read(const emg_bullet_gyros *set, int index, emg_bullet_reading *out,
-                                   emg_error *err);
+EMG_API emg_status emg_bullet_read(const emg_bullet_gyros *set, int index, emg_bullet_reading *out, emg_error *err);
 
 /* The body of gyro `index`, or NULL for an index that is not attached. */
 EMG_API btRigidBody *emg_bullet_body(const emg_bullet_gyros *set, int index);

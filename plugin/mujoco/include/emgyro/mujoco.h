@@ -83,37 +83,37 @@ typedef enum emg_mujoco_weight {
 
 /* What to attach: fill from emg_mujoco_attach_def_default(). */
 typedef struct emg_mujoco_attach_def {
-    const emg_model *model;        /* required: validated model, copied at attach (perturb_ctx is not copied:
+    const emg_model *model;   /* required: validated model, copied at attach (perturb_ctx is not copied:
                                       it must outlive the attachment) */
-    int body_id;                   /* required: the body's id in the set's mjModel (mj_name2id), >= 1 */
-    emg_mujoco_weight weight;      /* how the weight acts (default EMG_MUJOCO_WEIGHT_MODEL_GRAVITY) */
+    int body_id;              /* required: the body's id in the set's mjModel (mj_name2id), >= 1 */
+    emg_mujoco_weight weight; /* how the weight acts (default EMG_MUJOCO_WEIGHT_MODEL_GRAVITY) */
 } emg_mujoco_attach_def;
 
 /* What emg_mujoco_read reports for one gyro, in the core's conventions. */
 typedef struct emg_mujoco_reading {
-    emg_state state;               /* t = d->time; body-to-world quaternion; w_body [rad/s] about O (for a ball
+    emg_state state;           /* t = d->time; body-to-world quaternion; w_body [rad/s] about O (for a ball
                                       joint, MuJoCo's qvel in the body frame; the body's world rotation is
                                       body_quat * qpos) */
-    double euler[3];               /* rad: z-x-z (psi, theta, phi) of state.q */
-    emg_invariants invariants;     /* energy, C wz, p_psi of `state` about O */
-    double point_o_world[3];       /* m, world: the fixed point (ball joint) or the body origin (free joint) */
-    int free;                      /* 1 for a free joint, 0 for a ball joint */
+    double euler[3];           /* rad: z-x-z (psi, theta, phi) of state.q */
+    emg_invariants invariants; /* energy, C wz, p_psi of `state` about O */
+    double point_o_world[3];   /* m, world: the fixed point (ball joint) or the body origin (free joint) */
+    int free;                  /* 1 for a free joint, 0 for a ball joint */
 } emg_mujoco_reading;
 
 /* One gyro for emg_mujoco_build. */
 typedef struct emg_mujoco_build_gyro {
-    const emg_model *model;        /* required: validated model (not retained) */
-    emg_state state0;              /* initial orientation (body to world) and w_body [rad/s, body] about O */
-    double fixed_point_world[3];   /* m, world: O (for a free body, where O starts; it starts at rest) */
-    int fixed;                     /* 1: ball joint at O; 0: free joint */
+    const emg_model *model;      /* required: validated model (not retained) */
+    emg_state state0;            /* initial orientation (body to world) and w_body [rad/s, body] about O */
+    double fixed_point_world[3]; /* m, world: O (for a free body, where O starts; it starts at rest) */
+    int fixed;                   /* 1: ball joint at O; 0: free joint */
 } emg_mujoco_build_gyro;
 
 /* Parameters for emg_mujoco_build: fill from emg_mujoco_build_def_default(). */
 typedef struct emg_mujoco_build_def {
     const emg_mujoco_build_gyro *gyros; /* required: gyro_count gyros (not retained) */
-    int gyro_count;                /* >= 1 */
-    mjtIntegrator integrator;      /* mjINT_EULER (default), mjINT_RK4 or mjINT_IMPLICIT */
-    double timestep;               /* s, > 0: opt.timestep (default 1e-3) */
+    int gyro_count;                     /* >= 1 */
+    mjtIntegrator integrator;           /* mjINT_EULER (default), mjINT_RK4 or mjINT_IMPLICIT */
+    double timestep;                    /* s, > 0: opt.timestep (default 1e-3) */
 } emg_mujoco_build_def;
 
 /* Defaults: model NULL, body_id -1, weight by the model's gravity. */

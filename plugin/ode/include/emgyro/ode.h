@@ -97,38 +97,38 @@ typedef enum emg_ode_weight {
 
 /* What to attach: fill from emg_ode_attach_def_default(). */
 typedef struct emg_ode_attach_def {
-    const emg_model *model;        /* required: validated model, copied at attach (perturb_ctx is not copied:
+    const emg_model *model;      /* required: validated model, copied at attach (perturb_ctx is not copied:
                                       it must outlive the attachment) */
-    dBodyID body;                  /* required: the body; not owned, must outlive the attachment. Its mass
+    dBodyID body;                /* required: the body; not owned, must outlive the attachment. Its mass
                                       must be the model's: mass m, centre of mass at the body origin,
                                       inertia diag(A - m z_G^2, A - m z_G^2, C) in body axes (relative 1e-9) */
-    int fixed;                     /* 1: the body turns about the fixed point O (a joint, e.g. from
+    int fixed;                   /* 1: the body turns about the fixed point O (a joint, e.g. from
                                       emg_ode_build_gyro, holds it there); 0: a free body */
-    double fixed_point_world[3];   /* m, world: O, when fixed = 1 (ignored otherwise) */
-    emg_ode_weight weight;         /* how the weight acts (default EMG_ODE_WEIGHT_WORLD_GRAVITY) */
-    int cookie;                    /* set by emg_ode_attach_def_default(); attach refuses a def without it
+    double fixed_point_world[3]; /* m, world: O, when fixed = 1 (ignored otherwise) */
+    emg_ode_weight weight;       /* how the weight acts (default EMG_ODE_WEIGHT_WORLD_GRAVITY) */
+    int cookie;                  /* set by emg_ode_attach_def_default(); attach refuses a def without it
                                       (field "def"), so a zeroed struct never silently means "free body" */
 } emg_ode_attach_def;
 
 /* Parameters for emg_ode_build_gyro: fill from emg_ode_build_def_default(). */
 typedef struct emg_ode_build_def {
-    const emg_model *model;        /* required: validated model (not retained) */
-    emg_state state0;              /* initial orientation (body to world) and w_body [rad/s, body] about O */
-    double fixed_point_world[3];   /* m, world: the fixed point O (for a free body: where O starts) */
-    int fixed;                     /* 1 (default): ball joint to the static world at O; 0: free body */
-    double joint_erp;              /* the ball joint's own ERP, in [0, 1] (default 0.2) */
-    double joint_cfm;              /* the ball joint's own CFM, >= 0 (default 1e-10) */
-    int cookie;                    /* set by emg_ode_build_def_default(); the builder refuses a def without it
+    const emg_model *model;      /* required: validated model (not retained) */
+    emg_state state0;            /* initial orientation (body to world) and w_body [rad/s, body] about O */
+    double fixed_point_world[3]; /* m, world: the fixed point O (for a free body: where O starts) */
+    int fixed;                   /* 1 (default): ball joint to the static world at O; 0: free body */
+    double joint_erp;            /* the ball joint's own ERP, in [0, 1] (default 0.2) */
+    double joint_cfm;            /* the ball joint's own CFM, >= 0 (default 1e-10) */
+    int cookie;                  /* set by emg_ode_build_def_default(); the builder refuses a def without it
                                       (field "def") */
 } emg_ode_build_def;
 
 /* What emg_ode_read reports for one gyro, in the core's conventions. */
 typedef struct emg_ode_reading {
-    emg_state state;               /* t as given, body-to-world quaternion, w_body = R^T w_world [rad/s] */
-    double euler[3];               /* rad: z-x-z (psi, theta, phi) of state.q (emg_euler_from_quat) */
-    emg_invariants invariants;     /* energy, C wz, p_psi of `state` about O (emg_invariants_eval) */
-    double point_o_world[3];       /* m, world: where the body's point O is now (centre of mass - R (0,0,z_G)) */
-    double joint_drift;            /* m: |point_o_world - fixed_point_world| for a fixed gyro, 0 for a free one */
+    emg_state state;           /* t as given, body-to-world quaternion, w_body = R^T w_world [rad/s] */
+    double euler[3];           /* rad: z-x-z (psi, theta, phi) of state.q (emg_euler_from_quat) */
+    emg_invariants invariants; /* energy, C wz, p_psi of `state` about O (emg_invariants_eval) */
+    double point_o_world[3];   /* m, world: where the body's point O is now (centre of mass - R (0,0,z_G)) */
+    double joint_drift;        /* m: |point_o_world - fixed_point_world| for a fixed gyro, 0 for a free one */
 } emg_ode_reading;
 
 /* Defaults: model and body NULL, fixed = 1 at the origin, weight by world gravity. */
@@ -255,8 +255,8 @@ EMG_API emg_status emg_ode_monitor_stop(emg_ode_gyros *set, int index, emg_error
 /* Which ODE stepper steps the world: the accurate mode steps its private
  * copies with the same one. */
 typedef enum emg_ode_stepper {
-    EMG_ODE_STEPPER_WORLD = 0,     /* dWorldStep */
-    EMG_ODE_STEPPER_QUICK = 1      /* dWorldQuickStep */
+    EMG_ODE_STEPPER_WORLD = 0, /* dWorldStep */
+    EMG_ODE_STEPPER_QUICK = 1  /* dWorldQuickStep */
 } emg_ode_stepper;
 
 /* Put gyro `index` in accurate mode (docs/accurate-mode.md): after each
