@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite on a fresh Debian 12 machine: install what is
-# missing, then
+# missing, check the formatting (scripts/format.sh --check: every tracked
+# C/C++ file as .clang-format lays it out), then
 #   1. a normal build (Release, -O3 as scripts/run.sh builds it: the
 #      optimiser's warnings such as -Wformat-truncation show only there;
 #      warnings as errors) and ctest, which
@@ -22,6 +23,8 @@ t_start=$(date +%s)
 stamp() { echo "test.sh: $1 ($(( $(date +%s) - t_start )) s since start)"; }
 
 scripts/install-deps.sh
+scripts/format.sh --check
+stamp "format: every C/C++ file matches .clang-format"
 
 # 1. normal build
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DEMGYRO_BUILD_TESTS=ON \
