@@ -29,29 +29,22 @@ struct TickContext {
     long long cb_allocs = 0;  // allocations inside the two callbacks
 };
 
-void pre_tick(btDynamicsWorld *world, btScalar dt)
+// Run one of the adapter's tick callbacks, adding its time and allocations to the context's.
+void timed_tick(btDynamicsWorld *world, btScalar dt, void (*tick)(emg_bullet_gyros *, double))
 {
     TickContext *ctx = static_cast<TickContext *>(world->getWorldUserInfo());
     bench_alloc_counts c0 = bench_alloc_now();
     double t0 = bench_now_ns();
-    if (ctx->on) emg_bullet_pre_tick(ctx->set, dt);
+    if (ctx->on) tick(ctx->set, dt);
     double t1 = bench_now_ns();
     bench_alloc_counts c1 = bench_alloc_now();
     ctx->cb_ns += t1 - t0;
     ctx->cb_allocs += c1.allocations - c0.allocations;
 }
 
-void post_tick(btDynamicsWorld *world, btScalar dt)
-{
-    TickContext *ctx = static_cast<TickContext *>(world->getWorldUserInfo());
-    bench_alloc_counts c0 = bench_alloc_now();
-    double t0 = bench_now_ns();
-    if (ctx->on) emg_bullet_post_tick(ctx->set, dt);
-    double t1 = bench_now_ns();
-    bench_alloc_counts c1 = bench_alloc_now();
-    ctx->cb_ns += t1 - t0;
-    ctx->cb_allocs += c1.allocations - c0.allocations;
-}
+void pre_tick(btDynamicsWorld *world, btScalar dt) { timed_tick(world, dt, emg_bullet_pre_tick); }
+
+void post_tick(btDynamicsWorld *world, btScalar dt) { timed_tick(world, dt, emg_bullet_post_tick); }
 
 struct BulletWorld {
     btDefaultCollisionConfiguration *config = nullptr;

@@ -9,7 +9,7 @@
 #include "emgyro/model.h"
 #include "emgyro/torque.h"
 
-/* R (body to world, row-major) of a quaternion: emg_mat_from_quat's formula. */
+/* R (body to world, row-major) of a unit quaternion (w, x, y, z); emg_mat_from_quat is this. */
 static inline void kernel_mat_from_quat(const double q[4], double R[9])
 {
     const double w = q[0], x = q[1], y = q[2], z = q[3];

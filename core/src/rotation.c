@@ -1,6 +1,8 @@
 #include <math.h>
 #include "emgyro/rotation.h"
 
+#include "kernel.h"
+
 void emg_vec3_cross(const double a[3], const double b[3], double out[3])
 {
     out[0] = a[1] * b[2] - a[2] * b[1];
@@ -43,19 +45,7 @@ void emg_quat_from_euler(const double euler[3], double q_out[4])
     emg_quat_mul(tmp, qz2, q_out);
 }
 
-void emg_mat_from_quat(const double q[4], double R[9])
-{
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    R[0] = 1.0 - 2.0 * (y * y + z * z);
-    R[1] = 2.0 * (x * y - w * z);
-    R[2] = 2.0 * (x * z + w * y);
-    R[3] = 2.0 * (x * y + w * z);
-    R[4] = 1.0 - 2.0 * (x * x + z * z);
-    R[5] = 2.0 * (y * z - w * x);
-    R[6] = 2.0 * (x * z - w * y);
-    R[7] = 2.0 * (y * z + w * x);
-    R[8] = 1.0 - 2.0 * (x * x + y * y);
-}
+void emg_mat_from_quat(const double q[4], double R[9]) { kernel_mat_from_quat(q, R); }
 
 void emg_mat_from_euler(const double euler[3], double R[9])
 {
