@@ -7,16 +7,16 @@
 # Usage: gnuplot -e "csv='precision.csv'; png='precision.png'; engines='rk4 ode'; machine='...'" precision.gp
 if (!exists("csv")) csv = 'benchmarks/results/precision.csv'
 if (!exists("png")) png = 'benchmarks/results/precision.png'
-if (!exists("engines")) engines = 'rk4 averaged ode ode-quick bullet mujoco-euler mujoco-implicit mujoco-rk4'
+if (!exists("engines")) engines = 'rk4 averaged ode ode-quick ode-accurate ode-quick-accurate bullet bullet-accurate mujoco-euler mujoco-implicit mujoco-rk4'
 if (!exists("machine")) machine = ''
 set datafile separator ','
-set terminal pngcairo size 1400,1000 enhanced font 'sans,10'
+set terminal pngcairo size 1600,1000 enhanced font 'sans,10'
 set output png
 set logscale xy
 set format x '10^{%L}'
 set format y '10^{%L}'
 set grid
-set key bottom left
+set key outside right top  # beside each panel: inside, it covered the fast engines' points
 set xlabel 'wall time of the run to t_{end} [s]'
 scenes = 'lagrange-top lorentz-strong'
 # column numbers in precision.csv
@@ -26,9 +26,9 @@ array hmin[ne]
 array hmax[ne]
 # the label of a point: its step h, on the coarsest and finest point of a line only
 hlabel(i) = (column(c_h) == hmin[i] || column(c_h) == hmax[i]) ? sprintf('h=%g', column(c_h)) : ''
-# a colour and a point type of its own for each engine (10 colours, then they repeat with other points)
-array pal[10] = ['#1f77b4', '#2ca02c', '#ff7f0e', '#d62728', '#9467bd', '#8c564b', '#e377c2', '#17becf', '#bcbd22', '#000000']
-col(i) = pal[(i - 1) % 10 + 1]
+# a colour and a point type of its own for each engine (12 colours, then they repeat with other points)
+array pal[12] = ['#1f77b4', '#2ca02c', '#ff7f0e', '#d62728', '#9467bd', '#8c564b', '#e377c2', '#17becf', '#bcbd22', '#000000', '#7f7f7f', '#ff9896']
+col(i) = pal[(i - 1) % 12 + 1]
 ptype(i) = word('7 5 9 11 13 15 4 6 8 10 12 14', (i - 1) % 12 + 1) + 0
 in_line(s, i) = strcol(c_scene) eq s && strcol(c_engine) eq word(engines, i)
 set multiplot layout 2,2 title 'emgyro: error against RK4 truth vs wall time (one point per step size h; '.machine.')'
