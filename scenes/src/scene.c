@@ -118,15 +118,23 @@ static void key_path(char *out, size_t size, const char *path, const char *key)
     snprintf(out, size, "%s%s%s", path, path[0] ? "." : "", key);
 }
 
+/* Member `key` of `obj`, or NULL when absent; *present (if not NULL) says
+ * which, and key_out (128 bytes) gets the member's dotted path when found. */
+static const cJSON *find_member(const cJSON *obj, const char *path, const char *key, int *present, char key_out[128])
+{
+    const cJSON *item = cJSON_GetObjectItemCaseSensitive(obj, key);
+    if (present) *present = item != NULL;
+    if (item) key_path(key_out, 128, path, key);
+    return item;
+}
+
 /* Read an optional finite number `key` of `obj` into *out (left as is when absent). */
 static emg_status get_number(const loader *ld, const cJSON *obj, const char *path, const char *key, double *out,
                              int *present)
 {
-    const cJSON *item = cJSON_GetObjectItemCaseSensitive(obj, key);
-    if (present) *present = item != NULL;
-    if (!item) return EMG_OK;
     char kp[128];
-    key_path(kp, sizeof kp, path, key);
+    const cJSON *item = find_member(obj, path, key, present, kp);
+    if (!item) return EMG_OK;
     if (!cJSON_IsNumber(item)) {
         char v[64];
         json_value_text(item, v, sizeof v);
@@ -142,11 +150,9 @@ static emg_status get_number(const loader *ld, const cJSON *obj, const char *pat
 static emg_status get_vec3(const loader *ld, const cJSON *obj, const char *path, const char *key, double out[3],
                            int *present)
 {
-    const cJSON *item = cJSON_GetObjectItemCaseSensitive(obj, key);
-    if (present) *present = item != NULL;
-    if (!item) return EMG_OK;
     char kp[128];
-    key_path(kp, sizeof kp, path, key);
+    const cJSON *item = find_member(obj, path, key, present, kp);
+    if (!item) return EMG_OK;
     char v[64];
     json_value_text(item, v, sizeof v);
     if (!cJSON_IsArray(item))
@@ -175,10 +181,9 @@ static emg_status get_vec3(const loader *ld, const cJSON *obj, const char *path,
 /* Read an optional string into a fresh malloc'd copy (*out untouched when absent). */
 static emg_status get_string(const loader *ld, const cJSON *obj, const char *path, const char *key, char **out)
 {
-    const cJSON *item = cJSON_GetObjectItemCaseSensitive(obj, key);
-    if (!item) return EMG_OK;
     char kp[128];
-    key_path(kp, sizeof kp, path, key);
+    const cJSON *item = find_member(obj, path, key, NULL, kp);
+    if (!item) return EMG_OK;
     if (!cJSON_IsString(item)) {
         char v[64];
         json_value_text(item, v, sizeof v);
