@@ -68,9 +68,9 @@ struct BulletWorld {
     }
 };
 
-int build_world(BulletWorld &w, const emg_model *model, int n)
+// An empty dynamics world with the model's gravity, room for n bodies.
+void empty_world(BulletWorld &w, const emg_model *model, int n)
 {
-    emg_error err;
     w.config = new btDefaultCollisionConfiguration();
     w.dispatcher = new btCollisionDispatcher(w.config);
     w.broadphase = new btDbvtBroadphase();
@@ -78,6 +78,12 @@ int build_world(BulletWorld &w, const emg_model *model, int n)
     w.world = new btDiscreteDynamicsWorld(w.dispatcher, w.broadphase, w.solver, w.config);
     w.world->setGravity(btVector3(0, 0, -model->def.gravity));
     w.built.reserve(static_cast<size_t>(n));
+}
+
+int build_world(BulletWorld &w, const emg_model *model, int n)
+{
+    emg_error err;
+    empty_world(w, model, n);
     bench_alloc_counts c0 = bench_alloc_now();
     for (int i = 0; i < n; ++i) {
         emg_bullet_build_def bd = emg_bullet_build_def_default();
@@ -253,13 +259,7 @@ int attach_detach_cell(bench_run *run, const emg_model *model, int n)
 {
     BulletWorld w;
     emg_error err;
-    w.config = new btDefaultCollisionConfiguration();
-    w.dispatcher = new btCollisionDispatcher(w.config);
-    w.broadphase = new btDbvtBroadphase();
-    w.solver = new btSequentialImpulseConstraintSolver();
-    w.world = new btDiscreteDynamicsWorld(w.dispatcher, w.broadphase, w.solver, w.config);
-    w.world->setGravity(btVector3(0, 0, -model->def.gravity));
-    w.built.reserve(static_cast<size_t>(n));
+    empty_world(w, model, n);
     std::vector<emg_bullet_attach_def> defs(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) {
         emg_bullet_build_def bd = emg_bullet_build_def_default();
