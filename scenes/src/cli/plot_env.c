@@ -139,6 +139,9 @@ static engine_style style_of(const char *name, int index)
         {"mujoco-euler", "#8c564b", 6, 4},
         {"mujoco-implicit", "#e377c2", 7, 6},
         {"mujoco-rk4", "#17becf", 8, 8},
+        {"ode-accurate", "#000000", 1, 10},
+        {"ode-quick-accurate", "#7f7f7f", 2, 12},
+        {"bullet-accurate", "#bcbd22", 3, 2},
     };
     for (size_t i = 0; i < sizeof k / sizeof k[0]; ++i)
         if (strcmp(k[i].name, name) == 0) return k[i];
