@@ -18,8 +18,10 @@ typedef struct chain {
     int count;
 } chain;
 
-/* Progress hooks shared by the threads: only the thread that began the run
- * on display reports, under the lock. */
+/* Progress hooks shared by the threads: one run at a time is on display
+ * and only its thread reports, under the lock. When it ends, the next
+ * update of a run still going takes the display over (begun anew with its
+ * label), so a long run that began while a short one was shown is shown. */
 typedef struct shared_hooks {
     pthread_mutex_t lock;
     const emg_run_hooks *real;
@@ -30,6 +32,8 @@ typedef struct shared_hooks {
 typedef struct thread_hooks {
     emg_run_hooks hooks; /* ctx points to this struct */
     shared_hooks *shared;
+    int running;    /* between this thread's begin and end */
+    char label[64]; /* the running run's label */
 } thread_hooks;
 
 typedef struct pool {
@@ -48,6 +52,8 @@ static void th_begin(void *ctx, const char *label)
 {
     thread_hooks *t = ctx;
     pthread_mutex_lock(&t->shared->lock);
+    t->running = 1;
+    snprintf(t->label, sizeof t->label, "%s", label);
     if (!t->shared->owner) {
         t->shared->owner = t;
         if (t->shared->real->begin) t->shared->real->begin(t->shared->real->ctx, label);
@@ -59,6 +65,10 @@ static void th_update(void *ctx, double fraction)
 {
     thread_hooks *t = ctx;
     pthread_mutex_lock(&t->shared->lock);
+    if (!t->shared->owner && t->running) {
+        t->shared->owner = t;
+        if (t->shared->real->begin) t->shared->real->begin(t->shared->real->ctx, t->label);
+    }
     if (t->shared->owner == t && t->shared->real->update) t->shared->real->update(t->shared->real->ctx, fraction);
     pthread_mutex_unlock(&t->shared->lock);
 }
@@ -67,6 +77,7 @@ static void th_end(void *ctx)
 {
     thread_hooks *t = ctx;
     pthread_mutex_lock(&t->shared->lock);
+    t->running = 0;
     if (t->shared->owner == t) {
         t->shared->owner = NULL;
         if (t->shared->real->end) t->shared->real->end(t->shared->real->ctx);

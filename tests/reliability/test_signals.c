@@ -64,7 +64,11 @@ static void interrupt_and_check(char **argv, const char *out_dir, const char *ca
     int waited_ms = 0, seen = 0;
     int status = 0;
     while (!seen && waited_ms < 120000) {
-        if (waitpid(pid, &status, WNOHANG) == pid) fail_msg("%s ended before it was signalled", argv[1]);
+        if (waitpid(pid, &status, WNOHANG) == pid) {
+            char *text = rel_slurp(err_path);
+            fail_msg("%s ended before it was signalled (status %d); its stderr:\n%s", argv[1], status,
+                     text ? text : "");
+        }
         seen = wait_for_file ? count_files(out_dir) > 0 : file_contains(err_path, "% done");
         if (!seen) {
             rel_sleep_ms(2); /* polling interval of the event, not a margin */
@@ -112,7 +116,8 @@ static void test_signals_leave_no_file(void **unused)
         /* 300 s at 1e-4 s: 3e6 RK4 steps, seconds of work */
         char *run_argv[] = {EMGYRO_BIN, "run", scene, "--engine", "rk4", "--dt", "1e-4", "--csv", csv, NULL};
         interrupt_and_check(run_argv, out_dir, cap_dir, sigs[i].sig, sigs[i].needle, 1);
-        /* the reference's first level: 3e7 RK4 steps, far past its first progress line at 2 s */
+        /* 1.5e7 steps of each engine: ode's take about 10 s on a quiet machine, far past the first
+         * progress line 2 s after a run is on display (the short rk4 run's or, once it ended, ode's) */
         /* at most 6 reference halvings: the work the command may take stays
          * within its limit (the default 10 would be refused before any work) */
         char *cmp_argv[] = {EMGYRO_BIN, "compare", scene,     "--engines", "rk4,ode",
