@@ -10,41 +10,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include "emg_test.h"
+#include "tops_example.h"
 
 #ifndef EMG_MUJOCO_TOPS_EXE
 #error "EMG_MUJOCO_TOPS_EXE must be defined by CMake (the example program's path)"
 #endif
 
-typedef struct tops_output {
-    double energy_initial, energy_max, spin_initial[3], spin_final[3];
-    long top_top_contacts;
-    int rows;
-} tops_output;
-
-static void run_tops(const char *args, tops_output *o)
-{
-    char cmd[2048];
-    snprintf(cmd, sizeof cmd, "'%s' %s", EMG_MUJOCO_TOPS_EXE, args);
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    memset(o, 0, sizeof *o);
-    o->energy_initial = o->energy_max = NAN;
-    o->top_top_contacts = -1;
-    char line[1024];
-    while (fgets(line, sizeof line, p)) {
-        int i;
-        double v;
-        if (!strncmp(line, "row ", 4)) o->rows++;
-        else if (sscanf(line, "energy_initial=%lf", &v) == 1) o->energy_initial = v;
-        else if (sscanf(line, "energy_max=%lf", &v) == 1) o->energy_max = v;
-        else if (sscanf(line, "spin_initial%d=%lf", &i, &v) == 2 && i >= 0 && i < 3) o->spin_initial[i] = v;
-        else if (sscanf(line, "spin_final%d=%lf", &i, &v) == 2 && i >= 0 && i < 3) o->spin_final[i] = v;
-        else if (sscanf(line, "top_top_contacts=%ld", &o->top_top_contacts) == 1) {
-        }
-    }
-    int status = pclose(p);
-    if (status != 0) fail_msg("%s exited with status %d", cmd, status);
-}
+/* Run the example with `args` and read what it printed. */
+static void run_tops(const char *args, tops_output *o) { tops_example_run(EMG_MUJOCO_TOPS_EXE, args, o); }
 
 static void test_example_runs(void **u)
 {
