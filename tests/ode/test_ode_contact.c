@@ -54,6 +54,19 @@ static double body_energy(dBodyID b)
     return 0.5 * (double)m.mass * vv + 0.5 * rot + (double)m.mass * 9.81 * (double)p[2];
 }
 
+/* An empty scene: a world with g = 9.81 m/s^2 down, a space, a contact
+ * group and the floor plane z = 0 with friction mu. */
+static void floor_world(contact_scene *s, double mu)
+{
+    memset(s, 0, sizeof *s);
+    s->mu = mu;
+    s->world = dWorldCreate();
+    dWorldSetGravity(s->world, 0, 0, -9.81);
+    s->space = dHashSpaceCreate(0);
+    s->contacts = dJointGroupCreate(0);
+    s->floor = dCreatePlane(s->space, 0, 0, 1, 0);
+}
+
 /* Pivot at O = (0, 0, 0.35); the gyro (A = 0.2, C = 0.15 kg m^2 about O,
  * m = 0.5 kg, z_G = 0.3 m) with its axis 2 rad from the vertical (pointing
  * down), spinning at 15 rad/s, a sphere of radius 0.05 m at 0.5 m along its
@@ -61,13 +74,7 @@ static double body_energy(dBodyID b)
  * precession path, struck at about t = 0.3 s. */
 static void strike_build(contact_scene *s, int accurate)
 {
-    memset(s, 0, sizeof *s);
-    s->mu = 0.0;
-    s->world = dWorldCreate();
-    dWorldSetGravity(s->world, 0, 0, -9.81);
-    s->space = dHashSpaceCreate(0);
-    s->contacts = dJointGroupCreate(0);
-    s->floor = dCreatePlane(s->space, 0, 0, 1, 0);
+    floor_world(s, 0.0);
     emg_model_def d = emg_model_def_default();
     d.A = 0.2;
     d.C = 0.15;
@@ -126,13 +133,7 @@ static void scene_step(contact_scene *s, double t, double h)
  * B = 1 T along Z; friction mu = 0.5 on the floor. */
 static void top_build(contact_scene *s, int accurate)
 {
-    memset(s, 0, sizeof *s);
-    s->mu = 0.5;
-    s->world = dWorldCreate();
-    dWorldSetGravity(s->world, 0, 0, -9.81);
-    s->space = dHashSpaceCreate(0);
-    s->contacts = dJointGroupCreate(0);
-    s->floor = dCreatePlane(s->space, 0, 0, 1, 0);
+    floor_world(s, 0.5);
     emg_model_def d = emg_model_def_default();
     d.mass = 0.2;
     d.com_offset = 0.04;
