@@ -7,7 +7,11 @@
  *   on paper-fig3 (300 s) the energy and C wz drifts equal those of the
  *   core's RK4 with the same substeps;
  * - an isolated gyro in a world of other bodies (a plain gyro, falling boxes)
- *   equals the core's emg_accurate_advance chain step by step to 1e-12;
+ *   equals the core's emg_accurate_advance chain step by step to 1e-14, over
+ *   300 steps to 1e-12, with either stepper;
+ * - a torque of the user's own on the body (added before emg_ode_step) is
+ *   not lost: the gyro follows the core under that torque held over each
+ *   step, not the core without it;
  * - refusals of the joints and bodies the mode cannot handle. */
 #include "emg_test.h"
 #include "ode_test_util.h"
@@ -240,16 +244,63 @@ static void test_isolated_gyro_is_the_core_step_by_step(void **unused)
         }
         print_message("%s: isolated accurate gyro vs the core, per step %.3e, over 300 steps %.3e\n",
                       k ? "dWorldQuickStep" : "dWorldStep", worst_step, worst_chain);
-        assert_true(worst_step <= 1e-12);
-        /* dWorldQuickStep visits the rows in an order drawn from ODE's random
-         * generator, so the world's step and its copy's differ (measured: up
-         * to 7e-13 per step, 4e-12 over the 300 steps) */
-        assert_true(worst_chain <= (k ? 1e-10 : 1e-12));
+        /* the body takes the core's step (its copy is not stepped): what is
+         * left is the round-off of reading and setting ODE's body (measured
+         * 4e-16 per step, 3e-13 over the 300 steps, with either stepper) */
+        assert_true(worst_step <= 1e-14);
+        assert_true(worst_chain <= 1e-12);
         assert_int_equal(emg_ode_accurate_substeps(set, ip), 0);
         emg_ode_gyros_destroy(set);
         dWorldDestroy(world);
         dCloseODE();
     }
+}
+
+/* A torque the user adds to an accurate gyro's body before emg_ode_step is
+ * seen (the copy replays the step and the difference becomes a held load):
+ * over 120 steps at 60 Hz the body follows the core's chain under the torque
+ * held over each step far more closely than the chain without it. */
+static void test_user_torque_is_held(void **unused)
+{
+    (void)unused;
+    dInitODE2(0);
+    dWorldID world = dWorldCreate();
+    dWorldSetGravity(world, 0, 0, -9.81);
+    emg_model m = top_model(5.0);
+    emg_state s0;
+    const double e0[3] = {0.2, 0.6, 0.1}, w0[3] = {0.4, -0.3, 25.0};
+    emg_state_from_euler(&s0, 0.0, e0, w0, NULL);
+    emg_ode_gyros *set = NULL;
+    emg_error err;
+    assert_int_equal(emg_ode_gyros_create(world, &set, &err), EMG_OK);
+    dJointID j0;
+    dBodyID body = build_at(world, &m, &s0, 0.0, &j0);
+    int ia = attach_at(set, &m, body, 0.0, 1);
+    assert_int_equal(emg_ode_accurate_enable(set, ia, NULL, &err), EMG_OK);
+    emg_accurate_settings settings = emg_accurate_settings_default();
+    /* a couple of 0.4 N m about the world's x axis: about 5 % of the weight's
+     * torque on this top, enough to move it far from the unloaded path */
+    emg_accurate_load load = {{0.0, 0.0, 0.0}, {0.4, 0.0, 0.0}};
+    emg_state loaded = s0, unloaded = s0;
+    emg_ode_reading r;
+    for (int step = 0; step < 120; ++step) {
+        double t = step * DT_60HZ;
+        dBodyAddTorque(body, load.torque_world[0], load.torque_world[1], load.torque_world[2]);
+        assert_int_equal(emg_ode_step(set, t, DT_60HZ, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+        loaded.t = unloaded.t = t;
+        assert_int_equal(emg_accurate_advance_loaded(&m, &settings, &loaded, DT_60HZ, &load, NULL, NULL), EMG_OK);
+        assert_int_equal(emg_accurate_advance(&m, &settings, &unloaded, DT_60HZ, NULL, NULL), EMG_OK);
+    }
+    assert_int_equal(emg_ode_read(set, ia, 120 * DT_60HZ, &r, &err), EMG_OK);
+    double to_loaded = state_rel_diff(&r.state, &loaded), to_unloaded = state_rel_diff(&r.state, &unloaded);
+    double paths = state_rel_diff(&loaded, &unloaded);
+    print_message("user torque: body vs loaded core %.3e, vs unloaded core %.3e (the two cores differ by %.3e)\n",
+                  to_loaded, to_unloaded, paths);
+    assert_true(paths > 1e-3);
+    assert_true(to_loaded <= 1e-2 * paths);
+    emg_ode_gyros_destroy(set);
+    dWorldDestroy(world);
+    dCloseODE();
 }
 
 static void test_refusals(void **unused)
@@ -351,6 +402,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_isolated_gyro_is_the_core_step_by_step),
+        cmocka_unit_test(test_user_torque_is_held),
         cmocka_unit_test(test_long_run_drift_is_the_cores),
         cmocka_unit_test(test_every_scene_at_60hz),
     };

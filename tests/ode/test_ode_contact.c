@@ -174,18 +174,22 @@ static double tilt(dBodyID b)
 }
 
 /* Largest and smallest tilt over 10 s of the top at step h. */
-static void top_run(int accurate, double h, double *tmin, double *tmax)
+/* The tilt's range over 10 s, and the lowest height [m] of the centre of
+ * mass (the floor holds it up: a top that loses its contact falls through). */
+static void top_run(int accurate, double h, double *tmin, double *tmax, double *zmin)
 {
     contact_scene s;
     top_build(&s, accurate);
     long steps = lround(10.0 / h);
     *tmin = 10.0;
     *tmax = 0.0;
+    *zmin = 1e300;
     for (long k = 0; k < steps; ++k) {
         scene_step(&s, k * h, h);
         double th = tilt(s.gyro);
         *tmax = fmax(*tmax, th);
         *tmin = fmin(*tmin, th);
+        *zmin = fmin(*zmin, (double)dBodyGetPosition(s.gyro)[2]);
     }
     scene_free(&s);
 }
@@ -200,17 +204,21 @@ static void test_free_top_on_floor(void **unused)
 {
     (void)unused;
     dInitODE2(0);
-    double ref_min, ref_max, plain_min, plain_max, acc_min, acc_max;
-    top_run(0, 1e-4, &ref_min, &ref_max);
-    top_run(0, 1e-3, &plain_min, &plain_max);
-    top_run(1, 1e-3, &acc_min, &acc_max);
+    double ref_min, ref_max, plain_min, plain_max, acc_min, acc_max, ref_z, plain_z, acc_z;
+    top_run(0, 1e-4, &ref_min, &ref_max, &ref_z);
+    top_run(0, 1e-3, &plain_min, &plain_max, &plain_z);
+    top_run(1, 1e-3, &acc_min, &acc_max, &acc_z);
     print_message("tilt over 10 s: plain h=1e-4 [%.4f, %.4f], plain h=1e-3 [%.4f, %.4f], accurate h=1e-3 [%.4f, "
-                  "%.4f]\n",
-                  ref_min, ref_max, plain_min, plain_max, acc_min, acc_max);
+                  "%.4f]; lowest centre of mass %.4f, %.4f, %.4f m\n",
+                  ref_min, ref_max, plain_min, plain_max, acc_min, acc_max, ref_z, plain_z, acc_z);
     assert_true(ref_max < 0.4);
     assert_true(plain_max > 1.0);
     assert_true(acc_max <= ref_max + 0.05);
     assert_true(acc_min >= ref_min - 0.05);
+    /* the tip stays on the floor: the centre of mass as low as plain ODE's at
+     * 1e-4 s holds it, within 1 mm (not falling with the floor ignored) */
+    assert_true(ref_z > 0.0);
+    assert_true(acc_z >= ref_z - 1e-3);
     dCloseODE();
 }
 

@@ -3,7 +3,9 @@
  *     x_{n+1} = engine(x_n) + (core(x_n) - engine_free(x_n)),
  * engine_free being the same ODE stepper on a copy of the gyro (same mass,
  * modes, forces and ball joint, no contacts) in the set's private world, and
- * core the RK4 of emgyro/accurate.h with substeps. */
+ * core the RK4 of emgyro/accurate.h with substeps. A gyro that nothing but
+ * its ball joint and emgyro's loads acted on has engine = engine_free: its
+ * copy is not stepped and the body takes the core's step. */
 #include <stdio.h>
 #include <string.h>
 #include "ode_internal.h"
@@ -202,28 +204,51 @@ static int world_step(dWorldID world, double h, emg_ode_stepper stepper)
     return stepper == EMG_ODE_STEPPER_QUICK ? dWorldQuickStep(world, h) : dWorldStep(world, h);
 }
 
-/* Prepare every accurate gyro's copy at x_n with the forces of x_n; the
- * checks first (all or nothing). */
-static emg_status check_joints(const emg_ode_gyros *set, emg_error *err)
+/* The joint check of every accurate gyro (all or nothing), and which of
+ * them the copy must replay: a gyro with a contact joint, or with a force or
+ * torque of the user's on its body when emg_ode_apply ran (apply saved the
+ * accumulators as they were before it added). Any other gyro was moved by
+ * the world's step exactly as its copy would be (the same stepper on the
+ * same body, loads and ball joint: the same map), so the correction is the
+ * core's step and the copy is not stepped. The copies of the others are
+ * disabled for the private world's step. Returns the number to replay in
+ * *replay_count. */
+static emg_status check_joints(emg_ode_gyros *set, int *replay_count, emg_error *err)
 {
+    int count = 0;
     for (int i = 0; i < set->capacity; ++i) {
-        const ode_gyro *g = &set->gyros[i];
+        ode_gyro *g = &set->gyros[i];
         if (!g->used || !g->acc.on) continue;
-        int n = dBodyGetNumJoints(g->body);
+        int n = dBodyGetNumJoints(g->body), contacts = 0;
         for (int k = 0; k < n; ++k) {
             dJointID j = dBodyGetJoint(g->body, k);
-            if (j != g->acc.joint && !is_contact(j))
+            if (j == g->acc.joint) continue;
+            if (!is_contact(j))
                 return gyro_fail(err, EMG_ERR_UNSUPPORTED, i, "body.joints",
                                  "emg_ode_accurate_finish: accurate gyro %d's body has a joint other than its ball "
                                  "joint and contacts (disable the accurate mode before adding one)",
                                  i);
+            contacts = 1;
         }
+        const double *user = set->loads[i];
+        int user_load = 0;
+        for (int k = 0; k < 6; ++k) user_load |= user[k] != 0.0;
+        g->acc.replay = contacts || user_load;
+        count += g->acc.replay;
     }
+    if (count > 0)
+        for (int i = 0; i < set->capacity; ++i) {
+            const ode_gyro *g = &set->gyros[i];
+            if (!g->used || !g->acc.on) continue;
+            if (g->acc.replay) dBodyEnable(g->acc.clone);
+            else dBodyDisable(g->acc.clone);
+        }
+    *replay_count = count;
     return EMG_OK;
 }
 
-/* Every accurate gyro's copy at x_n with the forces of x_n and, when
- * with_load, its contacts' load held over the step. */
+/* Every replayed accurate gyro's copy at x_n with the forces of x_n and,
+ * when with_load, its contacts' load held over the step. */
 static void load_clones(emg_ode_gyros *set, int with_load)
 {
     dVector3 grav;
@@ -235,7 +260,7 @@ static void load_clones(emg_ode_gyros *set, int with_load)
     dWorldSetQuickStepW(set->clone_world, dWorldGetQuickStepW(set->world));
     for (int i = 0; i < set->capacity; ++i) {
         const ode_gyro *g = &set->gyros[i];
-        if (!g->used || !g->acc.on) continue;
+        if (!g->used || !g->acc.on || !g->acc.replay) continue;
         if (g->acc.clone_joint) {
             dJointSetBallParam(g->acc.clone_joint, dParamERP, dJointGetBallParam(g->acc.joint, dParamERP));
             dJointSetBallParam(g->acc.clone_joint, dParamCFM, dJointGetBallParam(g->acc.joint, dParamCFM));
@@ -328,19 +353,25 @@ static emg_status core_step(ode_gyro *g, double t, double h, ode_pose *core, emg
 /* Body g from the engine's step, its copy's free step and the core's step from x_n. */
 static emg_status correct_one(ode_gyro *g, int index, double t, double h, emg_error *err)
 {
-    ode_pose fr, core, out;
-    const ode_pose eng = g->acc.after;
-    ode_priv_pose_get(g->acc.clone, &fr);
+    ode_pose core, out;
+    if (!g->acc.replay) memset(&g->acc.load, 0, sizeof g->acc.load);
     emg_status st = core_step(g, t, h, &core, err);
     if (st != EMG_OK) {
         char prefix[32];
         snprintf(prefix, sizeof prefix, "gyros[%d].", index);
         return emg_error_prefix(err, st, prefix, "emg_ode_accurate_finish: gyro %d: ", index);
     }
-    emg_accurate_correct_quat(eng.q, fr.q, core.q, out.q);
-    emg_accurate_correct_vec3(eng.w, fr.w, core.w, out.w);
-    emg_accurate_correct_vec3(eng.p, fr.p, core.p, out.p);
-    emg_accurate_correct_vec3(eng.v, fr.v, core.v, out.v);
+    if (g->acc.replay) {
+        ode_pose fr;
+        const ode_pose eng = g->acc.after;
+        ode_priv_pose_get(g->acc.clone, &fr);
+        emg_accurate_correct_quat(eng.q, fr.q, core.q, out.q);
+        emg_accurate_correct_vec3(eng.w, fr.w, core.w, out.w);
+        emg_accurate_correct_vec3(eng.p, fr.p, core.p, out.p);
+        emg_accurate_correct_vec3(eng.v, fr.v, core.v, out.v);
+    } else {
+        out = core; /* engine(x_n) = free(x_n): the correction is the core's step */
+    }
     if (!(isfinite(out.q[0]) && vec3_finite(out.q + 1) && vec3_finite(out.w) && vec3_finite(out.p) &&
           vec3_finite(out.v)))
         return gyro_fail(err, EMG_ERR_NONFINITE, index, "state",
@@ -365,20 +396,24 @@ emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper
                         "the world, then finish)");
     set->applied = 0;
     if (set->accurate_count == 0) return EMG_OK;
-    emg_status st = check_joints(set, err);
+    int replay_count = 0;
+    emg_status st = check_joints(set, &replay_count, err);
     if (st != EMG_OK) return st;
-    load_clones(set, 0);
-    if (!world_step(set->clone_world, h, stepper))
-        return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_accurate_finish: ODE could not allocate its step memory");
-    /* the contacts' load; where there is one, the free step again under it */
     int loaded = 0;
-    for (int i = 0; i < set->capacity; ++i) {
-        ode_gyro *g = &set->gyros[i];
-        if (!g->used || !g->acc.on) continue;
-        ode_pose fr;
-        ode_priv_pose_get(g->body, &g->acc.after);
-        ode_priv_pose_get(g->acc.clone, &fr);
-        loaded |= contact_load(g, &g->acc.after, &fr, h);
+    if (replay_count > 0) {
+        load_clones(set, 0);
+        if (!world_step(set->clone_world, h, stepper))
+            return emg_fail(err, EMG_ERR_NOMEM, NULL,
+                            "emg_ode_accurate_finish: ODE could not allocate its step memory");
+        /* the contacts' load; where there is one, the free step again under it */
+        for (int i = 0; i < set->capacity; ++i) {
+            ode_gyro *g = &set->gyros[i];
+            if (!g->used || !g->acc.on || !g->acc.replay) continue;
+            ode_pose fr;
+            ode_priv_pose_get(g->body, &g->acc.after);
+            ode_priv_pose_get(g->acc.clone, &fr);
+            loaded |= contact_load(g, &g->acc.after, &fr, h);
+        }
     }
     if (loaded) {
         load_clones(set, 1);

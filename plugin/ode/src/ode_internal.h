@@ -43,6 +43,7 @@ typedef struct ode_accurate {
     ode_pose after;         /* engine(x_n): the world's step, kept while the copy steps again */
     emg_accurate_load load; /* the contacts' load over the step, from engine(x_n) - engine_free(x_n) */
     int last_substeps;      /* substeps of the last corrected step */
+    int replay;             /* 1 if this step's copy is stepped: contacts, or the user's own loads on the body */
 } ode_accurate;
 
 typedef struct ode_gyro {

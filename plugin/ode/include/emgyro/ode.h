@@ -268,9 +268,15 @@ typedef enum emg_ode_stepper {
  * step and the copy's) is held constant over the step in both the core's
  * integration and a second step of the copy, and the body ends at
  * core_loaded(x_n) + (engine(x_n) - copy_loaded(x_n)). The other bodies
- * still feel the gyro through the engine's own contact solve.
- * Enabling again replaces the settings. Cost per step and gyro: one lone
- * step of ODE (two in a step with contacts) plus n RK4 steps, n =
+ * still feel the gyro through the engine's own contact solve. A gyro with
+ * no contact in a step and no force or torque of the user's on its body
+ * when emg_ode_apply ran has engine(x_n) = copy(x_n): its copy is not
+ * stepped and the body takes the core's step. Add forces of your own
+ * before emg_ode_apply: one added between emg_ode_apply and the world's
+ * step is not seen in a step without contacts.
+ * Enabling again replaces the settings. Cost per step and gyro: n RK4
+ * steps, plus one lone step of ODE when there are contacts or the user's
+ * own loads (two when those load the gyro), n =
  * emg_accurate_substeps (about 0.08 rad of motion per substep by default:
  * 7 at 60 Hz on a 20 rad/s top).
  * Handles a fixed gyro whose body has exactly one ball joint to the static
