@@ -285,7 +285,7 @@ const emg_engine emg_engine_ode_accurate = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
-    .relative_cost = 9.3,
+    .relative_cost = 5.4,
 };
 
 const emg_engine emg_engine_ode_quick_accurate = {
@@ -301,5 +301,5 @@ const emg_engine emg_engine_ode_quick_accurate = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
-    .relative_cost = 16.5,
+    .relative_cost = 7.9,
 };
