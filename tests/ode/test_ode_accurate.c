@@ -189,21 +189,48 @@ static double state_rel_diff(const emg_state *a, const emg_state *b)
     return d;
 }
 
+/* A world with gravity, a 5 kg top's model and its start (tilted, 25 rad/s
+ * of spin), and an empty gyro set on the world: the two isolated-gyro tests. */
+typedef struct top_world {
+    dWorldID world;
+    emg_model m;
+    emg_state s0;
+    emg_ode_gyros *set;
+} top_world;
+
+static top_world top_world_make(void)
+{
+    top_world tw;
+    dInitODE2(0);
+    tw.world = dWorldCreate();
+    dWorldSetGravity(tw.world, 0, 0, -9.81);
+    tw.m = top_model(5.0);
+    const double e0[3] = {0.2, 0.6, 0.1}, w0[3] = {0.4, -0.3, 25.0};
+    emg_state_from_euler(&tw.s0, 0.0, e0, w0, NULL);
+    tw.set = NULL;
+    emg_error err;
+    if (emg_ode_gyros_create(tw.world, &tw.set, &err) != EMG_OK) fail_msg("%s", err.message);
+    return tw;
+}
+
+static void top_world_free(top_world *tw)
+{
+    emg_ode_gyros_destroy(tw->set);
+    dWorldDestroy(tw->world);
+    dCloseODE();
+}
+
 static void test_isolated_gyro_is_the_core_step_by_step(void **unused)
 {
     (void)unused;
     const emg_ode_stepper steppers[2] = {EMG_ODE_STEPPER_WORLD, EMG_ODE_STEPPER_QUICK};
     for (int k = 0; k < 2; ++k) {
-        dInitODE2(0);
-        dWorldID world = dWorldCreate();
-        dWorldSetGravity(world, 0, 0, -9.81);
-        emg_model m = top_model(5.0);
-        emg_state s0;
-        const double e0[3] = {0.2, 0.6, 0.1}, w0[3] = {0.4, -0.3, 25.0};
-        emg_state_from_euler(&s0, 0.0, e0, w0, NULL);
-        emg_ode_gyros *set = NULL;
+        top_world tw = top_world_make();
+        dWorldID world = tw.world;
+        const emg_model m = tw.m;
+        const emg_state s0 = tw.s0;
+        emg_ode_gyros *set = tw.set;
         emg_error err;
-        assert_int_equal(emg_ode_gyros_create(world, &set, &err), EMG_OK);
         dJointID j0, j1;
         dBodyID acc_body = build_at(world, &m, &s0, 0.0, &j0);
         dBodyID plain_body = build_at(world, &m, &s0, 5.0, &j1);
@@ -250,9 +277,7 @@ static void test_isolated_gyro_is_the_core_step_by_step(void **unused)
         assert_true(worst_step <= 1e-14);
         assert_true(worst_chain <= 1e-12);
         assert_int_equal(emg_ode_accurate_substeps(set, ip), 0);
-        emg_ode_gyros_destroy(set);
-        dWorldDestroy(world);
-        dCloseODE();
+        top_world_free(&tw);
     }
 }
 
@@ -263,25 +288,19 @@ static void test_isolated_gyro_is_the_core_step_by_step(void **unused)
 static void test_user_torque_is_held(void **unused)
 {
     (void)unused;
-    dInitODE2(0);
-    dWorldID world = dWorldCreate();
-    dWorldSetGravity(world, 0, 0, -9.81);
-    emg_model m = top_model(5.0);
-    emg_state s0;
-    const double e0[3] = {0.2, 0.6, 0.1}, w0[3] = {0.4, -0.3, 25.0};
-    emg_state_from_euler(&s0, 0.0, e0, w0, NULL);
-    emg_ode_gyros *set = NULL;
+    top_world tw = top_world_make();
+    const emg_model m = tw.m;
+    emg_ode_gyros *set = tw.set;
     emg_error err;
-    assert_int_equal(emg_ode_gyros_create(world, &set, &err), EMG_OK);
     dJointID j0;
-    dBodyID body = build_at(world, &m, &s0, 0.0, &j0);
+    dBodyID body = build_at(tw.world, &m, &tw.s0, 0.0, &j0);
     int ia = attach_at(set, &m, body, 0.0, 1);
     assert_int_equal(emg_ode_accurate_enable(set, ia, NULL, &err), EMG_OK);
     emg_accurate_settings settings = emg_accurate_settings_default();
     /* a couple of 0.4 N m about the world's x axis: about 5 % of the weight's
      * torque on this top, enough to move it far from the unloaded path */
     emg_accurate_load load = {{0.0, 0.0, 0.0}, {0.4, 0.0, 0.0}};
-    emg_state loaded = s0, unloaded = s0;
+    emg_state loaded = tw.s0, unloaded = tw.s0;
     emg_ode_reading r;
     for (int step = 0; step < 120; ++step) {
         double t = step * DT_60HZ;
@@ -298,9 +317,7 @@ static void test_user_torque_is_held(void **unused)
                   to_loaded, to_unloaded, paths);
     assert_true(paths > 1e-3);
     assert_true(to_loaded <= 1e-2 * paths);
-    emg_ode_gyros_destroy(set);
-    dWorldDestroy(world);
-    dCloseODE();
+    top_world_free(&tw);
 }
 
 static void test_refusals(void **unused)
