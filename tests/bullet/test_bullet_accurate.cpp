@@ -1,10 +1,9 @@
 // The Bullet accurate mode (emg_bullet_accurate_*), against truths:
-// - the copy stepped alone in the private world IS Bullet's step of the
-//   body in the main world for an isolated gyro: with the correction on,
-//   the body equals the core's emg_accurate_advance (fixed) and
-//   emg_accurate_advance_free (free) chain step by step to 1e-12, in a
-//   world with other bodies (boxes landing on a floor far away, a plain
-//   gyro), with one internal substep per stepSimulation and with four;
+// - an isolated gyro (nothing but its point constraint acts on it) takes
+//   the core's step: the body is emg_accurate_advance's (fixed) and
+//   emg_accurate_advance_free's (free) step bit for bit, and their chains to
+//   2e-13, in a world with other bodies (boxes landing on a floor far away,
+//   a plain gyro), with one internal substep per stepSimulation and with four;
 // - refusals of the constraints and bodies the mode cannot handle, at
 //   enable, at the next substep and in emg_bullet_validate;
 // - the averaged monitor in accurate mode reports the core's deviation.
@@ -156,8 +155,44 @@ double free_rel_diff(const emg_free_state &a, const emg_free_state &b)
     return d;
 }
 
+// The core's rotation in Bullet's representation: the matrix of q (w, x, y, z).
+btMatrix3x3 basis_of(const double q[4]) { return btMatrix3x3(btQuaternion(q[1], q[2], q[3], q[0])); }
+
+bool same_vec(const btVector3 &a, const btVector3 &b) { return a.x() == b.x() && a.y() == b.y() && a.z() == b.z(); }
+
+// True if the fixed body is the core state s bit for bit, as Bullet holds
+// it: the matrix of s.q, w = R w_body, the centre of mass at O + R (0, 0, z_G)
+// moving at w x R (0, 0, z_G).
+bool fixed_body_is(const btRigidBody *body, const emg_state &s, const btVector3 &o_world, double zg)
+{
+    const btMatrix3x3 R = basis_of(s.q);
+    const btTransform &tr = body->getCenterOfMassTransform();
+    const btVector3 w = R * btVector3(s.w_body[0], s.w_body[1], s.w_body[2]), com_rel = R * btVector3(0, 0, zg);
+    bool same = same_vec(body->getAngularVelocity(), w) && same_vec(tr.getOrigin(), o_world + com_rel) &&
+        same_vec(body->getLinearVelocity(), w.cross(com_rel));
+    for (int r = 0; r < 3; ++r) same = same && same_vec(tr.getBasis()[r], R[r]);
+    return same;
+}
+
+// The same for a free body and the core's free state.
+bool free_body_is(const btRigidBody *body, const emg_free_state &s)
+{
+    const btMatrix3x3 R = basis_of(s.q);
+    const btTransform &tr = body->getCenterOfMassTransform();
+    const btVector3 w = R * btVector3(s.w_body[0], s.w_body[1], s.w_body[2]);
+    bool same = same_vec(body->getAngularVelocity(), w) &&
+        same_vec(tr.getOrigin(), btVector3(s.x_cm_world[0], s.x_cm_world[1], s.x_cm_world[2])) &&
+        same_vec(body->getLinearVelocity(), btVector3(s.v_cm_world[0], s.v_cm_world[1], s.v_cm_world[2]));
+    for (int r = 0; r < 3; ++r) same = same && same_vec(tr.getBasis()[r], R[r]);
+    return same;
+}
+
 // An isolated accurate gyro (fixed and free) next to a plain one and the
-// boxes; `internal` internal substeps of kDt60 per stepSimulation.
+// boxes; `internal` internal substeps of kDt60 per stepSimulation. Nothing
+// but its own point constraint acts on it, so the adapter gives it the
+// core's step: with one internal substep per call the body is the core's
+// step from its state before the call bit for bit (with four, the body's
+// rotation matrix between them rounds the quaternion: 6e-16).
 void isolated_run(int internal)
 {
     emg_model m = top_model(5.0);
@@ -179,6 +214,8 @@ void isolated_run(int internal)
     emg_state chain = s0;
     emg_free_state free_chain = free_state_of(free_b.body, 0.0);
     double worst_step = 0, worst_chain = 0, worst_free_step = 0, worst_free_chain = 0, plain_gap = 0;
+    int exact_fixed = 0, exact_free = 0;
+    const btVector3 o_fixed(0, 0, 0);
     const int frames = 240 / internal;
     for (int frame = 0; frame < frames; ++frame) {
         const double t = frame * internal * kDt60;
@@ -200,6 +237,8 @@ void isolated_run(int internal)
             assert_int_equal(emg_accurate_advance(&m, &settings, &chain, kDt60, nullptr, nullptr), EMG_OK);
             assert_int_equal(emg_accurate_advance_free(&m, &settings, &free_chain, kDt60, nullptr, nullptr), EMG_OK);
         }
+        exact_fixed += fixed_body_is(fixed_b.body, one, o_fixed, m.def.com_offset);
+        exact_free += free_body_is(free_b.body, free_one);
         assert_int_equal(emg_bullet_accurate_substeps(set, i_fixed), n);
         assert_int_equal(emg_bullet_accurate_substeps(set, i_free), n_free);
         worst_step = std::fmax(worst_step, state_rel_diff(r.state, one));
@@ -214,12 +253,19 @@ void isolated_run(int internal)
         plain_gap = std::fmax(plain_gap, state_rel_diff(rp.state, chain));
     }
     print_message("%d internal substep(s) per call: fixed vs the core per frame %.3e, chain %.3e; free per frame "
-                  "%.3e, chain %.3e; the plain gyro is %.3e away\n",
-                  internal, worst_step, worst_chain, worst_free_step, worst_free_chain, plain_gap);
-    assert_true(worst_step <= 1e-12);
-    assert_true(worst_chain <= 1e-12);
-    assert_true(worst_free_step <= 1e-12);
-    assert_true(worst_free_chain <= 1e-12);
+                  "%.3e, chain %.3e; the plain gyro is %.3e away; frames the core's bit for bit: fixed %d, free %d "
+                  "of %d\n",
+                  internal, worst_step, worst_chain, worst_free_step, worst_free_chain, plain_gap, exact_fixed,
+                  exact_free, frames);
+    if (internal == 1) {
+        assert_int_equal(exact_fixed, frames);
+        assert_int_equal(exact_free, frames);
+    }
+    // the quaternion read back from the body's matrix: round-off of one conversion per substep
+    assert_true(worst_step <= 1e-15);
+    assert_true(worst_free_step <= 1e-15);
+    assert_true(worst_chain <= 2e-13);
+    assert_true(worst_free_chain <= 2e-13);
     assert_true(plain_gap > 1e-3);  // the correction is what makes the difference
     assert_int_equal(emg_bullet_accurate_substeps(set, i_plain), 0);
     // the boxes moved: the world's solver had their contacts to solve
@@ -234,6 +280,121 @@ void test_isolated_gyro_is_the_core_step_by_step(void **)
 {
     isolated_run(1);
     isolated_run(4);
+}
+
+// The program's own force and torque on accurate gyros (applyCentralForce
+// and applyTorque before each stepSimulation, in a world with other bodies)
+// are not dropped: each frame, the free gyro is the core's step under that
+// load (emg_accurate_advance_free_loaded) and the fixed one the core's step
+// under the torque about O (emg_accurate_advance_loaded), to 1e-12 (measured
+// 6e-16), where the core's step without the load (what skipping the copy's
+// step would give) is 1e-4 and 2e-4 away.
+void test_user_loads_are_kept(void **)
+{
+    emg_model m = top_model(5.0);
+    const emg_state s0 = top_state(25.0);
+    BusyWorld bw(m.def.gravity);
+    btDiscreteDynamicsWorld *world = &bw.tw.world;
+    emg_bullet_gyros *set = nullptr;
+    emg_error err;
+    assert_int_equal(emg_bullet_gyros_create(world, nullptr, &set, &err), EMG_OK);
+    emg_bullet_built fixed_b = build_at(world, &m, s0, 0.0, 1);
+    emg_bullet_built free_b = build_at(world, &m, s0, 10.0, 0);
+    const int i_fixed = attach_at(set, &m, fixed_b.body, 0.0, 1);
+    const int i_free = attach_at(set, &m, free_b.body, 10.0, 0);
+    assert_int_equal(emg_bullet_accurate_enable(set, i_fixed, nullptr, &err), EMG_OK);
+    assert_int_equal(emg_bullet_accurate_enable(set, i_free, nullptr, &err), EMG_OK);
+    const emg_accurate_settings settings = emg_accurate_settings_default();
+    emg_accurate_load load{};
+    const double force[3] = {0.5, -0.3, 2.0}, torque[3] = {0.2, 0.1, -0.3};
+    std::memcpy(load.force_world, force, sizeof force);
+    std::memcpy(load.torque_world, torque, sizeof torque);
+    double free_loaded = 0, free_bare = 0, fixed_loaded = 0, fixed_bare = 0;
+    for (int frame = 0; frame < 120; ++frame) {
+        const double t = frame * kDt60;
+        emg_bullet_reading before;
+        assert_int_equal(emg_bullet_read(set, i_fixed, &before, &err), EMG_OK);
+        const emg_free_state free_before = free_state_of(free_b.body, t);
+        free_b.body->applyCentralForce(btVector3(force[0], force[1], force[2]));
+        free_b.body->applyTorque(btVector3(torque[0], torque[1], torque[2]));
+        fixed_b.body->applyTorque(btVector3(torque[0], torque[1], torque[2]));
+        assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+        assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
+        emg_free_state fl = free_before, fb = free_before;
+        assert_int_equal(emg_accurate_advance_free_loaded(&m, &settings, &fl, kDt60, &load, nullptr, nullptr), EMG_OK);
+        assert_int_equal(emg_accurate_advance_free(&m, &settings, &fb, kDt60, nullptr, nullptr), EMG_OK);
+        const emg_free_state fs = free_state_of(free_b.body, t + kDt60);
+        free_loaded = std::fmax(free_loaded, free_rel_diff(fs, fl));
+        free_bare = std::fmax(free_bare, free_rel_diff(fs, fb));
+        emg_state sl = before.state, sb = before.state;
+        assert_int_equal(emg_accurate_advance_loaded(&m, &settings, &sl, kDt60, &load, nullptr, nullptr), EMG_OK);
+        assert_int_equal(emg_accurate_advance(&m, &settings, &sb, kDt60, nullptr, nullptr), EMG_OK);
+        emg_bullet_reading r;
+        assert_int_equal(emg_bullet_read(set, i_fixed, &r, &err), EMG_OK);
+        fixed_loaded = std::fmax(fixed_loaded, state_rel_diff(r.state, sl));
+        fixed_bare = std::fmax(fixed_bare, state_rel_diff(r.state, sb));
+    }
+    print_message("user loads, per frame: free vs the loaded core %.3e (vs the core without them %.3e); fixed vs the "
+                  "loaded core %.3e (without %.3e)\n",
+                  free_loaded, free_bare, fixed_loaded, fixed_bare);
+    assert_true(free_loaded <= 1e-12);
+    assert_true(free_bare > 1e-4);
+    assert_true(fixed_loaded <= 1e-12);
+    assert_true(fixed_bare > 1e-5);
+    emg_bullet_gyros_destroy(set);
+    emg_bullet_destroy_gyro(world, &fixed_b);
+    emg_bullet_destroy_gyro(world, &free_b);
+}
+
+// A gyro whose copy is stepped (a torque of the program's own every other
+// frame) steps bit for bit the same whether the set's other accurate gyro
+// skips its copy's step (isolated), has it stepped too (a torque of its
+// own), or is a plain gyro: the copies left out of the private world's step
+// do not change the ones in it.
+void test_stepped_copy_is_independent_of_the_others(void **)
+{
+    emg_model m = top_model(5.0);
+    const emg_state s0 = top_state(25.0);
+    const btVector3 torque(0.2, 0.1, -0.3);
+    std::vector<btTransform> poses[3];
+    std::vector<btVector3> spins[3];
+    for (int mode = 0; mode < 3; ++mode) {  // the other gyro: 0 skips, 1 is stepped, 2 is plain
+        TestWorld tw(m.def.gravity);
+        btDiscreteDynamicsWorld *world = &tw.world;
+        emg_bullet_gyros *set = nullptr;
+        emg_error err;
+        assert_int_equal(emg_bullet_gyros_create(world, nullptr, &set, &err), EMG_OK);
+        emg_bullet_built x_b = build_at(world, &m, s0, 0.0, 1);
+        emg_bullet_built y_b = build_at(world, &m, s0, 5.0, 1);
+        const int i_x = attach_at(set, &m, x_b.body, 0.0, 1);
+        const int i_y = attach_at(set, &m, y_b.body, 5.0, 1);
+        assert_int_equal(emg_bullet_accurate_enable(set, i_x, nullptr, &err), EMG_OK);
+        if (mode != 2) assert_int_equal(emg_bullet_accurate_enable(set, i_y, nullptr, &err), EMG_OK);
+        for (int frame = 0; frame < 60; ++frame) {
+            if (frame % 2 == 0) x_b.body->applyTorque(torque);
+            if (mode == 1) y_b.body->applyTorque(-torque);
+            assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+            assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
+            poses[mode].push_back(x_b.body->getCenterOfMassTransform());
+            spins[mode].push_back(x_b.body->getAngularVelocity());
+        }
+        emg_bullet_gyros_destroy(set);
+        emg_bullet_destroy_gyro(world, &x_b);
+        emg_bullet_destroy_gyro(world, &y_b);
+    }
+    int same[2] = {0, 0};
+    for (int mode = 1; mode < 3; ++mode)
+        for (size_t k = 0; k < poses[0].size(); ++k) {
+            bool eq = same_vec(spins[mode][k], spins[0][k]) &&
+                same_vec(poses[mode][k].getOrigin(), poses[0][k].getOrigin());
+            for (int r = 0; r < 3; ++r) eq = eq && same_vec(poses[mode][k].getBasis()[r], poses[0][k].getBasis()[r]);
+            same[mode - 1] += eq;
+        }
+    print_message("frames equal bit for bit to those beside a skipping gyro: beside a stepped one %d, beside a plain "
+                  "one %d of %zu\n",
+                  same[0], same[1], poses[0].size());
+    assert_int_equal(same[0], static_cast<int>(poses[0].size()));
+    assert_int_equal(same[1], static_cast<int>(poses[0].size()));
 }
 
 void test_refusals(void **)
@@ -399,6 +560,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_isolated_gyro_is_the_core_step_by_step),
+        cmocka_unit_test(test_user_loads_are_kept),
+        cmocka_unit_test(test_stepped_copy_is_independent_of_the_others),
         cmocka_unit_test(test_monitor_in_accurate_mode),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -4,9 +4,13 @@
 // free_F being Bullet's own step of a copy of the gyro (same mass, flags,
 // gravity, forces and point constraint, no contacts) in the set's private
 // btDiscreteDynamicsWorld, core_F the RK4 of emgyro/accurate.h with
-// substeps, both under the contacts' load F held over the substep.
+// substeps, both under the contacts' load F held over the substep. A gyro
+// that nothing but its own loads touched (bullet_accurate_skip.cpp) has
+// engine = free: its copy is not stepped and the body takes core(x_n).
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <new>
 
@@ -37,6 +41,7 @@ struct PrivateWorld {
     PrivateWorld() : config(small_pools()), dispatcher(&config), world(&dispatcher, &broadphase, &solver, &config)
     {
         world.setGravity(btVector3(0, 0, 0));  // each copy has its body's own gravity
+        world.setForceUpdateAllAabbs(false);   // a copy left out of a substep keeps its box
     }
 };
 
@@ -139,15 +144,20 @@ void pose_set(btRigidBody *body, const Pose &p)
     body->setInterpolationAngularVelocity(p.w);
 }
 
-// Every accurate gyro's copy at x_n with the forces of x_n (the pre-tick's,
-// exactly) and, when with_load, its contacts' load held over the substep.
-void load_copies(emg_bullet_gyros *set, bool with_load)
+// Every accurate gyro's copy that `in_step` selects at x_n with the forces
+// of x_n (the pre-tick's, exactly) and, when with_load, its contacts' load
+// held over the substep; every other copy is left out of the private
+// world's next step (DISABLE_SIMULATION: no solver rows, no integration).
+template <class Selected> void load_copies(emg_bullet_gyros *set, bool with_load, Selected in_step)
 {
     PrivateWorld &pw = *set->private_world;
     pw.world.getSolverInfo() = set->world->getSolverInfo();
     for (Gyro &g : set->gyros) {
-        if (!g.attached || !g.acc.on || !g.acc.saved) continue;
+        if (!g.attached || !g.acc.on) continue;
         btRigidBody *copy = g.acc.copy;
+        const int state = g.acc.saved && in_step(g) ? DISABLE_DEACTIVATION : DISABLE_SIMULATION;
+        if (copy->getActivationState() != state) copy->forceActivationState(state);
+        if (state != DISABLE_DEACTIVATION) continue;
         copy->setGravity(g.body->getGravity());
         if (g.acc.copy_joint) copy_joint_params(g.acc.joint, g.acc.copy_joint);
         pose_set(copy, g.acc.before);
@@ -244,11 +254,12 @@ bool pose_finite(const Pose &p)
 }
 
 // Body i from the engine's step, its copy's free step and the core's step
-// from x_n; a failure is recorded and the body keeps the engine's step.
+// from x_n, or the core's step alone when the copy was not stepped (then
+// engine = free); a failure is recorded and the body keeps the engine's step.
 void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
 {
-    Pose fr, core;
-    pose_get(g.acc.copy, &fr);
+    Pose core;
+    const Pose &fr = g.acc.free_pose;
     emg_error err;
     char field[48], msg[400];
     std::snprintf(field, sizeof field, "gyros[%d]", static_cast<int>(i));
@@ -258,6 +269,18 @@ void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
                       "the body keeps Bullet's step",
                       static_cast<int>(i), set->t, err.field, err.message);
         record(set, err.status, field, msg);
+        return;
+    }
+    if (!g.acc.free_step) {  // the correction is zero
+        if (pose_finite(core)) {
+            pose_set(g.body, core);
+            return;
+        }
+        std::snprintf(msg, sizeof msg,
+                      "bullet: accurate gyro %d's core step is not finite at t = %.17g s; the body keeps "
+                      "Bullet's step",
+                      static_cast<int>(i), set->t);
+        record(set, EMG_ERR_NONFINITE, field, msg);
         return;
     }
     const Pose &eng = g.acc.after;
@@ -291,6 +314,28 @@ void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
         return;
     }
     pose_set(g.body, out);
+}
+
+// The copies' steps of the gyros that need one: free(x_n), the contacts'
+// load from it and, where there is one, free_F(x_n). Only those copies are
+// in each step (every copy is independent of the others: alone or with
+// others, it steps bit for bit the same).
+void free_steps(emg_bullet_gyros *set, double dt)
+{
+    load_copies(set, false, [](const Gyro &g) { return g.acc.free_step; });
+    step_copies(set, dt);
+    bool loaded = false;
+    for (Gyro &g : set->gyros) {
+        if (!g.attached || !g.acc.on || !g.acc.saved || !g.acc.free_step) continue;
+        pose_get(g.acc.copy, &g.acc.free_pose);
+        g.acc.loaded = contact_load(g, g.acc.after, g.acc.free_pose, dt);
+        loaded |= g.acc.loaded;
+    }
+    if (!loaded) return;
+    load_copies(set, true, [](const Gyro &g) { return g.acc.loaded; });
+    step_copies(set, dt);
+    for (Gyro &g : set->gyros)
+        if (g.attached && g.acc.on && g.acc.saved && g.acc.loaded) pose_get(g.acc.copy, &g.acc.free_pose);
 }
 
 // True if the gyro's body still has what enable checked (its point
@@ -335,6 +380,12 @@ void accurate_release(emg_bullet_gyros *set, Gyro &g)
     delete g.acc.copy_joint;
     delete g.acc.copy;
     g.acc = Accurate{};
+    auto &bodies = set->accurate_bodies;
+    for (auto it = bodies.begin(); it != bodies.end(); ++it)
+        if (it->first == g.body) {
+            bodies.erase(it);
+            break;
+        }
     set->accurate_count -= 1;
     if (set->accurate_count == 0) set->private_world.reset();
 }
@@ -359,20 +410,7 @@ void accurate_post_tick(emg_bullet_gyros *set, double dt)
     }
     if (scan && all_valid) set->accurate_constraints_seen = n_constraints;
     if (!any) return;
-    load_copies(set, false);
-    step_copies(set, dt);
-    // the contacts' load; where there is one, the free step again under it
-    bool loaded = false;
-    for (Gyro &g : set->gyros) {
-        if (!g.attached || !g.acc.on || !g.acc.saved) continue;
-        Pose fr;
-        pose_get(g.acc.copy, &fr);
-        loaded |= contact_load(g, g.acc.after, fr, dt);
-    }
-    if (loaded) {
-        load_copies(set, true);
-        step_copies(set, dt);
-    }
+    if (accurate_choose_free_steps(set)) free_steps(set, dt);
     for (size_t i = 0; i < set->gyros.size(); ++i) {
         Gyro &g = set->gyros[i];
         if (g.attached && g.acc.on && g.acc.saved) correct_one(set, g, i, dt);
@@ -474,6 +512,8 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
     {
         try {
             if (!set->private_world) set->private_world.reset(new PrivateWorld);
+            auto &bodies = set->accurate_bodies;
+            if (bodies.size() == bodies.capacity()) bodies.reserve(2 * bodies.size() + 8);  // the insert cannot throw
             PrivateWorld &pw = *set->private_world;
             std::unique_ptr<btRigidBody> copy(new btRigidBody(1, nullptr, &pw.shape, btVector3(1, 1, 1)));
             std::unique_ptr<btPoint2PointConstraint> cj;
@@ -492,6 +532,13 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
             if (cj) pw.world.addConstraint(cj.get(), true);
             g.acc.copy = copy.release();
             g.acc.copy_joint = cj.release();
+            const std::pair<const btCollisionObject *, int> entry(body, index);
+            bodies.insert(std::upper_bound(bodies.begin(), bodies.end(), entry,
+                                           [](const std::pair<const btCollisionObject *, int> &a,
+                                              const std::pair<const btCollisionObject *, int> &b) {
+                                               return std::less<const btCollisionObject *>()(a.first, b.first);
+                                           }),
+                          entry);
         } catch (const std::bad_alloc &) {
             if (set->accurate_count == 0) set->private_world.reset();
             return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_accurate_enable: out of memory");

@@ -2,12 +2,14 @@
 // share (bullet_set.cpp: create, attach, detach, validate; bullet_tick.cpp:
 // the substep callbacks and the status; bullet_read.cpp: readings, model
 // torque, monitor; bullet_build.cpp: the build check, build and destroy;
-// bullet_accurate.cpp: the accurate mode and its private world).
+// bullet_accurate.cpp: the accurate mode and its private world;
+// bullet_accurate_skip.cpp: which copies a substep steps).
 #ifndef EMGYRO_BULLET_INTERNAL_H
 #define EMGYRO_BULLET_INTERNAL_H
 
 #include <cmath>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "emgyro/accurate.h"
@@ -45,6 +47,12 @@ struct Accurate {
     Pose after;                                     // engine(x_n)
     emg_accurate_load load{};                       // the contacts' load of this substep
     int last_substeps = 0;
+    // This substep's evidence that something but the copy's own loads acted on the body (the post-tick):
+    bool user_load = false;  // the program's own force or torque was in the accumulators
+    bool touched = false;    // a contact manifold with a point involves the body
+    bool free_step = false;  // the copy is stepped (else the body takes the core's step with no load)
+    bool loaded = false;     // the contacts' load is not zero (the copy is stepped again under it)
+    Pose free_pose;          // free(x_n), or free_F(x_n) when loaded
 };
 
 // One attached gyro (a slot; `attached` false when free).
@@ -168,6 +176,17 @@ void accurate_release(emg_bullet_gyros *set, Gyro &g);
 // The post-tick correction of every accurate gyro for a substep of dt [s]
 // that started at the set's time.
 void accurate_post_tick(emg_bullet_gyros *set, double dt);
+// Decide, for every accurate gyro whose pre-tick saved x_n, whether its
+// copy is stepped this substep (Accurate::free_step; bullet_accurate_skip.cpp):
+// unless nothing but the copy's own loads may have acted on the body (no
+// force or torque of the program's own, no contact point, no
+// continuous-collision sweep, no action, a plain btDiscreteDynamicsWorld).
+// A gyro not stepped gets a zero load. Returns true if some copy is stepped.
+bool accurate_choose_free_steps(emg_bullet_gyros *set);
+// True if the accumulators the pre-tick saved for accurate gyro g hold
+// more than the gravity stepSimulation added (the program's own force or
+// torque). Expects the body's accumulators clear and leaves them clear.
+bool accurate_user_load(Gyro &g);
 // emg_bullet_validate's part for an accurate gyro i (field prefix `prefix`).
 emg_status accurate_validate(const emg_bullet_gyros *set, const Gyro &g, const char *prefix, emg_error *err);
 
@@ -190,6 +209,8 @@ struct emg_bullet_gyros {
     int accurate_count = 0;              // gyros in accurate mode
     int accurate_constraints_seen = -1;  // the world's constraint count at the last scan that found them valid
     std::unique_ptr<emg_bullet_detail::PrivateWorld, emg_bullet_detail::PrivateWorldDeleter> private_world;
+    // The accurate gyros' bodies and slots, sorted by the body's address (the contact scan's look-up).
+    std::vector<std::pair<const btCollisionObject *, int>> accurate_bodies;
     bool bad_dt = false;  // this substep's dt was refused (pre-tick), so post-tick skips it
     // Recorded problems.
     emg_error first_error{};

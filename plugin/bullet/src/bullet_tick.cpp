@@ -195,6 +195,7 @@ void emg_bullet_post_tick(emg_bullet_gyros *set, double dt)
         if (g.applied) {
             // Exact restore (factors are (1,1,1), checked at attach).
             g.body->clearForces();
+            if (g.acc.saved) g.acc.user_load = accurate_user_load(g);
             g.body->applyCentralForce(g.saved_force);
             g.body->applyTorque(g.saved_torque);
             g.applied = false;
