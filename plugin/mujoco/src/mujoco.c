@@ -1,5 +1,6 @@
 /* The MuJoCo adapter (emgyro/mujoco.h): the sets, the mjcb_passive
  * dispatcher, attach and read. The MJCF builder is in build.c. */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -47,38 +48,47 @@ static emg_mujoco_gyros *g_sets; /* every live set */
 static mjfGeneric g_previous;    /* mjcb_passive before the first set */
 static int g_installed;          /* 1 while the dispatcher is installed */
 
-static int finite_n(const mjtNum *v, int n)
+/* 1 if x is finite (|x| <= DBL_MAX is false for an infinity and a NaN),
+ * without a branch: the checks of a state are combined with &. */
+static inline int finite1(double x) { return fabs(x) <= DBL_MAX; }
+
+/* The state about O of ball-jointed gyro g from qpos/qvel (quaternion
+ * normalized). Returns 0 if not finite. */
+static inline int ball_state(const mj_gyro *g, const mjData *d, emg_state *st)
 {
-    for (int i = 0; i < n; ++i)
-        if (!isfinite(v[i])) return 0;
-    return 1;
+    const mjtNum *qp = d->qpos + g->qpos_adr, *qv = d->qvel + g->dof_adr;
+    if (!(finite1(qp[0]) & finite1(qp[1]) & finite1(qp[2]) & finite1(qp[3]) & finite1(qv[0]) & finite1(qv[1]) &
+          finite1(qv[2])))
+        return 0;
+    st->t = d->time;
+    for (int k = 0; k < 3; ++k) st->w_body[k] = qv[k];
+    if (g->body_quat_identity) {
+        for (int k = 0; k < 4; ++k) st->q[k] = qp[k];
+    } else {
+        double q_joint[4] = {qp[0], qp[1], qp[2], qp[3]};
+        emg_quat_mul(g->body_quat, q_joint, st->q);
+    }
+    return emg_quat_normalize(st->q) > 0.0;
 }
 
 /* The state about O of gyro g from qpos/qvel (quaternion normalized).
  * Free joint: also the origin's position and velocity. Returns 0 if not finite. */
 static int gyro_state(const mj_gyro *g, const mjData *d, emg_state *st, double pos[3], double vel[3])
 {
+    if (!g->free) return ball_state(g, d, st);
     const mjtNum *qp = d->qpos + g->qpos_adr, *qv = d->qvel + g->dof_adr;
-    if (!finite_n(qp, g->free ? 7 : 4) || !finite_n(qv, g->free ? 6 : 3)) return 0;
+    int ok = 1;
+    for (int k = 0; k < 7; ++k) ok &= finite1(qp[k]);
+    for (int k = 0; k < 6; ++k) ok &= finite1(qv[k]);
+    if (!ok) return 0;
     st->t = d->time;
-    if (g->free) {
-        for (int k = 0; k < 3; ++k) {
-            pos[k] = qp[k];
-            vel[k] = qv[k];
-            st->w_body[k] = qv[3 + k];
-        }
-        for (int k = 0; k < 4; ++k) st->q[k] = qp[3 + k];
-    } else {
-        for (int k = 0; k < 3; ++k) st->w_body[k] = qv[k];
-        if (g->body_quat_identity) {
-            for (int k = 0; k < 4; ++k) st->q[k] = qp[k];
-        } else {
-            double q_joint[4] = {qp[0], qp[1], qp[2], qp[3]};
-            emg_quat_mul(g->body_quat, q_joint, st->q);
-        }
+    for (int k = 0; k < 3; ++k) {
+        pos[k] = qp[k];
+        vel[k] = qv[k];
+        st->w_body[k] = qv[3 + k];
     }
-    if (!(emg_quat_normalize(st->q) > 0.0)) return 0;
-    return 1;
+    for (int k = 0; k < 4; ++k) st->q[k] = qp[3 + k];
+    return emg_quat_normalize(st->q) > 0.0;
 }
 
 /* The generalized force of gyro g at state st (see
@@ -125,25 +135,33 @@ static void gyro_force(const mj_gyro *g, const emg_state *st, const double vel[3
     }
 }
 
+/* Add the forces of every gyro of `set` to d->qfrc_passive (one
+ * evaluation). A ball joint's torque goes from the core straight to its
+ * three dofs; g->terms already leaves the weight out unless the gyro adds
+ * it (attach), so the ball case needs no gyro_force. */
 static void set_apply(emg_mujoco_gyros *set, mjData *d)
 {
     set->evaluations += 1;
-    for (int i = 0; i < set->count; ++i) {
-        const mj_gyro *g = &set->gyros[i];
+    const mj_gyro *g = set->gyros;
+    for (int i = 0; i < set->count; ++i, ++g) {
         if (!g->terms) continue;
         emg_state st;
-        double pos[3], vel[3] = {0.0, 0.0, 0.0}, qfrc[6];
-        if (!gyro_state(g, d, &st, pos, vel)) {
-            if (set->pending.status == EMG_OK)
-                emg_fail(&set->pending, EMG_ERR_NONFINITE, "gyros",
-                         "emgyro MuJoCo dispatcher: gyro %d (body %d) has a non-finite qpos or qvel at t = %.17g s; "
-                         "its forces were not added",
-                         i, g->body_id, d->time);
-            continue;
-        }
-        gyro_force(g, &st, vel, g->terms, qfrc);
+        double pos[3], vel[3], qfrc[6];
         mjtNum *out = d->qfrc_passive + g->dof_adr;
-        for (int k = 0; k < (g->free ? 6 : 3); ++k) out[k] += qfrc[k];
+        if (!g->free && ball_state(g, d, &st)) {
+            emg_torque_terms(&g->model, &st, g->terms, qfrc);
+            out[0] += qfrc[0];
+            out[1] += qfrc[1];
+            out[2] += qfrc[2];
+        } else if (g->free && gyro_state(g, d, &st, pos, vel)) {
+            gyro_force(g, &st, vel, g->terms, qfrc);
+            for (int k = 0; k < 6; ++k) out[k] += qfrc[k];
+        } else if (set->pending.status == EMG_OK) {
+            emg_fail(&set->pending, EMG_ERR_NONFINITE, "gyros",
+                     "emgyro MuJoCo dispatcher: gyro %d (body %d) has a non-finite qpos or qvel at t = %.17g s; "
+                     "its forces were not added",
+                     i, g->body_id, d->time);
+        }
     }
 }
 
