@@ -1,8 +1,9 @@
 # Tests of the MuJoCo adapter (plugin/mujoco) and the engines mujoco-euler,
-# mujoco-implicit, mujoco-rk4. Without MuJoCo (find_package(mujoco) fails,
+# mujoco-implicit, mujoco-rk4 (mujoco_flags: the built model's disable flags
+# change no result). Without MuJoCo (find_package(mujoco) fails,
 # or EMGYRO_WITH_MUJOCO=OFF) every test is still registered, as a stub that
 # ctest reports as SKIPPED (not passed).
-set(EMG_MUJOCO_TESTS mujoco_order mujoco_force mujoco_sets mujoco_crossval)
+set(EMG_MUJOCO_TESTS mujoco_order mujoco_force mujoco_sets mujoco_crossval mujoco_flags)
 
 if(TARGET emgyro_mujoco)
   foreach(name IN LISTS EMG_MUJOCO_TESTS)

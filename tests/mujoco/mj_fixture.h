@@ -2,7 +2,8 @@
  * run an engine of the registry on it, and measure it against the core's
  * RK4 with a fine step (the truth), as the maximum over the run of the
  * world-frame symmetry axis error |R e_z - R_true e_z| and of the body
- * angular velocity error |w_body - w_true| [rad/s] (docs/physics.md). */
+ * angular velocity error |w_body - w_true| [rad/s] (docs/physics.md);
+ * a reference gyro and MJCF text for the adapter's own-model tests. */
 #ifndef MJ_FIXTURE_H
 #define MJ_FIXTURE_H
 
@@ -11,6 +12,7 @@
 #include "emg_test.h"
 #include "emgyro/emgyro.h"
 #include "emgyro/engine.h"
+#include "emgyro/mujoco.h"
 #include "emgyro/scene.h"
 
 /* Load scenes/<name>.json into *scene (fails the test on error). */
@@ -112,6 +114,39 @@ static inline const emg_engine *mj_engine(const char *name)
     const emg_engine *e = emg_engine_find(name);
     if (!e) fail_msg("engine %s is not built in", name);
     return e;
+}
+
+/* The gyro the MJCF tests attach: A = 1, C = 1.3 kg m^2, m = 1 kg,
+ * z_G = 0.4 m (so the body's inertia about the centre of mass is
+ * (0.84, 0.84, 1.3)), charge 1 C at 0.2 m, B = 1 T along Z, g = 9.81. */
+static inline void mj_reference_model(emg_model *model)
+{
+    emg_model_def def = emg_model_def_default();
+    def.A = 1.0;
+    def.C = 1.3;
+    def.mass = 1.0;
+    def.com_offset = 0.4;
+    def.charge = 1.0;
+    def.charge_offset = 0.2;
+    def.field_world[2] = 1.0;
+    assert_int_equal(emg_model_init(model, &def, NULL), EMG_OK);
+}
+
+/* Compile MJCF text through a VFS (fails the test if MuJoCo refuses it). */
+static inline mjModel *mj_load_mjcf(const char *xml)
+{
+    mjVFS *vfs = malloc(sizeof *vfs);
+    assert_non_null(vfs);
+    mj_defaultVFS(vfs);
+    assert_int_equal(mj_makeEmptyFileVFS(vfs, "t.xml", (int)strlen(xml)), 0);
+    /* NOLINTNEXTLINE(bugprone-not-null-terminated-result): a VFS file holds its bytes, not a C string */
+    memcpy(vfs->filedata[mj_findFileVFS(vfs, "t.xml")], xml, strlen(xml));
+    char msg[300] = "";
+    mjModel *m = mj_loadXML("t.xml", vfs, msg, (int)sizeof msg);
+    mj_deleteVFS(vfs);
+    free(vfs);
+    if (!m) fail_msg("MJCF refused: %s", msg);
+    return m;
 }
 
 #endif

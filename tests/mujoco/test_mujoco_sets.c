@@ -221,29 +221,12 @@ static void test_implicit_one_evaluation_per_step(void **state)
 
 /* ---- bad input -------------------------------------------------------------- */
 
-/* Compile MJCF text through a VFS (fails the test if MuJoCo refuses it). */
-static mjModel *load_mjcf(const char *xml)
-{
-    mjVFS *vfs = malloc(sizeof *vfs);
-    assert_non_null(vfs);
-    mj_defaultVFS(vfs);
-    assert_int_equal(mj_makeEmptyFileVFS(vfs, "t.xml", (int)strlen(xml)), 0);
-    /* NOLINTNEXTLINE(bugprone-not-null-terminated-result): a VFS file holds its bytes, not a C string */
-    memcpy(vfs->filedata[mj_findFileVFS(vfs, "t.xml")], xml, strlen(xml));
-    char msg[300] = "";
-    mjModel *m = mj_loadXML("t.xml", vfs, msg, (int)sizeof msg);
-    mj_deleteVFS(vfs);
-    free(vfs);
-    if (!m) fail_msg("MJCF refused: %s", msg);
-    return m;
-}
-
 /* Attach the default-like gyro (A 1, C 1.3, m 1, z_G 0.4, g 9.81) to body 1
  * of `xml` and expect the field `field`. */
 static void expect_refused(const char *xml, const emg_model *model, emg_mujoco_weight weight, int body,
                            const char *field)
 {
-    mjModel *m = load_mjcf(xml);
+    mjModel *m = mj_load_mjcf(xml);
     mjData *d = mj_makeData(m);
     emg_mujoco_gyros *set;
     assert_int_equal(emg_mujoco_gyros_create(m, d, &set, NULL), EMG_OK);
@@ -271,18 +254,10 @@ static void expect_refused(const char *xml, const emg_model *model, emg_mujoco_w
 static void test_bad_input(void **state)
 {
     (void)state;
-    emg_model_def def = emg_model_def_default();
-    def.A = 1.0;
-    def.C = 1.3;
-    def.mass = 1.0;
-    def.com_offset = 0.4;
-    def.charge = 1.0;
-    def.charge_offset = 0.2;
-    def.field_world[2] = 1.0;
     emg_model model;
-    assert_int_equal(emg_model_init(&model, &def, NULL), EMG_OK);
+    mj_reference_model(&model);
     /* the reference body is accepted */
-    mjModel *m = load_mjcf(HEAD "<body><joint type=\"ball\"/>" INERTIAL "</body>" TAIL);
+    mjModel *m = mj_load_mjcf(HEAD "<body><joint type=\"ball\"/>" INERTIAL "</body>" TAIL);
     mjData *d = mj_makeData(m);
     emg_mujoco_gyros *set;
     assert_int_equal(emg_mujoco_gyros_create(m, d, &set, NULL), EMG_OK);

@@ -112,13 +112,19 @@ static emg_status check_gyro(const emg_mujoco_build_gyro *g, int i, emg_error *e
     return EMG_OK;
 }
 
-/* The MJCF of def (gravity gz along Z) into t. */
+/* The MJCF of def (gravity gz along Z) into t. The model has no geom,
+ * equality, limit, friction loss, tendon, sensor or actuator, so MuJoCo's
+ * collision, constraint, sensor and actuation stages could only compute
+ * nothing: the <flag> line turns them off (EMG_MUJOCO_BUILD_DISABLEFLAGS;
+ * in MuJoCo 2.2 each such stage only returns earlier, the state it leaves is
+ * the same). */
 static void write_mjcf(const emg_mujoco_build_def *def, double gz, text *t)
 {
     text_add(t,
              "<mujoco model=\"emgyro\">\n  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
              "  <option timestep=\"%.17g\" integrator=\"%s\" gravity=\"0 0 %.17g\">\n"
-             "    <flag contact=\"disable\"/>\n  </option>\n  <worldbody>\n",
+             "    <flag contact=\"disable\" constraint=\"disable\" sensor=\"disable\" actuation=\"disable\"/>\n"
+             "  </option>\n  <worldbody>\n",
              def->timestep, emg_mujoco_integrator_name(def->integrator), gz);
     for (int i = 0; i < def->gyro_count; ++i) {
         const emg_mujoco_build_gyro *g = &def->gyros[i];

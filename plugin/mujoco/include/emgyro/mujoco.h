@@ -116,6 +116,14 @@ typedef struct emg_mujoco_build_def {
     double timestep;                    /* s, > 0: opt.timestep (default 1e-3) */
 } emg_mujoco_build_def;
 
+/* The stages emg_mujoco_build turns off in its model's opt.disableflags:
+ * contacts, the constraint solver, sensors and actuation. Its model has no
+ * geom, equality, limit, friction loss, sensor or actuator, so they could
+ * only compute nothing, and the results are the same bit for bit with them
+ * on (a test steps both). Only that model: the adapter never changes the
+ * flags of a model a set is created for. */
+#define EMG_MUJOCO_BUILD_DISABLEFLAGS (mjDSBL_CONTACT | mjDSBL_CONSTRAINT | mjDSBL_SENSOR | mjDSBL_ACTUATION)
+
 /* Defaults: model NULL, body_id -1, weight by the model's gravity. */
 EMG_API emg_mujoco_attach_def emg_mujoco_attach_def_default(void);
 
@@ -199,7 +207,8 @@ EMG_API emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int
  * body "gyro<i>", a child of the world at fixed_point_world, with the
  * joint "gyro<i>_joint" (ball, or free when fixed = 0) at its origin O and
  * its inertial frame at (0, 0, z_G): mass m, diaginertia (A - m z_G^2,
- * A - m z_G^2, C); no geoms, contacts off. opt.integrator and
+ * A - m z_G^2, C); no geoms; opt.disableflags =
+ * EMG_MUJOCO_BUILD_DISABLEFLAGS. opt.integrator and
  * opt.timestep from def; opt.gravity (0, 0, -g) when every gyro has the
  * same g, else zero (attach then with EMG_MUJOCO_WEIGHT_FORCE). The mjData
  * holds each gyro's initial state (qpos = state0.q, qvel = state0.w_body;
