@@ -9,6 +9,15 @@
 #include "emgyro/model.h"
 #include "emgyro/torque.h"
 
+/* Inlined at every call, whatever the compiler's size heuristics say, so
+ * that a caller's constant arguments (the terms) fold into straight-line
+ * code. */
+#if defined(__GNUC__)
+#define KERNEL_INLINE static inline __attribute__((always_inline))
+#else
+#define KERNEL_INLINE static inline
+#endif
+
 /* R (body to world, row-major) of a unit quaternion (w, x, y, z); emg_mat_from_quat is this. */
 static inline void kernel_mat_from_quat(const double q[4], double R[9])
 {
@@ -28,7 +37,7 @@ static inline void kernel_mat_from_quat(const double q[4], double R[9])
  * has body components v_body[j] = sum_i R[3i + j] v[i]; gamma = the third
  * row of R. The per-term functions of torque.c are the independent vector
  * forms this is tested against. */
-static inline void kernel_torque_terms(const emg_model *model, const emg_state *state, unsigned terms, double out[3])
+KERNEL_INLINE void kernel_torque_terms(const emg_model *model, const emg_state *state, unsigned terms, double out[3])
 {
     double R[9];
     kernel_mat_from_quat(state->q, R);
@@ -93,17 +102,11 @@ static inline void kernel_euler_equations(const kernel_inertia *k, const double 
     dw[2] = torque[2] * k->inv_c;
 }
 
-/* The quaternion form with the rate of q doubled: dq2 = q * (0, w) = 2 dq
- * (RK4 folds the 1/2 into its step factors, exactly: a product by a power
- * of two), dw from every torque term at `state`. */
-static inline void kernel_rhs_quat2(const emg_model *model, const kernel_inertia *k, const emg_state *state,
-                                    double dq2[4], double dw[3])
+/* The rate of q doubled: dq2 = q * (0, w) = 2 dq (RK4 folds the 1/2 into its
+ * step factors, exactly: a product by a power of two). emg_quat_mul(q, (0,
+ * w)) without its products by the zero scalar part (x + 0 * y = x). */
+static inline void kernel_quat_rate2(const double q[4], const double w[3], double dq2[4])
 {
-    double torque[3];
-    kernel_torque_terms(model, state, EMG_TERM_ALL, torque);
-    const double *w = state->w_body, *q = state->q;
-    kernel_euler_equations(k, w, torque, dw);
-    /* emg_quat_mul(q, (0, w)) without its products by the zero scalar part (x + 0 * y = x) */
     dq2[0] = -q[1] * w[0] - q[2] * w[1] - q[3] * w[2];
     dq2[1] = q[0] * w[0] + q[2] * w[2] - q[3] * w[1];
     dq2[2] = q[0] * w[1] - q[1] * w[2] + q[3] * w[0];
@@ -114,7 +117,10 @@ static inline void kernel_rhs_quat2(const emg_model *model, const kernel_inertia
 static inline void kernel_rhs_quat(const emg_model *model, const kernel_inertia *k, const emg_state *state,
                                    double dq[4], double dw[3])
 {
-    kernel_rhs_quat2(model, k, state, dq, dw);
+    double torque[3];
+    kernel_torque_terms(model, state, EMG_TERM_ALL, torque);
+    kernel_euler_equations(k, state->w_body, torque, dw);
+    kernel_quat_rate2(state->q, state->w_body, dq);
     for (int i = 0; i < 4; ++i) dq[i] *= 0.5;
 }
 

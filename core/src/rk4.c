@@ -13,46 +13,150 @@ static inline double kinetic(double A, double C, const double w[3])
  * 4e-19, below round-off; further out, the division by sqrt. */
 #define NORM_NEWTON_BAND 1e-9
 
-/* One step, `err` written only on failure (the callers clear it on success). */
-static inline emg_status rk4_step(const emg_model *model, emg_state *state, double h, emg_error *err)
+/* The stage arithmetic on the 4-vector (quaternion) and 3-vector (angular
+ * velocity) parts, written out component by component: a loop here is
+ * vectorised in pairs that load the stages' scalar results back from
+ * memory, which stalls store forwarding on the step's critical path. */
+static inline void copy4(const double x[4], double out[4])
+{
+    out[0] = x[0];
+    out[1] = x[1];
+    out[2] = x[2];
+    out[3] = x[3];
+}
+
+static inline void copy3(const double x[3], double out[3])
+{
+    out[0] = x[0];
+    out[1] = x[1];
+    out[2] = x[2];
+}
+
+/* out = y + a x */
+static inline void axpy4(const double y[4], double a, const double x[4], double out[4])
+{
+    out[0] = y[0] + a * x[0];
+    out[1] = y[1] + a * x[1];
+    out[2] = y[2] + a * x[2];
+    out[3] = y[3] + a * x[3];
+}
+
+static inline void axpy3(const double y[3], double a, const double x[3], double out[3])
+{
+    out[0] = y[0] + a * x[0];
+    out[1] = y[1] + a * x[1];
+    out[2] = y[2] + a * x[2];
+}
+
+/* sum = sum + 2 x */
+static inline void add_twice4(const double x[4], double sum[4])
+{
+    sum[0] = sum[0] + 2.0 * x[0];
+    sum[1] = sum[1] + 2.0 * x[1];
+    sum[2] = sum[2] + 2.0 * x[2];
+    sum[3] = sum[3] + 2.0 * x[3];
+}
+
+static inline void add_twice3(const double x[3], double sum[3])
+{
+    sum[0] = sum[0] + 2.0 * x[0];
+    sum[1] = sum[1] + 2.0 * x[1];
+    sum[2] = sum[2] + 2.0 * x[2];
+}
+
+/* x = a x */
+static inline void scale4(double a, double x[4])
+{
+    x[0] *= a;
+    x[1] *= a;
+    x[2] *= a;
+    x[3] *= a;
+}
+
+/* sum = sum + x */
+static inline void add4(const double x[4], double sum[4])
+{
+    sum[0] = sum[0] + x[0];
+    sum[1] = sum[1] + x[1];
+    sum[2] = sum[2] + x[2];
+    sum[3] = sum[3] + x[3];
+}
+
+static inline void add3(const double x[3], double sum[3])
+{
+    sum[0] = sum[0] + x[0];
+    sum[1] = sum[1] + x[1];
+    sum[2] = sum[2] + x[2];
+}
+
+/* One stage's rates at (t, q, w): kq twice the quaternion rate, kw the
+ * angular acceleration. `with_perturb` is a constant in each copy of the
+ * step: 0 for a model without a user perturbation, whose stages then call
+ * nothing, so the stage states stay in registers and the model's fields are
+ * loaded once per step; 1 adds the perturbation's torque. */
+KERNEL_INLINE void rk4_stage(const emg_model *model, const kernel_inertia *inertia, int with_perturb, double t,
+                             const double q[4], const double w[3], double kq[4], double kw[3])
+{
+    const emg_state s = {t, {q[0], q[1], q[2], q[3]}, {w[0], w[1], w[2]}};
+    double torque[3];
+    kernel_torque_terms(model, &s, with_perturb ? EMG_TERM_ALL : EMG_TERM_ALL & ~EMG_TERM_PERTURB, torque);
+    kernel_euler_equations(inertia, w, torque, kw);
+    kernel_quat_rate2(q, w, kq);
+}
+
+/* One step, `err` written only on failure (the callers clear it on
+ * success); with_perturb: 1 if the model has a user perturbation (then the
+ * blow-up bound is not checked: the perturbation's size is unknown). */
+KERNEL_INLINE emg_status rk4_step_with(const emg_model *model, emg_state *state, double h, int with_perturb,
+                                       emg_error *err)
 {
     if (!(h > 0.0) || !isfinite(h))
         return emg_fail(err, EMG_ERR_INVALID, "h", "step h = %g s must be finite and > 0", h);
     const kernel_inertia inertia = kernel_inertia_of(model);
-    /* kNq hold twice the quaternion rates (kernel_rhs_quat2), so their factors are halved */
-    double k1q[4], k1w[3], k2q[4], k2w[3], k3q[4], k3w[3], k4q[4], k4w[3];
     const double t0 = state->t, half = 0.5 * h, quarter = 0.25 * h;
-    emg_state s;
-    kernel_rhs_quat2(model, &inertia, state, k1q, k1w);
-    s.t = t0 + half;
-    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + quarter * k1q[i];
-    for (int i = 0; i < 3; ++i) s.w_body[i] = state->w_body[i] + half * k1w[i];
-    kernel_rhs_quat2(model, &inertia, &s, k2q, k2w);
-    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + quarter * k2q[i];
-    for (int i = 0; i < 3; ++i) s.w_body[i] = state->w_body[i] + half * k2w[i];
-    kernel_rhs_quat2(model, &inertia, &s, k3q, k3w);
-    s.t = t0 + h;
-    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + half * k3q[i];
-    for (int i = 0; i < 3; ++i) s.w_body[i] = state->w_body[i] + h * k3w[i];
-    kernel_rhs_quat2(model, &inertia, &s, k4q, k4w);
-    /* the new state, into s (the last stage is no longer needed) */
+    const double q0[4] = {state->q[0], state->q[1], state->q[2], state->q[3]};
+    const double w0[3] = {state->w_body[0], state->w_body[1], state->w_body[2]};
+    /* kq hold twice the quaternion rates (kernel_quat_rate2), so their factors are halved; sum* gather
+     * k1 + 2 k2 + 2 k3 + k4 in that order as the stages go */
+    double kq[4], kw[3], sq[4], sw[3], sumq[4], sumw[3];
+    rk4_stage(model, &inertia, with_perturb, t0, q0, w0, kq, kw);
+    copy4(kq, sumq);
+    copy3(kw, sumw);
+    axpy4(q0, quarter, kq, sq);
+    axpy3(w0, half, kw, sw);
+    rk4_stage(model, &inertia, with_perturb, t0 + half, sq, sw, kq, kw);
+    add_twice4(kq, sumq);
+    add_twice3(kw, sumw);
+    axpy4(q0, quarter, kq, sq);
+    axpy3(w0, half, kw, sw);
+    rk4_stage(model, &inertia, with_perturb, t0 + half, sq, sw, kq, kw);
+    add_twice4(kq, sumq);
+    add_twice3(kw, sumw);
+    axpy4(q0, half, kq, sq);
+    axpy3(w0, h, kw, sw);
+    const double t1 = t0 + h;
+    rk4_stage(model, &inertia, with_perturb, t1, sq, sw, kq, kw);
+    /* the new state: y0 + (h / 6) (k1 + 2 k2 + 2 k3 + k4) */
     const double h6 = h / 6.0, h12 = 0.5 * h6;
-    for (int i = 0; i < 4; ++i) s.q[i] = state->q[i] + h12 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i]);
-    for (int i = 0; i < 3; ++i) s.w_body[i] = state->w_body[i] + h6 * (k1w[i] + 2.0 * k2w[i] + 2.0 * k3w[i] + k4w[i]);
-    const double n2 = (s.q[0] * s.q[0] + s.q[1] * s.q[1]) + (s.q[2] * s.q[2] + s.q[3] * s.q[3]);
-    if (!(n2 > 0.0) || !isfinite(n2 + s.w_body[0] + s.w_body[1] + s.w_body[2] + s.t))
+    double q1[4], w1[3];
+    add4(kq, sumq);
+    add3(kw, sumw);
+    axpy4(q0, h12, sumq, q1);
+    axpy3(w0, h6, sumw, w1);
+    const double n2 = (q1[0] * q1[0] + q1[1] * q1[1]) + (q1[2] * q1[2] + q1[3] * q1[3]);
+    if (!(n2 > 0.0) || !isfinite(n2 + w1[0] + w1[1] + w1[2] + t1))
         return emg_fail(err, EMG_ERR_NONFINITE, "state",
                         "RK4 step from t = %.17g s with h = %g s gave a non-finite state (t, w_body or quaternion)", t0,
                         h);
     const double inv_norm = fabs(n2 - 1.0) < NORM_NEWTON_BAND ? 1.5 - 0.5 * n2 : 1.0 / sqrt(n2);
-    for (int i = 0; i < 4; ++i) s.q[i] *= inv_norm;
+    scale4(inv_norm, q1);
     /* A blown-up step (h beyond RK4's stability limit): the kinetic energy far above what the torques can
      * give over h (emg_kinetic_energy_blew_up, written out: it is checked every step). */
-    if (!model->def.perturb) {
+    if (!with_perturb) {
         const double A = model->def.A, C = model->def.C, tau3 = fabs(model->def.tau3);
-        const double T0 = kinetic(A, C, state->w_body), T1 = kinetic(A, C, s.w_body);
+        const double T0 = kinetic(A, C, w0), T1 = kinetic(A, C, w1);
         const double vmax = fabs(model->k) + 0.5 * fabs(model->N * (C - A));
-        const double bound = T0 + 2.0 * vmax + tau3 * h * (fabs(state->w_body[2]) + tau3 * h * inertia.inv_c);
+        const double bound = T0 + 2.0 * vmax + tau3 * h * (fabs(w0[2]) + tau3 * h * inertia.inv_c);
         if (T1 > EMG_BLOWUP_FACTOR * bound + 1e-9 * (A + C))
             return emg_fail(err, EMG_ERR_NONFINITE, "state",
                             "RK4 step from t = %.17g s with h = %g s blew up: the kinetic energy went from %.3g J to "
@@ -60,8 +164,17 @@ static inline emg_status rk4_step(const emg_model *model, emg_state *state, doub
                             "limit)",
                             t0, h, T0, T1, EMG_BLOWUP_FACTOR, bound);
     }
-    *state = s;
+    state->t = t1;
+    for (int i = 0; i < 4; ++i) state->q[i] = q1[i];
+    for (int i = 0; i < 3; ++i) state->w_body[i] = w1[i];
     return EMG_OK;
+}
+
+/* One step: the copy of the step without calls in its stages for a model
+ * without a user perturbation, the other one for a model with one. */
+static inline emg_status rk4_step(const emg_model *model, emg_state *state, double h, emg_error *err)
+{
+    return model->def.perturb ? rk4_step_with(model, state, h, 1, err) : rk4_step_with(model, state, h, 0, err);
 }
 
 emg_status emg_rk4_step(const emg_model *model, emg_state *state, double h, emg_error *err)
