@@ -26,3 +26,9 @@ target_compile_definitions(scenes_run PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURC
 emgyro_add_test(scenes_numfmt SOURCES test_numfmt.c ${PROJECT_SOURCE_DIR}/scenes/src/cli/numfmt.c LIBS m
   LABELS scenes TIMEOUT 60)
 target_include_directories(scenes_numfmt PRIVATE ${PROJECT_SOURCE_DIR}/scenes/src/cli)
+
+# The compare command's early gnuplot when the comparison or gnuplot fails (a stand-in gnuplot on PATH).
+emgyro_add_test(scenes_cli_gnuplot SOURCES test_cli_gnuplot.c LIBS emgyro_scenes LABELS scenes TIMEOUT 120)
+target_compile_definitions(scenes_cli_gnuplot PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
+add_dependencies(scenes_cli_gnuplot emgyro)

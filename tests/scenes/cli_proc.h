@@ -43,7 +43,8 @@ static char *proc_slurp(const char *path)
 /* Run EMGYRO_CLI_EXE with args (NULL-terminated, without argv[0]) in folder
  * `cwd` (NULL: the current one), with PATH set to `path_env` (NULL: as is).
  * stdout and stderr go through files in `scratch`. Returns 0 or -1. */
-static int proc_run(proc_result *r, const char *scratch, const char *cwd, const char *path_env, const char *const *args)
+static inline int proc_run(proc_result *r, const char *scratch, const char *cwd, const char *path_env,
+                           const char *const *args)
 {
     memset(r, 0, sizeof *r);
     char out_path[4096], err_path[4096];

@@ -145,9 +145,14 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         cli_out_abort(&probe);
     }
 
+    /* gnuplot starts now, its set-up beside the comparison */
+    plot_job job;
+    plot_job_init(&job);
+    if (o->plot) plot_gnuplot_start(&job);
     emg_comparison cmp;
     double t_phase = cli_profile_now();
     if (emg_compare(scene, engines, ne, &co, &cmp, &err) != EMG_OK) {
+        plot_render_abort(&job);
         fprintf(stderr, "emgyro compare: the %s reference failed: %s\n", emg_reference_kind_name(o->ref_kind),
                 err.message);
         return CLI_EXIT_FAILURE;
@@ -167,13 +172,12 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         /* gnuplot draws (its own process) while the CSV is written */
         t_phase = cli_profile_now();
         plot_values pv;
-        plot_job job;
         int p = -1, csv_rc = -1;
         if (plot_values_compute(scene, &cmp, &pv) == 0) {
             cli_profile("plot: values", t_phase);
             t_phase = cli_profile_now();
             p = plot_draw_start(o->plot, scene, &cmp, &pv, t_end, &job);
-            cli_profile("plot: envelope, gnuplot started", t_phase);
+            cli_profile("plot: envelope, gnuplot drawing", t_phase);
             t_phase = cli_profile_now();
             csv_rc = plot_write_csv(csv_path, &pv);
             cli_profile("csv", t_phase);
@@ -181,7 +185,6 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         plot_values_free(&pv);
         t_phase = cli_profile_now();
         if (csv_rc != 0) {
-            if (p == 0) plot_render_abort(&job);
             rc = CLI_EXIT_FAILURE;
         } else {
             if (p == 0) p = plot_render_finish(&job);
@@ -193,6 +196,7 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
             }
         }
     }
+    plot_render_abort(&job); /* after plot_render_finish: nothing left to do */
     emg_comparison_free(&cmp);
     return rc;
 }

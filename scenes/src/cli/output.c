@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -24,9 +25,19 @@ typedef struct cleanup_slot {
 } cleanup_slot;
 /* The registry of temporary files to remove on a fatal signal (output.h). */
 static cleanup_slot g_cleanup[CLEANUP_SLOTS];
+/* The child process (gnuplot) to stop on a fatal signal, 0 when none. */
+static volatile sig_atomic_t g_cleanup_child;
 
 static void cleanup_on_signal(int sig)
 {
+    /* the child first, and waited for: it can no longer create a file
+     * after the names below are removed */
+    pid_t child = (pid_t)g_cleanup_child;
+    if (child > 0) {
+        kill(child, SIGKILL);
+        while (waitpid(child, NULL, 0) < 0 && errno == EINTR) {
+        }
+    }
     for (int i = 0; i < CLEANUP_SLOTS; ++i)
         if (g_cleanup[i].used) unlink(g_cleanup[i].path);
     /* say why the command stops (write(2) is async-signal-safe) */
@@ -67,6 +78,8 @@ int cli_cleanup_add(const char *path)
         }
     return -1;
 }
+
+void cli_cleanup_set_child(pid_t pid) { g_cleanup_child = pid > 0 ? (sig_atomic_t)pid : 0; }
 
 void cli_cleanup_remove(const char *path)
 {

@@ -7,6 +7,7 @@
 #define EMGYRO_CLI_OUTPUT_H
 
 #include <stdio.h>
+#include <sys/types.h>
 
 /* ---- output files ------------------------------------------------------ */
 
@@ -124,6 +125,12 @@ void cli_cleanup_install(void);
  * prefer cli_out_open / cli_tmp_create, which do that. */
 int cli_cleanup_add(const char *path);
 void cli_cleanup_remove(const char *path);
+
+/* The one child process (gnuplot) that a fatal signal stops (SIGKILL) and
+ * waits for before the files are removed, so it cannot write one after;
+ * 0 for none. Set it right after the child starts, clear it after waiting
+ * for the child. */
+void cli_cleanup_set_child(pid_t pid);
 
 /* ---- progress ---------------------------------------------------------- */
 

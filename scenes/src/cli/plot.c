@@ -140,7 +140,6 @@ int plot_write_csv(const char *path, const plot_values *pv)
 int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, const plot_values *pv,
                     double t_end, plot_job *job)
 {
-    memset(job, 0, sizeof *job);
     const emg_reference *ref = &cmp->ref;
     int G = pv->G, ns = pv->ns;
     double max_err[EMG_COMPARE_MAX_ENGINES] = {0}, min_pos = INFINITY, dt = 0.0;

@@ -40,10 +40,11 @@ int plot_write_csv(const char *path, const plot_values *pv);
 
 /* Start drawing |w|(t), theta(t), psi(t) of every series and each engine's
  * axis error (log scale), from the min/max envelopes of pv's samples, into
- * png_path with gnuplot (pngcairo), through a temporary file. Returns 0
- * (gnuplot started: plot_render_finish or plot_render_abort on `job` must
- * follow), 1 when gnuplot is missing (said on stderr), -1 on failure (said
- * on stderr). */
+ * png_path with gnuplot (pngcairo), through a temporary file; `job` is
+ * plot_job_init'ed (gnuplot may be started already: plot_gnuplot_start).
+ * Returns 0 (gnuplot drawing: plot_render_finish must follow), 1 when
+ * gnuplot is missing (said on stderr), -1 on failure (said on stderr);
+ * plot_render_abort on `job` is always safe and needed when not 0. */
 int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, const plot_values *pv,
                     double t_end, plot_job *job);
 

@@ -2,7 +2,9 @@
  * plot_env.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
+#include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
 #include <stdlib.h>
@@ -54,7 +56,9 @@ void plot_env_add(plot_env *env, double t, const double *vals)
     }
 }
 
-int plot_env_write_cols(const plot_env *env, int first, int count, FILE *f)
+/* plot_env_write_cols for the values first, first + stride, ... (count of
+ * them). */
+static int env_write(const plot_env *env, int first, int count, int stride, FILE *f)
 {
     char text[32];
     for (int c = 0; c < env->ncols; ++c) {
@@ -64,7 +68,8 @@ int plot_env_write_cols(const plot_env *env, int first, int count, FILE *f)
             const double *v = &(side ? env->hi : env->lo)[(size_t)c * (size_t)env->nvals];
             numfmt_g(t, 9, text);
             if (fputs(text, f) == EOF) return -1;
-            for (int k = first; k < first + count; ++k) {
+            for (int i = 0; i < count; ++i) {
+                int k = first + i * stride;
                 if (isnan(v[k])) {
                     memcpy(text, ",NaN", 5);
                 } else {
@@ -77,6 +82,11 @@ int plot_env_write_cols(const plot_env *env, int first, int count, FILE *f)
         }
     }
     return ferror(f) ? -1 : 0;
+}
+
+int plot_env_write_cols(const plot_env *env, int first, int count, FILE *f)
+{
+    return env_write(env, first, count, 1, f);
 }
 
 int plot_env_write(const plot_env *env, FILE *f) { return plot_env_write_cols(env, 0, env->nvals, f); }
@@ -163,8 +173,8 @@ static void yrange(FILE *f, double lo, double hi)
 }
 
 /* One panel: quantity q (0 |w|, 1 theta, 2 psi, 3 axis error) of every
- * series from its datablock $<block><s> (block "E": the envelope, "Z": the
- * zoom). */
+ * series from its datablock $<block><s>q<q> (block "E": the envelope, "Z":
+ * the zoom). */
 static void panel(FILE *f, const plot_desc *d, const char *block, int q)
 {
     fprintf(f, "plot ");
@@ -173,10 +183,10 @@ static void panel(FILE *f, const plot_desc *d, const char *block, int q)
         if (q == 3 && s == 0 && !d->no_reference) continue; /* the reference has no error */
         engine_style st = style_of(d->names[s], s);
         for (int g = 0; g < d->gyro_shown; ++g) {
-            int col = 2 + g * 4 + q;
+            int col = 2 + g;
             if (!first) fprintf(f, ", \\\n     ");
             first = 0;
-            fprintf(f, "$%s%d", block, s);
+            fprintf(f, "$%s%dq%d", block, s, q);
             char title[160];
             const char *label = s == 0 && !d->no_reference ? "reference" : d->names[s];
             if (d->gyro_count > 1) snprintf(title, sizeof title, "%s gyro %d", label, g);
@@ -198,23 +208,31 @@ static void panel(FILE *f, const plot_desc *d, const char *block, int q)
     fprintf(f, "\n");
 }
 
-/* The envelope `env` as one datablock per series, $<block><s>: t and the
- * series' 4 quantities per gyro (gnuplot parses only those columns for
- * each curve, a twelfth of the wide table with 12 series). */
-static int write_blocks(FILE *f, const plot_desc *d, const plot_env *env, const char *block)
+/* The envelope `env` as one datablock per series s and quantity q of
+ * `quantities`, $<block><s>q<q>: t and q of each gyro shown (gnuplot
+ * parses every field of a row for each curve: the rows hold only what the
+ * curves of one panel use). */
+static int write_blocks(FILE *f, const plot_desc *d, const plot_env *env, const char *block, const int *quantities,
+                        int nq)
 {
     int per_series = d->gyro_count * 4;
-    for (int s = 0; s < d->series_count; ++s) {
-        fprintf(f, "$%s%d << EOD\n", block, s);
-        if (plot_env_write_cols(env, s * per_series, per_series, f) != 0) return -1;
-        fprintf(f, "EOD\n");
-    }
-    return 0;
+    for (int s = 0; s < d->series_count; ++s)
+        for (int iq = 0; iq < nq; ++iq) {
+            int q = quantities[iq];
+            if (q == 3 && s == 0 && !d->no_reference) continue; /* the reference has no error */
+            fprintf(f, "$%s%dq%d << EOD\n", block, s, q);
+            if (env_write(env, s * per_series + q, d->gyro_shown, 4, f) != 0) return -1;
+            fprintf(f, "EOD\n");
+        }
+    return ferror(f) ? -1 : 0;
 }
 
 int plot_script_write(FILE *f, const plot_desc *d)
 {
-    if (write_blocks(f, d, d->env, "E") != 0 || write_blocks(f, d, d->zoom, "Z") != 0) return -1;
+    static const int all[4] = {0, 1, 2, 3}, theta[1] = {1};
+    if (write_blocks(f, d, d->env, "E", all, d->no_reference ? 3 : 4) != 0 ||
+        write_blocks(f, d, d->zoom, "Z", theta, 1) != 0)
+        return -1;
     fprintf(f, "set terminal pngcairo size 1200,1900 enhanced font 'Sans,11'\nset output ");
     gp_quoted(f, d->png_path);
     fprintf(f, "\nset datafile separator ','\nset datafile missing 'NaN'\nset key outside right top\nset grid\n");
@@ -284,16 +302,104 @@ static int on_path(const char *name)
     return 0;
 }
 
-int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom, plot_job *job)
+void plot_job_init(plot_job *job)
 {
     memset(job, 0, sizeof *job);
-    job->png_path = png_path;
+    job->to_gnuplot = -1;
+}
+
+/* Write all of text to gnuplot's pipe. A gnuplot that has gone makes the
+ * write fail with EPIPE, not kill this process: SIGPIPE is blocked in this
+ * thread for the write and the one it raised is taken back. Returns 0 or
+ * -1 (errno set). */
+static int gnuplot_send(plot_job *job, const char *text)
+{
+    if (job->to_gnuplot < 0) {
+        errno = EPIPE;
+        return -1;
+    }
+    sigset_t pipe_set, old, pending;
+    sigemptyset(&pipe_set);
+    sigaddset(&pipe_set, SIGPIPE);
+    pthread_sigmask(SIG_BLOCK, &pipe_set, &old);
+    sigemptyset(&pending);
+    sigpending(&pending);
+    int was_pending = sigismember(&pending, SIGPIPE) == 1, rc = 0, e = 0;
+    for (size_t left = strlen(text); left > 0;) {
+        ssize_t w = write(job->to_gnuplot, text, left);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) {
+            e = w < 0 ? errno : EIO;
+            rc = -1;
+            break;
+        }
+        text += w;
+        left -= (size_t)w;
+    }
+    if (e == EPIPE && !was_pending) {
+        const struct timespec none = {0, 0};
+        while (sigtimedwait(&pipe_set, NULL, &none) < 0 && errno == EINTR) {
+        }
+    }
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    errno = e;
+    return rc;
+}
+
+/* What gnuplot loads before the data comes: the terminal and its fonts,
+ * drawn once on a small picture thrown away. */
+static const char k_gnuplot_warm_up[] = "set terminal pngcairo size 200,200 enhanced font 'Sans,11'\n"
+                                        "set output '/dev/null'\nplot x title 'x'\nset output\n";
+
+int plot_gnuplot_start(plot_job *job)
+{
+    if (job->started) return job->missing ? 1 : 0;
+    job->started = 1;
     if (!on_path("gnuplot")) {
+        job->missing = 1;
+        return 1;
+    }
+    int fds[2];
+    if (pipe(fds) != 0) {
+        job->spawn_error = errno;
+        return 0;
+    }
+    /* only gnuplot's end goes to gnuplot (as its standard input) */
+    fcntl(fds[1], F_SETFD, FD_CLOEXEC);
+    posix_spawn_file_actions_t actions;
+    int e = posix_spawn_file_actions_init(&actions);
+    if (e == 0) {
+        e = posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
+        if (e == 0) e = posix_spawn_file_actions_addclose(&actions, fds[0]);
+        char *argv[] = {"gnuplot", NULL};
+        if (e == 0) e = posix_spawnp(&job->pid, "gnuplot", &actions, NULL, argv, environ);
+        posix_spawn_file_actions_destroy(&actions);
+    }
+    close(fds[0]);
+    job->spawn_error = e;
+    if (e != 0) {
+        close(fds[1]);
+        return 0;
+    }
+    job->running = 1;
+    cli_cleanup_set_child(job->pid);
+    job->to_gnuplot = fds[1];
+    gnuplot_send(job, k_gnuplot_warm_up); /* a gnuplot gone already is told by plot_render_finish */
+    return 0;
+}
+
+int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom, plot_job *job)
+{
+    job->png_path = png_path;
+    if (plot_gnuplot_start(job) == 1) {
         fprintf(stderr, "emgyro: no plot drawn: gnuplot is not installed (not on PATH); %s was not written\n",
                 png_path);
         return 1;
     }
-    if (cli_out_open_named(&job->png, png_path) != 0) return -1;
+    if (cli_out_open_named(&job->png, png_path) != 0) {
+        plot_render_abort(job);
+        return -1;
+    }
     job->png_open = 1;
     if (job->png.f && job->png.f != stdout) fclose(job->png.f); /* a device or FIFO: gnuplot opens it by name */
     job->png.f = NULL;
@@ -314,26 +420,43 @@ int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, c
         plot_render_abort(job);
         return -1;
     }
-    char *argv[] = {"gnuplot", job->script_path, NULL};
-    job->spawn_error = posix_spawnp(&job->pid, "gnuplot", NULL, NULL, argv, environ);
-    job->running = job->spawn_error == 0;
+    /* gnuplot reads the script, draws, and ends at the end of its input */
+    char load[4200];
+    size_t n = 0;
+    n += (size_t)snprintf(load, sizeof load, "load '");
+    for (const char *c = job->script_path; *c && n + 4 < sizeof load; ++c) {
+        if (*c == '\'') load[n++] = '\'';
+        load[n++] = *c;
+    }
+    snprintf(load + n, sizeof load - n, "'\n");
+    if (job->running) gnuplot_send(job, load); /* a failure is told by plot_render_finish */
+    if (job->to_gnuplot >= 0) close(job->to_gnuplot);
+    job->to_gnuplot = -1;
     return 0;
 }
 
 int plot_render_finish(plot_job *job)
 {
     int status = 0;
+    if (job->to_gnuplot >= 0) close(job->to_gnuplot);
+    job->to_gnuplot = -1;
     if (job->running) {
         while (waitpid(job->pid, &status, 0) < 0 && errno == EINTR) {
         }
         job->running = 0;
+        cli_cleanup_set_child(0);
     }
     struct stat sb;
     int rc = -1;
-    if (job->spawn_error != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
-        (job->png.tmp_path[0] && (stat(job->png.tmp_path, &sb) != 0 || sb.st_size == 0))) {
-        fprintf(stderr, "emgyro: gnuplot failed to draw %s (%s)\n", job->png_path,
-                job->spawn_error != 0 ? strerror(job->spawn_error) : "non-zero exit status");
+    char why[96] = "";
+    if (job->spawn_error != 0) snprintf(why, sizeof why, "%s", strerror(job->spawn_error));
+    else if (WIFSIGNALED(status)) snprintf(why, sizeof why, "killed by signal %d", WTERMSIG(status));
+    else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        snprintf(why, sizeof why, "non-zero exit status %d", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    else if (job->png.tmp_path[0] && (stat(job->png.tmp_path, &sb) != 0 || sb.st_size == 0))
+        snprintf(why, sizeof why, "it ended without writing the picture");
+    if (why[0]) {
+        fprintf(stderr, "emgyro: gnuplot failed to draw %s (%s)\n", job->png_path, why);
     } else {
         rc = job->png.tmp_path[0] ? (cli_out_commit(&job->png) == 0 ? 0 : -1) : 0;
     }
@@ -343,12 +466,15 @@ int plot_render_finish(plot_job *job)
 
 void plot_render_abort(plot_job *job)
 {
+    if (job->to_gnuplot >= 0) close(job->to_gnuplot);
+    job->to_gnuplot = -1;
     if (job->running) {
         /* the gnuplot this job started, and only it */
         kill(job->pid, SIGTERM);
         while (waitpid(job->pid, NULL, 0) < 0 && errno == EINTR) {
         }
         job->running = 0;
+        cli_cleanup_set_child(0);
     }
     if (job->script_path[0]) cli_tmp_remove(job->script_path);
     job->script_path[0] = '\0';
@@ -359,6 +485,7 @@ void plot_render_abort(plot_job *job)
 int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom)
 {
     plot_job job;
+    plot_job_init(&job);
     int rc = plot_render_start(png_path, d, env, zoom, &job);
     return rc != 0 ? rc : plot_render_finish(&job);
 }

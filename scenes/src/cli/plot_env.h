@@ -97,12 +97,14 @@ void plot_zoom_window(const struct emg_model *model, const struct emg_state *sta
 int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom);
 
 /* plot_render in two halves, so that other work runs while gnuplot draws:
- * plot_render_start writes the script and starts gnuplot (returns as
+ * plot_render_start writes the script and has gnuplot draw it (returns as
  * plot_render, except that gnuplot's own failure is told by
  * plot_render_finish); after a 0, exactly one of plot_render_finish (wait
  * for gnuplot, commit the PNG: 0 or -1) or plot_render_abort (stop that
  * gnuplot, leave no PNG) must follow. `env` and `zoom` are written out at
- * the start (free to go after it). */
+ * the start (free to go after it). gnuplot reads its commands on a pipe:
+ * plot_gnuplot_start may start it (and its set-up: the program, its
+ * libraries, the fonts) early, while the data is still being made. */
 typedef struct plot_job {
     const char *png_path;
     cli_out png; /* the PNG's temporary name */
@@ -110,8 +112,25 @@ typedef struct plot_job {
     char script_path[4096]; /* the temporary script ("" when none) */
     pid_t pid;              /* gnuplot, when running */
     int running;
-    int spawn_error; /* posix_spawnp's error (0: started) */
+    int spawn_error; /* posix_spawnp's (or pipe's) error (0: started) */
+    int to_gnuplot;  /* the write end of gnuplot's standard input (-1: closed) */
+    int started;     /* plot_gnuplot_start was called */
+    int missing;     /* gnuplot is not on PATH */
 } plot_job;
+
+/* An idle job (no gnuplot, no file): call before any of the functions
+ * below. */
+void plot_job_init(plot_job *job);
+
+/* Start gnuplot for `job` now, reading commands on a pipe, and have it
+ * load what drawing needs (the cairo terminal and its fonts) while the
+ * caller computes the data; nothing is written to disk. Returns 0 (also
+ * when it could not start: plot_render_finish tells why), 1 when gnuplot
+ * is not on PATH (plot_render_start says so). plot_render_start calls it
+ * when the caller did not. A job started and never drawn must end with
+ * plot_render_abort (which stops this gnuplot and waits for it). */
+int plot_gnuplot_start(plot_job *job);
+
 int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom, plot_job *job);
 int plot_render_finish(plot_job *job);
 void plot_render_abort(plot_job *job);
