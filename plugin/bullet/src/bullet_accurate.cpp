@@ -41,7 +41,6 @@ struct PrivateWorld {
     PrivateWorld() : config(small_pools()), dispatcher(&config), world(&dispatcher, &broadphase, &solver, &config)
     {
         world.setGravity(btVector3(0, 0, 0));  // each copy has its body's own gravity
-        world.setForceUpdateAllAabbs(false);   // a copy left out of a substep keeps its box
     }
 };
 
@@ -146,8 +145,10 @@ void pose_set(btRigidBody *body, const Pose &p)
 
 // Every accurate gyro's copy that `in_step` selects at x_n with the forces
 // of x_n (the pre-tick's, exactly) and, when with_load, its contacts' load
-// held over the substep; every other copy is left out of the private
-// world's next step (DISABLE_SIMULATION: no solver rows, no integration).
+// held over the substep, in the private world; every other copy is taken
+// out of it until it is selected again (cheaper than leaving it in,
+// deactivated: Bullet still damps and predicts a DISABLE_SIMULATION body
+// and builds its island at every step).
 template <class Selected> void load_copies(emg_bullet_gyros *set, bool with_load, Selected in_step)
 {
     PrivateWorld &pw = *set->private_world;
@@ -155,9 +156,18 @@ template <class Selected> void load_copies(emg_bullet_gyros *set, bool with_load
     for (Gyro &g : set->gyros) {
         if (!g.attached || !g.acc.on) continue;
         btRigidBody *copy = g.acc.copy;
-        const int state = g.acc.saved && in_step(g) ? DISABLE_DEACTIVATION : DISABLE_SIMULATION;
-        if (copy->getActivationState() != state) copy->forceActivationState(state);
-        if (state != DISABLE_DEACTIVATION) continue;
+        const bool want = g.acc.saved && in_step(g);
+        if (want != g.acc.in_world) {
+            if (want) {
+                pw.world.addRigidBody(copy, 0, 0);
+                if (g.acc.copy_joint) pw.world.addConstraint(g.acc.copy_joint, true);
+            } else {
+                if (g.acc.copy_joint) pw.world.removeConstraint(g.acc.copy_joint);
+                pw.world.removeRigidBody(copy);
+            }
+            g.acc.in_world = want;
+        }
+        if (!want) continue;
         copy->setGravity(g.body->getGravity());
         if (g.acc.copy_joint) copy_joint_params(g.acc.joint, g.acc.copy_joint);
         pose_set(copy, g.acc.before);
@@ -375,8 +385,10 @@ void accurate_release(emg_bullet_gyros *set, Gyro &g)
 {
     if (!g.acc.on) return;
     PrivateWorld &pw = *set->private_world;
-    if (g.acc.copy_joint) pw.world.removeConstraint(g.acc.copy_joint);
-    pw.world.removeRigidBody(g.acc.copy);
+    if (g.acc.in_world) {
+        if (g.acc.copy_joint) pw.world.removeConstraint(g.acc.copy_joint);
+        pw.world.removeRigidBody(g.acc.copy);
+    }
     delete g.acc.copy_joint;
     delete g.acc.copy;
     g.acc = Accurate{};
@@ -530,6 +542,7 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
             pw.world.addRigidBody(copy.get(), 0, 0);
             copy->setGravity(body->getGravity());
             if (cj) pw.world.addConstraint(cj.get(), true);
+            g.acc.in_world = true;
             g.acc.copy = copy.release();
             g.acc.copy_joint = cj.release();
             const std::pair<const btCollisionObject *, int> entry(body, index);

@@ -33,10 +33,11 @@ bool world_acts_beyond_contacts(const btDiscreteDynamicsWorld *world)
 void mark_touched(emg_bullet_gyros *set, const btCollisionObject *body)
 {
     const auto &bodies = set->accurate_bodies;
-    const auto it = std::lower_bound(bodies.begin(), bodies.end(), body,
-                                     [](const std::pair<const btCollisionObject *, int> &e, const btCollisionObject *b) {
-                                         return std::less<const btCollisionObject *>()(e.first, b);
-                                     });
+    const auto it = std::lower_bound(
+        bodies.begin(), bodies.end(), body,
+        [](const std::pair<const btCollisionObject *, int> &e, const btCollisionObject *b) {
+            return std::less<const btCollisionObject *>()(e.first, b);
+        });
     if (it != bodies.end() && it->first == body) set->gyros[static_cast<size_t>(it->second)].acc.touched = true;
 }
 

@@ -53,6 +53,7 @@ struct Accurate {
     bool free_step = false;  // the copy is stepped (else the body takes the core's step with no load)
     bool loaded = false;     // the contacts' load is not zero (the copy is stepped again under it)
     Pose free_pose;          // free(x_n), or free_F(x_n) when loaded
+    bool in_world = false;   // the copy (and its point constraint) is in the private world
 };
 
 // One attached gyro (a slot; `attached` false when free).
