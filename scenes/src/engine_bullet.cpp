@@ -180,5 +180,5 @@ extern "C" const emg_engine emg_engine_bullet_accurate = {
     nullptr,
     nullptr,
     0,
-    17.0, /* relative_cost */
+    18.9, /* relative_cost */
 };
