@@ -110,6 +110,22 @@ static inline double not_finite_sum(const dReal *x, int n)
     return s;
 }
 
+/* 1 when the body's pose (R's nine entries, the position) and velocities are
+ * finite. Their plain sum is finite exactly when each of them is (an inf or
+ * a NaN among them makes it inf or NaN), except that finite values near
+ * 1e308 can overflow it: then the check value by value decides. */
+static inline int body_finite(const dReal *R, const dReal *p, const dReal *w, const dReal *v)
+{
+    const double rotation = ((double)R[0] + (double)R[1] + (double)R[2]) +
+        ((double)R[4] + (double)R[5] + (double)R[6]) + ((double)R[8] + (double)R[9] + (double)R[10]);
+    const double rest = ((double)p[0] + (double)p[1] + (double)p[2]) + ((double)w[0] + (double)w[1] + (double)w[2]) +
+        ((double)v[0] + (double)v[1] + (double)v[2]);
+    if (isfinite(rotation + rest)) return 1;
+    return not_finite_sum(R, 3) + not_finite_sum(R + 4, 3) + not_finite_sum(R + 8, 3) + not_finite_sum(p, 3) +
+        not_finite_sum(w, 3) + not_finite_sum(v, 3) ==
+        0.0;
+}
+
 /* Put back the accumulators emg_ode_apply saved for the gyros before slot `end`. */
 static void restore_accumulators(emg_ode_gyros *set, int end)
 {
@@ -160,25 +176,22 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
     for (int i = 0; i < set->capacity; ++i) {
         const ode_hot *h = &set->hot[i];
         if (!h->body) continue;
-        const dReal *R = dBodyGetRotation(h->body), *w = dBodyGetAngularVel(h->body);
-        const dReal *p = dBodyGetPosition(h->body), *v = dBodyGetLinearVel(h->body);
-        /* the pose (R's nine entries, the position) and the velocities */
-        const double bad = not_finite_sum(R, 3) + not_finite_sum(R + 4, 3) + not_finite_sum(R + 8, 3) +
-            not_finite_sum(p, 3) + not_finite_sum(w, 3) + not_finite_sum(v, 3);
+        /* the call first: no value read below has to be kept across it */
         const int gravity_mode = dBodyGetGravityMode(h->body) != 0;
-        const int ok = bad == 0.0 && gravity_mode == h->world_gravity &&
+        const dReal *R = h->R, *w = h->avel, *p = h->pos, *v = h->lvel;
+        const int finite = body_finite(R, p, w, v);
+        const int ok = finite && gravity_mode == h->world_gravity &&
             (!h->world_gravity || h->g == exact_g || ode_priv_check_world_gravity(grav, h->g, NULL) == EMG_OK);
         if (!ok) {
             restore_accumulators(set, i);
-            return apply_fail(h, i, t, grav, bad == 0.0, err);
+            return apply_fail(h, i, t, grav, finite, err);
         }
         double l[6];
         gyro_loads(set, i, R, w, v, t, l);
-        const dReal *f = dBodyGetForce(h->body), *tq = dBodyGetTorque(h->body);
         double *saved = set->loads[i];
         for (int k = 0; k < 3; ++k) {
-            saved[k] = (double)f[k];
-            saved[3 + k] = (double)tq[k];
+            saved[k] = (double)h->facc[k];
+            saved[3 + k] = (double)h->tacc[k];
         }
         dBodyAddForce(h->body, l[0], l[1], l[2]);
         dBodyAddTorque(h->body, l[3], l[4], l[5]);

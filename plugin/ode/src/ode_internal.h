@@ -17,10 +17,15 @@
 #define ODE_DEF_COOKIE 0x656d6731
 
 /* What emg_ode_apply reads per gyro: the set's compact array `hot`, indexed
- * like `gyros` (120 bytes a slot, apart from the ~900-byte record, so the
+ * like `gyros` (168 bytes a slot, apart from the ~900-byte record, so the
  * apply pass walks contiguous memory). */
 typedef struct ode_hot {
-    dBodyID body;            /* the gyro's body (not owned), NULL for a free slot */
+    dBodyID body; /* the gyro's body (not owned), NULL for a free slot */
+    /* where the body keeps its rotation, position, velocities and accumulators: what dBodyGetRotation,
+     * dBodyGetPosition, dBodyGetLinearVel, dBodyGetAngularVel, dBodyGetForce and dBodyGetTorque return,
+     * taken at attach (arrays inside the body, fixed while it exists), so that apply calls ODE only to
+     * read the gravity mode and to add */
+    const dReal *R, *pos, *lvel, *avel, *facc, *tacc;
     emg_apply_coeffs coeffs; /* the constants of the world-frame kernel (emgyro/apply.h), folded at attach */
     double g;                /* m/s^2: the model's g, checked against the world's in WORLD_GRAVITY mode */
     int world_gravity;       /* 1: weight by the world's gravity (gravity mode on); 0: as a force (mode off) */

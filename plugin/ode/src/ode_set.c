@@ -168,6 +168,12 @@ static void fill_hot(ode_hot *h, const ode_gyro *g)
 {
     memset(h, 0, sizeof *h);
     h->body = g->body;
+    h->R = dBodyGetRotation(g->body);
+    h->pos = dBodyGetPosition(g->body);
+    h->lvel = dBodyGetLinearVel(g->body);
+    h->avel = dBodyGetAngularVel(g->body);
+    h->facc = dBodyGetForce(g->body);
+    h->tacc = dBodyGetTorque(g->body);
     emg_apply_coeffs_init(&h->coeffs, &g->model, g->fixed, g->weight == EMG_ODE_WEIGHT_FORCE);
     h->g = g->model.def.gravity;
     h->world_gravity = g->weight == EMG_ODE_WEIGHT_WORLD_GRAVITY;
