@@ -145,11 +145,11 @@ static void test_gnuplot_gone_or_failing(void **state)
         fake_gnuplot(bodies[b]);
         proc_result r;
         int left = 0;
-        assert_int_equal(
-            run_in_group(&r,
-                         (const char *[]){"compare", scene, "--engines", "rk4", "--t-end", "0.5", "--plot", "p.png", NULL},
-                         &left),
-            0);
+        assert_int_equal(run_in_group(&r,
+                                      (const char *[]){"compare", scene, "--engines", "rk4", "--t-end", "0.5", "--plot",
+                                                       "p.png", NULL},
+                                      &left),
+                         0);
         print_message("stand-in gnuplot \"%s\": exit %d, %s", bodies[b], r.exit_status, r.err);
         assert_int_equal(r.exit_status, 1);
         char expected[256];
