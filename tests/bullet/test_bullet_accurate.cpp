@@ -397,6 +397,67 @@ void test_stepped_copy_is_independent_of_the_others(void **)
     assert_int_equal(same[1], static_cast<int>(poses[0].size()));
 }
 
+// A ball thrown at a free accurate gyro, added to the world before the
+// gyro (the contact manifold lists the ball first) or after it (the gyro
+// first): the contact is seen either way, and the gyro takes the ball's
+// push as plain Bullet gives it (its centre of mass velocity at the end
+// within 15 % of plain Bullet's push, measured 5 %; a contact not seen would
+// leave it in free fall). Returns how the manifold listed the gyro (0 or 1).
+int ball_run(bool ball_first, bool accurate, btVector3 *v_end, btVector3 *v_free_fall)
+{
+    emg_model m = top_model(0.0);
+    const emg_state s0 = top_state(25.0);
+    TestWorld tw(m.def.gravity);
+    btDiscreteDynamicsWorld *world = &tw.world;
+    btSphereShape ball_shape(0.2);
+    btVector3 ball_inertia;
+    ball_shape.calculateLocalInertia(2.0, ball_inertia);
+    btRigidBody ball(2.0, nullptr, &ball_shape, ball_inertia);
+    ball.setWorldTransform(btTransform(btQuaternion::getIdentity(), btVector3(-4.0, 0.0, 0.4)));
+    ball.setLinearVelocity(btVector3(6.0, 0.0, 0.0));
+    ball.forceActivationState(DISABLE_DEACTIVATION);
+    if (ball_first) world->addRigidBody(&ball);
+    emg_bullet_gyros *set = nullptr;
+    emg_error err;
+    assert_int_equal(emg_bullet_gyros_create(world, nullptr, &set, &err), EMG_OK);
+    emg_bullet_built b = build_at(world, &m, s0, 0.0, 0);
+    if (!ball_first) world->addRigidBody(&ball);
+    const int i = attach_at(set, &m, b.body, 0.0, 0);
+    if (accurate) assert_int_equal(emg_bullet_accurate_enable(set, i, nullptr, &err), EMG_OK);
+    const btVector3 v0 = b.body->getLinearVelocity();
+    int gyro_is = -1, frames = 90;
+    for (int frame = 0; frame < frames; ++frame) {
+        assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+        assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
+        for (int k = 0; k < tw.dispatcher.getNumManifolds(); ++k) {
+            const btPersistentManifold *mf = tw.dispatcher.getManifoldByIndexInternal(k);
+            if (mf->getNumContacts() > 0) gyro_is = mf->getBody0() == b.body ? 0 : 1;
+        }
+    }
+    *v_end = b.body->getLinearVelocity();
+    *v_free_fall = v0 + btVector3(0, 0, -m.def.gravity * frames * kDt60);
+    emg_bullet_gyros_destroy(set);
+    emg_bullet_destroy_gyro(world, &b);
+    world->removeRigidBody(&ball);
+    return gyro_is;
+}
+
+void test_contact_seen_in_either_manifold_order(void **)
+{
+    for (int first = 0; first < 2; ++first) {
+        btVector3 v_acc, v_plain, v_fall;
+        const int listed = ball_run(first == 1, true, &v_acc, &v_fall);
+        assert_int_equal(ball_run(first == 1, false, &v_plain, &v_fall), listed);
+        const double push = (v_plain - v_fall).length(), gap = (v_acc - v_plain).length();
+        print_message("ball %s the gyro (the manifold lists the gyro %s): plain Bullet's push %.4f m/s, accurate "
+                      "minus plain %.3e m/s\n",
+                      first ? "added before" : "added after", listed == 0 ? "first" : "second", push, gap);
+        assert_int_equal(listed, first == 1 ? 1 : 0);
+        assert_true(push > 1.0);
+        assert_true(gap <= 0.15 * push);
+    }
+}
+
 void test_refusals(void **)
 {
     emg_model m = top_model(0.0);
@@ -562,6 +623,7 @@ int main(void)
         cmocka_unit_test(test_isolated_gyro_is_the_core_step_by_step),
         cmocka_unit_test(test_user_loads_are_kept),
         cmocka_unit_test(test_stepped_copy_is_independent_of_the_others),
+        cmocka_unit_test(test_contact_seen_in_either_manifold_order),
         cmocka_unit_test(test_monitor_in_accurate_mode),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
