@@ -4,6 +4,11 @@
 //   emg_accurate_advance_free's (free) step bit for bit, and their chains to
 //   2e-13, in a world with other bodies (boxes landing on a floor far away,
 //   a plain gyro), with one internal substep per stepSimulation and with four;
+// - what else acts on the body makes its copy step, and is kept: a force and
+//   torque of the program's own (the core's step under that load), a ball's
+//   contact whichever side of the manifold the gyro is (plain Bullet's push),
+//   a world's action (its impulses); a stepped copy steps bit for bit the
+//   same beside skipping, stepped and plain gyros;
 // - refusals of the constraints and bodies the mode cannot handle, at
 //   enable, at the next substep and in emg_bullet_validate;
 // - the averaged monitor in accurate mode reports the core's deviation.
@@ -458,6 +463,52 @@ void test_contact_seen_in_either_manifold_order(void **)
     }
 }
 
+// An action that pushes a body at every substep (as a vehicle's wheel
+// pushes what it drives over): an impulse after Bullet's integration.
+struct Pusher : btActionInterface {
+    btRigidBody *body;
+    btVector3 impulse;
+    Pusher(btRigidBody *b, const btVector3 &j) : body(b), impulse(j) {}
+    void updateAction(btCollisionWorld *, btScalar) override { body->applyCentralImpulse(impulse); }
+    void debugDraw(btIDebugDraw *) override {}
+};
+
+// A world's action acts on an accurate gyro outside contacts and
+// constraints: the free gyro keeps the velocity it gives, 60 impulses of
+// J = 0.02 N s on 1 kg over 1 s (1.2 m/s; to 1e-9 m/s, measured 9e-14), where
+// a substep that trusted the contacts alone would drop it.
+void test_world_action_is_kept(void **)
+{
+    emg_model m = top_model(0.0);
+    const emg_state s0 = top_state(25.0);
+    TestWorld tw(m.def.gravity);
+    btDiscreteDynamicsWorld *world = &tw.world;
+    emg_bullet_gyros *set = nullptr;
+    emg_error err;
+    assert_int_equal(emg_bullet_gyros_create(world, nullptr, &set, &err), EMG_OK);
+    emg_bullet_built b = build_at(world, &m, s0, 0.0, 0);
+    const int i = attach_at(set, &m, b.body, 0.0, 0);
+    assert_int_equal(emg_bullet_accurate_enable(set, i, nullptr, &err), EMG_OK);
+    const btVector3 impulse(0.02, 0.0, 0.0);
+    Pusher pusher(b.body, impulse);
+    world->addAction(&pusher);
+    const btVector3 v0 = b.body->getLinearVelocity();
+    const int frames = 60;
+    for (int frame = 0; frame < frames; ++frame) {
+        assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+        assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
+    }
+    const btVector3 expect = v0 + btVector3(0, 0, -m.def.gravity * frames * kDt60) + frames * impulse / m.def.mass;
+    const double gap = (b.body->getLinearVelocity() - expect).length();
+    print_message("pushed by an action: the gyro's velocity is the pushes' and gravity's to %.3e m/s (pushes %.3f "
+                  "m/s)\n",
+                  gap, (frames * impulse / m.def.mass).length());
+    assert_true(gap <= 1e-9);
+    world->removeAction(&pusher);
+    emg_bullet_gyros_destroy(set);
+    emg_bullet_destroy_gyro(world, &b);
+}
+
 void test_refusals(void **)
 {
     emg_model m = top_model(0.0);
@@ -624,6 +675,7 @@ int main(void)
         cmocka_unit_test(test_user_loads_are_kept),
         cmocka_unit_test(test_stepped_copy_is_independent_of_the_others),
         cmocka_unit_test(test_contact_seen_in_either_manifold_order),
+        cmocka_unit_test(test_world_action_is_kept),
         cmocka_unit_test(test_monitor_in_accurate_mode),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
