@@ -225,7 +225,8 @@ int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comp
                    {pv->hi[0], pv->hi[1], pv->hi[2]},
                    pv->zoom_lo,
                    pv->zoom_hi,
-                   0};
+                   0,
+                   NULL};
     plot_error_range(pv->max_err, ns - 1, pv->min_pos, &d.err_lo, &d.err_hi);
     return plot_render_start(png_path, &d, &pv->env, &pv->zoom, job);
 }

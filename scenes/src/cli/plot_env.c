@@ -174,10 +174,16 @@ static void yrange(FILE *f, double lo, double hi)
     fprintf(f, "set yrange [%.17g:%.17g]\n", lo - pad, hi + pad);
 }
 
+/* Where a block of the binary data file is: its first byte, rows, and
+ * doubles per row (t, then one per gyro shown). */
+typedef struct block_ref {
+    long offset, rows;
+    int cols;
+} block_ref;
+
 /* One panel: quantity q (0 |w|, 1 theta, 2 psi, 3 axis error) of every
- * series from its datablock $<block><s>q<q> (block "E": the envelope, "Z":
- * the zoom). */
-static void panel(FILE *f, const plot_desc *d, const char *block, int q)
+ * series from its block refs[s * 4 + q] of the data file. */
+static void panel(FILE *f, const plot_desc *d, const block_ref *refs, int q)
 {
     fprintf(f, "plot ");
     int first = 1;
@@ -188,7 +194,11 @@ static void panel(FILE *f, const plot_desc *d, const char *block, int q)
             int col = 2 + g;
             if (!first) fprintf(f, ", \\\n     ");
             first = 0;
-            fprintf(f, "$%s%dq%d", block, s, q);
+            const block_ref *b = &refs[s * 4 + q];
+            gp_quoted(f, d->data_path);
+            fprintf(f, " binary skip=%ld record=%ld format='", b->offset, b->rows);
+            for (int k = 0; k < b->cols; ++k) fprintf(f, "%%float64");
+            fprintf(f, "'");
             char title[160];
             const char *label = s == 0 && !d->no_reference ? "reference" : d->names[s];
             if (d->gyro_count > 1) snprintf(title, sizeof title, "%s gyro %d", label, g);
@@ -210,34 +220,62 @@ static void panel(FILE *f, const plot_desc *d, const char *block, int q)
     fprintf(f, "\n");
 }
 
-/* The envelope `env` as one datablock per series s and quantity q of
- * `quantities`, $<block><s>q<q>: t and q of each gyro shown (gnuplot
- * parses every field of a row for each curve: the rows hold only what the
- * curves of one panel use). */
-static int write_blocks(FILE *f, const plot_desc *d, const plot_env *env, const char *block, const int *quantities,
-                        int nq)
+/* The envelope `env` into the binary data file (native doubles, gnuplot's
+ * default), one block per series s and quantity q of `quantities`, its
+ * place in refs[s * 4 + q]: a row per column holding samples and side (its
+ * min, then its max, at the column's centre time: a line through them
+ * draws the band), t and q of each gyro shown, NaN where a value had no
+ * sample (gnuplot reads the rows as they are: no text to parse). A block
+ * without a row gets one row of NaN (gnuplot refuses an empty record).
+ * *offset: the file's length so far. */
+static int write_blocks(FILE *data, const plot_desc *d, const plot_env *env, const int *quantities, int nq,
+                        block_ref *refs, long *offset)
 {
-    int per_series = d->gyro_count * 4;
+    int per_series = d->gyro_count * 4, cols = 1 + d->gyro_shown;
+    double row[5];
     for (int s = 0; s < d->series_count; ++s)
         for (int iq = 0; iq < nq; ++iq) {
             int q = quantities[iq];
             if (q == 3 && s == 0 && !d->no_reference) continue; /* the reference has no error */
-            fprintf(f, "$%s%dq%d << EOD\n", block, s, q);
-            if (env_write(env, s * per_series + q, d->gyro_shown, 4, f) != 0) return -1;
-            fprintf(f, "EOD\n");
+            block_ref *b = &refs[s * 4 + q];
+            b->offset = *offset;
+            b->rows = 0;
+            b->cols = cols;
+            for (int c = 0; c < env->ncols; ++c) {
+                if (env->count[c] == 0) continue;
+                row[0] = env->t0 + (c + 0.5) * (env->t1 - env->t0) / env->ncols;
+                for (int side = 0; side < 2; ++side) {
+                    const double *v = &(side ? env->hi : env->lo)[(size_t)c * (size_t)env->nvals];
+                    for (int g = 0; g < d->gyro_shown; ++g) row[1 + g] = v[s * per_series + g * 4 + q];
+                    if (fwrite(row, sizeof row[0], (size_t)cols, data) != (size_t)cols) return -1;
+                    b->rows += 1;
+                }
+            }
+            if (b->rows == 0) {
+                for (int k = 0; k < cols; ++k) row[k] = NAN;
+                if (fwrite(row, sizeof row[0], (size_t)cols, data) != (size_t)cols) return -1;
+                b->rows = 1;
+            }
+            *offset += b->rows * cols * (long)sizeof row[0];
         }
-    return ferror(f) ? -1 : 0;
+    return ferror(data) ? -1 : 0;
 }
 
-int plot_script_write(FILE *f, const plot_desc *d)
+int plot_script_write(FILE *f, FILE *data, const plot_desc *d)
 {
     static const int all[4] = {0, 1, 2, 3}, theta[1] = {1};
-    if (write_blocks(f, d, d->env, "E", all, d->no_reference ? 3 : 4) != 0 ||
-        write_blocks(f, d, d->zoom, "Z", theta, 1) != 0)
+    block_ref *refs = calloc((size_t)d->series_count * 8, sizeof *refs); /* the envelope's, then the zoom's */
+    if (!refs) return -1;
+    long offset = 0;
+    if (write_blocks(data, d, d->env, all, d->no_reference ? 3 : 4, refs, &offset) != 0 ||
+        write_blocks(data, d, d->zoom, theta, 1, refs + (size_t)d->series_count * 4, &offset) != 0) {
+        free(refs);
         return -1;
+    }
+    const block_ref *env_refs = refs, *zoom_refs = refs + (size_t)d->series_count * 4;
     fprintf(f, "set terminal pngcairo size 1200,1900 enhanced font 'Sans,11'\nset output ");
     gp_quoted(f, d->png_path);
-    fprintf(f, "\nset datafile separator ','\nset datafile missing 'NaN'\nset key outside right top\nset grid\n");
+    fprintf(f, "\nset key outside right top\nset grid\n");
     /* the same plot width in every panel whatever the key's width, and room
      * for tick labels of up to 8 characters (%.6g) beside the y label */
     fprintf(f, "set lmargin at screen 0.12\nset rmargin at screen %s\n", d->gyro_count > 1 ? "0.62" : "0.80");
@@ -255,31 +293,33 @@ int plot_script_write(FILE *f, const plot_desc *d)
     fprintf(f, " noenhanced\n");
     fprintf(f, "set xrange [0:%.17g]\nset ylabel '|w| [rad/s]'\n", d->t_end);
     yrange(f, d->lo[0], d->hi[0]);
-    panel(f, d, "E", 0);
+    panel(f, d, env_refs, 0);
     fprintf(f, "set ylabel 'theta [rad]'\n");
     yrange(f, d->lo[1], d->hi[1]);
-    panel(f, d, "E", 1);
+    panel(f, d, env_refs, 1);
     fprintf(f, "set xrange [0:%.17g]\nset ylabel 'theta [rad]'\nset title ", d->t_zoom);
     char zt[200];
     snprintf(zt, sizeof zt, "theta, zoomed: t = 0 to %.3g s (%s)", d->t_zoom, d->zoom_why);
     gp_quoted(f, zt);
     fprintf(f, "\n");
     yrange(f, d->zoom_lo, d->zoom_hi);
-    panel(f, d, "Z", 1);
+    panel(f, d, zoom_refs, 1);
     fprintf(f, "unset title\nset xrange [0:%.17g]\nset ylabel 'psi [rad]'\n", d->t_end);
     yrange(f, d->lo[2], d->hi[2]);
     if (d->no_reference) fprintf(f, "set xlabel 't [s]'\n");
-    panel(f, d, "E", 2);
+    panel(f, d, env_refs, 2);
     if (d->no_reference) {
         fprintf(f, "unset multiplot\nset output\n");
+        free(refs);
         return ferror(f) ? -1 : 0;
     }
     fprintf(f,
             "set ylabel 'axis error [rad]'\nset logscale y\nset format y '10^{%%L}'\nset yrange [%.3g:%.3g]\n"
             "set xlabel 't [s]'\n",
             d->err_lo, d->err_hi);
-    panel(f, d, "E", 3);
+    panel(f, d, env_refs, 3);
     fprintf(f, "unset multiplot\nset output\n");
+    free(refs);
     return ferror(f) ? -1 : 0;
 }
 
@@ -408,17 +448,22 @@ int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, c
     /* the temporary script goes beside the PNG's target (or here, for a device) */
     const char *near = job->png.tmp_path[0] ? job->png.target : "./plot";
     FILE *f = cli_tmp_create(near, ".gp", job->script_path);
-    if (!f) {
+    FILE *data = f ? cli_tmp_create(near, ".bin", job->data_path) : NULL;
+    if (!data) {
+        if (f) fclose(f);
         plot_render_abort(job);
         return -1;
     }
     d->png_path = job->png.tmp_path[0] ? job->png.tmp_path : png_path;
+    d->data_path = job->data_path;
     d->env = env;
     d->zoom = zoom;
-    int bad = plot_script_write(f, d) != 0;
+    int bad = plot_script_write(f, data, d) != 0;
     bad |= fclose(f) != 0;
+    bad |= fclose(data) != 0;
     if (bad) {
-        fprintf(stderr, "emgyro: cannot write the gnuplot script %s\n", job->script_path);
+        fprintf(stderr, "emgyro: cannot write the gnuplot script %s or its data %s\n", job->script_path,
+                job->data_path);
         plot_render_abort(job);
         return -1;
     }
@@ -480,6 +525,8 @@ void plot_render_abort(plot_job *job)
     }
     if (job->script_path[0]) cli_tmp_remove(job->script_path);
     job->script_path[0] = '\0';
+    if (job->data_path[0]) cli_tmp_remove(job->data_path);
+    job->data_path[0] = '\0';
     if (job->png_open) cli_out_abort(&job->png);
     job->png_open = 0;
 }

@@ -50,7 +50,8 @@ void plot_env_free(plot_env *env);
 /* What the gnuplot script draws. The envelopes hold, per series s and
  * gyro g, the four quantities w_norm, theta, psi, err_axis at value
  * (s * gyro_count + g) * 4 + q (the wide layout of the plot data,
- * plot_write_csv); the script carries them as one datablock per series.
+ * plot_write_csv); the script reads them from a binary file, one block
+ * per series and panel.
  * Series 0 is the reference. */
 typedef struct plot_desc {
     const char *png_path;        /* where gnuplot writes (the temporary name) */
@@ -69,11 +70,13 @@ typedef struct plot_desc {
                                   here; not finite: gnuplot's own) */
     double zoom_lo, zoom_hi;  /* rad: theta's range over [0, t_zoom] */
     int no_reference;         /* 1: series 0 is an engine like the others (run --plot), no error panel */
+    const char *data_path;    /* the binary data file the script reads (a temporary name) */
 } plot_desc;
 
-/* Write the gnuplot script for `d` to f (d->png_path, env and zoom set),
- * the data inline. Returns 0 or -1 (write error). */
-int plot_script_write(FILE *f, const plot_desc *d);
+/* Write the gnuplot script for `d` to f and the data it draws to `data`
+ * (binary: native doubles; d->png_path, data_path, env and zoom set).
+ * Returns 0 or -1 (write error, out of memory). */
+int plot_script_write(FILE *f, FILE *data, const plot_desc *d);
 
 /* The axis-error range of a plot: from 3 decades below the smallest of the
  * engines' largest errors (but not below the smallest positive error) up
@@ -94,8 +97,8 @@ void plot_zoom_window(const struct emg_model *model, const struct emg_state *sta
 /* Draw the picture `d` describes from the envelopes `env` (over [0,
  * t_end]) and `zoom` (over [0, t_zoom]) into png_path with gnuplot
  * (pngcairo): the PNG through a temporary file renamed when complete (a
- * symlink followed, a device or FIFO written in place), the script with
- * its data in a temporary file beside it, removed at the end (d's png_path,
+ * symlink followed, a device or FIFO written in place), the script and
+ * its data (binary) in temporary files beside it, removed at the end (d's png_path,
  * env and zoom are filled here). Returns 0; 1 when gnuplot is not on PATH ("emgyro: no plot
  * drawn: gnuplot is not installed ..." on stderr, nothing written); -1 on
  * any other failure (said on stderr, no PNG left). */
@@ -115,6 +118,7 @@ typedef struct plot_job {
     cli_out png; /* the PNG's temporary name */
     int png_open;
     char script_path[4096]; /* the temporary script ("" when none) */
+    char data_path[4096];   /* the temporary binary data file it reads ("" when none) */
     pid_t pid;              /* gnuplot, when running */
     int running;
     int spawn_error; /* posix_spawnp's (or pipe's) error (0: started) */
