@@ -281,45 +281,36 @@ void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
         record(set, err.status, field, msg);
         return;
     }
-    if (!g.acc.free_step) {  // the correction is zero
-        if (pose_finite(core)) {
-            pose_set(g.body, core);
-            return;
+    Pose out = core;  // with no free step the correction is zero
+    if (g.acc.free_step) {
+        const Pose &eng = g.acc.after;
+        double q_eng[4], q_free[4], q_core[4], q_out[4], a[3], b[3], c[3], o[3];
+        quat_from_bt(eng.transform.getRotation(), q_eng);
+        quat_from_bt(fr.transform.getRotation(), q_free);
+        quat_from_bt(core.transform.getRotation(), q_core);
+        emg_accurate_correct_quat(q_eng, q_free, q_core, q_out);
+        out.transform.setRotation(quat_to_bt(q_out));
+        const btVector3 *vecs[3][3] = {
+            {&eng.transform.getOrigin(), &fr.transform.getOrigin(), &core.transform.getOrigin()},
+            {&eng.v, &fr.v, &core.v},
+            {&eng.w, &fr.w, &core.w}};
+        btVector3 res[3];
+        for (int k = 0; k < 3; ++k) {
+            from_bt(*vecs[k][0], a);
+            from_bt(*vecs[k][1], b);
+            from_bt(*vecs[k][2], c);
+            emg_accurate_correct_vec3(a, b, c, o);
+            res[k] = to_bt(o);
         }
-        std::snprintf(msg, sizeof msg,
-                      "bullet: accurate gyro %d's core step is not finite at t = %.17g s; the body keeps "
-                      "Bullet's step",
-                      static_cast<int>(i), set->t);
-        record(set, EMG_ERR_NONFINITE, field, msg);
-        return;
+        out.transform.setOrigin(res[0]);
+        out.v = res[1];
+        out.w = res[2];
     }
-    const Pose &eng = g.acc.after;
-    Pose out;
-    double q_eng[4], q_free[4], q_core[4], q_out[4], a[3], b[3], c[3], o[3];
-    quat_from_bt(eng.transform.getRotation(), q_eng);
-    quat_from_bt(fr.transform.getRotation(), q_free);
-    quat_from_bt(core.transform.getRotation(), q_core);
-    emg_accurate_correct_quat(q_eng, q_free, q_core, q_out);
-    out.transform.setRotation(quat_to_bt(q_out));
-    const btVector3 *vecs[3][3] = {{&eng.transform.getOrigin(), &fr.transform.getOrigin(), &core.transform.getOrigin()},
-                                   {&eng.v, &fr.v, &core.v},
-                                   {&eng.w, &fr.w, &core.w}};
-    btVector3 res[3];
-    for (int k = 0; k < 3; ++k) {
-        from_bt(*vecs[k][0], a);
-        from_bt(*vecs[k][1], b);
-        from_bt(*vecs[k][2], c);
-        emg_accurate_correct_vec3(a, b, c, o);
-        res[k] = to_bt(o);
-    }
-    out.transform.setOrigin(res[0]);
-    out.v = res[1];
-    out.w = res[2];
     if (!pose_finite(out)) {
         std::snprintf(msg, sizeof msg,
                       "bullet: accurate gyro %d's corrected state is not finite at t = %.17g s "
-                      "(Bullet's step blew up); the body keeps Bullet's step",
-                      static_cast<int>(i), set->t);
+                      "(%s); the body keeps Bullet's step",
+                      static_cast<int>(i), set->t, g.acc.free_step ? "Bullet's step blew up" : "the core's step");
         record(set, EMG_ERR_NONFINITE, field, msg);
         return;
     }
