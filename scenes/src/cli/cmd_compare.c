@@ -173,11 +173,11 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         t_phase = cli_profile_now();
         plot_values pv;
         int p = -1, csv_rc = -1;
-        if (plot_values_compute(scene, &cmp, t_end, &pv) == 0) {
-            cli_profile("plot: values, envelopes", t_phase);
+        if (plot_values_compute(scene, &cmp, &pv) == 0) {
+            cli_profile("plot: values", t_phase);
             t_phase = cli_profile_now();
-            p = plot_draw_start(o->plot, scene, &cmp, &pv, &job);
-            cli_profile("plot: script, gnuplot drawing", t_phase);
+            p = plot_draw_start(o->plot, scene, &cmp, &pv, t_end, &job);
+            cli_profile("plot: envelope, gnuplot drawing", t_phase);
             t_phase = cli_profile_now();
             csv_rc = plot_write_csv(csv_path, &pv);
             cli_profile("csv", t_phase);

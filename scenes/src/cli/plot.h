@@ -13,8 +13,7 @@ void plot_csv_path_for(const char *png, char *out, size_t size);
 /* What the plot shows, from every sample: per series (the reference, then
  * every engine row with a kept trajectory) and gyro, w_norm [rad/s], theta,
  * psi (unwrapped) [rad] and err_axis (the axis error against the
- * reference, emg_run_axis_error [rad]; 0 for the reference); and what the
- * picture is drawn from: their min/max envelopes and ranges. */
+ * reference, emg_run_axis_error [rad]; 0 for the reference). */
 typedef struct plot_values {
     int ns, G;       /* series, gyros */
     long n;          /* samples (the reference's) */
@@ -23,22 +22,14 @@ typedef struct plot_values {
     const char *names[EMG_COMPARE_MAX_ENGINES + 1]; /* "reference", engine names */
     int in_range[EMG_COMPARE_MAX_ENGINES + 1];      /* 0: an engine that failed (left out of the y ranges) */
     long len[EMG_COMPARE_MAX_ENGINES + 1];          /* samples of each series (fewer after a failure) */
-    double *v;               /* owned: sample i, series s, gyro g, quantity q at ((i ns + s) G + g) 4 + q
+    double *v; /* owned: sample i, series s, gyro g, quantity q at ((i ns + s) G + g) 4 + q
                                  (NAN past len[s]) */
-    double t_end, t_zoom;    /* s: the picture's time range and its zoom's (plot_zoom_window) */
-    char zoom_why[96];       /* what t_zoom is */
-    plot_env env, zoom;      /* owned: the envelopes of v over [0, t_end] and [0, t_zoom], 800 columns */
-    double lo[3], hi[3];     /* |w| [rad/s], theta, psi [rad]: smallest, largest of the in-range series */
-    double zoom_lo, zoom_hi; /* rad: theta's over [0, t_zoom] */
-    double max_err[EMG_COMPARE_MAX_ENGINES]; /* rad: series s's (s >= 1) largest axis error at s - 1 */
-    double min_pos;                          /* rad: the smallest positive axis error of any engine (INFINITY: none) */
 } plot_values;
 
-/* Fill pv from a comparison over [0, t_end] (on two threads, half of the
- * series each: values, envelopes and ranges; pv points into cmp, which
- * must outlive it). Returns 0 or -1 (out of memory, said on stderr).
- * Free with plot_values_free (also after a failure). */
-int plot_values_compute(const emg_scene *scene, const emg_comparison *cmp, double t_end, plot_values *pv);
+/* Fill pv from a comparison (on two threads, half of the series each; pv
+ * points into cmp, which must outlive it). Returns 0 or -1 (out of memory,
+ * said on stderr). Free with plot_values_free. */
+int plot_values_compute(const emg_scene *scene, const emg_comparison *cmp, plot_values *pv);
 void plot_values_free(plot_values *pv);
 
 /* The plot data as a wide CSV at `path` (atomic, through cli_out): t, then
@@ -55,6 +46,6 @@ int plot_write_csv(const char *path, const plot_values *pv);
  * gnuplot is missing (said on stderr), -1 on failure (said on stderr);
  * plot_render_abort on `job` is always safe and needed when not 0. */
 int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, const plot_values *pv,
-                    plot_job *job);
+                    double t_end, plot_job *job);
 
 #endif

@@ -40,23 +40,21 @@ int plot_env_init(plot_env *env, int ncols, int nvals, double t0, double t1)
     return 0;
 }
 
-void plot_env_add_part(plot_env *env, double t, const double *vals, int first, int count, int count_sample)
+void plot_env_add(plot_env *env, double t, const double *vals)
 {
     if (!(t >= env->t0 && t <= env->t1)) return;
     int c = (int)((t - env->t0) / (env->t1 - env->t0) * env->ncols);
     if (c >= env->ncols) c = env->ncols - 1;
     if (c < 0) c = 0;
-    if (count_sample) env->count[c] += 1;
+    env->count[c] += 1;
     double *lo = &env->lo[(size_t)c * (size_t)env->nvals], *hi = &env->hi[(size_t)c * (size_t)env->nvals];
-    for (int k = first; k < first + count; ++k) {
+    for (int k = 0; k < env->nvals; ++k) {
         double v = vals[k];
         if (isnan(v)) continue;
         if (isnan(lo[k]) || v < lo[k]) lo[k] = v;
         if (isnan(hi[k]) || v > hi[k]) hi[k] = v;
     }
 }
-
-void plot_env_add(plot_env *env, double t, const double *vals) { plot_env_add_part(env, t, vals, 0, env->nvals, 1); }
 
 /* plot_env_write_cols for the values first, first + stride, ... (count of
  * them). */

@@ -30,11 +30,6 @@ int plot_env_init(plot_env *env, int ncols, int nvals, double t0, double t1);
  * value is skipped (an engine that stopped early). */
 void plot_env_add(plot_env *env, double t, const double *vals);
 
-/* The same for the values first .. first + count - 1 of `vals` only,
- * counting the sample in its column when count_sample (threads adding
- * disjoint parts of one sample: exactly one of them counts it). */
-void plot_env_add_part(plot_env *env, double t, const double *vals, int first, int count, int count_sample);
-
 /* Write the envelope as CSV rows "t,v1,...,vn" (no header): for each
  * column holding samples, its min row then its max row at the column's
  * centre time (a line through them draws the band); "NaN" where a value
