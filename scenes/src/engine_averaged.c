@@ -142,5 +142,5 @@ const emg_engine emg_engine_averaged = {
     .stats = avg_stats,
     .warning = NULL,
     .destroy = avg_destroy,
-    .relative_cost = 0.5,
+    .relative_cost = 0.9,
 };

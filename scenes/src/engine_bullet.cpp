@@ -165,7 +165,7 @@ extern "C" const emg_engine emg_engine_bullet = {
     nullptr,
     nullptr,
     0,
-    7.0, /* relative_cost */
+    15.0, /* relative_cost */
 };
 
 extern "C" const emg_engine emg_engine_bullet_accurate = {
@@ -180,5 +180,5 @@ extern "C" const emg_engine emg_engine_bullet_accurate = {
     nullptr,
     nullptr,
     0,
-    18.9, /* relative_cost */
+    19.1, /* relative_cost */
 };

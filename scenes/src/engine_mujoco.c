@@ -174,7 +174,7 @@ const emg_engine emg_engine_mujoco_euler = {
     .stats = mujoco_stats,
     .warning = NULL,
     .destroy = mujoco_destroy,
-    .relative_cost = 10.4,
+    .relative_cost = 8.3,
 };
 
 const emg_engine emg_engine_mujoco_implicit = {
@@ -186,7 +186,7 @@ const emg_engine emg_engine_mujoco_implicit = {
     .stats = mujoco_stats,
     .warning = NULL,
     .destroy = mujoco_destroy,
-    .relative_cost = 15.4,
+    .relative_cost = 17.9,
 };
 
 const emg_engine emg_engine_mujoco_rk4 = {
@@ -199,5 +199,5 @@ const emg_engine emg_engine_mujoco_rk4 = {
     .stats = mujoco_stats,
     .warning = NULL,
     .destroy = mujoco_destroy,
-    .relative_cost = 25.6,
+    .relative_cost = 30.0,
 };

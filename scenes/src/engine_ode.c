@@ -255,7 +255,7 @@ const emg_engine emg_engine_ode = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
-    .relative_cost = 3.7,
+    .relative_cost = 7.8,
 };
 
 const emg_engine emg_engine_ode_quick = {
@@ -270,7 +270,7 @@ const emg_engine emg_engine_ode_quick = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
-    .relative_cost = 6.0,
+    .relative_cost = 13.6,
 };
 
 const emg_engine emg_engine_ode_accurate = {
@@ -285,7 +285,7 @@ const emg_engine emg_engine_ode_accurate = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
-    .relative_cost = 5.4,
+    .relative_cost = 11.3,
 };
 
 const emg_engine emg_engine_ode_quick_accurate = {
@@ -301,5 +301,5 @@ const emg_engine emg_engine_ode_quick_accurate = {
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
     .one_at_a_time = 1,
-    .relative_cost = 7.9,
+    .relative_cost = 17.4,
 };
