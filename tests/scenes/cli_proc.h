@@ -6,7 +6,9 @@
 
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
+#include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -42,9 +44,12 @@ static char *proc_slurp(const char *path)
 
 /* Run EMGYRO_CLI_EXE with args (NULL-terminated, without argv[0]) in folder
  * `cwd` (NULL: the current one), with PATH set to `path_env` (NULL: as is).
- * stdout and stderr go through files in `scratch`. Returns 0 or -1. */
-static inline int proc_run(proc_result *r, const char *scratch, const char *cwd, const char *path_env,
-                           const char *const *args)
+ * stdout and stderr go through files in `scratch`. With `left` not NULL the
+ * command runs in a process group of its own, and after it ended *left is 1
+ * when a process of that group (one it started) is still there (then
+ * killed). Returns 0 or -1. */
+static inline int proc_run_group(proc_result *r, const char *scratch, const char *cwd, const char *path_env,
+                                 const char *const *args, int *left)
 {
     memset(r, 0, sizeof *r);
     char out_path[4096], err_path[4096];
@@ -59,6 +64,7 @@ static inline int proc_run(proc_result *r, const char *scratch, const char *cwd,
     pid_t pid = fork();
     if (pid < 0) return -1;
     if (pid == 0) {
+        if (left) setpgid(0, 0);
         int fo = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
         int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
         int fi = open("/dev/null", O_RDONLY);
@@ -71,14 +77,27 @@ static inline int proc_run(proc_result *r, const char *scratch, const char *cwd,
         execv(EMGYRO_CLI_EXE, (char *const *)argv);
         _exit(127);
     }
+    if (left) setpgid(pid, pid); /* also here: the group exists before either goes on */
     int status = 0;
     if (waitpid(pid, &status, 0) < 0) return -1;
+    if (left) {
+        /* the command is gone: anything still in its group is a process it left */
+        *left = kill(-pid, 0) == 0 || errno != ESRCH;
+        if (*left) kill(-pid, SIGKILL);
+    }
     r->exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     r->out = proc_slurp(out_path);
     r->err = proc_slurp(err_path);
     remove(out_path);
     remove(err_path);
     return 0;
+}
+
+/* proc_run_group in the caller's process group. */
+static inline int proc_run(proc_result *r, const char *scratch, const char *cwd, const char *path_env,
+                           const char *const *args)
+{
+    return proc_run_group(r, scratch, cwd, path_env, args, NULL);
 }
 
 static void proc_free(proc_result *r)

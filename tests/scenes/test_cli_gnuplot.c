@@ -7,9 +7,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cli_proc.h"
 
-#include <errno.h>
-#include <signal.h>
-
 #include "emg_test.h"
 
 static char g_scratch[256]; /* per-program scratch folder (test fixture state) */
@@ -67,43 +64,7 @@ static void out_clear(void)
  * it started) is still there (then killed). Returns like proc_run. */
 static int run_in_group(proc_result *r, const char *const *args, int *left)
 {
-    memset(r, 0, sizeof *r);
-    char out_path[4300], err_path[4300];
-    snprintf(out_path, sizeof out_path, "%s/.stdout", g_scratch);
-    snprintf(err_path, sizeof err_path, "%s/.stderr", g_scratch);
-    const char *argv[64];
-    int n = 0;
-    argv[n++] = EMGYRO_CLI_EXE;
-    for (int i = 0; args[i] && n < 63; ++i) argv[n++] = args[i];
-    argv[n] = NULL;
-    fflush(NULL);
-    pid_t pid = fork();
-    if (pid < 0) return -1;
-    if (pid == 0) {
-        setpgid(0, 0);
-        int fo = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
-        int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
-        int fi = open("/dev/null", O_RDONLY);
-        if (fo < 0 || fe < 0 || fi < 0 || chdir(g_out) != 0) _exit(126);
-        dup2(fi, 0);
-        dup2(fo, 1);
-        dup2(fe, 2);
-        setenv("PATH", g_bin, 1);
-        execv(EMGYRO_CLI_EXE, (char *const *)argv);
-        _exit(127);
-    }
-    setpgid(pid, pid); /* also here: the group exists before either goes on */
-    int status = 0;
-    if (waitpid(pid, &status, 0) < 0) return -1;
-    /* the command is gone: anything still in its group is a process it left */
-    *left = kill(-pid, 0) == 0 || errno != ESRCH;
-    if (*left) kill(-pid, SIGKILL);
-    r->exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r->out = proc_slurp(out_path);
-    r->err = proc_slurp(err_path);
-    remove(out_path);
-    remove(err_path);
-    return 0;
+    return proc_run_group(r, g_scratch, g_out, g_bin, args, left);
 }
 
 /* The comparison fails (the RK4 reference blows up at h = 0.25 s) while a
