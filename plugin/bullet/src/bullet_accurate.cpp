@@ -7,10 +7,8 @@
 // substeps, both under the contacts' load F held over the substep. A gyro
 // that nothing but its own loads touched (bullet_accurate_skip.cpp) has
 // engine = free: its copy is not stepped and the body takes core(x_n).
-#include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <functional>
 #include <limits>
 #include <new>
 
@@ -384,11 +382,8 @@ void accurate_release(emg_bullet_gyros *set, Gyro &g)
     delete g.acc.copy;
     g.acc = Accurate{};
     auto &bodies = set->accurate_bodies;
-    for (auto it = bodies.begin(); it != bodies.end(); ++it)
-        if (it->first == g.body) {
-            bodies.erase(it);
-            break;
-        }
+    const auto it = accurate_body_at(bodies, g.body);
+    if (it != bodies.end() && it->first == g.body) bodies.erase(it);
     set->accurate_count -= 1;
     if (set->accurate_count == 0) set->private_world.reset();
 }
@@ -536,13 +531,7 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
             g.acc.in_world = true;
             g.acc.copy = copy.release();
             g.acc.copy_joint = cj.release();
-            const std::pair<const btCollisionObject *, int> entry(body, index);
-            bodies.insert(std::upper_bound(bodies.begin(), bodies.end(), entry,
-                                           [](const std::pair<const btCollisionObject *, int> &a,
-                                              const std::pair<const btCollisionObject *, int> &b) {
-                                               return std::less<const btCollisionObject *>()(a.first, b.first);
-                                           }),
-                          entry);
+            bodies.insert(accurate_body_at(bodies, body), AccurateBody(body, index));
         } catch (const std::bad_alloc &) {
             if (set->accurate_count == 0) set->private_world.reset();
             return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_accurate_enable: out of memory");

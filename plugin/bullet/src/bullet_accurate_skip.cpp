@@ -5,9 +5,6 @@
 // contact, a continuous-collision sweep, an action or a soft body. Else the
 // engine's step and the copy's are the same map, the correction is zero
 // and the body takes the core's step.
-#include <algorithm>
-#include <functional>
-
 #include "bullet_internal.h"
 
 using namespace emg_bullet_detail;
@@ -32,12 +29,8 @@ bool world_acts_beyond_contacts(const btDiscreteDynamicsWorld *world)
 // Mark the accurate gyro whose body is `body`, if any.
 void mark_touched(emg_bullet_gyros *set, const btCollisionObject *body)
 {
-    const auto &bodies = set->accurate_bodies;
-    const auto it = std::lower_bound(
-        bodies.begin(), bodies.end(), body,
-        [](const std::pair<const btCollisionObject *, int> &e, const btCollisionObject *b) {
-            return std::less<const btCollisionObject *>()(e.first, b);
-        });
+    auto &bodies = set->accurate_bodies;
+    const auto it = accurate_body_at(bodies, body);
     if (it != bodies.end() && it->first == body) set->gyros[static_cast<size_t>(it->second)].acc.touched = true;
 }
 

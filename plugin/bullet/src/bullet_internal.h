@@ -7,7 +7,9 @@
 #ifndef EMGYRO_BULLET_INTERNAL_H
 #define EMGYRO_BULLET_INTERNAL_H
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -188,6 +190,17 @@ bool accurate_choose_free_steps(emg_bullet_gyros *set);
 // more than the gravity stepSimulation added (the program's own force or
 // torque). Expects the body's accumulators clear and leaves them clear.
 bool accurate_user_load(Gyro &g);
+// One entry of emg_bullet_gyros::accurate_bodies: an accurate gyro's body
+// (a body is attached once, so the keys are unique) and its slot.
+using AccurateBody = std::pair<const btCollisionObject *, int>;
+// Where `body` is, or would go, in `bodies` (sorted by the body's address).
+inline std::vector<AccurateBody>::iterator accurate_body_at(std::vector<AccurateBody> &bodies,
+                                                            const btCollisionObject *body)
+{
+    return std::lower_bound(bodies.begin(), bodies.end(), body, [](const AccurateBody &e, const btCollisionObject *b) {
+        return std::less<const btCollisionObject *>()(e.first, b);
+    });
+}
 // emg_bullet_validate's part for an accurate gyro i (field prefix `prefix`).
 emg_status accurate_validate(const emg_bullet_gyros *set, const Gyro &g, const char *prefix, emg_error *err);
 
@@ -211,7 +224,7 @@ struct emg_bullet_gyros {
     int accurate_constraints_seen = -1;  // the world's constraint count at the last scan that found them valid
     std::unique_ptr<emg_bullet_detail::PrivateWorld, emg_bullet_detail::PrivateWorldDeleter> private_world;
     // The accurate gyros' bodies and slots, sorted by the body's address (the contact scan's look-up).
-    std::vector<std::pair<const btCollisionObject *, int>> accurate_bodies;
+    std::vector<emg_bullet_detail::AccurateBody> accurate_bodies;
     bool bad_dt = false;  // this substep's dt was refused (pre-tick), so post-tick skips it
     // Recorded problems.
     emg_error first_error{};
