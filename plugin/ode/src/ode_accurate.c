@@ -381,6 +381,15 @@ static emg_status correct_one(ode_gyro *g, int index, double t, double h, emg_er
     return EMG_OK;
 }
 
+/* load_clones(set, with_load), then the private world's step of h. */
+static emg_status step_clones(emg_ode_gyros *set, int with_load, double h, emg_ode_stepper stepper, emg_error *err)
+{
+    load_clones(set, with_load);
+    if (!world_step(set->clone_world, h, stepper))
+        return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_accurate_finish: ODE could not allocate its step memory");
+    return EMG_OK;
+}
+
 emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper stepper, emg_error *err)
 {
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_ode_accurate_finish: the set is NULL");
@@ -401,10 +410,8 @@ emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper
     if (st != EMG_OK) return st;
     int loaded = 0;
     if (replay_count > 0) {
-        load_clones(set, 0);
-        if (!world_step(set->clone_world, h, stepper))
-            return emg_fail(err, EMG_ERR_NOMEM, NULL,
-                            "emg_ode_accurate_finish: ODE could not allocate its step memory");
+        st = step_clones(set, 0, h, stepper, err);
+        if (st != EMG_OK) return st;
         /* the contacts' load; where there is one, the free step again under it */
         for (int i = 0; i < set->capacity; ++i) {
             ode_gyro *g = &set->gyros[i];
@@ -416,10 +423,8 @@ emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper
         }
     }
     if (loaded) {
-        load_clones(set, 1);
-        if (!world_step(set->clone_world, h, stepper))
-            return emg_fail(err, EMG_ERR_NOMEM, NULL,
-                            "emg_ode_accurate_finish: ODE could not allocate its step memory");
+        st = step_clones(set, 1, h, stepper, err);
+        if (st != EMG_OK) return st;
     }
     for (int i = 0; i < set->capacity; ++i) {
         ode_gyro *g = &set->gyros[i];
