@@ -178,6 +178,184 @@ static void test_quat_correction_on_the_group(void **unused)
     for (int i = 0; i < 3; ++i) EMG_ASSERT_NEAR(v[i], co[i], 0.0);
 }
 
+/* A free gyro whose centre of mass is off the axis point: A = 1 about O, mass 0.75, com_offset 1 m, so
+ * A_cm = A - m l^2 = 0.25 and A / A_cm = 4 (exactly); C = 0.4 (<= 2 A_cm), no weight, no other term: the
+ * rate is |w| (C < A). Torque-free with A_cm = B_cm: wz stays put and w_perp = wx + i wy turns at
+ * Omega = (C - A_cm) / A_cm wz in the body, a linear equation that RK4 advances by R(i Omega hs) per substep. */
+static emg_model free_model_a_over_acm_4(void)
+{
+    emg_model_def d = emg_model_def_default();
+    d.A = 1.0;
+    d.C = 0.4;
+    d.mass = 0.75;
+    d.gravity = 0.0;
+    d.com_offset = 1.0;
+    emg_model m;
+    emg_error err;
+    if (emg_model_init(&m, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    return m;
+}
+
+static emg_free_state free_start(void)
+{
+    emg_free_state s;
+    memset(&s, 0, sizeof s);
+    const double e[3] = {0.3, 0.9, -0.2};
+    emg_quat_from_euler(e, s.q);
+    s.w_body[0] = 0.6;
+    s.w_body[1] = 0.8;
+    s.w_body[2] = 20.0;
+    return s;
+}
+
+/* RK4's amplification of z' = i W z over one step of hs: 1 + x + x^2/2 + x^3/6 + x^4/24 at x = i W hs. */
+static void rk4_rotation_factor(double omega_hs, double *re, double *im)
+{
+    double x2 = omega_hs * omega_hs;
+    *re = 1.0 - x2 / 2.0 + x2 * x2 / 24.0;
+    *im = omega_hs - omega_hs * x2 / 6.0;
+}
+
+/* (re, im) *= (fr, fi), `count` times */
+static void complex_mul_pow(double *re, double *im, double fr, double fi, long count)
+{
+    for (long k = 0; k < count; ++k) {
+        double r = *re * fr - *im * fi, i = *re * fi + *im * fr;
+        *re = r;
+        *im = i;
+    }
+}
+
+/* The free substep rule scales the rate by A / A_cm = 4: at |w| = sqrt(401) rad/s and h = 1/60 s,
+ * 4 |w| h / 0.08 = 16.69, so 17 substeps (the unscaled rule would give ceil(4.17) = 5). Over 60 steps
+ * w_perp is RK4's rotation with 17 substeps per step (1020 of them), and its error against the exact
+ * rotation e^(i Omega T) is RK4's phase error Omega T (Omega hs)^4 / 120 per unit |w_perp| with hs from
+ * the scaled count: at 0.16, 0.08, 0.04 rad per substep, 9, 17, 34 substeps. */
+static void test_free_substeps_scaled_by_a_over_acm(void **unused)
+{
+    (void)unused;
+    emg_model m = free_model_a_over_acm_4();
+    double inertia_cm[3];
+    emg_free_inertia_cm(&m, inertia_cm);
+    EMG_ASSERT_NEAR(inertia_cm[0], 0.25, 0.0);
+    const double h = 1.0 / 60.0, omega = (0.4 - 0.25) / 0.25 * 20.0; /* 12 rad/s */
+    const double angles[3] = {0.16, 0.08, 0.04};
+    const int counts_by_hand[3] = {9, 17, 34};
+    for (int level = 0; level < 3; ++level) {
+        emg_accurate_settings s = emg_accurate_settings_default();
+        s.max_angle_per_substep = angles[level];
+        emg_free_state st = free_start();
+        int n = 0;
+        for (int k = 0; k < 60; ++k) {
+            assert_int_equal(emg_accurate_advance_free(&m, &s, &st, h, &n, NULL), EMG_OK);
+            assert_int_equal(n, counts_by_hand[level]);
+        }
+        /* the body-frame rotation RK4 gives with that many substeps, by hand */
+        double fr, fi, re = 0.6, im = 0.8;
+        const double hs = h / counts_by_hand[level];
+        rk4_rotation_factor(omega * hs, &fr, &fi);
+        complex_mul_pow(&re, &im, fr, fi, 60L * counts_by_hand[level]);
+        EMG_ASSERT_NEAR(st.w_body[0], re, 1e-12);
+        EMG_ASSERT_NEAR(st.w_body[1], im, 1e-12);
+        EMG_ASSERT_NEAR(st.w_body[2], 20.0, 1e-12);
+        EMG_ASSERT_NEAR(st.t, 1.0, 1e-14);
+        /* against the exact rotation: RK4's phase error, from the scaled per-substep angle */
+        const double exact_re = 0.6 * cos(omega) - 0.8 * sin(omega), exact_im = 0.6 * sin(omega) + 0.8 * cos(omega);
+        const double error = hypot(st.w_body[0] - exact_re, st.w_body[1] - exact_im);
+        const double phi = omega * hs, predicted = omega * 1.0 * phi * phi * phi * phi / 120.0;
+        print_message("free advance at %.2f rad per substep: %d substeps, w_perp error %.4e, RK4's phase error "
+                      "%.4e\n",
+                      angles[level], n, error, predicted);
+        EMG_ASSERT_IN(error / predicted, 0.95, 1.05);
+    }
+}
+
+/* A user perturbation that adds a constant world-frame torque, seen in the body: R^T torque_world. */
+static void constant_world_torque(const emg_model *model, const emg_state *state, double out_body[3], void *ctx)
+{
+    (void)model;
+    const double *torque_world = ctx;
+    double tb[3];
+    emg_quat_rotate_inv(state->q, torque_world, tb);
+    for (int i = 0; i < 3; ++i) out_body[i] += tb[i];
+}
+
+/* emg_accurate_advance_loaded under a constant world torque is the core's RK4 (emg_rk4_step, independent
+ * code) at h/n on the same model with that torque as a user perturbation, n = 4 substeps by hand
+ * (test_rate_and_substeps_by_hand): over 30 steps to 1e-13. */
+static void test_loaded_advance_is_rk4_with_the_load(void **unused)
+{
+    (void)unused;
+    emg_model m = model_all_terms();
+    emg_accurate_load load = {{1.0, 2.0, 3.0}, {0.3, -0.5, 0.2}};
+    emg_model_def dp = m.def;
+    dp.perturb = constant_world_torque;
+    dp.perturb_ctx = load.torque_world;
+    emg_model mp;
+    emg_error err;
+    if (emg_model_init(&mp, &dp, &err) != EMG_OK) fail_msg("%s", err.message);
+    emg_accurate_settings s = emg_accurate_settings_default();
+    const double h = 1.0 / 60.0;
+    emg_state a, b, bare;
+    const double e[3] = {0.1, 0.7, 0.2}, w[3] = {3.0, 4.0, 12.0}; /* the 4-substep state of the by-hand test */
+    emg_state_from_euler(&a, 0.25, e, w, NULL);
+    b = bare = a;
+    for (int k = 0; k < 30; ++k) {
+        int n = 0;
+        assert_int_equal(emg_accurate_advance_loaded(&m, &s, &a, h, &load, &n, NULL), EMG_OK);
+        assert_int_equal(n, emg_accurate_substeps(&s, &m, b.w_body, h));
+        if (k == 0) assert_int_equal(n, 4);
+        double t_end = b.t + h;
+        for (int i = 0; i < n; ++i) assert_int_equal(emg_rk4_step(&mp, &b, h / n, NULL), EMG_OK);
+        b.t = t_end;
+        assert_int_equal(emg_accurate_advance(&m, &s, &bare, h, NULL, NULL), EMG_OK);
+        for (int i = 0; i < 4; ++i) EMG_ASSERT_NEAR(a.q[i], b.q[i], 1e-13);
+        for (int i = 0; i < 3; ++i) EMG_ASSERT_NEAR(a.w_body[i], b.w_body[i], 1e-12);
+        EMG_ASSERT_NEAR(a.t, b.t, 1e-15);
+    }
+    /* the load matters: without it the state is far away */
+    assert_true(fabs(a.w_body[0] - bare.w_body[0]) + fabs(a.w_body[1] - bare.w_body[1]) > 1e-2);
+}
+
+/* emg_accurate_advance_free_loaded under a constant force and torque: the rotation is the core's free
+ * RK4 (emg_free_rk4_step) at h/n with the torque as a user perturbation (a couple about the centre of
+ * mass), n = 17 by hand (test_free_substeps_scaled_by_a_over_acm); the centre of mass, under the force
+ * alone (no weight, no charge), moves exactly as x0 + v0 t + F t^2 / (2 m), which RK4 integrates exactly. */
+static void test_free_loaded_advance_is_rk4_with_the_load(void **unused)
+{
+    (void)unused;
+    emg_model m = free_model_a_over_acm_4();
+    emg_accurate_load load = {{1.5, -3.0, 0.75}, {0.02, 0.05, -0.01}};
+    emg_model_def dp = m.def;
+    dp.perturb = constant_world_torque;
+    dp.perturb_ctx = load.torque_world;
+    emg_model mp;
+    emg_error err;
+    if (emg_model_init(&mp, &dp, &err) != EMG_OK) fail_msg("%s", err.message);
+    emg_accurate_settings s = emg_accurate_settings_default();
+    const double h = 1.0 / 60.0;
+    emg_free_state a = free_start(), b = free_start();
+    a.v_cm_world[0] = b.v_cm_world[0] = 0.5;
+    a.x_cm_world[2] = b.x_cm_world[2] = 2.0;
+    for (int k = 0; k < 30; ++k) {
+        int n = 0;
+        assert_int_equal(emg_accurate_advance_free_loaded(&m, &s, &a, h, &load, &n, NULL), EMG_OK);
+        if (k == 0) assert_int_equal(n, 17);
+        double t_end = b.t + h;
+        for (int i = 0; i < n; ++i) assert_int_equal(emg_free_rk4_step(&mp, &b, h / n, NULL), EMG_OK);
+        b.t = t_end;
+        for (int i = 0; i < 4; ++i) EMG_ASSERT_NEAR(a.q[i], b.q[i], 1e-13);
+        for (int i = 0; i < 3; ++i) EMG_ASSERT_NEAR(a.w_body[i], b.w_body[i], 1e-12);
+        EMG_ASSERT_NEAR(a.t, (k + 1) * h, 1e-14);
+    }
+    const double t = 30.0 * h, x0[3] = {0.0, 0.0, 2.0}, v0[3] = {0.5, 0.0, 0.0};
+    for (int i = 0; i < 3; ++i) {
+        double acc = load.force_world[i] / 0.75;
+        EMG_ASSERT_NEAR(a.v_cm_world[i], v0[i] + acc * t, 1e-13);
+        EMG_ASSERT_NEAR(a.x_cm_world[i], x0[i] + v0[i] * t + 0.5 * acc * t * t, 1e-13);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -186,6 +364,9 @@ int main(void)
         cmocka_unit_test(test_advance_is_rk4_at_h_over_n),
         cmocka_unit_test(test_error_falls_as_angle_to_the_fourth),
         cmocka_unit_test(test_quat_correction_on_the_group),
+        cmocka_unit_test(test_free_substeps_scaled_by_a_over_acm),
+        cmocka_unit_test(test_loaded_advance_is_rk4_with_the_load),
+        cmocka_unit_test(test_free_loaded_advance_is_rk4_with_the_load),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

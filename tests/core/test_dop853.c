@@ -311,13 +311,54 @@ static void test_refusals(void **unused)
     EMG_ASSERT_NEAR(distance(&out[0], &s0), 0.0, 1e-16);
 }
 
+/* The controller and the error estimate pinned by their cost: charged_top over 5 s at each tolerance, the
+ * accepted steps and the evaluations of the equations within 2 % of the counts this DOP853 recorded
+ * (Hairer's controller, fac = e^(1/8) / 0.9 in [1/6, 3], with the published error weights), the rejected
+ * steps exactly (none). Measured with a controller exponent of 1/5 instead of 1/8: one rejected step at
+ * every tolerance and 2-4 % fewer steps (260 instead of 270 at 1e-12); with an error weight wrong in its
+ * 10th digit (E5[7] off by 1e-9) the estimate no longer cancels to high order and floors near 1e-9 h |f|:
+ * 373 054 steps instead of 360 at 1e-13. max_steps stops such a run at 3 times the recorded count. */
+static void test_step_counts_pinned(void **unused)
+{
+    (void)unused;
+    emg_model m = charged_top();
+    emg_state s0 = start(), s;
+    const double T = 5.0;
+    static const struct {
+        double tol;
+        long accepted, rejected, rhs_evals;
+    } recorded[] = {
+        {1e-6, 49, 0, 737}, {1e-8, 86, 0, 1292}, {1e-10, 152, 0, 2282}, {1e-12, 270, 0, 4052}, {1e-13, 360, 0, 5402},
+    };
+    for (size_t i = 0; i < sizeof recorded / sizeof recorded[0]; ++i) {
+        emg_dop853_options o = emg_dop853_options_default();
+        o.rtol = o.atol = recorded[i].tol;
+        o.max_steps = 3 * recorded[i].accepted + 10;
+        emg_dop853_stats st;
+        emg_error err;
+        emg_status status = emg_dop853_sample(&m, &s0, &T, 1, &s, &o, &st, &err);
+        print_message("tol %g: %ld steps (+%ld rejected), %ld evaluations (recorded %ld, %ld, %ld)\n", recorded[i].tol,
+                      st.accepted, st.rejected, st.rhs_evals, recorded[i].accepted, recorded[i].rejected,
+                      recorded[i].rhs_evals);
+        if (status != EMG_OK) fail_msg("tol %g: %s", recorded[i].tol, err.message);
+        EMG_ASSERT_IN((double)st.accepted, 0.98 * (double)recorded[i].accepted, 1.02 * (double)recorded[i].accepted);
+        EMG_ASSERT_IN((double)st.rhs_evals, 0.98 * (double)recorded[i].rhs_evals, 1.02 * (double)recorded[i].rhs_evals);
+        assert_int_equal(st.rejected, recorded[i].rejected);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_observed_order_is_eight),       cmocka_unit_test(test_same_flow_as_rk4),
-        cmocka_unit_test(test_dense_output_matches_stepping), cmocka_unit_test(test_dense_output_order),
-        cmocka_unit_test(test_error_falls_with_tolerance),    cmocka_unit_test(test_free_body),
-        cmocka_unit_test(test_nonfinite_equations),           cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_observed_order_is_eight),
+        cmocka_unit_test(test_same_flow_as_rk4),
+        cmocka_unit_test(test_dense_output_matches_stepping),
+        cmocka_unit_test(test_dense_output_order),
+        cmocka_unit_test(test_error_falls_with_tolerance),
+        cmocka_unit_test(test_free_body),
+        cmocka_unit_test(test_nonfinite_equations),
+        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_step_counts_pinned),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
