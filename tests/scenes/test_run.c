@@ -269,6 +269,91 @@ static void test_dop853_reference_matches_rk4_refinement(void **unused)
     }
 }
 
+/* The errors are the largest over the samples, not the last sample's: five samples of many-gyros where
+ * gyro 0 tilts by 0.1, 0.45, 0.2, 0.05, 0 rad (largest in the middle, none at the end) and gyro 2's body w
+ * is off by (0, 0.3, 0.4) in sample 2 only (0.5 rad/s). Per gyro and merged, through emg_run_errors_eval
+ * and through the streaming accumulator the runs use. */
+static void test_errors_are_the_largest_not_the_last(void **unused)
+{
+    (void)unused;
+    emg_scene scene;
+    scene_load("many-gyros", &scene); /* 4 gyros */
+    int G = scene.gyro_count;
+    enum { SAMPLES = 5 };
+    static const double tilt[SAMPLES] = {0.1, 0.45, 0.2, 0.05, 0.0};
+    emg_traj ref, run;
+    assert_int_equal(emg_traj_init(&ref, G, SAMPLES, NULL), EMG_OK);
+    assert_int_equal(emg_traj_init(&run, G, SAMPLES, NULL), EMG_OK);
+    for (long i = 0; i < SAMPLES; ++i) {
+        ref.t[i] = run.t[i] = 0.01 * (double)i;
+        for (int g = 0; g < G; ++g) {
+            const double *e0 = scene.gyros[g].euler0, *w0 = scene.gyros[g].state0.w_body;
+            double wr[3] = {w0[0], w0[1], w0[2]}, we[3] = {w0[0], w0[1] + 0.3, w0[2] + 0.4};
+            ref.s[i * G + g] = state_of(e0[0], e0[1], e0[2], wr);
+            run.s[i * G + g] = state_of(e0[0], e0[1] + (g == 0 ? tilt[i] : 0.0), e0[2], g == 2 && i == 2 ? we : wr);
+        }
+        ref.n = run.n = i + 1;
+    }
+    emg_run_errors per[4], merged;
+    assert_int_equal(emg_run_errors_eval(&scene, &run, &ref, per, &merged, NULL), EMG_OK);
+    EMG_ASSERT_NEAR(per[0].axis, 0.45, 1e-14); /* a pure tilt turns the axis by the tilt */
+    EMG_ASSERT_NEAR(per[0].theta, 0.45, 1e-14);
+    EMG_ASSERT_NEAR(per[2].w_body, 0.5, 1e-14);
+    EMG_ASSERT_NEAR(per[2].axis, 0.0, 1e-15);
+    EMG_ASSERT_NEAR(merged.axis, 0.45, 1e-14);
+    EMG_ASSERT_NEAR(merged.w_body, 0.5, 1e-14);
+    /* the accumulator, fed sample by sample */
+    emg_run_errors_acc acc;
+    assert_int_equal(emg_run_errors_acc_init(&acc, &scene, &ref, NULL), EMG_OK);
+    for (long i = 0; i < SAMPLES; ++i)
+        assert_int_equal(emg_run_errors_acc_add(&acc, i, run.t[i], &run.s[i * G], G, NULL), 0);
+    EMG_ASSERT_NEAR(acc.per_gyro[0].axis, 0.45, 1e-14);
+    EMG_ASSERT_NEAR(acc.per_gyro[2].w_body, 0.5, 1e-14);
+    EMG_ASSERT_NEAR(acc.merged.axis, 0.45, 1e-14);
+    emg_run_errors_acc_free(&acc);
+    emg_traj_free(&ref);
+    emg_traj_free(&run);
+    emg_scene_free(&scene);
+}
+
+/* The DOP853 reference's cost pinned (the command's default: rtol = atol = 1e-13, and its check run at
+ * 1e-12): over the first 10 s of lagrange-top and of paper-fig3 (sampled every 10 steps), the accepted
+ * steps within 2 % of the counts recorded, the rejected ones exactly, and every step (main and check run)
+ * within 2 %. A controller or error estimate that drifts from Hairer's moves these counts (a controller
+ * exponent of 1/5 rejects steps, a wrong error weight multiplies the steps at 1e-13); the engine work
+ * passed in leaves the reference a budget of 20 000 steps, so such a run stops instead of running on. */
+static void test_dop853_reference_cost_pinned(void **unused)
+{
+    (void)unused;
+    static const struct {
+        const char *scene;
+        long steps, rejected, total_steps;
+    } recorded[] = {{"lagrange-top", 766, 0, 1341}, {"paper-fig3", 3112, 1, 5447}};
+    for (size_t k = 0; k < sizeof recorded / sizeof recorded[0]; ++k) {
+        emg_scene scene;
+        scene_load(recorded[k].scene, &scene);
+        emg_compare_opts o = opts_for(&scene, 10.0, 10, 1);
+        /* budget = (EMG_RUN_MAX_WORK - engine_steps G) / EMG_REF_DOP853_STEP_COST / G = 20 000 */
+        const double G = scene.gyro_count;
+        const double engine_steps = (EMG_RUN_MAX_WORK - 20000.0 * EMG_REF_DOP853_STEP_COST * G) / G;
+        emg_reference ref;
+        emg_error err;
+        emg_status st = emg_reference_build(&scene, &o, engine_steps, &ref, &err);
+        if (st != EMG_OK) fail_msg("%s: %s", recorded[k].scene, err.message);
+        print_message("%s: DOP853 reference %ld steps (+%ld rejected), %ld in all with the check run (recorded %ld, "
+                      "%ld, %ld)\n",
+                      recorded[k].scene, ref.steps, ref.rejected, ref.total_steps, recorded[k].steps,
+                      recorded[k].rejected, recorded[k].total_steps);
+        assert_true(ref.converged);
+        EMG_ASSERT_IN((double)ref.steps, 0.98 * (double)recorded[k].steps, 1.02 * (double)recorded[k].steps);
+        assert_int_equal(ref.rejected, recorded[k].rejected);
+        EMG_ASSERT_IN((double)ref.total_steps, 0.98 * (double)recorded[k].total_steps,
+                      1.02 * (double)recorded[k].total_steps);
+        emg_reference_free(&ref);
+        emg_scene_free(&scene);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -279,6 +364,8 @@ int main(void)
         cmocka_unit_test(test_converge_flags_pre_asymptotic),
         cmocka_unit_test(test_checks_before_work),
         cmocka_unit_test(test_dop853_reference_matches_rk4_refinement),
+        cmocka_unit_test(test_errors_are_the_largest_not_the_last),
+        cmocka_unit_test(test_dop853_reference_cost_pinned),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
