@@ -117,10 +117,102 @@ static void test_three_engines_agree(void **state)
     }
 }
 
+/* A free charged gyro (free joint) in MuJoCo against the core's free rigid body (emg_free_rk4_integrate at
+ * 1e-5 s, the truth): the charge (20 C at z = -0.3 m) is away from the centre of mass (z_G = 0.4 m) and from
+ * O, in a tilted field, with weight and transverse damping, starting tilted at 15 rad/s of spin. Its Lorentz
+ * force depends on the charge's velocity v_O + w x r and its torques act in the body's axes; mujoco-euler
+ * converges to the truth at first order: the largest errors over 1 s (O's position, the axis, w_body) fall
+ * by 1.8-2.3 per halving of h = 1e-3, 5e-4, 2.5e-4 s (measured 2.07-2.15) and stay below 1.5x the
+ * constants measured (error / h at 5e-4 s: 2.195 m/s for O, 1.407 /s for the axis, 29.45 rad/s^2 for w_body). */
+static void free_gyro_errors(double h, double errors[3])
+{
+    emg_model_def def = emg_model_def_default();
+    def.A = 1.0;
+    def.C = 1.3;
+    def.mass = 1.0;
+    def.com_offset = 0.4;
+    def.gravity = 9.81;
+    def.charge = 20.0;
+    def.charge_offset = -0.3;
+    def.field_world[0] = 0.4;
+    def.field_world[2] = 1.0;
+    def.I1 = 0.05;
+    emg_model model;
+    assert_int_equal(emg_model_init(&model, &def, NULL), EMG_OK);
+    emg_mujoco_build_gyro g;
+    memset(&g, 0, sizeof g);
+    g.model = &model;
+    const double e0[3] = {0.3, 0.8, -1.1}, w0[3] = {0.7, -0.4, 15.0};
+    assert_int_equal(emg_state_from_euler(&g.state0, 0.0, e0, w0, NULL), EMG_OK);
+    g.fixed_point_world[2] = 1.0;
+    g.fixed = 0;
+    emg_mujoco_build_def bd = emg_mujoco_build_def_default();
+    bd.gyros = &g;
+    bd.gyro_count = 1;
+    bd.integrator = mjINT_EULER;
+    bd.timestep = h;
+    mjModel *m;
+    mjData *d;
+    int body;
+    emg_error err;
+    if (emg_mujoco_build(&bd, &m, &d, &body, &err) != EMG_OK) fail_msg("build: %s", err.message);
+    emg_mujoco_gyros *set;
+    assert_int_equal(emg_mujoco_gyros_create(m, d, &set, NULL), EMG_OK);
+    emg_mujoco_attach_def ad = emg_mujoco_attach_def_default();
+    ad.model = &model;
+    ad.body_id = body;
+    if (emg_mujoco_attach(set, &ad, NULL, &err) != EMG_OK) fail_msg("attach: %s", err.message);
+    emg_free_state truth;
+    const double rest[3] = {0.0, 0.0, 0.0};
+    emg_free_state_from_state(&model, &g.state0, g.fixed_point_world, rest, &truth);
+    const long per_sample = lround(0.05 / h), samples = 20;
+    for (int k = 0; k < 3; ++k) errors[k] = 0.0;
+    for (long i = 1; i <= samples; ++i) {
+        for (long k = 0; k < per_sample; ++k) mj_step(m, d);
+        if (emg_mujoco_check(set, &err) != EMG_OK) fail_msg("%s", err.message);
+        assert_int_equal(emg_free_rk4_integrate(&model, &truth, 1e-5, 5000, NULL), EMG_OK);
+        emg_mujoco_reading r;
+        assert_int_equal(emg_mujoco_read(set, 0, &r, NULL), EMG_OK);
+        double o_true[3];
+        emg_state s_true;
+        emg_free_state_split(&model, &truth, o_true, &s_true);
+        double dx[3] = {r.point_o_world[0] - o_true[0], r.point_o_world[1] - o_true[1], r.point_o_world[2] - o_true[2]};
+        mj_error e = mj_state_error(&r.state, &s_true);
+        errors[0] = fmax(errors[0], emg_vec3_norm(dx));
+        errors[1] = fmax(errors[1], e.axis);
+        errors[2] = fmax(errors[2], e.w);
+    }
+    emg_mujoco_gyros_destroy(set);
+    mj_deleteData(d);
+    mj_deleteModel(m);
+}
+
+static void test_free_charged_gyro_against_the_core(void **unused)
+{
+    (void)unused;
+    static const char *const names[3] = {"position of O [m]", "axis", "w_body [rad/s]"};
+    const double measured[3] = {2.195, 1.407, 29.45}; /* max error / h at h = 5e-4 */
+    double e[3][3];
+    for (int ih = 0; ih < 3; ++ih) {
+        double h = 1e-3 / (double)(1 << ih);
+        free_gyro_errors(h, e[ih]);
+        print_message("free charged gyro, mujoco-euler at h = %g: O %.4e m, axis %.4e, w_body %.4e rad/s (/h: %.4g "
+                      "%.4g %.4g)\n",
+                      h, e[ih][0], e[ih][1], e[ih][2], e[ih][0] / h, e[ih][1] / h, e[ih][2] / h);
+    }
+    for (int k = 0; k < 3; ++k) {
+        print_message("%s: ratios %.3f %.3f\n", names[k], e[0][k] / e[1][k], e[1][k] / e[2][k]);
+        EMG_ASSERT_IN(e[0][k] / e[1][k], 1.8, 2.3);
+        EMG_ASSERT_IN(e[1][k] / e[2][k], 1.8, 2.3);
+        for (int ih = 0; ih < 3; ++ih) EMG_ASSERT_IN(e[ih][k], 0.0, 1.5 * measured[k] * 1e-3 / (double)(1 << ih));
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_three_engines_agree),
+        cmocka_unit_test(test_free_charged_gyro_against_the_core),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
