@@ -953,18 +953,64 @@ static void test_default_command(void **state)
     proc_free(&r);
 }
 
+/* compare --json on many-gyros (ode, 2 s), per gyro: the axis error is the largest over the samples, so it is
+ * at least the largest theta error (the angle between two axes is at least the difference of their polar
+ * angles; a last-sample axis error falls below it here, measured 0.0050 < 0.0060 rad for gyro 0), and the
+ * merged error is the largest of the gyros'. The DOP853 reference (the default, rtol = 1e-13) takes 792
+ * steps for the four gyros with 1 rejected, recorded: within 2 % and exactly. */
+static void test_compare_per_gyro_errors_and_reference_cost(void **state)
+{
+    (void)state;
+    if (!emg_engine_find("ode")) skip();
+    char path[1024];
+    scene_path(path, sizeof path, "many-gyros");
+    proc_result r;
+    run_ok(&r, (const char *[]){"compare", path, "--engines", "ode", "--t-end", "2", "--json", NULL});
+    cJSON *root = parse_json(r.out);
+    const cJSON *ref = cJSON_GetObjectItemCaseSensitive(root, "reference");
+    assert_string_equal(cJSON_GetObjectItemCaseSensitive(ref, "engine")->valuestring, "dop853");
+    EMG_ASSERT_IN(num(ref, "steps"), 0.98 * 792, 1.02 * 792);
+    EMG_ASSERT_NEAR(num(ref, "rejected"), 1.0, 0.0);
+    const cJSON *e = engine_entry(root, "ode");
+    assert_string_equal(cJSON_GetObjectItemCaseSensitive(e, "status")->valuestring, "ok");
+    const cJSON *pg = cJSON_GetObjectItemCaseSensitive(e, "per_gyro");
+    assert_int_equal(cJSON_GetArraySize(pg), 4);
+    double largest = 0.0;
+    for (const cJSON *g = pg->child; g; g = g->next) {
+        const cJSON *me = cJSON_GetObjectItemCaseSensitive(g, "max_error");
+        double axis = num(me, "axis_world"), theta = num(me, "theta");
+        print_message("gyro %g: axis error %.6e, theta error %.6e\n", num(g, "gyro"), axis, theta);
+        assert_true(theta > 1e-4);
+        EMG_ASSERT_IN(theta, 0.0, axis * (1.0 + 1e-12));
+        largest = fmax(largest, axis);
+    }
+    EMG_ASSERT_NEAR(num(cJSON_GetObjectItemCaseSensitive(e, "max_error"), "axis_world"), largest, 0.0);
+    cJSON_Delete(root);
+    proc_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_version_and_help), cmocka_unit_test(test_run_csv),
-        cmocka_unit_test(test_run_many_gyros),   cmocka_unit_test(test_run_paper_spin),
-        cmocka_unit_test(test_oracle_json),      cmocka_unit_test(test_oracle_agrees_with_run),
-        cmocka_unit_test(test_compare_json),     cmocka_unit_test(test_compare_engine_refuses),
-        cmocka_unit_test(test_converge_json),    cmocka_unit_test(test_compare_plot),
-        cmocka_unit_test(test_error_paths),      cmocka_unit_test(test_interrupt_leaves_no_file),
-        cmocka_unit_test(test_default_command),  cmocka_unit_test(test_oracle_conservation_notes),
-        cmocka_unit_test(test_run_json_summary), cmocka_unit_test(test_run_plot),
-        cmocka_unit_test(test_tables_aligned),   cmocka_unit_test(test_run_samples_at_the_scene_interval),
+        cmocka_unit_test(test_version_and_help),
+        cmocka_unit_test(test_run_csv),
+        cmocka_unit_test(test_run_many_gyros),
+        cmocka_unit_test(test_run_paper_spin),
+        cmocka_unit_test(test_oracle_json),
+        cmocka_unit_test(test_oracle_agrees_with_run),
+        cmocka_unit_test(test_compare_json),
+        cmocka_unit_test(test_compare_engine_refuses),
+        cmocka_unit_test(test_converge_json),
+        cmocka_unit_test(test_compare_plot),
+        cmocka_unit_test(test_error_paths),
+        cmocka_unit_test(test_interrupt_leaves_no_file),
+        cmocka_unit_test(test_default_command),
+        cmocka_unit_test(test_oracle_conservation_notes),
+        cmocka_unit_test(test_run_json_summary),
+        cmocka_unit_test(test_run_plot),
+        cmocka_unit_test(test_tables_aligned),
+        cmocka_unit_test(test_run_samples_at_the_scene_interval),
+        cmocka_unit_test(test_compare_per_gyro_errors_and_reference_cost),
     };
     /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */
     if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));
