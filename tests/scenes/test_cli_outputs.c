@@ -357,6 +357,51 @@ static void test_failed_stdout_exits_1(void **state)
     assert_no_tmp_left();
 }
 
+/* An output that is the same regular file as standard output is refused
+ * before any work (exit 2, naming it), the file untouched: the file
+ * standard output is redirected to, and a symlink to /dev/stdout given as
+ * the PNG (gnuplot writes it by name over the table). The same symlink as
+ * --csv is standard output itself: the CSV lands there. */
+static void test_output_same_as_stdout_refused(void **state)
+{
+    (void)state;
+    char so_file[4096], so_link[4096];
+    scratch_file(so_file, sizeof so_file, "stdout.txt");
+    scratch_file(so_link, sizeof so_link, "so.png");
+    assert_int_equal(symlink("/dev/stdout", so_link), 0);
+    const char *const refused[][12] = {
+        {"compare", g_scene, "--engines", "rk4", "--t-end", "0.05", "--plot", so_link, NULL},
+        {"run", g_scene, "--t-end", "0.05", "--plot", so_link, NULL},
+        {"run", g_scene, "--t-end", "0.05", "--csv", so_file, NULL},
+        {"run", g_scene, "--t-end", "0.05", "--json", so_file, NULL},
+    };
+    for (size_t c = 0; c < sizeof refused / sizeof refused[0]; ++c) {
+        assert_int_equal(write_text(so_file, "before\n"), 0);
+        char *err = NULL;
+        int rc = run_stdout_to(so_file, refused[c], &err);
+        if (rc != 2 || !strstr(err, "is the same file as standard output"))
+            fail_msg("emgyro %s ... %s with stdout on that file: exit %d, stderr: %s", refused[c][0], refused[c][5], rc,
+                     err);
+        free(err);
+        char *text = proc_slurp(so_file);
+        assert_string_equal(text, "before\n");
+        free(text);
+    }
+    /* --csv through the link: written on standard output, so into the file */
+    assert_int_equal(write_text(so_file, ""), 0);
+    char *err = NULL;
+    int rc = run_stdout_to(so_file, (const char *[]){"run", g_scene, "--t-end", "0.05", "--csv", so_link, NULL}, &err);
+    if (rc != 0) fail_msg("--csv %s with stdout on a file: exit %d: %s", so_link, rc, err);
+    free(err);
+    char *text = proc_slurp(so_file);
+    assert_true(strncmp(text, CSV_HEADER, strlen(CSV_HEADER)) == 0);
+    assert_int_equal(count_lines(text), 7);
+    free(text);
+    remove(so_link);
+    remove(so_file);
+    assert_no_tmp_left();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -368,6 +413,7 @@ int main(void)
         cmocka_unit_test(test_long_output_name),
         cmocka_unit_test(test_failed_stdout_exits_1),
         cmocka_unit_test(test_too_long_names_not_same_file),
+        cmocka_unit_test(test_output_same_as_stdout_refused),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -137,7 +137,9 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         plot_csv_path_for(o->plot, csv_path, sizeof csv_path);
         /* the plot and its CSV may be neither the scene nor each other (exit 2 before any work) */
         const char *inputs[] = {o->scene_path}, *outputs[] = {o->plot, csv_path};
-        if (cli_out_check_distinct("compare", inputs, 1, outputs, 2) != 0) return CLI_EXIT_USAGE;
+        if (cli_out_check_distinct("compare", inputs, 1, outputs, 2) != 0 ||
+            cli_out_check_stdout("compare", o->plot, 1) != 0)
+            return CLI_EXIT_USAGE;
         cli_out probe;
         if (cli_out_open(&probe, o->plot) != 0) return CLI_EXIT_FAILURE;
         cli_out_abort(&probe);

@@ -236,7 +236,7 @@ int cli_cmd_run(int argc, char **argv)
         return CLI_EXIT_USAGE;
     }
     const char *inputs[] = {scene_path}, *outputs[] = {want_csv ? csv_path : NULL, json_path, plot_path};
-    if (cli_out_check_distinct("run", inputs, 1, outputs, 3) != 0) {
+    if (cli_out_check_distinct("run", inputs, 1, outputs, 3) != 0 || cli_out_check_stdout("run", plot_path, 1) != 0) {
         emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }

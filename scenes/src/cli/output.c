@@ -424,10 +424,30 @@ static int same_file(const file_id *a, const file_id *b)
 
 static int skip_path(const char *p) { return !p || !p[0] || strcmp(p, "-") == 0; }
 
+int cli_out_check_stdout(const char *cmd, const char *path, int by_name)
+{
+    if (skip_path(path)) return 0;
+    struct stat o, s;
+    if (fstat(STDOUT_FILENO, &o) != 0 || !S_ISREG(o.st_mode) || stat(path, &s) != 0 || !S_ISREG(s.st_mode) ||
+        s.st_dev != o.st_dev || s.st_ino != o.st_ino)
+        return 0;
+    /* a name of standard output (/dev/stdout) for an output written on our
+     * stream is standard output itself; a file another program writes by
+     * that name (the PNG) would overwrite what the command prints */
+    if (!by_name && names_stdout(path)) return 0;
+    fprintf(stderr,
+            "emgyro %s: the output %s is the same file as standard output (refused: the two would overwrite "
+            "each other; redirect standard output elsewhere or choose another output name)\n",
+            cmd, path);
+    return -1;
+}
+
 int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in, const char *const *outputs, int n_out)
 {
     for (int o = 0; o < n_out; ++o) {
-        if (skip_path(outputs[o]) || names_stdout(outputs[o])) continue;
+        if (skip_path(outputs[o])) continue;
+        if (cli_out_check_stdout(cmd, outputs[o], 0) != 0) return -1;
+        if (names_stdout(outputs[o])) continue;
         file_id out_id, other;
         file_id_of(outputs[o], &out_id);
         for (int i = 0; i < n_in; ++i) {

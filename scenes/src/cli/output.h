@@ -83,6 +83,18 @@ void cli_tmp_remove(const char *tmp_path);
  * as the input/output <other>" (the caller exits 2). */
 int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in, const char *const *outputs, int n_out);
 
+/* Refuse, before any work, an output `path` that is the same regular file
+ * as standard output (same st_dev and st_ino: `--csv out > out`, or a
+ * symlink to /dev/stdout while standard output is a file), which the two
+ * would overwrite. A name of standard output (/dev/stdout, /dev/fd/1) for
+ * an output written on the command's stream (--csv, --json) is standard
+ * output itself and passes; with `by_name` 1 (a file another program
+ * writes by its name: the PNG) it is refused too. Devices and pipes pass.
+ * NULL and "-" pass. cli_out_check_distinct calls it (by_name 0) for each
+ * output. Returns 0, or -1 after printing "emgyro <cmd>: the output <path>
+ * is the same file as standard output ..." (the caller exits 2). */
+int cli_out_check_stdout(const char *cmd, const char *path, int by_name);
+
 /* ---- standard streams -------------------------------------------------- */
 
 /* Call first in main: install the fatal-signal cleanup (below), register
