@@ -32,3 +32,9 @@ emgyro_add_test(scenes_cli_gnuplot SOURCES test_cli_gnuplot.c LIBS emgyro_scenes
 target_compile_definitions(scenes_cli_gnuplot PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
 add_dependencies(scenes_cli_gnuplot emgyro)
+
+# Nothing a user gives (a scene's name, an output path) reaches gnuplot as code (the real gnuplot, skipped without).
+emgyro_add_test(scenes_cli_plot_safety SOURCES test_cli_plot_safety.c LIBS emgyro_scenes LABELS scenes TIMEOUT 180)
+target_compile_definitions(scenes_cli_plot_safety PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
+add_dependencies(scenes_cli_plot_safety emgyro)

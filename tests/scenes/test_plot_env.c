@@ -2,9 +2,15 @@
  * per pixel column keeps a band that plain decimation turns into a line,
  * keeps a line a line, skips the missing values of an engine that stopped,
  * and the axis-error panel's range comes from the data. */
+#define _POSIX_C_SOURCE 200809L
+#include <dirent.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "emg_test.h"
 #include "plot_env.h"
@@ -95,12 +101,154 @@ static void test_error_range(void **state)
     assert_true(lo == 1e-12 && hi == 1.0);
 }
 
+/* The gnuplot script of a plot whose scene name and engine name hold a
+ * control character c and a shell command (for every c in 0x01-0x1f and
+ * 0x7f, and a name with a newline before each of gnuplot's command forms:
+ * !cmd, system(), backquotes, set print '|cmd', load/call '<cmd', shell):
+ * the names cannot add a line to the script (as many lines as with a plain
+ * name), the title is there with '?' for c, and the real gnuplot (when on
+ * PATH) running all the scripts draws every picture and runs no command:
+ * no marker file appears. */
+static void test_script_text_is_data(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/emgyro-plot-script-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    plot_env env, zoom;
+    assert_int_equal(plot_env_init(&env, 4, 8, 0.0, 1.0), 0);
+    assert_int_equal(plot_env_init(&zoom, 4, 8, 0.0, 0.5), 0);
+    for (int i = 0; i <= 10; ++i) {
+        double t = i / 10.0, v[8] = {1.0, 0.5 + t, t, 0.0, 1.0 + t, 0.5, 2.0 * t, 1e-3 * (1.0 + t)};
+        plot_env_add(&env, t, v);
+        plot_env_add(&zoom, t, v);
+    }
+    enum { CASES = 34 };
+    char scene_name[CASES][160], engine_name[CASES][64];
+    int controls[CASES], n = 0;
+    for (int c = 0; c < 0x20; ++c) controls[n++] = c; /* 0: a plain name, the baseline */
+    controls[n++] = 0x7f;
+    controls[n++] = -1; /* the command forms */
+    for (int k = 0; k < CASES; ++k) {
+        int c = controls[k];
+        if (c == 0) {
+            snprintf(scene_name[k], sizeof scene_name[k], "top");
+            snprintf(engine_name[k], sizeof engine_name[k], "rk4");
+        } else if (c > 0) {
+            snprintf(scene_name[k], sizeof scene_name[k], "top%c!touch M%02x%c#", c, c, c);
+            snprintf(engine_name[k], sizeof engine_name[k], "rk4%c!touch E%02x%c#", c, c, c);
+        } else {
+            snprintf(scene_name[k], sizeof scene_name[k],
+                     "x\n!touch F1\nprint system('touch F2')\n`touch F3`\nset print '|touch F4'\nprint 1\n"
+                     "load '<touch F5'\ncall '<touch F6'\nshell\n#");
+            snprintf(engine_name[k], sizeof engine_name[k], "rk4\n!touch F7\n#");
+        }
+    }
+    char all_path[128];
+    snprintf(all_path, sizeof all_path, "%s/all.gp", dir);
+    FILE *all = fopen(all_path, "w");
+    assert_non_null(all);
+    long baseline_lines = -1;
+    for (int k = 0; k < CASES; ++k) {
+        char png[64], data_name[64], data_path[128];
+        snprintf(png, sizeof png, "p%02d.png", k);
+        snprintf(data_name, sizeof data_name, "d%02d.bin", k);
+        snprintf(data_path, sizeof data_path, "%s/%s", dir, data_name);
+        const char *names[2] = {"reference", engine_name[k]};
+        plot_desc d = {png,   &env, &zoom, scene_name[k], "RK4 h = 1e-05 s", 0.01, 1.0, 0.5, "a test", 1, 1, 2,
+                       names, 1e-4, 1e-2,  {1, 0.5, 0},   {2, 1.5, 2},       0.5,  1.5, 0,   data_name};
+        char *text = NULL;
+        size_t size = 0;
+        FILE *script = open_memstream(&text, &size);
+        FILE *data = fopen(data_path, "wb");
+        assert_non_null(script);
+        assert_non_null(data);
+        assert_int_equal(plot_script_write(script, data, &d), 0);
+        assert_int_equal(fclose(script), 0);
+        assert_int_equal(fclose(data), 0);
+        long lines = 0;
+        for (const char *p = text; *p; ++p) lines += *p == '\n';
+        if (k == 0) baseline_lines = lines;
+        else if (lines != baseline_lines)
+            fail_msg("name with 0x%02x: %ld script lines, %ld with a plain name", controls[k], lines, baseline_lines);
+        if (controls[k] > 0) {
+            char title[64];
+            snprintf(title, sizeof title, "'top?!touch M%02x?#: engines at dt", controls[k]);
+            if (!strstr(text, title)) fail_msg("no %s in the script:\n%s", title, text);
+        }
+        assert_int_equal(fputs("reset\n", all) >= 0 && fputs(text, all) >= 0, 1); /* each picture from scratch */
+        free(text);
+    }
+    assert_int_equal(fclose(all), 0);
+    if (system("command -v gnuplot > /dev/null 2>&1") == 0) {
+        fflush(NULL);
+        pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0) {
+            int null_fd = open("/dev/null", O_RDWR);
+            if (null_fd < 0 || chdir(dir) != 0) _exit(126);
+            int err_fd = open("gnuplot.err", O_WRONLY | O_CREAT | O_TRUNC, 0600);
+            if (err_fd < 0) _exit(126);
+            dup2(null_fd, 0);
+            dup2(null_fd, 1);
+            dup2(err_fd, 2);
+            execlp("gnuplot", "gnuplot", "all.gp", (char *)NULL);
+            _exit(127);
+        }
+        int status = 0;
+        assert_int_equal(waitpid(pid, &status, 0), pid);
+        char err_path[128];
+        snprintf(err_path, sizeof err_path, "%s/gnuplot.err", dir);
+        FILE *err = fopen(err_path, "r");
+        char said[2048] = "";
+        if (err) {
+            size_t got = fread(said, 1, sizeof said - 1, err);
+            said[got] = '\0';
+            fclose(err);
+        }
+        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) fail_msg("gnuplot failed (status %d): %s", status, said);
+        DIR *listing = opendir(dir);
+        assert_non_null(listing);
+        struct dirent *e;
+        int pngs = 0;
+        while ((e = readdir(listing))) {
+            const char *name = e->d_name;
+            if (strcmp(name, ".") == 0 || strcmp(name, "..") == 0 || strcmp(name, "all.gp") == 0 ||
+                strcmp(name, "gnuplot.err") == 0)
+                continue;
+            if (name[0] == 'd' && strstr(name, ".bin")) continue;
+            if (name[0] == 'p' && strstr(name, ".png")) {
+                char path[512];
+                unsigned char sig[8] = {0};
+                snprintf(path, sizeof path, "%s/%s", dir, name);
+                FILE *f = fopen(path, "rb");
+                assert_non_null(f);
+                assert_int_equal(fread(sig, 1, 8, f), 8);
+                fclose(f);
+                assert_memory_equal(sig, "\x89PNG\r\n\x1a\n", 8);
+                ++pngs;
+                continue;
+            }
+            fail_msg("gnuplot ran a command from a name: %s/%s appeared", dir, name);
+        }
+        closedir(listing);
+        assert_int_equal(pngs, CASES);
+    } else {
+        print_message("gnuplot not on PATH: the scripts were checked, not drawn\n");
+    }
+    char rm[160];
+    snprintf(rm, sizeof rm, "rm -rf '%s'", dir);
+    assert_int_equal(system(rm), 0);
+    plot_env_free(&env);
+    plot_env_free(&zoom);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_band_and_line),
         cmocka_unit_test(test_missing_values),
         cmocka_unit_test(test_error_range),
+        cmocka_unit_test(test_script_text_is_data),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

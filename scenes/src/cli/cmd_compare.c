@@ -134,6 +134,7 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     /* open the outputs first: an unwritable path fails before any work */
     char csv_path[4200] = "";
     if (o->plot) {
+        if (plot_path_refused("emgyro compare", "--plot", o->plot) != 0) return CLI_EXIT_USAGE;
         plot_csv_path_for(o->plot, csv_path, sizeof csv_path);
         /* the plot and its CSV may be neither the scene nor each other (exit 2 before any work) */
         const char *inputs[] = {o->scene_path}, *outputs[] = {o->plot, csv_path};

@@ -206,6 +206,7 @@ int cli_cmd_run(int argc, char **argv)
             return CLI_EXIT_USAGE;
         }
     }
+    if (plot_path && plot_path_refused("emgyro run", "--plot", plot_path) != 0) return CLI_EXIT_USAGE;
     if (!scene_path) {
         fprintf(stderr, "emgyro run: no scene file given (usage: emgyro run SCENE ...; see --help)\n");
         return CLI_EXIT_USAGE;

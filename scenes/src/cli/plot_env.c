@@ -119,15 +119,64 @@ void plot_error_range(const double *max_err, int n, double min_pos, double *lo, 
     if (*lo >= *hi) *lo = *hi / 10.0;
 }
 
-/* Write `s` as a gnuplot single-quoted string ('' escapes a quote). */
+/* Is c a control character (0x01-0x1f, 0x7f)? gnuplot reads its script
+ * line by line: a newline (or any other control byte) inside a string
+ * would end the string's line and start a command. */
+static int is_control(unsigned char c) { return c < 0x20 || c == 0x7f; }
+
+/* Write text `s` (a title: a scene's name, an engine's) as a gnuplot
+ * single-quoted string, where nothing but '' is special (no backquote or
+ * macro substitution, no escapes): a quote doubled, every control
+ * character written as '?', so the text stays one string on one line. */
 static void gp_quoted(FILE *f, const char *s)
 {
     fputc('\'', f);
     for (; *s; ++s) {
-        if (*s == '\'') fputc('\'', f);
-        fputc(*s, f);
+        unsigned char c = (unsigned char)*s;
+        if (c == '\'') fputc('\'', f);
+        fputc(is_control(c) ? '?' : c, f);
     }
     fputc('\'', f);
+}
+
+/* Write the file name `path` (checked by plot_path_ok: no control
+ * character) as a gnuplot single-quoted string that names that file and
+ * nothing else: a relative name gets "./" before it, since gnuplot runs a
+ * name starting with '|' (set output) or '<' (load, plot) as a shell
+ * command and expands a leading '~'. */
+static void gp_path(FILE *f, const char *path)
+{
+    fputc('\'', f);
+    if (path[0] != '/') fputs("./", f);
+    for (const char *c = path; *c; ++c) {
+        if (*c == '\'') fputc('\'', f);
+        fputc(*c, f);
+    }
+    fputc('\'', f);
+}
+
+int plot_path_ok(const char *path)
+{
+    for (const unsigned char *c = (const unsigned char *)path; *c; ++c)
+        if (is_control(*c)) return 0;
+    return 1;
+}
+
+int plot_path_refused(const char *who, const char *option, const char *path)
+{
+    if (plot_path_ok(path)) return 0;
+    size_t at = 0;
+    while (!is_control((unsigned char)path[at])) ++at;
+    fprintf(stderr, "%s: %s \"", who, option);
+    for (const unsigned char *c = (const unsigned char *)path; *c; ++c) {
+        if (is_control(*c)) fprintf(stderr, "\\x%02x", *c);
+        else fputc(*c, stderr);
+    }
+    fprintf(stderr,
+            "\": the path holds the control character 0x%02x at byte %zu (refused: gnuplot reads the "
+            "path in its script; allowed: a path without bytes 0x01-0x1f and 0x7f)\n",
+            (unsigned char)path[at], at);
+    return -1;
 }
 
 /* A fixed colour, dash pattern and point type per engine, so plots of
@@ -193,7 +242,7 @@ static void panel(FILE *f, const plot_desc *d, const block_ref *refs, int q)
             if (!first) fprintf(f, ", \\\n     ");
             first = 0;
             const block_ref *b = &refs[s * 4 + q];
-            gp_quoted(f, d->data_path);
+            gp_path(f, d->data_path);
             fprintf(f, " binary skip=%ld record=%ld format='", b->offset, b->rows);
             for (int k = 0; k < b->cols; ++k) fprintf(f, "%%float64");
             fprintf(f, "'");
@@ -212,6 +261,7 @@ static void panel(FILE *f, const plot_desc *d, const block_ref *refs, int q)
                         st.rgb, st.dash, st.point + g);
             }
             gp_quoted(f, title);
+            fprintf(f, " noenhanced");
         }
     }
     if (first) fprintf(f, "NaN notitle");
@@ -262,6 +312,10 @@ static int write_blocks(FILE *data, const plot_desc *d, const plot_env *env, con
 int plot_script_write(FILE *f, FILE *data, const plot_desc *d)
 {
     static const int all[4] = {0, 1, 2, 3}, theta[1] = {1};
+    if (!plot_path_ok(d->png_path) || !plot_path_ok(d->data_path)) {
+        errno = EINVAL; /* a file name gnuplot could not be given as data */
+        return -1;
+    }
     block_ref *refs = calloc((size_t)d->series_count * 8, sizeof *refs); /* the envelope's, then the zoom's */
     if (!refs) return -1;
     long offset = 0;
@@ -272,7 +326,7 @@ int plot_script_write(FILE *f, FILE *data, const plot_desc *d)
     }
     const block_ref *env_refs = refs, *zoom_refs = refs + (size_t)d->series_count * 4;
     fprintf(f, "set terminal pngcairo size 1200,1900 enhanced font 'Sans,11'\nset output ");
-    gp_quoted(f, d->png_path);
+    gp_path(f, d->png_path);
     fprintf(f, "\nset key outside right top\nset grid\n");
     /* the same plot width in every panel whatever the key's width, and room
      * for tick labels of up to 8 characters (%.6g) beside the y label */
@@ -456,6 +510,16 @@ int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, c
     d->data_path = job->data_path;
     d->env = env;
     d->zoom = zoom;
+    /* the names gnuplot is given (a symlink's target may hold what the
+     * path given did not) */
+    const char *named[3] = {d->png_path, job->script_path, job->data_path};
+    for (int k = 0; k < 3; ++k)
+        if (plot_path_refused("emgyro: no plot drawn", "the file", named[k]) != 0) {
+            fclose(f);
+            fclose(data);
+            plot_render_abort(job);
+            return -1;
+        }
     int bad = plot_script_write(f, data, d) != 0;
     bad |= fclose(f) != 0;
     bad |= fclose(data) != 0;
@@ -467,13 +531,16 @@ int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, c
     }
     /* gnuplot reads the script, draws, and ends at the end of its input */
     char load[4200];
-    size_t n = 0;
-    n += (size_t)snprintf(load, sizeof load, "load '");
-    for (const char *c = job->script_path; *c && n + 4 < sizeof load; ++c) {
-        if (*c == '\'') load[n++] = '\'';
-        load[n++] = *c;
+    FILE *line = fmemopen(load, sizeof load, "w");
+    if (!line) {
+        fprintf(stderr, "emgyro: out of memory for the plot\n");
+        plot_render_abort(job);
+        return -1;
     }
-    snprintf(load + n, sizeof load - n, "'\n");
+    fputs("load ", line);
+    gp_path(line, job->script_path);
+    fputs("\n", line);
+    fclose(line);
     if (job->running) gnuplot_send(job, load); /* a failure is told by plot_render_finish */
     if (job->to_gnuplot >= 0) close(job->to_gnuplot);
     job->to_gnuplot = -1;

@@ -68,9 +68,24 @@ typedef struct plot_desc {
     const char *data_path;    /* the binary data file the script reads (a temporary name) */
 } plot_desc;
 
+/* Can `path` be given to gnuplot as a file name: 1 when it holds no
+ * control character (0x01-0x1f, 0x7f; gnuplot's script is line-based and
+ * the name is a string in it), 0 otherwise. */
+int plot_path_ok(const char *path);
+
+/* Refuse a path gnuplot cannot be given (plot_path_ok): returns 0 when it
+ * is fine; otherwise -1 after printing "<who>: <option> "<path, control
+ * characters as \xNN>": the path holds the control character 0xNN at
+ * byte K (refused: ...)" on stderr (the caller exits 2 for a path given
+ * on the command line). */
+int plot_path_refused(const char *who, const char *option, const char *path);
+
 /* Write the gnuplot script for `d` to f and the data it draws to `data`
  * (binary: native doubles; d->png_path, data_path, env and zoom set).
- * Returns 0 or -1 (write error, out of memory). */
+ * Text (the scene's name, the engines') goes in as gnuplot strings, never
+ * as commands: control characters become '?' and titles are noenhanced.
+ * Returns 0 or -1 (write error, out of memory; EINVAL when png_path or
+ * data_path fails plot_path_ok). */
 int plot_script_write(FILE *f, FILE *data, const plot_desc *d);
 
 /* The axis-error range of a plot: from 3 decades below the smallest of the
