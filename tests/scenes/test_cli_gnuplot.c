@@ -4,8 +4,12 @@
  * says why, exits 1, leaves no PNG and no temporary file, and no gnuplot
  * process is left behind. gnuplot is a stand-in script on PATH here, so
  * each failure happens for sure. */
+#define _GNU_SOURCE /* unshare: a mount namespace of the test's own for a small tmpfs */
 #define _POSIX_C_SOURCE 200809L
 #include "cli_proc.h"
+
+#include <sched.h>
+#include <sys/mount.h>
 
 #include "emg_test.h"
 
@@ -135,11 +139,121 @@ static void test_gnuplot_gone_or_failing(void **state)
     }
 }
 
+/* The real gnuplot's path, found on the test's own PATH ("" when none). */
+static void real_gnuplot(char *out, size_t size)
+{
+    out[0] = '\0';
+    FILE *p = popen("command -v gnuplot", "r");
+    if (!p) return;
+    if (!fgets(out, (int)size, p)) out[0] = '\0';
+    pclose(p);
+    out[strcspn(out, "\n")] = '\0';
+}
+
+static const char k_old_png[] = "the picture that was there\n";
+
+/* dir/p.png holds k_old_png. */
+static void put_old_png(const char *dir)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/p.png", dir);
+    assert_int_equal(write_text(path, k_old_png), 0);
+}
+
+static void assert_old_png(const char *dir)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/p.png", dir);
+    char *text = proc_slurp(path);
+    assert_string_equal(text, k_old_png);
+    free(text);
+}
+
+/* A gnuplot whose PNG stops after 10240 bytes (ulimit -f 20 with SIGXFSZ
+ * ignored: its write fails as on a full disk, cairo goes on and gnuplot
+ * exits 0): exit 1 saying the PNG is incomplete (no IEND chunk, its size),
+ * the p.png that was there untouched, no temporary file, no process. */
+static void test_truncated_png_kept_nowhere(void **state)
+{
+    (void)state;
+    char gp[1024], body[1200], scene[1024];
+    real_gnuplot(gp, sizeof gp);
+    if (!gp[0]) {
+        print_message("skipped: no gnuplot on PATH (the test needs the real one)\n");
+        skip();
+    }
+    snprintf(body, sizeof body, "ulimit -f 20\ntrap '' XFSZ\nexec '%s' \"$@\"", gp);
+    fake_gnuplot(body);
+    snprintf(scene, sizeof scene, "%s/lagrange-top.json", EMGYRO_SCENES_DIR);
+    put_old_png(g_out);
+    proc_result r;
+    int left = 0;
+    assert_int_equal(
+        run_in_group(&r, (const char *[]){"run", scene, "--t-end", "0.5", "--plot", "p.png", "--quiet", NULL}, &left),
+        0);
+    print_message("gnuplot's PNG cut at 10240 bytes: exit %d, %s", r.exit_status, r.err);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err,
+                           "emgyro: gnuplot failed to draw p.png (its PNG is incomplete: no IEND chunk in its "
+                           "10240 bytes: "));
+    assert_non_null(strstr(r.err, "p.png is left as it was"));
+    assert_old_png(g_out);
+    assert_int_equal(dir_count_matching(g_out, ".tmp-"), 0);
+    assert_int_equal(out_count(), 1);
+    assert_false(left);
+    proc_free(&r);
+    out_clear();
+}
+
+/* On a full disk (a 64 KiB tmpfs in a mount namespace of this test's own:
+ * needs root, skipped otherwise) the real gnuplot's 136 KB PNG stops short
+ * and gnuplot exits 0: exit 1 with ENOSPC's text, the p.png that was there
+ * untouched, no temporary file. (Last: the test stays in that namespace.) */
+static void test_full_disk_png(void **state)
+{
+    (void)state;
+    char gp[1024], body[1200], scene[1024], dir[400];
+    real_gnuplot(gp, sizeof gp);
+    if (!gp[0]) {
+        print_message("skipped: no gnuplot on PATH (the test needs the real one)\n");
+        skip();
+    }
+    if (geteuid() != 0 || unshare(CLONE_NEWNS) != 0 || mount(NULL, "/", NULL, MS_REC | MS_PRIVATE, NULL) != 0) {
+        print_message("skipped: a small tmpfs needs root (a mount namespace of the test's own)\n");
+        skip();
+    }
+    snprintf(dir, sizeof dir, "%s/full", g_scratch);
+    assert_int_equal(mkdir(dir, 0700), 0);
+    assert_int_equal(mount("emgyro-test", dir, "tmpfs", 0, "size=64k"), 0);
+    snprintf(body, sizeof body, "exec '%s' \"$@\"", gp);
+    fake_gnuplot(body);
+    snprintf(scene, sizeof scene, "%s/lagrange-top.json", EMGYRO_SCENES_DIR);
+    put_old_png(dir);
+    proc_result r;
+    int left = 0;
+    assert_int_equal(
+        proc_run_group(&r, g_scratch, dir, g_bin,
+                       (const char *[]){"run", scene, "--t-end", "0.5", "--plot", "p.png", "--quiet", NULL}, &left),
+        0);
+    print_message("64 KiB tmpfs: exit %d, %s", r.exit_status, r.err);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(
+        strstr(r.err, "emgyro: gnuplot failed to draw p.png (its PNG is incomplete: no IEND chunk in its "));
+    assert_non_null(strstr(r.err, ": No space left on device; p.png is left as it was)"));
+    assert_old_png(dir);
+    assert_int_equal(dir_count_matching(dir, ".tmp-"), 0);
+    assert_false(left);
+    proc_free(&r);
+    assert_int_equal(umount(dir), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_failed_comparison_stops_gnuplot),
         cmocka_unit_test(test_gnuplot_gone_or_failing),
+        cmocka_unit_test(test_truncated_png_kept_nowhere),
+        cmocka_unit_test(test_full_disk_png),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -30,10 +30,7 @@ static int teardown(void **state)
 }
 
 /* Is gnuplot on PATH? */
-static int have_gnuplot(void)
-{
-    return system("command -v gnuplot > /dev/null 2>&1") == 0;
-}
+static int have_gnuplot(void) { return system("command -v gnuplot > /dev/null 2>&1") == 0; }
 
 static void out_clear(void)
 {
@@ -62,7 +59,8 @@ static void out_names(char *buf, size_t size)
         }
     size_t used = 0;
     buf[0] = '\0';
-    for (int i = 0; i < n && used < size; ++i) used += (size_t)snprintf(buf + used, size - used, "%s%.255s", i ? "|" : "", names[i]);
+    for (int i = 0; i < n && used < size; ++i)
+        used += (size_t)snprintf(buf + used, size - used, "%s%.255s", i ? "|" : "", names[i]);
 }
 
 /* No marker a would-be command makes, and no temporary file: in g_out and
@@ -154,10 +152,10 @@ static void test_scene_name_is_data(void **state)
         char scene[512], listing[1024];
         hostile_scene(names[k], scene, sizeof scene);
         proc_result r;
-        assert_int_equal(proc_run(&r, g_scratch, g_out, NULL,
-                                  (const char *[]){"compare", scene, "--engines", "rk4", "--t-end", "0.5", "--plot",
-                                                   "p.png", NULL}),
-                         0);
+        assert_int_equal(
+            proc_run(&r, g_scratch, g_out, NULL,
+                     (const char *[]){"compare", scene, "--engines", "rk4", "--t-end", "0.5", "--plot", "p.png", NULL}),
+            0);
         if (r.exit_status != 0) fail_msg("compare exit %d: %s", r.exit_status, r.err);
         assert_no_marker();
         out_names(listing, sizeof listing);
@@ -165,10 +163,9 @@ static void test_scene_name_is_data(void **state)
         assert_true(complete_png("p.png"));
         proc_free(&r);
         out_clear();
-        assert_int_equal(
-            proc_run(&r, g_scratch, g_out, NULL,
-                     (const char *[]){"run", scene, "--t-end", "0.5", "--plot", "p.png", "--quiet", NULL}),
-            0);
+        assert_int_equal(proc_run(&r, g_scratch, g_out, NULL,
+                                  (const char *[]){"run", scene, "--t-end", "0.5", "--plot", "p.png", "--quiet", NULL}),
+                         0);
         if (r.exit_status != 0) fail_msg("run exit %d: %s", r.exit_status, r.err);
         assert_no_marker();
         out_names(listing, sizeof listing);

@@ -9,6 +9,7 @@
 #include <spawn.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -547,6 +548,85 @@ int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, c
     return 0;
 }
 
+/* Is the file at `path` a complete PNG: the 8-byte signature, then chunks
+ * (a 4-byte big-endian length, a type, the data, a CRC) up to IEND, which
+ * ends exactly at the file's end? Returns 1; or 0 with what is wrong in
+ * why[size] and the file's size in *bytes. */
+static int png_complete(const char *path, long long *bytes, char *why, size_t size)
+{
+    *bytes = 0;
+    int fd = open(path, O_RDONLY | O_NOCTTY);
+    struct stat sb;
+    if (fd < 0 || fstat(fd, &sb) != 0) {
+        snprintf(why, size, "cannot read it back: %s", strerror(errno));
+        if (fd >= 0) close(fd);
+        return 0;
+    }
+    *bytes = (long long)sb.st_size;
+    static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    unsigned char head[8];
+    int ok = 0;
+    if (pread(fd, head, 8, 0) != 8 || memcmp(head, signature, 8) != 0) {
+        snprintf(why, size, "no PNG signature");
+    } else {
+        long long at = 8;
+        for (;;) {
+            if (pread(fd, head, 8, (off_t)at) != 8) {
+                snprintf(why, size, "no IEND chunk");
+                break;
+            }
+            long long len = ((long long)head[0] << 24) | ((long long)head[1] << 16) | ((long long)head[2] << 8) |
+                (long long)head[3];
+            at += 12 + len; /* length, type, data, CRC */
+            if (at > *bytes) {
+                snprintf(why, size, "no IEND chunk");
+                break;
+            }
+            if (memcmp(head + 4, "IEND", 4) == 0) {
+                if (at == *bytes) ok = 1;
+                else snprintf(why, size, "%lld bytes after its IEND chunk", *bytes - at);
+                break;
+            }
+        }
+    }
+    close(fd);
+    return ok;
+}
+
+/* Why gnuplot's PNG at `path` (`bytes` long) stopped short, as far as can
+ * be told after the fact (gnuplot, through cairo, exits 0 on a failed
+ * write): the file size limit when the file reached it; otherwise the
+ * error of a write of 64 KiB more to the same file (the disk still full:
+ * ENOSPC's text; the file is thrown away after); or that nothing says
+ * why. */
+static void png_short_reason(const char *path, long long bytes, char *why, size_t size)
+{
+    enum { PROBE = 65536 };
+    struct rlimit lim;
+    if (getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY &&
+        (unsigned long long)bytes + PROBE >= (unsigned long long)lim.rlim_cur) {
+        snprintf(why, size, "%s (the file size limit, ulimit -f, is %llu bytes)", strerror(EFBIG),
+                 (unsigned long long)lim.rlim_cur);
+        return;
+    }
+    int fd = open(path, O_WRONLY | O_APPEND | O_NOCTTY);
+    int e = fd < 0 ? errno : 0;
+    static const char zeros[4096];
+    for (size_t done = 0; !e && done < PROBE;) {
+        ssize_t w = write(fd, zeros, sizeof zeros);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) e = w < 0 ? errno : EIO;
+        else done += (size_t)w;
+    }
+    if (!e && fsync(fd) != 0 && errno != EINVAL && errno != EROFS) e = errno;
+    if (fd >= 0 && close(fd) != 0 && !e) e = errno;
+    if (e) snprintf(why, size, "%s", strerror(e));
+    else
+        snprintf(
+            why, size,
+            "a write to it succeeds now, so the cause is not known (a disk full then, or a limit of gnuplot's own)");
+}
+
 int plot_render_finish(plot_job *job)
 {
     int status = 0;
@@ -560,13 +640,26 @@ int plot_render_finish(plot_job *job)
     }
     struct stat sb;
     int rc = -1;
-    char why[96] = "";
-    if (job->spawn_error != 0) snprintf(why, sizeof why, "%s", strerror(job->spawn_error));
-    else if (WIFSIGNALED(status)) snprintf(why, sizeof why, "killed by signal %d", WTERMSIG(status));
-    else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    char why[4600] = "";
+    if (job->spawn_error != 0) {
+        snprintf(why, sizeof why, "%s", strerror(job->spawn_error));
+    } else if (WIFSIGNALED(status)) {
+        snprintf(why, sizeof why, "killed by signal %d", WTERMSIG(status));
+    } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         snprintf(why, sizeof why, "non-zero exit status %d", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-    else if (job->png.tmp_path[0] && (stat(job->png.tmp_path, &sb) != 0 || sb.st_size == 0))
+    } else if (job->png.tmp_path[0] && (stat(job->png.tmp_path, &sb) != 0 || sb.st_size == 0)) {
         snprintf(why, sizeof why, "it ended without writing the picture");
+    } else if (job->png.tmp_path[0]) {
+        /* gnuplot exits 0 after a failed write (a full disk): what it
+         * wrote must be a whole PNG before it replaces anything */
+        long long bytes;
+        char wrong[96], reason[256];
+        if (!png_complete(job->png.tmp_path, &bytes, wrong, sizeof wrong)) {
+            png_short_reason(job->png.tmp_path, bytes, reason, sizeof reason);
+            snprintf(why, sizeof why, "its PNG is incomplete: %s in its %lld bytes: %s; %s is left as it was", wrong,
+                     bytes, reason, job->png_path);
+        }
+    }
     if (why[0]) {
         fprintf(stderr, "emgyro: gnuplot failed to draw %s (%s)\n", job->png_path, why);
     } else {
