@@ -10,6 +10,7 @@
 
 #include <sched.h>
 #include <sys/mount.h>
+#include <sys/resource.h>
 
 #include "emg_test.h"
 
@@ -205,10 +206,63 @@ static void test_truncated_png_kept_nowhere(void **state)
     out_clear();
 }
 
+/* The plot's files on a device that is full or past the file size limit:
+ * the message gives the system's reason. The CSV through a symlink to
+ * /dev/full: "No space left on device" (the first write's errno), not
+ * "Input/output error"; the gnuplot script past a 4096-byte file size
+ * limit (set here, SIGXFSZ ignored, both inherited by the command): "File
+ * too large". Exit 1, no PNG, no temporary file. */
+static void test_plot_write_failures_say_why(void **state)
+{
+    (void)state;
+    fake_gnuplot("exec /bin/cat > /dev/null"); /* one process: gone when the command stops it */
+    char scene[1024], link_path[4200];
+    snprintf(scene, sizeof scene, "%s/lagrange-top.json", EMGYRO_SCENES_DIR);
+    snprintf(link_path, sizeof link_path, "%s/p.csv", g_out);
+    assert_int_equal(symlink("/dev/full", link_path), 0);
+    proc_result r;
+    int left = 0;
+    assert_int_equal(run_in_group(&r,
+                                  (const char *[]){"compare", scene, "--engines", "rk4", "--t-end", "0.5", "--plot",
+                                                   "p.png", "--quiet", NULL},
+                                  &left),
+                     0);
+    print_message("the CSV on /dev/full: exit %d, %s", r.exit_status, r.err);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err, "emgyro: cannot write p.csv: No space left on device\n"));
+    assert_null(strstr(r.err, "Input/output error"));
+    assert_int_equal(out_count(), 1); /* the symlink, no PNG */
+    assert_int_equal(dir_count_matching(g_out, ".tmp-"), 0);
+    assert_false(left);
+    proc_free(&r);
+    out_clear();
+
+    struct rlimit old_limit, small;
+    assert_int_equal(getrlimit(RLIMIT_FSIZE, &old_limit), 0);
+    small = old_limit;
+    small.rlim_cur = 4096;
+    void (*old_handler)(int) = signal(SIGXFSZ, SIG_IGN);
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &small), 0);
+    int ran = run_in_group(&r, (const char *[]){"run", scene, "--t-end", "0.5", "--plot", "p.png", "--quiet", NULL},
+                           &left);
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &old_limit), 0);
+    signal(SIGXFSZ, old_handler);
+    assert_int_equal(ran, 0);
+    print_message("the script past a 4096-byte limit: exit %d, %s", r.exit_status, r.err);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err, "emgyro: cannot write the gnuplot script p.png.tmp-"));
+    assert_non_null(strstr(r.err, ".bin: File too large\n"));
+    assert_int_equal(out_count(), 0);
+    assert_false(left);
+    proc_free(&r);
+}
+
 /* On a full disk (a 64 KiB tmpfs in a mount namespace of this test's own:
  * needs root, skipped otherwise) the real gnuplot's 136 KB PNG stops short
  * and gnuplot exits 0: exit 1 with ENOSPC's text, the p.png that was there
- * untouched, no temporary file. (Last: the test stays in that namespace.) */
+ * untouched, no temporary file; on 8 KiB the gnuplot script cannot be
+ * written: exit 1 with ENOSPC's text, p.png untouched. (Last: the test
+ * stays in that namespace.) */
 static void test_full_disk_png(void **state)
 {
     (void)state;
@@ -245,6 +299,22 @@ static void test_full_disk_png(void **state)
     assert_false(left);
     proc_free(&r);
     assert_int_equal(umount(dir), 0);
+    /* 8 KiB, the old p.png taking 4: the script and its data do not fit */
+    assert_int_equal(mount("emgyro-test", dir, "tmpfs", 0, "size=8k"), 0);
+    put_old_png(dir);
+    assert_int_equal(
+        proc_run_group(&r, g_scratch, dir, g_bin,
+                       (const char *[]){"run", scene, "--t-end", "0.5", "--plot", "p.png", "--quiet", NULL}, &left),
+        0);
+    print_message("8 KiB tmpfs: exit %d, %s", r.exit_status, r.err);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err, "emgyro: cannot write the gnuplot script p.png.tmp-"));
+    assert_non_null(strstr(r.err, ".bin: No space left on device\n"));
+    assert_old_png(dir);
+    assert_int_equal(dir_count_matching(dir, ".tmp-"), 0);
+    assert_false(left);
+    proc_free(&r);
+    assert_int_equal(umount(dir), 0);
 }
 
 int main(void)
@@ -253,6 +323,7 @@ int main(void)
         cmocka_unit_test(test_failed_comparison_stops_gnuplot),
         cmocka_unit_test(test_gnuplot_gone_or_failing),
         cmocka_unit_test(test_truncated_png_kept_nowhere),
+        cmocka_unit_test(test_plot_write_failures_say_why),
         cmocka_unit_test(test_full_disk_png),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -1,6 +1,7 @@
 /* The compare command's plot: the values it shows, the data CSV and the
  * gnuplot picture. */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -96,12 +97,15 @@ int plot_write_csv(const char *path, const plot_values *pv)
     cli_out out;
     if (cli_out_open(&out, path) != 0) return -1;
     int G = pv->G, ns = pv->ns;
-    fprintf(out.f, "t");
+    /* the first failed write's errno is the reason given (a later fflush
+     * or ferror no longer knows it) */
+    if (fprintf(out.f, "t") < 0) cli_out_write_failed(&out, errno);
     for (int s = 0; s < ns; ++s)
         for (int g = 0; g < G; ++g)
-            fprintf(out.f, ",%s.g%d.w_norm,%s.g%d.theta,%s.g%d.psi,%s.g%d.err_axis", pv->names[s], g, pv->names[s], g,
-                    pv->names[s], g, pv->names[s], g);
-    fprintf(out.f, "\n");
+            if (fprintf(out.f, ",%s.g%d.w_norm,%s.g%d.theta,%s.g%d.psi,%s.g%d.err_axis", pv->names[s], g, pv->names[s],
+                        g, pv->names[s], g, pv->names[s], g) < 0)
+                cli_out_write_failed(&out, errno);
+    if (fprintf(out.f, "\n") < 0) cli_out_write_failed(&out, errno);
     /* one row at a time into a buffer: 4 numbers of at most 24 characters
      * and a comma per series and gyro */
     size_t line_cap = 32 + (size_t)ns * (size_t)G * 4 * 25;
@@ -129,7 +133,10 @@ int plot_write_csv(const char *path, const plot_values *pv)
                 }
             }
         *p++ = '\n';
-        if (fwrite(line, 1, (size_t)(p - line), out.f) != (size_t)(p - line)) break;
+        if (fwrite(line, 1, (size_t)(p - line), out.f) != (size_t)(p - line)) {
+            cli_out_write_failed(&out, errno);
+            break;
+        }
     }
     free(line);
     return cli_out_commit(&out);

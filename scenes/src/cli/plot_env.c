@@ -521,12 +521,17 @@ int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, c
             plot_render_abort(job);
             return -1;
         }
-    int bad = plot_script_write(f, data, d) != 0;
-    bad |= fclose(f) != 0;
-    bad |= fclose(data) != 0;
-    if (bad) {
-        fprintf(stderr, "emgyro: cannot write the gnuplot script %s or its data %s\n", job->script_path,
-                job->data_path);
+    /* the reason is the first failure's errno: the script's own write, or
+     * a close flushing what was buffered */
+    errno = 0;
+    int e = plot_script_write(f, data, d) != 0 ? (errno ? errno : EIO) : 0;
+    errno = 0;
+    if (fclose(f) != 0 && !e) e = errno ? errno : EIO;
+    errno = 0;
+    if (fclose(data) != 0 && !e) e = errno ? errno : EIO;
+    if (e) {
+        fprintf(stderr, "emgyro: cannot write the gnuplot script %s or its data %s: %s\n", job->script_path,
+                job->data_path, strerror(e));
         plot_render_abort(job);
         return -1;
     }
