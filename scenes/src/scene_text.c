@@ -104,6 +104,43 @@ static void path_text(const json_path *p, char *out, size_t size)
     }
 }
 
+/* Refuse the number literal text[start, end) when it is not zero but its
+ * magnitude is below the doubles' normal range. The literal is read whole
+ * (any length) from a copy of its own size. */
+static emg_status check_number(const char *text, size_t start, size_t end, const json_path *path, const char *source,
+                               emg_error *err)
+{
+    size_t length = end - start;
+    char *literal = malloc(length + 1);
+    if (!literal)
+        return emg_fail(err, EMG_ERR_NOMEM, "number", "%.200s: out of memory for a number literal of %zu characters",
+                        source, length);
+    memcpy(literal, text + start, length);
+    literal[length] = '\0';
+    double v = strtod(literal, NULL);
+    int zero = 1;
+    for (const char *p = literal; *p && *p != 'e' && *p != 'E'; ++p) zero &= *p < '1' || *p > '9';
+    emg_status st = EMG_OK;
+    /* (an overflow reads as inf, which the loader refuses as not finite) */
+    if (!zero && fabs(v) < DBL_MIN) {
+        int line, column;
+        char key[256], shown[64];
+        emg_scene_text_line_column(text, start, &line, &column);
+        path_text(path, key, sizeof key);
+        if (length <= 40) snprintf(shown, sizeof shown, "%s", literal);
+        else snprintf(shown, sizeof shown, "%.20s...%s", literal, literal + length - 12);
+        char size_note[64] = "";
+        if (length > 40) snprintf(size_note, sizeof size_note, " (a literal of %zu characters)", length);
+        st = emg_fail(err, EMG_ERR_INVALID, key[0] ? key : "number",
+                      "%.200s:%d:%d: %.120s%s%s%s underflows: its magnitude is below the smallest normal double, "
+                      "2.2250738585072014e-308, and would be read as %s (allowed: 0, or a magnitude from "
+                      "2.2250738585072014e-308)",
+                      source, line, column, key, key[0] ? ": " : "", shown, size_note, v == 0.0 ? "0" : "a denormal");
+    }
+    free(literal);
+    return st;
+}
+
 emg_status emg_scene_text_check(const char *text, size_t len, const char *source, emg_error *err)
 {
     const unsigned char *u = (const unsigned char *)text;
@@ -152,27 +189,8 @@ emg_status emg_scene_text_check(const char *text, size_t len, const char *source
             /* a number literal (the reader has checked its syntax) */
             size_t end = i + 1;
             while (end < len && strchr("0123456789.eE+-", text[end]) != NULL && text[end] != '\0') ++end;
-            char literal[128];
-            if (end - i < sizeof literal) {
-                memcpy(literal, text + i, end - i);
-                literal[end - i] = '\0';
-                double v = strtod(literal, NULL);
-                int zero = 1;
-                for (const char *p = literal; *p && *p != 'e' && *p != 'E'; ++p) zero &= *p < '1' || *p > '9';
-                /* (an overflow reads as inf, which the loader refuses as not finite) */
-                if (!zero && fabs(v) < DBL_MIN) {
-                    int line, column;
-                    char key[256];
-                    emg_scene_text_line_column(text, i, &line, &column);
-                    path_text(&path, key, sizeof key);
-                    return emg_fail(err, EMG_ERR_INVALID, key[0] ? key : "number",
-                                    "%.200s:%d:%d: %.120s%s%s underflows: its magnitude is below the smallest normal "
-                                    "double, 2.2250738585072014e-308, and would be read as %s (allowed: 0, or a "
-                                    "magnitude from 2.2250738585072014e-308)",
-                                    source, line, column, key, key[0] ? ": " : "", literal,
-                                    v == 0.0 ? "0" : "a denormal");
-                }
-            }
+            emg_status st = check_number(text, i, end, &path, source, err);
+            if (st != EMG_OK) return st;
             n = end - i;
         }
         i += n;

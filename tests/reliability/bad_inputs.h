@@ -36,6 +36,9 @@ typedef struct bad_input {
 } bad_input;
 
 #define RUN "run --engine rk4"
+/* 40 and 320 zeros, for number literals longer than any fixed buffer */
+#define ZEROS40 "0000000000000000000000000000000000000000"
+#define ZEROS320 ZEROS40 ZEROS40 ZEROS40 ZEROS40 ZEROS40 ZEROS40 ZEROS40 ZEROS40
 
 static const bad_input k_bad_inputs[] = {
     /* ---- required keys missing ---- */
@@ -117,6 +120,14 @@ static const bad_input k_bad_inputs[] = {
      "gyros[0].A: -4.9e-324 underflows"},
     {"magnetic_field element underflows", REL_PLAIN, REL_TOP, "magnetic_field", "[0, 1e-320, 0]", EMG_ERR_INVALID,
      "magnetic_field[1]", RUN, 2, "magnetic_field[1]: 1e-320 underflows"},
+    {"charge a denormal written with 320 zeros", REL_PLAIN, REL_GYRO, "charge", "0." ZEROS320 "1", EMG_ERR_INVALID,
+     "gyros[0].charge", RUN, 2,
+     "gyros[0].charge: 0.000000000000000000...000000000001 (a literal of 323 characters) "
+     "underflows"},
+    {"dt 0 written with 400 zeros and a 1", REL_PLAIN, REL_TOP, "dt", "0." ZEROS320 ZEROS40 ZEROS40 "1",
+     EMG_ERR_INVALID, "dt", RUN, 2,
+     "(a literal of 403 characters) underflows: its magnitude is below the smallest "
+     "normal double, 2.2250738585072014e-308, and would be read as 0"},
     {"name not UTF-8", REL_PLAIN, REL_TOP, "name", "\"top\xff\xfe\"", EMG_ERR_PARSE, "utf8", "oracle --json", 2,
      "the byte 0xFF is not UTF-8 (allowed: UTF-8 text"},
     {"description an overlong UTF-8 form", REL_PLAIN, REL_TOP, "description", "\"\xc0\xaf\"", EMG_ERR_PARSE, "utf8",
