@@ -371,6 +371,36 @@ static emg_status load_gyro(const loader *ld, const cJSON *item, int index, cons
     return EMG_OK;
 }
 
+/* Byte offset of the first control character in `s` (U+0000-U+001F, U+007F
+ * or a C1 control U+0080-U+009F, which a terminal may act on), or -1. */
+static long control_character_at(const char *s)
+{
+    const unsigned char *u = (const unsigned char *)s;
+    for (long i = 0; u[i]; ++i)
+        if (u[i] < 0x20 || u[i] == 0x7F || (u[i] == 0xC2 && u[i + 1] >= 0x80 && u[i + 1] <= 0x9F)) return i;
+    return -1;
+}
+
+/* Replace every control byte of the NUL-terminated `s` (capacity `size`)
+ * by \xNN, so a message never carries a scene's ESC or newline to a
+ * terminal (truncated at a whole escape when it no longer fits). */
+static void escape_control_bytes(char *s, size_t size)
+{
+    if (control_character_at(s) < 0) return;
+    char copy[sizeof((emg_error *)0)->message];
+    snprintf(copy, sizeof copy, "%s", s);
+    size_t n = 0;
+    for (const unsigned char *c = (const unsigned char *)copy; *c; ++c) {
+        int control = *c < 0x20 || *c == 0x7F || (*c == 0xC2 && c[1] >= 0x80 && c[1] <= 0x9F);
+        if (*c == 0xC2 && control) ++c; /* the C1 control's second byte names it */
+        size_t need = control ? 4 : 1;
+        if (n + need >= size) break;
+        if (control) n += (size_t)snprintf(s + n, size - n, "\\x%02x", *c);
+        else s[n++] = (char)*c;
+    }
+    s[n] = '\0';
+}
+
 static emg_status load_root(const loader *ld, const cJSON *root, emg_scene *scene)
 {
     emg_status st;
@@ -386,6 +416,16 @@ static emg_status load_root(const loader *ld, const cJSON *root, emg_scene *scen
             free(name);
             return fail(ld, EMG_ERR_INVALID, "name", "a name of %zu characters (allowed: 1 to %zu)", n,
                         sizeof scene->name - 1);
+        }
+        long control = control_character_at(name);
+        if (control >= 0) {
+            unsigned char byte = (unsigned char)name[control];
+            if (byte == 0xC2) byte = (unsigned char)name[control + 1];
+            free(name);
+            return fail(ld, EMG_ERR_INVALID, "name",
+                        "the control character U+%04X at byte %ld (allowed: a one-line name without control "
+                        "characters; it is printed on terminals and in plot titles)",
+                        byte, control + 1);
         }
         snprintf(scene->name, sizeof scene->name, "%s", name);
         free(name);
@@ -497,7 +537,13 @@ emg_status emg_scene_load_string(const char *json, size_t len, const char *sourc
     emg_status st = emg_scene_text_check(json, len, ld.source, err);
     if (st == EMG_OK) st = load_root(&ld, root, scene_out);
     cJSON_Delete(root);
-    if (st != EMG_OK) emg_scene_free(scene_out);
+    if (st != EMG_OK) {
+        emg_scene_free(scene_out);
+        if (err) {
+            escape_control_bytes(err->message, sizeof err->message);
+            escape_control_bytes(err->field, sizeof err->field);
+        }
+    }
     return st;
 }
 

@@ -160,6 +160,24 @@ emg_status emg_scene_text_check(const char *text, size_t len, const char *source
         char c = text[i];
         int top = path.depth - 1;
         if (in_string) {
+            if (u[i] < 0x20) {
+                int line, column;
+                emg_scene_text_line_column(text, i, &line, &column);
+                return emg_fail(err, EMG_ERR_PARSE, "json",
+                                "%.200s:%d:%d: malformed JSON: the control character 0x%02X inside a string (JSON "
+                                "strings hold control characters only escaped, e.g. \\u%04X)",
+                                source, line, column, u[i], u[i]);
+            }
+            if (c == '\\' && i + 5 < len && memcmp(text + i + 1, "u0000", 5) == 0) {
+                int line, column;
+                char key[256];
+                emg_scene_text_line_column(text, i, &line, &column);
+                path_text(&path, key, sizeof key);
+                return emg_fail(err, EMG_ERR_INVALID, key[0] ? key : "string",
+                                "%.200s:%d:%d: %.120s%sthe string holds \\u0000 (NUL), which would cut it short "
+                                "there (allowed: any character but NUL)",
+                                source, line, column, key, key[0] ? ": " : "");
+            }
             if (c == '\\') {
                 n = 2;
             } else if (c == '"') {
@@ -192,6 +210,13 @@ emg_status emg_scene_text_check(const char *text, size_t len, const char *source
             emg_status st = check_number(text, i, end, &path, source, err);
             if (st != EMG_OK) return st;
             n = end - i;
+        } else if (u[i] < 0x20 && c != ' ' && c != '\t' && c != '\n' && c != '\r') {
+            int line, column;
+            emg_scene_text_line_column(text, i, &line, &column);
+            return emg_fail(err, EMG_ERR_PARSE, "json",
+                            "%.200s:%d:%d: malformed JSON: the control byte 0x%02X between tokens (allowed there: "
+                            "space, tab, line feed, carriage return)",
+                            source, line, column, u[i]);
         }
         i += n;
     }

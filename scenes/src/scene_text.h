@@ -19,12 +19,15 @@ long emg_scene_text_depth_at(const char *text, size_t pos);
  * bytes that are not UTF-8 (a scene is UTF-8 text; a name with other bytes
  * would reach the command's JSON output), and a non-zero number literal
  * below the doubles' normal range (1e-400 would read as 0, 1e-320 as a
- * denormal; the whole literal is read, whatever its length). Call on text
- * the JSON reader accepted. `source` names the text in messages. Returns
- * EMG_OK, or EMG_ERR_PARSE (not UTF-8: err->field "utf8") / EMG_ERR_INVALID
- * (an underflow: err->field the key path, e.g. "gyros[0].A"), with the line,
- * column, the byte or literal and what is allowed in err; EMG_ERR_NOMEM when
- * a literal cannot be copied. */
+ * denormal; the whole literal is read, whatever its length), what RFC 8259
+ * refuses but the reader skips or keeps (a control byte, NUL included,
+ * between tokens; a raw control character inside a string), and a string
+ * holding \u0000 (the reader would cut it short there). Call on text the
+ * JSON reader accepted. `source` names the text in messages. Returns
+ * EMG_OK, or EMG_ERR_PARSE (not UTF-8: err->field "utf8"; a control byte:
+ * "json") / EMG_ERR_INVALID (an underflow or \u0000: err->field the key
+ * path, e.g. "gyros[0].A"), with the line, column, the byte or literal and
+ * what is allowed in err; EMG_ERR_NOMEM when a literal cannot be copied. */
 emg_status emg_scene_text_check(const char *text, size_t len, const char *source, emg_error *err);
 
 #endif

@@ -128,6 +128,17 @@ static const bad_input k_bad_inputs[] = {
      EMG_ERR_INVALID, "dt", RUN, 2,
      "(a literal of 403 characters) underflows: its magnitude is below the smallest "
      "normal double, 2.2250738585072014e-308, and would be read as 0"},
+    {"a control byte between tokens", REL_PLAIN, REL_RAW, NULL, "{\"name\": \"x\",\x1b \"gyros\": []}", EMG_ERR_PARSE,
+     "json", RUN, 2, ":1:14: malformed JSON: the control byte 0x1B between tokens (allowed there: space, tab"},
+    {"a raw tab inside a string", REL_PLAIN, REL_TOP, "description", "\"a\tb\"", EMG_ERR_PARSE, "json", RUN, 2,
+     ":1:34: malformed JSON: the control character 0x09 inside a string (JSON strings hold control characters only "
+     "escaped, e.g. \\u0009)"},
+    {"name holding \\u0000", REL_PLAIN, REL_TOP, "name", "\"top\\u0000secret\"", EMG_ERR_INVALID, "name", RUN, 2,
+     ":1:14: name: the string holds \\u0000 (NUL), which would cut it short there"},
+    {"name holding an escaped ESC", REL_PLAIN, REL_TOP, "name", "\"\\u001b[31mred\"", EMG_ERR_INVALID, "name", RUN, 2,
+     "name: the control character U+001B at byte 1 (allowed: a one-line name without control characters"},
+    {"unknown key holding an escaped ESC", REL_PLAIN, REL_TOP, "\\u001b[2J", "1", EMG_ERR_PARSE, "\\x1b[2J", RUN, 2,
+     "unknown key \"\\x1b[2J\" (allowed here:"},
     {"name not UTF-8", REL_PLAIN, REL_TOP, "name", "\"top\xff\xfe\"", EMG_ERR_PARSE, "utf8", "oracle --json", 2,
      "the byte 0xFF is not UTF-8 (allowed: UTF-8 text"},
     {"description an overlong UTF-8 form", REL_PLAIN, REL_TOP, "description", "\"\xc0\xaf\"", EMG_ERR_PARSE, "utf8",

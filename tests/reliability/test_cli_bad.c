@@ -153,6 +153,14 @@ static void test_bad_inputs_table(void **unused)
                         r.err, row->needle);
             bad = 1;
         }
+        /* a scene's control characters (ESC, ...) reach the terminal only escaped */
+        for (const char *c = r.err; *c; ++c)
+            if ((unsigned char)*c < 0x20 && *c != '\n') {
+                print_error("row \"%s\": the control byte 0x%02X on stderr: %s\n", row->label, (unsigned char)*c,
+                            r.err);
+                bad = 1;
+                break;
+            }
         if (has_nonfinite_text(r.out)) {
             print_error("row \"%s\": a NaN or infinite number on stdout:\n%s\n", row->label, r.out);
             bad = 1;

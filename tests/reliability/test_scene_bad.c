@@ -207,6 +207,37 @@ static void test_gyro_limit_is_exact(void **unused)
     }
 }
 
+/* NUL bytes (which a table row cannot hold): between tokens, after the
+ * document and inside a string, each refused with its line and column
+ * (RFC 8259 allows none of them); the reader alone skipped the first two
+ * as white space and cut the string short at the third. */
+static void test_nul_bytes_are_refused(void **unused)
+{
+    (void)unused;
+    static const struct {
+        const char *text;
+        size_t len;
+        const char *needle;
+    } cases[] = {
+        {"{\"name\": \"x\",\0\n \"gyros\": [{\"A\": 1, \"C\": 1.5, \"mass\": 1}]}", 57,
+         "nul.json:1:14: malformed JSON: the control byte 0x00 between tokens"},
+        {"{\"gyros\": [{\"A\": 1, \"C\": 1.5, \"mass\": 1}]}\n\0", 44,
+         "nul.json:2:1: malformed JSON: the control byte 0x00 between tokens"},
+        {"{\"name\": \"top\0secret\", \"gyros\": [{\"A\": 1, \"C\": 1.5, \"mass\": 1}]}", 64,
+         "nul.json:1:14: malformed JSON: the control character 0x00 inside a string"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        assert_true(strlen(cases[i].text) < cases[i].len); /* the NUL is inside the text */
+        emg_scene scene;
+        emg_error err;
+        emg_status st = emg_scene_load_string(cases[i].text, cases[i].len, "nul.json", &scene, &err);
+        if (st != EMG_ERR_PARSE || !strstr(err.message, cases[i].needle))
+            fail_msg("case %zu: %s \"%s\", expected EMG_ERR_PARSE with \"%s\"", i, emg_status_name(st), err.message,
+                     cases[i].needle);
+        assert_empty(&scene);
+    }
+}
+
 /* Every loader row again with err = NULL (allowed by the API): the same
  * status, no crash. */
 static void test_bad_scene_texts_without_error_record(void **unused)
@@ -236,6 +267,7 @@ int main(void)
         cmocka_unit_test(test_bad_scene_text_from_file),
         cmocka_unit_test(test_gyro_limit_is_exact),
         cmocka_unit_test(test_bad_scene_texts_without_error_record),
+        cmocka_unit_test(test_nul_bytes_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
