@@ -289,6 +289,60 @@ void test_free_top_on_floor(void **)
     assert_true(acc60_off <= 0.03);
 }
 
+// The pivoted gyro of (3) (axis 2 rad from the vertical, 15 rad/s) whose tip sphere starts `depth` [m]
+// inside the -x face of a static 0.2 m box (none when depth < 0): one step of h = 1/240 s. Returns the
+// gyro's symmetry axis after it.
+btVector3 deep_contact_axis(bool accurate, double depth)
+{
+    ContactScene s;
+    emg_model_def d = emg_model_def_default();
+    d.A = 0.2;
+    d.C = 0.15;
+    d.mass = 0.5;
+    d.com_offset = 0.3;
+    d.gravity = 9.81;
+    emg_error err;
+    if (emg_model_init(&s.model, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    emg_state s0;
+    const double e0[3] = {0.0, 2.0, 0.0}, w0[3] = {0.0, 0.0, 15.0};
+    emg_state_from_euler(&s0, 0.0, e0, w0, nullptr);
+    const double O[3] = {0, 0, 0.35};
+    s.add_gyro(s0, O, 1, 0.05, 0.5 - d.com_offset, 0.0, accurate);
+    if (depth >= 0) {
+        const btVector3 tip(0, -0.5 * std::sin(2.0), 0.35 + 0.5 * std::cos(2.0));
+        s.box.reset(new btRigidBody(0.0, nullptr, &s.box_shape));
+        s.box->setWorldTransform(btTransform(btQuaternion::getIdentity(), tip + btVector3(0.15 - depth, 0, 0)));
+        s.box->setFriction(0.0);
+        s.tw.world.addRigidBody(s.box.get());
+    }
+    s.step(1.0 / 240);
+    return s.built.body->getCenterOfMassTransform().getBasis().getColumn(2);
+}
+
+// (5) A contact Bullet resolves by moving the body, not its velocity: the tip 6 cm inside a static box,
+// deeper than the solver's split-impulse threshold (4 cm), so the push-out is a pseudo-velocity that turns the
+// gyro without changing w. The accurate mode keeps the engine's contact response and corrects only the free
+// flow, so after one step it is as far from plain Bullet as without the box: the core's step against Bullet's
+// (5.8e-5 rad both, measured equal to 1e-10). The orientation correction carries that push-out as the
+// body-frame rotation q_free^-1 q_engine; taken the other way round (q_engine q_free^-1, a world-frame
+// rotation), on this gyro tilted 2 rad from the identity it turns the axis about the wrong line (measured
+// 9.7e-4 rad from plain Bullet). Shallower contacts (1 mm, 3 cm) are velocity impulses, which the held
+// load reproduces in the copy.
+void test_deep_contact_pushes_the_tilted_gyro_as_bullet_does(void **)
+{
+    const btVector3 start(0, -std::sin(2.0), std::cos(2.0));
+    const btVector3 plain_free = deep_contact_axis(false, -1.0), acc_free = deep_contact_axis(true, -1.0);
+    const btVector3 plain = deep_contact_axis(false, 0.06), acc = deep_contact_axis(true, 0.06);
+    const double flow_gap = acc_free.angle(plain_free), gap = acc.angle(plain);
+    print_message("one step of 1/240 s: no box, plain turns the axis by %.6e rad, accurate by %.6e (apart %.6e); "
+                  "tip 6 cm deep, plain %.6e, accurate %.6e (apart %.6e)\n",
+                  plain_free.angle(start), acc_free.angle(start), flow_gap, plain.angle(start), acc.angle(start), gap);
+    assert_true(plain.angle(plain_free) > 5e-4);  // the push-out moved plain Bullet's gyro
+    assert_true(acc.angle(acc_free) > 5e-4);      // and the accurate one
+    assert_true(flow_gap > 1e-5);
+    EMG_ASSERT_IN(gap, 0.0, 1.01 * flow_gap);
+}
+
 }  // namespace
 
 int main(void)
@@ -296,6 +350,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_strike_converges_to_plain_bullets_limit),
         cmocka_unit_test(test_free_top_on_floor),
+        cmocka_unit_test(test_deep_contact_pushes_the_tilted_gyro_as_bullet_does),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
