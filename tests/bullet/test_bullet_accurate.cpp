@@ -665,6 +665,55 @@ void test_monitor_in_accurate_mode(void **)
     emg_scene_free(&scene);
 }
 
+// A free gyro whose centre of mass is off the axis point, A / A_cm = 4 exactly: A = 1, mass 0.75, z_G = 1 m
+// (A_cm = 0.25), C = 0.4, no weight (g = 0), no other term, spinning at w_body = (0.6, 0.8, 20) rad/s. The
+// free substep rule scales the rate |w| by A / A_cm: 4 sqrt(401) / 60 / 0.08 = 16.69, so 17 substeps per
+// 1/60 s step, counted by hand (the unscaled rule would give 5). Torque-free with A_cm = B_cm, w_perp =
+// wx + i wy turns at Omega = (C - A_cm) / A_cm wz = 12 rad/s and RK4 multiplies it by R(i Omega hs) =
+// 1 - x^2/2 + x^4/24 + i (x - x^3/6), x = Omega hs, per substep: after 60 steps, by R^1020 at hs = 1/1020 s.
+void test_free_substeps_by_hand(void **)
+{
+    emg_model_def d = emg_model_def_default();
+    d.A = 1.0;
+    d.C = 0.4;
+    d.mass = 0.75;
+    d.gravity = 0.0;
+    d.com_offset = 1.0;
+    emg_model m;
+    emg_error err;
+    if (emg_model_init(&m, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    emg_state s0;
+    const double e0[3] = {0.3, 0.9, -0.2}, w0[3] = {0.6, 0.8, 20.0};
+    if (emg_state_from_euler(&s0, 0.0, e0, w0, &err) != EMG_OK) fail_msg("%s", err.message);
+    TestWorld tw(0.0);
+    emg_bullet_gyros *set = nullptr;
+    assert_int_equal(emg_bullet_gyros_create(&tw.world, nullptr, &set, &err), EMG_OK);
+    emg_bullet_built b = build_at(&tw.world, &m, s0, 0.0, 0);
+    const int i = attach_at(set, &m, b.body, 0.0, 0);
+    assert_int_equal(emg_bullet_accurate_enable(set, i, nullptr, &err), EMG_OK);
+    for (int frame = 0; frame < 60; ++frame) {
+        assert_int_equal(tw.world.stepSimulation(kDt60, 1, kDt60), 1);
+        assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
+        assert_int_equal(emg_bullet_accurate_substeps(set, i), 17);
+    }
+    const double x = 12.0 / 1020.0, fr = 1.0 - x * x / 2.0 + x * x * x * x / 24.0, fi = x - x * x * x / 6.0;
+    double re = 0.6, im = 0.8;
+    for (int k = 0; k < 1020; ++k) {
+        const double r2 = re * fr - im * fi;
+        im = re * fi + im * fr;
+        re = r2;
+    }
+    const emg_free_state fs = free_state_of(b.body, 1.0);
+    print_message("free gyro, A / A_cm = 4: w_body (%.15f, %.15f, %.15f), RK4 with 17 substeps by hand (%.15f, %.15f, "
+                  "20)\n",
+                  fs.w_body[0], fs.w_body[1], fs.w_body[2], re, im);
+    EMG_ASSERT_NEAR(fs.w_body[0], re, 1e-12);
+    EMG_ASSERT_NEAR(fs.w_body[1], im, 1e-12);
+    EMG_ASSERT_NEAR(fs.w_body[2], 20.0, 1e-12);
+    emg_bullet_gyros_destroy(set);
+    emg_bullet_destroy_gyro(&tw.world, &b);
+}
+
 }  // namespace
 
 int main(void)
@@ -677,6 +726,7 @@ int main(void)
         cmocka_unit_test(test_contact_seen_in_either_manifold_order),
         cmocka_unit_test(test_world_action_is_kept),
         cmocka_unit_test(test_monitor_in_accurate_mode),
+        cmocka_unit_test(test_free_substeps_by_hand),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

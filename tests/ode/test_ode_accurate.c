@@ -414,6 +414,65 @@ static void test_refusals(void **unused)
     dCloseODE();
 }
 
+/* A free gyro whose centre of mass is off the axis point, A / A_cm = 4 exactly: A = 1, mass 0.75, z_G = 1 m
+ * (A_cm = 0.25), C = 0.4, no weight (gravity 0), no other term, spinning at w_body = (0.6, 0.8, 20) rad/s.
+ * The free substep rule scales the rate |w| by A / A_cm: 4 sqrt(401) / 60 / 0.08 = 16.69, so 17 substeps
+ * per 1/60 s step, counted by hand (the unscaled rule would give 5). Torque-free with A_cm = B_cm, w_perp =
+ * wx + i wy turns at Omega = (C - A_cm) / A_cm wz = 12 rad/s, and RK4 multiplies it by R(i Omega hs) =
+ * 1 - x^2/2 + x^4/24 + i (x - x^3/6), x = Omega hs, per substep: after 60 steps by R^1020, hs = 1/1020 s. */
+static void test_free_substeps_by_hand(void **unused)
+{
+    (void)unused;
+    emg_model_def d = emg_model_def_default();
+    d.A = 1.0;
+    d.C = 0.4;
+    d.mass = 0.75;
+    d.gravity = 0.0;
+    d.com_offset = 1.0;
+    emg_model m;
+    emg_error err;
+    if (emg_model_init(&m, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    dInitODE2(0);
+    dWorldID world = dWorldCreate();
+    dWorldSetGravity(world, 0, 0, 0);
+    emg_ode_gyros *set = NULL;
+    if (emg_ode_gyros_create(world, &set, &err) != EMG_OK) fail_msg("%s", err.message);
+    emg_ode_build_def bd = emg_ode_build_def_default();
+    bd.model = &m;
+    const double e0[3] = {0.3, 0.9, -0.2}, w0[3] = {0.6, 0.8, 20.0};
+    emg_state_from_euler(&bd.state0, 0.0, e0, w0, NULL);
+    bd.fixed = 0;
+    dBodyID body;
+    dJointID joint;
+    if (emg_ode_build_gyro(world, &bd, &body, &joint, &err) != EMG_OK) fail_msg("%s", err.message);
+    int index = attach_at(set, &m, body, 0.0, 0);
+    assert_int_equal(emg_ode_accurate_enable(set, index, NULL, &err), EMG_OK);
+    for (int step = 0; step < 60; ++step) {
+        assert_int_equal(emg_ode_step(set, step * DT_60HZ, DT_60HZ, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+        assert_int_equal(emg_ode_accurate_substeps(set, index), 17);
+    }
+    const double x = 12.0 / 1020.0, fr = 1.0 - x * x / 2.0 + x * x * x * x / 24.0, fi = x - x * x * x / 6.0;
+    double re = 0.6, im = 0.8;
+    for (int k = 0; k < 1020; ++k) {
+        double r2 = re * fr - im * fi;
+        im = re * fi + im * fr;
+        re = r2;
+    }
+    const dReal *qb = dBodyGetQuaternion(body), *wb = dBodyGetAngularVel(body);
+    const double q[4] = {qb[0], qb[1], qb[2], qb[3]}, w_world[3] = {wb[0], wb[1], wb[2]};
+    double w_body[3];
+    emg_quat_rotate_inv(q, w_world, w_body);
+    print_message("free gyro, A / A_cm = 4: w_body (%.15f, %.15f, %.15f), RK4 with 17 substeps by hand (%.15f, %.15f, "
+                  "20)\n",
+                  w_body[0], w_body[1], w_body[2], re, im);
+    EMG_ASSERT_NEAR(w_body[0], re, 1e-12);
+    EMG_ASSERT_NEAR(w_body[1], im, 1e-12);
+    EMG_ASSERT_NEAR(w_body[2], 20.0, 1e-12);
+    emg_ode_gyros_destroy(set);
+    dWorldDestroy(world);
+    dCloseODE();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -422,6 +481,7 @@ int main(void)
         cmocka_unit_test(test_user_torque_is_held),
         cmocka_unit_test(test_long_run_drift_is_the_cores),
         cmocka_unit_test(test_every_scene_at_60hz),
+        cmocka_unit_test(test_free_substeps_by_hand),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
