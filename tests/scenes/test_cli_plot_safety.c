@@ -122,8 +122,10 @@ static void hostile_scene(const char *name_json, char *out, size_t size)
 }
 
 /* Scene names as JSON literals: (1) every control character but the
- * newline, then a newline and a shell command; (2) each of gnuplot's
- * forms that run one, a line each. */
+ * newline, then a newline and a shell command (the loader refuses a name
+ * with a control character: exit 2, nothing written); (2) each of
+ * gnuplot's forms that run one, on one line, each behind a quote that
+ * would end a single- or double-quoted string. */
 static void name_every_control(char *buf, size_t size)
 {
     size_t n = (size_t)snprintf(buf, size, "top");
@@ -132,12 +134,14 @@ static void name_every_control(char *buf, size_t size)
     snprintf(buf + n, size - n, "\\u007f\\n!touch PWNED\\n#");
 }
 
-static const char k_name_forms[] = "x\\n!touch P1\\nprint system('touch P2')\\n`touch P3`\\nset print '|touch P4'\\n"
-                                   "print 1\\nload '<touch P5'\\ncall '<touch P6'\\nshell\\n#";
+static const char k_name_forms[] = "x' ; !touch P1 ; print system('touch P2') ; `touch P3` ; \\\" ; "
+                                   "set print '|touch P4' ; load '<touch P5' ; call '<touch P6';@P1";
 
-/* compare and run --plot with the hostile names: exit 0, the picture
- * drawn (a complete PNG), and in the folder only what the command writes
- * (no marker file from a would-be command). */
+/* compare and run --plot with the hostile names. The name with control
+ * characters: exit 2 naming the field, nothing in the folder. The name
+ * with gnuplot's forms: exit 0, the picture drawn (a complete PNG), and in
+ * the folder only what the command writes (no marker file from a would-be
+ * command). */
 static void test_scene_name_is_data(void **state)
 {
     (void)state;
@@ -151,26 +155,28 @@ static void test_scene_name_is_data(void **state)
     for (int k = 0; k < 2; ++k) {
         char scene[512], listing[1024];
         hostile_scene(names[k], scene, sizeof scene);
+        const int refused = k == 0;
         proc_result r;
         assert_int_equal(
             proc_run(&r, g_scratch, g_out, NULL,
                      (const char *[]){"compare", scene, "--engines", "rk4", "--t-end", "0.5", "--plot", "p.png", NULL}),
             0);
-        if (r.exit_status != 0) fail_msg("compare exit %d: %s", r.exit_status, r.err);
+        if (r.exit_status != (refused ? 2 : 0)) fail_msg("compare exit %d: %s", r.exit_status, r.err);
+        if (refused) assert_non_null(strstr(r.err, "name: the control character U+0001"));
         assert_no_marker();
         out_names(listing, sizeof listing);
-        assert_string_equal(listing, "p.csv|p.png");
-        assert_true(complete_png("p.png"));
+        assert_string_equal(listing, refused ? "" : "p.csv|p.png");
+        if (!refused) assert_true(complete_png("p.png"));
         proc_free(&r);
         out_clear();
         assert_int_equal(proc_run(&r, g_scratch, g_out, NULL,
                                   (const char *[]){"run", scene, "--t-end", "0.5", "--plot", "p.png", "--quiet", NULL}),
                          0);
-        if (r.exit_status != 0) fail_msg("run exit %d: %s", r.exit_status, r.err);
+        if (r.exit_status != (refused ? 2 : 0)) fail_msg("run exit %d: %s", r.exit_status, r.err);
         assert_no_marker();
         out_names(listing, sizeof listing);
-        assert_string_equal(listing, "p.png");
-        assert_true(complete_png("p.png"));
+        assert_string_equal(listing, refused ? "" : "p.png");
+        if (!refused) assert_true(complete_png("p.png"));
         proc_free(&r);
         out_clear();
     }
