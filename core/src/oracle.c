@@ -103,6 +103,104 @@ static int real_roots(const double *c, int deg, double lo, double hi, double *ro
     return n;
 }
 
+/* The nutation's interval [*x1, *x2] around x0 in a variable x of [lo, hi]
+ * that grows with f(x) = x'^2 (the quartic f, degree 4): with x0 a
+ * turning point (`turning`) its root x0 is divided out first, and a double
+ * root there (f / (x - x0) below double_root_tol times its coefficients'
+ * size at x0) gives x1 = x2 = x0 (theta constant); otherwise the nearest
+ * roots on either side of x0 (lo or hi when there is none). */
+static void bracket(const double f[5], double x0, int turning, double double_root_tol, double lo, double hi, double *x1,
+                    double *x2)
+{
+    double roots[4];
+    int nr;
+    if (turning) {
+        /* turning point: x0 is a root of f; divide it out */
+        double g[4];
+        poly_deflate(f, 4, x0, g);
+        double g0 = poly_eval(g, 3, x0);
+        double gscale = fabs(g[0]) + fabs(g[1]) + fabs(g[2]) + fabs(g[3]) + 1e-300;
+        if (fabs(g0) <= double_root_tol * gscale) {
+            *x1 = *x2 = x0; /* double root: steady precession, theta constant */
+        } else if (g0 > 0.0) {
+            nr = real_roots(g, 3, x0, hi, roots);
+            *x1 = x0;
+            *x2 = hi;
+            for (int i = 0; i < nr; ++i)
+                if (roots[i] > x0) {
+                    *x2 = roots[i];
+                    break;
+                }
+        } else {
+            nr = real_roots(g, 3, lo, x0, roots);
+            *x2 = x0;
+            *x1 = lo;
+            for (int i = nr - 1; i >= 0; --i)
+                if (roots[i] < x0) {
+                    *x1 = roots[i];
+                    break;
+                }
+        }
+    } else {
+        nr = real_roots(f, 4, lo, hi, roots);
+        *x1 = lo;
+        *x2 = hi;
+        for (int i = 0; i < nr; ++i) {
+            if (roots[i] < x0) *x1 = roots[i];
+            if (roots[i] > x0) {
+                *x2 = roots[i];
+                break;
+            }
+        }
+    }
+}
+
+/* The period T = factor * \int_0^{2 pi} ds / sqrt(h) of the nutation between
+ * the roots x1 <= x2 of the quartic f (units of A), f = (x - x1)(x - x2) q,
+ * h = -q at x = mid + half sin(s), by the trapezoid rule to full precision;
+ * `factor` is 1 for x = u (f = u'^2) and 2 for v = (1 -+ u)/2. When x1 = x2
+ * (theta constant) *period is 0 and *small_period the small-nutation limit
+ * there, else *small_period is 0. theta_lo and theta_hi [rad] (the bounds)
+ * are for the message. */
+static emg_status nutation_period(const double f[5], double x1, double x2, double factor, double theta_lo,
+                                  double theta_hi, double *period_out, double *small_period_out, emg_error *err)
+{
+    double g3[4], q[3];
+    poly_deflate(f, 4, x1, g3);
+    poly_deflate(g3, 3, x2, q);
+    double mid = 0.5 * (x1 + x2), half = 0.5 * (x2 - x1);
+    double period = 0.0, prev = -1.0;
+    for (int M = 16; M <= 65536; M *= 2) {
+        double sum = 0.0;
+        int bad = 0;
+        for (int j = 0; j < M; ++j) {
+            double s = 2.0 * EMG_PI * (double)j / (double)M;
+            double h = -poly_eval(q, 2, mid + half * sin(s));
+            if (!(h > 0.0)) {
+                bad = 1;
+                break;
+            }
+            sum += 1.0 / sqrt(h);
+        }
+        if (bad)
+            /* q(u) >= 0 somewhere on [u1, u2]: no nutation to time (e.g. no
+             * torque and no transverse spin: f(u) = 0 everywhere); a period
+             * of 0 would be a wrong number, not an answer */
+            return emg_fail(err, EMG_ERR_SINGULAR, "state",
+                            "no nutation period: -q(u) <= 0 on theta in [%.17g, %.17g] rad (the nutation does not "
+                            "move, e.g. no torque and no transverse spin)",
+                            theta_lo, theta_hi);
+        period = factor * 2.0 * EMG_PI * sum / (double)M; /* 2 A \int du / sqrt(f), f in units of A^2 */
+        if (prev > 0.0 && fabs(period - prev) <= 1e-14 * period) break;
+        prev = period;
+    }
+    if (!(period > 0.0) || !isfinite(period))
+        return emg_fail(err, EMG_ERR_SINGULAR, "state", "no nutation period: the quadrature gave %g s", period);
+    *period_out = x1 == x2 ? 0.0 : period;
+    *small_period_out = x1 == x2 ? period : 0.0;
+    return EMG_OK;
+}
+
 emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out, emg_error *err)
 {
     emg_error_clear(err);
@@ -158,91 +256,84 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
     double du0 = gamma[0] * state->w_body[1] - gamma[1] * state->w_body[0];
     double wscale = emg_vec3_norm(state->w_body) + 1e-300;
 
-    double u1, u2, q[3];
-    if (fabs(du0) <= 1e-13 * wscale) {
-        /* turning point: u0 is a root of f; divide it out */
-        double g[4];
-        poly_deflate(f, 4, u0, g);
-        double g0 = poly_eval(g, 3, u0);
-        double gscale = fabs(g[0]) + fabs(g[1]) + fabs(g[2]) + fabs(g[3]) + 1e-300;
-        double roots[4];
-        int nr;
-        if (fabs(g0) <= 1e-12 * gscale) {
-            u1 = u2 = u0; /* double root: steady precession, theta constant */
-        } else if (g0 > 0.0) {
-            nr = real_roots(g, 3, u0, 1.0, roots);
-            u1 = u0;
-            u2 = 1.0;
-            for (int i = 0; i < nr; ++i)
-                if (roots[i] > u0) {
-                    u2 = roots[i];
-                    break;
-                }
-        } else {
-            nr = real_roots(g, 3, -1.0, u0, roots);
-            u2 = u0;
-            u1 = -1.0;
-            for (int i = nr - 1; i >= 0; --i)
-                if (roots[i] < u0) {
-                    u1 = roots[i];
-                    break;
-                }
+    double u1, u2;
+    bracket(f, u0, fabs(du0) <= 1e-13 * wscale, 1e-12, -1.0, 1.0, &u1, &u2);
+
+    /* Near a pole u = cos(theta) keeps too few digits of theta (1 - u = theta^2/2 is below the
+     * rounding of u for theta < 1e-8, and a bound there is off by ~1e-8 rad): solve again in
+     * v = sin^2(theta/2) = (1 - u)/2 near theta = 0 and v = cos^2(theta/2) = (1 + u)/2 near pi,
+     * with the coefficients taken from the state without the cancellation. */
+    const double near_pole = 1e-2;
+    int near_north = 1.0 - u0 < near_pole || 1.0 - u2 < near_pole;
+    int near_south = 1.0 + u0 < near_pole || 1.0 + u1 < near_pole;
+    double theta_min = acos(u2), theta_max = acos(u1);
+    double period = 0.0, small_period = 0.0;
+    emg_status st = EMG_OK;
+    if (near_north || near_south) {
+        const double *qv = state->q;
+        double qn = qv[0] * qv[0] + qv[1] * qv[1] + qv[2] * qv[2] + qv[3] * qv[3];
+        double s0 = (qv[1] * qv[1] + qv[2] * qv[2]) / qn; /* sin^2(theta0/2) */
+        double t0 = (qv[0] * qv[0] + qv[3] * qv[3]) / qn; /* cos^2(theta0/2) */
+        int solved = 0;
+        for (int pass = 0; pass < 2; ++pass) {
+            double sigma = pass == 0 ? 1.0 : -1.0;
+            if (pass == 0 ? !near_north : !near_south) continue;
+            /* u = sigma (1 - 2v): 1 - u^2 = 4 v (1 - v); the energy and momentum terms about the pole */
+            double v0 = pass == 0 ? s0 : t0;
+            double w_perp2 = state->w_body[0] * state->w_body[0] + state->w_body[1] * state->w_body[1];
+            double lift = 4.0 * v0 * (1.0 - v0);                           /* 1 - u0^2 */
+            double a0 = 0.5 * w_perp2 - 2.0 * sigma * kr * v0 - nn * lift; /* E' - sigma k - n */
+            double a1 = 2.0 * sigma * kr + 4.0 * nn, a2 = -4.0 * nn;
+            double d0 = state->w_body[0] * gamma[0] + state->w_body[1] * gamma[1] -
+                2.0 * sigma * Cr * state->w_body[2] * v0 + mq * lift; /* p - sigma b */
+            double d1 = 2.0 * sigma * b - 4.0 * mq, d2 = 4.0 * mq;
+            double F[5];
+            F[0] = -d0 * d0;
+            F[1] = 8.0 * a0 - 2.0 * d0 * d1;
+            F[2] = 8.0 * (a1 - a0) - (d1 * d1 + 2.0 * d0 * d2);
+            F[3] = 8.0 * (a2 - a1) - 2.0 * d1 * d2;
+            F[4] = -8.0 * a2 - d2 * d2;
+            double sin_theta0 = 2.0 * sqrt(v0 * (1.0 - v0));
+            double v1, v2;
+            /* (a double root within 1e-12 of v0 relative: theta0 = 1e-9 nutates by 2e-12 rad) */
+            bracket(F, v0, fabs(du0) <= 1e-13 * wscale * sin_theta0, 1e-12 * v0, 0.0, 1.0, &v1, &v2);
+            if (!(v1 <= v2) || !isfinite(v1) || !isfinite(v2) || v1 < 0.0 || v2 > 1.0)
+                return emg_fail(err, EMG_ERR_SINGULAR, "state",
+                                "the nutation bounds could not be bracketed near theta = %s (v1 = %g, v2 = %g)",
+                                pass == 0 ? "0" : "pi", v1, v2);
+            double near_theta = 2.0 * asin(sqrt(v1)), far_theta = 2.0 * asin(sqrt(v2));
+            if (pass == 0) {
+                theta_min = near_theta;
+                theta_max = far_theta;
+            } else {
+                theta_max = EMG_PI - near_theta;
+                if (!near_north) theta_min = EMG_PI - far_theta;
+            }
+            if (!solved) {
+                /* u' = -2 sigma v': the period is twice the quadrature in v */
+                st = nutation_period(F, v1, v2, 2.0, theta_min, theta_max, &period, &small_period, err);
+                u1 = pass == 0 ? 1.0 - 2.0 * v2 : -1.0 + 2.0 * v1;
+                u2 = pass == 0 ? 1.0 - 2.0 * v1 : -1.0 + 2.0 * v2;
+                solved = 1;
+            }
+        }
+        if (near_north && near_south) {
+            u1 = cos(theta_max);
+            u2 = cos(theta_min);
         }
     } else {
-        double roots[4];
-        int nr = real_roots(f, 4, -1.0, 1.0, roots);
-        u1 = -1.0;
-        u2 = 1.0;
-        for (int i = 0; i < nr; ++i) {
-            if (roots[i] < u0) u1 = roots[i];
-            if (roots[i] > u0) {
-                u2 = roots[i];
-                break;
-            }
-        }
-    }
-    if (!(u1 <= u2) || !isfinite(u1) || !isfinite(u2))
-        return emg_fail(err, EMG_ERR_SINGULAR, "state", "the nutation bounds could not be bracketed (u1 = %g, u2 = %g)",
-                        u1, u2);
-    /* f = (u - u1)(u - u2) q(u), q quadratic; h = -q > 0 on [u1, u2] */
-    double g3[4];
-    poly_deflate(f, 4, u1, g3);
-    poly_deflate(g3, 3, u2, q);
-    double mid = 0.5 * (u1 + u2), half = 0.5 * (u2 - u1);
-    double period = 0.0, prev = -1.0;
-    for (int M = 16; M <= 65536; M *= 2) {
-        double sum = 0.0;
-        int bad = 0;
-        for (int j = 0; j < M; ++j) {
-            double s = 2.0 * EMG_PI * (double)j / (double)M;
-            double h = -poly_eval(q, 2, mid + half * sin(s));
-            if (!(h > 0.0)) {
-                bad = 1;
-                break;
-            }
-            sum += 1.0 / sqrt(h);
-        }
-        if (bad)
-            /* q(u) >= 0 somewhere on [u1, u2]: no nutation to time (e.g. no
-             * torque and no transverse spin: f(u) = 0 everywhere); a period
-             * of 0 would be a wrong number, not an answer */
+        if (!(u1 <= u2) || !isfinite(u1) || !isfinite(u2))
             return emg_fail(err, EMG_ERR_SINGULAR, "state",
-                            "no nutation period: -q(u) <= 0 on theta in [%.17g, %.17g] rad (the nutation does not "
-                            "move, e.g. no torque and no transverse spin)",
-                            acos(u2), acos(u1));
-        period = 2.0 * EMG_PI * sum / (double)M; /* 2 A \int du / sqrt(f), f in units of A^2 */
-        if (prev > 0.0 && fabs(period - prev) <= 1e-14 * period) break;
-        prev = period;
+                            "the nutation bounds could not be bracketed (u1 = %g, u2 = %g)", u1, u2);
+        st = nutation_period(f, u1, u2, 1.0, theta_min, theta_max, &period, &small_period, err);
     }
-    if (!(period > 0.0) || !isfinite(period))
-        return emg_fail(err, EMG_ERR_SINGULAR, "state",
-                        "no nutation period: the quadrature gave %g s on theta in [%.17g, %.17g] rad", period, acos(u2),
-                        acos(u1));
+    if (st != EMG_OK) return st;
     out->u_min = u1;
     out->u_max = u2;
-    out->theta_min = acos(u2);
-    out->theta_max = acos(u1);
+    out->theta_min = theta_min;
+    out->theta_max = theta_max;
     out->period = period;
+    out->small_nutation_period = small_period;
     for (int i = 0; i < 5; ++i) out->poly[i] = f[i];
     return EMG_OK;
 }

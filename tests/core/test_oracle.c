@@ -1,5 +1,6 @@
 /* The exact nutation bounds and period (roots of the quartic f(u), no time
  * stepping) against the extremes and period of an RK4 trajectory. */
+#include <math.h>
 #include <string.h>
 #include "emg_test.h"
 #include "emgyro/emgyro.h"
@@ -156,6 +157,125 @@ static void test_period_limit_of_steady_precession(void **unused)
     assert_int_equal(emg_nutation_eval(&m, &s, &nut, NULL), EMG_OK);
     EMG_ASSERT_NEAR(nut.theta_min, 0.6, 1e-12);
     EMG_ASSERT_NEAR(nut.theta_max, 0.6, 1e-12);
+    /* theta constant: no period of its own, the small-nutation limit apart (torque-free:
+     * the axis cones at C wz / A, so the small nutation has 2 pi A / (C wz)) */
+    assert_true(nut.period == 0.0);
+    EMG_ASSERT_NEAR(nut.small_nutation_period, 2.0 * EMG_PI / (d.C * 10.0 / d.A), 1e-12);
+}
+
+/* theta from the quaternion (w, x, y, z) with its digits near both poles:
+ * sin^2(theta/2) = x^2 + y^2, cos^2(theta/2) = w^2 + z^2. */
+static double theta_of(const emg_state *s)
+{
+    return 2.0 * atan2(sqrt(s->q[1] * s->q[1] + s->q[2] * s->q[2]), sqrt(s->q[0] * s->q[0] + s->q[3] * s->q[3]));
+}
+
+/* The extremes of theta over `duration` [s] from a DOP853 run at rtol =
+ * atol = 1e-13: every sign change of u' inside a step (16 samples of the
+ * dense output) refined by bisection on the dense output; the start is
+ * included. */
+static void dop853_theta_extremes(const emg_model *m, const emg_state *s0, double duration, double *theta_lo,
+                                  double *theta_hi)
+{
+    emg_dop853_options opts = emg_dop853_options_default();
+    opts.rtol = opts.atol = 1e-13;
+    emg_dop853 ig;
+    emg_error err;
+    if (emg_dop853_init(&ig, m, s0, &opts, &err) != EMG_OK) fail_msg("%s", err.message);
+    double lo = theta_of(s0), hi = lo;
+    while (ig.t < duration) {
+        if (emg_dop853_step(&ig, duration, &err) != EMG_OK) fail_msg("%s", err.message);
+        emg_state a, b;
+        assert_int_equal(emg_dop853_dense(&ig, ig.t_old, &a, NULL), EMG_OK);
+        for (int k = 1; k <= 16; ++k) {
+            double tb = k == 16 ? ig.t : ig.t_old + (ig.t - ig.t_old) * k / 16.0;
+            assert_int_equal(emg_dop853_dense(&ig, tb, &b, NULL), EMG_OK);
+            double da = du_of(&a), db = du_of(&b);
+            if (da != 0.0 && db != 0.0 && (da > 0.0) != (db > 0.0)) {
+                double t1 = a.t, t2 = b.t;
+                emg_state x = a;
+                for (int it = 0; it < 80; ++it) {
+                    double tm = 0.5 * (t1 + t2);
+                    assert_int_equal(emg_dop853_dense(&ig, tm, &x, NULL), EMG_OK);
+                    if ((du_of(&x) > 0.0) == (da > 0.0)) t1 = tm;
+                    else t2 = tm;
+                }
+                lo = fmin(lo, theta_of(&x));
+                hi = fmax(hi, theta_of(&x));
+            }
+            a = b;
+        }
+        lo = fmin(lo, theta_of(&a));
+        hi = fmax(hi, theta_of(&a));
+    }
+    *theta_lo = lo;
+    *theta_hi = hi;
+}
+
+/* Near the poles u = cos(theta) keeps too few digits: theta0 = 1e-9 gave
+ * the bounds [0, 0] (not containing theta0), theta0 = pi - 5.4e-8 bounds
+ * 2e-9 rad off. The bounds must be within 1e-12 rad of a converged DOP853
+ * run's extremes at every start near 0 and pi (and just outside the
+ * switch to the pole's variable, 1 - |u| = 0.01), moving and turning-point
+ * starts, with and without the Lorentz term. */
+static void test_bounds_near_the_poles(void **unused)
+{
+    (void)unused;
+    const double pi = 3.14159265358979323846;
+    const oracle_case cases[] = {
+        {"theta0 1e-9, moving", 20.0, 1e-9, {0.5, 0.0}, 1.0, 0.0},
+        {"theta0 1e-9, turning point", 20.0, 1e-9, {0.0, 0.0}, 0.0, 0.0},
+        {"theta0 1e-6, moving, Q < 0", 20.0, 1e-6, {0.3, -0.2}, -1.0, 0.0},
+        {"theta0 1e-4, moving", 4.0, 1e-4, {0.2, 0.1}, 1.0, 0.5},
+        {"theta0 0.15 (u path), moving", 20.0, 0.15, {0.4, 0.0}, 1.0, 0.0},
+        {"theta0 pi - 5.4e-8, turning point", 20.0, pi - 5.4e-8, {0.0, 0.0}, 0.0, 0.0},
+        {"theta0 pi - 1e-9, moving", 20.0, pi - 1e-9, {0.5, 0.0}, 1.0, 0.0},
+        {"theta0 pi - 1e-6, moving, Q < 0", 4.0, pi - 1e-6, {0.3, 0.2}, -1.0, 0.5},
+        {"theta0 pi - 0.15 (u path), moving", 20.0, pi - 0.15, {0.4, 0.0}, 1.0, 0.0},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        const oracle_case *c = &cases[i];
+        emg_model m = case_model(c);
+        emg_state s;
+        const double e[3] = {0.0, c->theta0, 0.0}, w[3] = {c->w_perp[0], c->w_perp[1], c->wz0};
+        emg_state_from_euler(&s, 0.0, e, w, NULL);
+        emg_nutation nut;
+        emg_error err;
+        emg_status st = emg_nutation_eval(&m, &s, &nut, &err);
+        if (st != EMG_OK) fail_msg("%s: %s %s", c->name, emg_status_name(st), err.message);
+        assert_true(nut.period > 0.0);
+        double lo, hi;
+        dop853_theta_extremes(&m, &s, 2.5 * nut.period, &lo, &hi);
+        print_message("%-36s oracle [%.17g, %.17g], dop853 [%.17g, %.17g] (diff %.1e, %.1e)\n", c->name, nut.theta_min,
+                      nut.theta_max, lo, hi, nut.theta_min - lo, nut.theta_max - hi);
+        assert_true(nut.theta_min <= theta_of(&s) && theta_of(&s) <= nut.theta_max);
+        EMG_ASSERT_NEAR(nut.theta_min, lo, 1e-12);
+        EMG_ASSERT_NEAR(nut.theta_max, hi, 1e-12);
+    }
+}
+
+/* A sleeping top (theta = 0, spin only) keeps theta = 0: the period is 0
+ * (it was the small-nutation period, 0.2445 s for paper-fig3's top) and
+ * small_nutation_period is that of a small nutation about the vertical,
+ * 2 pi A / sqrt(C^2 wz^2 - 4 A k) without a field (the two precession
+ * rates of the linearised axis differ by sqrt(C^2 wz^2 - 4 A k) / A). */
+static void test_sleeping_top_has_theta_constant(void **unused)
+{
+    (void)unused;
+    const oracle_case c = {"sleeping", 20.0, 0.0, {0.0, 0.0}, 0.0, 0.0};
+    emg_model m = case_model(&c); /* A = 1, C = 1.5, k = 1 */
+    emg_state s;
+    const double e[3] = {0.0, 0.0, 0.0}, w[3] = {0.0, 0.0, 20.0};
+    emg_state_from_euler(&s, 0.0, e, w, NULL);
+    emg_nutation nut;
+    emg_error err;
+    assert_int_equal(emg_nutation_eval(&m, &s, &nut, &err), EMG_OK);
+    print_message("sleeping top: theta [%g, %g], period %g s, small_nutation_period %.17g s\n", nut.theta_min,
+                  nut.theta_max, nut.period, nut.small_nutation_period);
+    assert_true(nut.theta_min == 0.0 && nut.theta_max == 0.0);
+    assert_true(nut.period == 0.0);
+    const double expected = 2.0 * EMG_PI / sqrt(1.5 * 1.5 * 20.0 * 20.0 - 4.0);
+    EMG_ASSERT_NEAR(nut.small_nutation_period, expected, 1e-12 * expected);
 }
 
 static void test_refusals(void **unused)
@@ -247,6 +367,8 @@ int main(void)
         cmocka_unit_test(test_fast_top),
         cmocka_unit_test(test_slow_top),
         cmocka_unit_test(test_period_limit_of_steady_precession),
+        cmocka_unit_test(test_bounds_near_the_poles),
+        cmocka_unit_test(test_sleeping_top_has_theta_constant),
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_scaled_bodies_give_the_same_nutation),
     };

@@ -312,6 +312,8 @@ static void test_oracle_json(void **state)
                 assert_true(num(n, "theta_min") == nut.theta_min);
                 assert_true(num(n, "theta_max") == nut.theta_max);
                 assert_true(num(n, "period") == nut.period);
+                assert_true(num(n, "small_nutation_period") == nut.small_nutation_period);
+                assert_true(cJSON_IsBool(cJSON_GetObjectItemCaseSensitive(n, "theta_constant")));
             }
         }
         cJSON_Delete(root);

@@ -56,13 +56,16 @@ EMG_API int emg_kinetic_energy_blew_up(const emg_model *model, const emg_state *
 
 /* Exact nutation of the undamped motion from a state. */
 typedef struct emg_nutation {
-    double theta_min; /* rad: smallest nutation angle reached */
-    double theta_max; /* rad: largest nutation angle reached */
-    double u_min;     /* cos(theta_max) */
-    double u_max;     /* cos(theta_min) */
-    double period;    /* s: time from one theta_min to the next; for steady precession
-                           (u_min = u_max) the small-nutation limit 2 pi A / sqrt(-q(u0)) */
-    double poly[5];   /* s^-2: coefficients of f(u) / A^2 = sum poly[i] u^i = u'^2 (the quartic in
+    double theta_min;             /* rad: smallest nutation angle reached */
+    double theta_max;             /* rad: largest nutation angle reached */
+    double u_min;                 /* cos(theta_max) */
+    double u_max;                 /* cos(theta_min) */
+    double period;                /* s: time from one theta_min to the next; 0 when theta is constant
+                           (steady precession or a sleeping top: u_min = u_max) */
+    double small_nutation_period; /* s: when theta is constant, the period of a small nutation
+                                       about that state, the limit 2 pi A / sqrt(-q(u0)) (q = f divided
+                                       by (u - u0)^2); 0 when theta moves (see period) */
+    double poly[5];               /* s^-2: coefficients of f(u) / A^2 = sum poly[i] u^i = u'^2 (the quartic in
                            units of A, so its size does not depend on the body's) */
 } emg_nutation;
 
@@ -70,7 +73,11 @@ typedef struct emg_nutation {
  * f(u) = 2A (1-u^2)(E' - k u - n u^2) - (p_psi - b u - m (1-u^2))^2
  * (u = cos theta, b = C wz, m = Q Bz l^2/2, n = N (C-A)/2, E' = E - b^2/2C)
  * around u0 = cos(theta(0)). When the state is a turning point
- * (theta' = 0) the known root u0 is divided out before solving. The period
+ * (theta' = 0) the known root u0 is divided out before solving. Within 0.01
+ * of a pole (1 -+ u < 0.01 at the start or a bound) the quartic is solved
+ * again in v = sin^2(theta/2) (near theta = 0) or cos^2(theta/2) (near pi),
+ * whose digits do not run out there (u does: 1 - u = theta^2/2 is below its
+ * rounding for theta < 1e-8). The period
  * T = 2A \int du / sqrt(f) is evaluated with the substitution
  * u = mid + half sin(s), whose integrand is smooth and periodic, by the
  * trapezoid rule to full precision. Everything is computed in units of A
@@ -78,9 +85,10 @@ typedef struct emg_nutation {
  * factor from 1e-300 to 1e300) gives the same bounds and period.
  * Returns EMG_ERR_INVALID (field names the cause) when the model has
  * damping, a perturbation, a non-vertical field or Newtonian direction;
- * EMG_ERR_SINGULAR when the bounds cannot be bracketed (e.g. a state at
- * theta = 0 with no nutation) or there is no period to give (the nutation
- * does not move: e.g. no torque and no transverse spin); EMG_ERR_NONFINITE
+ * EMG_ERR_SINGULAR when the bounds cannot be bracketed or there is no
+ * period to give (f vanishes: e.g. no torque and no transverse spin);
+ * EMG_OK with period 0 and small_nutation_period > 0 when theta is
+ * constant (e.g. a sleeping top at theta = 0); EMG_ERR_NONFINITE
  * when the quartic's coefficients overflow (an absurdly large state);
  * EMG_OK otherwise. */
 EMG_API emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out, emg_error *err);

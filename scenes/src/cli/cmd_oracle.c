@@ -16,15 +16,19 @@ static void oracle_help(FILE *f)
             "the energy [J], the axial momentum C wz and the vertical momentum p_psi\n"
             "[kg m^2/s], and the exact nutation of the undamped motion: theta_min and\n"
             "theta_max [rad] from the roots of the quartic f(u), u = cos(theta), and the\n"
-            "period [s] (from one theta_min to the next; 0 if theta is constant). The\n"
+            "period [s] (from one theta_min to the next; 0 if theta is constant, as in a\n"
+            "steady precession or a sleeping top: then small_nutation_period [s] gives\n"
+            "the period of a small nutation about that state, and it is 0 otherwise). The\n"
             "nutation needs no damping, no perturbation and a vertical field and\n"
             "Newtonian direction; for other gyros it says why it is not available.\n"
             "Each quantity that is not a first integral of that gyro's motion says so and\n"
             "why: the energy with damping or an axial torque, C wz with axial damping or\n"
             "torque, p_psi (the momentum about the vertical) also with a field that is\n"
             "not vertical or a Newtonian centre off the Z axis.\n"
-            "--json prints one JSON document with the same numbers (and \"conserved\":\n"
-            "{\"energy\", \"axial_momentum\", \"p_psi\"} true or false per gyro).\n");
+            "--json prints one JSON document with the same numbers (\"nutation\":\n"
+            "{\"theta_min\", \"theta_max\", \"period\", \"theta_constant\" true or false,\n"
+            "\"small_nutation_period\"}, and \"conserved\": {\"energy\", \"axial_momentum\",\n"
+            "\"p_psi\"} true or false per gyro).\n");
 }
 
 /* Why each first integral of `m` is not conserved ("" when it is): the
@@ -131,6 +135,8 @@ int cli_cmd_oracle(int argc, char **argv)
                 cli_json_number(n, "theta_min", nut.theta_min);
                 cli_json_number(n, "theta_max", nut.theta_max);
                 cli_json_number(n, "period", nut.period);
+                cJSON_AddBoolToObject(n, "theta_constant", nut.period == 0.0);
+                cli_json_number(n, "small_nutation_period", nut.small_nutation_period);
             } else {
                 cJSON_AddNullToObject(o, "nutation");
                 cJSON_AddStringToObject(o, "nutation_unavailable", err.message);
@@ -144,7 +150,13 @@ int cli_cmd_oracle(int argc, char **argv)
             if (st == EMG_OK) {
                 printf("  theta_min       %.17g rad\n", nut.theta_min);
                 printf("  theta_max       %.17g rad\n", nut.theta_max);
-                printf("  period          %.17g s\n", nut.period);
+                if (nut.period == 0.0) {
+                    printf("  period          0 s (theta is constant)\n");
+                    printf("  small_nutation_period  %.17g s (of a small nutation about this steady state)\n",
+                           nut.small_nutation_period);
+                } else {
+                    printf("  period          %.17g s\n", nut.period);
+                }
             } else {
                 printf("  nutation        not available: %s\n", err.message);
             }

@@ -8,7 +8,8 @@
  *   - emg_state_from_euler: EMG_OK (a unit quaternion) or EMG_ERR_INVALID;
  *   - torques and invariants: finite when every input is moderate (|x| < 1e100);
  *   - emg_nutation_eval: returns (no hang); EMG_OK gives
- *     0 <= theta_min <= theta_max <= pi and a period > 0, else a message;
+ *     0 <= theta_min <= theta_max <= pi and a period > 0 (or theta constant:
+ *     period 0 and small_nutation_period > 0), else a message;
  *   - emg_rk4_step x 8: EMG_OK gives a finite state with a unit quaternion,
  *     else EMG_ERR_INVALID / EMG_ERR_NONFINITE with the state unchanged;
  *   - emg_avg_init / emg_avg_eval: EMG_OK gives finite samples, else a
@@ -181,7 +182,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st == EMG_OK) {
         require(nut.theta_min >= 0.0 && nut.theta_min <= nut.theta_max && nut.theta_max <= EMG_PI + 1e-12,
                 "nutation: 0 <= theta_min <= theta_max <= pi");
-        require(nut.period > 0.0, "nutation: period > 0");
+        require(nut.period > 0.0
+                    ? nut.small_nutation_period == 0.0
+                    : nut.period == 0.0 && nut.small_nutation_period > 0.0 && nut.theta_min == nut.theta_max,
+                "nutation: a period > 0, or theta constant with period 0 and a small-nutation period > 0");
     } else {
         check_error(st, &err, "nutation: error filled");
     }
