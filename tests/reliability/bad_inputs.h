@@ -224,7 +224,17 @@ static const bad_input k_bad_inputs[] = {
      "run --engine averaged", 1, "exceeds 700 (I3 = 100000 N m s"},
     /* ---- the command line ---- */
     {"--dt 0", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --dt 0", 2,
-     "--dt = \"0\" is not allowed (allowed: a finite number > 0)"},
+     "--dt = \"0\" is not allowed (allowed: a finite number from 2.2250738585072014e-308, the smallest normal "
+     "double)"},
+    {"--dt a denormal", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --dt 1e-320", 2,
+     "--dt = \"1e-320\" is not allowed: it is below the smallest normal double, so it reads as 0 or a denormal "
+     "(allowed: a finite number from 2.2250738585072014e-308"},
+    {"--csv= with an empty value", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --csv=", 2,
+     "option --csv needs a value, got an empty one (usage: --csv VALUE or --csv=VALUE)"},
+    {"--plot - (run)", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --plot -", 2,
+     "emgyro run: --plot - is not allowed: the plot needs a file name"},
+    {"--plot=- (compare)", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, "compare --engines rk4 --t-end 0.1 --plot=-",
+     2, "emgyro compare: --plot - is not allowed: the plot needs a file name"},
     {"--dt negative", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --dt -1e-3", 2,
      "--dt = \"-1e-3\" is not allowed"},
     {"--dt not a number", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --dt 1ms", 2,

@@ -694,7 +694,7 @@ static const err_case k_err[] = {
      NULL,
      {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--dt", "0"},
      2,
-     "--dt = \"0\" is not allowed (allowed: a finite number > 0)"},
+     "--dt = \"0\" is not allowed (allowed: a finite number from 2.2250738585072014e-308"},
     {NULL,
      NULL,
      {"run", EMGYRO_SCENES_DIR "/lagrange-top.json", "--every", "1.5"},

@@ -23,12 +23,18 @@ enum {
 
 /* Argument cursor over argv[*index]: if argv[*index] is `--name VALUE` or
  * `--name=VALUE`, sets *value, advances *index past it and returns 1;
- * returns -1 (message on stderr) when the value is missing; 0 when
+ * returns -1 (message on stderr) when the value is missing or empty; 0 when
  * argv[*index] is not this option. */
 int cli_take_value(int argc, char **argv, int *index, const char *name, const char **value);
 
-/* Parse `text` as a finite double > 0 (or >= 0 when allow_zero) for option
- * `name`. Returns 0 and sets *out, or prints the error and returns -1. */
+/* Refuse "-" as the --plot file of command `cmd` (the plot writes a PNG and
+ * its data beside it: it needs a file name). Returns 0, or prints why and
+ * returns -1 (a usage error). */
+int cli_check_plot_path(const char *cmd, const char *path);
+
+/* Parse `text` as a finite double of at least DBL_MIN (the smallest normal
+ * double; also 0 when allow_zero) for option `name`. Returns 0 and sets
+ * *out, or prints the error and returns -1. */
 int cli_parse_positive(const char *name, const char *text, int allow_zero, double *out);
 
 /* Parse `text` as a whole number in [lo, hi] for option `name`. Returns 0

@@ -194,7 +194,7 @@ int cli_cmd_run(int argc, char **argv)
             if (r < 0) return CLI_EXIT_USAGE;
             json_path = v;
         } else if ((r = cli_take_value(argc, argv, &i, "--plot", &v))) {
-            if (r < 0) return CLI_EXIT_USAGE;
+            if (r < 0 || cli_check_plot_path("run", v) != 0) return CLI_EXIT_USAGE;
             plot_path = v;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             fprintf(stderr, "emgyro run: unknown option \"%s\" (see emgyro run --help)\n", argv[i]);

@@ -53,7 +53,7 @@ int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FIL
         } else if ((r = cli_take_value(argc, argv, &i, "--jobs", &v))) {
             if (r < 0 || cli_parse_long("--jobs", v, 1, 64, &o->jobs)) return -1;
         } else if (!converge && (r = cli_take_value(argc, argv, &i, "--plot", &v))) {
-            if (r < 0) return -1;
+            if (r < 0 || cli_check_plot_path(cmd, v) != 0) return -1;
             o->plot = v;
         } else if (converge && (r = cli_take_value(argc, argv, &i, "--levels", &v))) {
             if (r < 0 || cli_parse_long("--levels", v, 2, EMG_CONVERGE_MAX_LEVELS, &o->levels)) return -1;

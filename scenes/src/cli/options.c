@@ -1,5 +1,6 @@
 /* Option parsing shared by the `emgyro` subcommands. */
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,16 +18,34 @@ int cli_take_value(int argc, char **argv, int *index, const char *name, const ch
     if (arg[n] == '=') {
         *value = arg + n + 1;
         *index += 1;
-        return 1;
-    }
-    if (arg[n] != '\0') return 0;
-    if (*index + 1 >= argc) {
+    } else if (arg[n] != '\0') {
+        return 0;
+    } else if (*index + 1 >= argc) {
         fprintf(stderr, "emgyro: option %s needs a value\n", name);
         return -1;
+    } else {
+        *value = argv[*index + 1];
+        *index += 2;
     }
-    *value = argv[*index + 1];
-    *index += 2;
+    if (!(*value)[0]) {
+        /* (--csv= would name no file: an open of "" fails as if the disk did) */
+        fprintf(stderr, "emgyro: option %s needs a value, got an empty one (usage: %s VALUE or %s=VALUE)\n", name, name,
+                name);
+        return -1;
+    }
     return 1;
+}
+
+int cli_check_plot_path(const char *cmd, const char *path)
+{
+    if (strcmp(path, "-") == 0) {
+        fprintf(stderr,
+                "emgyro %s: --plot - is not allowed: the plot needs a file name (gnuplot writes the PNG to it and "
+                "its data beside it, FILE.csv; standard output cannot hold both)\n",
+                cmd);
+        return -1;
+    }
+    return 0;
 }
 
 int cli_parse_positive(const char *name, const char *text, int allow_zero, double *out)
@@ -34,9 +53,19 @@ int cli_parse_positive(const char *name, const char *text, int allow_zero, doubl
     char *end = NULL;
     errno = 0;
     double v = strtod(text, &end);
-    if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v) || v < 0.0 || (!allow_zero && v == 0.0)) {
-        fprintf(stderr, "emgyro: %s = \"%s\" is not allowed (allowed: a finite number %s 0)\n", name, text,
-                allow_zero ? ">=" : ">");
+    int parsed = end != text && *end == '\0';
+    /* strtod gives ERANGE for a denormal or a value it rounds to 0 (1e-320, 1e-400) and for an overflow */
+    int underflows = parsed && errno == ERANGE && fabs(v) < DBL_MIN;
+    if (!parsed || errno == ERANGE || !isfinite(v) || v < 0.0 || (v > 0.0 && v < DBL_MIN) ||
+        (!allow_zero && v == 0.0)) {
+        fprintf(stderr,
+                "emgyro: %s = \"%s\" is not allowed%s (allowed: %sa finite number from 2.2250738585072014e-308, the "
+                "smallest normal double)\n",
+                name, text,
+                underflows || (v > 0.0 && v < DBL_MIN) ? ": it is below the smallest normal double, so it reads as 0 "
+                                                         "or a denormal"
+                                                       : "",
+                allow_zero ? "0 or " : "");
         return -1;
     }
     *out = v;
