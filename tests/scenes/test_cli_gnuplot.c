@@ -8,9 +8,11 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cli_proc.h"
 
+#include <poll.h>
 #include <sched.h>
 #include <sys/mount.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 
 #include "emg_test.h"
 
@@ -72,13 +74,38 @@ static int run_in_group(proc_result *r, const char *const *args, int *left)
     return proc_run_group(r, g_scratch, g_out, g_bin, args, left);
 }
 
+/* Has the process whose pid the stand-in gnuplot wrote to g_scratch/name
+ * ended (exited or killed; a zombie nobody reaps counts as ended)? Waits
+ * for its end (a pidfd) at most guard_ms, a bound only a process left
+ * running reaches. -1 when no pid was written (it was stopped before). */
+static int pid_file_ended(const char *name, int guard_ms)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", g_scratch, name);
+    char *text = proc_slurp(path);
+    long pid = strtol(text, NULL, 10);
+    free(text);
+    remove(path);
+    if (pid <= 0) return -1;
+    int fd = (int)syscall(SYS_pidfd_open, (pid_t)pid, 0);
+    if (fd < 0) return errno == ESRCH;
+    struct pollfd p = {fd, POLLIN, 0};
+    int r;
+    do r = poll(&p, 1, guard_ms);
+    while (r < 0 && errno == EINTR);
+    close(fd);
+    return r == 1;
+}
+
 /* The comparison fails (the RK4 reference blows up at h = 0.25 s) while a
  * gnuplot that would never end by itself waits: exit 1 saying why, that
  * gnuplot stopped, no file at all. */
 static void test_failed_comparison_stops_gnuplot(void **state)
 {
     (void)state;
-    fake_gnuplot("exec /bin/sleep 600");
+    char body[1024];
+    snprintf(body, sizeof body, "echo $$ > '%s/gnuplot.pid'\nexec /bin/sleep 600", g_scratch);
+    fake_gnuplot(body); /* in a process group of its own: its pid tells whether it is left */
     char scene[1024];
     snprintf(scene, sizeof scene, "%s/lorentz-strong.json", EMGYRO_SCENES_DIR);
     proc_result r;
@@ -91,7 +118,8 @@ static void test_failed_comparison_stops_gnuplot(void **state)
     assert_int_equal(r.exit_status, 1);
     assert_non_null(strstr(r.err, "the rk4 reference failed: gyro 0: RK4 step"));
     assert_null(strstr(r.out, "plot:"));
-    if (left) fail_msg("a gnuplot was left running after the comparison failed");
+    if (left || pid_file_ended("gnuplot.pid", 60000) == 0)
+        fail_msg("a gnuplot was left running after the comparison failed");
     assert_int_equal(out_count(), 0);
     proc_free(&r);
 }
@@ -204,6 +232,48 @@ static void test_truncated_png_kept_nowhere(void **state)
     assert_false(left);
     proc_free(&r);
     out_clear();
+}
+
+/* A gnuplot that never ends (a shell that started a background sleep and
+ * waits for it): with --plot-timeout 2, run and compare stop it and what
+ * it started (its process group: both pids end) once the bound is
+ * reached, say so, exit 1; the p.png that was there untouched, no
+ * temporary file; compare's CSV is written. */
+static void test_hanging_gnuplot_stopped(void **state)
+{
+    (void)state;
+    char body[1024], scene[1024];
+    snprintf(body, sizeof body, "echo $$ > '%s/gnuplot.pid'\n/bin/sleep 600 &\necho $! > '%s/sleep.pid'\nwait\n",
+             g_scratch, g_scratch);
+    fake_gnuplot(body);
+    snprintf(scene, sizeof scene, "%s/lagrange-top.json", EMGYRO_SCENES_DIR);
+    for (int cmd = 0; cmd < 2; ++cmd) {
+        put_old_png(g_out);
+        proc_result r;
+        int left = 0;
+        assert_int_equal(run_in_group(&r,
+                                      cmd ? (const char *[]){"compare", scene, "--engines", "rk4", "--t-end", "0.5",
+                                                             "--plot", "p.png", "--plot-timeout", "2", "--quiet", NULL}
+                                          : (const char *[]){"run", scene, "--t-end", "0.5", "--plot", "p.png",
+                                                             "--plot-timeout", "2", "--quiet", NULL},
+                                      &left),
+                         0);
+        print_message("%s with a gnuplot that hangs: exit %d, %s", cmd ? "compare" : "run", r.exit_status, r.err);
+        assert_int_equal(r.exit_status, 1);
+        assert_non_null(strstr(r.err,
+                               "emgyro: gnuplot failed to draw p.png (it did not finish within 2 s: stopped; "
+                               "--plot-timeout sets the bound)"));
+        assert_old_png(g_out);
+        assert_int_equal(dir_count_matching(g_out, ".tmp-"), 0);
+        assert_int_equal(out_count(), cmd ? 2 : 1); /* compare: and its CSV */
+        assert_false(left);
+        int gnuplot_ended = pid_file_ended("gnuplot.pid", 60000), sleep_ended = pid_file_ended("sleep.pid", 60000);
+        if (gnuplot_ended < 0 || sleep_ended < 0)
+            print_message("the stand-in gnuplot was stopped before it wrote its pids: nothing more to check\n");
+        assert_true(gnuplot_ended != 0 && sleep_ended != 0);
+        proc_free(&r);
+        out_clear();
+    }
 }
 
 /* The plot's files on a device that is full or past the file size limit:
@@ -320,11 +390,9 @@ static void test_full_disk_png(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_failed_comparison_stops_gnuplot),
-        cmocka_unit_test(test_gnuplot_gone_or_failing),
-        cmocka_unit_test(test_truncated_png_kept_nowhere),
-        cmocka_unit_test(test_plot_write_failures_say_why),
-        cmocka_unit_test(test_full_disk_png),
+        cmocka_unit_test(test_failed_comparison_stops_gnuplot), cmocka_unit_test(test_gnuplot_gone_or_failing),
+        cmocka_unit_test(test_truncated_png_kept_nowhere),      cmocka_unit_test(test_plot_write_failures_say_why),
+        cmocka_unit_test(test_hanging_gnuplot_stopped),         cmocka_unit_test(test_full_disk_png),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -13,7 +13,7 @@ static void compare_help(FILE *f)
     fprintf(f,
             "usage: emgyro compare SCENE [--engines LIST] [--dt H] [--t-end T] [--every N]\n"
             "                      [--plot FILE.png] [--json] [--ref-tol TOL] [--ref-max-halvings K]\n"
-            "                      [--ref dop853|rk4] [--jobs N]\n"
+            "                      [--ref dop853|rk4] [--jobs N] [--plot-timeout S]\n"
             "\n"
             "Run every engine of LIST (comma-separated; default: all built in) on SCENE at\n"
             "step H (default: the scene's dt) to T (default: the scene's t_end), sample the\n"
@@ -35,6 +35,8 @@ static void compare_help(FILE *f)
             "engine with gnuplot (pngcairo) and writes the data to FILE.csv (columns per\n"
             "gyro: w_norm, theta, psi, err_axis = the axis error in rad); without gnuplot it\n"
             "says so, still writes the CSV and exits 1 (a plot asked for was not drawn).\n"
+            "gnuplot may draw for at most S s (--plot-timeout; default 30 s plus 30 s per\n"
+            "million numbers it reads), then it is stopped and the command exits 1.\n"
             "\n");
     cmp_help_common(f);
     fprintf(f, "\nengines:\n");
@@ -151,6 +153,7 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     /* gnuplot starts now, its set-up beside the comparison */
     plot_job job;
     plot_job_init(&job);
+    job.timeout_s = o->plot_timeout;
     if (o->plot) plot_gnuplot_start(&job);
     emg_comparison cmp;
     double t_phase = cli_profile_now();

@@ -13,7 +13,7 @@ static void run_help(FILE *f)
 {
     fprintf(f,
             "usage: emgyro run SCENE [--engine E] [--dt H] [--t-end T] [--every N] [--csv FILE]\n"
-            "                  [--json FILE] [--plot FILE.png] [--quiet]\n"
+            "                  [--json FILE] [--plot FILE.png] [--plot-timeout S] [--quiet]\n"
             "\n"
             "Integrate SCENE (a JSON scene file) with engine E (default rk4) at step H s\n"
             "(default: the scene's dt) to time T s (default: the scene's t_end; the run takes\n"
@@ -39,7 +39,9 @@ static void run_help(FILE *f)
             "--plot FILE.png draws |w|, theta (and theta over its first 3 nutation periods)\n"
             "and psi of the first 4 gyros against t with gnuplot, from the min/max of the\n"
             "rows in each pixel column. When the plot cannot be drawn (no gnuplot) the\n"
-            "command says so and exits 1; its other outputs are still written.\n"
+            "command says so and exits 1; its other outputs are still written. gnuplot may\n"
+            "draw for at most S s (--plot-timeout; default 30 s plus 30 s per million\n"
+            "numbers it reads), then it is stopped and the command exits 1.\n"
             "With --json or --plot and no --csv, no CSV is written.\n"
             "An output that is the scene file or the other output is refused (exit 2).\n"
             "\n"
@@ -173,6 +175,7 @@ static cJSON *run_summary(const run_ctx *ctx, const emg_engine *engine, double d
 int cli_cmd_run(int argc, char **argv)
 {
     const char *scene_path = NULL, *engine_name = "rk4", *csv_path = NULL, *json_path = NULL, *plot_path = NULL;
+    double plot_timeout = 0.0; /* s; 0: plot_timeout_default */
     cli_step_opts step_opts;
     memset(&step_opts, 0, sizeof step_opts);
     for (int i = 1; i < argc;) {
@@ -196,6 +199,8 @@ int cli_cmd_run(int argc, char **argv)
         } else if ((r = cli_take_value(argc, argv, &i, "--plot", &v))) {
             if (r < 0 || cli_check_plot_path("run", v) != 0) return CLI_EXIT_USAGE;
             plot_path = v;
+        } else if ((r = cli_take_value(argc, argv, &i, "--plot-timeout", &v))) {
+            if (r < 0 || cli_parse_positive("--plot-timeout", v, 0, &plot_timeout)) return CLI_EXIT_USAGE;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             fprintf(stderr, "emgyro run: unknown option \"%s\" (see emgyro run --help)\n", argv[i]);
             return CLI_EXIT_USAGE;
@@ -352,7 +357,7 @@ int cli_cmd_run(int argc, char **argv)
             memcpy(d.lo, ctx.lo, sizeof d.lo);
             memcpy(d.hi, ctx.hi, sizeof d.hi);
             /* a plot asked for and not drawn is a failure (exit 1); the other outputs stay */
-            if (plot_render(plot_path, &d, &env, &zoom) != 0) rc = CLI_EXIT_FAILURE;
+            if (plot_render(plot_path, &d, &env, &zoom, plot_timeout) != 0) rc = CLI_EXIT_FAILURE;
         }
     }
 done:

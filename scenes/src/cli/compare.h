@@ -20,6 +20,7 @@ typedef struct cmp_opts {
     long ref_max_halvings;       /* --ref-max-halvings, 1 to 24, default 10 (the rk4 reference) */
     emg_reference_kind ref_kind; /* --ref dop853 (default) or rk4 */
     long jobs;                   /* --jobs, 1 to 64; 0 (default): the online CPUs */
+    double plot_timeout;         /* --plot-timeout [s] (compare); 0 (default): 30 s + 30 s per million numbers drawn */
 } cmp_opts;
 
 /* Defaults of cmp_opts (no scene). */

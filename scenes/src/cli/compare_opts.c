@@ -55,6 +55,8 @@ int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FIL
         } else if (!converge && (r = cli_take_value(argc, argv, &i, "--plot", &v))) {
             if (r < 0 || cli_check_plot_path(cmd, v) != 0) return -1;
             o->plot = v;
+        } else if (!converge && (r = cli_take_value(argc, argv, &i, "--plot-timeout", &v))) {
+            if (r < 0 || cli_parse_positive("--plot-timeout", v, 0, &o->plot_timeout)) return -1;
         } else if (converge && (r = cli_take_value(argc, argv, &i, "--levels", &v))) {
             if (r < 0 || cli_parse_long("--levels", v, 2, EMG_CONVERGE_MAX_LEVELS, &o->levels)) return -1;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {

@@ -1,9 +1,11 @@
 /* The plot's reduced data, its gnuplot script and the drawing (see
  * plot_env.h). */
 #define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE /* syscall (pidfd_open) */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <poll.h>
 #include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
@@ -11,7 +13,9 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "emgyro/oracle.h"
@@ -461,13 +465,20 @@ int plot_gnuplot_start(plot_job *job)
     }
     /* only gnuplot's end goes to gnuplot (as its standard input) */
     fcntl(fds[1], F_SETFD, FD_CLOEXEC);
+    /* gnuplot in a process group of its own, so that stopping it stops
+     * whatever it started too */
     posix_spawn_file_actions_t actions;
+    posix_spawnattr_t attr;
     int e = posix_spawn_file_actions_init(&actions);
     if (e == 0) {
-        e = posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
+        e = posix_spawnattr_init(&attr);
+        if (e == 0) e = posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+        if (e == 0) e = posix_spawnattr_setpgroup(&attr, 0);
+        if (e == 0) e = posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
         if (e == 0) e = posix_spawn_file_actions_addclose(&actions, fds[0]);
         char *argv[] = {"gnuplot", NULL};
-        if (e == 0) e = posix_spawnp(&job->pid, "gnuplot", &actions, NULL, argv, environ);
+        if (e == 0) e = posix_spawnp(&job->pid, "gnuplot", &actions, &attr, argv, environ);
+        posix_spawnattr_destroy(&attr);
         posix_spawn_file_actions_destroy(&actions);
     }
     close(fds[0]);
@@ -525,6 +536,7 @@ int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, c
      * a close flushing what was buffered */
     errno = 0;
     int e = plot_script_write(f, data, d) != 0 ? (errno ? errno : EIO) : 0;
+    long data_bytes = ftell(data);
     errno = 0;
     if (fclose(f) != 0 && !e) e = errno ? errno : EIO;
     errno = 0;
@@ -550,6 +562,37 @@ int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, c
     if (job->running) gnuplot_send(job, load); /* a failure is told by plot_render_finish */
     if (job->to_gnuplot >= 0) close(job->to_gnuplot);
     job->to_gnuplot = -1;
+    job->bound_s = job->timeout_s > 0.0 ? job->timeout_s : plot_timeout_default((double)data_bytes / sizeof(double));
+    job->deadline_s = cli_now_s() + job->bound_s;
+    return 0;
+}
+
+double plot_timeout_default(double numbers) { return 30.0 + 30.0 * fmax(numbers, 0.0) / 1e6; }
+
+/* Wait for the child `pid` until the monotonic time deadline_s (cli_now_s):
+ * returns 0 when it ended (reaped, its status in *status), 1 when it is
+ * still running at the deadline (not reaped). Woken by the child's end
+ * (a pidfd), without one by polling every 10 ms. */
+static int wait_until(pid_t pid, double deadline_s, int *status)
+{
+    int pidfd = (int)syscall(SYS_pidfd_open, pid, 0);
+    for (;;) {
+        pid_t got = waitpid(pid, status, WNOHANG);
+        if (got == pid || (got < 0 && errno != EINTR)) break;
+        double left = deadline_s - cli_now_s();
+        if (left <= 0.0) {
+            if (pidfd >= 0) close(pidfd);
+            return 1;
+        }
+        if (pidfd >= 0) {
+            struct pollfd p = {pidfd, POLLIN, 0};
+            poll(&p, 1, left > 3600.0 ? 3600000 : (int)ceil(left * 1e3));
+        } else {
+            struct timespec tick = {0, 10000000};
+            nanosleep(&tick, NULL);
+        }
+    }
+    if (pidfd >= 0) close(pidfd);
     return 0;
 }
 
@@ -637,8 +680,14 @@ int plot_render_finish(plot_job *job)
     int status = 0;
     if (job->to_gnuplot >= 0) close(job->to_gnuplot);
     job->to_gnuplot = -1;
+    int timed_out = 0;
     if (job->running) {
-        while (waitpid(job->pid, &status, 0) < 0 && errno == EINTR) {
+        timed_out = wait_until(job->pid, job->deadline_s, &status);
+        if (timed_out) {
+            /* gnuplot and all it started, then reaped */
+            kill(-job->pid, SIGKILL);
+            while (waitpid(job->pid, &status, 0) < 0 && errno == EINTR) {
+            }
         }
         job->running = 0;
         cli_cleanup_set_child(0);
@@ -646,7 +695,10 @@ int plot_render_finish(plot_job *job)
     struct stat sb;
     int rc = -1;
     char why[4600] = "";
-    if (job->spawn_error != 0) {
+    if (timed_out) {
+        snprintf(why, sizeof why, "it did not finish within %.3g s: stopped; --plot-timeout sets the bound",
+                 job->bound_s);
+    } else if (job->spawn_error != 0) {
         snprintf(why, sizeof why, "%s", strerror(job->spawn_error));
     } else if (WIFSIGNALED(status)) {
         snprintf(why, sizeof why, "killed by signal %d", WTERMSIG(status));
@@ -679,8 +731,8 @@ void plot_render_abort(plot_job *job)
     if (job->to_gnuplot >= 0) close(job->to_gnuplot);
     job->to_gnuplot = -1;
     if (job->running) {
-        /* the gnuplot this job started, and only it */
-        kill(job->pid, SIGTERM);
+        /* the gnuplot this job started (its process group), and only it */
+        kill(-job->pid, SIGKILL);
         while (waitpid(job->pid, NULL, 0) < 0 && errno == EINTR) {
         }
         job->running = 0;
@@ -694,10 +746,11 @@ void plot_render_abort(plot_job *job)
     job->png_open = 0;
 }
 
-int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom)
+int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom, double timeout_s)
 {
     plot_job job;
     plot_job_init(&job);
+    job.timeout_s = timeout_s;
     int rc = plot_render_start(png_path, d, env, zoom, &job);
     return rc != 0 ? rc : plot_render_finish(&job);
 }

@@ -111,8 +111,16 @@ void plot_zoom_window(const struct emg_model *model, const struct emg_state *sta
  * its data (binary) in temporary files beside it, removed at the end (d's png_path,
  * env and zoom are filled here). Returns 0; 1 when gnuplot is not on PATH ("emgyro: no plot
  * drawn: gnuplot is not installed ..." on stderr, nothing written); -1 on
- * any other failure (said on stderr, no PNG left). */
-int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom);
+ * any other failure (said on stderr, no PNG left), among them a gnuplot
+ * still drawing after `timeout_s` seconds (0: plot_timeout_default of the
+ * data), which is stopped with what it started (its process group) and
+ * reaped. */
+int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const plot_env *zoom, double timeout_s);
+
+/* The default bound [s] on gnuplot's drawing, from the doubles of data it
+ * reads (`numbers`): 30 s plus 30 s per million (the data is a few hundred
+ * thousand at most, 800 columns per panel). */
+double plot_timeout_default(double numbers);
 
 /* plot_render in two halves, so that other work runs while gnuplot draws:
  * plot_render_start writes the script and has gnuplot draw it (returns as
@@ -122,7 +130,11 @@ int plot_render(const char *png_path, plot_desc *d, const plot_env *env, const p
  * gnuplot, leave no PNG) must follow. `env` and `zoom` are written out at
  * the start (free to go after it). gnuplot reads its commands on a pipe:
  * plot_gnuplot_start may start it (and its set-up: the program, its
- * libraries, the fonts) early, while the data is still being made. */
+ * libraries, the fonts) early, while the data is still being made.
+ * gnuplot runs in a process group of its own; plot_render_finish waits for
+ * it at most job->timeout_s seconds from the start of the drawing (0:
+ * plot_timeout_default of the data), then stops the group (SIGKILL),
+ * reaps gnuplot and fails with "it did not finish within S s". */
 typedef struct plot_job {
     const char *png_path;
     cli_out png; /* the PNG's temporary name */
@@ -131,10 +143,13 @@ typedef struct plot_job {
     char data_path[4096];   /* the temporary binary data file it reads ("" when none) */
     pid_t pid;              /* gnuplot, when running */
     int running;
-    int spawn_error; /* posix_spawnp's (or pipe's) error (0: started) */
-    int to_gnuplot;  /* the write end of gnuplot's standard input (-1: closed) */
-    int started;     /* plot_gnuplot_start was called */
-    int missing;     /* gnuplot is not on PATH */
+    int spawn_error;   /* posix_spawnp's (or pipe's) error (0: started) */
+    int to_gnuplot;    /* the write end of gnuplot's standard input (-1: closed) */
+    int started;       /* plot_gnuplot_start was called */
+    int missing;       /* gnuplot is not on PATH */
+    double timeout_s;  /* s: the bound on the drawing set by the caller (--plot-timeout; 0: the default) */
+    double bound_s;    /* s: the bound in force (set by plot_render_start) */
+    double deadline_s; /* cli_now_s() at which plot_render_finish stops gnuplot */
 } plot_job;
 
 /* An idle job (no gnuplot, no file): call before any of the functions
