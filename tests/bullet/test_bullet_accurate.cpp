@@ -594,6 +594,35 @@ void test_refusals(void **)
     assert_string_equal(err.field, "gyros[0].body.damping");  // attach's own check comes first
     b0.body->setDamping(0.0, 0.0);
     assert_int_equal(emg_bullet_validate(set, &err), EMG_OK);
+    // what plain Bullet does to the body and the core's step would drop (damping, velocity factors), set after
+    // enable: the next substep records it and the body keeps Bullet's step, never a silent undamped one
+    b0.body->setDamping(0.0, 0.2);
+    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+    assert_int_equal(emg_bullet_status(set, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.damping");
+    assert_non_null(
+        std::strstr(err.message, "gyros[0].body.damping: linear 0, angular 0.2; the accurate mode needs 0"));
+    b0.body->setDamping(0.0, 0.0);
+    emg_bullet_clear_status(set);
+    b0.body->setAngularFactor(btVector3(1, 1, 0.5));
+    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+    assert_int_equal(emg_bullet_status(set, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.angular_factor");
+    assert_non_null(std::strstr(err.message, "(1, 1, 0.5)"));
+    b0.body->setAngularFactor(btVector3(1, 1, 1));
+    emg_bullet_clear_status(set);
+    // the same at enable, set after attach
+    b0.body->setDamping(0.0, 0.2);
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.damping");
+    b0.body->setDamping(0.0, 0.0);
+    b0.body->setLinearFactor(btVector3(0, 1, 1));
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.linear_factor");
+    b0.body->setLinearFactor(btVector3(1, 1, 1));
+    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_OK);
+    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
+    assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
     // a free gyro with a point constraint is refused; one with contacts only is not
     emg_bullet_built b1 = build_at(world, &m, s0, 4.0, 1);
     const int i1 = attach_at(set, &m, b1.body, 4.0, 0);

@@ -389,10 +389,10 @@ static void test_refusals(void **unused)
     dBodyGetMass(b0, &mass);
     dBodySetMass(b0, &mass);
     assert_int_equal(emg_ode_validate(set, &err), EMG_OK);
-    dBodySetLinearDamping(b0, 0.5);
+    dBodySetFiniteRotationMode(b0, 1);
     assert_int_equal(emg_ode_validate(set, &err), EMG_ERR_INVALID);
     assert_string_equal(err.field, "gyros[0].body");
-    dBodySetLinearDamping(b0, 0.0);
+    dBodySetFiniteRotationMode(b0, 0);
     /* a free gyro with a ball joint is refused; one with contacts only is not */
     dJointID j1;
     dBodyID b1 = build_at(world, &m, &s0, 4.0, &j1);
@@ -473,10 +473,102 @@ static void test_free_substeps_by_hand(void **unused)
     dCloseODE();
 }
 
+static void angular_damping_on(dBodyID b) { dBodySetAngularDamping(b, 0.2); }
+static void angular_damping_off(dBodyID b) { dBodySetAngularDamping(b, 0.0); }
+static void linear_damping_on(dBodyID b) { dBodySetLinearDamping(b, 0.2); }
+static void linear_damping_off(dBodyID b) { dBodySetLinearDamping(b, 0.0); }
+static void max_speed_on(dBodyID b) { dBodySetMaxAngularSpeed(b, 10.0); }
+static void max_speed_off(dBodyID b) { dBodySetMaxAngularSpeed(b, dInfinity); }
+static void auto_disable_on(dBodyID b) { dBodySetAutoDisableFlag(b, 1); }
+static void auto_disable_off(dBodyID b) { dBodySetAutoDisableFlag(b, 0); }
+
+/* ODE's accurate mode drops nothing plain ODE does to the body: damping
+ * (the body's own or the world's defaults it was created with), a largest
+ * angular speed and auto-disable are refused at enable, naming the field and
+ * the value, and again at every step once set after enable; a body the user
+ * disabled stays where it is, bit for bit, as in plain ODE (which does not
+ * move it). */
+static void test_what_plain_ode_does_is_kept_or_refused(void **unused)
+{
+    (void)unused;
+    top_world tw = top_world_make();
+    emg_ode_gyros *set = tw.set;
+    emg_error err;
+    dJointID j0;
+    dBodyID body = build_at(tw.world, &tw.m, &tw.s0, 0.0, &j0);
+    int i0 = attach_at(set, &tw.m, body, 0.0, 1);
+    /* the body's own angular and linear damping */
+    dBodySetAngularDamping(body, 0.2);
+    assert_int_equal(emg_ode_accurate_enable(set, i0, NULL, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.angular_damping");
+    assert_non_null(strstr(err.message, "gyros[0].body.angular_damping: 0.2; the accurate mode needs 0"));
+    dBodySetAngularDamping(body, 0.0);
+    dBodySetLinearDamping(body, 0.01);
+    assert_int_equal(emg_ode_accurate_enable(set, i0, NULL, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.linear_damping");
+    assert_non_null(strstr(err.message, "0.01"));
+    dBodySetLinearDamping(body, 0.0);
+    /* a largest angular speed */
+    dBodySetMaxAngularSpeed(body, 10.0);
+    assert_int_equal(emg_ode_accurate_enable(set, i0, NULL, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[0].body.max_angular_speed");
+    assert_non_null(strstr(err.message, "max_angular_speed: 10 rad/s"));
+    dBodySetMaxAngularSpeed(body, dInfinity);
+    /* the world's damping defaults, which a body created after them has */
+    dWorldSetAngularDamping(tw.world, 0.2);
+    dJointID j1;
+    dBodyID damped = build_at(tw.world, &tw.m, &tw.s0, 3.0, &j1);
+    int i1 = attach_at(set, &tw.m, damped, 3.0, 1);
+    assert_int_equal(emg_ode_accurate_enable(set, i1, NULL, &err), EMG_ERR_UNSUPPORTED);
+    assert_string_equal(err.field, "gyros[1].body.angular_damping");
+    dWorldSetAngularDamping(tw.world, 0.0);
+    assert_int_equal(emg_ode_detach(set, i1, &err), EMG_OK);
+    assert_int_equal(emg_ode_accurate_enable(set, i0, NULL, &err), EMG_OK);
+    assert_int_equal(emg_ode_step(set, 0.0, DT_60HZ, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    /* set after enable: the step refuses (not a silent undamped step), validate reports */
+    struct {
+        const char *field;
+        void (*set_on)(dBodyID);
+        void (*set_off)(dBodyID);
+    } later[4] = {
+        {"gyros[0].body.angular_damping", angular_damping_on, angular_damping_off},
+        {"gyros[0].body.linear_damping", linear_damping_on, linear_damping_off},
+        {"gyros[0].body.max_angular_speed", max_speed_on, max_speed_off},
+        {"gyros[0].body.auto_disable", auto_disable_on, auto_disable_off},
+    };
+    for (int k = 0; k < 4; ++k) {
+        later[k].set_on(body);
+        assert_int_equal(emg_ode_validate(set, &err), EMG_ERR_UNSUPPORTED);
+        assert_string_equal(err.field, later[k].field);
+        assert_int_equal(emg_ode_step(set, DT_60HZ, DT_60HZ, EMG_ODE_STEPPER_WORLD, &err), EMG_ERR_UNSUPPORTED);
+        assert_string_equal(err.field, later[k].field);
+        assert_non_null(strstr(err.message, "emg_ode_accurate_finish"));
+        later[k].set_off(body);
+    }
+    assert_int_equal(emg_ode_validate(set, &err), EMG_OK);
+    /* a disabled body does not move over 30 steps, bit for bit, as in plain ODE */
+    double t = DT_60HZ;
+    emg_ode_reading before, r;
+    assert_int_equal(emg_ode_read(set, i0, t, &before, &err), EMG_OK);
+    dReal pos_before[3], vel_before[3];
+    memcpy(pos_before, dBodyGetPosition(body), sizeof pos_before);
+    memcpy(vel_before, dBodyGetLinearVel(body), sizeof vel_before);
+    dBodyDisable(body);
+    for (int step = 0; step < 30; ++step, t += DT_60HZ)
+        assert_int_equal(emg_ode_step(set, t, DT_60HZ, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    assert_int_equal(emg_ode_read(set, i0, t, &r, &err), EMG_OK);
+    assert_memory_equal(r.state.q, before.state.q, sizeof r.state.q);
+    assert_memory_equal(r.state.w_body, before.state.w_body, sizeof r.state.w_body);
+    assert_memory_equal(dBodyGetPosition(body), pos_before, sizeof pos_before);
+    assert_memory_equal(dBodyGetLinearVel(body), vel_before, sizeof vel_before);
+    top_world_free(&tw);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_what_plain_ode_does_is_kept_or_refused),
         cmocka_unit_test(test_isolated_gyro_is_the_core_step_by_step),
         cmocka_unit_test(test_user_torque_is_held),
         cmocka_unit_test(test_long_run_drift_is_the_cores),

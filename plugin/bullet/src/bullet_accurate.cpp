@@ -337,8 +337,45 @@ void free_steps(emg_bullet_gyros *set, double dt)
         if (g.attached && g.acc.on && g.acc.saved && g.acc.loaded) pose_get(g.acc.copy, &g.acc.free_pose);
 }
 
+// What plain Bullet does to the body besides integrating it, which the
+// core's step would drop: a static or kinematic body (not integrated),
+// linear or angular damping (applyDamping), a linear or angular factor other
+// than (1, 1, 1) (scales the velocities the solver and the integration
+// change). False with the field "gyros[i].body[.<what>]" and the reason
+// (naming `fn` and the value) when the body has one. A few reads: enable
+// and every substep of an accurate gyro call it.
+bool body_extras_problem(const btRigidBody *body, int i, const char *fn, char (&field)[64], char (&msg)[300])
+{
+    if (body->isStaticOrKinematicObject()) {
+        std::snprintf(field, sizeof field, "gyros[%d].body", i);
+        std::snprintf(msg, sizeof msg, "%s: gyro %d's body is static or kinematic (Bullet does not integrate it)", fn,
+                      i);
+        return true;
+    }
+    const double linear = body->getLinearDamping(), angular = body->getAngularDamping();
+    if (linear != 0 || angular != 0) {
+        std::snprintf(field, sizeof field, "gyros[%d].body.damping", i);
+        std::snprintf(msg, sizeof msg,
+                      "%s: %s: linear %g, angular %g; the accurate mode needs 0 (its step has no Bullet damping; "
+                      "the model's damping is I1, I3)",
+                      fn, field, linear, angular);
+        return true;
+    }
+    const btVector3 one(1, 1, 1), lf = body->getLinearFactor(), af = body->getAngularFactor();
+    if (lf != one || af != one) {
+        const bool lin = lf != one;
+        const btVector3 &f = lin ? lf : af;
+        std::snprintf(field, sizeof field, "gyros[%d].body.%s", i, lin ? "linear_factor" : "angular_factor");
+        std::snprintf(msg, sizeof msg, "%s: %s: (%g, %g, %g); the accurate mode needs (1, 1, 1)", fn, field, f.x(),
+                      f.y(), f.z());
+        return true;
+    }
+    return false;
+}
+
 // True if the gyro's body still has what enable checked (its point
-// constraint and nothing else, no deactivation); records the problem otherwise.
+// constraint and nothing else, no deactivation, nothing of
+// body_extras_problem); records the problem otherwise.
 bool still_valid(emg_bullet_gyros *set, const Gyro &g, size_t i, bool scan_constraints)
 {
     int others = 0;
@@ -360,6 +397,12 @@ bool still_valid(emg_bullet_gyros *set, const Gyro &g, size_t i, bool scan_const
                       "bullet: accurate gyro %d's body may sleep again (activation state %d at "
                       "t = %.17g s, not DISABLE_DEACTIVATION); the body keeps Bullet's step",
                       static_cast<int>(i), g.body->getActivationState(), set->t);
+        record(set, EMG_ERR_UNSUPPORTED, field, msg);
+        return false;
+    }
+    if (body_extras_problem(g.body, static_cast<int>(i), "bullet", field, msg)) {
+        const size_t used = std::strlen(msg);
+        std::snprintf(msg + used, sizeof msg - used, " at t = %.17g s; the body keeps Bullet's step", set->t);
         record(set, EMG_ERR_UNSUPPORTED, field, msg);
         return false;
     }
@@ -462,11 +505,9 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
     emg_status st = emg_accurate_settings_validate(&s, err);
     if (st != EMG_OK) return st;
     btRigidBody *body = g.body;
-    if (body->isStaticOrKinematicObject())
-        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body",
-                         "emg_bullet_accurate_enable: gyro %d's body is static or kinematic (Bullet does not "
-                         "integrate it)",
-                         index);
+    char extras_field[64], extras_msg[300];
+    if (body_extras_problem(body, index, fn, extras_field, extras_msg))
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, extras_field, "%s", extras_msg);
     if (body->getActivationState() != DISABLE_DEACTIVATION)
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.activation_state",
                          "emg_bullet_accurate_enable: gyro %d's body may sleep: Bullet stops integrating a body "

@@ -25,6 +25,49 @@ static emg_status gyro_fail(emg_error *err, emg_status st, int index, const char
 
 static int is_contact(dJointID j) { return dJointGetType(j) == dJointTypeContact; }
 
+/* What plain ODE does to a lone body besides its integration, which the
+ * core's step cannot follow: refuses (EMG_ERR_UNSUPPORTED, field
+ * "gyros[index].body.<what>", `fn` named) a kinematic body, linear or
+ * angular damping (the body's own or the world's defaults it was created
+ * with: dBodyGetLinearDamping reads what ODE applies), a finite largest
+ * angular speed, or auto-disable. Damping thresholds act only with damping,
+ * so a body without damping has none to refuse. A few reads: enable, every
+ * accurate finish and emg_ode_validate call it. */
+static emg_status check_body_extras(dBodyID body, int index, const char *fn, emg_error *err)
+{
+    char field[64];
+    if (dBodyIsKinematic(body)) {
+        snprintf(field, sizeof field, "gyros[%d].body", index);
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, field, "%s: gyro %d's body is kinematic (ODE does not integrate it)",
+                        fn, index);
+    }
+    double linear = (double)dBodyGetLinearDamping(body), angular = (double)dBodyGetAngularDamping(body);
+    if (linear != 0.0 || angular != 0.0) {
+        int lin = linear != 0.0;
+        snprintf(field, sizeof field, "gyros[%d].body.%s", index, lin ? "linear_damping" : "angular_damping");
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, field,
+                        "%s: %s: %g; the accurate mode needs 0 (its step has no %s damping: "
+                        "dBodySetDampingDefaults(body) or dBodySet%sDamping(body, 0))",
+                        fn, field, lin ? linear : angular, lin ? "linear" : "angular", lin ? "Linear" : "Angular");
+    }
+    double max_speed = (double)dBodyGetMaxAngularSpeed(body);
+    if (max_speed < dInfinity) {
+        snprintf(field, sizeof field, "gyros[%d].body.max_angular_speed", index);
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, field,
+                        "%s: %s: %g rad/s; the accurate mode needs none (dInfinity: its step does not cap the "
+                        "angular speed; dBodySetMaxAngularSpeed(body, dInfinity))",
+                        fn, field, max_speed);
+    }
+    if (dBodyGetAutoDisableFlag(body)) {
+        snprintf(field, sizeof field, "gyros[%d].body.auto_disable", index);
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, field,
+                        "%s: %s: 1; the accurate mode needs 0 (a body ODE disables would still be moved by the "
+                        "correction: dBodySetAutoDisableFlag(body, 0))",
+                        fn, field);
+    }
+    return EMG_OK;
+}
+
 /* The body's ball joint to the static world (NULL if none); *others counts
  * every joint that is neither that joint nor a contact. */
 static dJointID find_ball_joint(dBodyID body, int *others)
@@ -83,14 +126,8 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
     emg_accurate_settings s = settings ? *settings : emg_accurate_settings_default();
     emg_status st = emg_accurate_settings_validate(&s, err);
     if (st != EMG_OK) return st;
-    if (dBodyIsKinematic(g->body))
-        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body",
-                         "emg_ode_accurate_enable: gyro %d's body is kinematic (ODE does not integrate it)", index);
-    if (dBodyGetAutoDisableFlag(g->body))
-        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.auto_disable",
-                         "emg_ode_accurate_enable: gyro %d's body has auto-disable on; a disabled body would still "
-                         "be moved by the correction (dBodySetAutoDisableFlag(body, 0))",
-                         index);
+    st = check_body_extras(g->body, index, "emg_ode_accurate_enable", err);
+    if (st != EMG_OK) return st;
     int others = 0;
     dJointID ball = find_ball_joint(g->body, &others);
     if (!g->fixed && ball) others += 1;
@@ -176,26 +213,27 @@ int emg_ode_accurate_substeps(const emg_ode_gyros *set, int index)
 
 emg_status ode_priv_accurate_validate(const emg_ode_gyros *set, const ode_gyro *g, emg_error *err)
 {
-    (void)set;
     if (!g->acc.on) return EMG_OK;
+    int index = (int)(g - set->gyros);
+    emg_status st = check_body_extras(g->body, index, "emg_ode_validate", err);
+    if (st != EMG_OK) return st;
     int others = 0;
     dJointID ball = find_ball_joint(g->body, &others);
     if (ball != g->acc.joint || others > 0)
-        return emg_fail(err, EMG_ERR_UNSUPPORTED, "body.joints",
-                        "emg_ode_validate: an accurate gyro's body has joints other than its ball joint and contacts, "
-                        "or lost its ball joint");
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.joints",
+                         "emg_ode_validate: accurate gyro %d's body has joints other than its ball joint and "
+                         "contacts, or lost its ball joint",
+                         index);
     dMass a, b;
     dBodyGetMass(g->body, &a);
     dBodyGetMass(g->acc.clone, &b);
     /* NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the clone's mass must be the body's bit for bit */
     if (memcmp(&a, &b, sizeof a) != 0 ||
-        dBodyGetFiniteRotationMode(g->body) != dBodyGetFiniteRotationMode(g->acc.clone) ||
-        dBodyGetLinearDamping(g->body) != dBodyGetLinearDamping(g->acc.clone) ||
-        dBodyGetAngularDamping(g->body) != dBodyGetAngularDamping(g->acc.clone) ||
-        dBodyGetMaxAngularSpeed(g->body) != dBodyGetMaxAngularSpeed(g->acc.clone))
-        return emg_fail(err, EMG_ERR_INVALID, "body",
-                        "emg_ode_validate: an accurate gyro's body changed its mass, finite-rotation mode, damping or "
-                        "largest angular speed after emg_ode_accurate_enable (call it again)");
+        dBodyGetFiniteRotationMode(g->body) != dBodyGetFiniteRotationMode(g->acc.clone))
+        return gyro_fail(err, EMG_ERR_INVALID, index, "body",
+                         "emg_ode_validate: accurate gyro %d's body changed its mass or finite-rotation mode after "
+                         "emg_ode_accurate_enable (call it again)",
+                         index);
     return EMG_OK;
 }
 
@@ -219,6 +257,11 @@ static emg_status check_joints(emg_ode_gyros *set, int *replay_count, emg_error 
     for (int i = 0; i < set->capacity; ++i) {
         ode_gyro *g = &set->gyros[i];
         if (!g->used || !g->acc.on) continue;
+        emg_status st = check_body_extras(g->body, i, "emg_ode_accurate_finish", err);
+        if (st != EMG_OK) return st;
+        /* a disabled body: the world's step left it where it was, and so does the finish */
+        g->acc.replay = 0;
+        if (!dBodyIsEnabled(g->body)) continue;
         int n = dBodyGetNumJoints(g->body), contacts = 0;
         for (int k = 0; k < n; ++k) {
             dJointID j = dBodyGetJoint(g->body, k);
@@ -428,7 +471,7 @@ emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper
     }
     for (int i = 0; i < set->capacity; ++i) {
         ode_gyro *g = &set->gyros[i];
-        if (!g->used || !g->acc.on) continue;
+        if (!g->used || !g->acc.on || !dBodyIsEnabled(g->body)) continue;
         st = correct_one(g, i, set->applied_t, h, err);
         if (st != EMG_OK) return st;
     }

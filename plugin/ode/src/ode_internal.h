@@ -106,7 +106,7 @@ void ode_priv_pose_set(dBodyID body, const ode_pose *pose);
 /* Accurate mode: free what a detached gyro held, and the whole private world (ode_accurate.c). */
 void ode_priv_accurate_release(emg_ode_gyros *set, ode_gyro *g);
 void ode_priv_accurate_destroy(emg_ode_gyros *set);
-/* Accurate mode's part of emg_ode_validate for one gyro (fields without the "gyros[i]." prefix). */
+/* Accurate mode's part of emg_ode_validate for one gyro (fields "gyros[i].*"). */
 emg_status ode_priv_accurate_validate(const emg_ode_gyros *set, const ode_gyro *g, emg_error *err);
 
 /* The process-wide table of attached bodies (ode_registry.c), guarded by a

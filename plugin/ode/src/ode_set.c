@@ -329,7 +329,7 @@ emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err)
                                    i, err);
         }
         st = ode_priv_accurate_validate(set, g, err);
-        if (st != EMG_OK) return prefix_gyro(st, i, err);
+        if (st != EMG_OK) return st;
     }
     return EMG_OK;
 }

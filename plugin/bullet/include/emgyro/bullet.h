@@ -401,16 +401,21 @@ EMG_API emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg
  * constraint ("body.constraints"), a static or kinematic body ("body"), a
  * body that may sleep ("body.activation_state": Bullet stops integrating a
  * body slower than its sleeping thresholds for 2 s, while the correction
- * would still move it; attach sets DISABLE_DEACTIVATION), a world whose
- * solver is not btSequentialImpulseConstraintSolver ("world.solver");
+ * would still move it; attach sets DISABLE_DEACTIVATION), what plain
+ * Bullet does to the body that the core's step would drop: damping set
+ * after attach ("body.damping") or a linear or angular factor other than
+ * (1, 1, 1) ("body.linear_factor", "body.angular_factor"), the message
+ * naming the value; a world whose solver is not
+ * btSequentialImpulseConstraintSolver ("world.solver");
  * EMG_ERR_INVALID for a bad index, bad settings (their field), a point
  * constraint away from O ("fixed_point_world", 1e-9 (1 + |O|) m);
- * EMG_ERR_NOMEM. The copy takes the body's mass, inertia, flags and
- * damping now (enable again after changing them; emg_bullet_validate
- * reports it), and the body's gravity, the world's solver info and the
- * constraint's settings at every substep. A constraint added or a
- * deactivation allowed after enable is recorded at the next substep
- * (emg_bullet_status, same fields) and the body keeps Bullet's step. */
+ * EMG_ERR_NOMEM. The copy takes the body's mass, inertia and flags now
+ * (enable again after changing them; emg_bullet_validate reports it), and
+ * the body's gravity, the world's solver info and the constraint's
+ * settings at every substep. A constraint added, a deactivation allowed,
+ * or damping, a factor or a kinematic flag set after enable is recorded at
+ * the next substep (emg_bullet_status, same fields) and the body keeps
+ * Bullet's step. */
 EMG_API emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const emg_accurate_settings *settings,
                                               emg_error *err);
 

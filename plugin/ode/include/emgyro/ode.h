@@ -199,9 +199,10 @@ EMG_API emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err);
  * "gyros[i].body.gyroscopic_mode", "gyros[i].body.gravity_mode" (FORCE
  * mode with the gravity mode on again: weight applied twice; WORLD_GRAVITY
  * with it off), "world.gravity", "gyros[i].body" (another world, or an
- * accurate gyro whose mass, damping or modes changed after enable);
+ * accurate gyro whose mass or modes changed after enable);
  * EMG_ERR_UNSUPPORTED "gyros[i].body.joints" (an accurate gyro with a joint
- * the mode cannot handle). Costs about one dBodyGetMass and a few reads
+ * the mode cannot handle) or what emg_ode_accurate_enable refuses, set
+ * after enable ("gyros[i].body.angular_damping", ...). Costs about one dBodyGetMass and a few reads
  * per gyro: call it after changing bodies, or once per frame in a debug
  * build, not necessarily every step. EMG_OK when every gyro matches. */
 EMG_API emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err);
@@ -284,13 +285,18 @@ typedef enum emg_ode_stepper {
  * about O), and a free gyro with contacts only (core: the free rigid body,
  * emg_accurate_advance_free). Refuses (EMG_ERR_UNSUPPORTED, field
  * "gyros[i].<what>" with the reason): a body with another joint, or a fixed
- * gyro without its ball joint ("body.joints"), a kinematic body ("body"), auto-disable on
- * ("body.auto_disable"); EMG_ERR_INVALID for a bad index, bad settings
- * (their field), a ball joint anchored away from O ("fixed_point_world");
- * EMG_ERR_NOMEM. The copy takes the body's mass, modes, damping and
- * largest angular speed now (enable again after changing them;
- * emg_ode_validate reports it) and the world's gravity, ERP, CFM and quick-
- * step parameters and the joint's ERP and CFM at every step. */
+ * gyro without its ball joint ("body.joints"), a kinematic body ("body"),
+ * what plain ODE does to the body that the core's step would drop: linear
+ * or angular damping, the body's own or the world's defaults it was created
+ * with ("body.linear_damping", "body.angular_damping"), a largest angular
+ * speed below dInfinity ("body.max_angular_speed"), auto-disable on
+ * ("body.auto_disable"), the message naming the value; EMG_ERR_INVALID for
+ * a bad index, bad settings (their field), a ball joint anchored away from
+ * O ("fixed_point_world"); EMG_ERR_NOMEM. A body the program disabled
+ * (dBodyDisable) is left where it is by the finish, as by the world's step.
+ * The copy takes the body's mass and modes now (enable again after
+ * changing them; emg_ode_validate reports it) and the world's gravity, ERP,
+ * CFM and quick-step parameters and the joint's ERP and CFM at every step. */
 EMG_API emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accurate_settings *settings,
                                            emg_error *err);
 
@@ -304,7 +310,10 @@ EMG_API emg_status emg_ode_accurate_disable(emg_ode_gyros *set, int index, emg_e
  * position and velocity); does nothing else when there is none. Returns
  * EMG_OK; EMG_ERR_INVALID for a bad h or stepper, or no emg_ode_apply since
  * the last finish (field "apply"); EMG_ERR_UNSUPPORTED ("gyros[i].body.joints")
- * if an accurate gyro's body gained a joint other than contacts;
+ * if an accurate gyro's body gained a joint other than contacts, or
+ * ("gyros[i].body", ".body.linear_damping", ".body.angular_damping",
+ * ".body.max_angular_speed", ".body.auto_disable") became kinematic or
+ * gained what enable refuses (nothing is corrected then);
  * EMG_ERR_NONFINITE ("gyros[i]", "gyros[i].state") if the core's step or the
  * corrected state is not finite (the gyros before i are corrected, i and
  * those after keep the engine's step); EMG_ERR_NOMEM. No allocation but
