@@ -219,6 +219,8 @@ static emg_status ode_read(void *instance, int gyro, emg_state *state_out, emg_e
     return EMG_OK;
 }
 
+static const char *ode_warning(void *instance) { return emg_ode_warning(((ode_instance *)instance)->set); }
+
 static void ode_stats(void *instance, emg_engine_stats *stats_out) { *stats_out = ((ode_instance *)instance)->stats; }
 
 /* A thread's ODE data: ODE initialised and its per-thread data allocated
@@ -250,7 +252,7 @@ const emg_engine emg_engine_ode = {
     .step = ode_step,
     .read = ode_read,
     .stats = ode_stats,
-    .warning = NULL,
+    .warning = ode_warning,
     .destroy = ode_destroy,
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
@@ -265,7 +267,7 @@ const emg_engine emg_engine_ode_quick = {
     .step = ode_step,
     .read = ode_read,
     .stats = ode_stats,
-    .warning = NULL,
+    .warning = ode_warning,
     .destroy = ode_destroy,
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
@@ -280,7 +282,7 @@ const emg_engine emg_engine_ode_accurate = {
     .step = ode_step,
     .read = ode_read,
     .stats = ode_stats,
-    .warning = NULL,
+    .warning = ode_warning,
     .destroy = ode_destroy,
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,
@@ -296,7 +298,7 @@ const emg_engine emg_engine_ode_quick_accurate = {
     .step = ode_step,
     .read = ode_read,
     .stats = ode_stats,
-    .warning = NULL,
+    .warning = ode_warning,
     .destroy = ode_destroy,
     .thread_begin = ode_thread_begin,
     .thread_end = ode_thread_end,

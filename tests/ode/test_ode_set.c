@@ -225,6 +225,142 @@ static void test_zeroed_defs_refused(void **unused)
     dCloseODE();
 }
 
+/* A charged top: A = 1, C = 1.3, m = 1, z_G = 0.4, charge Q at l = 0.1 m in
+ * B = 1 T along Z, so |Q B l^2| / A = Q / 100 rad/s. */
+static emg_model charged_model(double charge)
+{
+    emg_model_def d = emg_model_def_default();
+    d.A = 1.0;
+    d.C = 1.3;
+    d.mass = 1.0;
+    d.com_offset = 0.4;
+    d.gravity = 9.81;
+    d.charge = charge;
+    d.charge_offset = 0.1;
+    d.field_world[2] = 1.0;
+    emg_model m;
+    emg_error err;
+    if (emg_model_init(&m, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    return m;
+}
+
+/* emg_ode_step warns (status EMG_OK, emg_ode_warning) when h |Q B l^2| / A
+ * is above 1, with the ratio in the message: a top with Q = 18000 C at
+ * h = 1/60 s has 18000 * 1 * 0.01 / 1 / 60 = 3 (plain ODE blows it up within
+ * 10 steps); one with Q = 600 C has 0.1 and gets none. A gyro in accurate
+ * mode (the core's substeps follow the term) gets none either; a free
+ * gyro's rate is |Q B| ((l - z_G)^2 / A_cm + 1 / m). */
+static void test_lorentz_step_warning(void **unused)
+{
+    (void)unused;
+    const double h = 1.0 / 60.0;
+    dInitODE2(0);
+    dWorldID world = dWorldCreate();
+    dWorldSetGravity(world, 0, 0, -9.81);
+    emg_ode_gyros *set = NULL;
+    emg_error err;
+    assert_int_equal(emg_ode_gyros_create(world, &set, &err), EMG_OK);
+    emg_model benign = charged_model(600.0), stiff = charged_model(18000.0);
+    int ib = attach(set, &benign, build(world, &benign, 0.0), 0.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err);
+    assert_true(ib >= 0);
+    int worst = -2;
+    EMG_ASSERT_NEAR(emg_ode_lorentz_step_ratio(set, h, &worst), 0.1, 1e-15);
+    assert_int_equal(worst, ib);
+    for (int k = 0; k < 10; ++k) assert_int_equal(emg_ode_step(set, k * h, h, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    assert_null(emg_ode_warning(set));
+    /* the stiff one */
+    int is = attach(set, &stiff, build(world, &stiff, 3.0), 3.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err);
+    assert_true(is >= 0);
+    EMG_ASSERT_NEAR(emg_ode_lorentz_step_ratio(set, h, &worst), 3.0, 1e-14);
+    assert_int_equal(worst, is);
+    for (int k = 0; k < 3; ++k)
+        assert_int_equal(emg_ode_step(set, (10 + k) * h, h, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    const char *w = emg_ode_warning(set);
+    assert_non_null(w);
+    print_message("%s\n", w);
+    assert_true(strlen(w) < 256);
+    assert_non_null(strstr(w, "3 step(s)"));
+    assert_non_null(strstr(w, "h |Q B l^2| / A up to 3 > 1"));
+    char first[64];
+    snprintf(first, sizeof first, "first: gyro %d, t = 0.166667 s", is);
+    assert_non_null(strstr(w, first));
+    assert_non_null(strstr(w, "use h < 0.00556 s")); /* 1 / 180 rad/s */
+    emg_ode_clear_warning(set);
+    assert_null(emg_ode_warning(set));
+    /* below the bound with the stiff gyro too: h = 1/360 s gives 0.5 */
+    assert_int_equal(emg_ode_step(set, 0.0, 1.0 / 360.0, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    assert_null(emg_ode_warning(set));
+    /* in accurate mode the core's substeps follow the term: no warning */
+    assert_int_equal(emg_ode_accurate_enable(set, is, NULL, &err), EMG_OK);
+    EMG_ASSERT_NEAR(emg_ode_lorentz_step_ratio(set, h, &worst), 0.1, 1e-15);
+    assert_int_equal(emg_ode_step(set, 0.0, h, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    assert_null(emg_ode_warning(set));
+    assert_int_equal(emg_ode_accurate_disable(set, is, &err), EMG_OK);
+    assert_int_equal(emg_ode_step(set, h, h, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    assert_non_null(emg_ode_warning(set));
+    emg_ode_clear_warning(set);
+    assert_int_equal(emg_ode_detach(set, is, &err), EMG_OK);
+    assert_int_equal(emg_ode_step(set, 2 * h, h, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    assert_null(emg_ode_warning(set));
+    /* a free gyro: A_cm = 1 - 0.16 = 0.84, l - z_G = -0.3: rate 18000 (0.09 / 0.84 + 1) = 19928.571... rad/s */
+    emg_ode_build_def bd = emg_ode_build_def_default();
+    bd.model = &stiff;
+    bd.state0.q[0] = 1.0;
+    bd.fixed = 0;
+    bd.fixed_point_world[0] = 6.0;
+    dBodyID free_body;
+    assert_int_equal(emg_ode_build_gyro(world, &bd, &free_body, NULL, &err), EMG_OK);
+    emg_ode_attach_def ad = emg_ode_attach_def_default();
+    ad.model = &stiff;
+    ad.body = free_body;
+    ad.fixed = 0;
+    int i_free = -1;
+    assert_int_equal(emg_ode_attach(set, &ad, &i_free, &err), EMG_OK);
+    EMG_ASSERT_NEAR(emg_ode_lorentz_step_ratio(set, 1e-3, &worst), 1e-3 * 18000.0 * (0.09 / 0.84 + 1.0), 1e-12);
+    assert_int_equal(worst, i_free);
+    assert_true(emg_ode_lorentz_step_ratio(NULL, h, &worst) == 0.0);
+    assert_int_equal(worst, -1);
+    emg_ode_gyros_destroy(set);
+    dWorldDestroy(world);
+    dCloseODE();
+}
+
+/* The engines "ode" and "ode-quick" pass the warning on (the command shows
+ * it under the engine's row): lorentz-strong with Q = 18000 C (its
+ * |Q B l^2| / A = 180 rad/s) at h = 1/60 s, the ratio 3; at h = 1 ms (0.18) none. */
+static void test_lorentz_step_warning_in_the_engines(void **unused)
+{
+    (void)unused;
+    static const char json[] =
+        "{\"name\": \"stiff\", \"gravity\": 9.81, \"magnetic_field\": [0, 0, 1.0], \"dt\": 0.001, \"t_end\": 1.0,"
+        " \"gyros\": [{\"A\": 1.0, \"C\": 1.3, \"mass\": 1.0, \"com_offset\": 0.1, \"charge\": 18000.0,"
+        " \"charge_offset\": 0.1, \"euler\": [0.0, 0.6, 0.0], \"w_body\": [0.5, 0.2, 20.0]}]}";
+    emg_scene scene;
+    emg_error err;
+    assert_int_equal(emg_scene_load_string(json, sizeof json - 1, "stiff", &scene, &err), EMG_OK);
+    const char *names[2] = {"ode", "ode-quick"};
+    for (int k = 0; k < 2; ++k) {
+        const emg_engine *eng = emg_engine_find(names[k]);
+        assert_non_null(eng);
+        assert_non_null(eng->warning);
+        const double steps[2] = {1e-3, 1.0 / 60.0};
+        for (int j = 0; j < 2; ++j) {
+            void *inst = NULL;
+            assert_int_equal(eng->create(&scene, &inst, &err), EMG_OK);
+            assert_int_equal(eng->step(inst, steps[j], &err), EMG_OK);
+            const char *w = eng->warning(inst);
+            if (j == 0) {
+                assert_null(w);
+            } else {
+                assert_non_null(w);
+                assert_non_null(strstr(w, "h |Q B l^2| / A up to 3 > 1"));
+            }
+            eng->destroy(inst);
+        }
+    }
+    emg_scene_free(&scene);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -232,6 +368,8 @@ int main(void)
         cmocka_unit_test(test_mismatches_detected),
         cmocka_unit_test(test_destroy_after_world),
         cmocka_unit_test(test_zeroed_defs_refused),
+        cmocka_unit_test(test_lorentz_step_warning),
+        cmocka_unit_test(test_lorentz_step_warning_in_the_engines),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -173,6 +173,7 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
     g->acc.joint = ball;
     g->acc.settings = s;
     g->acc.on = 1;
+    set->lorentz_dirty = 1;
     g->acc.last_substeps = 0;
     return EMG_OK;
 }
@@ -184,6 +185,7 @@ void ode_priv_accurate_release(emg_ode_gyros *set, ode_gyro *g)
     dBodyDestroy(g->acc.clone);
     memset(&g->acc, 0, sizeof g->acc);
     set->accurate_count -= 1;
+    set->lorentz_dirty = 1;
     if (set->accurate_count == 0) {
         dWorldDestroy(set->clone_world);
         set->clone_world = NULL;
@@ -488,6 +490,7 @@ emg_status emg_ode_step(emg_ode_gyros *set, double t, double h, emg_ode_stepper 
                         "emg_ode_step: stepper = %d is not EMG_ODE_STEPPER_WORLD (0) or _QUICK (1)", (int)stepper);
     emg_status st = emg_ode_apply(set, t, err);
     if (st != EMG_OK) return st;
+    ode_priv_note_step(set, t, h);
     if (!world_step(set->world, h, stepper)) {
         set->applied = 0;
         return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_step: ODE could not allocate its step memory at t = %.17g s",

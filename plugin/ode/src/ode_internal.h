@@ -60,6 +60,7 @@ typedef struct ode_gyro {
     emg_ode_weight weight;
     int saved_gravity_mode; /* the body's gravity mode before attach (FORCE mode: detach restores it) */
     double inertia_cm[3];   /* kg m^2: (A - m z_G^2, A - m z_G^2, C) */
+    double lorentz_rate;    /* rad/s: the Lorentz term's rate (ode_priv_lorentz_rate), set at attach */
     int monitored;          /* 1 while `avg` is a running monitor */
     emg_avg avg;            /* the averaged predictor of the monitor */
     ode_accurate acc;       /* accurate mode */
@@ -79,6 +80,15 @@ struct emg_ode_gyros {
     dWorldID clone_world; /* owned: the private world of the accurate mode's free steps, or NULL */
     int applied;          /* 1 between emg_ode_apply and the accurate finish */
     double applied_t;     /* s: the t of that apply */
+    /* the step-size warning of emg_ode_step (ode_set.c) */
+    int lorentz_dirty;       /* 1: the gyros or their modes changed since lorentz_rate_max was found */
+    double lorentz_rate_max; /* rad/s: the largest lorentz_rate of the gyros not in accurate mode */
+    int lorentz_rate_gyro;   /* the index of that gyro (-1 if none) */
+    long lorentz_warn_steps; /* steps with h lorentz_rate_max above EMG_ODE_LORENTZ_STEP_RATIO_WARN */
+    int lorentz_warn_gyro;   /* the first such step's gyro, t [s], h [s] */
+    double lorentz_warn_t, lorentz_warn_h;
+    double lorentz_warn_ratio; /* the largest ratio of those steps */
+    char warning[400];         /* what emg_ode_warning returns */
 };
 
 static inline int vec3_finite(const double v[3]) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
@@ -103,6 +113,13 @@ void ode_priv_apply_one(const emg_ode_gyros *set, int slot, dBodyID body, double
 /* Save pose and velocity of `body` / set them. */
 void ode_priv_pose_get(dBodyID body, ode_pose *out);
 void ode_priv_pose_set(dBodyID body, const ode_pose *pose);
+/* The rate [rad/s] at which the Lorentz term turns gyro g's velocities:
+ * |Q B l^2| / A about a fixed point, |Q B| ((l - z_G)^2 / A_cm + 1 / m)
+ * for a free body (its rotation about the centre of mass and the
+ * cyclotron motion of the centre). */
+double ode_priv_lorentz_rate(const ode_gyro *g);
+/* emg_ode_step's part: note a step of h [s] at t [s] for the warning. */
+void ode_priv_note_step(emg_ode_gyros *set, double t, double h);
 /* Accurate mode: free what a detached gyro held, and the whole private world (ode_accurate.c). */
 void ode_priv_accurate_release(emg_ode_gyros *set, ode_gyro *g);
 void ode_priv_accurate_destroy(emg_ode_gyros *set);

@@ -51,6 +51,7 @@ emg_status emg_ode_gyros_create(dWorldID world, emg_ode_gyros **set_out, emg_err
     emg_ode_gyros *set = calloc(1, sizeof *set);
     if (!set) return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_gyros_create: out of memory");
     set->world = world;
+    set->lorentz_rate_gyro = -1;
     *set_out = set;
     return EMG_OK;
 }
@@ -247,9 +248,11 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     double zg = g->model.def.com_offset;
     g->inertia_cm[0] = g->inertia_cm[1] = g->model.def.A - g->model.def.mass * zg * zg;
     g->inertia_cm[2] = g->model.def.C;
+    g->lorentz_rate = ode_priv_lorentz_rate(g);
     fill_hot(&set->hot[slot], g);
     if (g->weight == EMG_ODE_WEIGHT_FORCE) dBodySetGravityMode(g->body, 0);
     set->count += 1;
+    set->lorentz_dirty = 1;
     if (index_out) *index_out = slot;
     return EMG_OK;
 }
@@ -265,7 +268,80 @@ emg_status emg_ode_detach(emg_ode_gyros *set, int index, emg_error *err)
     set->hot[index].body = NULL;
     set->free_slots[set->free_count++] = index;
     set->count -= 1;
+    set->lorentz_dirty = 1;
     return EMG_OK;
+}
+
+double ode_priv_lorentz_rate(const ode_gyro *g)
+{
+    const emg_model_def *d = &g->model.def;
+    if (g->fixed) return fabs(g->model.lorentz_coeff) / d->A;
+    const double qb = fabs(d->charge) * emg_vec3_norm(d->field_world), r = d->charge_offset - d->com_offset;
+    return qb * (r * r / g->inertia_cm[0] + 1.0 / d->mass);
+}
+
+/* The largest Lorentz rate of the gyros ODE integrates (not in accurate mode: the core's substeps follow it). */
+static void find_lorentz_rate_max(emg_ode_gyros *set)
+{
+    set->lorentz_rate_max = 0.0;
+    set->lorentz_rate_gyro = -1;
+    for (int i = 0; i < set->capacity; ++i) {
+        const ode_gyro *g = &set->gyros[i];
+        if (g->used && !g->acc.on && g->lorentz_rate > set->lorentz_rate_max) {
+            set->lorentz_rate_max = g->lorentz_rate;
+            set->lorentz_rate_gyro = i;
+        }
+    }
+    set->lorentz_dirty = 0;
+}
+
+void ode_priv_note_step(emg_ode_gyros *set, double t, double h)
+{
+    if (set->lorentz_dirty) find_lorentz_rate_max(set);
+    const double ratio = h * set->lorentz_rate_max;
+    if (!(ratio > EMG_ODE_LORENTZ_STEP_RATIO_WARN)) return;
+    if (set->lorentz_warn_steps == 0) {
+        set->lorentz_warn_gyro = set->lorentz_rate_gyro;
+        set->lorentz_warn_t = t;
+        set->lorentz_warn_h = h;
+    }
+    set->lorentz_warn_steps += 1;
+    set->lorentz_warn_ratio = fmax(set->lorentz_warn_ratio, ratio);
+    /* formatted at every such step (a step that already has the warning): under 256 characters, the run
+     * layer's warning field */
+    snprintf(set->warning, sizeof set->warning,
+             "ode: %ld step(s) too large for a Lorentz term: h |Q B l^2| / A up to %.3g > %g (first: gyro %d, "
+             "t = %.6g s, h = %.6g s); ODE's first-order step blows up near 2: use h < %.3g s or the accurate mode",
+             set->lorentz_warn_steps, set->lorentz_warn_ratio, EMG_ODE_LORENTZ_STEP_RATIO_WARN, set->lorentz_warn_gyro,
+             set->lorentz_warn_t, set->lorentz_warn_h, EMG_ODE_LORENTZ_STEP_RATIO_WARN / set->lorentz_rate_max);
+}
+
+const char *emg_ode_warning(const emg_ode_gyros *set)
+{
+    return set && set->lorentz_warn_steps > 0 ? set->warning : NULL;
+}
+
+void emg_ode_clear_warning(emg_ode_gyros *set)
+{
+    if (!set) return;
+    set->lorentz_warn_steps = 0;
+    set->lorentz_warn_ratio = 0.0;
+    set->warning[0] = '\0';
+}
+
+double emg_ode_lorentz_step_ratio(const emg_ode_gyros *set, double h, int *index_out)
+{
+    if (index_out) *index_out = -1;
+    if (!set) return 0.0;
+    double rate = 0.0;
+    for (int i = 0; i < set->capacity; ++i) {
+        const ode_gyro *g = &set->gyros[i];
+        if (g->used && !g->acc.on && g->lorentz_rate > rate) {
+            rate = g->lorentz_rate;
+            if (index_out) *index_out = i;
+        }
+    }
+    return h * rate;
 }
 
 int emg_ode_gyro_count(const emg_ode_gyros *set) { return set ? set->count : 0; }

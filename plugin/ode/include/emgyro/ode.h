@@ -323,8 +323,34 @@ EMG_API emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode
 /* One whole step at time t [s] of h [s] > 0: emg_ode_apply, the world's
  * step with `stepper`, emg_ode_accurate_finish. Collide (and create the
  * contact joints) before, empty the contact group after, as usual. Returns
- * the first failure of the three (EMG_ERR_NOMEM if ODE's step fails). */
+ * the first failure of the three (EMG_ERR_NOMEM if ODE's step fails). A step
+ * too large for a gyro's Lorentz term is recorded for emg_ode_warning. */
 EMG_API emg_status emg_ode_step(emg_ode_gyros *set, double t, double h, emg_ode_stepper stepper, emg_error *err);
+
+/* The step-size ratio above which emg_ode_step warns: h times a gyro's
+ * Lorentz rate (emg_ode_lorentz_step_ratio). ODE holds the Lorentz force
+ * over its step, first order in h times that rate; a pivoted top at 60 Hz
+ * blows up within 20 steps at ratio 2 and within 10 at ratio 3. */
+#define EMG_ODE_LORENTZ_STEP_RATIO_WARN 1.0
+
+/* The largest h * rate over the gyros not in accurate mode, with rate the
+ * Lorentz term's rate [rad/s]: |Q B l^2| / A for a gyro about a fixed
+ * point, |Q B| ((l - z_G)^2 / A_cm + 1 / m) for a free one; h [s] the step.
+ * *index_out (may be NULL) receives that gyro's index (-1 if no gyro has a
+ * Lorentz term). 0 for a NULL set. For a program that steps the world
+ * itself: compare with EMG_ODE_LORENTZ_STEP_RATIO_WARN. O(gyros). */
+EMG_API double emg_ode_lorentz_step_ratio(const emg_ode_gyros *set, double h, int *index_out);
+
+/* A one-line description of the steps of emg_ode_step whose h was too
+ * large for a gyro's Lorentz term (h * rate above
+ * EMG_ODE_LORENTZ_STEP_RATIO_WARN, for a gyro not in accurate mode: count,
+ * first gyro, time and h, largest ratio, the h to use), or NULL if there
+ * were none. A warning: the steps' status stays EMG_OK. The string is owned
+ * by the set and valid until the next step or clear. */
+EMG_API const char *emg_ode_warning(const emg_ode_gyros *set);
+
+/* Forget the steps emg_ode_warning describes (it then returns NULL). Accepts NULL. */
+EMG_API void emg_ode_clear_warning(emg_ode_gyros *set);
 
 /* RK4 substeps the last accurate step of gyro `index` took; 0 if it is not
  * in accurate mode or has not stepped, or for a bad index. */
