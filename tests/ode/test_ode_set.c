@@ -1,4 +1,5 @@
-/* The ODE adapter's sets: attach and detach with slot reuse, a
+/* The ODE adapter's sets: attach and detach with slot reuse (indices with
+ * a generation: a stale one refused everywhere, none issued twice), a
  * body refused in the same or a second set, the mismatches emg_ode_validate
  * and emg_ode_apply detect (dBodySetMass after attach, a FORCE gyro's
  * gravity mode back on: its weight twice), fields naming the gyro's index,
@@ -89,13 +90,15 @@ static void test_attach_detach_reuse_and_duplicates(void **unused)
     int seen[N] = {0};
     for (int i = 0; i < N; i += 3) {
         int idx = attach(set, &m, bodies[i], (double)i, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err);
-        assert_true(idx >= 0 && idx < N && idx % 3 == 0 && !seen[idx]);
-        seen[idx] = 1;
+        /* a reused slot's second generation: slot | 1 << 24 */
+        int slot = idx & 0xFFFFFF;
+        assert_true(idx >= 0 && idx >> 24 == 1 && slot < N && slot % 3 == 0 && !seen[slot]);
+        seen[slot] = 1;
     }
     assert_int_equal(emg_ode_gyro_count(set), N);
     /* destroying a set frees its bodies for another set */
     emg_ode_gyros_destroy(set);
-    assert_int_equal(attach(other, &m, bodies[5], 5.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), 0);
+    assert_int_equal(attach(other, &m, bodies[5], 5.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), 1 << 24);
     emg_ode_gyros_destroy(other);
     dWorldDestroy(world);
     dCloseODE();
@@ -361,6 +364,96 @@ static void test_lorentz_step_warning_in_the_engines(void **unused)
     emg_scene_free(&scene);
 }
 
+/* Indices carry their slot's generation: a fresh set's are 0..n-1; after a
+ * detach and a re-attach into the same slot the new gyro's index is
+ * slot | 1 << 24, and the stale one is refused by every function taking an
+ * index (EMG_ERR_INVALID, field "index", "was detached"), never addressing
+ * the new gyro; an index never issued or out of range is refused too; a slot
+ * is used for 128 generations and then retired, so no index repeats. */
+static void test_stale_index_refused(void **unused)
+{
+    (void)unused;
+    dInitODE2(0);
+    dWorldID world = dWorldCreate();
+    dWorldSetGravity(world, 0, 0, -9.81);
+    emg_model m = top_model();
+    emg_ode_gyros *set = NULL;
+    emg_error err;
+    assert_int_equal(emg_ode_gyros_create(world, &set, &err), EMG_OK);
+    dBodyID bodies[3];
+    for (int i = 0; i < 3; ++i) {
+        bodies[i] = build(world, &m, 2.0 * i);
+        assert_int_equal(attach(set, &m, bodies[i], 2.0 * i, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err), i);
+    }
+    assert_int_equal(emg_ode_detach(set, 1, &err), EMG_OK);
+    dBodyID fresh = build(world, &m, 10.0);
+    const int renewed = attach(set, &m, fresh, 10.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err);
+    assert_int_equal(renewed, 1 | 1 << 24);
+    assert_ptr_equal(emg_ode_body(set, renewed), fresh);
+    /* the stale index 1: refused by each function, with the reason */
+    const int stale = 1;
+    emg_ode_reading r;
+    double torque[3];
+    emg_avg_deviation dev;
+    emg_status st[8];
+    const char *fn[8] = {
+        "emg_ode_read",         "emg_ode_model_torque",    "emg_ode_monitor_start",    "emg_ode_monitor_deviation",
+        "emg_ode_monitor_stop", "emg_ode_accurate_enable", "emg_ode_accurate_disable", "emg_ode_detach"};
+    emg_error errs[8];
+    st[0] = emg_ode_read(set, stale, 0.0, &r, &errs[0]);
+    st[1] = emg_ode_model_torque(set, stale, 0.0, EMG_TERM_ALL, torque, &errs[1]);
+    st[2] = emg_ode_monitor_start(set, stale, 0.0, 1.0, NULL, &errs[2]);
+    st[3] = emg_ode_monitor_deviation(set, stale, 0.0, &dev, &errs[3]);
+    st[4] = emg_ode_monitor_stop(set, stale, &errs[4]);
+    st[5] = emg_ode_accurate_enable(set, stale, NULL, &errs[5]);
+    st[6] = emg_ode_accurate_disable(set, stale, &errs[6]);
+    st[7] = emg_ode_detach(set, stale, &errs[7]);
+    for (int k = 0; k < 8; ++k) {
+        assert_int_equal(st[k], EMG_ERR_INVALID);
+        assert_string_equal(errs[k].field, "index");
+        assert_non_null(strstr(errs[k].message, fn[k]));
+        assert_non_null(strstr(errs[k].message, "index 1 was detached"));
+    }
+    assert_null(emg_ode_body(set, stale));
+    assert_null(emg_ode_monitor_predictor(set, stale));
+    assert_int_equal(emg_ode_accurate_substeps(set, stale), 0);
+    /* nothing reached the new gyro: it is attached, not in accurate mode, no monitor */
+    assert_int_equal(emg_ode_gyro_count(set), 3);
+    assert_int_equal(emg_ode_read(set, renewed, 0.0, &r, &err), EMG_OK);
+    assert_null(emg_ode_monitor_predictor(set, renewed));
+    assert_int_equal(emg_ode_accurate_enable(set, renewed, NULL, &err), EMG_OK);
+    assert_int_equal(emg_ode_step(set, 0.0, 1e-3, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    assert_true(emg_ode_accurate_substeps(set, renewed) > 0);
+    assert_int_equal(emg_ode_accurate_substeps(set, stale), 0);
+    /* never issued (slot 0 is at generation 0) and out of range */
+    assert_int_equal(emg_ode_read(set, 2 << 24, 0.0, &r, &err), EMG_ERR_INVALID);
+    assert_non_null(strstr(err.message, "never issued"));
+    assert_int_equal(emg_ode_read(set, 5000, 0.0, &r, &err), EMG_ERR_INVALID);
+    assert_non_null(strstr(err.message, "out of range"));
+    assert_int_equal(emg_ode_read(set, -1, 0.0, &r, &err), EMG_ERR_INVALID);
+    /* slot 2 through all its generations: 128 distinct indices, then retired */
+    int issued[129], count = 0, index = 2;
+    issued[count++] = index;
+    for (int k = 1; k < 128; ++k) {
+        assert_int_equal(emg_ode_detach(set, index, &err), EMG_OK);
+        index = attach(set, &m, bodies[2], 4.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err);
+        assert_int_equal(index, 2 | k << 24);
+        issued[count++] = index;
+    }
+    assert_int_equal(emg_ode_detach(set, index, &err), EMG_OK);
+    index = attach(set, &m, bodies[2], 4.0, EMG_ODE_WEIGHT_WORLD_GRAVITY, &err);
+    assert_true(index >= 0);
+    issued[count++] = index;
+    assert_true((index & 0xFFFFFF) != 2); /* slot 2 is retired */
+    for (int a = 0; a < count; ++a)
+        for (int b = a + 1; b < count; ++b) assert_true(issued[a] != issued[b]);
+    assert_int_equal(emg_ode_read(set, 2 | 127 << 24, 0.0, &r, &err), EMG_ERR_INVALID);
+    assert_non_null(strstr(err.message, "was detached"));
+    emg_ode_gyros_destroy(set);
+    dWorldDestroy(world);
+    dCloseODE();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -368,6 +461,7 @@ int main(void)
         cmocka_unit_test(test_mismatches_detected),
         cmocka_unit_test(test_destroy_after_world),
         cmocka_unit_test(test_zeroed_defs_refused),
+        cmocka_unit_test(test_stale_index_refused),
         cmocka_unit_test(test_lorentz_step_warning),
         cmocka_unit_test(test_lorentz_step_warning_in_the_engines),
     };

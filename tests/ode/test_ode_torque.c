@@ -345,7 +345,7 @@ static void test_refusals(void **u)
     dBodySetGyroscopicMode(body, 1);
     /* the world's gravity changed after attach: apply refuses, adds nothing */
     assert_int_equal(emg_ode_attach(set, &ad, &idx, &err), EMG_OK);
-    assert_int_equal(idx, 0); /* the detached slot is reused */
+    assert_int_equal(idx, 1 << 24); /* the detached slot is reused, at its next generation */
     dWorldSetGravity(world, 0, 0, -1.0);
     assert_int_equal(emg_ode_apply(set, 0.0, &err), EMG_ERR_INVALID);
     assert_string_equal(err.field, "world.gravity");

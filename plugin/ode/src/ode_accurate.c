@@ -216,7 +216,7 @@ int emg_ode_accurate_substeps(const emg_ode_gyros *set, int index)
 emg_status ode_priv_accurate_validate(const emg_ode_gyros *set, const ode_gyro *g, emg_error *err)
 {
     if (!g->acc.on) return EMG_OK;
-    int index = (int)(g - set->gyros);
+    int index = ode_priv_handle(set, (int)(g - set->gyros));
     emg_status st = check_body_extras(g->body, index, "emg_ode_validate", err);
     if (st != EMG_OK) return st;
     int others = 0;
@@ -259,7 +259,7 @@ static emg_status check_joints(emg_ode_gyros *set, int *replay_count, emg_error 
     for (int i = 0; i < set->capacity; ++i) {
         ode_gyro *g = &set->gyros[i];
         if (!g->used || !g->acc.on) continue;
-        emg_status st = check_body_extras(g->body, i, "emg_ode_accurate_finish", err);
+        emg_status st = check_body_extras(g->body, ode_priv_handle(set, i), "emg_ode_accurate_finish", err);
         if (st != EMG_OK) return st;
         /* a disabled body: the world's step left it where it was, and so does the finish */
         g->acc.replay = 0;
@@ -269,10 +269,10 @@ static emg_status check_joints(emg_ode_gyros *set, int *replay_count, emg_error 
             dJointID j = dBodyGetJoint(g->body, k);
             if (j == g->acc.joint) continue;
             if (!is_contact(j))
-                return gyro_fail(err, EMG_ERR_UNSUPPORTED, i, "body.joints",
+                return gyro_fail(err, EMG_ERR_UNSUPPORTED, ode_priv_handle(set, i), "body.joints",
                                  "emg_ode_accurate_finish: accurate gyro %d's body has a joint other than its ball "
                                  "joint and contacts (disable the accurate mode before adding one)",
-                                 i);
+                                 ode_priv_handle(set, i));
             contacts = 1;
         }
         const double *user = set->loads[i];
@@ -474,7 +474,7 @@ emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper
     for (int i = 0; i < set->capacity; ++i) {
         ode_gyro *g = &set->gyros[i];
         if (!g->used || !g->acc.on || !dBodyIsEnabled(g->body)) continue;
-        st = correct_one(g, i, set->applied_t, h, err);
+        st = correct_one(g, ode_priv_handle(set, i), set->applied_t, h, err);
         if (st != EMG_OK) return st;
     }
     return EMG_OK;

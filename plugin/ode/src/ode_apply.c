@@ -184,7 +184,7 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
             (!h->world_gravity || h->g == exact_g || ode_priv_check_world_gravity(grav, h->g, NULL) == EMG_OK);
         if (!ok) {
             restore_accumulators(set, i);
-            return apply_fail(h, i, t, grav, finite, err);
+            return apply_fail(h, ode_priv_handle(set, i), t, grav, finite, err);
         }
         double l[6];
         gyro_loads(set, i, R, w, v, t, l);

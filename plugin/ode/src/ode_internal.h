@@ -51,8 +51,17 @@ typedef struct ode_accurate {
     int replay;             /* 1 if this step's copy is stepped: contacts, or the user's own loads on the body */
 } ode_accurate;
 
+/* A gyro's index (handle): its slot in the low ODE_SLOT_BITS bits and
+ * the slot's generation above them (0 at the slot's first use, one more
+ * at each detach); a slot whose generation would pass
+ * ODE_GENERATION_MAX is retired, so no index is issued twice. */
+#define ODE_SLOT_BITS 24
+#define ODE_SLOT_MASK ((1 << ODE_SLOT_BITS) - 1)
+#define ODE_GENERATION_MAX 127
+
 typedef struct ode_gyro {
     int used;                    /* 1 while the slot holds an attached gyro */
+    int generation;              /* this slot's generation: kept across detach, one more at each */
     dBodyID body;                /* not owned */
     emg_model model;             /* copy of the attached model */
     int fixed;                   /* 1: about a fixed point O */
@@ -95,9 +104,16 @@ static inline int vec3_finite(const double v[3]) { return isfinite(v[0]) && isfi
 
 static inline int rel_close(double a, double b, double tol) { return fabs(a - b) <= tol * fmax(fabs(a), fabs(b)); }
 
-/* The attached gyro at `index`, or NULL. */
+/* The attached gyro whose index (slot and generation) is `index`, or NULL
+ * (out of range, a free slot, or a generation that is not the slot's). */
 ode_gyro *ode_priv_gyro_at(const emg_ode_gyros *set, int index);
-/* EMG_ERR_INVALID (field "index") for an index that is not attached, naming `fn`. */
+/* The index of the gyro in `slot` now (slot | generation << ODE_SLOT_BITS). */
+static inline int ode_priv_handle(const emg_ode_gyros *set, int slot)
+{
+    return slot | (set->gyros[slot].generation << ODE_SLOT_BITS);
+}
+/* EMG_ERR_INVALID (field "index") for an index that is not attached (out of
+ * range, detached, or never issued), naming `fn`. */
 emg_status ode_priv_bad_index(const emg_ode_gyros *set, int index, const char *fn, emg_error *err);
 /* emg_model_validate of `model`, the field prefixed "model.", the caller named. */
 emg_status ode_priv_validate_model(const emg_model *model, const char *caller, emg_error *err);

@@ -130,20 +130,37 @@ emg_status ode_priv_check_body_mass(dBodyID body, const emg_model *model, emg_er
 
 ode_gyro *ode_priv_gyro_at(const emg_ode_gyros *set, int index)
 {
-    if (!set || index < 0 || index >= set->capacity || !set->gyros[index].used) return NULL;
-    return &set->gyros[index];
+    const int slot = index & ODE_SLOT_MASK;
+    if (!set || index < 0 || slot >= set->capacity) return NULL;
+    ode_gyro *g = &set->gyros[slot];
+    return g->used && g->generation == index >> ODE_SLOT_BITS ? g : NULL;
 }
 
 emg_status ode_priv_bad_index(const emg_ode_gyros *set, int index, const char *fn, emg_error *err)
 {
+    const int slot = index & ODE_SLOT_MASK, generation = index >> ODE_SLOT_BITS;
+    if (set && index >= 0 && slot < set->capacity) {
+        const ode_gyro *g = &set->gyros[slot];
+        if (generation < g->generation || (generation == g->generation && !g->used))
+            return emg_fail(err, EMG_ERR_INVALID, "index",
+                            "%s: gyros[%d]: index %d was detached (slot %d, generation %d; the slot is now at "
+                            "generation %d)",
+                            fn, index, index, slot, generation, g->generation);
+        return emg_fail(err, EMG_ERR_INVALID, "index",
+                        "%s: gyros[%d]: index %d was never issued (slot %d is at generation %d, not %d)", fn, index,
+                        index, slot, g->generation, generation);
+    }
     return emg_fail(err, EMG_ERR_INVALID, "index",
-                    "%s: gyro index %d is not attached (the set has %d slots, %d attached)", fn, index,
-                    set ? set->capacity : 0, set ? set->count : 0);
+                    "%s: gyros[%d]: index %d is not attached (out of range: the set has %d slots, %d attached)", fn,
+                    index, index, set ? set->capacity : 0, set ? set->count : 0);
 }
 
 /* Double the slots; the new ones go on the free stack, lowest index on top. */
 static emg_status grow_slots(emg_ode_gyros *set, emg_error *err)
 {
+    if (set->capacity > ODE_SLOT_MASK / 2)
+        return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_attach: a set holds at most %d gyro slots (%d used)",
+                        ODE_SLOT_MASK + 1, set->capacity);
     int cap = set->capacity ? 2 * set->capacity : 8;
     ode_gyro *grown = realloc(set->gyros, (size_t)cap * sizeof *grown);
     if (!grown) return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_attach: out of memory for %d gyros", cap);
@@ -233,11 +250,13 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     }
     int slot = set->free_slots[set->free_count - 1];
     /* refuses a body already in this set or in another one */
-    st = ode_priv_registry_insert(def->body, set, slot, err);
+    st = ode_priv_registry_insert(def->body, set, ode_priv_handle(set, slot), err);
     if (st != EMG_OK) return st;
     set->free_count -= 1;
     ode_gyro *g = &set->gyros[slot];
+    const int generation = g->generation;
     memset(g, 0, sizeof *g);
+    g->generation = generation;
     g->used = 1;
     g->body = def->body;
     g->model = *def->model;
@@ -253,7 +272,7 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     if (g->weight == EMG_ODE_WEIGHT_FORCE) dBodySetGravityMode(g->body, 0);
     set->count += 1;
     set->lorentz_dirty = 1;
-    if (index_out) *index_out = slot;
+    if (index_out) *index_out = ode_priv_handle(set, slot);
     return EMG_OK;
 }
 
@@ -264,9 +283,17 @@ emg_status emg_ode_detach(emg_ode_gyros *set, int index, emg_error *err)
     ode_priv_accurate_release(set, g);
     if (g->weight == EMG_ODE_WEIGHT_FORCE) dBodySetGravityMode(g->body, g->saved_gravity_mode);
     ode_priv_registry_remove(g->body);
+    const int slot = index & ODE_SLOT_MASK;
     g->used = 0;
-    set->hot[index].body = NULL;
-    set->free_slots[set->free_count++] = index;
+    set->hot[slot].body = NULL;
+    /* the next gyro in this slot gets the next generation, so this index is never valid again; a slot
+     * out of generations is retired (never on the free stack again) */
+    if (g->generation < ODE_GENERATION_MAX) {
+        g->generation += 1;
+        set->free_slots[set->free_count++] = slot;
+    } else {
+        g->generation = ODE_GENERATION_MAX + 1;
+    }
     set->count -= 1;
     set->lorentz_dirty = 1;
     return EMG_OK;
@@ -289,7 +316,7 @@ static void find_lorentz_rate_max(emg_ode_gyros *set)
         const ode_gyro *g = &set->gyros[i];
         if (g->used && !g->acc.on && g->lorentz_rate > set->lorentz_rate_max) {
             set->lorentz_rate_max = g->lorentz_rate;
-            set->lorentz_rate_gyro = i;
+            set->lorentz_rate_gyro = ode_priv_handle(set, i);
         }
     }
     set->lorentz_dirty = 0;
@@ -338,7 +365,7 @@ double emg_ode_lorentz_step_ratio(const emg_ode_gyros *set, double h, int *index
         const ode_gyro *g = &set->gyros[i];
         if (g->used && !g->acc.on && g->lorentz_rate > rate) {
             rate = g->lorentz_rate;
-            if (index_out) *index_out = i;
+            if (index_out) *index_out = ode_priv_handle(set, i);
         }
     }
     return h * rate;
@@ -368,32 +395,33 @@ emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err)
     for (int i = 0; i < set->capacity; ++i) {
         const ode_gyro *g = &set->gyros[i];
         if (!g->used) continue;
+        const int index = ode_priv_handle(set, i); /* what the caller holds, in the messages */
         if (dBodyGetWorld(g->body) != set->world)
             return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body",
                                         "emg_ode_validate: gyro %d's body belongs "
                                         "to another world than the set's",
-                                        i),
-                               i, err);
+                                        index),
+                               index, err);
         emg_status st = ode_priv_check_body_mass(g->body, &g->model, err);
         if (st != EMG_OK) {
             char prefix[32];
-            snprintf(prefix, sizeof prefix, "gyros[%d].", i);
+            snprintf(prefix, sizeof prefix, "gyros[%d].", index);
             return emg_error_prefix(err, st, prefix,
                                     "emg_ode_validate: gyro %d (dBodySetMass after attach? detach "
                                     "and attach again with the new model): ",
-                                    i);
+                                    index);
         }
         if (!dBodyGetGyroscopicMode(g->body))
             return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body.gyroscopic_mode",
-                                        "emg_ode_validate: gyro %d's body has its gyroscopic mode off", i),
-                               i, err);
+                                        "emg_ode_validate: gyro %d's body has its gyroscopic mode off", index),
+                               index, err);
         if (g->weight == EMG_ODE_WEIGHT_FORCE && dBodyGetGravityMode(g->body))
             return prefix_gyro(
                 emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
                          "emg_ode_validate: gyro %d (weight EMG_ODE_WEIGHT_FORCE) has its body's gravity "
                          "mode on again, so its weight would be applied twice",
-                         i),
-                i, err);
+                         index),
+                index, err);
         if (g->weight == EMG_ODE_WEIGHT_WORLD_GRAVITY) {
             st = ode_priv_check_world_gravity(grav, g->model.def.gravity, err);
             if (st != EMG_OK) return st;
@@ -401,8 +429,8 @@ emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err)
                 return prefix_gyro(emg_fail(err, EMG_ERR_INVALID, "body.gravity_mode",
                                             "emg_ode_validate: gyro %d's body has its gravity mode off, so its weight "
                                             "would be lost",
-                                            i),
-                                   i, err);
+                                            index),
+                                   index, err);
         }
         st = ode_priv_accurate_validate(set, g, err);
         if (st != EMG_OK) return st;

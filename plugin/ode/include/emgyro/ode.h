@@ -159,7 +159,11 @@ EMG_API void emg_ode_gyros_destroy(emg_ode_gyros *set);
 
 /* Attach a gyro: copies def->model and remembers def->body. *index_out (may
  * be NULL) receives the gyro's index in the set, stable until it is
- * detached (indices of detached gyros are reused). Allocates only when the
+ * detached and never issued again: slot | generation << 24, the slot's
+ * generation 0 at its first use (a fresh set's indices are 0, 1, 2, ...)
+ * and one more at each detach; a slot past generation 127 is retired.
+ * Every function taking an index refuses a detached, never issued or out of
+ * range one (EMG_ERR_INVALID, field "index"). Allocates only when the
  * set grows. Refuses with EMG_ERR_INVALID and `field` naming the cause: NULL
  * set/def/model/body ("body"), a def not made by emg_ode_attach_def_default
  * ("def"), a model that fails emg_model_validate ("model.<field>"), a body
@@ -168,10 +172,11 @@ EMG_API void emg_ode_gyros_destroy(emg_ode_gyros *set);
  * off ("body.gyroscopic_mode"), a non-finite fixed point, an unknown weight
  * mode, or a world gravity other than (0,0,-g) in WORLD_GRAVITY mode
  * ("world.gravity"); EMG_ERR_UNSUPPORTED for single-precision ODE;
- * EMG_ERR_NOMEM. Nothing changes on failure. */
+ * EMG_ERR_NOMEM (also past 2^24 slots). Nothing changes on failure. */
 EMG_API emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int *index_out, emg_error *err);
 
-/* Detach gyro `index` (restores the body's gravity mode in FORCE mode).
+/* Detach gyro `index` (restores the body's gravity mode in FORCE mode);
+ * the index is invalid from then on (the slot's next gyro has another).
  * Returns EMG_ERR_INVALID for an index that is not attached. */
 EMG_API emg_status emg_ode_detach(emg_ode_gyros *set, int index, emg_error *err);
 
