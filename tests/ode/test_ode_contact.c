@@ -290,11 +290,103 @@ static void test_strike_converges_to_plain_odes_limit(void **unused)
     dCloseODE();
 }
 
+/* The strike of (3) with the whole scene turned by `alpha` about the vertical (the gyro's psi, the box's
+ * place and heading; the pivot is on the axis, the floor and gravity are unchanged). */
+static void strike_build_turned(contact_scene *s, int accurate, double alpha)
+{
+    floor_world(s, 0.0);
+    emg_model_def d = emg_model_def_default();
+    d.A = 0.2;
+    d.C = 0.15;
+    d.mass = 0.5;
+    d.com_offset = 0.3;
+    d.gravity = 9.81;
+    emg_error err;
+    if (emg_model_init(&s->model, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    emg_ode_build_def bd = emg_ode_build_def_default();
+    bd.model = &s->model;
+    const double e0[3] = {alpha, 2.0, 0.0}, w0[3] = {0.0, 0.0, 15.0};
+    emg_state_from_euler(&bd.state0, 0.0, e0, w0, NULL);
+    bd.fixed_point_world[2] = 0.35;
+    dJointID joint;
+    if (emg_ode_build_gyro(s->world, &bd, &s->gyro, &joint, &err) != EMG_OK) fail_msg("%s", err.message);
+    s->tip = dCreateSphere(s->space, 0.05);
+    dGeomSetBody(s->tip, s->gyro);
+    dGeomSetOffsetPosition(s->tip, 0, 0, 0.5 - d.com_offset);
+    if (emg_ode_gyros_create(s->world, &s->set, &err) != EMG_OK) fail_msg("%s", err.message);
+    emg_ode_attach_def ad = emg_ode_attach_def_default();
+    ad.model = &s->model;
+    ad.body = s->gyro;
+    ad.fixed_point_world[2] = 0.35;
+    int index;
+    if (emg_ode_attach(s->set, &ad, &index, &err) != EMG_OK) fail_msg("%s", err.message);
+    if (accurate && emg_ode_accurate_enable(s->set, index, NULL, &err) != EMG_OK) fail_msg("%s", err.message);
+    s->box = dBodyCreate(s->world);
+    dMass bm;
+    dMassSetBoxTotal(&bm, 1.0, 0.2, 0.2, 0.2);
+    dBodySetMass(s->box, &bm);
+    s->box_geom = dCreateBox(s->space, 0.2, 0.2, 0.2);
+    dGeomSetBody(s->box_geom, s->box);
+    const double ca = cos(alpha), sa = sin(alpha);
+    dBodySetPosition(s->box, ca * 0.30 + sa * 0.43, sa * 0.30 - ca * 0.43, 0.1);
+    dMatrix3 R;
+    dRFromAxisAndAngle(R, 0, 0, 1, alpha);
+    dBodySetRotation(s->box, R);
+}
+
+/* The strike at h = 1/240 s over 1 s, turned by alpha: the gyro's quaternion and the box's velocity. */
+static void strike_turned_run(int accurate, double alpha, double q_out[4], double v_out[3])
+{
+    contact_scene s;
+    strike_build_turned(&s, accurate, alpha);
+    const double h = 1.0 / 240.0;
+    for (long k = 0; k < 240; ++k) scene_step(&s, k * h, h);
+    const dReal *q = dBodyGetQuaternion(s.gyro), *v = dBodyGetLinearVel(s.box);
+    for (int i = 0; i < 4; ++i) q_out[i] = (double)q[i];
+    for (int i = 0; i < 3; ++i) v_out[i] = (double)v[i];
+    scene_free(&s);
+}
+
+/* (5) The laws do not depend on the frame: the strike of (3), turned by 1.9 rad about the vertical, gives
+ * the unturned run's result turned by 1.9 rad (the gyro's orientation Q_z q, the box's velocity R_z v). Plain
+ * ODE does to round-off (measured 4e-15 rad, 2e-15 m/s); the accurate mode to 5e-9 rad and 1e-10 m/s
+ * (measured: all of it appears in the first step of the tip's contact with the box, 1e-10 rad, then grows),
+ * bound 1e-6. A frame-dependent step in the accurate mode's contact path (a load taken in the wrong axes,
+ * a correction that depends on the gyro's absolute orientation, tilted 2 rad here) is off by far more. */
+static void test_strike_is_the_same_in_a_turned_frame(void **unused)
+{
+    (void)unused;
+    dInitODE2(0);
+    const double alpha = 1.9, qz[4] = {cos(0.5 * alpha), 0.0, 0.0, sin(0.5 * alpha)};
+    for (int accurate = 0; accurate < 2; ++accurate) {
+        double q0[4], v0[3], q1[4], v1[3], q0_turned[4];
+        strike_turned_run(accurate, 0.0, q0, v0);
+        strike_turned_run(accurate, alpha, q1, v1);
+        emg_quat_mul(qz, q0, q0_turned);
+        const double v0_turned[3] = {cos(alpha) * v0[0] - sin(alpha) * v0[1], sin(alpha) * v0[0] + cos(alpha) * v0[1],
+                                     v0[2]};
+        const double sign = emg_vec3_dot(q1 + 1, q0_turned + 1) + q1[0] * q0_turned[0] < 0.0 ? -1.0 : 1.0;
+        double dq = 0.0, dv = 0.0;
+        for (int i = 0; i < 4; ++i) dq = fmax(dq, fabs(q1[i] - sign * q0_turned[i]));
+        for (int i = 0; i < 3; ++i) dv = fmax(dv, fabs(v1[i] - v0_turned[i]));
+        const double d_axis = emg_axis_angle(q1, q0_turned);
+        print_message("%s: box v (%.9f, %.9f) m/s; the turned run against the run turned: axis %.3e rad, "
+                      "quaternion %.3e, box v %.3e m/s\n",
+                      accurate ? "accurate" : "plain", v0[0], v0[1], d_axis, dq, dv);
+        assert_true(hypot(v0[0], v0[1]) > 0.3); /* the strike happened */
+        EMG_ASSERT_IN(d_axis, 0.0, accurate ? 1e-6 : 1e-12);
+        EMG_ASSERT_IN(dq, 0.0, accurate ? 1e-6 : 1e-12);
+        EMG_ASSERT_IN(dv, 0.0, accurate ? 1e-6 : 1e-12);
+    }
+    dCloseODE();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_strike_converges_to_plain_odes_limit),
         cmocka_unit_test(test_free_top_on_floor),
+        cmocka_unit_test(test_strike_is_the_same_in_a_turned_frame),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
