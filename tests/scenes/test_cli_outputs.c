@@ -10,6 +10,7 @@
 #include "cli_proc.h"
 
 #include <errno.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/sysmacros.h>
 
@@ -154,6 +155,119 @@ static void test_fifo_in_place(void **state)
     assert_int_equal(lstat(fifo, &sb), 0);
     assert_true(S_ISFIFO(sb.st_mode));
     remove(fifo);
+    assert_no_tmp_left();
+}
+
+/* A reader of the FIFO `fifo` that behaves as `cat fifo > copy`: it stops
+ * at the first end of file, i.e. when the last writer that came closes
+ * (poll reports POLLHUP only after a writer has been there). Started and
+ * open before it returns (it says so through a pipe), so the command
+ * finds its reader. */
+static pid_t fifo_reader_start(const char *fifo, const char *copy)
+{
+    int ready[2];
+    assert_int_equal(pipe(ready), 0);
+    fflush(NULL);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        close(ready[0]);
+        int rd = open(fifo, O_RDONLY | O_NONBLOCK);
+        int out = open(copy, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+        if (rd < 0 || out < 0 || write(ready[1], "r", 1) != 1) _exit(126);
+        close(ready[1]);
+        char buf[65536];
+        for (;;) {
+            struct pollfd p = {rd, POLLIN, 0};
+            if (poll(&p, 1, -1) < 0) {
+                if (errno == EINTR) continue;
+                _exit(125);
+            }
+            ssize_t n = read(rd, buf, sizeof buf);
+            if (n == 0) _exit(0); /* end of file */
+            if (n < 0) {
+                if (errno == EAGAIN || errno == EINTR) continue;
+                _exit(124);
+            }
+            if (write(out, buf, (size_t)n) != n) _exit(123);
+        }
+    }
+    close(ready[1]);
+    char c = 0;
+    assert_int_equal(read(ready[0], &c, 1), 1);
+    close(ready[0]);
+    return pid;
+}
+
+/* An output that is a FIFO with a reader that stops at its first end of
+ * file (`mkfifo p.csv; cat p.csv > copy &`) gets the whole output: the
+ * check before the work does not open it (a close would be that end of
+ * file). compare --plot with the plot's CSV a FIFO, and with the PNG one
+ * (gnuplot writes it while the command keeps it open). */
+static void test_fifo_reader_gets_whole_output(void **state)
+{
+    (void)state;
+    char png[4096], csv[4096], copy[4096];
+    scratch_file(png, sizeof png, "fifo-plot.png");
+    scratch_file(csv, sizeof csv, "fifo-plot.csv");
+    scratch_file(copy, sizeof copy, "fifo-copy");
+    /* the CSV as a regular file: what the reader must get, byte for byte */
+    char ref_png[4096], ref_csv[4096];
+    scratch_file(ref_png, sizeof ref_png, "regular-plot.png");
+    scratch_file(ref_csv, sizeof ref_csv, "regular-plot.csv");
+    proc_result r;
+    assert_int_equal(
+        proc_run(&r, g_scratch, NULL, NULL,
+                 (const char *[]){"compare", g_scene, "--engines", "rk4", "--t-end", "0.05", "--plot", ref_png, NULL}),
+        0);
+    if (r.exit_status != 0) fail_msg("compare --plot %s: exit %d: %s", ref_png, r.exit_status, r.err);
+    proc_free(&r);
+    char *expected_csv = proc_slurp(ref_csv);
+    assert_true(strncmp(expected_csv, "t,reference.g0.w_norm,", 22) == 0);
+    for (int png_is_fifo = 0; png_is_fifo <= 1; ++png_is_fifo) {
+        const char *fifo = png_is_fifo ? png : csv;
+        assert_int_equal(mkfifo(fifo, 0600), 0);
+        pid_t reader = fifo_reader_start(fifo, copy);
+        assert_int_equal(
+            proc_run(&r, g_scratch, NULL, NULL,
+                     (const char *[]){"compare", g_scene, "--engines", "rk4", "--t-end", "0.05", "--plot", png, NULL}),
+            0);
+        int status = 0;
+        assert_int_equal(waitpid(reader, &status, 0), reader);
+        assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+        if (r.exit_status != 0) fail_msg("compare --plot with %s a FIFO: exit %d: %s", fifo, r.exit_status, r.err);
+        char *text = proc_slurp(copy);
+        if (png_is_fifo) {
+            /* a whole PNG: its signature first, its IEND chunk last */
+            size_t n = 0;
+            FILE *f = fopen(copy, "rb");
+            assert_non_null(f);
+            unsigned char buf[1 << 16];
+            unsigned char last[12] = {0};
+            size_t got;
+            while ((got = fread(buf, 1, sizeof buf, f)) > 0) {
+                if (n == 0) assert_memory_equal(buf, "\x89PNG\r\n\x1a\n", 8);
+                n += got;
+                if (got >= 12) memcpy(last, buf + got - 12, 12);
+            }
+            fclose(f);
+            assert_true(n > 1000);
+            assert_memory_equal(last + 4, "IEND", 4);
+        } else {
+            if (strcmp(text, expected_csv) != 0) fail_msg("the FIFO's reader got: \"%.60s\"", text);
+        }
+        free(text);
+        proc_free(&r);
+        struct stat sb;
+        assert_int_equal(lstat(fifo, &sb), 0);
+        assert_true(S_ISFIFO(sb.st_mode));
+        remove(png);
+        remove(csv);
+        remove(copy);
+    }
+    free(expected_csv);
+    remove(ref_png);
+    remove(ref_csv);
     assert_no_tmp_left();
 }
 
@@ -414,6 +528,7 @@ int main(void)
         cmocka_unit_test(test_failed_stdout_exits_1),
         cmocka_unit_test(test_too_long_names_not_same_file),
         cmocka_unit_test(test_output_same_as_stdout_refused),
+        cmocka_unit_test(test_fifo_reader_gets_whole_output),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -143,11 +143,7 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         if (cli_out_check_distinct("compare", inputs, 1, outputs, 2) != 0 ||
             cli_out_check_stdout("compare", o->plot, 1) != 0)
             return CLI_EXIT_USAGE;
-        cli_out probe;
-        if (cli_out_open(&probe, o->plot) != 0) return CLI_EXIT_FAILURE;
-        cli_out_abort(&probe);
-        if (cli_out_open(&probe, csv_path) != 0) return CLI_EXIT_FAILURE;
-        cli_out_abort(&probe);
+        if (cli_out_probe(o->plot) != 0 || cli_out_probe(csv_path) != 0) return CLI_EXIT_FAILURE;
     }
 
     /* gnuplot starts now, its set-up beside the comparison */

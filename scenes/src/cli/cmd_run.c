@@ -250,16 +250,13 @@ int cli_cmd_run(int argc, char **argv)
     cli_out out, json_out;
     memset(&out, 0, sizeof out);
     memset(&json_out, 0, sizeof json_out);
-    cli_out png_probe;
-    memset(&png_probe, 0, sizeof png_probe);
     if ((want_csv && cli_out_open(&out, csv_path) != 0) || (json_path && cli_out_open(&json_out, json_path) != 0) ||
-        (plot_path && cli_out_open_named(&png_probe, plot_path) != 0)) {
+        (plot_path && cli_out_probe(plot_path) != 0)) {
         cli_out_abort(&out);
         cli_out_abort(&json_out);
         emg_scene_free(&scene);
         return CLI_EXIT_FAILURE;
     }
-    cli_out_abort(&png_probe); /* the PNG is written at the end, by gnuplot */
     int G = scene.gyro_count;
     run_ctx ctx = {want_csv ? &out : NULL,
                    &scene,

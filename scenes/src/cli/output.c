@@ -261,7 +261,10 @@ static int open_in_place(cli_out *out, const char *path, int is_fifo)
     return 0;
 }
 
-static int out_open(cli_out *out, const char *path, int keep_open)
+/* What out_open does with the file it checks. */
+enum { OPEN_NAMED, OPEN_STREAM, OPEN_PROBE };
+
+static int out_open(cli_out *out, const char *path, int how)
 {
     memset(out, 0, sizeof *out);
     if (!path || strcmp(path, "-") == 0 || names_stdout(path)) {
@@ -277,6 +280,12 @@ static int out_open(cli_out *out, const char *path, int keep_open)
     struct stat sb;
     if (stat(path, &sb) == 0) {
         if (S_ISDIR(sb.st_mode)) return out_fail(out, path, "Is a directory (give a file name)");
+        if ((S_ISCHR(sb.st_mode) || S_ISFIFO(sb.st_mode)) && how == OPEN_PROBE) {
+            /* not opened: a FIFO's reader would see the close as its end of file */
+            if (access(path, W_OK) != 0) return out_fail(out, path, strerror(errno));
+            out->in_place = 1;
+            return 0;
+        }
         if (S_ISCHR(sb.st_mode) || S_ISFIFO(sb.st_mode)) return open_in_place(out, path, S_ISFIFO(sb.st_mode));
         if (!S_ISREG(sb.st_mode))
             return out_fail(out, path, "not a regular file, a character device or a FIFO (refused)");
@@ -293,7 +302,7 @@ static int out_open(cli_out *out, const char *path, int keep_open)
         out->tmp_path[0] = '\0';
         return out_fail(out, path, strerror(e));
     }
-    if (!keep_open) {
+    if (how != OPEN_STREAM) {
         close(fd);
         return 0;
     }
@@ -306,9 +315,17 @@ static int out_open(cli_out *out, const char *path, int keep_open)
     return 0;
 }
 
-int cli_out_open(cli_out *out, const char *path) { return out_open(out, path, 1); }
+int cli_out_open(cli_out *out, const char *path) { return out_open(out, path, OPEN_STREAM); }
 
-int cli_out_open_named(cli_out *out, const char *path) { return out_open(out, path, 0); }
+int cli_out_open_named(cli_out *out, const char *path) { return out_open(out, path, OPEN_NAMED); }
+
+int cli_out_probe(const char *path)
+{
+    cli_out probe;
+    int rc = out_open(&probe, path, OPEN_PROBE);
+    cli_out_abort(&probe);
+    return rc;
+}
 
 /* Flush and close a stream; 0, or the errno of the first failure. */
 static int stream_close(FILE *f, int sync)

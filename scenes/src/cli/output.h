@@ -64,6 +64,14 @@ void cli_out_abort(cli_out *out);
  * Returns 0 or -1 after printing the error. */
 int cli_out_open_named(cli_out *out, const char *path);
 
+/* Check before any work that `path` can be written, as cli_out_open would
+ * (the same refusals and message), without writing or keeping anything: an
+ * atomic output's temporary file is created and removed; a character
+ * device or FIFO is not opened (a FIFO's reader would take the close for
+ * its end of file) but checked with access(W_OK), so a FIFO with no reader
+ * is found only by the real open. Returns 0 or -1 after printing. */
+int cli_out_probe(const char *path);
+
 /* Create a temporary file beside `near_path` (same folder, short unique
  * name ending in `suffix`, e.g. ".gp"), registered for removal on a fatal
  * signal; writes its name to tmp_out (size >= 4096) and returns the open

@@ -507,8 +507,9 @@ int plot_render_start(const char *png_path, plot_desc *d, const plot_env *env, c
         return -1;
     }
     job->png_open = 1;
-    if (job->png.f && job->png.f != stdout) fclose(job->png.f); /* a device or FIFO: gnuplot opens it by name */
-    job->png.f = NULL;
+    /* a device or FIFO: gnuplot opens it by name; ours stays open until
+     * gnuplot is done (cli_out_abort), or a FIFO's reader would take our
+     * close for its end of file */
     /* the temporary script goes beside the PNG's target (or here, for a device) */
     const char *near = job->png.tmp_path[0] ? job->png.target : "./plot";
     FILE *f = cli_tmp_create(near, ".gp", job->script_path);
