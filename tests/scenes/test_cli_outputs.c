@@ -7,9 +7,11 @@
  * exits 1 blaming the output with the system's reason. Runs as root too
  * (CI does): nothing here relies on permissions. */
 #define _XOPEN_SOURCE 700 /* mknod */
+#define _DEFAULT_SOURCE   /* setgroups */
 #include "cli_proc.h"
 
 #include <errno.h>
+#include <grp.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/sysmacros.h>
@@ -516,6 +518,108 @@ static void test_output_same_as_stdout_refused(void **state)
     assert_no_tmp_left();
 }
 
+/* uid and gid of the user "nobody" on Debian, for the tests run as root */
+#define NOBODY_ID 65534
+
+/* Run `emgyro run SCENE --t-end 0.05 --csv csv` as uid/gid NOBODY_ID (no
+ * supplementary groups), in folder `dir`; returns the exit status (128 +
+ * signal), stderr in err_out (malloc'd). Needs root. */
+static int run_csv_as_nobody(const char *dir, const char *scene, const char *csv, char **err_out)
+{
+    char err_path[4096];
+    snprintf(err_path, sizeof err_path, "%s/.stderr", dir);
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        int fe = open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+        int fo = open("/dev/null", O_WRONLY);
+        if (fe < 0 || fo < 0 || fchown(fe, NOBODY_ID, NOBODY_ID) != 0) _exit(126);
+        dup2(fe, 2);
+        dup2(fo, 1);
+        if (chdir(dir) != 0 || setgroups(0, NULL) != 0 || setgid(NOBODY_ID) != 0 || setuid(NOBODY_ID) != 0) _exit(126);
+        execl(EMGYRO_CLI_EXE, EMGYRO_CLI_EXE, "run", scene, "--t-end", "0.05", "--csv", csv, (char *)NULL);
+        _exit(127);
+    }
+    int status = 0;
+    if (waitpid(pid, &status, 0) < 0) return -1;
+    *err_out = proc_slurp(err_path);
+    remove(err_path);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+/* Replacing a file keeps its owner, group and mode where the process may:
+ * as root, over nobody's 0640 file, the new CSV is nobody's, 0640. As an
+ * ordinary user (nobody, privileges dropped in a child), one's own 0444
+ * file is refused as cp refuses it (exit 2, the file untouched), while
+ * one's own 0644 file is replaced. Skipped unless root. */
+static void test_replace_keeps_owner_refuses_unwritable(void **state)
+{
+    (void)state;
+    if (geteuid() != 0) {
+        print_message("not root: the owner of a replaced file and the privilege drop not tested\n");
+        skip();
+    }
+    char target[4096];
+    scratch_file(target, sizeof target, "owned.csv");
+    assert_int_equal(write_text(target, "old\n"), 0);
+    assert_int_equal(chown(target, NOBODY_ID, NOBODY_ID), 0);
+    assert_int_equal(chmod(target, 0640), 0);
+    proc_result r;
+    run_csv(&r, target);
+    if (r.exit_status != 0) fail_msg("--csv %s: exit %d: %s", target, r.exit_status, r.err);
+    proc_free(&r);
+    struct stat sb;
+    assert_int_equal(stat(target, &sb), 0);
+    assert_int_equal(sb.st_uid, NOBODY_ID);
+    assert_int_equal(sb.st_gid, NOBODY_ID);
+    assert_int_equal(sb.st_mode & 07777, 0640);
+    char *text = proc_slurp(target);
+    assert_int_equal(count_lines(text), 7);
+    free(text);
+    remove(target);
+
+    /* a folder nobody may write, with nobody's files and a scene it can read */
+    char dir[2048], scene[4096], ro[4096], rw[4096];
+    scratch_file(dir, sizeof dir, "nobody");
+    assert_int_equal(mkdir(dir, 0755), 0);
+    assert_int_equal(chown(dir, NOBODY_ID, NOBODY_ID), 0);
+    assert_int_equal(chmod(g_scratch, 0755), 0); /* nobody passes through the scratch folder */
+    snprintf(scene, sizeof scene, "%s/scene.json", dir);
+    text = proc_slurp(g_scene);
+    assert_int_equal(write_text(scene, text), 0);
+    free(text);
+    snprintf(ro, sizeof ro, "%s/ro.csv", dir);
+    snprintf(rw, sizeof rw, "%s/rw.csv", dir);
+    const char *const files[] = {ro, rw};
+    for (int i = 0; i < 2; ++i) {
+        assert_int_equal(write_text(files[i], "old\n"), 0);
+        assert_int_equal(chown(files[i], NOBODY_ID, NOBODY_ID), 0);
+        assert_int_equal(chmod(files[i], i == 0 ? 0444 : 0644), 0);
+    }
+    char *err = NULL;
+    int rc = run_csv_as_nobody(dir, scene, ro, &err);
+    if (rc != 2 || !strstr(err, "ro.csv") || !strstr(err, "not writable by you") || !strstr(err, "0444"))
+        fail_msg("as nobody, --csv over its own 0444 file: exit %d: %s", rc, err);
+    free(err);
+    text = proc_slurp(ro);
+    assert_string_equal(text, "old\n");
+    free(text);
+    assert_int_equal(stat(ro, &sb), 0);
+    assert_int_equal(sb.st_mode & 07777, 0444);
+    rc = run_csv_as_nobody(dir, scene, rw, &err);
+    if (rc != 0) fail_msg("as nobody, --csv over its own 0644 file: exit %d: %s", rc, err);
+    free(err);
+    text = proc_slurp(rw);
+    assert_int_equal(count_lines(text), 7);
+    free(text);
+    assert_int_equal(stat(rw, &sb), 0);
+    assert_int_equal(sb.st_uid, NOBODY_ID);
+    assert_int_equal(sb.st_mode & 07777, 0644);
+    assert_int_equal(dir_count_matching(dir, ".tmp-"), 0);
+    assert_int_equal(chmod(g_scratch, 0700), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -529,6 +633,7 @@ int main(void)
         cmocka_unit_test(test_too_long_names_not_same_file),
         cmocka_unit_test(test_output_same_as_stdout_refused),
         cmocka_unit_test(test_fifo_reader_gets_whole_output),
+        cmocka_unit_test(test_replace_keeps_owner_refuses_unwritable),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

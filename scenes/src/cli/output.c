@@ -291,6 +291,8 @@ static int out_open(cli_out *out, const char *path, int how)
             return out_fail(out, path, "not a regular file, a character device or a FIFO (refused)");
         out->keep_mode = 1;
         out->existing_mode = (unsigned)(sb.st_mode & 07777);
+        out->existing_uid = sb.st_uid;
+        out->existing_gid = sb.st_gid;
     } else if (errno != ENOENT) {
         return out_fail(out, path, strerror(errno));
     }
@@ -348,6 +350,26 @@ void cli_out_write_failed(cli_out *out, int e)
 
 const char *cli_out_name(const cli_out *out) { return out->is_stdout ? "standard output" : out->path; }
 
+/* Give the temporary file `fd` the replaced file's owner, group and
+ * permission bits (a new file: 0666 less the umask). The owner first: a
+ * chown clears the set-user-ID bits the chmod then restores. Not being
+ * allowed to give the owner (an ordinary user) is not an error. */
+static void give_owner_and_mode(const cli_out *out, int fd)
+{
+    if (out->keep_mode) {
+        if ((out->existing_uid != geteuid() || out->existing_gid != getegid()) &&
+            fchown(fd, out->existing_uid, out->existing_gid) != 0 && out->existing_gid != getegid() &&
+            fchown(fd, (uid_t)-1, out->existing_gid) != 0) {
+            /* not ours to give: the new file stays the user's */
+        }
+        fchmod(fd, (mode_t)out->existing_mode);
+        return;
+    }
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
+}
+
 int cli_out_commit(cli_out *out)
 {
     if (out->is_stdout) {
@@ -360,6 +382,8 @@ int cli_out_commit(cli_out *out)
         }
         return 0;
     }
+    if (out->f && !out->in_place) give_owner_and_mode(out, fileno(out->f));
+    int opened = out->f != NULL;
     if (out->f) {
         errno = 0;
         int e = stream_close(out->f, !out->in_place);
@@ -370,9 +394,13 @@ int cli_out_commit(cli_out *out)
         return -1;
     }
     if (out->in_place) return 0;
-    mode_t mask = umask(0);
-    umask(mask);
-    chmod(out->tmp_path, out->keep_mode ? (mode_t)out->existing_mode : (0666 & ~mask));
+    if (!opened) {
+        /* written by another program (the PNG): by its name */
+        int fd = open(out->tmp_path, O_RDONLY | O_NOCTTY | O_NOFOLLOW);
+        if (fd < 0) return out_fail(out, out->path, strerror(errno));
+        give_owner_and_mode(out, fd);
+        close(fd);
+    }
     /* rename first, unregister after: a signal in between removes a name
      * that no longer exists, and the complete file stays */
     if (rename(out->tmp_path, out->target) != 0) return out_fail(out, out->path, strerror(errno));
@@ -465,6 +493,15 @@ int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in,
         if (skip_path(outputs[o])) continue;
         if (cli_out_check_stdout(cmd, outputs[o], 0) != 0) return -1;
         if (names_stdout(outputs[o])) continue;
+        struct stat sb;
+        if (stat(outputs[o], &sb) == 0 && S_ISREG(sb.st_mode) &&
+            faccessat(AT_FDCWD, outputs[o], W_OK, AT_EACCESS) != 0 && (errno == EACCES || errno == EPERM)) {
+            fprintf(stderr,
+                    "emgyro %s: cannot replace %s: the file is not writable by you (mode %04o, owner uid %u; "
+                    "refused, as cp refuses it: change its permissions or choose another output name)\n",
+                    cmd, outputs[o], (unsigned)(sb.st_mode & 07777), (unsigned)sb.st_uid);
+            return -1;
+        }
         file_id out_id, other;
         file_id_of(outputs[o], &out_id);
         for (int i = 0; i < n_in; ++i) {

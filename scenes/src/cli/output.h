@@ -24,8 +24,10 @@ typedef struct cli_out {
     FILE *f;                /* where to write */
     int is_stdout;          /* 1 when f is stdout */
     int in_place;           /* 1 for a character device or FIFO written in place */
-    int keep_mode;          /* 1: give the new file existing_mode (it replaces a file) */
+    int keep_mode;          /* 1: give the new file existing_mode, owner and group (it replaces a file) */
     unsigned existing_mode; /* permission bits of the file being replaced */
+    uid_t existing_uid;     /* owner of the file being replaced */
+    gid_t existing_gid;     /* group of the file being replaced */
     char path[4096];        /* the path as given ("" for stdout) */
     char target[4096];      /* the file actually replaced (path, or a symlink's final target) */
     char tmp_path[4096];    /* temporary path ("" unless atomic and open) */
@@ -40,7 +42,10 @@ typedef struct cli_out {
 int cli_out_open(cli_out *out, const char *path);
 
 /* Flush and close; for an atomic output rename the temporary file over the
- * target. Returns 0, or -1 after printing "emgyro: cannot write <path>:
+ * target. A replaced file's permission bits are kept, and its owner and
+ * group where the process may give them (fchown: root keeps both, as
+ * `cp --preserve` does; an ordinary user keeps the group when a member of
+ * it; otherwise the new file is the user's). Returns 0, or -1 after printing "emgyro: cannot write <path>:
  * <errno text>" (the temporary file is removed, the target is untouched). */
 int cli_out_commit(cli_out *out);
 
@@ -82,13 +87,17 @@ FILE *cli_tmp_create(const char *near_path, const char *suffix, char *tmp_out);
 /* Remove a file made by cli_tmp_create and unregister it. */
 void cli_tmp_remove(const char *tmp_path);
 
-/* Refuse, before any work, an output that is the same file as an input or
- * as another output of the same command: inputs[n_in] and outputs[n_out]
+/* Refuse, before any work, an existing regular file (a symlink's target)
+ * the process may not write (faccessat W_OK with the effective ids: an
+ * ordinary user's own 0444 file; root may write any), as `cp` refuses it,
+ * rather than replacing it by rename; and an output that is the same file
+ * as an input or as another output of the same command: inputs[n_in] and outputs[n_out]
  * are paths (NULL entries and "-" are skipped; outputs may not exist yet:
  * a new name is compared by its folder and name, a symlink by its final
  * target). Character devices and FIFOs (written in place) may repeat.
  * Returns 0, or -1 after printing "emgyro <cmd>: <output> is the same file
- * as the input/output <other>" (the caller exits 2). */
+ * as the input/output <other>" or "emgyro <cmd>: cannot replace <output>:
+ * ... not writable by you" (the caller exits 2). */
 int cli_out_check_distinct(const char *cmd, const char *const *inputs, int n_in, const char *const *outputs, int n_out);
 
 /* Refuse, before any work, an output `path` that is the same regular file
