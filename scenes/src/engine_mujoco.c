@@ -9,9 +9,12 @@
  * (0, 0, -g) applies it; otherwise gravity is zero and the dispatcher adds
  * each gyro's weight (EMG_MUJOCO_WEIGHT_FORCE).
  *
- * Each step sets opt.timestep = h and calls mj_step once. MuJoCo resets an
- * mjData whose state or acceleration is bad (mj_checkPos, mj_checkVel,
- * mj_checkAcc); the step reports that, and a non-finite state, as an error.
+ * Each step sets opt.timestep = h and calls mj_step once (emg_mujoco_step).
+ * MuJoCo resets an mjData whose state or acceleration is bad (mj_checkPos,
+ * mj_checkVel, mj_checkAcc); the step reports that (emg_mujoco_check, with
+ * MuJoCo's own warning text when the command captures MuJoCo's messages:
+ * emg_mujoco_messages_capture), a MuJoCo error, and a non-finite state, as
+ * an error.
  */
 #include <math.h>
 #include <stdio.h>
@@ -114,18 +117,11 @@ static emg_status mujoco_step(void *instance, double h, emg_error *err)
     mujoco_instance *self = instance;
     if (!(h > 0.0) || !isfinite(h))
         return emg_fail(err, EMG_ERR_INVALID, "h", "%s: step h = %g s must be finite and > 0", self->name, h);
-    double t = self->d->time;
     long evals = emg_mujoco_evaluations(self->set);
     self->m->opt.timestep = h;
-    mj_step(self->m, self->d);
+    emg_status st = emg_mujoco_step(self->set, err);
+    if (st != EMG_OK) return emg_error_prefix(err, st, NULL, "%s (step h = %.17g s): ", self->name, h);
     const mjData *d = self->d;
-    if (d->warning[mjWARN_BADQPOS].number || d->warning[mjWARN_BADQVEL].number || d->warning[mjWARN_BADQACC].number)
-        return emg_fail(err, EMG_ERR_NONFINITE, "state",
-                        "%s: MuJoCo found a bad position, velocity or acceleration "
-                        "in the step from t = %.17g s and reset the data (step h = %.17g s too large?)",
-                        self->name, t, h);
-    emg_status st = emg_mujoco_check(self->set, err);
-    if (st != EMG_OK) return emg_error_prefix(err, st, NULL, "%s: ", self->name);
     self->stats.steps += 1;
     self->stats.torque_evals += (emg_mujoco_evaluations(self->set) - evals) * self->gyro_count;
     /* one sum over the state (a NaN or inf anywhere makes it non-finite);

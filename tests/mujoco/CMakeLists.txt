@@ -10,11 +10,17 @@ if(TARGET emgyro_mujoco)
     emgyro_add_test(${name} SOURCES test_${name}.c LIBS emgyro_scenes emgyro_mujoco LABELS mujoco TIMEOUT 180)
     target_compile_definitions(${name} PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
   endforeach()
+  # MuJoCo's messages and resets, the library's and the command's (it runs `emgyro`).
+  emgyro_add_test(mujoco_messages SOURCES test_mujoco_messages.c LIBS emgyro_scenes emgyro_mujoco PkgConfig::CJSON
+    LABELS mujoco TIMEOUT 180)
+  target_compile_definitions(mujoco_messages PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
+  add_dependencies(mujoco_messages emgyro)
   emgyro_add_test(mujoco_example SOURCES test_mujoco_example.c LIBS emgyro_core LABELS mujoco TIMEOUT 120)
   target_compile_definitions(mujoco_example PRIVATE EMG_MUJOCO_TOPS_EXE="$<TARGET_FILE:emgyro_mujoco_tops>")
   add_dependencies(mujoco_example emgyro_mujoco_tops)
 else()
-  foreach(name IN LISTS EMG_MUJOCO_TESTS ITEMS mujoco_example)
+  foreach(name IN LISTS EMG_MUJOCO_TESTS ITEMS mujoco_example mujoco_messages)
     add_test(NAME ${name}
              COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: ${name} needs MuJoCo (find_package(mujoco), EMGYRO_WITH_MUJOCO=ON)")
     set_tests_properties(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: " LABELS mujoco)

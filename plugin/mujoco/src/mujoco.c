@@ -2,6 +2,7 @@
  * dispatcher, attach and read. The MJCF builder is in build.c. */
 #include <float.h>
 #include <math.h>
+#include <setjmp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -39,6 +40,9 @@ struct emg_mujoco_gyros {
     int count, capacity;
     long evaluations;
     emg_error pending;      /* first problem met by an evaluation (status EMG_OK if none) */
+    double eval_time;       /* d->time at the last evaluation */
+    double reset_time;      /* d->time before MuJoCo reset the mjData (time went back), NAN if not seen */
+    int broken;             /* 1 after a MuJoCo error jumped out of emg_mujoco_step */
     emg_mujoco_gyros *next; /* the dispatcher's list */
 };
 
@@ -142,6 +146,8 @@ static void gyro_force(const mj_gyro *g, const emg_state *st, const double vel[3
 static void set_apply(emg_mujoco_gyros *set, mjData *d)
 {
     set->evaluations += 1;
+    if (d->time < set->eval_time && isnan(set->reset_time)) set->reset_time = set->eval_time;
+    set->eval_time = d->time;
     const mj_gyro *g = set->gyros;
     for (int i = 0; i < set->count; ++i, ++g) {
         if (!g->terms) continue;
@@ -171,6 +177,94 @@ static void dispatch(const mjModel *m, mjData *d)
     if (g_previous) g_previous(m, d);
     for (emg_mujoco_gyros *s = g_sets; s; s = s->next)
         if (s->d == d && s->m == m) set_apply(s, d);
+}
+
+/* ---- MuJoCo's messages (emg_mujoco_messages_capture) ------------------- */
+
+static emg_status check_with_message(emg_mujoco_gyros *set, const char *mujoco_message, emg_error *err);
+
+/* This thread's trap while emg_mujoco_step runs mj_step: where MuJoCo's
+ * error jumps to, and the warning the step met (for its error message). */
+typedef struct mj_trap {
+    jmp_buf env;
+    char error[512];   /* mju_error's text, when it jumped */
+    char warning[512]; /* the last mju_warning's text in the step ("" if none) */
+} mj_trap;
+
+static _Thread_local mj_trap *t_trap; /* NULL outside emg_mujoco_step */
+static void (*g_previous_warning)(const char *);
+static void (*g_previous_error)(const char *);
+static void (*g_fatal)(const char *);
+static int g_capturing;
+
+/* mju_user_warning: the previous handler first; then into the running
+ * step's trap (its error names it), or on stderr outside a step. */
+static void capture_warning(const char *message)
+{
+    if (g_previous_warning) g_previous_warning(message);
+    if (t_trap) {
+        if (t_trap->warning[0]) fprintf(stderr, "emgyro: MuJoCo warning: %s\n", t_trap->warning);
+        snprintf(t_trap->warning, sizeof t_trap->warning, "%s", message);
+        return;
+    }
+    fprintf(stderr, "emgyro: MuJoCo warning: %s\n", message);
+}
+
+/* mju_user_error: never returns. In emg_mujoco_step: back to it (the step
+ * fails with the message); elsewhere the previous handler, then the
+ * program's fatal function (or stderr and exit status 1). */
+static void capture_error(const char *message)
+{
+    mj_trap *trap = t_trap;
+    if (trap) {
+        t_trap = NULL;
+        snprintf(trap->error, sizeof trap->error, "%s", message);
+        longjmp(trap->env, 1);
+    }
+    if (g_previous_error) g_previous_error(message);
+    if (g_fatal) g_fatal(message);
+    fprintf(stderr, "emgyro: MuJoCo error: %s\n", message);
+    exit(1);
+}
+
+void emg_mujoco_messages_capture(void (*fatal)(const char *message))
+{
+    g_fatal = fatal;
+    if (g_capturing) return;
+    g_previous_warning = mju_user_warning;
+    g_previous_error = mju_user_error;
+    mju_user_warning = capture_warning;
+    mju_user_error = capture_error;
+    g_capturing = 1;
+}
+
+emg_status emg_mujoco_step(emg_mujoco_gyros *set, emg_error *err)
+{
+    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_mujoco_step: the set is NULL");
+    if (set->broken)
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, "mujoco",
+                        "emg_mujoco_step: an earlier MuJoCo error left this set's mjData unusable");
+    /* static: its address stays valid across the jump; one per thread */
+    static _Thread_local mj_trap trap;
+    trap.error[0] = '\0';
+    trap.warning[0] = '\0';
+    if (setjmp(trap.env) != 0) {
+        t_trap = NULL;
+        set->broken = 1;
+        return emg_fail(err, EMG_ERR_UNSUPPORTED, "mujoco",
+                        "MuJoCo error in mj_step at t = %.17g s: %s (the mjData is unusable)", set->d->time,
+                        trap.error);
+    }
+    double t0 = set->d->time;
+    t_trap = &trap;
+    mj_step(set->m, set->d);
+    t_trap = NULL;
+    const mjWarningStat *w = set->d->warning;
+    if (isnan(set->reset_time) && (w[mjWARN_BADQACC].number || w[mjWARN_BADQVEL].number || w[mjWARN_BADQPOS].number))
+        set->reset_time = t0;
+    emg_status st = check_with_message(set, trap.warning, err);
+    if (st == EMG_OK && trap.warning[0]) fprintf(stderr, "emgyro: MuJoCo warning: %s\n", trap.warning);
+    return st;
 }
 
 /* ---- sets ---------------------------------------------------------------- */
@@ -206,6 +300,8 @@ emg_status emg_mujoco_gyros_create(const mjModel *m, mjData *d, emg_mujoco_gyros
     if (!set) return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_mujoco_gyros_create: out of memory");
     set->m = m;
     set->d = d;
+    set->eval_time = d->time;
+    set->reset_time = NAN;
     if (!g_installed) {
         g_previous = mjcb_passive;
         mjcb_passive = dispatch;
@@ -243,15 +339,43 @@ int emg_mujoco_body(const emg_mujoco_gyros *set, int index)
 
 long emg_mujoco_evaluations(const emg_mujoco_gyros *set) { return set ? set->evaluations : 0; }
 
-emg_status emg_mujoco_check(emg_mujoco_gyros *set, emg_error *err)
+/* MuJoCo's checks that reset an mjData (mj_checkPos, mj_checkVel,
+ * mj_checkAcc), with the name the check's error gives each. */
+static const struct {
+    int warning;
+    const char *what;
+} k_resets[] = {{mjWARN_BADQACC, "qacc"}, {mjWARN_BADQVEL, "qvel"}, {mjWARN_BADQPOS, "qpos"}};
+
+static emg_status check_with_message(emg_mujoco_gyros *set, const char *mujoco_message, emg_error *err)
 {
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_mujoco_check: the set is NULL");
+    mjData *d = set->d;
+    for (size_t i = 0; i < sizeof k_resets / sizeof k_resets[0]; ++i) {
+        mjWarningStat *w = &d->warning[k_resets[i].warning];
+        if (!w->number) continue;
+        char when[64];
+        if (isnan(set->reset_time)) snprintf(when, sizeof when, "before t = %.17g s", d->time);
+        else snprintf(when, sizeof when, "at t = %.17g s", set->reset_time);
+        int dof = w->lastinfo;
+        /* consumed: the next reset counts (and MuJoCo warns) again */
+        for (size_t k = 0; k < sizeof k_resets / sizeof k_resets[0]; ++k) d->warning[k_resets[k].warning].number = 0;
+        set->reset_time = NAN;
+        emg_error_clear(&set->pending);
+        return emg_fail(err, EMG_ERR_NONFINITE, "mujoco",
+                        "MuJoCo reset the simulation (bad %s at DOF %d %s; the step is too large or a force too "
+                        "stiff)%s%s",
+                        k_resets[i].what, dof, when, mujoco_message && mujoco_message[0] ? ": MuJoCo: " : "",
+                        mujoco_message ? mujoco_message : "");
+    }
+    set->reset_time = NAN; /* time went back without a reset by MuJoCo: the program's own mj_resetData */
     if (set->pending.status == EMG_OK) return EMG_OK;
     if (err) *err = set->pending;
     emg_status st = set->pending.status;
     emg_error_clear(&set->pending);
     return st;
 }
+
+emg_status emg_mujoco_check(emg_mujoco_gyros *set, emg_error *err) { return check_with_message(set, NULL, err); }
 
 static int rel_differ(double a, double b, double scale, double tol) { return !(fabs(a - b) <= tol * scale); }
 

@@ -76,6 +76,14 @@ int cli_take_step_option(int argc, char **argv, int *index, cli_step_opts *o);
 int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_opts *o, double finest_factor, double *dt,
                       long *steps, double *t_end, long *every);
 
+/* ---- engines' own messages ------------------------------------------------ */
+
+/* Call once in main, before any engine runs: MuJoCo's warnings and errors
+ * go to the engine's row or stderr, never to stdout or MUJOCO_LOG.TXT in
+ * the working folder (emg_mujoco_messages_capture; nothing without
+ * MuJoCo). */
+void cli_engine_messages_init(void);
+
 /* ---- progress of the run layer ------------------------------------------ */
 
 /* Run-layer hooks that draw a progress report per run (labelled by the run

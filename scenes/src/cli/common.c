@@ -10,6 +10,31 @@
 #include <cjson/cJSON.h>
 
 #include "cli.h"
+#ifdef EMGYRO_HAVE_MUJOCO
+#include "emgyro/mujoco.h"
+#endif
+
+/* ---- MuJoCo's messages -------------------------------------------------- */
+
+#ifdef EMGYRO_HAVE_MUJOCO
+/* A MuJoCo error outside an engine's step (emg_mujoco_messages_capture):
+ * say it, remove the temporary files, end with status 1 (no partial output
+ * under any name; _exit: the other threads' buffered output is not
+ * flushed into a half-written stream). */
+static void mujoco_fatal(const char *message)
+{
+    fprintf(stderr, "emgyro: MuJoCo error: %s (stopped, no partial output file left)\n", message);
+    cli_cleanup_now();
+    _exit(CLI_EXIT_FAILURE);
+}
+#endif
+
+void cli_engine_messages_init(void)
+{
+#ifdef EMGYRO_HAVE_MUJOCO
+    emg_mujoco_messages_capture(mujoco_fatal);
+#endif
+}
 
 /* ---- progress of the run layer ------------------------------------------ */
 

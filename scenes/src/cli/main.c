@@ -63,6 +63,7 @@ int main(int argc, char **argv)
 {
     cli_streams_init();
     cli_profile_init();
+    cli_engine_messages_init();
     /* --quiet / -q, anywhere on the line and for every command: no progress */
     int kept = 0;
     for (int i = 0; i < argc; ++i) {

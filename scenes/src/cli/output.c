@@ -79,6 +79,18 @@ int cli_cleanup_add(const char *path)
     return -1;
 }
 
+void cli_cleanup_now(void)
+{
+    pid_t child = (pid_t)g_cleanup_child;
+    if (child > 0) {
+        kill(child, SIGKILL);
+        while (waitpid(child, NULL, 0) < 0 && errno == EINTR) {
+        }
+    }
+    for (int i = 0; i < CLEANUP_SLOTS; ++i)
+        if (g_cleanup[i].used) unlink(g_cleanup[i].path);
+}
+
 void cli_cleanup_set_child(pid_t pid) { g_cleanup_child = pid > 0 ? (sig_atomic_t)pid : 0; }
 
 void cli_cleanup_remove(const char *path)

@@ -155,6 +155,11 @@ void cli_cleanup_install(void);
 int cli_cleanup_add(const char *path);
 void cli_cleanup_remove(const char *path);
 
+/* Stop the child (as a fatal signal does) and remove every registered
+ * temporary file now, for a fatal error that ends the command without a
+ * signal (a MuJoCo error). */
+void cli_cleanup_now(void);
+
 /* The one child process (gnuplot) that a fatal signal stops (SIGKILL) and
  * waits for before the files are removed, so it cannot write one after;
  * 0 for none. Set it right after the child starts, clear it after waiting

@@ -176,12 +176,44 @@ EMG_API int emg_mujoco_gyro_count(const emg_mujoco_gyros *set);
 /* The body id of gyro `index`, or -1 for a bad index. */
 EMG_API int emg_mujoco_body(const emg_mujoco_gyros *set, int index);
 
-/* The first problem an evaluation met since the set was created or last
- * checked (a non-finite qpos or qvel of a gyro's body: the dispatcher then
- * adds nothing for that gyro in that evaluation), and clears it. Call after
- * mj_step. Returns EMG_OK or EMG_ERR_NONFINITE (field "gyros", naming the
- * gyro and the time). */
+/* The first problem since the set was created or last checked, and clears
+ * it. Call after mj_step. A reset by MuJoCo comes first: MuJoCo resets an
+ * mjData whose qpos, qvel or qacc is NaN, infinite or above 1e10
+ * (mj_checkPos, mj_checkVel, mj_checkAcc, counted in
+ * d->warning[mjWARN_BADQPOS / BADQVEL / BADQACC].number): EMG_ERR_NONFINITE,
+ * field "mujoco", "MuJoCo reset the simulation (bad qacc at DOF k at t =
+ * ... s; ...)", and the check sets those three counters back to 0 so that
+ * the next reset is reported again. Else a problem of an evaluation (a
+ * non-finite qpos or qvel of a gyro's body: the dispatcher then adds
+ * nothing for that gyro in that evaluation): EMG_ERR_NONFINITE (field
+ * "gyros", naming the gyro and the time). EMG_OK when there was none;
+ * EMG_ERR_INVALID for a NULL set. */
 EMG_API emg_status emg_mujoco_check(emg_mujoco_gyros *set, emg_error *err);
+
+/* For a program that owns the whole process (the emgyro command calls it
+ * at start-up; the library itself never does, as MuJoCo's handlers are
+ * process-wide): install MuJoCo's mju_user_warning and mju_user_error so
+ * that MuJoCo writes nothing on standard output and no MUJOCO_LOG.TXT in
+ * the working folder. The handlers that were installed before are called
+ * first (chained). A warning during emg_mujoco_step becomes part of that
+ * step's error when the step fails (a reset), or goes to stderr
+ * ("emgyro: MuJoCo warning: ..."); any other warning goes to stderr. An
+ * error (which MuJoCo cannot return from) during emg_mujoco_step jumps
+ * back to it, which fails; anywhere else `fatal(message)` is called (it
+ * must not return; NULL: the message on stderr and exit status 1). Call
+ * from one thread, before any MuJoCo call runs; a second call only
+ * replaces `fatal`. Not thread-safe. */
+EMG_API void emg_mujoco_messages_capture(void (*fatal)(const char *message));
+
+/* mj_step(m, d) of the set's pair, then emg_mujoco_check; with
+ * emg_mujoco_messages_capture installed, MuJoCo's warning text is added to
+ * a reset's error ("...: MuJoCo: Nan, Inf or huge value in QACC ..."), and
+ * a MuJoCo error in the step returns EMG_ERR_UNSUPPORTED (field "mujoco",
+ * MuJoCo's message) instead of ending the process: the mjData is then in
+ * an unknown state and every later emg_mujoco_step of the set returns
+ * EMG_ERR_UNSUPPORTED (delete the mjData). Returns as emg_mujoco_check, or
+ * EMG_ERR_INVALID for a NULL set. */
+EMG_API emg_status emg_mujoco_step(emg_mujoco_gyros *set, emg_error *err);
 
 /* Number of evaluations (calls of the dispatcher for this set's mjData)
  * since the set was created: 1 per mj_step with Euler or implicit, 4 with
