@@ -2,6 +2,6 @@
 # models through mjcb_passive (emgyro/mujoco.h). Arrows: plugin -> core.
 # (No .pc file: Debian's MuJoCo ships no mujoco.pc to require.)
 emgyro_add_library(emgyro_mujoco EXPORT_NAME mujoco OUTPUT_NAME emgyro_mujoco
-  SOURCES src/mujoco.c src/build.c
+  SOURCES src/mujoco.c src/build.c src/registry.c
   HEADERS emgyro/mujoco.h)
 target_link_libraries(emgyro_mujoco PUBLIC emgyro_core mujoco::mujoco)

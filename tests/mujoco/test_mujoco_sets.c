@@ -385,6 +385,55 @@ static void test_bad_input(void **state)
     mj_deleteModel(bm);
 }
 
+/* A body of one mjData in two sets would get its forces twice: the second
+ * attach is refused, naming the body and the other set, and the force is
+ * the one set's, computed by hand: reference gyro at q = identity with
+ * w_body = (1, 2, 3) rad/s, charge 1 C at l = 0.2 m, B = 1 T along Z:
+ * v_Q = w x (0, 0, l) = (0.4, -0.2, 0), F = Q v_Q x B = (-0.2, -0.4, 0) N,
+ * torque (0, 0, l) x F = (0.08, -0.04, 0) N m (the weight is MuJoCo's). The
+ * same body of another mjData may be in a set; after the first set goes the
+ * body is free again. */
+static void test_body_in_two_sets_refused(void **state)
+{
+    (void)state;
+    emg_model model;
+    mj_reference_model(&model);
+    mjModel *m = mj_load_mjcf(HEAD "<body name=\"top\"><joint type=\"ball\"/>" INERTIAL "</body>" TAIL);
+    mjData *d = mj_makeData(m), *d_other = mj_makeData(m);
+    emg_mujoco_gyros *first, *second, *other;
+    assert_int_equal(emg_mujoco_gyros_create(m, d, &first, NULL), EMG_OK);
+    assert_int_equal(emg_mujoco_gyros_create(m, d, &second, NULL), EMG_OK);
+    assert_int_equal(emg_mujoco_gyros_create(m, d_other, &other, NULL), EMG_OK);
+    emg_mujoco_attach_def ad = emg_mujoco_attach_def_default();
+    ad.model = &model;
+    ad.body_id = 1;
+    assert_int_equal(emg_mujoco_attach(first, &ad, NULL, NULL), EMG_OK);
+    emg_error err;
+    assert_int_equal(emg_mujoco_attach(second, &ad, NULL, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "body_id");
+    if (!strstr(err.message, "body 1 (\"top\")") || !strstr(err.message, "gyro 0 of another set"))
+        fail_msg("%s", err.message);
+    assert_int_equal(emg_mujoco_gyro_count(second), 0);
+    assert_int_equal(emg_mujoco_attach(other, &ad, NULL, &err), EMG_OK); /* another mjData */
+    d->qvel[0] = 1.0;
+    d->qvel[1] = 2.0;
+    d->qvel[2] = 3.0;
+    mj_forward(m, d);
+    EMG_ASSERT_NEAR(d->qfrc_passive[0], 0.08, 1e-15);
+    EMG_ASSERT_NEAR(d->qfrc_passive[1], -0.04, 1e-15);
+    EMG_ASSERT_NEAR(d->qfrc_passive[2], 0.0, 1e-15);
+    emg_mujoco_gyros_destroy(first);
+    assert_int_equal(emg_mujoco_attach(second, &ad, NULL, &err), EMG_OK);
+    mj_forward(m, d);
+    EMG_ASSERT_NEAR(d->qfrc_passive[0], 0.08, 1e-15);
+    emg_mujoco_gyros_destroy(second);
+    emg_mujoco_gyros_destroy(other);
+    mj_deleteData(d_other);
+    mj_deleteData(d);
+    mj_deleteModel(m);
+    assert_null(mjcb_passive);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -393,6 +442,7 @@ int main(void)
         cmocka_unit_test(test_previous_callback_chained_and_restored),
         cmocka_unit_test(test_implicit_one_evaluation_per_step),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_body_in_two_sets_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -326,6 +326,9 @@ void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set)
         g_previous = NULL;
         g_installed = 0;
     }
+    mj_priv_lock();
+    for (int i = 0; i < set->count; ++i) mj_priv_registry_remove(set->d, set->gyros[i].body_id);
+    mj_priv_unlock();
     free(set->gyros);
     free(set);
 }
@@ -497,6 +500,25 @@ static emg_status check_body(const mjModel *m, int b, const emg_model *md, emg_m
     return EMG_OK;
 }
 
+/* EMG_OK if body b of the set's mjData is in no set yet, else
+ * EMG_ERR_INVALID naming the set holding it (call with the lock held). One
+ * set per body of an mjData: a second would add its forces again. */
+static emg_status body_taken(const emg_mujoco_gyros *set, int b, emg_error *err)
+{
+    const emg_mujoco_gyros *holder = NULL;
+    int holder_index = -1;
+    if (!mj_priv_registry_find(set->d, b, &holder, &holder_index)) return EMG_OK;
+    const mjModel *m = set->m;
+    const char *name = m->names + m->name_bodyadr[b];
+    if (holder == set)
+        return emg_fail(err, EMG_ERR_INVALID, "body_id",
+                        "emg_mujoco_attach: body %d (\"%s\") is already gyro %d of this set", b, name, holder_index);
+    return emg_fail(err, EMG_ERR_INVALID, "body_id",
+                    "emg_mujoco_attach: body %d (\"%s\") of this mjData is already gyro %d of another set (%p) "
+                    "created for the same mjData; a body in two sets would get its forces twice",
+                    b, name, holder_index, (const void *)holder);
+}
+
 emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def *def, int *index_out, emg_error *err)
 {
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_mujoco_attach: the set is NULL");
@@ -509,10 +531,10 @@ emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def 
     if (b < 1 || b >= m->nbody)
         return emg_fail(err, EMG_ERR_INVALID, "body_id", "emg_mujoco_attach: body_id = %d is out of range [1, %d)", b,
                         m->nbody);
-    for (int i = 0; i < set->count; ++i)
-        if (set->gyros[i].body_id == b)
-            return emg_fail(err, EMG_ERR_INVALID, "body_id",
-                            "emg_mujoco_attach: body %d is already gyro %d of this set", b, i);
+    mj_priv_lock();
+    st = body_taken(set, b, err);
+    mj_priv_unlock();
+    if (st != EMG_OK) return st;
     st = check_body(m, b, def->model, def->weight, err);
     if (st != EMG_OK) return st;
     if (set->count == set->capacity) {
@@ -522,6 +544,12 @@ emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def 
         set->gyros = grown;
         set->capacity = cap;
     }
+    mj_priv_lock();
+    st = body_taken(set, b, err);
+    if (st == EMG_OK && !mj_priv_registry_insert(set->d, b, set, set->count))
+        st = emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_mujoco_attach: out of memory for the table of attached bodies");
+    mj_priv_unlock();
+    if (st != EMG_OK) return st;
     mj_gyro *g = &set->gyros[set->count];
     memset(g, 0, sizeof *g);
     g->model = *def->model;

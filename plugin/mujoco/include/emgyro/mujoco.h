@@ -156,7 +156,9 @@ EMG_API void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set);
  * (0, 1, ... in attach order). Allocates only when the set grows. Refuses
  * with EMG_ERR_INVALID and `field` naming what is wrong: NULL set, def or
  * model ("model"), a model that fails emg_model_validate ("model.<field>"),
- * a body id out of range ("body_id"), a body already in the set, a body
+ * a body id out of range ("body_id"), a body already in the set or in
+ * another set of the same mjData ("body_id", naming the body and the other
+ * set: it would get its forces twice), a body
  * that is not a child of the world ("body_parentid"), a body without
  * exactly one joint ("body_jntnum"), a joint that is neither ball nor free
  * ("jnt_type"), a ball joint away from the body origin or a free joint
