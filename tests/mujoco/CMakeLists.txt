@@ -3,7 +3,7 @@
 # change no result). Without MuJoCo (find_package(mujoco) fails,
 # or EMGYRO_WITH_MUJOCO=OFF) every test is still registered, as a stub that
 # ctest reports as SKIPPED (not passed).
-set(EMG_MUJOCO_TESTS mujoco_order mujoco_force mujoco_sets mujoco_crossval mujoco_flags)
+set(EMG_MUJOCO_TESTS mujoco_order mujoco_force mujoco_sets mujoco_crossval mujoco_flags mujoco_threads)
 
 if(TARGET emgyro_mujoco)
   foreach(name IN LISTS EMG_MUJOCO_TESTS)

@@ -2,7 +2,9 @@
  * dispatcher, attach and read. The MJCF builder is in build.c. */
 #include <float.h>
 #include <math.h>
+#include <sched.h>
 #include <setjmp.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -39,18 +41,31 @@ struct emg_mujoco_gyros {
     mj_gyro *gyros;   /* count used of capacity, owned */
     int count, capacity;
     long evaluations;
-    emg_error pending;      /* first problem met by an evaluation (status EMG_OK if none) */
-    double eval_time;       /* d->time at the last evaluation */
-    double reset_time;      /* d->time before MuJoCo reset the mjData (time went back), NAN if not seen */
-    int broken;             /* 1 after a MuJoCo error jumped out of emg_mujoco_step */
-    emg_mujoco_gyros *next; /* the dispatcher's list */
+    emg_error pending; /* first problem met by an evaluation (status EMG_OK if none) */
+    double eval_time;  /* d->time at the last evaluation */
+    double reset_time; /* d->time before MuJoCo reset the mjData (time went back), NAN if not seen */
+    int broken;        /* 1 after a MuJoCo error jumped out of emg_mujoco_step */
 };
 
 /* ---- the dispatcher ------------------------------------------------------ */
 
-static emg_mujoco_gyros *g_sets; /* every live set */
-static mjfGeneric g_previous;    /* mjcb_passive before the first set */
-static int g_installed;          /* 1 while the dispatcher is installed */
+/* The list of live sets the dispatcher reads, replaced whole (never
+ * changed in place) by create and destroy under the writers' lock and
+ * published by an atomic exchange; NULL when no set lives. */
+typedef struct set_list {
+    int count;
+    emg_mujoco_gyros *sets[]; /* count sets, in creation order */
+} set_list;
+
+static _Atomic(set_list *) g_list;
+/* The dispatcher's readers by parity: an evaluation counts itself in
+ * g_readers[g_epoch & 1] before it loads g_list and leaves after its last
+ * use of the list; a writer frees a replaced list only after both parities
+ * have drained once each (wait_for_readers). */
+static atomic_uint g_epoch;
+static atomic_long g_readers[2];
+static _Atomic(mjfGeneric) g_previous; /* mjcb_passive before the first set */
+static int g_installed;                /* 1 while the dispatcher is installed (lock held to change it) */
 
 /* 1 if x is finite (|x| <= DBL_MAX is false for an infinity and a NaN),
  * without a branch: the checks of a state are combined with &. */
@@ -174,9 +189,37 @@ static void set_apply(emg_mujoco_gyros *set, mjData *d)
 /* The one mjcb_passive of the process while a set exists. */
 static void dispatch(const mjModel *m, mjData *d)
 {
-    if (g_previous) g_previous(m, d);
-    for (emg_mujoco_gyros *s = g_sets; s; s = s->next)
+    mjfGeneric previous = atomic_load_explicit(&g_previous, memory_order_acquire);
+    if (previous) previous(m, d);
+    unsigned parity = atomic_load(&g_epoch) & 1u;
+    atomic_fetch_add(&g_readers[parity], 1);
+    const set_list *list = atomic_load(&g_list);
+    for (int i = 0; list && i < list->count; ++i) {
+        emg_mujoco_gyros *s = list->sets[i];
         if (s->d == d && s->m == m) set_apply(s, d);
+    }
+    atomic_fetch_sub(&g_readers[parity], 1);
+}
+
+/* Wait until no evaluation can still hold a list replaced before this call
+ * (lock held): flip the parity and wait for the old one to drain, twice, so
+ * that a reader which read the parity before an earlier flip is waited for
+ * too. Bounded by the evaluations running now, not by new ones. */
+static void wait_for_readers(void)
+{
+    for (int phase = 0; phase < 2; ++phase) {
+        unsigned old = atomic_fetch_add(&g_epoch, 1u) & 1u;
+        while (atomic_load(&g_readers[old]) != 0) sched_yield();
+    }
+}
+
+/* Publish `next` as the list (lock held), then free the one it replaces
+ * once no evaluation can hold it. */
+static void publish(set_list *next)
+{
+    set_list *old = atomic_exchange(&g_list, next);
+    wait_for_readers();
+    free(old);
 }
 
 /* ---- MuJoCo's messages (emg_mujoco_messages_capture) ------------------- */
@@ -302,13 +345,26 @@ emg_status emg_mujoco_gyros_create(const mjModel *m, mjData *d, emg_mujoco_gyros
     set->d = d;
     set->eval_time = d->time;
     set->reset_time = NAN;
+    mj_priv_lock();
+    const set_list *list = atomic_load(&g_list);
+    int count = list ? list->count : 0;
+    set_list *next = malloc(sizeof *next + (size_t)(count + 1) * sizeof(emg_mujoco_gyros *));
+    if (!next) {
+        mj_priv_unlock();
+        free(set);
+        return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_mujoco_gyros_create: out of memory for the list of %d sets",
+                        count + 1);
+    }
+    next->count = count + 1;
+    for (int i = 0; i < count; ++i) next->sets[i] = list->sets[i];
+    next->sets[count] = set;
     if (!g_installed) {
-        g_previous = mjcb_passive;
+        atomic_store_explicit(&g_previous, mjcb_passive, memory_order_release);
         mjcb_passive = dispatch;
         g_installed = 1;
     }
-    set->next = g_sets;
-    g_sets = set;
+    publish(next);
+    mj_priv_unlock();
     *set_out = set;
     return EMG_OK;
 }
@@ -316,18 +372,28 @@ emg_status emg_mujoco_gyros_create(const mjModel *m, mjData *d, emg_mujoco_gyros
 void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set)
 {
     if (!set) return;
-    for (emg_mujoco_gyros **p = &g_sets; *p; p = &(*p)->next)
-        if (*p == set) {
-            *p = set->next;
-            break;
-        }
-    if (!g_sets && g_installed) {
-        if (mjcb_passive == dispatch) mjcb_passive = g_previous;
-        g_previous = NULL;
+    mj_priv_lock();
+    const set_list *list = atomic_load(&g_list);
+    int count = list ? list->count : 0, kept = 0;
+    /* a list one shorter (NULL when it empties); without memory for it the
+     * set stays listed with no gyros (nothing to add) and its record is
+     * kept: a small leak rather than an evaluation reading freed memory */
+    set_list *next = count > 1 ? malloc(sizeof *next + (size_t)(count - 1) * sizeof(emg_mujoco_gyros *)) : NULL;
+    for (int i = 0; i < set->count; ++i) mj_priv_registry_remove(set->d, set->gyros[i].body_id);
+    if (count > 1 && !next) {
+        set->count = 0;
+        mj_priv_unlock();
+        return;
+    }
+    for (int i = 0; next && i < count; ++i)
+        if (list->sets[i] != set) next->sets[kept++] = list->sets[i];
+    if (next) next->count = kept;
+    publish(next);
+    if (!next && g_installed) {
+        if (mjcb_passive == dispatch) mjcb_passive = atomic_load(&g_previous);
+        atomic_store(&g_previous, NULL);
         g_installed = 0;
     }
-    mj_priv_lock();
-    for (int i = 0; i < set->count; ++i) mj_priv_registry_remove(set->d, set->gyros[i].body_id);
     mj_priv_unlock();
     free(set->gyros);
     free(set);

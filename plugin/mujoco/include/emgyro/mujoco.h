@@ -47,14 +47,19 @@
  * armature or friction loss (those would change the gyro's equations).
  * emg_mujoco_build writes such a model for the paper's gyros.
  *
- * Thread-safety: mjcb_passive is one pointer for the whole process.
- * emg_mujoco_gyros_create and emg_mujoco_gyros_destroy change it and the
- * list of sets: call them from one thread at a time, and only while no
- * MuJoCo evaluation (mj_step, mj_forward, ...) runs in any thread. Between
- * them, different mjData (each with its own sets) may be stepped in
- * different threads at once: the dispatcher only reads the list and writes
- * the sets of the mjData it is called with. A set is used by the thread
- * stepping its mjData. Nothing is allocated in an evaluation.
+ * Thread-safety: mjcb_passive is one pointer for the whole process. The
+ * dispatcher stays installed while any set lives; its list of sets is
+ * replaced whole by emg_mujoco_gyros_create and emg_mujoco_gyros_destroy
+ * (under a lock they and emg_mujoco_attach share) and published by an
+ * atomic exchange, and a replaced list is freed only once no evaluation can
+ * still read it. So sets may be created and destroyed in any thread while
+ * other threads step their own mjData (each with its own sets): those
+ * steps keep every force. What stays the caller's: a set is used (attach,
+ * step, check, read, destroy) by one thread at a time, not while its own
+ * mjData is being stepped, and never from inside an evaluation (a
+ * callback); the first create and the last destroy write mjcb_passive, so
+ * a program's own mjcb_passive is installed before the first set or after
+ * the last. Nothing is allocated in an evaluation.
  */
 #ifndef EMGYRO_MUJOCO_H
 #define EMGYRO_MUJOCO_H
@@ -140,7 +145,7 @@ EMG_API emg_status emg_mujoco_check_build(emg_error *err);
 /* Create an empty set for the pair (m, d) (neither owned; both must outlive
  * the set) and register it with the dispatcher, installing the dispatcher
  * in mjcb_passive if it is the first set. Allocates; *set_out is NULL on
- * failure. Not thread-safe (see the file comment). Returns EMG_OK,
+ * failure. Safe while other threads step (see the file comment). Returns EMG_OK,
  * EMG_ERR_INVALID (NULL m, d or set_out), EMG_ERR_UNSUPPORTED (see
  * emg_mujoco_check_build) or EMG_ERR_NOMEM. */
 EMG_API emg_status emg_mujoco_gyros_create(const mjModel *m, mjData *d, emg_mujoco_gyros **set_out, emg_error *err);
@@ -148,7 +153,9 @@ EMG_API emg_status emg_mujoco_gyros_create(const mjModel *m, mjData *d, emg_mujo
 /* Unregister and free the set; when it was the last set, put back the
  * mjcb_passive that was installed before the first set (only if the
  * dispatcher is still the one installed: a callback installed over it is
- * left alone). Accepts NULL. Not thread-safe (see the file comment). */
+ * left alone). Accepts NULL. Safe while other threads step their own
+ * mjData (see the file comment); waits for the evaluations running at the
+ * call to leave the dispatcher. */
 EMG_API void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set);
 
 /* Attach a gyro to body def->body_id (see the file comment for what the
