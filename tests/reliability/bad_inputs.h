@@ -290,7 +290,7 @@ static const bad_input k_bad_inputs[] = {
     {"plot path with a newline (a gnuplot command)", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL,
      RUN " --plot {tmp}/a\n!touch\n#.png", 2, "holds the control character 0x0a"},
     {"--plot-timeout 0", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --plot {tmp}/p.png --plot-timeout 0", 2,
-     "--plot-timeout = \"0\" is not allowed (allowed: a finite number > 0)"},
+     "--plot-timeout = \"0\" is not allowed (allowed: a finite number from 2.2250738585072014e-308"},
     {"output is the scene (run --csv)", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --csv {scene}", 2,
      "is the same file as the input"},
     {"run: CSV and --json both on stdout", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL, RUN " --json - --csv -", 2,
