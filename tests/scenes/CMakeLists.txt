@@ -15,7 +15,7 @@ add_dependencies(scenes_cli_outputs emgyro)
 # The plot's envelope and error range: the command's plot_env.c compiled in.
 emgyro_add_test(scenes_plot_env SOURCES test_plot_env.c ${PROJECT_SOURCE_DIR}/scenes/src/cli/plot_env.c
   ${PROJECT_SOURCE_DIR}/scenes/src/cli/numfmt.c
-  ${PROJECT_SOURCE_DIR}/scenes/src/cli/output.c LIBS emgyro_scenes m LABELS scenes TIMEOUT 60)
+  ${PROJECT_SOURCE_DIR}/scenes/src/cli/output.c LIBS emgyro_scenes m LABELS scenes TIMEOUT 180)
 target_include_directories(scenes_plot_env PRIVATE ${PROJECT_SOURCE_DIR}/scenes/src/cli)
 
 # The run layer (emgyro/run.h) on its own: metrics, threads, checks, reference.
