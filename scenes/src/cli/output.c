@@ -1,7 +1,8 @@
 /* The `emgyro` command's output layer: output files (atomic or in place),
  * the same-file check, standard output's final check, the fatal-signal
  * cleanup of temporary files, and progress on stderr (see output.h). */
-#define _XOPEN_SOURCE 700
+#define _GNU_SOURCE /* O_TMPFILE, O_PATH, AT_EMPTY_PATH (Linux) */
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -18,9 +19,21 @@
 
 /* ---- fatal-signal cleanup ---------------------------------------------- */
 
+/* Flags of a folder's descriptor: O_PATH needs no read permission. */
+#ifdef O_PATH
+#define DIR_FD_FLAGS (O_PATH | O_DIRECTORY | O_CLOEXEC)
+#else
+#define DIR_FD_FLAGS (O_RDONLY | O_DIRECTORY | O_CLOEXEC)
+#endif
+
 enum { CLEANUP_SLOTS = 8 };
+/* A temporary file to remove on a fatal signal: by its folder's descriptor
+ * (the slot's own) and its name there, so a folder renamed meanwhile is
+ * still cleaned; `path` is how the command names it (to find the slot). */
 typedef struct cleanup_slot {
     volatile sig_atomic_t used;
+    int dir_fd;
+    char name[256];
     char path[4096];
 } cleanup_slot;
 /* The registry of temporary files to remove on a fatal signal (output.h). */
@@ -28,59 +41,158 @@ static cleanup_slot g_cleanup[CLEANUP_SLOTS];
 /* The child process (gnuplot) to stop on a fatal signal, 0 when none. */
 static volatile sig_atomic_t g_cleanup_child;
 
+/* The line said on stderr for each fatal signal, made before any signal
+ * can come (the handler only writes it); "" for none (SIGPIPE: a command
+ * in a pipeline whose reader is gone ends silently, as pipeline tools do). */
+static char g_signal_message[NSIG][112];
+/* The fatal signals the command handles (installed: 1), for the mask. */
+static sigset_t g_fatal_set;
+
 static void cleanup_on_signal(int sig)
 {
-    /* the child first, and waited for: it can no longer create a file
-     * after the names below are removed */
-    pid_t child = (pid_t)g_cleanup_child;
-    if (child > 0) {
-        kill(child, SIGKILL);
-        while (waitpid(child, NULL, 0) < 0 && errno == EINTR) {
-        }
-    }
-    for (int i = 0; i < CLEANUP_SLOTS; ++i)
-        if (g_cleanup[i].used) unlink(g_cleanup[i].path);
+    cli_cleanup_now();
     /* say why the command stops (write(2) is async-signal-safe) */
-    const char *msg = sig == SIGINT ? "emgyro: interrupted (SIGINT): stopped, no partial output file left\n"
-        : sig == SIGTERM            ? "emgyro: terminated (SIGTERM): stopped, no partial output file left\n"
-                                    : "emgyro: hung up (SIGHUP): stopped, no partial output file left\n";
-    ssize_t written = write(STDERR_FILENO, msg, strlen(msg));
-    (void)written;
+    if (sig > 0 && sig < NSIG && g_signal_message[sig][0]) {
+        ssize_t written = write(STDERR_FILENO, g_signal_message[sig], strlen(g_signal_message[sig]));
+        (void)written;
+    }
+    /* end by that same signal: its default action, unblocked */
     signal(sig, SIG_DFL);
+    sigset_t this_one;
+    sigemptyset(&this_one);
+    sigaddset(&this_one, sig);
+    sigprocmask(SIG_UNBLOCK, &this_one, NULL);
     raise(sig);
+    _exit(128 + sig); /* not reached: the default action of each is to end the process */
+}
+
+/* The catchable signals whose default action ends the process, with the
+ * words of their message. Not the ones a fault of the program raises
+ * (SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGTRAP, SIGSYS): those keep
+ * their default action (and a sanitizer's report). */
+static const struct {
+    int sig;
+    const char *name, *what;
+} k_fatal_signals[] = {
+    {SIGHUP, "SIGHUP", "hung up"},
+    {SIGINT, "SIGINT", "interrupted"},
+    {SIGQUIT, "SIGQUIT", "quit"},
+    {SIGTERM, "SIGTERM", "terminated"},
+    {SIGPIPE, "SIGPIPE", ""},
+    {SIGALRM, "SIGALRM", "alarm clock"},
+    {SIGUSR1, "SIGUSR1", "user signal 1"},
+    {SIGUSR2, "SIGUSR2", "user signal 2"},
+    {SIGXCPU, "SIGXCPU", "CPU time limit exceeded"},
+    {SIGXFSZ, "SIGXFSZ", "file size limit exceeded"},
+    {SIGVTALRM, "SIGVTALRM", "virtual timer expired"},
+    {SIGPROF, "SIGPROF", "profiling timer expired"},
+#ifdef SIGPOLL
+    {SIGPOLL, "SIGPOLL", "I/O possible"},
+#endif
+#ifdef SIGPWR
+    {SIGPWR, "SIGPWR", "power failure"},
+#endif
+#ifdef SIGSTKFLT
+    {SIGSTKFLT, "SIGSTKFLT", "stack fault"},
+#endif
+};
+
+/* Install the handler for `sig` unless the command was started with it
+ * ignored (nohup, a background job's SIGINT): an ignored signal stays
+ * ignored, as shells and make leave it. */
+static void install_one(int sig, const struct sigaction *sa)
+{
+    struct sigaction old;
+    if (sigaction(sig, NULL, &old) != 0 || old.sa_handler == SIG_IGN) return;
+    sigaction(sig, sa, NULL);
 }
 
 void cli_cleanup_install(void)
 {
+    size_t n = sizeof k_fatal_signals / sizeof k_fatal_signals[0];
+    sigemptyset(&g_fatal_set);
+    for (size_t i = 0; i < n; ++i) {
+        int sig = k_fatal_signals[i].sig;
+        sigaddset(&g_fatal_set, sig);
+        if (k_fatal_signals[i].what[0])
+            snprintf(g_signal_message[sig], sizeof g_signal_message[sig],
+                     "emgyro: %s (%s): stopped, no partial output file left\n", k_fatal_signals[i].what,
+                     k_fatal_signals[i].name);
+    }
+    for (int sig = SIGRTMIN; sig <= SIGRTMAX; ++sig) {
+        sigaddset(&g_fatal_set, sig);
+        snprintf(g_signal_message[sig], sizeof g_signal_message[sig],
+                 "emgyro: real-time signal %d (SIGRTMIN+%d): stopped, no partial output file left\n", sig,
+                 sig - SIGRTMIN);
+    }
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = cleanup_on_signal;
-    sigemptyset(&sa.sa_mask);
     /* one fatal signal at a time: a second one waits for the first's cleanup */
-    sigaddset(&sa.sa_mask, SIGINT);
-    sigaddset(&sa.sa_mask, SIGTERM);
-    sigaddset(&sa.sa_mask, SIGHUP);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGHUP, &sa, NULL);
+    sa.sa_mask = g_fatal_set;
+    for (size_t i = 0; i < n; ++i) install_one(k_fatal_signals[i].sig, &sa);
+    for (int sig = SIGRTMIN; sig <= SIGRTMAX; ++sig) install_one(sig, &sa);
 }
 
-/* The name is written before the slot is marked used and the slot is
- * released before the name changes, so the handler only ever sees whole
- * names. */
-int cli_cleanup_add(const char *path)
+/* Block the fatal signals (old mask in *old) around a change of the
+ * registry that must look whole to the handler. */
+static void fatal_block(sigset_t *old) { sigprocmask(SIG_BLOCK, &g_fatal_set, old); }
+static void fatal_restore(const sigset_t *old) { sigprocmask(SIG_SETMASK, old, NULL); }
+
+/* Register the file `name` in the folder `dir_fd` (the slot takes a
+ * duplicate of the descriptor), known to the command as `path`. The slot
+ * is filled before it is marked used, so the handler only sees whole
+ * entries. Returns 0, or -1 (errno) when full or out of descriptors. */
+static int cleanup_add_at(int dir_fd, const char *name, const char *path)
 {
     for (int i = 0; i < CLEANUP_SLOTS; ++i)
         if (!g_cleanup[i].used) {
+            int fd = fcntl(dir_fd, F_DUPFD_CLOEXEC, 3);
+            if (fd < 0) return -1;
+            g_cleanup[i].dir_fd = fd;
+            snprintf(g_cleanup[i].name, sizeof g_cleanup[i].name, "%s", name);
             snprintf(g_cleanup[i].path, sizeof g_cleanup[i].path, "%s", path);
             g_cleanup[i].used = 1;
             return 0;
         }
+    errno = EMFILE;
     return -1;
+}
+
+/* Release the slot of `path` (its name not removed); 1 if there was one.
+ * With `remove_file`, remove the file first, by the slot's folder. */
+static int cleanup_release(const char *path, int remove_file)
+{
+    for (int i = 0; i < CLEANUP_SLOTS; ++i)
+        if (g_cleanup[i].used && strcmp(g_cleanup[i].path, path) == 0) {
+            if (remove_file) unlinkat(g_cleanup[i].dir_fd, g_cleanup[i].name, 0);
+            g_cleanup[i].used = 0;
+            close(g_cleanup[i].dir_fd);
+            return 1;
+        }
+    return 0;
+}
+
+int cli_cleanup_add(const char *path)
+{
+    /* the folder by descriptor, as the command's own files */
+    char dir[4096];
+    const char *slash = strrchr(path, '/');
+    if (!slash) snprintf(dir, sizeof dir, ".");
+    else if (slash == path) snprintf(dir, sizeof dir, "/");
+    else snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    int dir_fd = open(dir, DIR_FD_FLAGS);
+    if (dir_fd < 0) return -1;
+    int rc = cleanup_add_at(dir_fd, slash ? slash + 1 : path, path);
+    close(dir_fd);
+    return rc;
 }
 
 void cli_cleanup_now(void)
 {
+    /* the child first, and waited for: it can no longer create a file
+     * after the names below are removed (async-signal-safe: the handler
+     * calls this) */
     pid_t child = (pid_t)g_cleanup_child;
     if (child > 0) {
         kill(child, SIGKILL);
@@ -88,15 +200,17 @@ void cli_cleanup_now(void)
         }
     }
     for (int i = 0; i < CLEANUP_SLOTS; ++i)
-        if (g_cleanup[i].used) unlink(g_cleanup[i].path);
+        if (g_cleanup[i].used) unlinkat(g_cleanup[i].dir_fd, g_cleanup[i].name, 0);
 }
 
 void cli_cleanup_set_child(pid_t pid) { g_cleanup_child = pid > 0 ? (sig_atomic_t)pid : 0; }
 
 void cli_cleanup_remove(const char *path)
 {
-    for (int i = 0; i < CLEANUP_SLOTS; ++i)
-        if (g_cleanup[i].used && strcmp(g_cleanup[i].path, path) == 0) g_cleanup[i].used = 0;
+    sigset_t old;
+    fatal_block(&old);
+    cleanup_release(path, 0);
+    fatal_restore(&old);
 }
 
 /* ---- temporary names --------------------------------------------------- */
@@ -117,47 +231,74 @@ static void split_path(const char *path, char *dir_out, size_t dir_size, const c
     }
 }
 
-/* Create a new file beside `near` named <its name, cut to fit>.tmp-XXXXXX
- * <suffix>, registered for cleanup BEFORE it exists (so a fatal signal at
- * any moment leaves nothing: removing a name not yet created is harmless,
- * and the name is unique). Returns the descriptor (name in tmp_out) or -1
- * with errno set. */
-static int tmp_create_fd(const char *near, const char *suffix, char *tmp_out, size_t size)
+/* The part of `base` a temporary name keeps (cut so that the name, with
+ * ".tmp-XXXXXX" and `suffix`, fits the folder's name limit). */
+static size_t tmp_keep(const char *dir, const char *base, const char *suffix)
 {
-    char dir[4096];
-    const char *base;
-    split_path(near, dir, sizeof dir, &base);
     long name_max = pathconf(dir, _PC_NAME_MAX);
     if (name_max <= 0 || name_max > 255) name_max = 255;
     size_t extra = strlen(".tmp-XXXXXX") + strlen(suffix);
     size_t keep = strlen(base);
     if (keep + extra > (size_t)name_max) keep = (size_t)name_max > extra ? (size_t)name_max - extra : 0;
+    return keep;
+}
+
+/* A new temporary name <base cut to keep>.tmp-<6 random characters><suffix>
+ * into name (size >= 256). */
+static void tmp_name_make(const char *base, size_t keep, const char *suffix, char *name)
+{
     static unsigned long counter;
     static const char digits[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    uint64_t x = (uint64_t)getpid() * 0x9E3779B97F4A7C15ull ^ (uint64_t)ts.tv_nsec * 0xBF58476D1CE4E5B9ull ^
+        (uint64_t)(++counter) * 0x94D049BB133111EBull;
+    char tag[7];
+    for (int i = 0; i < 6; ++i) {
+        tag[i] = digits[x % 62];
+        x /= 62;
+    }
+    tag[6] = '\0';
+    snprintf(name, 256, "%.*s.tmp-%s%s", (int)keep, base, tag, suffix);
+}
+
+/* The path the command names a file `name` of the folder of `near` by:
+ * near's folder part + name. Returns 0 or -1 (ENAMETOOLONG). */
+static int tmp_path_of(const char *near, const char *base, const char *name, char *out, size_t size)
+{
+    int n = snprintf(out, size, "%.*s%s", (int)(base - near), near, name);
+    if (n < 0 || (size_t)n >= size) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    return 0;
+}
+
+/* Create a new file in the folder `dir_fd` of `near` (named in it by
+ * near's last name `base`) named <base>.tmp-XXXXXX<suffix>, registered for
+ * cleanup BEFORE it exists (so a fatal signal at any moment leaves
+ * nothing: removing a name not yet created is harmless, and the name is
+ * unique). Returns the descriptor (its path in tmp_out, its name in
+ * name_out[256]) or -1 with errno set. */
+static int tmp_create_at(int dir_fd, const char *dir, const char *near, const char *base, const char *suffix,
+                         char *tmp_out, size_t size, char *name_out)
+{
+    size_t keep = tmp_keep(dir, base, suffix);
     for (int attempt = 0; attempt < 100; ++attempt) {
-        struct timespec ts;
-        clock_gettime(CLOCK_REALTIME, &ts);
-        uint64_t x = (uint64_t)getpid() * 0x9E3779B97F4A7C15ull ^ (uint64_t)ts.tv_nsec * 0xBF58476D1CE4E5B9ull ^
-            (uint64_t)(++counter) * 0x94D049BB133111EBull;
-        char tag[7];
-        for (int i = 0; i < 6; ++i) {
-            tag[i] = digits[x % 62];
-            x /= 62;
+        tmp_name_make(base, keep, suffix, name_out);
+        if (tmp_path_of(near, base, name_out, tmp_out, size) != 0) return -1;
+        sigset_t old;
+        fatal_block(&old);
+        int fd = -1, e = 0;
+        if (cleanup_add_at(dir_fd, name_out, tmp_out) != 0) {
+            e = errno;
+        } else {
+            fd = openat(dir_fd, name_out, O_WRONLY | O_CREAT | O_EXCL | O_NOCTTY | O_CLOEXEC, 0600);
+            e = errno;
+            if (fd < 0) cleanup_release(tmp_out, 0);
         }
-        tag[6] = '\0';
-        int n = snprintf(tmp_out, size, "%.*s%.*s.tmp-%s%s", (int)(base - near), near, (int)keep, base, tag, suffix);
-        if (n < 0 || (size_t)n >= size) {
-            errno = ENAMETOOLONG;
-            return -1;
-        }
-        if (cli_cleanup_add(tmp_out) != 0) {
-            errno = EMFILE;
-            return -1;
-        }
-        int fd = open(tmp_out, O_WRONLY | O_CREAT | O_EXCL | O_NOCTTY, 0600);
+        fatal_restore(&old);
         if (fd >= 0) return fd;
-        int e = errno;
-        cli_cleanup_remove(tmp_out);
         if (e != EEXIST) {
             errno = e;
             return -1;
@@ -167,11 +308,24 @@ static int tmp_create_fd(const char *near, const char *suffix, char *tmp_out, si
     return -1;
 }
 
+/* Open the folder of `near` (its descriptor, or -1 with errno); its path in
+ * dir (size >= 4096) and near's last name in *base. */
+static int dir_open_of(const char *near, char *dir, const char **base)
+{
+    split_path(near, dir, 4096, base);
+    return open(dir, DIR_FD_FLAGS);
+}
+
 FILE *cli_tmp_create(const char *near_path, const char *suffix, char *tmp_out)
 {
-    int fd = tmp_create_fd(near_path, suffix, tmp_out, 4096);
+    char dir[4096], name[256];
+    const char *base;
+    int dir_fd = dir_open_of(near_path, dir, &base);
+    int fd = dir_fd < 0 ? -1 : tmp_create_at(dir_fd, dir, near_path, base, suffix, tmp_out, 4096, name);
+    int e = errno;
+    if (dir_fd >= 0) close(dir_fd); /* the registry keeps its own */
     if (fd < 0) {
-        fprintf(stderr, "emgyro: cannot create a temporary file beside %s: %s\n", near_path, strerror(errno));
+        fprintf(stderr, "emgyro: cannot create a temporary file beside %s: %s\n", near_path, strerror(e));
         tmp_out[0] = '\0';
         return NULL;
     }
@@ -188,8 +342,11 @@ FILE *cli_tmp_create(const char *near_path, const char *suffix, char *tmp_out)
 void cli_tmp_remove(const char *tmp_path)
 {
     if (!tmp_path[0]) return;
-    unlink(tmp_path);
-    cli_cleanup_remove(tmp_path);
+    sigset_t old;
+    fatal_block(&old);
+    /* by the folder's descriptor: the file where it was made, if its folder moved */
+    if (!cleanup_release(tmp_path, 1)) unlink(tmp_path);
+    fatal_restore(&old);
 }
 
 /* ---- output files ------------------------------------------------------ */
@@ -243,14 +400,57 @@ static int names_stdout(const char *path)
         s.st_dev == o.st_dev && s.st_ino == o.st_ino;
 }
 
-static int out_fail(cli_out *out, const char *path, const char *reason)
+/* Let go of what an output holds: its stream, its temporary file, its
+ * folder's descriptor. */
+static void out_release(cli_out *out)
 {
-    fprintf(stderr, "emgyro: cannot write %s: %s\n", path, reason);
-    if (out->f) fclose(out->f);
+    if (out->f && !out->is_stdout) fclose(out->f);
     out->f = NULL;
     cli_tmp_remove(out->tmp_path);
     out->tmp_path[0] = '\0';
+    if (out->has_dir) close(out->dir_fd);
+    out->has_dir = 0;
+}
+
+static int out_fail(cli_out *out, const char *path, const char *reason)
+{
+    fprintf(stderr, "emgyro: cannot write %s: %s\n", path, reason);
+    out_release(out);
     return -1;
+}
+
+/* Can a file made with O_TMPFILE get a name at commit (linkat through
+ * /proc/self/fd)? Checked once. */
+static int anon_files_linkable(void)
+{
+    static int known, linkable;
+    if (!known) {
+        linkable = access("/proc/self/fd", X_OK) == 0;
+        known = 1;
+    }
+    return linkable;
+}
+
+/* Say, once per output, that the folder holds what looks like the
+ * temporary file of an earlier run that was killed (SIGKILL cannot be
+ * caught: see docs/cli.md): <name cut as ours>.tmp-XXXXXX[suffix]. */
+static void note_leftovers(const char *dir, const char *base, const char *path)
+{
+    char prefix[300];
+    snprintf(prefix, sizeof prefix, "%.*s.tmp-", (int)tmp_keep(dir, base, ""), base);
+    size_t n = strlen(prefix);
+    DIR *d = opendir(dir);
+    if (!d) return;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (strncmp(e->d_name, prefix, n) != 0 || strlen(e->d_name) < n + 6) continue;
+        fprintf(stderr,
+                "emgyro: note: %s%s%s looks like the temporary file of an emgyro run that was killed; you may "
+                "remove it if no emgyro run is writing %s\n",
+                strcmp(dir, ".") == 0 ? "" : dir, strcmp(dir, ".") == 0 || strcmp(dir, "/") == 0 ? "" : "/", e->d_name,
+                path);
+    }
+    closedir(d);
 }
 
 /* Open `path` in place (character device or FIFO). */
@@ -308,9 +508,24 @@ static int out_open(cli_out *out, const char *path, int how)
     } else if (errno != ENOENT) {
         return out_fail(out, path, strerror(errno));
     }
-    /* a regular file or a new name: written beside its final target */
+    /* a regular file or a new name: written beside its final target, in
+     * its folder held by a descriptor (made, named, renamed and removed
+     * there, whatever happens to the folder's name meanwhile) */
     if (link_target(path, out->target, sizeof out->target) != 0) return out_fail(out, path, strerror(errno));
-    int fd = tmp_create_fd(out->target, "", out->tmp_path, sizeof out->tmp_path);
+    char dir[4096];
+    const char *base;
+    out->dir_fd = dir_open_of(out->target, dir, &base);
+    if (out->dir_fd < 0) return out_fail(out, path, strerror(errno));
+    out->has_dir = 1;
+    if (how != OPEN_PROBE) note_leftovers(dir, base, path);
+    int fd = -1;
+    if (how == OPEN_STREAM && anon_files_linkable()) {
+        /* no name at all until complete: a killed run leaves nothing */
+        fd = openat(out->dir_fd, ".", O_TMPFILE | O_WRONLY | O_CLOEXEC, 0600);
+        out->anon = fd >= 0;
+    }
+    if (fd < 0)
+        fd = tmp_create_at(out->dir_fd, dir, out->target, base, "", out->tmp_path, sizeof out->tmp_path, out->tmp_name);
     if (fd < 0) {
         int e = errno;
         out->tmp_path[0] = '\0';
@@ -341,14 +556,14 @@ int cli_out_probe(const char *path)
     return rc;
 }
 
-/* Flush and close a stream; 0, or the errno of the first failure. */
-static int stream_close(FILE *f, int sync)
+/* Flush a stream and check it (with `sync`, to the disk); 0, or the errno
+ * of the first failure. */
+static int stream_flush(FILE *f, int sync)
 {
     int e = 0;
     if (fflush(f) != 0) e = errno ? errno : EIO;
     if (!e && ferror(f)) e = errno ? errno : EIO;
     if (!e && sync && fsync(fileno(f)) != 0 && errno != EINVAL && errno != EROFS) e = errno;
-    if (fclose(f) != 0 && !e) e = errno ? errno : EIO;
     return e;
 }
 
@@ -382,6 +597,40 @@ static void give_owner_and_mode(const cli_out *out, int fd)
     fchmod(fd, 0666 & ~mask);
 }
 
+/* Give the file made with O_TMPFILE (descriptor fd) a temporary name in
+ * its folder, registered for cleanup first. Returns 0 or -1 (errno). */
+static int anon_link(cli_out *out, int fd)
+{
+    char dir[4096], proc_path[64];
+    const char *base;
+    split_path(out->target, dir, sizeof dir, &base);
+    size_t keep = tmp_keep(dir, base, "");
+    snprintf(proc_path, sizeof proc_path, "/proc/self/fd/%d", fd);
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        tmp_name_make(base, keep, "", out->tmp_name);
+        if (tmp_path_of(out->target, base, out->tmp_name, out->tmp_path, sizeof out->tmp_path) != 0) return -1;
+        sigset_t old;
+        fatal_block(&old);
+        int rc = cleanup_add_at(out->dir_fd, out->tmp_name, out->tmp_path);
+        int e = errno;
+        if (rc == 0) {
+            rc = linkat(AT_FDCWD, proc_path, out->dir_fd, out->tmp_name, AT_SYMLINK_FOLLOW);
+            if (rc != 0 && errno != EEXIST) rc = linkat(fd, "", out->dir_fd, out->tmp_name, AT_EMPTY_PATH);
+            e = errno;
+            if (rc != 0) cleanup_release(out->tmp_path, 0);
+        }
+        fatal_restore(&old);
+        if (rc == 0) return 0;
+        out->tmp_path[0] = '\0';
+        if (e != EEXIST) {
+            errno = e;
+            return -1;
+        }
+    }
+    errno = EEXIST;
+    return -1;
+}
+
 int cli_out_commit(cli_out *out)
 {
     if (out->is_stdout) {
@@ -394,30 +643,46 @@ int cli_out_commit(cli_out *out)
         }
         return 0;
     }
-    if (out->f && !out->in_place) give_owner_and_mode(out, fileno(out->f));
-    int opened = out->f != NULL;
-    if (out->f) {
-        errno = 0;
-        int e = stream_close(out->f, !out->in_place);
-        out->f = NULL;
+    if (out->in_place) {
+        int e = 0;
+        if (out->f) {
+            errno = 0;
+            e = stream_flush(out->f, 0);
+            if (fclose(out->f) != 0 && !e) e = errno ? errno : EIO;
+            out->f = NULL;
+        }
         if (out->write_errno) e = out->write_errno;
         if (e) return out_fail(out, out->path, strerror(e));
-    } else if (!out->tmp_path[0]) {
-        return -1;
+        out_release(out);
+        return 0;
     }
-    if (out->in_place) return 0;
-    if (!opened) {
-        /* written by another program (the PNG): by its name */
-        int fd = open(out->tmp_path, O_RDONLY | O_NOCTTY | O_NOFOLLOW);
+    if (!out->has_dir || (!out->f && !out->tmp_path[0])) return -1;
+    if (out->f) {
+        int fd = fileno(out->f);
+        give_owner_and_mode(out, fd);
+        errno = 0;
+        int e = stream_flush(out->f, 1);
+        if (out->write_errno) e = out->write_errno;
+        if (!e && out->anon && anon_link(out, fd) != 0) e = errno;
+        if (fclose(out->f) != 0 && !e) e = errno ? errno : EIO;
+        out->f = NULL;
+        if (e) return out_fail(out, out->path, strerror(e));
+    } else {
+        /* written by another program (the PNG): by its name in the folder */
+        int fd = openat(out->dir_fd, out->tmp_name, O_RDONLY | O_NOCTTY | O_NOFOLLOW | O_CLOEXEC);
         if (fd < 0) return out_fail(out, out->path, strerror(errno));
         give_owner_and_mode(out, fd);
         close(fd);
     }
+    char dir[4096];
+    const char *base;
+    split_path(out->target, dir, sizeof dir, &base);
     /* rename first, unregister after: a signal in between removes a name
      * that no longer exists, and the complete file stays */
-    if (rename(out->tmp_path, out->target) != 0) return out_fail(out, out->path, strerror(errno));
+    if (renameat(out->dir_fd, out->tmp_name, out->dir_fd, base) != 0) return out_fail(out, out->path, strerror(errno));
     cli_cleanup_remove(out->tmp_path);
     out->tmp_path[0] = '\0';
+    out_release(out);
     return 0;
 }
 
@@ -430,10 +695,7 @@ void cli_out_abort(cli_out *out)
         if (out->write_errno) g_stdout_reported = 1;
         return;
     }
-    if (out->f) fclose(out->f);
-    out->f = NULL;
-    cli_tmp_remove(out->tmp_path);
-    out->tmp_path[0] = '\0';
+    out_release(out);
 }
 
 /* ---- same-file check --------------------------------------------------- */

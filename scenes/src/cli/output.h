@@ -16,10 +16,16 @@
  *  - in place: an existing character device or FIFO (/dev/null, /dev/stdout
  *    on a terminal or pipe, a named pipe), opened and written as it is;
  *  - atomic: a regular file or a new name. It is written to a temporary
- *    file in the same folder (a short unique name that always fits the
- *    folder's name limit) and renamed over the final path when complete,
- *    so no partial file is ever left under the final name. A symbolic link
- *    is followed: its final target is replaced and the link kept. */
+ *    file in the same folder (made with O_TMPFILE, without a name, by
+ *    cli_out_open where the file system allows; otherwise, and always for
+ *    cli_out_open_named, a short unique name <name>.tmp-XXXXXX that always
+ *    fits the folder's name limit) and renamed over the final path when
+ *    complete, so no partial file is ever left under the final name. The
+ *    folder is held by a descriptor from open to commit or abort: the file
+ *    is made, linked, renamed and removed there (openat, linkat, renameat,
+ *    unlinkat), so a folder renamed meanwhile gets the output where it was
+ *    opened. A symbolic link is followed: its final target is replaced and
+ *    the link kept. */
 typedef struct cli_out {
     FILE *f;                /* where to write */
     int is_stdout;          /* 1 when f is stdout */
@@ -30,13 +36,18 @@ typedef struct cli_out {
     gid_t existing_gid;     /* group of the file being replaced */
     char path[4096];        /* the path as given ("" for stdout) */
     char target[4096];      /* the file actually replaced (path, or a symlink's final target) */
-    char tmp_path[4096];    /* temporary path ("" unless atomic and open) */
+    char tmp_path[4096];    /* temporary path ("" unless atomic and named: opened by name, or being committed) */
+    char tmp_name[256];     /* its last name, in the folder dir_fd */
+    int has_dir;            /* 1: dir_fd is open (an atomic output) */
+    int dir_fd;             /* the target's folder, held from open to commit or abort */
+    int anon;               /* 1: the file has no name yet (O_TMPFILE), linked at commit */
     int write_errno;        /* errno of the first failed write (cli_out_write_failed), 0 if none */
 } cli_out;
 
 /* Open `path` (NULL or "-": standard output). For an atomic output the
  * temporary file is created now, so an unwritable destination fails before
- * any work; a folder, a socket or a block device is refused, and so is a
+ * any work (and a temporary name of a killed earlier run beside it is
+ * named on stderr as one the user may remove); a folder, a socket or a block device is refused, and so is a
  * FIFO with no reader (instead of waiting for one). Returns 0, or -1 after
  * printing "emgyro: cannot write <path>: <reason>". */
 int cli_out_open(cli_out *out, const char *path);
@@ -140,18 +151,27 @@ int cli_stdout_ok(void);
 
 /* ---- fatal-signal cleanup ---------------------------------------------- */
 
-/* Remove the temporary files registered below when the command is killed
- * by SIGINT, SIGTERM or SIGHUP, say why on stderr, then die of that signal
- * (so an interrupted run leaves no partial file under any name). Called by
- * cli_streams_init. The registry is the one piece of process-wide state of
- * the command: a signal handler has no context pointer. */
+/* Remove the temporary files registered below when the command gets a
+ * catchable signal whose default action ends the process (SIGHUP, SIGINT,
+ * SIGQUIT, SIGTERM, SIGPIPE, SIGALRM, SIGUSR1/2, SIGXCPU, SIGXFSZ,
+ * SIGVTALRM, SIGPROF, SIGPOLL, SIGPWR, SIGSTKFLT, the real-time signals;
+ * not the ones a fault raises: SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT,
+ * SIGTRAP, SIGSYS), stopping the child first, say why on stderr (nothing
+ * for SIGPIPE), then die of that same signal (default action, unblocked,
+ * raised), so an interrupted run leaves no partial file under any name. A
+ * signal ignored when this is called stays ignored (nohup). The handler
+ * calls only async-signal-safe functions. Called by cli_streams_init. The
+ * registry is the one piece of process-wide state of the command: a
+ * signal handler has no context pointer. */
 void cli_cleanup_install(void);
 
 /* Register / unregister a temporary file for removal on a fatal signal
- * (at most 8 at a time: returns -1 when full, 0 otherwise). A file made by
- * the caller must be registered with the fatal signals blocked between its
- * creation and the registration, or a signal in between leaves it behind:
- * prefer cli_out_open / cli_tmp_create, which do that. */
+ * (at most 8 at a time: returns -1 when full or its folder cannot be
+ * opened, 0 otherwise). The entry holds a descriptor of the file's folder
+ * and the file's last name: the file is removed there even if the folder
+ * is renamed. Register before creating the file (a name not yet made is
+ * harmless to remove), or a signal in between leaves it behind: prefer
+ * cli_out_open / cli_tmp_create, which do that. */
 int cli_cleanup_add(const char *path);
 void cli_cleanup_remove(const char *path);
 
