@@ -165,7 +165,8 @@ extern "C" const emg_engine emg_engine_bullet = {
     nullptr,
     nullptr,
     0,
-    15.0, /* relative_cost */
+    15.0,    /* relative_cost */
+    nullptr, /* setup_work */
 };
 
 extern "C" const emg_engine emg_engine_bullet_accurate = {
@@ -180,5 +181,6 @@ extern "C" const emg_engine emg_engine_bullet_accurate = {
     nullptr,
     nullptr,
     0,
-    19.1, /* relative_cost */
+    19.1,    /* relative_cost */
+    nullptr, /* setup_work */
 };

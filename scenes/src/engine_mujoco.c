@@ -112,6 +112,21 @@ static emg_status mujoco_rk4_create(const emg_scene *scene, void **instance_out,
     return mujoco_create_common(scene, mjINT_RK4, "mujoco-rk4", instance_out, err);
 }
 
+/* MuJoCo 2.2.2's compiler (mj_loadXML, in emg_mujoco_build) costs O(N^2)
+ * for N gyros, in mj_setConst: mj_solveLD and mju_dot over all nv = 3 N
+ * dofs for every body (perf on 2000 gyros: 76 % of the compile); the
+ * names are not the cost (2.97 s without, 3.21 s with at N = 2000). Measured
+ * on one core of a loaded machine: 1.5 s at N = 2000, 7.1 s at 4000,
+ * against 2.1 s for 4e6 RK4 gyro-steps of the command: about 2.5 N^2
+ * gyro-steps, counted as 3 N^2. */
+#define MUJOCO_COMPILE_WORK_PER_GYRO2 3.0
+
+static double mujoco_setup_work(const emg_scene *scene)
+{
+    double n = scene ? (double)scene->gyro_count : 0.0;
+    return MUJOCO_COMPILE_WORK_PER_GYRO2 * n * n;
+}
+
 static emg_status mujoco_step(void *instance, double h, emg_error *err)
 {
     mujoco_instance *self = instance;
@@ -171,6 +186,7 @@ const emg_engine emg_engine_mujoco_euler = {
     .warning = NULL,
     .destroy = mujoco_destroy,
     .relative_cost = 8.3,
+    .setup_work = mujoco_setup_work,
 };
 
 const emg_engine emg_engine_mujoco_implicit = {
@@ -183,6 +199,7 @@ const emg_engine emg_engine_mujoco_implicit = {
     .warning = NULL,
     .destroy = mujoco_destroy,
     .relative_cost = 17.9,
+    .setup_work = mujoco_setup_work,
 };
 
 const emg_engine emg_engine_mujoco_rk4 = {
@@ -196,4 +213,5 @@ const emg_engine emg_engine_mujoco_rk4 = {
     .warning = NULL,
     .destroy = mujoco_destroy,
     .relative_cost = 30.0,
+    .setup_work = mujoco_setup_work,
 };

@@ -16,11 +16,16 @@ if(TARGET emgyro_mujoco)
   target_compile_definitions(mujoco_messages PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
     EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
   add_dependencies(mujoco_messages emgyro)
+  # The MuJoCo engines' set-up work in the command's work bound (it runs `emgyro`).
+  emgyro_add_test(mujoco_setup SOURCES test_mujoco_setup.c LIBS emgyro_scenes emgyro_mujoco LABELS mujoco TIMEOUT 300)
+  target_compile_definitions(mujoco_setup PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
+  add_dependencies(mujoco_setup emgyro)
   emgyro_add_test(mujoco_example SOURCES test_mujoco_example.c LIBS emgyro_core LABELS mujoco TIMEOUT 120)
   target_compile_definitions(mujoco_example PRIVATE EMG_MUJOCO_TOPS_EXE="$<TARGET_FILE:emgyro_mujoco_tops>")
   add_dependencies(mujoco_example emgyro_mujoco_tops)
 else()
-  foreach(name IN LISTS EMG_MUJOCO_TESTS ITEMS mujoco_example mujoco_messages)
+  foreach(name IN LISTS EMG_MUJOCO_TESTS ITEMS mujoco_example mujoco_messages mujoco_setup)
     add_test(NAME ${name}
              COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: ${name} needs MuJoCo (find_package(mujoco), EMGYRO_WITH_MUJOCO=ON)")
     set_tests_properties(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: " LABELS mujoco)

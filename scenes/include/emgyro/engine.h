@@ -61,6 +61,11 @@ typedef struct emg_engine {
      * starts the costliest runs first so the threads finish together; it
      * never changes a result. */
     double relative_cost;
+    /* optional (may be NULL: negligible): the work `create` does for
+     * `scene`, in gyro-steps of RK4 (the unit of EMG_RUN_MAX_WORK), when it
+     * grows faster than the gyro count (MuJoCo's model compiler: about
+     * 3 N^2 for N gyros). The command counts it in the work bound. */
+    double (*setup_work)(const emg_scene *scene);
 } emg_engine;
 
 /* Number of engines built into this library. */

@@ -84,6 +84,13 @@ int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_op
  * MuJoCo). */
 void cli_engine_messages_init(void);
 
+/* Refuse (message naming the engine, the estimate and the limit; returns
+ * -1) when the engines' set-up work (emg_engine.setup_work, `instances`
+ * instances of each) and `step_work` gyro-steps together exceed
+ * EMG_RUN_MAX_WORK; 0 otherwise. */
+int cli_check_setup_work(const char *cmd, const emg_scene *scene, const emg_engine *const *engines, int engine_count,
+                         int instances, double step_work);
+
 /* ---- progress of the run layer ------------------------------------------ */
 
 /* Run-layer hooks that draw a progress report per run (labelled by the run

@@ -122,7 +122,9 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     if (ne < 0) return CLI_EXIT_USAGE;
     double dt, t_end;
     long steps, every;
-    if (cli_resolve_steps("compare", scene, &o->step, 1.0, &dt, &steps, &t_end, &every) != 0) return CLI_EXIT_USAGE;
+    if (cli_resolve_steps("compare", scene, &o->step, 1.0, &dt, &steps, &t_end, &every) != 0 ||
+        cli_check_setup_work("compare", scene, engines, ne, 1, (double)steps * scene->gyro_count * ne) != 0)
+        return CLI_EXIT_USAGE;
     cli_run_progress progress;
     cli_run_progress_init(&progress, o->json);
     emg_compare_opts co = {dt,         steps,           every,        o->ref_kind,    1, (int)o->ref_max_halvings,

@@ -121,7 +121,9 @@ int cli_cmd_converge(int argc, char **argv)
     int K = (int)o.levels;
     double H, t_end;
     long steps, every;
-    if (ne < 0 || cli_resolve_steps("converge", &scene, &o.step, ldexp(1.0, K - 1), &H, &steps, &t_end, &every) != 0) {
+    if (ne < 0 || cli_resolve_steps("converge", &scene, &o.step, ldexp(1.0, K - 1), &H, &steps, &t_end, &every) != 0 ||
+        cli_check_setup_work("converge", &scene, engines, ne, K,
+                             (double)steps * (ldexp(1.0, K) - 1.0) * scene.gyro_count * ne) != 0) {
         emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }

@@ -226,7 +226,8 @@ int cli_cmd_run(int argc, char **argv)
     if (cli_load_scene(scene_path, &scene) != 0) return CLI_EXIT_USAGE;
     double dt, t_end;
     long steps, every;
-    if (cli_resolve_steps("run", &scene, &step_opts, 1.0, &dt, &steps, &t_end, &every) != 0) {
+    if (cli_resolve_steps("run", &scene, &step_opts, 1.0, &dt, &steps, &t_end, &every) != 0 ||
+        cli_check_setup_work("run", &scene, &engine, 1, 1, (double)steps * scene.gyro_count) != 0) {
         emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }

@@ -174,6 +174,29 @@ int cli_take_step_option(int argc, char **argv, int *index, cli_step_opts *o)
     return 0;
 }
 
+int cli_check_setup_work(const char *cmd, const emg_scene *scene, const emg_engine *const *engines, int engine_count,
+                         int instances, double step_work)
+{
+    double total = step_work, largest = 0.0;
+    const emg_engine *costliest = NULL;
+    for (int i = 0; i < engine_count; ++i) {
+        double w = engines[i]->setup_work ? engines[i]->setup_work(scene) * instances : 0.0;
+        total += w;
+        if (w > largest) {
+            largest = w;
+            costliest = engines[i];
+        }
+    }
+    if (total <= EMG_RUN_MAX_WORK || !costliest) return 0;
+    fprintf(stderr,
+            "emgyro %s: building the models of %d gyros is too much work: %s alone takes about %.3g gyro-steps "
+            "(%d instance%s; its set-up grows as the square of the gyro count), %.3g with the steps, more than the "
+            "%.3g allowed (use fewer gyros, or leave that engine out)\n",
+            cmd, scene->gyro_count, costliest->name, largest, instances, instances == 1 ? "" : "s", total,
+            (double)EMG_RUN_MAX_WORK);
+    return -1;
+}
+
 int cli_resolve_steps(const char *cmd, const emg_scene *scene, const cli_step_opts *o, double finest_factor, double *dt,
                       long *steps, double *t_end, long *every)
 {

@@ -244,7 +244,9 @@ EMG_API emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int
                                                 emg_error *err);
 
 /* Build a model of the paper's gyros (and only them): MJCF written to a
- * virtual file system and compiled by mj_loadXML, headless. Gyro i is the
+ * virtual file system and compiled by mj_loadXML, headless. MuJoCo 2.2.2's
+ * compiler costs O(gyro_count^2) (mj_setConst: about 1.5 s for 2000 gyros,
+ * 7 s for 4000; docs/mujoco.md, "Cost"). Gyro i is the
  * body "gyro<i>", a child of the world at fixed_point_world, with the
  * joint "gyro<i>_joint" (ball, or free when fixed = 0) at its origin O and
  * its inertial frame at (0, 0, z_G): mass m, diaginertia (A - m z_G^2,
