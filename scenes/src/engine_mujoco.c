@@ -171,6 +171,8 @@ static emg_status mujoco_read(void *instance, int gyro, emg_state *state_out, em
     return EMG_OK;
 }
 
+static const char *mujoco_warning(void *instance) { return emg_mujoco_warning(((mujoco_instance *)instance)->set); }
+
 static void mujoco_stats(void *instance, emg_engine_stats *stats_out)
 {
     *stats_out = ((mujoco_instance *)instance)->stats;
@@ -183,7 +185,7 @@ const emg_engine emg_engine_mujoco_euler = {
     .step = mujoco_step,
     .read = mujoco_read,
     .stats = mujoco_stats,
-    .warning = NULL,
+    .warning = mujoco_warning,
     .destroy = mujoco_destroy,
     .relative_cost = 8.3,
     .setup_work = mujoco_setup_work,
@@ -196,7 +198,7 @@ const emg_engine emg_engine_mujoco_implicit = {
     .step = mujoco_step,
     .read = mujoco_read,
     .stats = mujoco_stats,
-    .warning = NULL,
+    .warning = mujoco_warning,
     .destroy = mujoco_destroy,
     .relative_cost = 17.9,
     .setup_work = mujoco_setup_work,
@@ -210,7 +212,7 @@ const emg_engine emg_engine_mujoco_rk4 = {
     .step = mujoco_step,
     .read = mujoco_read,
     .stats = mujoco_stats,
-    .warning = NULL,
+    .warning = mujoco_warning,
     .destroy = mujoco_destroy,
     .relative_cost = 30.0,
     .setup_work = mujoco_setup_work,

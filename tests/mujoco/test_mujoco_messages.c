@@ -5,6 +5,8 @@
  *   the first), emg_mujoco_step adds MuJoCo's warning text, the handler
  *   installed before the capture still gets every warning; a benign scene
  *   gets no error;
+ * - the step-size warning at h Q B l^2 / A = 3 rad per step, none at 0.3
+ *   nor on the benign gyro;
  * - a MuJoCo error inside emg_mujoco_step comes back as the step's error
  *   (the process goes on), and the set refuses later steps; an error
  *   outside a step goes to the previous handler, then the fatal function;
@@ -153,6 +155,29 @@ static void test_benign_scene_no_error(void **state)
         if (emg_mujoco_step(g.set, &err) != EMG_OK) fail_msg("step %d: %s", k, err.message);
     assert_int_equal(g_warnings_before, before);
     EMG_ASSERT_NEAR(g.d->time, 1.0, 1e-9);
+    assert_null(emg_mujoco_warning(g.set)); /* h Q B l^2 / A = 5e-5 */
+    one_gyro_free(&g);
+}
+
+/* h Q B l^2 / A = 1e-3 s x 3000 1/s = 3 rad per step: the step-size
+ * warning names the gyro, the rate, the ratio and the step that gives 0.5;
+ * at h = 1e-4 s (0.3) there is none. */
+static void test_stiff_lorentz_warning(void **state)
+{
+    (void)state;
+    one_gyro g;
+    one_gyro_make(3000.0, 1e-4, &g);
+    emg_error err;
+    for (int k = 0; k < 10; ++k)
+        if (emg_mujoco_step(g.set, &err) != EMG_OK) fail_msg("step %d: %s", k, err.message);
+    assert_null(emg_mujoco_warning(g.set));
+    g.m->opt.timestep = 1e-3;
+    if (emg_mujoco_step(g.set, &err) != EMG_OK) fail_msg("step: %s", err.message);
+    const char *w = emg_mujoco_warning(g.set);
+    assert_non_null(w);
+    if (!strstr(w, "gyro 0's Lorentz term") || !strstr(w, "Q B l^2 / A = 3e+03 rad/s") ||
+        !strstr(w, "3 rad per step of h = 0.001 s, more than 0.5") || !strstr(w, "use h < 0.000167 s"))
+        fail_msg("%s", w);
     one_gyro_free(&g);
 }
 
@@ -263,11 +288,9 @@ int main(void)
     mju_user_error = error_before;
     emg_mujoco_messages_capture(fatal_for_test);
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_every_reset_reported),
-        cmocka_unit_test(test_benign_scene_no_error),
-        cmocka_unit_test(test_error_in_a_step_returns),
-        cmocka_unit_test(test_error_outside_a_step),
-        cmocka_unit_test(test_command_stdout_and_folder_clean),
+        cmocka_unit_test(test_every_reset_reported),  cmocka_unit_test(test_benign_scene_no_error),
+        cmocka_unit_test(test_stiff_lorentz_warning), cmocka_unit_test(test_error_in_a_step_returns),
+        cmocka_unit_test(test_error_outside_a_step),  cmocka_unit_test(test_command_stdout_and_folder_clean),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

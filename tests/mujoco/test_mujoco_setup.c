@@ -44,10 +44,11 @@ static void test_command_refuses_before_work(void **state)
                             "{\"name\": \"many\", \"gravity\": 9.81, \"magnetic_field\": [0, 0, 0], \"dt\": 1e-3, "
                             "\"t_end\": 1e-3, \"output_every\": 1, \"gyros\": [\n");
     for (int i = 0; i < 100000; ++i)
-        len += (size_t)snprintf(text + len, cap - len,
-                                "%s{\"A\": 1, \"C\": 1.3, \"mass\": 1, \"com_offset\": 0.1, \"fixed_point\": [%d, 0, 0], "
-                                "\"euler\": [0, 0.5, 0], \"w_body\": [0.5, 0, 100]}\n",
-                                i ? "," : "", i);
+        len += (size_t)snprintf(
+            text + len, cap - len,
+            "%s{\"A\": 1, \"C\": 1.3, \"mass\": 1, \"com_offset\": 0.1, \"fixed_point\": [%d, 0, 0], "
+            "\"euler\": [0, 0.5, 0], \"w_body\": [0.5, 0, 100]}\n",
+            i ? "," : "", i);
     assert_true(len + 4 < cap);
     snprintf(text + len, cap - len, "]}\n");
     assert_int_equal(write_text(scene, text), 0);
@@ -57,8 +58,9 @@ static void test_command_refuses_before_work(void **state)
     proc_result r;
     assert_int_equal(proc_run(&r, base, NULL, NULL, run_args), 0);
     assert_int_equal(r.exit_status, 2);
-    if (!strstr(r.err, "building the models of 100000 gyros is too much work: mujoco-euler alone takes about "
-                       "3e+10 gyro-steps") ||
+    if (!strstr(r.err,
+                "building the models of 100000 gyros is too much work: mujoco-euler alone takes about "
+                "3e+10 gyro-steps") ||
         !strstr(r.err, "more than the 2e+10 allowed"))
         fail_msg("stderr: %s", r.err);
     assert_false(file_exists(csv));

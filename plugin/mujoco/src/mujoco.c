@@ -33,6 +33,7 @@ typedef struct mj_gyro {
     unsigned terms;          /* ball joint: the core terms the dispatcher adds (0: nothing to do) */
     double newton_coeff;     /* free: N (C - A_cm), the couple's coefficient about the centre of mass */
     int weight_force;        /* 1: EMG_MUJOCO_WEIGHT_FORCE */
+    double lorentz_rate;     /* 1/s: |Q| |B| l^2 / A (A_cm for a free joint), the Lorentz term's rate */
 } mj_gyro;
 
 struct emg_mujoco_gyros {
@@ -41,10 +42,13 @@ struct emg_mujoco_gyros {
     mj_gyro *gyros;   /* count used of capacity, owned */
     int count, capacity;
     long evaluations;
-    emg_error pending; /* first problem met by an evaluation (status EMG_OK if none) */
-    double eval_time;  /* d->time at the last evaluation */
-    double reset_time; /* d->time before MuJoCo reset the mjData (time went back), NAN if not seen */
-    int broken;        /* 1 after a MuJoCo error jumped out of emg_mujoco_step */
+    emg_error pending;  /* first problem met by an evaluation (status EMG_OK if none) */
+    double eval_time;   /* d->time at the last evaluation */
+    double reset_time;  /* d->time before MuJoCo reset the mjData (time went back), NAN if not seen */
+    int broken;         /* 1 after a MuJoCo error jumped out of emg_mujoco_step */
+    int fastest;        /* the gyro with the largest lorentz_rate (-1: none) */
+    double worst_ratio; /* largest opt.timestep x lorentz_rate seen by a check, 0 if none */
+    char warning[400];  /* emg_mujoco_warning's text ("" if none) */
 };
 
 /* ---- the dispatcher ------------------------------------------------------ */
@@ -345,6 +349,7 @@ emg_status emg_mujoco_gyros_create(const mjModel *m, mjData *d, emg_mujoco_gyros
     set->d = d;
     set->eval_time = d->time;
     set->reset_time = NAN;
+    set->fastest = -1;
     mj_priv_lock();
     const set_list *list = atomic_load(&g_list);
     int count = list ? list->count : 0;
@@ -415,9 +420,34 @@ static const struct {
     const char *what;
 } k_resets[] = {{mjWARN_BADQACC, "qacc"}, {mjWARN_BADQVEL, "qvel"}, {mjWARN_BADQPOS, "qpos"}};
 
+/* Above this step-size ratio h Q B l^2 / A [rad per step] the Lorentz
+ * term turns w_body too far in one step for MuJoCo's integrators, which
+ * take the passive force as constant over the step: Euler and implicit
+ * multiply the transverse |w| by about sqrt(1 + (h rate)^2) a step (12 % at
+ * 0.5), RK4 is unstable above 2.8 and far from its order well before. */
+#define LORENTZ_STEP_RATIO_MAX 0.5
+
+/* Note the step-size ratio of the set's fastest Lorentz term at the
+ * model's current opt.timestep (emg_mujoco_warning). */
+static void note_step_ratio(emg_mujoco_gyros *set)
+{
+    if (set->fastest < 0) return;
+    double h = set->m->opt.timestep, rate = set->gyros[set->fastest].lorentz_rate, ratio = h * rate;
+    if (!(ratio > LORENTZ_STEP_RATIO_MAX) || !(ratio > set->worst_ratio)) return;
+    set->worst_ratio = ratio;
+    snprintf(set->warning, sizeof set->warning,
+             "mujoco: gyro %d's Lorentz term turns its body-frame angular velocity at Q B l^2 / A = %.3g rad/s: "
+             "%.3g rad per step of h = %.3g s, more than %g, where MuJoCo's integrators are unstable (a blow-up or "
+             "a reset by MuJoCo may follow); use h < %.3g s",
+             set->fastest, rate, ratio, h, LORENTZ_STEP_RATIO_MAX, LORENTZ_STEP_RATIO_MAX / rate);
+}
+
+const char *emg_mujoco_warning(const emg_mujoco_gyros *set) { return set && set->warning[0] ? set->warning : NULL; }
+
 static emg_status check_with_message(emg_mujoco_gyros *set, const char *mujoco_message, emg_error *err)
 {
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_mujoco_check: the set is NULL");
+    note_step_ratio(set);
     mjData *d = set->d;
     for (size_t i = 0; i < sizeof k_resets / sizeof k_resets[0]; ++i) {
         mjWarningStat *w = &d->warning[k_resets[i].warning];
@@ -641,6 +671,11 @@ emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def 
     if (md->def.perturb) terms |= EMG_TERM_PERTURB;
     if (g->weight_force && md->def.gravity != 0.0 && md->def.mass != 0.0) terms |= EMG_TERM_GRAVITY;
     g->terms = terms;
+    double b_norm = sqrt(md->field_world[0] * md->field_world[0] + md->field_world[1] * md->field_world[1] +
+                         md->field_world[2] * md->field_world[2]);
+    double l = md->def.charge_offset, inertia = g->free ? a_cm : md->def.A;
+    g->lorentz_rate = fabs(md->def.charge) * b_norm * l * l / inertia;
+    if (set->fastest < 0 || g->lorentz_rate > set->gyros[set->fastest].lorentz_rate) set->fastest = set->count;
     if (index_out) *index_out = set->count;
     set->count += 1;
     return EMG_OK;

@@ -199,6 +199,15 @@ EMG_API int emg_mujoco_body(const emg_mujoco_gyros *set, int index);
  * EMG_ERR_INVALID for a NULL set. */
 EMG_API emg_status emg_mujoco_check(emg_mujoco_gyros *set, emg_error *err);
 
+/* The step-size warning, or NULL: each emg_mujoco_check (and so each
+ * emg_mujoco_step) notes h Q B l^2 / A [rad per step] of the set's fastest
+ * Lorentz term (h = the model's opt.timestep; A about O for a ball joint,
+ * about the centre of mass for a free one: the rate at which the term
+ * turns the body-frame angular velocity), and past 0.5 this names the
+ * gyro, the rate, the largest ratio seen and the step that would bring it
+ * to 0.5. The string is owned by the set; it stays until the set goes. */
+EMG_API const char *emg_mujoco_warning(const emg_mujoco_gyros *set);
+
 /* For a program that owns the whole process (the emgyro command calls it
  * at start-up; the library itself never does, as MuJoCo's handlers are
  * process-wide): install MuJoCo's mju_user_warning and mju_user_error so
