@@ -268,8 +268,9 @@ void test_callbacks_only_while_attached(void **)
     assert_ptr_equal(tg.tw.world.getWorldUserInfo(), tg.set);
 }
 
-// Indices: detached slots are reused, others stay put; 1000 attach/detach
-// cycles keep the count exact.
+// Indices: detached slots are reused (at their next generation: the old
+// index stays invalid), others stay put; 1000 attach/detach cycles keep the
+// count exact.
 void test_slots_reused(void **)
 {
     const emg_model m = top_model();
@@ -293,8 +294,10 @@ void test_slots_reused(void **)
         assert_int_equal(emg_bullet_attach(set, &ad, &index[i], &err), EMG_OK);
         assert_int_equal(index[i], i);
     }
+    int generation[n] = {0};
     for (int cycle = 0; cycle < 1000; ++cycle) {
         const int k = (cycle * 5) % n;
+        const int old_index = index[k];
         assert_int_equal(emg_bullet_detach(set, index[k], &err), EMG_OK);
         assert_int_equal(emg_bullet_detach(set, index[k], &err), EMG_ERR_INVALID);
         assert_int_equal(emg_bullet_gyro_count(set), n - 1);
@@ -303,11 +306,125 @@ void test_slots_reused(void **)
         ad.body = built[k].body;
         ad.fixed_point_world[0] = 2.0 * k;
         assert_int_equal(emg_bullet_attach(set, &ad, &index[k], &err), EMG_OK);
-        assert_int_equal(index[k], k);
+        // the same slot (125 detaches each: below the 127 generations), its next generation
+        generation[k] += 1;
+        assert_int_equal(index[k], k | generation[k] << 24);
+        assert_null(emg_bullet_body(set, old_index));
         assert_int_equal(emg_bullet_attach(set, &ad, nullptr, &err), EMG_ERR_INVALID);
         assert_ptr_equal(emg_bullet_body(set, index[k]), built[k].body);
     }
     assert_int_equal(emg_bullet_gyro_count(set), n);
+    emg_bullet_gyros_destroy(set);
+    for (int i = 0; i < n; ++i) emg_bullet_destroy_gyro(&tw.world, &built[i]);
+}
+
+// A stale index after detach and re-attach into the same slot: the new
+// gyro's index is slot | 1 << 24 and the old one is refused by every
+// function taking an index (EMG_ERR_INVALID, field "index", "was
+// detached"), never addressing the new gyro (before: the new gyro got the
+// old index back); a fresh set's indices are 0..n-1; one never issued or out
+// of range is refused; a slot used for 128 generations is retired, so no
+// index repeats.
+void test_stale_index_refused(void **)
+{
+    const emg_model m = top_model();
+    TestWorld tw(9.81);
+    emg_bullet_gyros *set = nullptr;
+    emg_error err;
+    assert_int_equal(emg_bullet_gyros_create(&tw.world, nullptr, &set, &err), EMG_OK);
+    const int n = 4;
+    emg_bullet_built built[n];
+    int index[n];
+    for (int i = 0; i < n; ++i) {
+        emg_bullet_build_def bd = emg_bullet_build_def_default();
+        bd.model = &m;
+        bd.state0 = top_state(20);
+        bd.fixed_point_world[0] = 2.0 * i;
+        assert_int_equal(emg_bullet_build_gyro(&tw.world, &bd, &built[i], &err), EMG_OK);
+        if (i == n - 1) break;  // the last one is attached after the detach
+        emg_bullet_attach_def ad = emg_bullet_attach_def_default();
+        ad.model = &m;
+        ad.body = built[i].body;
+        ad.fixed_point_world[0] = 2.0 * i;
+        assert_int_equal(emg_bullet_attach(set, &ad, &index[i], &err), EMG_OK);
+        assert_int_equal(index[i], i);
+    }
+    auto attach = [&](int body, double x) {
+        emg_bullet_attach_def ad = emg_bullet_attach_def_default();
+        ad.model = &m;
+        ad.body = built[body].body;
+        ad.fixed_point_world[0] = x;
+        int out = -1;
+        if (emg_bullet_attach(set, &ad, &out, &err) != EMG_OK) fail_msg("attach: %s: %s", err.field, err.message);
+        return out;
+    };
+    assert_int_equal(emg_bullet_detach(set, 1, &err), EMG_OK);
+    const int renewed = attach(n - 1, 2.0 * (n - 1));
+    assert_int_equal(renewed, 1 | 1 << 24);
+    assert_ptr_equal(emg_bullet_body(set, renewed), built[n - 1].body);
+    const int stale = 1;
+    emg_bullet_reading r;
+    double torque[3];
+    emg_avg_deviation dev;
+    emg_status st[8];
+    emg_error errs[8];
+    const char *fn[8] = {"emg_bullet_read",
+                         "emg_bullet_model_torque",
+                         "emg_bullet_monitor_start",
+                         "emg_bullet_monitor_deviation",
+                         "emg_bullet_monitor_stop",
+                         "emg_bullet_accurate_enable",
+                         "emg_bullet_accurate_disable",
+                         "emg_bullet_detach"};
+    st[0] = emg_bullet_read(set, stale, &r, &errs[0]);
+    st[1] = emg_bullet_model_torque(set, stale, EMG_TERM_ALL, torque, &errs[1]);
+    st[2] = emg_bullet_monitor_start(set, stale, 1.0, nullptr, &errs[2]);
+    st[3] = emg_bullet_monitor_deviation(set, stale, &dev, &errs[3]);
+    st[4] = emg_bullet_monitor_stop(set, stale, &errs[4]);
+    st[5] = emg_bullet_accurate_enable(set, stale, nullptr, &errs[5]);
+    st[6] = emg_bullet_accurate_disable(set, stale, &errs[6]);
+    st[7] = emg_bullet_detach(set, stale, &errs[7]);
+    for (int k = 0; k < 8; ++k) {
+        assert_int_equal(st[k], EMG_ERR_INVALID);
+        assert_string_equal(errs[k].field, "index");
+        assert_non_null(std::strstr(errs[k].message, fn[k]));
+        assert_non_null(std::strstr(errs[k].message, "index 1 was detached"));
+    }
+    assert_null(emg_bullet_body(set, stale));
+    assert_null(emg_bullet_monitor_predictor(set, stale));
+    assert_int_equal(emg_bullet_accurate_substeps(set, stale), 0);
+    // nothing reached the new gyro; it works by its own index
+    assert_int_equal(emg_bullet_gyro_count(set), 3);
+    assert_null(emg_bullet_monitor_predictor(set, renewed));
+    // never issued, out of range
+    assert_int_equal(emg_bullet_read(set, 2 << 24, &r, &err), EMG_ERR_INVALID);
+    assert_non_null(std::strstr(err.message, "never issued"));
+    assert_int_equal(emg_bullet_read(set, 5000, &r, &err), EMG_ERR_INVALID);
+    assert_non_null(std::strstr(err.message, "out of range"));
+    assert_int_equal(emg_bullet_read(set, -1, &r, &err), EMG_ERR_INVALID);
+    // slot 2 through its 128 generations, then retired
+    int issued[129], count = 0, current = 2;
+    issued[count++] = current;
+    for (int k = 1; k < 128; ++k) {
+        assert_int_equal(emg_bullet_detach(set, current, &err), EMG_OK);
+        current = attach(2, 4.0);
+        assert_int_equal(current, 2 | k << 24);
+        issued[count++] = current;
+    }
+    assert_int_equal(emg_bullet_detach(set, current, &err), EMG_OK);
+    current = attach(2, 4.0);
+    issued[count++] = current;
+    assert_true((current & 0xFFFFFF) != 2);
+    for (int a = 0; a < count; ++a)
+        for (int b = a + 1; b < count; ++b) assert_true(issued[a] != issued[b]);
+    assert_int_equal(emg_bullet_read(set, 2 | 127 << 24, &r, &err), EMG_ERR_INVALID);
+    assert_non_null(std::strstr(err.message, "was detached"));
+    // (a step moves the bodies off their built poses, which attach checks: last)
+    assert_int_equal(emg_bullet_accurate_enable(set, renewed, nullptr, &err), EMG_OK);
+    assert_int_equal(tw.world.stepSimulation(1.0 / 60.0, 1, 1.0 / 60.0), 1);
+    assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
+    assert_true(emg_bullet_accurate_substeps(set, renewed) > 0);
+    assert_int_equal(emg_bullet_read(set, renewed, &r, &err), EMG_OK);
     emg_bullet_gyros_destroy(set);
     for (int i = 0; i < n; ++i) emg_bullet_destroy_gyro(&tw.world, &built[i]);
 }
@@ -322,6 +439,7 @@ int main(void)
         cmocka_unit_test(test_model_torque_of_nan_state),     cmocka_unit_test(test_zeroed_defs_refused),
         cmocka_unit_test(test_validate_finds_changed_body),   cmocka_unit_test(test_empty_set_destroyed_after_world),
         cmocka_unit_test(test_callbacks_only_while_attached), cmocka_unit_test(test_slots_reused),
+        cmocka_unit_test(test_stale_index_refused),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

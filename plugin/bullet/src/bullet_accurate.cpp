@@ -270,12 +270,12 @@ void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
     const Pose &fr = g.acc.free_pose;
     emg_error err;
     char field[48], msg[400];
-    std::snprintf(field, sizeof field, "gyros[%d]", static_cast<int>(i));
+    std::snprintf(field, sizeof field, "gyros[%d]", gyro_handle(set, i));
     if (core_step(g, set->t, h, &core, &err) != EMG_OK) {
         std::snprintf(msg, sizeof msg,
                       "bullet: accurate gyro %d at t = %.17g s: the core's step failed (%.40s: %.200s); "
                       "the body keeps Bullet's step",
-                      static_cast<int>(i), set->t, err.field, err.message);
+                      gyro_handle(set, i), set->t, err.field, err.message);
         record(set, err.status, field, msg);
         return;
     }
@@ -308,7 +308,7 @@ void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
         std::snprintf(msg, sizeof msg,
                       "bullet: accurate gyro %d's corrected state is not finite at t = %.17g s "
                       "(%s); the body keeps Bullet's step",
-                      static_cast<int>(i), set->t, g.acc.free_step ? "Bullet's step blew up" : "the core's step");
+                      gyro_handle(set, i), set->t, g.acc.free_step ? "Bullet's step blew up" : "the core's step");
         record(set, EMG_ERR_NONFINITE, field, msg);
         return;
     }
@@ -382,25 +382,25 @@ bool still_valid(emg_bullet_gyros *set, const Gyro &g, size_t i, bool scan_const
     const btTypedConstraint *p2p = scan_constraints ? find_point_constraint(set->world, g.body, &others) : g.acc.joint;
     char field[64], msg[300];
     if (others > 0 || p2p != g.acc.joint) {
-        std::snprintf(field, sizeof field, "gyros[%d].body.constraints", static_cast<int>(i));
+        std::snprintf(field, sizeof field, "gyros[%d].body.constraints", gyro_handle(set, i));
         std::snprintf(msg, sizeof msg,
                       "bullet: accurate gyro %d's body has a constraint other than its point "
                       "constraint, or lost it, at t = %.17g s (disable the accurate mode before changing its "
                       "constraints); the body keeps Bullet's step",
-                      static_cast<int>(i), set->t);
+                      gyro_handle(set, i), set->t);
         record(set, EMG_ERR_UNSUPPORTED, field, msg);
         return false;
     }
     if (g.body->getActivationState() != DISABLE_DEACTIVATION) {
-        std::snprintf(field, sizeof field, "gyros[%d].body.activation_state", static_cast<int>(i));
+        std::snprintf(field, sizeof field, "gyros[%d].body.activation_state", gyro_handle(set, i));
         std::snprintf(msg, sizeof msg,
                       "bullet: accurate gyro %d's body may sleep again (activation state %d at "
                       "t = %.17g s, not DISABLE_DEACTIVATION); the body keeps Bullet's step",
-                      static_cast<int>(i), g.body->getActivationState(), set->t);
+                      gyro_handle(set, i), g.body->getActivationState(), set->t);
         record(set, EMG_ERR_UNSUPPORTED, field, msg);
         return false;
     }
-    if (body_extras_problem(g.body, static_cast<int>(i), "bullet", field, msg)) {
+    if (body_extras_problem(g.body, gyro_handle(set, i), "bullet", field, msg)) {
         const size_t used = std::strlen(msg);
         std::snprintf(msg + used, sizeof msg - used, " at t = %.17g s; the body keeps Bullet's step", set->t);
         record(set, EMG_ERR_UNSUPPORTED, field, msg);
@@ -497,10 +497,9 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
                                       emg_error *err)
 {
     const char *fn = "emg_bullet_accurate_enable";
-    if (!set || index < 0 || index >= static_cast<int>(set->gyros.size()) ||
-        !set->gyros[static_cast<size_t>(index)].attached)
-        return not_attached(set, index, fn, err);
-    Gyro &g = set->gyros[static_cast<size_t>(index)];
+    const int slot = gyro_slot(set, index);
+    if (slot < 0) return not_attached(set, index, fn, err);
+    Gyro &g = set->gyros[static_cast<size_t>(slot)];
     const emg_accurate_settings s = settings ? *settings : emg_accurate_settings_default();
     emg_status st = emg_accurate_settings_validate(&s, err);
     if (st != EMG_OK) return st;
@@ -572,7 +571,7 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
             g.acc.in_world = true;
             g.acc.copy = copy.release();
             g.acc.copy_joint = cj.release();
-            bodies.insert(accurate_body_at(bodies, body), AccurateBody(body, index));
+            bodies.insert(accurate_body_at(bodies, body), AccurateBody(body, slot));
         } catch (const std::bad_alloc &) {
             if (set->accurate_count == 0) set->private_world.reset();
             return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_accurate_enable: out of memory");
@@ -591,19 +590,19 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
 
 emg_status emg_bullet_accurate_disable(emg_bullet_gyros *set, int index, emg_error *err)
 {
-    if (!set || index < 0 || index >= static_cast<int>(set->gyros.size()) ||
-        !set->gyros[static_cast<size_t>(index)].attached)
-        return not_attached(set, index, "emg_bullet_accurate_disable", err);
-    accurate_release(set, set->gyros[static_cast<size_t>(index)]);
+    const int slot = gyro_slot(set, index);
+    if (slot < 0) return not_attached(set, index, "emg_bullet_accurate_disable", err);
+    accurate_release(set, set->gyros[static_cast<size_t>(slot)]);
     emg_error_clear(err);
     return EMG_OK;
 }
 
 int emg_bullet_accurate_substeps(const emg_bullet_gyros *set, int index)
 {
-    if (!set || index < 0 || index >= static_cast<int>(set->gyros.size())) return 0;
-    const Gyro &g = set->gyros[static_cast<size_t>(index)];
-    return g.attached && g.acc.on ? g.acc.last_substeps : 0;
+    const int slot = gyro_slot(set, index);
+    if (slot < 0) return 0;
+    const Gyro &g = set->gyros[static_cast<size_t>(slot)];
+    return g.acc.on ? g.acc.last_substeps : 0;
 }
 
 }  // extern "C"

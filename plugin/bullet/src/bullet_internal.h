@@ -61,6 +61,7 @@ struct Accurate {
 // One attached gyro (a slot; `attached` false when free).
 struct Gyro {
     bool attached = false;
+    int generation = 0;    // this slot's generation: kept across detach, one more at each (gyro_handle)
     bool fixed = true;     // turns about fixed_point_world (false: a free body)
     bool applied = false;  // this substep's pre-tick saved the accumulators
     bool lorentz = false;  // the Lorentz force is applied
@@ -151,7 +152,8 @@ emg_status validate_model(const emg_model *model, const char *caller, emg_error 
 // Refuse a def whose cookie says it was not made by `default_fn`.
 emg_status check_cookie(int cookie, const char *caller, const char *default_fn, emg_error *err);
 
-// "<caller>: gyro <index> is not attached" (EMG_ERR_INVALID, field "index").
+// "<caller>: gyros[<index>]: index <index> was detached" (or was never
+// issued, or is out of range): EMG_ERR_INVALID, field "index".
 emg_status not_attached(const emg_bullet_gyros *set, int index, const char *caller, emg_error *err);
 
 // Compare the body's mass, inertia, flags, damping and factors with what a
@@ -218,7 +220,7 @@ struct emg_bullet_gyros {
     bool installed = false;  // the tick callbacks and user info are the set's now
     double t = 0;
     std::vector<emg_bullet_detail::Gyro> gyros;
-    std::vector<int> free_slots;  // detached slots, reused last-in first-out
+    std::vector<int> free_slots;  // detached slots, reused last-in first-out (not the retired ones)
     int attached_count = 0;
     int accurate_count = 0;              // gyros in accurate mode
     int accurate_constraints_seen = -1;  // the world's constraint count at the last scan that found them valid
@@ -234,5 +236,34 @@ struct emg_bullet_gyros {
     double cap_max_angle = 0;  // largest |w| h seen past the cap [rad]
     char warning[256] = {0};
 };
+
+namespace emg_bullet_detail {
+
+// A gyro's index (handle): its slot in the low kSlotBits bits and the
+// slot's generation above them (0 at the slot's first use, one more at each
+// detach); a slot whose generation would pass kGenerationMax is retired, so
+// no index is issued twice.
+constexpr int kSlotBits = 24;
+constexpr int kSlotMask = (1 << kSlotBits) - 1;
+constexpr int kGenerationMax = 127;
+
+// The index of the gyro in `slot` now.
+inline int gyro_handle(const emg_bullet_gyros *set, size_t slot)
+{
+    return static_cast<int>(slot) | (set->gyros[slot].generation << kSlotBits);
+}
+
+// The slot of the attached gyro whose index is `index`, or -1 (out of range,
+// a free slot, or a generation that is not the slot's).
+inline int gyro_slot(const emg_bullet_gyros *set, int index)
+{
+    if (!set || index < 0) return -1;
+    const int slot = index & kSlotMask;
+    if (slot >= static_cast<int>(set->gyros.size())) return -1;
+    const Gyro &g = set->gyros[static_cast<size_t>(slot)];
+    return g.attached && g.generation == index >> kSlotBits ? slot : -1;
+}
+
+}  // namespace emg_bullet_detail
 
 #endif

@@ -10,9 +10,8 @@ namespace {
 
 const Gyro *gyro_at(const emg_bullet_gyros *set, int index)
 {
-    if (!set || index < 0 || index >= static_cast<int>(set->gyros.size())) return nullptr;
-    const Gyro &g = set->gyros[static_cast<size_t>(index)];
-    return g.attached ? &g : nullptr;
+    const int slot = gyro_slot(set, index);
+    return slot < 0 ? nullptr : &set->gyros[static_cast<size_t>(slot)];
 }
 
 // An attached gyro whose body is in the world with a finite state, or an
@@ -93,7 +92,7 @@ emg_status emg_bullet_monitor_start(emg_bullet_gyros *set, int index, double hor
     const char *fn = "emg_bullet_monitor_start";
     const Gyro *cg = gyro_at(set, index);
     if (!cg) return not_attached(set, index, fn, err);
-    Gyro &g = set->gyros[static_cast<size_t>(index)];
+    Gyro &g = set->gyros[static_cast<size_t>(gyro_slot(set, index))];
     g.has_avg = false;
     if (!g.fixed)
         return emg_fail(err, EMG_ERR_UNSUPPORTED, "fixed",
@@ -134,7 +133,7 @@ const emg_avg *emg_bullet_monitor_predictor(const emg_bullet_gyros *set, int ind
 emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg_error *err)
 {
     if (!gyro_at(set, index)) return not_attached(set, index, "emg_bullet_monitor_stop", err);
-    set->gyros[static_cast<size_t>(index)].has_avg = false;
+    set->gyros[static_cast<size_t>(gyro_slot(set, index))].has_avg = false;
     emg_error_clear(err);
     return EMG_OK;
 }

@@ -97,8 +97,21 @@ emg_status check_cookie(int cookie, const char *caller, const char *default_fn, 
 emg_status not_attached(const emg_bullet_gyros *set, int index, const char *caller, emg_error *err)
 {
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "%s: the set is NULL", caller);
-    return emg_fail(err, EMG_ERR_INVALID, "index", "%s: gyro %d is not attached (the set has %d slots, %d attached)",
-                    caller, index, static_cast<int>(set->gyros.size()), set->attached_count);
+    const int slot = index & kSlotMask, generation = index >> kSlotBits;
+    if (index >= 0 && slot < static_cast<int>(set->gyros.size())) {
+        const Gyro &g = set->gyros[static_cast<size_t>(slot)];
+        if (generation < g.generation || (generation == g.generation && !g.attached))
+            return emg_fail(err, EMG_ERR_INVALID, "index",
+                            "%s: gyros[%d]: index %d was detached (slot %d, generation %d; the slot is now at "
+                            "generation %d)",
+                            caller, index, index, slot, generation, g.generation);
+        return emg_fail(err, EMG_ERR_INVALID, "index",
+                        "%s: gyros[%d]: index %d was never issued (slot %d is at generation %d, not %d)", caller, index,
+                        index, slot, g.generation, generation);
+    }
+    return emg_fail(err, EMG_ERR_INVALID, "index",
+                    "%s: gyros[%d]: index %d is not attached (out of range: the set has %d slots, %d attached)", caller,
+                    index, index, static_cast<int>(set->gyros.size()), set->attached_count);
 }
 
 emg_status check_body_matches(const btRigidBody *body, const emg_model *model, const char *prefix, const char *caller,
@@ -309,6 +322,9 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
     // Room first (so nothing changes on failure), then the claim, then the callbacks.
     // Both vectors grow geometrically (amortised O(1)); free_slots always has
     // room for every slot, so detach's push_back never allocates.
+    if (set->free_slots.empty() && set->gyros.size() > static_cast<size_t>(kSlotMask))
+        return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_attach: a set holds at most %d gyro slots",
+                        kSlotMask + 1);
     if (set->free_slots.empty() && set->gyros.size() == set->gyros.capacity()) {
         try {
             const size_t cap = set->gyros.capacity() < 8 ? 16 : 2 * set->gyros.capacity();
@@ -360,17 +376,16 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
         body->setGravity(btVector3(0, 0, -m.def.gravity));
     }
     set->attached_count += 1;
-    if (index_out) *index_out = static_cast<int>(slot);
+    if (index_out) *index_out = gyro_handle(set, slot);
     emg_error_clear(err);
     return EMG_OK;
 }
 
 emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err)
 {
-    if (!set || index < 0 || index >= static_cast<int>(set->gyros.size()) ||
-        !set->gyros[static_cast<size_t>(index)].attached)
-        return not_attached(set, index, "emg_bullet_detach", err);
-    Gyro &g = set->gyros[static_cast<size_t>(index)];
+    const int slot = gyro_slot(set, index);
+    if (slot < 0) return not_attached(set, index, "emg_bullet_detach", err);
+    Gyro &g = set->gyros[static_cast<size_t>(slot)];
     accurate_release(set, g);
     restore_body(g);
     registry_release(g.body);
@@ -378,7 +393,14 @@ emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err)
     g.applied = false;
     g.has_avg = false;
     g.body = nullptr;
-    set->free_slots.push_back(index);  // capacity reserved at attach: no throw
+    // the slot's next gyro gets the next generation, so this index is never valid again; a slot out of
+    // generations is retired (never on the free list again)
+    if (g.generation < kGenerationMax) {
+        g.generation += 1;
+        set->free_slots.push_back(slot);  // capacity reserved at attach: no throw
+    } else {
+        g.generation = kGenerationMax + 1;
+    }
     set->attached_count -= 1;
     if (set->attached_count == 0) remove_callbacks(set);
     emg_error_clear(err);
@@ -395,17 +417,17 @@ emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err)
     for (size_t i = 0; i < set->gyros.size(); ++i) {
         const Gyro &g = set->gyros[i];
         if (!g.attached) continue;
-        std::snprintf(prefix, sizeof prefix, "gyros[%d].", static_cast<int>(i));
+        std::snprintf(prefix, sizeof prefix, "gyros[%d].", gyro_handle(set, i));
         if (!body_in_world(g.body, set->world)) {
             std::snprintf(field, sizeof field, "%sbody.world", prefix);
             return emg_fail(err, EMG_ERR_INVALID, field,
                             "%s: gyro %d's body is no longer in the set's world (removed while attached)", fn,
-                            static_cast<int>(i));
+                            gyro_handle(set, i));
         }
         if (!body_finite(g.body)) {
-            std::snprintf(field, sizeof field, "gyros[%d]", static_cast<int>(i));
+            std::snprintf(field, sizeof field, "gyros[%d]", gyro_handle(set, i));
             return emg_fail(err, EMG_ERR_NONFINITE, field, "%s: gyro %d's pose or velocity is not finite", fn,
-                            static_cast<int>(i));
+                            gyro_handle(set, i));
         }
         emg_status st = check_body_matches(g.body, &g.model, prefix, fn, err);
         if (st != EMG_OK) return st;
@@ -417,7 +439,7 @@ emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err)
             return emg_fail(err, EMG_ERR_INVALID, field,
                             "%s: gyro %d's body gravity is (%.17g, %.17g, %.17g) m/s^2%s; the model needs "
                             "(0, 0, %.17g)",
-                            fn, static_cast<int>(i), gr.x(), gr.y(), gr.z(),
+                            fn, gyro_handle(set, i), gr.x(), gr.y(), gr.z(),
                             own_gravity ? "" : " (BT_DISABLE_WORLD_GRAVITY was cleared)", -g.model.def.gravity);
         }
         if ((st = accurate_validate(set, g, prefix, err)) != EMG_OK) return st;

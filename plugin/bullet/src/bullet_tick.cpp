@@ -25,9 +25,9 @@ namespace {
 void record_nonfinite(emg_bullet_gyros *set, size_t i, const char *when)
 {
     char field[32], msg[200];
-    std::snprintf(field, sizeof field, "gyros[%d]", static_cast<int>(i));
+    std::snprintf(field, sizeof field, "gyros[%d]", gyro_handle(set, i));
     std::snprintf(msg, sizeof msg, "bullet: gyro %d's pose or velocity is not finite %s t = %.17g s",
-                  static_cast<int>(i), when, set->t);
+                  gyro_handle(set, i), when, set->t);
     record(set, EMG_ERR_NONFINITE, field, msg);
 }
 
@@ -48,7 +48,7 @@ void update_warning(emg_bullet_gyros *set)
 void record_cap(emg_bullet_gyros *set, size_t i, double angle, double w_norm)
 {
     if (set->cap_count == 0) {
-        set->cap_first_gyro = static_cast<int>(i);
+        set->cap_first_gyro = gyro_handle(set, i);
         set->cap_first_t = set->t;
     }
     set->cap_count += 1;
@@ -59,7 +59,7 @@ void record_cap(emg_bullet_gyros *set, size_t i, double angle, double w_norm)
                       "bullet: gyro %d at t = %.17g s turned by |w| h = %.17g rad in one substep, past "
                       "Bullet's cap of pi/4 rad: its orientation is wrong; the substep must be below "
                       "pi / (4 |w|) = %.17g s",
-                      static_cast<int>(i), set->t, angle, ANGULAR_MOTION_THRESHOLD / w_norm);
+                      gyro_handle(set, i), set->t, angle, ANGULAR_MOTION_THRESHOLD / w_norm);
         record(set, EMG_ERR_INVALID, "h", msg);
     }
 }
@@ -137,7 +137,7 @@ void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
             std::snprintf(msg, sizeof msg,
                           "bullet: gyro %d's body is no longer in the set's world at t = %.17g s (removed while "
                           "attached: detach it first)",
-                          static_cast<int>(i), set->t);
+                          gyro_handle(set, i), set->t);
             record(set, EMG_ERR_INVALID, "body.world", msg);
             continue;
         }
@@ -151,7 +151,7 @@ void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
             std::snprintf(msg, sizeof msg,
                           "bullet: gyro %d's body gravity became (%.17g, %.17g, %.17g) m/s^2 at t = %.17g s; "
                           "the model needs (0, 0, %.17g)",
-                          static_cast<int>(i), gr.x(), gr.y(), gr.z(), set->t, -g.model.def.gravity);
+                          gyro_handle(set, i), gr.x(), gr.y(), gr.z(), set->t, -g.model.def.gravity);
             record(set, EMG_ERR_INVALID, "body.gravity", msg);
             continue;
         }

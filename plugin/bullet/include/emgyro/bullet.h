@@ -228,7 +228,11 @@ EMG_API void emg_bullet_gyros_destroy(emg_bullet_gyros *set);
 
 /* Attach a gyro: copies def->model and remembers def->body. *index_out (may
  * be NULL) receives the gyro's index in the set, stable until it is
- * detached (indices of detached gyros are reused). O(1) amortised: a free
+ * detached and never issued again: slot | generation << 24, the slot's
+ * generation 0 at its first use (a fresh set's indices are 0, 1, 2, ...)
+ * and one more at each detach; a slot past generation 127 is retired.
+ * Every function taking an index refuses a detached, never issued or out of
+ * range one (EMG_ERR_INVALID, field "index"). O(1) amortised: a free
  * list of slots, and the process-wide body table for the "already
  * attached" check. The set's first gyro installs its tick callbacks
  * (install_callbacks = 1). Refuses with EMG_ERR_INVALID and `field` naming
@@ -244,13 +248,14 @@ EMG_API void emg_bullet_gyros_destroy(emg_bullet_gyros *set);
  * unknown weight mode, in WORLD_GRAVITY mode a body gravity other than
  * (0,0,-g) ("body.gravity"), a world user info taken by someone else
  * ("world.user_info"); EMG_ERR_NONFINITE (field "body") for a non-finite
- * body; EMG_ERR_NOMEM. Nothing changes on failure. */
+ * body; EMG_ERR_NOMEM (also past 2^24 slots). Nothing changes on failure. */
 EMG_API emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def *def, int *index_out,
                                      emg_error *err);
 
 /* Detach gyro `index` (restores the body's gravity and flags in BODY_GRAVITY
  * mode and its activation state). The set's last gyro removes its tick
- * callbacks. Returns EMG_ERR_INVALID for an index that is not attached. */
+ * callbacks. The index is invalid from then on (the slot's next gyro has
+ * another). Returns EMG_ERR_INVALID for an index that is not attached. */
 EMG_API emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err);
 
 /* Number of gyros attached now. */
