@@ -487,7 +487,7 @@ static void auto_disable_off(dBodyID b) { dBodySetAutoDisableFlag(b, 0); }
  * angular speed and auto-disable are refused at enable, naming the field and
  * the value, and again at every step once set after enable; a body the user
  * disabled stays where it is, bit for bit, as in plain ODE (which does not
- * move it). */
+ * move it), and once enabled again takes the core's step from there. */
 static void test_what_plain_ode_does_is_kept_or_refused(void **unused)
 {
     (void)unused;
@@ -561,6 +561,15 @@ static void test_what_plain_ode_does_is_kept_or_refused(void **unused)
     assert_memory_equal(r.state.w_body, before.state.w_body, sizeof r.state.w_body);
     assert_memory_equal(dBodyGetPosition(body), pos_before, sizeof pos_before);
     assert_memory_equal(dBodyGetLinearVel(body), vel_before, sizeof vel_before);
+    /* enabled again: the next step is the core's from where it stopped (no load kept from the steps it sat out) */
+    dBodyEnable(body);
+    emg_state one = r.state;
+    emg_accurate_settings settings = emg_accurate_settings_default();
+    assert_int_equal(emg_accurate_advance(&tw.m, &settings, &one, DT_60HZ, NULL, NULL), EMG_OK);
+    assert_int_equal(emg_ode_step(set, t, DT_60HZ, EMG_ODE_STEPPER_WORLD, &err), EMG_OK);
+    assert_int_equal(emg_ode_read(set, i0, t + DT_60HZ, &r, &err), EMG_OK);
+    assert_true(state_rel_diff(&r.state, &before.state) > 1e-3);
+    assert_true(state_rel_diff(&r.state, &one) <= 1e-14);
     top_world_free(&tw);
 }
 

@@ -178,12 +178,40 @@ static void test_finiteness_check(void **unused)
     rig_free(&r);
 }
 
+/* A body the program disabled (dBodyDisable) is not stepped by ODE, which
+ * then leaves its accumulators alone: apply adds nothing to it, so a body
+ * enabled again after 30 steps starts with no load from the steps it sat
+ * out (before: 30 steps' forces and torques piled up, pushed all at once by
+ * the first step after it woke), and the enabled gyro beside it is loaded as
+ * usual. */
+static void test_disabled_body_gets_no_load(void **unused)
+{
+    (void)unused;
+    rig r;
+    rig_make(&r);
+    clear_accumulators(&r);
+    dBodyDisable(r.body[0]);
+    for (int k = 0; k < 30; ++k) {
+        assert_int_equal(emg_ode_apply(r.set, k * 1e-3, NULL), EMG_OK);
+        dWorldStep(r.world, 1e-3);
+    }
+    const dReal *f = dBodyGetForce(r.body[0]), *tq = dBodyGetTorque(r.body[0]);
+    for (int k = 0; k < 3; ++k) {
+        assert_true(f[k] == 0.0);
+        assert_true(tq[k] == 0.0);
+    }
+    dBodyEnable(r.body[0]);
+    check_apply_reads_now(&r);
+    rig_free(&r);
+}
+
 int main(void)
 {
     dInitODE2(0);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_reads_the_current_state),
         cmocka_unit_test(test_finiteness_check),
+        cmocka_unit_test(test_disabled_body_gets_no_load),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     dCloseODE();

@@ -186,13 +186,16 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
             restore_accumulators(set, i);
             return apply_fail(h, ode_priv_handle(set, i), t, grav, finite, err);
         }
-        double l[6];
-        gyro_loads(set, i, R, w, v, t, l);
         double *saved = set->loads[i];
         for (int k = 0; k < 3; ++k) {
             saved[k] = (double)h->facc[k];
             saved[3 + k] = (double)h->tacc[k];
         }
+        /* ODE does not step a disabled body and keeps its accumulators: a load added now would wait there
+         * and act all at once in the first step after it wakes */
+        if (!dBodyIsEnabled(h->body)) continue;
+        double l[6];
+        gyro_loads(set, i, R, w, v, t, l);
         dBodyAddForce(h->body, l[0], l[1], l[2]);
         dBodyAddTorque(h->body, l[3], l[4], l[5]);
     }

@@ -186,8 +186,11 @@ EMG_API int emg_ode_gyro_count(const emg_ode_gyros *set);
 /* Add, for the coming step, every attached gyro's forces and couples to its
  * body's accumulators, evaluated at the bodies' current poses and
  * velocities and at time t [s] (passed to the perturbation callback). Call
- * once before every dWorldStep / dWorldQuickStep. No allocation. All or
- * nothing: on a failure every accumulator is left exactly as it was.
+ * once before every dWorldStep / dWorldQuickStep. No allocation. A
+ * disabled body (dBodyDisable, auto-disable) gets nothing: ODE does not
+ * step it and keeps its accumulators, so a load added would act all at once
+ * when it wakes. All or nothing: on a failure every accumulator is left
+ * exactly as it was.
  * EMG_ERR_NONFINITE (field
  * "gyros[i]", i the index) if a body's pose or velocity is not finite,
  * EMG_ERR_INVALID ("world.gravity" / "body.gravity_mode") if the world's
