@@ -261,39 +261,56 @@ static int far_from_whole(double x, double tol)
     return !(fabs(x - nearest) <= tol);
 }
 
-/* The orders and the flags of one engine from its level runs. */
+/* The orders and the flags of one engine from its level runs: every level
+ * is kept, a failed one with its reason; an order needs two successive
+ * levels that ran. */
 static void converge_row_fill(emg_converge_row *row, const emg_compare_row *runs, int levels)
 {
     row->status = "ok";
     double max_abs_order = 0.0;
+    int orders = 0, last = -1, before = -1; /* the levels ending the last two orders */
     for (int j = 0; j < levels; ++j) {
         const emg_compare_row *r = &runs[j];
-        if (!r->ok) {
-            row->status = r->created ? "failed" : "unavailable";
-            snprintf(row->reason, sizeof row->reason, "%s", r->reason);
-            break;
-        }
         emg_converge_level *l = &row->levels[j];
-        l->err_axis = r->errors.axis;
-        l->err_w_body = r->errors.w_body;
         l->steps = r->steps;
         l->wall_per_step_s = r->wall_per_step_s;
-        l->order_axis = j > 0 ? log2(row->levels[j - 1].err_axis / l->err_axis) : NAN;
-        l->order_w_body = j > 0 ? log2(row->levels[j - 1].err_w_body / l->err_w_body) : NAN;
-        if (j > 0) max_abs_order = fmax(max_abs_order, fmax(fabs(l->order_axis), fabs(l->order_w_body)));
+        if (!r->ok) {
+            if (!r->created) { /* the engine cannot run the scene: no level runs */
+                row->status = "unavailable";
+                snprintf(row->reason, sizeof row->reason, "%s", r->reason);
+                row->levels_done = 0;
+                return;
+            }
+            if (strcmp(row->status, "ok") == 0) {
+                row->status = "failed";
+                snprintf(row->reason, sizeof row->reason, "%s", r->reason);
+            }
+            l->failed = 1;
+            snprintf(l->reason, sizeof l->reason, "%s", r->reason);
+            l->err_axis = l->err_w_body = l->order_axis = l->order_w_body = NAN;
+            row->levels_done = j + 1;
+            continue;
+        }
+        l->err_axis = r->errors.axis;
+        l->err_w_body = r->errors.w_body;
+        int previous_ran = j > 0 && !row->levels[j - 1].failed;
+        l->order_axis = previous_ran ? log2(row->levels[j - 1].err_axis / l->err_axis) : NAN;
+        l->order_w_body = previous_ran ? log2(row->levels[j - 1].err_w_body / l->err_w_body) : NAN;
+        if (previous_ran) {
+            max_abs_order = fmax(max_abs_order, fmax(fabs(l->order_axis), fabs(l->order_w_body)));
+            ++orders;
+            before = last;
+            last = j;
+        }
         row->levels_done = j + 1;
     }
-    int ok = strcmp(row->status, "ok") == 0;
+    row->has_order = orders > 0;
     /* An error that does not move with h (the averaged predictor: a closed
      * form, h only sets the output times) has no order of convergence. */
-    row->h_independent = row->levels_done >= 2 && ok && max_abs_order < 0.05;
-    if (ok && !row->h_independent && row->levels_done >= 2) {
-        const emg_converge_level *last = &row->levels[row->levels_done - 1];
-        int unsettled = far_from_whole(last->order_axis, 0.5);
-        if (row->levels_done >= 3) {
-            const emg_converge_level *before = &row->levels[row->levels_done - 2];
-            unsettled |= !(fabs(last->order_axis - before->order_axis) <= 0.5);
-        }
+    row->h_independent = orders > 0 && max_abs_order < 0.05;
+    if (orders > 0 && !row->h_independent) {
+        int unsettled = far_from_whole(row->levels[last].order_axis, 0.5);
+        if (before >= 0) unsettled |= !(fabs(row->levels[last].order_axis - row->levels[before].order_axis) <= 0.5);
         row->not_asymptotic = unsettled;
     }
 }
@@ -329,7 +346,12 @@ emg_status emg_converge(const emg_scene *scene, const emg_engine *const *engines
         row->engine = engines[r];
         converge_row_fill(row, &runs[r * levels], levels);
         for (int j = 0; j < levels; ++j) row->levels[j].h = opts->dt / ldexp(1.0, j);
-        if (strcmp(row->status, "ok") != 0) row->failed_h = opts->dt / ldexp(1.0, row->levels_done);
+        for (int j = 0; j < levels && strcmp(row->status, "failed") == 0; ++j)
+            if (row->levels[j].failed) {
+                row->failed_h = row->levels[j].h;
+                break;
+            }
+        if (strcmp(row->status, "unavailable") == 0) row->failed_h = opts->dt;
     }
     for (int i = 0; i < engine_count * levels; ++i) row_free(&runs[i]);
     free(runs);

@@ -583,6 +583,92 @@ static void test_converge_json(void **state)
     proc_free(&r);
 }
 
+/* A comparison that ran is a result, exit 0, with the failed rows marked in
+ * every output: mujoco-euler blows up on paper-fig3 at dt = 1e-3 (near
+ * t = 14.6 s). The table gives its errors up to the failure and why, the
+ * JSON "status": "failed" and the reason, the plot's CSV names its columns
+ * mujoco-euler(failed); --strict makes it exit 1. converge runs the halved
+ * steps of a level that failed (at 2e-3 and 1e-3 it blows up, at 5e-4 and
+ * 2.5e-4 it runs: an order is observed), and exits 1 when no engine gives
+ * an order (levels 2e-3 and 1e-3 only). Before, compare and converge
+ * exited 0 in every case and converge dropped the levels after a failure. */
+static void test_failed_rows_and_exit_statuses(void **state)
+{
+    (void)state;
+    if (!emg_engine_find("mujoco-euler")) skip();
+    char path[1024], png[4096], data[4096];
+    scene_path(path, sizeof path, "paper-fig3");
+    scratch_file(png, sizeof png, "failed.png");
+    scratch_file(data, sizeof data, "failed.csv");
+    proc_result r;
+    run_ok(&r, (const char *[]){"compare", path, "--engines", "rk4,mujoco-euler", "--t-end", "20", NULL});
+    assert_non_null(strstr(r.out, "(errors up to the failure) failed after 1461"));
+    proc_free(&r);
+    run_ok(&r, (const char *[]){"compare", path, "--engines", "rk4,mujoco-euler", "--t-end", "20", "--json", NULL});
+    cJSON *root = parse_json(r.out);
+    const cJSON *e = engine_entry(root, "mujoco-euler");
+    assert_string_equal(cJSON_GetObjectItemCaseSensitive(e, "status")->valuestring, "failed");
+    assert_non_null(strstr(cJSON_GetObjectItemCaseSensitive(e, "reason")->valuestring, "blew up"));
+    assert_string_equal(cJSON_GetObjectItemCaseSensitive(engine_entry(root, "rk4"), "status")->valuestring, "ok");
+    cJSON_Delete(root);
+    proc_free(&r);
+    run_ok(&r,
+           (const char *[]){"compare", path, "--engines", "rk4,mujoco-euler", "--t-end", "20", "--plot", png, NULL});
+    proc_free(&r);
+    char *text = proc_slurp(data);
+    assert_non_null(text);
+    assert_non_null(strstr(text, ",rk4.g0.w_norm,"));
+    assert_non_null(strstr(text, ",mujoco-euler(failed).g0.w_norm,"));
+    free(text);
+    assert_int_equal(
+        proc_run(&r, g_scratch, NULL, NULL,
+                 (const char *[]){"compare", path, "--engines", "rk4,mujoco-euler", "--t-end", "20", "--strict", NULL}),
+        0);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err, "emgyro compare: --strict: 1 of 2 engines failed or were unavailable"));
+    assert_non_null(strstr(r.out, "(errors up to the failure)")); /* the table is still printed */
+    proc_free(&r);
+
+    run_ok(&r,
+           (const char *[]){"converge", path, "--engines", "mujoco-euler", "--t-end", "20", "--dt", "2e-3", "--levels",
+                            "4", "--json", NULL});
+    root = parse_json(r.out);
+    e = engine_entry(root, "mujoco-euler");
+    assert_string_equal(cJSON_GetObjectItemCaseSensitive(e, "status")->valuestring, "failed");
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "has_order")));
+    const cJSON *lv = cJSON_GetObjectItemCaseSensitive(e, "levels");
+    assert_int_equal(cJSON_GetArraySize(lv), 4);
+    for (int j = 0; j < 4; ++j) {
+        const cJSON *l = cJSON_GetArrayItem(lv, j);
+        assert_true(num(l, "h") == 2e-3 / ldexp(1.0, j));
+        assert_string_equal(cJSON_GetObjectItemCaseSensitive(l, "status")->valuestring, j < 2 ? "failed" : "ok");
+    }
+    const cJSON *l2 = cJSON_GetArrayItem(lv, 2), *l3 = cJSON_GetArrayItem(lv, 3);
+    assert_true(cJSON_IsNull(cJSON_GetObjectItemCaseSensitive(l2, "order_axis_world"))); /* level 1 failed */
+    EMG_ASSERT_NEAR(num(l3, "order_axis_world"), log2(num(l2, "err_axis_world") / num(l3, "err_axis_world")), 1e-12);
+    cJSON_Delete(root);
+    proc_free(&r);
+    run_ok(&r,
+           (const char *[]){"converge", path, "--engines", "mujoco-euler", "--t-end", "20", "--dt", "2e-3", "--levels",
+                            "4", NULL});
+    assert_non_null(strstr(r.out, "mujoco-euler 0.002                   FAILED: failed after"));
+    proc_free(&r);
+    assert_int_equal(proc_run(&r, g_scratch, NULL, NULL,
+                              (const char *[]){"converge", path, "--engines", "mujoco-euler", "--t-end", "20", "--dt",
+                                               "2e-3", "--levels", "4", "--strict", NULL}),
+                     0);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err, "emgyro converge: --strict: 1 of 1 engines failed"));
+    proc_free(&r);
+    assert_int_equal(proc_run(&r, g_scratch, NULL, NULL,
+                              (const char *[]){"converge", path, "--engines", "mujoco-euler", "--t-end", "20", "--dt",
+                                               "2e-3", "--levels", "2", NULL}),
+                     0);
+    assert_int_equal(r.exit_status, 1);
+    assert_non_null(strstr(r.err, "emgyro converge: no engine gave an order"));
+    proc_free(&r);
+}
+
 /* --plot: a PNG and its data CSV (no temporary files left); without
  * gnuplot on PATH it says so, still writes the CSV and writes no PNG. */
 static void test_compare_plot(void **state)
@@ -1013,6 +1099,7 @@ int main(void)
         cmocka_unit_test(test_tables_aligned),
         cmocka_unit_test(test_run_samples_at_the_scene_interval),
         cmocka_unit_test(test_compare_per_gyro_errors_and_reference_cost),
+        cmocka_unit_test(test_failed_rows_and_exit_statuses),
     };
     /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */
     if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));

@@ -324,17 +324,21 @@ typedef struct emg_converge_level {
     double err_w_body; /* rad/s */
     double order_axis; /* log2(err(2h) / err(h)); NAN at the first level */
     double order_w_body;
-    long steps;
+    long steps; /* steps run (up to the failure when `failed`) */
     double wall_per_step_s;
+    int failed;       /* 1: this level's run failed (its errors and orders are NAN) */
+    char reason[160]; /* why it failed ("" when it ran), shortened; the row's reason has the first in full */
 } emg_converge_level;
 
 /* One engine of a convergence study. */
 typedef struct emg_converge_row {
     const emg_engine *engine;
-    const char *status; /* "ok", "failed", "unavailable" (static strings) */
-    char reason[640];   /* why not "ok" */
-    double failed_h;    /* s: the step that failed (when not ok) */
-    int levels_done;    /* levels that ran to the end (level 0 first) */
+    const char *status; /* "ok" (every level ran), "failed" (a level failed), "unavailable" (the engine cannot
+                            run the scene; no level ran) (static strings) */
+    char reason[640];   /* why not "ok": the first failed level's reason */
+    double failed_h;    /* s: the step of the first level that failed (when not ok) */
+    int levels_done;    /* levels tried: all of them (each says whether it failed), 0 when unavailable */
+    int has_order;      /* 1: at least two successive levels ran, so an order was observed */
     emg_converge_level levels[EMG_CONVERGE_MAX_LEVELS];
     int h_independent;  /* the errors do not move with h (every |order| < 0.05) */
     int not_asymptotic; /* orders that do not settle: see emg_converge */
@@ -355,7 +359,10 @@ EMG_API emg_status emg_converge_check(const emg_scene *scene, int engine_count, 
 
 /* Run each engine at dt, dt/2, ..., dt/2^(levels-1) (2 <= levels <=
  * EMG_CONVERGE_MAX_LEVELS; steps and every scale with it) against one
- * reference, and the observed orders. An engine is flagged h_independent
+ * reference, and the observed orders. A level that fails (a blow-up at h)
+ * does not stop the others: the halved steps run too, and an order is
+ * observed between every two successive levels that ran (has_order). An
+ * engine is flagged h_independent
  * when every |order| < 0.05, and not_asymptotic when it is not
  * h-independent and its last two orders differ by more than 0.5 or the last
  * is more than 0.5 from every whole number >= 1 (the errors are not yet in

@@ -13,7 +13,7 @@ static void compare_help(FILE *f)
     fprintf(f,
             "usage: emgyro compare SCENE [--engines LIST] [--dt H] [--t-end T] [--every N]\n"
             "                      [--plot FILE.png] [--json] [--ref-tol TOL] [--ref-max-halvings K]\n"
-            "                      [--ref dop853|rk4] [--jobs N] [--plot-timeout S]\n"
+            "                      [--ref dop853|rk4] [--jobs N] [--plot-timeout S] [--strict]\n"
             "\n"
             "Run every engine of LIST (comma-separated; default: all built in) on SCENE at\n"
             "step H (default: the scene's dt) to T (default: the scene's t_end), sample the\n"
@@ -27,7 +27,10 @@ static void compare_help(FILE *f)
             "at the same time (= its drift when the scene has no damping); steps; wall time\n"
             "per step [s]. Tables print each number in its shortest exact form; JSON and CSV\n"
             "use %%.17g. An engine that cannot run the scene (e.g. the averaged predictor\n"
-            "refusing it) gets a row saying why. --json prints one JSON document: per engine\n"
+            "refusing it) gets a row saying why, and one that fails (blows up) its errors up\n"
+            "to the failure and why (JSON: \"status\" \"failed\" or \"unavailable\" and\n"
+            "\"reason\"; the plot's CSV: its columns named ENGINE(failed).gG....). Exit 0 all\n"
+            "the same; --strict: exit 1. --json prints one JSON document: per engine\n"
             "the errors merged over the gyros (max_error, max_invariant_drift) and per gyro\n"
             "(per_gyro[g]).\n"
             "\n"
@@ -201,6 +204,14 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         }
     }
     plot_render_abort(&job); /* after plot_render_finish: nothing left to do */
+    /* a comparison that ran is a result (the failed rows are marked); --strict makes them a failure */
+    int failed = 0;
+    for (int r = 0; r < cmp.row_count; ++r) failed += !cmp.rows[r].ok;
+    if (o->strict && failed > 0) {
+        fprintf(stderr, "emgyro compare: --strict: %d of %d engines failed or were unavailable\n", failed,
+                cmp.row_count);
+        rc = CLI_EXIT_FAILURE;
+    }
     emg_comparison_free(&cmp);
     return rc;
 }

@@ -13,7 +13,7 @@ static void converge_help(FILE *f)
     fprintf(f,
             "usage: emgyro converge SCENE [--engines LIST] [--dt H] [--levels K] [--t-end T]\n"
             "                       [--every N] [--json] [--ref-tol TOL] [--ref-max-halvings M]\n"
-            "                       [--ref dop853|rk4] [--jobs N]\n"
+            "                       [--ref dop853|rk4] [--jobs N] [--strict]\n"
             "\n"
             "Run every engine of LIST (default: all) on SCENE at steps H, H/2, ..., H/2^(K-1)\n"
             "(H default: the scene's dt; K default 4, 2 to 12) to T (default: the scene's\n"
@@ -30,6 +30,13 @@ static void converge_help(FILE *f)
             "whose last order is more than 0.5 from every whole number >= 1, is flagged as\n"
             "not yet in its asymptotic regime (\"not_asymptotic\": its orders are not its order\n"
             "of convergence; use smaller steps). --json prints one JSON document.\n"
+            "\n"
+            "A level that fails (an engine blowing up at h) is marked FAILED (JSON: the\n"
+            "level's \"status\": \"failed\" and \"reason\") and the halved steps still run:\n"
+            "an order is observed between every two successive levels that ran\n"
+            "(\"has_order\"). The exit status is 0 when at least one engine gave an order\n"
+            "(1 with --strict if any engine failed at some level or was unavailable), 1\n"
+            "when none did.\n"
             "\n");
     cmp_help_common(f);
     fprintf(f, "\nengines:\n");
@@ -61,9 +68,12 @@ static cJSON *converge_json(const emg_scene *scene, const emg_convergence *cv, d
             cli_json_number(o, "order_w_body", l->order_w_body);
             cli_json_number(o, "steps", (double)l->steps);
             cli_json_number(o, "wall_time_per_step", l->wall_per_step_s);
+            cJSON_AddStringToObject(o, "status", l->failed ? "failed" : "ok");
+            if (l->failed) cJSON_AddStringToObject(o, "reason", l->reason);
             cJSON_AddItemToArray(lv, o);
         }
         if (strcmp(row->status, "ok") != 0) cJSON_AddStringToObject(ej, "reason", row->reason);
+        cJSON_AddBoolToObject(ej, "has_order", row->has_order);
         cJSON_AddBoolToObject(ej, "h_independent", row->h_independent);
         cJSON_AddBoolToObject(ej, "not_asymptotic", row->not_asymptotic);
         cJSON_AddStringToObject(ej, "status", row->status);
@@ -89,16 +99,23 @@ static void converge_table(const emg_scene *scene, const emg_convergence *cv, do
         const char *name = row->engine->name;
         for (int j = 0; j < row->levels_done; ++j) {
             const emg_converge_level *l = &row->levels[j];
+            if (l->failed) {
+                printf("%-*s %-23s FAILED: %s\n", w, name, cli_fmt_shortest(l->h, a), l->reason);
+                continue;
+            }
             char so[32] = "-", sw[32] = "-", c[32];
-            if (j > 0) {
+            if (!isnan(l->order_axis)) {
                 snprintf(so, sizeof so, "%.3f", l->order_axis);
                 snprintf(sw, sizeof sw, "%.3f", l->order_w_body);
             }
             printf("%-*s %-23s %-23s %-8s ", w, name, cli_fmt_shortest(l->h, a), cli_fmt_shortest(l->err_axis, b), so);
             printf("%-23s %-8s %-10ld %.3g\n", cli_fmt_shortest(l->err_w_body, c), sw, l->steps, l->wall_per_step_s);
         }
-        if (strcmp(row->status, "ok") != 0)
-            printf("%-*s %-23s %s\n", w, name, cli_fmt_shortest(row->failed_h, a), row->reason);
+        if (strcmp(row->status, "unavailable") == 0)
+            printf("%-*s %-23s unavailable: %s\n", w, name, cli_fmt_shortest(row->failed_h, a), row->reason);
+        else if (strcmp(row->status, "ok") != 0)
+            printf("%-*s first failure at h = %s s: %s%s\n", w, name, cli_fmt_shortest(row->failed_h, a), row->reason,
+                   row->has_order ? "" : " (no two successive levels ran: no order)");
         if (row->h_independent)
             printf("%-*s the error does not depend on h (|order| < 0.05): no order of convergence to observe\n", w,
                    name);
@@ -150,6 +167,22 @@ int cli_cmd_converge(int argc, char **argv)
         if (cmp_print_json(converge_json(&scene, &cv, H, t_end)) != 0) rc = CLI_EXIT_FAILURE;
     } else {
         converge_table(&scene, &cv, H, t_end);
+    }
+    /* a study that ran is a result (failed levels marked); no order at all is a failed run */
+    int ordered = 0, failed = 0;
+    for (int r = 0; r < cv.row_count; ++r) {
+        ordered += cv.rows[r].has_order;
+        failed += strcmp(cv.rows[r].status, "ok") != 0;
+    }
+    if (ordered == 0) {
+        fprintf(stderr,
+                "emgyro converge: no engine gave an order (each failed or was unavailable at all but at most one "
+                "level of each pair H/2^j, H/2^(j+1))\n");
+        rc = CLI_EXIT_FAILURE;
+    } else if (o.strict && failed > 0) {
+        fprintf(stderr, "emgyro converge: --strict: %d of %d engines failed at some level or were unavailable\n",
+                failed, cv.row_count);
+        rc = CLI_EXIT_FAILURE;
     }
     emg_convergence_free(&cv);
     emg_scene_free(&scene);

@@ -21,6 +21,7 @@ typedef struct cmp_opts {
     emg_reference_kind ref_kind; /* --ref dop853 (default) or rk4 */
     long jobs;                   /* --jobs, 1 to 64; 0 (default): the online CPUs */
     double plot_timeout;         /* --plot-timeout [s] (compare); 0 (default): 30 s + 30 s per million numbers drawn */
+    int strict;                  /* --strict: exit 1 when any engine's row failed or was unavailable */
 } cmp_opts;
 
 /* Defaults of cmp_opts (no scene). */

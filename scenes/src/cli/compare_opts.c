@@ -31,6 +31,9 @@ int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FIL
         if (strcmp(argv[i], "--json") == 0) {
             o->json = 1;
             ++i;
+        } else if (strcmp(argv[i], "--strict") == 0) {
+            o->strict = 1;
+            ++i;
         } else if ((r = cli_take_step_option(argc, argv, &i, &o->step))) {
             if (r < 0) return -1;
         } else if ((r = cli_take_value(argc, argv, &i, "--engines", &v))) {
@@ -95,7 +98,11 @@ void cmp_help_common(FILE *f)
             "--jobs N runs N engines at once (threads; default: the online CPUs); the results\n"
             "are the same, bit for bit, whatever N. A command whose work (gyro-steps of every\n"
             "engine and every reference level it may run) would exceed %.3g is refused\n"
-            "before any work, with the estimate.\n",
+            "before any work, with the estimate.\n"
+            "\n"
+            "--strict exits 1 when any engine's row failed (a blow-up, an engine error) or\n"
+            "was unavailable; without it a comparison that ran is a result (exit 0) with\n"
+            "those rows marked in every output.\n",
             (double)EMG_RUN_MAX_WORK);
 }
 

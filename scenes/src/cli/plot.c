@@ -100,11 +100,13 @@ int plot_write_csv(const char *path, const plot_values *pv)
     /* the first failed write's errno is the reason given (a later fflush
      * or ferror no longer knows it) */
     if (fprintf(out.f, "t") < 0) cli_out_write_failed(&out, errno);
-    for (int s = 0; s < ns; ++s)
+    for (int s = 0; s < ns; ++s) {
+        const char *mark = pv->in_range[s] ? "" : "(failed)"; /* an engine that failed: its columns say so */
         for (int g = 0; g < G; ++g)
-            if (fprintf(out.f, ",%s.g%d.w_norm,%s.g%d.theta,%s.g%d.psi,%s.g%d.err_axis", pv->names[s], g, pv->names[s],
-                        g, pv->names[s], g, pv->names[s], g) < 0)
+            if (fprintf(out.f, ",%s%s.g%d.w_norm,%s%s.g%d.theta,%s%s.g%d.psi,%s%s.g%d.err_axis", pv->names[s], mark, g,
+                        pv->names[s], mark, g, pv->names[s], mark, g, pv->names[s], mark, g) < 0)
                 cli_out_write_failed(&out, errno);
+    }
     if (fprintf(out.f, "\n") < 0) cli_out_write_failed(&out, errno);
     /* one row at a time into a buffer: 4 numbers of at most 24 characters
      * and a comma per series and gyro */
