@@ -47,7 +47,9 @@ if [ "$keep" = 1 ]; then echo "mutants.sh: scratch copy in $scratch"; else trap 
 src="$scratch/src"
 build="$scratch/build"
 mkdir -p "$src"
-git ls-files -z --cached --others --exclude-standard | tar --null -T - -cf - | tar -xf - -C "$src"
+# (a tracked file deleted in the work tree is left out: --ignore-failed-read)
+git ls-files -z --cached --others --exclude-standard | tar --null --ignore-failed-read -T - -cf - 2>/dev/null |
+    tar -xf - -C "$src"
 
 launcher=()
 if command -v ccache >/dev/null 2>&1; then
@@ -67,7 +69,9 @@ for p in "${patches_abs[@]}"; do
     name="$(basename "$p" .patch)"
     regex="$(sed -n 's/^# tests: //p' "$p" | head -1)"
     echo "mutants.sh: $name: tests '$regex'"
-    if ! (cd "$src" && patch -p1 --fuzz=3 --no-backup-if-mismatch -s <"$p"); then
+    # a dry run first: a patch that half applies would leave its other half in the copy
+    if ! (cd "$src" && patch -p1 --fuzz=3 --dry-run -s <"$p" >/dev/null &&
+        patch -p1 --fuzz=3 --no-backup-if-mismatch -s <"$p"); then
         summary+=("$name: ERROR the patch does not apply")
         survivors=$((survivors + 1))
         continue
