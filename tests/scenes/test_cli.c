@@ -844,6 +844,43 @@ static void test_error_paths(void **state)
  * is flagged and does move in an RK4 run (by more than 1e-3 kg m^2/s in
  * 1 s), while the energy and C wz stay conserved (flagged so) to 1e-7;
  * with the shipped vertical field all three are flagged conserved. */
+/* A sleeping top (theta = 0, spin only, paper-fig3's body without
+ * damping): theta is constant, so `oracle` reports the period as 0 (it
+ * printed the small-nutation period, 0.0484 s, as the period while --help
+ * said "0 if theta is constant") and the small-nutation period apart:
+ * 2 pi A / sqrt((C wz - Q B l^2)^2 - 4 A k) = 0.04835641 s (the axis'
+ * two precession rates differ by that root over A), in the text and in
+ * --json ("theta_constant": true). */
+static void test_oracle_sleeping_top(void **state)
+{
+    (void)state;
+    char path[4096];
+    scratch_file(path, sizeof path, "sleeping.json");
+    assert_int_equal(write_text(path,
+                                "{\"gravity\": 9.81, \"magnetic_field\": [0, 0, 0.05], \"gyros\": [{\"A\": 1, "
+                                "\"C\": 1.3, \"mass\": 1, \"com_offset\": 0.1, \"charge\": 100, "
+                                "\"charge_offset\": 0.1, \"euler\": [0, 0, 0], \"w_body\": [0, 0, 100]}]}"),
+                     0);
+    const double k = 1.0 * 9.81 * 0.1, q = 100.0 * 0.05 * 0.01, cwz = 1.3 * 100.0;
+    const double expected = 2.0 * EMG_PI / sqrt((cwz - q) * (cwz - q) - 4.0 * k);
+    proc_result r;
+    run_ok(&r, (const char *[]){"oracle", path, NULL});
+    assert_non_null(strstr(r.out, "  period          0 s (theta is constant)\n"));
+    const char *sp = strstr(r.out, "  small_nutation_period  ");
+    assert_non_null(sp);
+    EMG_ASSERT_NEAR(strtod(sp + strlen("  small_nutation_period  "), NULL), expected, 1e-12 * expected);
+    proc_free(&r);
+    run_ok(&r, (const char *[]){"oracle", path, "--json", NULL});
+    cJSON *root = parse_json(r.out);
+    const cJSON *n = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(root, "gyros"), 0), "nutation");
+    assert_true(num(n, "period") == 0.0 && num(n, "theta_min") == 0.0 && num(n, "theta_max") == 0.0);
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(n, "theta_constant")));
+    EMG_ASSERT_NEAR(num(n, "small_nutation_period"), expected, 1e-12 * expected);
+    cJSON_Delete(root);
+    proc_free(&r);
+}
+
 static void test_oracle_conservation_notes(void **state)
 {
     (void)state;
@@ -1100,6 +1137,7 @@ int main(void)
         cmocka_unit_test(test_run_samples_at_the_scene_interval),
         cmocka_unit_test(test_compare_per_gyro_errors_and_reference_cost),
         cmocka_unit_test(test_failed_rows_and_exit_statuses),
+        cmocka_unit_test(test_oracle_sleeping_top),
     };
     /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */
     if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));
