@@ -306,6 +306,8 @@ static const bad_input k_bad_inputs[] = {
      "emgyro compare: --strict: 1 of 2 engines failed or were unavailable"},
     {"converge where no engine gives an order", REL_PLAIN, REL_GYRO, "euler", "[0, 0, 0]", EMG_OK, NULL,
      "converge --engines averaged", 1, "emgyro converge: no engine gave an order"},
+    {"run: --json is the file standard output goes to", REL_PLAIN, REL_NONE, NULL, NULL, EMG_OK, NULL,
+     RUN " --json {tmp}/cap/out", 2, "is the same file as standard output"},
     {"oracle: bad scene", REL_PLAIN, REL_GYRO, "C", "2.5", EMG_ERR_INVALID, "gyros[0].C", "oracle", 2, "must be <= 2A"},
     {"compare: bad scene", REL_PLAIN, REL_GYRO, "mass", "-1", EMG_ERR_INVALID, "gyros[0].mass", "compare", 2,
      "must be > 0"},
