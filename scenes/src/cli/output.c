@@ -97,14 +97,19 @@ static const struct {
 #endif
 };
 
-/* Install the handler for `sig` unless the command was started with it
- * ignored (nohup, a background job's SIGINT): an ignored signal stays
- * ignored, as shells and make leave it. */
+/* Install the handler for `sig` where the signal has its default action
+ * (or already this handler: main called again in one process). A signal
+ * the command was started with ignored (nohup, a background job's SIGINT)
+ * stays ignored, as shells and make leave it; one a program embedding the
+ * command handles (libFuzzer's SIGALRM timeout, its SIGINT) keeps its
+ * handler. */
 static void install_one(int sig, const struct sigaction *sa)
 {
     struct sigaction old;
-    if (sigaction(sig, NULL, &old) != 0 || old.sa_handler == SIG_IGN) return;
-    sigaction(sig, sa, NULL);
+    if (sigaction(sig, NULL, &old) != 0) return;
+    int ours = !(old.sa_flags & SA_SIGINFO) && old.sa_handler == cleanup_on_signal;
+    int dfl = !(old.sa_flags & SA_SIGINFO) && old.sa_handler == SIG_DFL;
+    if (ours || dfl) sigaction(sig, sa, NULL);
 }
 
 void cli_cleanup_install(void)

@@ -159,7 +159,9 @@ int cli_stdout_ok(void);
  * SIGTRAP, SIGSYS), stopping the child first, say why on stderr (nothing
  * for SIGPIPE), then die of that same signal (default action, unblocked,
  * raised), so an interrupted run leaves no partial file under any name. A
- * signal ignored when this is called stays ignored (nohup). The handler
+ * signal ignored when this is called stays ignored (nohup), and one another
+ * handler already handles (a program embedding the command: libFuzzer's
+ * SIGALRM timeout) keeps that handler. The handler
  * calls only async-signal-safe functions. Called by cli_streams_init. The
  * registry is the one piece of process-wide state of the command: a
  * signal handler has no context pointer. */
