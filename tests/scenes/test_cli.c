@@ -1012,40 +1012,45 @@ static void test_run_plot(void **state)
     assert_int_equal(dir_count_matching(g_scratch, ".tmp-"), 0);
 }
 
-/* An interrupted run (SIGINT while writing --csv) leaves no file at all:
- * neither the final name nor the temporary one. */
+/* An interrupted run (SIGINT while it writes its rows) leaves no file at
+ * all: neither the final name of its --json summary nor a temporary one. */
 static void test_interrupt_leaves_no_file(void **state)
 {
     (void)state;
-    char path[1024], out_csv[4096];
+    char path[1024], out_json[4096];
     scene_path(path, sizeof path, "paper-fig3");
-    scratch_file(out_csv, sizeof out_csv, "interrupted.csv");
+    scratch_file(out_json, sizeof out_json, "interrupted.json");
+    int fds[2];
+    assert_int_equal(pipe(fds), 0);
     fflush(NULL);
     pid_t pid = fork();
     assert_true(pid >= 0);
     if (pid == 0) {
         int fd = open("/dev/null", O_WRONLY);
-        dup2(fd, 1);
+        dup2(fds[1], 1);
         dup2(fd, 2);
+        close(fds[0]);
+        close(fds[1]);
         /* 3e7 steps: far longer than the test waits */
-        execl(EMGYRO_CLI_EXE, EMGYRO_CLI_EXE, "run", path, "--dt", "1e-5", "--csv", out_csv, (char *)NULL);
+        execl(EMGYRO_CLI_EXE, EMGYRO_CLI_EXE, "run", path, "--dt", "1e-5", "--csv", "-", "--json", out_json,
+              (char *)NULL);
         _exit(127);
     }
-    /* Wait for the event (the temporary file appears), however long a
-     * loaded machine takes to get there; no time limit: the child's own end
-     * (its 3e7 steps) bounds the wait, and ctest's TIMEOUT a hung child. */
-    int seen = 0, status = 0;
-    pid_t ended = 0;
-    while (!seen && ended == 0) {
-        seen = dir_count_matching(g_scratch, "interrupted.csv.tmp-") > 0;
-        if (!seen) ended = waitpid(pid, &status, WNOHANG);
-        if (!seen && ended == 0) nanosleep(&(struct timespec){0, 2000000L}, NULL); /* polling, not a margin */
+    close(fds[1]);
+    /* Wait for the event (its first rows on the pipe: its outputs are open),
+     * however long a loaded machine takes to get there; a child that ends
+     * first gives the end of file. */
+    char buf[256];
+    ssize_t n;
+    while ((n = read(fds[0], buf, sizeof buf)) < 0 && errno == EINTR) {
     }
-    if (!seen) fail_msg("emgyro run ended (status %d) before its temporary CSV appeared", status);
+    if (n <= 0) fail_msg("emgyro run wrote no rows before it ended");
     assert_int_equal(kill(pid, SIGINT), 0);
+    int status = 0;
     assert_int_equal(waitpid(pid, &status, 0), pid);
+    close(fds[0]);
     assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT);
-    assert_int_equal(dir_count_matching(g_scratch, "interrupted.csv"), 0);
+    assert_int_equal(dir_count_matching(g_scratch, "interrupted.json"), 0);
 }
 
 /* `emgyro` with no arguments, in an empty folder: the paper-fig3
