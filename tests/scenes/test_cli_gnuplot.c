@@ -276,6 +276,38 @@ static void test_hanging_gnuplot_stopped(void **state)
     }
 }
 
+/* A fatal signal while gnuplot draws (the stand-in sends SIGTERM to the
+ * command once it has started a background sleep and written both pids):
+ * the command dies of SIGTERM (143) after stopping gnuplot and what it
+ * started (its process group: both pids end), the p.png that was there
+ * untouched, no temporary file. */
+static void test_signal_stops_gnuplot_group(void **state)
+{
+    (void)state;
+    char body[1024], scene[1024];
+    snprintf(body, sizeof body,
+             "echo $$ > '%s/gnuplot.pid'\n/bin/sleep 600 &\necho $! > '%s/sleep.pid'\nkill -TERM $PPID\nwait\n",
+             g_scratch, g_scratch);
+    fake_gnuplot(body);
+    snprintf(scene, sizeof scene, "%s/lagrange-top.json", EMGYRO_SCENES_DIR);
+    put_old_png(g_out);
+    proc_result r;
+    int left = 0;
+    assert_int_equal(
+        run_in_group(&r, (const char *[]){"run", scene, "--t-end", "0.5", "--plot", "p.png", "--quiet", NULL}, &left),
+        0);
+    print_message("SIGTERM while gnuplot draws: exit %d, %s", r.exit_status, r.err);
+    assert_int_equal(r.exit_status, 128 + SIGTERM);
+    assert_old_png(g_out);
+    assert_int_equal(dir_count_matching(g_out, ".tmp-"), 0);
+    assert_int_equal(out_count(), 1);
+    assert_false(left);
+    assert_int_equal(pid_file_ended("gnuplot.pid", 60000), 1);
+    assert_int_equal(pid_file_ended("sleep.pid", 60000), 1);
+    proc_free(&r);
+    out_clear();
+}
+
 /* The plot's files on a device that is full or past the file size limit:
  * the message gives the system's reason. The CSV through a symlink to
  * /dev/full: "No space left on device" (the first write's errno), not
@@ -390,9 +422,13 @@ static void test_full_disk_png(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_failed_comparison_stops_gnuplot), cmocka_unit_test(test_gnuplot_gone_or_failing),
-        cmocka_unit_test(test_truncated_png_kept_nowhere),      cmocka_unit_test(test_plot_write_failures_say_why),
-        cmocka_unit_test(test_hanging_gnuplot_stopped),         cmocka_unit_test(test_full_disk_png),
+        cmocka_unit_test(test_failed_comparison_stops_gnuplot),
+        cmocka_unit_test(test_gnuplot_gone_or_failing),
+        cmocka_unit_test(test_truncated_png_kept_nowhere),
+        cmocka_unit_test(test_plot_write_failures_say_why),
+        cmocka_unit_test(test_hanging_gnuplot_stopped),
+        cmocka_unit_test(test_signal_stops_gnuplot_group),
+        cmocka_unit_test(test_full_disk_png),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -200,6 +200,7 @@ void cli_cleanup_now(void)
      * calls this) */
     pid_t child = (pid_t)g_cleanup_child;
     if (child > 0) {
+        kill(-child, SIGKILL); /* gnuplot leads a process group of its own: it and all it started */
         kill(child, SIGKILL);
         while (waitpid(child, NULL, 0) < 0 && errno == EINTR) {
         }

@@ -182,10 +182,10 @@ void cli_cleanup_remove(const char *path);
  * signal (a MuJoCo error). */
 void cli_cleanup_now(void);
 
-/* The one child process (gnuplot) that a fatal signal stops (SIGKILL) and
- * waits for before the files are removed, so it cannot write one after;
- * 0 for none. Set it right after the child starts, clear it after waiting
- * for the child. */
+/* The one child process (gnuplot) that a fatal signal stops (SIGKILL, with
+ * the process group it leads: what it started) and waits for before the
+ * files are removed, so it cannot write one after; 0 for none. Set it
+ * right after the child starts, clear it after waiting for the child. */
 void cli_cleanup_set_child(pid_t pid);
 
 /* ---- progress ---------------------------------------------------------- */

@@ -466,29 +466,41 @@ int plot_gnuplot_start(plot_job *job)
     /* only gnuplot's end goes to gnuplot (as its standard input) */
     fcntl(fds[1], F_SETFD, FD_CLOEXEC);
     /* gnuplot in a process group of its own, so that stopping it stops
-     * whatever it started too */
+     * whatever it started too; signals blocked from before it starts until
+     * it is registered for the fatal-signal cleanup (cli_cleanup_set_child),
+     * so a signal in between cannot leave it running (gnuplot itself
+     * starts with the mask as it was) */
+    sigset_t all, old_mask;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, &old_mask);
     posix_spawn_file_actions_t actions;
     posix_spawnattr_t attr;
     int e = posix_spawn_file_actions_init(&actions);
     if (e == 0) {
         e = posix_spawnattr_init(&attr);
-        if (e == 0) e = posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
-        if (e == 0) e = posix_spawnattr_setpgroup(&attr, 0);
-        if (e == 0) e = posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
-        if (e == 0) e = posix_spawn_file_actions_addclose(&actions, fds[0]);
-        char *argv[] = {"gnuplot", NULL};
-        if (e == 0) e = posix_spawnp(&job->pid, "gnuplot", &actions, &attr, argv, environ);
-        posix_spawnattr_destroy(&attr);
+        if (e == 0) {
+            e = posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK);
+            if (e == 0) e = posix_spawnattr_setpgroup(&attr, 0);
+            if (e == 0) e = posix_spawnattr_setsigmask(&attr, &old_mask);
+            if (e == 0) e = posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
+            if (e == 0) e = posix_spawn_file_actions_addclose(&actions, fds[0]);
+            char *argv[] = {"gnuplot", NULL};
+            if (e == 0) e = posix_spawnp(&job->pid, "gnuplot", &actions, &attr, argv, environ);
+            posix_spawnattr_destroy(&attr);
+        }
         posix_spawn_file_actions_destroy(&actions);
     }
+    if (e == 0) {
+        job->running = 1;
+        cli_cleanup_set_child(job->pid);
+    }
+    pthread_sigmask(SIG_SETMASK, &old_mask, NULL);
     close(fds[0]);
     job->spawn_error = e;
     if (e != 0) {
         close(fds[1]);
         return 0;
     }
-    job->running = 1;
-    cli_cleanup_set_child(job->pid);
     job->to_gnuplot = fds[1];
     gnuplot_send(job, k_gnuplot_warm_up); /* a gnuplot gone already is told by plot_render_finish */
     return 0;
