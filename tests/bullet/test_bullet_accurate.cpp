@@ -745,6 +745,53 @@ void test_free_substeps_by_hand(void **)
 
 }  // namespace
 
+// Bullet's additional damping (btRigidBodyConstructionInfo::m_additionalDamping, which has no getter and
+// scales a slow body's velocities down in applyDamping) would be dropped by the core's step: enable refuses a
+// body built with it, naming the field, and takes the same body built without it. Plain Bullet does damp such a
+// body: a slow free body (|w| = 0.05 rad/s, below the default threshold 0.1) spun 10 substeps loses w by the
+// factor 0.005 each substep.
+void test_additional_damping_refused(void **)
+{
+    emg_model m = top_model(0.0);
+    const emg_state s0 = top_state(20.0);
+    TestWorld tw(m.def.gravity);
+    btDiscreteDynamicsWorld *world = &tw.world;
+    emg_bullet_gyros *set = nullptr;
+    emg_error err;
+    assert_int_equal(emg_bullet_gyros_create(world, nullptr, &set, &err), EMG_OK);
+    emg_bullet_built built = build_at(world, &m, s0, 0.0, 0);
+    const btScalar mass = 1.0 / built.body->getInvMass();
+    const btVector3 inv = built.body->getInvInertiaDiagLocal(), inertia(1.0 / inv.x(), 1.0 / inv.y(), 1.0 / inv.z());
+    for (int damped = 0; damped < 2; ++damped) {
+        btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, built.shape, inertia);
+        info.m_additionalDamping = damped != 0;
+        info.m_startWorldTransform = built.body->getWorldTransform();
+        btRigidBody body(info);
+        body.setAngularVelocity(built.body->getAngularVelocity());
+        world->addRigidBody(&body, 0, 0);
+        const int index = attach_at(set, &m, &body, 0.0, 0);
+        const emg_status st = emg_bullet_accurate_enable(set, index, nullptr, &err);
+        if (damped) {
+            assert_int_equal(st, EMG_ERR_UNSUPPORTED);
+            char field[64];
+            std::snprintf(field, sizeof field, "gyros[%d].body.additional_damping", index);
+            assert_string_equal(err.field, field);
+            assert_non_null(std::strstr(err.message, "m_additionalDamping"));
+        } else {
+            assert_int_equal(st, EMG_OK);
+        }
+        assert_int_equal(emg_bullet_detach(set, index, &err), EMG_OK);
+        world->removeRigidBody(&body);
+        // what plain Bullet does to the same body when it is slow
+        btRigidBody slow(info);
+        slow.setAngularVelocity(btVector3(0, 0, 0.05));
+        slow.applyDamping(kDt60);
+        EMG_ASSERT_NEAR(slow.getAngularVelocity().z(), damped ? 0.05 * 0.005 : 0.05, 1e-15);
+    }
+    emg_bullet_gyros_destroy(set);
+    emg_bullet_destroy_gyro(world, &built);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -756,6 +803,7 @@ int main(void)
         cmocka_unit_test(test_world_action_is_kept),
         cmocka_unit_test(test_monitor_in_accurate_mode),
         cmocka_unit_test(test_free_substeps_by_hand),
+        cmocka_unit_test(test_additional_damping_refused),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -12,6 +12,7 @@
 #include <limits>
 #include <new>
 
+#include "LinearMath/btSerializer.h"
 #include "bullet_internal.h"
 #include "emgyro/rotation.h"
 
@@ -373,6 +374,21 @@ bool body_extras_problem(const btRigidBody *body, int i, const char *fn, char (&
     return false;
 }
 
+// Is Bullet's "additional damping" on for `body`
+// (btRigidBodyConstructionInfo::m_additionalDamping: applyDamping scales a
+// slow body's velocities down each substep)? btRigidBody keeps the flag
+// private, with no getter, and sets it only at construction; its serialized
+// form is the one public read of it. One serializer's set-up (Bullet's DNA
+// tables) a call: enable calls it, once per gyro.
+static bool additional_damping_on(const btRigidBody *body)
+{
+    btDefaultSerializer serializer;
+    btRigidBodyData data;
+    std::memset(&data, 0, sizeof data);
+    body->serialize(&data, &serializer);
+    return data.m_additionalDamping != 0;
+}
+
 // True if the gyro's body still has what enable checked (its point
 // constraint and nothing else, no deactivation, nothing of
 // body_extras_problem); records the problem otherwise.
@@ -507,6 +523,13 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
     char extras_field[64], extras_msg[300];
     if (body_extras_problem(body, index, fn, extras_field, extras_msg))
         return emg_fail(err, EMG_ERR_UNSUPPORTED, extras_field, "%s", extras_msg);
+    if (additional_damping_on(body))
+        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.additional_damping",
+                         "emg_bullet_accurate_enable: gyro %d's body has Bullet's additional damping on "
+                         "(btRigidBodyConstructionInfo::m_additionalDamping: a slow body's velocities are scaled "
+                         "down each substep), which the core's step would drop; the accurate mode needs it off (the "
+                         "model's damping is I1, I3)",
+                         index);
     if (body->getActivationState() != DISABLE_DEACTIVATION)
         return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.activation_state",
                          "emg_bullet_accurate_enable: gyro %d's body may sleep: Bullet stops integrating a body "

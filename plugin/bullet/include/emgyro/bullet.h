@@ -410,7 +410,10 @@ EMG_API emg_status emg_bullet_monitor_stop(emg_bullet_gyros *set, int index, emg
  * Bullet does to the body that the core's step would drop: damping set
  * after attach ("body.damping") or a linear or angular factor other than
  * (1, 1, 1) ("body.linear_factor", "body.angular_factor"), the message
- * naming the value; a world whose solver is not
+ * naming the value, or Bullet's additional damping of slow bodies
+ * (btRigidBodyConstructionInfo::m_additionalDamping, fixed when the body
+ * is built: "body.additional_damping"; read through the body's serialized
+ * form, about 55 us a call); a world whose solver is not
  * btSequentialImpulseConstraintSolver ("world.solver");
  * EMG_ERR_INVALID for a bad index, bad settings (their field), a point
  * constraint away from O ("fixed_point_world", 1e-9 (1 + |O|) m);
