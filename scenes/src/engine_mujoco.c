@@ -1,7 +1,7 @@
 /* Engines "mujoco-euler", "mujoco-implicit" and "mujoco-rk4": every gyro
  * of the scene built by emg_mujoco_build (a ball joint at its fixed point,
- * inertial frame at the centre of mass) in one mjModel/mjData per
- * instance, with MuJoCo's integrator of the engine's name, and its forces
+ * inertial frame at the centre of mass) in mjModel/mjData pairs of at most
+ * MUJOCO_GYROS_PER_MODEL gyros each (below), with MuJoCo's integrator of the engine's name, and its forces
  * added by the emgyro dispatcher in mjcb_passive at every evaluation (four
  * per step with RK4).
  *
@@ -19,17 +19,36 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <mujoco/mujoco.h>
 #include "emgyro/engine.h"
 #include "emgyro/mujoco.h"
 
+/* Gyros per MuJoCo model: MuJoCo 2.2.2's compiler costs O(n^2) for n
+ * gyros in one model (mj_setConst; docs/mujoco.md, "Cost") and its
+ * implicit step more than O(n), while the gyros do not interact (each a
+ * child of the world with its own joint, no contacts), so a scene is built
+ * as models of at most this many gyros, each stepped by its own mj_step:
+ * the set-up is linear in the scene's gyro count, and each gyro's numbers
+ * are the same bit for bit as in one model of all (tests/mujoco:
+ * mujoco_setup). 16 is also about the cheapest step per gyro (Euler:
+ * 10.8 us alone, 6.9 us at 10 a model, 9.3 us at 100). */
+#define MUJOCO_GYROS_PER_MODEL 16
+
+/* One model of at most MUJOCO_GYROS_PER_MODEL consecutive gyros. */
+typedef struct mujoco_chunk {
+    mjModel *m;                        /* owned */
+    mjData *d;                         /* owned */
+    emg_mujoco_gyros *set;             /* owned */
+    int first, count;                  /* the scene's gyros first .. first + count - 1 */
+    int index[MUJOCO_GYROS_PER_MODEL]; /* their attach indices */
+} mujoco_chunk;
+
 typedef struct mujoco_instance {
-    const char *name;      /* the engine's name */
-    mjModel *m;            /* owned */
-    mjData *d;             /* owned */
-    emg_mujoco_gyros *set; /* owned */
+    const char *name; /* the engine's name */
+    mujoco_chunk *chunks;
+    int chunk_count;
     int gyro_count;
-    int *index; /* gyro_count attach indices */
     emg_engine_stats stats;
 } mujoco_instance;
 
@@ -37,11 +56,57 @@ static void mujoco_destroy(void *instance)
 {
     mujoco_instance *self = instance;
     if (!self) return;
-    emg_mujoco_gyros_destroy(self->set);
-    if (self->d) mj_deleteData(self->d);
-    if (self->m) mj_deleteModel(self->m);
-    free(self->index);
+    for (int c = 0; self->chunks && c < self->chunk_count; ++c) {
+        mujoco_chunk *k = &self->chunks[c];
+        emg_mujoco_gyros_destroy(k->set);
+        if (k->d) mj_deleteData(k->d);
+        if (k->m) mj_deleteModel(k->m);
+    }
+    free(self->chunks);
     free(self);
+}
+
+/* Build and attach chunk k (gyros k->first ..) of `scene`. */
+static emg_status chunk_create(const emg_scene *scene, mjtIntegrator integrator, int same_g, mujoco_chunk *k,
+                               emg_error *err)
+{
+    emg_mujoco_build_gyro bg[MUJOCO_GYROS_PER_MODEL];
+    int body[MUJOCO_GYROS_PER_MODEL];
+    for (int i = 0; i < k->count; ++i) {
+        const emg_scene_gyro *sg = &scene->gyros[k->first + i];
+        memset(&bg[i], 0, sizeof bg[i]);
+        bg[i].model = &sg->model;
+        bg[i].state0 = sg->state0;
+        for (int j = 0; j < 3; ++j) bg[i].fixed_point_world[j] = sg->fixed_point[j];
+        bg[i].fixed = 1;
+    }
+    emg_mujoco_build_def bd = emg_mujoco_build_def_default();
+    bd.gyros = bg;
+    bd.gyro_count = k->count;
+    bd.integrator = integrator;
+    bd.timestep = scene->dt > 0.0 ? scene->dt : 1e-3;
+    /* the stack a step takes (d->maxuse_stack at 16 gyros, nv = 48):
+     * implicit 30912 mjtNums (13.4 nv^2), RK4 940, Euler 204; MuJoCo's own
+     * 1.5e6 would be 12 MB a model */
+    int nv = 3 * k->count;
+    bd.nstack = (integrator == mjINT_IMPLICIT ? 16 * nv * nv : nv * nv) + 2000;
+    emg_status st = emg_mujoco_build(&bd, &k->m, &k->d, body, err);
+    if (st != EMG_OK) return st;
+    /* the weight mode is the scene's: a chunk whose gyros share g while the
+     * scene's do not gets zero gravity and the weight as a force, as in one
+     * model of all */
+    if (!same_g)
+        for (int j = 0; j < 3; ++j) k->m->opt.gravity[j] = 0.0;
+    st = emg_mujoco_gyros_create(k->m, k->d, &k->set, err);
+    for (int i = 0; st == EMG_OK && i < k->count; ++i) {
+        emg_mujoco_attach_def ad = emg_mujoco_attach_def_default();
+        ad.model = &scene->gyros[k->first + i].model;
+        ad.body_id = body[i];
+        ad.weight = same_g ? EMG_MUJOCO_WEIGHT_MODEL_GRAVITY : EMG_MUJOCO_WEIGHT_FORCE;
+        st = emg_mujoco_attach(k->set, &ad, &k->index[i], err);
+        if (st != EMG_OK) emg_error_prefix(err, st, NULL, "gyro %d: ", k->first + i);
+    }
+    return st;
 }
 
 static emg_status mujoco_create_common(const emg_scene *scene, mjtIntegrator integrator, const char *name,
@@ -50,48 +115,29 @@ static emg_status mujoco_create_common(const emg_scene *scene, mjtIntegrator int
     *instance_out = NULL;
     if (!scene || scene->gyro_count < 1 || !scene->gyros)
         return emg_fail(err, EMG_ERR_INVALID, "gyros", "%s: the scene has no gyros (need at least 1)", name);
+    int n = scene->gyro_count, chunks = (n + MUJOCO_GYROS_PER_MODEL - 1) / MUJOCO_GYROS_PER_MODEL;
     mujoco_instance *self = calloc(1, sizeof *self);
-    emg_mujoco_build_gyro *bg = calloc((size_t)scene->gyro_count, sizeof *bg);
-    int *body = calloc((size_t)scene->gyro_count, sizeof *body);
-    if (self) self->index = calloc((size_t)scene->gyro_count, sizeof *self->index);
-    if (!self || !bg || !body || !self->index) {
-        free(bg);
-        free(body);
+    if (self) self->chunks = calloc((size_t)chunks, sizeof *self->chunks);
+    if (!self || !self->chunks) {
         mujoco_destroy(self);
-        return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: out of memory for %d gyros", name, scene->gyro_count);
+        return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: out of memory for %d gyros", name, n);
     }
     self->name = name;
-    self->gyro_count = scene->gyro_count;
+    self->gyro_count = n;
+    self->chunk_count = chunks;
     int same_g = 1;
-    for (int i = 0; i < scene->gyro_count; ++i) {
-        const emg_scene_gyro *sg = &scene->gyros[i];
-        bg[i].model = &sg->model;
-        bg[i].state0 = sg->state0;
-        for (int k = 0; k < 3; ++k) bg[i].fixed_point_world[k] = sg->fixed_point[k];
-        bg[i].fixed = 1;
-        if (sg->model.def.gravity != scene->gyros[0].model.def.gravity) same_g = 0;
-    }
-    emg_mujoco_build_def bd = emg_mujoco_build_def_default();
-    bd.gyros = bg;
-    bd.gyro_count = scene->gyro_count;
-    bd.integrator = integrator;
-    bd.timestep = scene->dt > 0.0 ? scene->dt : 1e-3;
-    emg_status st = emg_mujoco_build(&bd, &self->m, &self->d, body, err);
-    if (st == EMG_OK) st = emg_mujoco_gyros_create(self->m, self->d, &self->set, err);
-    if (st != EMG_OK) emg_error_prefix(err, st, NULL, "%s: ", name);
-    for (int i = 0; st == EMG_OK && i < scene->gyro_count; ++i) {
-        emg_mujoco_attach_def ad = emg_mujoco_attach_def_default();
-        ad.model = &scene->gyros[i].model;
-        ad.body_id = body[i];
-        ad.weight = same_g ? EMG_MUJOCO_WEIGHT_MODEL_GRAVITY : EMG_MUJOCO_WEIGHT_FORCE;
-        st = emg_mujoco_attach(self->set, &ad, &self->index[i], err);
-        if (st != EMG_OK) emg_error_prefix(err, st, NULL, "%s: gyro %d: ", name, i);
-    }
-    free(bg);
-    free(body);
-    if (st != EMG_OK) {
-        mujoco_destroy(self);
-        return st;
+    for (int i = 0; i < n; ++i)
+        if (scene->gyros[i].model.def.gravity != scene->gyros[0].model.def.gravity) same_g = 0;
+    for (int c = 0; c < chunks; ++c) {
+        mujoco_chunk *k = &self->chunks[c];
+        k->first = c * MUJOCO_GYROS_PER_MODEL;
+        k->count = n - k->first < MUJOCO_GYROS_PER_MODEL ? n - k->first : MUJOCO_GYROS_PER_MODEL;
+        emg_status st = chunk_create(scene, integrator, same_g, k, err);
+        if (st != EMG_OK) {
+            emg_error_prefix(err, st, NULL, "%s: ", name);
+            mujoco_destroy(self);
+            return st;
+        }
     }
     *instance_out = self;
     return EMG_OK;
@@ -112,19 +158,45 @@ static emg_status mujoco_rk4_create(const emg_scene *scene, void **instance_out,
     return mujoco_create_common(scene, mjINT_RK4, "mujoco-rk4", instance_out, err);
 }
 
-/* MuJoCo 2.2.2's compiler (mj_loadXML, in emg_mujoco_build) costs O(N^2)
- * for N gyros, in mj_setConst: mj_solveLD and mju_dot over all nv = 3 N
- * dofs for every body (perf on 2000 gyros: 76 % of the compile); the
- * names are not the cost (2.97 s without, 3.21 s with at N = 2000). Measured
- * on one core of a loaded machine: 1.5 s at N = 2000, 7.1 s at 4000,
- * against 2.1 s for 4e6 RK4 gyro-steps of the command: about 2.5 N^2
- * gyro-steps, counted as 3 N^2. */
-#define MUJOCO_COMPILE_WORK_PER_GYRO2 3.0
-
+/* Each model's compile (mj_loadXML, in emg_mujoco_build) costs about
+ * 3 n^2 gyro-steps for its n gyros (measured: 1.5 s at n = 2000, 7.1 s at
+ * 4000 on one core of a loaded machine, against 2.1 s for 4e6 RK4
+ * gyro-steps of the command), so the scene's set-up, in models of at most
+ * MUJOCO_GYROS_PER_MODEL gyros, is at most 3 x 16 N gyro-steps: linear. */
 static double mujoco_setup_work(const emg_scene *scene)
 {
     double n = scene ? (double)scene->gyro_count : 0.0;
-    return MUJOCO_COMPILE_WORK_PER_GYRO2 * n * n;
+    return 3.0 * MUJOCO_GYROS_PER_MODEL * n;
+}
+
+/* One step of chunk k; its gyros named by their index in the scene. */
+static emg_status chunk_step(const mujoco_instance *self, mujoco_chunk *k, double h, long *evals_out, emg_error *err)
+{
+    long evals = emg_mujoco_evaluations(k->set);
+    k->m->opt.timestep = h;
+    emg_status st = emg_mujoco_step(k->set, err);
+    if (st != EMG_OK)
+        return emg_error_prefix(err, st, NULL, "%s (step h = %.17g s, gyros %d to %d): ", self->name, h, k->first,
+                                k->first + k->count - 1);
+    *evals_out = emg_mujoco_evaluations(k->set) - evals;
+    const mjData *d = k->d;
+    /* one sum over the state (a NaN or inf anywhere makes it non-finite);
+     * only then each gyro's reading, to name it (the runner checks each
+     * sample in full) */
+    double sum = 0.0;
+    for (int i = 0; i < k->m->nq; ++i) sum += d->qpos[i];
+    for (int i = 0; i < k->m->nv; ++i) sum += d->qvel[i];
+    if (isfinite(sum)) return EMG_OK;
+    for (int i = 0; i < k->count; ++i) {
+        emg_mujoco_reading r;
+        if (emg_mujoco_read(k->set, k->index[i], &r, NULL) != EMG_OK)
+            return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                            "%s: gyro %d's state is not finite at t = %.17g s (step h = %.17g s too large?)",
+                            self->name, k->first + i, d->time, h);
+    }
+    return emg_fail(err, EMG_ERR_NONFINITE, "state",
+                    "%s: the gyros' state overflows at t = %.17g s (step h = %.17g s too large?)", self->name, d->time,
+                    h);
 }
 
 static emg_status mujoco_step(void *instance, double h, emg_error *err)
@@ -132,30 +204,14 @@ static emg_status mujoco_step(void *instance, double h, emg_error *err)
     mujoco_instance *self = instance;
     if (!(h > 0.0) || !isfinite(h))
         return emg_fail(err, EMG_ERR_INVALID, "h", "%s: step h = %g s must be finite and > 0", self->name, h);
-    long evals = emg_mujoco_evaluations(self->set);
-    self->m->opt.timestep = h;
-    emg_status st = emg_mujoco_step(self->set, err);
-    if (st != EMG_OK) return emg_error_prefix(err, st, NULL, "%s (step h = %.17g s): ", self->name, h);
-    const mjData *d = self->d;
-    self->stats.steps += 1;
-    self->stats.torque_evals += (emg_mujoco_evaluations(self->set) - evals) * self->gyro_count;
-    /* one sum over the state (a NaN or inf anywhere makes it non-finite);
-     * only then each gyro's reading, to name it (the runner checks each
-     * sample in full) */
-    double sum = 0.0;
-    for (int i = 0; i < self->m->nq; ++i) sum += d->qpos[i];
-    for (int i = 0; i < self->m->nv; ++i) sum += d->qvel[i];
-    if (isfinite(sum)) return EMG_OK;
-    for (int i = 0; i < self->gyro_count; ++i) {
-        emg_mujoco_reading r;
-        if (emg_mujoco_read(self->set, self->index[i], &r, NULL) != EMG_OK)
-            return emg_fail(err, EMG_ERR_NONFINITE, "state",
-                            "%s: gyro %d's state is not finite at t = %.17g s (step h = %.17g s too large?)",
-                            self->name, i, d->time, h);
+    for (int c = 0; c < self->chunk_count; ++c) {
+        long evals = 0;
+        emg_status st = chunk_step(self, &self->chunks[c], h, &evals, err);
+        if (st != EMG_OK) return st;
+        self->stats.torque_evals += evals * self->chunks[c].count;
     }
-    return emg_fail(err, EMG_ERR_NONFINITE, "state",
-                    "%s: the gyros' state overflows at t = %.17g s (step h = %.17g s too large?)", self->name, d->time,
-                    h);
+    self->stats.steps += 1;
+    return EMG_OK;
 }
 
 static emg_status mujoco_read(void *instance, int gyro, emg_state *state_out, emg_error *err)
@@ -164,14 +220,25 @@ static emg_status mujoco_read(void *instance, int gyro, emg_state *state_out, em
     if (gyro < 0 || gyro >= self->gyro_count)
         return emg_fail(err, EMG_ERR_INVALID, "gyro", "%s: gyro index %d is out of range [0, %d)", self->name, gyro,
                         self->gyro_count);
+    const mujoco_chunk *k = &self->chunks[gyro / MUJOCO_GYROS_PER_MODEL];
     emg_mujoco_reading r;
-    emg_status st = emg_mujoco_read(self->set, self->index[gyro], &r, err);
+    emg_status st = emg_mujoco_read(k->set, k->index[gyro - k->first], &r, err);
     if (st != EMG_OK) return st;
     *state_out = r.state;
     return EMG_OK;
 }
 
-static const char *mujoco_warning(void *instance) { return emg_mujoco_warning(((mujoco_instance *)instance)->set); }
+/* The first model's step-size warning that there is (they differ only in
+ * which gyro is their fastest). */
+static const char *mujoco_warning(void *instance)
+{
+    const mujoco_instance *self = instance;
+    for (int c = 0; c < self->chunk_count; ++c) {
+        const char *w = emg_mujoco_warning(self->chunks[c].set);
+        if (w) return w;
+    }
+    return NULL;
+}
 
 static void mujoco_stats(void *instance, emg_engine_stats *stats_out)
 {

@@ -16,11 +16,9 @@ if(TARGET emgyro_mujoco)
   target_compile_definitions(mujoco_messages PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
     EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
   add_dependencies(mujoco_messages emgyro)
-  # The MuJoCo engines' set-up work in the command's work bound (it runs `emgyro`).
+  # The MuJoCo engines' models of at most 16 gyros: linear set-up, the numbers of one model.
   emgyro_add_test(mujoco_setup SOURCES test_mujoco_setup.c LIBS emgyro_scenes emgyro_mujoco LABELS mujoco TIMEOUT 300)
-  target_compile_definitions(mujoco_setup PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
-    EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
-  add_dependencies(mujoco_setup emgyro)
+  target_compile_definitions(mujoco_setup PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
   emgyro_add_test(mujoco_example SOURCES test_mujoco_example.c LIBS emgyro_core LABELS mujoco TIMEOUT 120)
   target_compile_definitions(mujoco_example PRIVATE EMG_MUJOCO_TOPS_EXE="$<TARGET_FILE:emgyro_mujoco_tops>")
   add_dependencies(mujoco_example emgyro_mujoco_tops)

@@ -120,8 +120,14 @@ static emg_status check_gyro(const emg_mujoco_build_gyro *g, int i, emg_error *e
  * the same). */
 static void write_mjcf(const emg_mujoco_build_def *def, double gz, text *t)
 {
+    /* with a stack size: no room for constraint rows or contacts either,
+     * which this model cannot have (MuJoCo's defaults, 500 and 100, take
+     * about 2 MB an mjData); without, MuJoCo's sizes (its automatic stack
+     * depends on them) */
+    text_add(t, "<mujoco model=\"emgyro\">\n");
+    if (def->nstack > 0) text_add(t, "  <size njmax=\"0\" nconmax=\"0\" nstack=\"%d\"/>\n", def->nstack);
     text_add(t,
-             "<mujoco model=\"emgyro\">\n  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
+             "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
              "  <option timestep=\"%.17g\" integrator=\"%s\" gravity=\"0 0 %.17g\">\n"
              "    <flag contact=\"disable\" constraint=\"disable\" sensor=\"disable\" actuation=\"disable\"/>\n"
              "  </option>\n  <worldbody>\n",
@@ -186,6 +192,9 @@ emg_status emg_mujoco_build(const emg_mujoco_build_def *def, mjModel **model_out
     if (!(def->timestep > 0.0) || !isfinite(def->timestep))
         return emg_fail(err, EMG_ERR_INVALID, "timestep", "emg_mujoco_build: timestep = %g s must be finite and > 0",
                         def->timestep);
+    if (def->nstack < 0)
+        return emg_fail(err, EMG_ERR_INVALID, "nstack", "emg_mujoco_build: nstack = %d must be >= 0 (0: MuJoCo's own)",
+                        def->nstack);
     emg_status st = emg_mujoco_check_build(err);
     if (st != EMG_OK) return st;
     for (int i = 0; i < def->gyro_count; ++i) {

@@ -63,8 +63,9 @@ typedef struct emg_engine {
     double relative_cost;
     /* optional (may be NULL: negligible): the work `create` does for
      * `scene`, in gyro-steps of RK4 (the unit of EMG_RUN_MAX_WORK), when it
-     * grows faster than the gyro count (MuJoCo's model compiler: about
-     * 3 N^2 for N gyros). The command counts it in the work bound. */
+     * is not negligible (MuJoCo's model compiler: about 3 n^2 for a model
+     * of n gyros, 3 x 16 N for the engines' models of at most 16). The
+     * command counts it in the work bound. */
     double (*setup_work)(const emg_scene *scene);
 } emg_engine;
 

@@ -119,6 +119,9 @@ typedef struct emg_mujoco_build_def {
     int gyro_count;                     /* >= 1 */
     mjtIntegrator integrator;           /* mjINT_EULER (default), mjINT_RK4 or mjINT_IMPLICIT */
     double timestep;                    /* s, > 0: opt.timestep (default 1e-3) */
+    int nstack; /* mjtNums of the mjData's stack (MJCF <size nstack>, with njmax = nconmax = 0), >= 0; 0
+                   (default): MuJoCo's sizes (a stack of 1.5e6, 12 MB, for these models); a step takes about
+                   13.4 nv^2 with mjINT_IMPLICIT, under nv^2 with the others (nv = 3 gyro_count) */
 } emg_mujoco_build_def;
 
 /* The stages emg_mujoco_build turns off in its model's opt.disableflags:
@@ -259,7 +262,9 @@ EMG_API emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int
  * body "gyro<i>", a child of the world at fixed_point_world, with the
  * joint "gyro<i>_joint" (ball, or free when fixed = 0) at its origin O and
  * its inertial frame at (0, 0, z_G): mass m, diaginertia (A - m z_G^2,
- * A - m z_G^2, C); no geoms; opt.disableflags =
+ * A - m z_G^2, C); no geoms; with def->nstack > 0 that stack and
+ * njmax = nconmax = 0 (no room for constraint rows or contacts, which this
+ * model cannot have), else MuJoCo's sizes; opt.disableflags =
  * EMG_MUJOCO_BUILD_DISABLEFLAGS. opt.integrator and
  * opt.timestep from def; opt.gravity (0, 0, -g) when every gyro has the
  * same g, else zero (attach then with EMG_MUJOCO_WEIGHT_FORCE). The mjData
@@ -271,7 +276,7 @@ EMG_API emg_status emg_mujoco_generalized_force(const emg_mujoco_gyros *set, int
  * naming the field (NULL def/gyros/outputs, gyro_count < 1 ("gyro_count"),
  * an invalid model ("gyros[i].model..."), non-finite or zero quaternion
  * ("gyros[i].state0.q"), non-finite w_body or O, fixed not 0 or 1, an
- * unknown integrator ("integrator"), timestep <= 0); EMG_ERR_UNSUPPORTED;
+ * unknown integrator ("integrator"), timestep <= 0, nstack < 0); EMG_ERR_UNSUPPORTED;
  * EMG_ERR_NOMEM; EMG_ERR_PARSE with MuJoCo's message if it refuses the
  * model. */
 EMG_API emg_status emg_mujoco_build(const emg_mujoco_build_def *def, mjModel **model_out, mjData **data_out,
