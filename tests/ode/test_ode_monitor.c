@@ -157,6 +157,23 @@ static void test_monitor_refusals(void **u)
     assert_int_equal(emg_ode_monitor_stop(w.set, w.idx, &err), EMG_OK);
     assert_int_equal(emg_ode_monitor_deviation(w.set, w.idx, 0.5, &d, &err), EMG_ERR_INVALID);
     assert_int_equal(emg_ode_monitor_start(w.set, 9, 0.0, 1.0, NULL, &err), EMG_ERR_INVALID);
+    /* a stale index: the body detached and attached again takes the same
+     * slot under a new index; the old one reaches nothing */
+    const int stale = w.idx;
+    assert_int_equal(emg_ode_detach(w.set, stale, &err), EMG_OK);
+    emg_ode_attach_def ad = emg_ode_attach_def_default();
+    ad.model = &scene.gyros[0].model;
+    ad.body = w.body;
+    ad.fixed = 1;
+    memcpy(ad.fixed_point_world, scene.gyros[0].fixed_point, sizeof ad.fixed_point_world);
+    assert_int_equal(emg_ode_attach(w.set, &ad, &w.idx, &err), EMG_OK);
+    assert_int_equal(w.idx, stale | (1 << 24)); /* slot 0, generation 1 */
+    assert_int_equal(emg_ode_monitor_start(w.set, stale, 0.0, 1.0, NULL, &err), EMG_ERR_INVALID);
+    assert_non_null(strstr(err.message, "was detached"));
+    assert_null(emg_ode_monitor_predictor(w.set, stale));
+    assert_int_equal(emg_ode_monitor_start(w.set, w.idx, 0.0, 1.0, NULL, &err), EMG_OK);
+    assert_int_equal(emg_ode_monitor_stop(w.set, stale, &err), EMG_ERR_INVALID);
+    assert_non_null(emg_ode_monitor_predictor(w.set, w.idx));
     mon_free(&w);
     emg_scene_free(&scene);
     /* a gyro the predictor refuses: a slow top (eps too large) */

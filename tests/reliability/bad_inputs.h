@@ -133,6 +133,9 @@ static const bad_input k_bad_inputs[] = {
     {"a raw tab inside a string", REL_PLAIN, REL_TOP, "description", "\"a\tb\"", EMG_ERR_PARSE, "json", RUN, 2,
      ":1:34: malformed JSON: the control character 0x09 inside a string (JSON strings hold control characters only "
      "escaped, e.g. \\u0009)"},
+    {"a raw line feed inside a string (a name on two lines)", REL_PLAIN, REL_TOP, "name", "\"to\np\"", EMG_ERR_PARSE,
+     "json", RUN, 2,
+     "malformed JSON: the control character 0x0A inside a string (JSON strings hold control characters"},
     {"name holding \\u0000", REL_PLAIN, REL_TOP, "name", "\"top\\u0000secret\"", EMG_ERR_INVALID, "name", RUN, 2,
      ":1:14: name: the string holds \\u0000 (NUL), which would cut it short there"},
     {"name holding an escaped ESC", REL_PLAIN, REL_TOP, "name", "\"\\u001b[31mred\"", EMG_ERR_INVALID, "name", RUN, 2,

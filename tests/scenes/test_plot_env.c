@@ -242,6 +242,50 @@ static void test_script_text_is_data(void **state)
     plot_env_free(&zoom);
 }
 
+/* The file names the script gives gnuplot name files and nothing else:
+ * a relative name gets "./" before it (gnuplot runs a name starting with
+ * '|' in `set output`, or with '<' in `plot`, as a shell command), an
+ * absolute one is kept, and a quote is doubled. The script's text is
+ * checked; nothing is drawn. */
+static void test_script_file_names_are_files(void **state)
+{
+    (void)state;
+    plot_env env, zoom;
+    assert_int_equal(plot_env_init(&env, 4, 8, 0.0, 1.0), 0);
+    assert_int_equal(plot_env_init(&zoom, 4, 8, 0.0, 0.5), 0);
+    for (int i = 0; i <= 10; ++i) {
+        double t = i / 10.0, v[8] = {1.0, 0.5 + t, t, 0.0, 1.0 + t, 0.5, 2.0 * t, 1e-3 * (1.0 + t)};
+        plot_env_add(&env, t, v);
+        plot_env_add(&zoom, t, v);
+    }
+    static const struct {
+        const char *png, *data, *output_line, *data_text;
+    } cases[] = {
+        {"|touch P1;x.png", "<touch P2", "set output './|touch P1;x.png'\n", "'./<touch P2' binary"},
+        {"/abs/it's.png", "/abs/d.bin", "set output '/abs/it''s.png'\n", "'/abs/d.bin' binary"},
+        {"~/p.png", "~/d.bin", "set output './~/p.png'\n", "'./~/d.bin' binary"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
+        const char *names[2] = {"reference", "rk4"};
+        plot_desc d = {cases[k].png, &env, &zoom, "top",       "RK4 h = 1e-05 s", 0.01, 1.0, 0.5, "a test",     1, 1, 2,
+                       names,        1e-4, 1e-2,  {1, 0.5, 0}, {2, 1.5, 2},       0.5,  1.5, 0,   cases[k].data};
+        char *text = NULL, *bytes = NULL;
+        size_t size = 0, bytes_size = 0;
+        FILE *script = open_memstream(&text, &size), *data = open_memstream(&bytes, &bytes_size);
+        assert_non_null(script);
+        assert_non_null(data);
+        assert_int_equal(plot_script_write(script, data, &d), 0);
+        assert_int_equal(fclose(script), 0);
+        assert_int_equal(fclose(data), 0);
+        if (!strstr(text, cases[k].output_line)) fail_msg("no \"%s\" in the script:\n%s", cases[k].output_line, text);
+        if (!strstr(text, cases[k].data_text)) fail_msg("no \"%s\" in the script:\n%s", cases[k].data_text, text);
+        free(text);
+        free(bytes);
+    }
+    plot_env_free(&env);
+    plot_env_free(&zoom);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -249,6 +293,7 @@ int main(void)
         cmocka_unit_test(test_missing_values),
         cmocka_unit_test(test_error_range),
         cmocka_unit_test(test_script_text_is_data),
+        cmocka_unit_test(test_script_file_names_are_files),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
