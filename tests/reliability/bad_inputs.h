@@ -218,6 +218,14 @@ static const bad_input k_bad_inputs[] = {
      "is not a regular file (a pipe, device or socket)"},
     {"no such file", REL_NO_FILE, REL_NONE, NULL, NULL, EMG_ERR_IO, "path", RUN, 2,
      "cannot open the scene file: No such file or directory"},
+    /* ---- a step too large for a stiff Lorentz term (h Q B l^2 / A = 3 at 60 Hz): the engine blows up, and its
+     * warning, which says why, is printed with the failure ---- */
+    {"stiff Lorentz term at 60 Hz in ODE", REL_PLAIN, REL_RAW, NULL,
+     "{\"name\": \"stiff\", \"gravity\": 9.81, \"magnetic_field\": [0, 0, 1], \"dt\": 0.016666666666666666, "
+     "\"t_end\": 1, \"gyros\": [{\"A\": 1, \"C\": 1.3, \"mass\": 1, \"com_offset\": 0.4, \"charge\": 180, "
+     "\"charge_offset\": 1, \"euler\": [0, 0.7, 0], \"w_body\": [0, 0.5, 20]}]}",
+     EMG_OK, NULL, "run --engine ode", 1,
+     "emgyro run: warning from ode: ode: 10 step(s) too large for a Lorentz term: h |Q B l^2| / A up to 3 > 1"},
     /* ---- the Euler form at its singularity (the averaged predictor needs sin(theta) > 0) ---- */
     {"theta 0 for the Euler form", REL_PLAIN, REL_GYRO, "euler", "[0, 0, 0]", EMG_OK, NULL, "run --engine averaged", 1,
      "sin(theta0) = 0 (theta0 = 0 rad) is below"},

@@ -592,6 +592,34 @@ static void test_converge_json(void **state)
  * 2.5e-4 it runs: an order is observed), and exits 1 when no engine gives
  * an order (levels 2e-3 and 1e-3 only). Before, compare and converge
  * exited 0 in every case and converge dropped the levels after a failure. */
+/* An engine that fails before its first sample still shows its warning
+ * under its row: ODE at h Q B l^2 / A = 9 (charge 180 C at 1 m, B = 1 T,
+ * A = 1 kg m^2, h = 0.05 s) blows up within 10 steps, and the warning says
+ * why (the step is too large for the Lorentz term) and the step to use,
+ * h < A / (Q B l^2) = 0.00556 s. */
+static void test_failed_row_keeps_its_warning(void **state)
+{
+    (void)state;
+    char path[1024];
+    scratch_file(path, sizeof path, "stiff.json");
+    assert_int_equal(write_text(path,
+                                "{\"name\": \"stiff\", \"gravity\": 9.81, \"magnetic_field\": [0, 0, 1], "
+                                "\"dt\": 0.05, \"t_end\": 1, \"gyros\": [{\"A\": 1, \"C\": 1.3, "
+                                "\"mass\": 1, \"com_offset\": 0.4, \"charge\": 180, \"charge_offset\": 1, "
+                                "\"euler\": [0, 0.7, 0], \"w_body\": [0, 0.5, 20]}]}\n"),
+                     0);
+    proc_result r;
+    run_ok(&r, (const char *[]){"compare", path, "--engines", "rk4,ode", NULL});
+    const char *row = strstr(r.out, "\node ");
+    assert_non_null(row);
+    assert_non_null(strstr(row, "failed after"));
+    const char *warning = strstr(row, "warning: ode: ");
+    if (!warning) fail_msg("no warning under the failed ode row:\n%s", r.out);
+    assert_non_null(strstr(warning, "too large for a Lorentz term: h |Q B l^2| / A up to 9 > 1"));
+    assert_non_null(strstr(warning, "use h < 0.00556 s"));
+    proc_free(&r);
+}
+
 static void test_failed_rows_and_exit_statuses(void **state)
 {
     (void)state;
@@ -1142,6 +1170,7 @@ int main(void)
         cmocka_unit_test(test_run_samples_at_the_scene_interval),
         cmocka_unit_test(test_compare_per_gyro_errors_and_reference_cost),
         cmocka_unit_test(test_failed_rows_and_exit_statuses),
+        cmocka_unit_test(test_failed_row_keeps_its_warning),
         cmocka_unit_test(test_oracle_sleeping_top),
     };
     /* EMG_TEST_FILTER=test_interrupt_leaves_no_file: one test (to repeat it under load) */

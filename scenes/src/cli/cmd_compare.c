@@ -104,6 +104,7 @@ static void compare_table(const emg_scene *scene, const emg_comparison *cmp, dou
         const emg_compare_row *row = &cmp->rows[r];
         if (!row->ok && row->samples <= 1) {
             printf("%-*s %s\n", w, row->engine->name, row->reason);
+            if (row->warning[0]) printf("%-*s   warning: %s\n", w, "", row->warning);
             continue;
         }
         const emg_run_errors *e = &row->errors;

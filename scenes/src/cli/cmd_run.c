@@ -330,6 +330,8 @@ int cli_cmd_run(int argc, char **argv)
         else
             fprintf(stderr, "emgyro run: engine %s failed after %ld steps (t = %.17g s): %s\n", engine->name,
                     info.steps_done, (double)info.steps_done * dt, err.message);
+        /* the engine's warning often says why it failed (a step too large) */
+        if (info.warning[0]) fprintf(stderr, "emgyro run: warning from %s: %s\n", engine->name, info.warning);
         rc = CLI_EXIT_FAILURE;
     } else {
         if (info.warning[0]) fprintf(stderr, "emgyro run: warning from %s: %s\n", engine->name, info.warning);
