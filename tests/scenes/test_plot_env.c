@@ -154,8 +154,8 @@ static void test_script_text_is_data(void **state)
         snprintf(data_name, sizeof data_name, "d%02d.bin", k);
         snprintf(data_path, sizeof data_path, "%s/%s", dir, data_name);
         const char *names[2] = {"reference", engine_name[k]};
-        plot_desc d = {png,   &env, &zoom, scene_name[k], "RK4 h = 1e-05 s", 0.01, 1.0, 0.5, "a test", 1, 1, 2,
-                       names, 1e-4, 1e-2,  {1, 0.5, 0},   {2, 1.5, 2},       0.5,  1.5, 0,   data_name};
+        plot_desc d = {png,   &env, &zoom, scene_name[k], "RK4 h = 1e-05 s", 0.01, 1.0, 0.5, "a test",  1,   1, 2,
+                       names, 1e-4, 1e-2,  {1, 0.5, 0},   {2, 1.5, 2},       0.5,  1.5, 0,   data_name, NULL};
         char *text = NULL;
         size_t size = 0;
         FILE *script = open_memstream(&text, &size);
@@ -245,8 +245,9 @@ static void test_script_text_is_data(void **state)
 /* The file names the script gives gnuplot name files and nothing else:
  * a relative name gets "./" before it (gnuplot runs a name starting with
  * '|' in `set output`, or with '<' in `plot`, as a shell command), an
- * absolute one is kept, and a quote is doubled. The script's text is
- * checked; nothing is drawn. */
+ * absolute one is kept, and a quote is doubled; a series whose run failed
+ * has "(failed)" in its key title. The script's text is checked; nothing
+ * is drawn. */
 static void test_script_file_names_are_files(void **state)
 {
     (void)state;
@@ -267,8 +268,11 @@ static void test_script_file_names_are_files(void **state)
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
         const char *names[2] = {"reference", "rk4"};
-        plot_desc d = {cases[k].png, &env, &zoom, "top",       "RK4 h = 1e-05 s", 0.01, 1.0, 0.5, "a test",     1, 1, 2,
-                       names,        1e-4, 1e-2,  {1, 0.5, 0}, {2, 1.5, 2},       0.5,  1.5, 0,   cases[k].data};
+        plot_desc d = {
+            cases[k].png, &env, &zoom, "top",       "RK4 h = 1e-05 s", 0.01, 1.0, 0.5, "a test",      1,   1, 2,
+            names,        1e-4, 1e-2,  {1, 0.5, 0}, {2, 1.5, 2},       0.5,  1.5, 0,   cases[k].data, NULL};
+        const int failed[2] = {0, 1}; /* rk4's run failed: its key says so */
+        d.failed = failed;
         char *text = NULL, *bytes = NULL;
         size_t size = 0, bytes_size = 0;
         FILE *script = open_memstream(&text, &size), *data = open_memstream(&bytes, &bytes_size);
@@ -279,6 +283,9 @@ static void test_script_file_names_are_files(void **state)
         assert_int_equal(fclose(data), 0);
         if (!strstr(text, cases[k].output_line)) fail_msg("no \"%s\" in the script:\n%s", cases[k].output_line, text);
         if (!strstr(text, cases[k].data_text)) fail_msg("no \"%s\" in the script:\n%s", cases[k].data_text, text);
+        if (!strstr(text, "title 'rk4 (failed)' noenhanced") || !strstr(text, "title 'reference' noenhanced"))
+            fail_msg("the failed series' key title is not 'rk4 (failed)', or the reference's not 'reference':\n%s",
+                     text);
         free(text);
         free(bytes);
     }

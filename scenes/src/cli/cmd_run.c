@@ -353,7 +353,8 @@ int cli_cmd_run(int argc, char **argv)
             const char *names[1] = {engine->name};
             plot_desc d = {NULL,       NULL,     NULL, scene.name,    "",      dt,    (double)steps * dt,
                            ctx.t_zoom, zoom_why, G,    G < 4 ? G : 4, 1,       names, 0.0,
-                           0.0,        {0},      {0},  ctx.zlo,       ctx.zhi, 1,     NULL};
+                           0.0,        {0},      {0},  ctx.zlo,       ctx.zhi, 1,     NULL,
+                           NULL};
             memcpy(d.lo, ctx.lo, sizeof d.lo);
             memcpy(d.hi, ctx.hi, sizeof d.hi);
             /* a plot asked for and not drawn is a failure (exit 1); the other outputs stay */

@@ -218,7 +218,11 @@ int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comp
                    zlo,
                    zhi,
                    0,
+                   NULL,
                    NULL};
+    int failed[EMG_COMPARE_MAX_ENGINES + 1];
+    for (int s = 0; s < ns && s <= EMG_COMPARE_MAX_ENGINES; ++s) failed[s] = !pv->in_range[s];
+    d.failed = failed;
     plot_error_range(max_err, ns - 1, min_pos, &d.err_lo, &d.err_hi);
     int rc = plot_render_start(png_path, &d, &env, &zoom, job);
     plot_env_free(&env);

@@ -253,8 +253,9 @@ static void panel(FILE *f, const plot_desc *d, const block_ref *refs, int q)
             fprintf(f, "'");
             char title[160];
             const char *label = s == 0 && !d->no_reference ? "reference" : d->names[s];
-            if (d->gyro_count > 1) snprintf(title, sizeof title, "%s gyro %d", label, g);
-            else snprintf(title, sizeof title, "%s", label);
+            const char *failed = d->failed && d->failed[s] ? " (failed)" : "";
+            if (d->gyro_count > 1) snprintf(title, sizeof title, "%s gyro %d%s", label, g, failed);
+            else snprintf(title, sizeof title, "%s%s", label, failed);
             if (s == 0 && !d->no_reference) {
                 fprintf(f, " using 1:%d with lines lw 5 lc rgb '#c8c8c8' title ", col);
             } else {

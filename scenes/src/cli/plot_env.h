@@ -66,6 +66,8 @@ typedef struct plot_desc {
     double zoom_lo, zoom_hi;  /* rad: theta's range over [0, t_zoom] */
     int no_reference;         /* 1: series 0 is an engine like the others (run --plot), no error panel */
     const char *data_path;    /* the binary data file the script reads (a temporary name) */
+    const int *failed;        /* [series_count] or NULL: 1 for a series whose run failed (its key title says
+                                 "(failed)"), 0 otherwise */
 } plot_desc;
 
 /* Can `path` be given to gnuplot as a file name: 1 when it holds no
