@@ -79,7 +79,7 @@ if [ "${EMGYRO_BENCH_PROFILE:-1}" != 0 ] && [ "$smoke" = 0 ] && command -v valgr
     || { tail -n 20 "$build/bench-profile.log" >&2; exit 1; }
   {
     echo "# emgyro_bench under valgrind --tool=callgrind (instructions, Ir), N = $profile_n gyros:"
-    echo "#   $build/bin/emgyro_bench --parts core,ode,bullet --reps 1 --gyros $profile_n --gyro-steps 2000"
+    echo "#   $(realpath -m --relative-to="$here" "$build")/bin/emgyro_bench --parts core,ode,bullet --reps 1 --gyros $profile_n --gyro-steps 2000"
     echo "# Ir_per_call: inclusive instructions per call; Ir_per_gyro: the same over N for calls that serve"
     echo "# every gyro of a world at once (a step, an apply, a pre/post tick); calls: number of calls."
     printf '%-58s %14s %14s %10s\n' function Ir_per_call Ir_per_gyro calls
