@@ -4,16 +4,16 @@
 # headers listed in HEADERS: a new public header of scenes/ goes there.
 emgyro_add_library(emgyro_scenes EXPORT_NAME scenes OUTPUT_NAME emgyro_scenes
   SOURCES
-    src/scene.c
-    src/scene_text.c
-    src/engines.c
-    src/engine_rk4.c
-    src/engine_averaged.c
-    src/run.c
-    src/run_metrics.c
-    src/run_compare.c
-    src/run_reference.c
-    src/run_jobs.c
+    src/scene/scene.c
+    src/scene/scene_text.c
+    src/engines/engines.c
+    src/engines/engine_rk4.c
+    src/engines/engine_averaged.c
+    src/run/run.c
+    src/run/run_metrics.c
+    src/run/run_compare.c
+    src/run/run_reference.c
+    src/run/run_jobs.c
   HEADERS emgyro/scene.h emgyro/engine.h emgyro/run.h
   PC_NAME emgyro-scenes PC_DESCRIPTION "emgyro's scene loader, engine interface and run layer (RK4, averaged, ODE, Bullet, MuJoCo)"
   PC_REQUIRES emgyro)
@@ -29,17 +29,17 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/generated/paper_fig3_json.inc.new
                ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_fig3_json.inc COPYONLY)
 target_include_directories(emgyro_scenes PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 if(TARGET emgyro_ode)
-  target_sources(emgyro_scenes PRIVATE src/engine_ode.c)
+  target_sources(emgyro_scenes PRIVATE src/engines/engine_ode.c)
   target_link_libraries(emgyro_scenes PUBLIC emgyro_ode)
   target_compile_definitions(emgyro_scenes PUBLIC EMGYRO_HAVE_ODE=1)
 endif()
 if(TARGET emgyro_bullet)
-  target_sources(emgyro_scenes PRIVATE src/engine_bullet.cpp)
+  target_sources(emgyro_scenes PRIVATE src/engines/engine_bullet.cpp)
   target_link_libraries(emgyro_scenes PUBLIC emgyro_bullet)
   target_compile_definitions(emgyro_scenes PUBLIC EMGYRO_HAVE_BULLET=1)
 endif()
 if(TARGET emgyro_mujoco)
-  target_sources(emgyro_scenes PRIVATE src/engine_mujoco.c)
+  target_sources(emgyro_scenes PRIVATE src/engines/engine_mujoco.c)
   target_link_libraries(emgyro_scenes PUBLIC emgyro_mujoco)
   target_compile_definitions(emgyro_scenes PUBLIC EMGYRO_HAVE_MUJOCO=1)
 endif()

@@ -92,8 +92,8 @@ endforeach()
 # The loader is fast (about 60000 inputs/s): ten times the runs.
 math(EXPR rel_scene_runs "${EMGYRO_FUZZ_RUNS} * 10")
 rel_fuzz_target(fuzz_scene_loader
-  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene_loader.c ${PROJECT_SOURCE_DIR}/scenes/src/scene.c
-          ${PROJECT_SOURCE_DIR}/scenes/src/scene_text.c ${rel_core_abs}
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene_loader.c ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene.c
+          ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene_text.c ${rel_core_abs}
   INCLUDES ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_BINARY_DIR}/generated/include ${PROJECT_SOURCE_DIR}/scenes/include
            ${PROJECT_BINARY_DIR}/scenes/generated ${CJSON_INCLUDE_DIRS}
   LIBS ${CJSON_LDFLAGS} -lm
@@ -107,10 +107,10 @@ rel_fuzz_target(fuzz_scene_loader
 # (EMG_RUN_MAX_WORK gyro-steps per command) so every input ends quickly.
 if(TARGET emgyro)
   file(GLOB rel_cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/cli/*.c)
-  file(GLOB rel_run_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/run*.c)
-  set(rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/scene.c ${PROJECT_SOURCE_DIR}/scenes/src/scene_text.c
-      ${PROJECT_SOURCE_DIR}/scenes/src/engines.c
-      ${PROJECT_SOURCE_DIR}/scenes/src/engine_rk4.c ${PROJECT_SOURCE_DIR}/scenes/src/engine_averaged.c
+  file(GLOB rel_run_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/run/*.c)
+  set(rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene.c ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene_text.c
+      ${PROJECT_SOURCE_DIR}/scenes/src/engines/engines.c
+      ${PROJECT_SOURCE_DIR}/scenes/src/engines/engine_rk4.c ${PROJECT_SOURCE_DIR}/scenes/src/engines/engine_averaged.c
       ${rel_run_sources})
   set(rel_cli_includes ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_BINARY_DIR}/generated/include ${PROJECT_SOURCE_DIR}/scenes/include
       ${PROJECT_SOURCE_DIR}/scenes/src/cli ${PROJECT_BINARY_DIR}/scenes/generated ${CJSON_INCLUDE_DIRS})
@@ -118,7 +118,7 @@ if(TARGET emgyro)
   set(rel_cli_libs ${CJSON_LDFLAGS} -pthread)
   if(TARGET emgyro_ode)
     file(GLOB rel_ode_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/plugin/ode/src/*.c)
-    list(APPEND rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/engine_ode.c ${rel_ode_sources})
+    list(APPEND rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/engines/engine_ode.c ${rel_ode_sources})
     list(APPEND rel_cli_includes ${PROJECT_SOURCE_DIR}/plugin/ode/include ${ODE_INCLUDE_DIRS})
     list(APPEND rel_cli_defines EMGYRO_HAVE_ODE=1)
     list(APPEND rel_cli_libs ${ODE_CFLAGS_OTHER} ${ODE_LDFLAGS})
