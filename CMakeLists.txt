@@ -110,33 +110,34 @@ if(EMGYRO_BUILD_BENCHMARKS AND PROJECT_IS_TOP_LEVEL AND EXISTS ${CMAKE_CURRENT_S
   add_subdirectory(benchmarks)
 endif()
 
-# Package config: find_package(emgyro) gives emgyro::core, emgyro::scenes and,
-# when built, emgyro::ode and emgyro::bullet.
+# Package config: find_package(emgyro [COMPONENTS ...]) gives emgyro::core and
+# the components asked for (emgyro::ode, emgyro::bullet, emgyro::mujoco when
+# built, emgyro::scenes), each loading only its own dependencies.
 include(CMakePackageConfigHelpers)
-if(TARGET emgyro_mujoco)
-  set(EMGYRO_HAVE_MUJOCO_EXPORT ON)
-else()
-  set(EMGYRO_HAVE_MUJOCO_EXPORT OFF)
-endif()
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/emgyroConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
-set(EMGYRO_CONFIG_HAVE_ODE OFF)
-set(EMGYRO_CONFIG_HAVE_BULLET OFF)
+# the components in the order they were added (core, the adapters, scenes)
+get_property(_emg_components GLOBAL PROPERTY EMGYRO_EXPORTED_COMPONENTS)
 set(EMGYRO_CONFIG_STATIC OFF)
-if(TARGET emgyro_ode)
-  set(EMGYRO_CONFIG_HAVE_ODE ON)
-endif()
-if(TARGET emgyro_bullet)
-  set(EMGYRO_CONFIG_HAVE_BULLET ON)
-endif()
 if(NOT BUILD_SHARED_LIBS)
   set(EMGYRO_CONFIG_STATIC ON)
 endif()
+string(REPLACE ";" " " EMGYRO_CONFIG_COMPONENTS "${_emg_components}")
 configure_package_config_file(cmake/emgyroConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/emgyroConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
-install(EXPORT emgyroTargets NAMESPACE emgyro:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
+# One export file per component (emgyro-<name>-targets.cmake), so a program
+# that asks for COMPONENTS mujoco needs neither ODE nor Bullet; emgyroTargets.cmake
+# loads them all, in dependency order.
+set(_emg_all_targets "# every emgyro component this install has, in dependency order\n")
+foreach(_comp IN LISTS _emg_components)
+  install(EXPORT emgyro-${_comp}-targets NAMESPACE emgyro:: FILE emgyro-${_comp}-targets.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
+  string(APPEND _emg_all_targets "include(\"\${CMAKE_CURRENT_LIST_DIR}/emgyro-${_comp}-targets.cmake\")\n")
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/emgyroTargets.cmake "${_emg_all_targets}")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/emgyroTargets.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/emgyro)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/emgyro)

@@ -12,9 +12,11 @@
 #   - INCLUDE_DIR (default: ./include) as its public include folder in the
 #     build tree, ${CMAKE_INSTALL_INCLUDEDIR} once installed;
 #   - the project's warning flags;
-#   - install of the library into the export set emgyroTargets (what
-#     find_package(emgyro) loads) and of HEADERS (paths relative to
-#     INCLUDE_DIR, e.g. emgyro/ode.h) under ${CMAKE_INSTALL_INCLUDEDIR};
+#   - install of the library into its own export set emgyro-<name>-targets
+#     (find_package(emgyro COMPONENTS <name>) loads it, and only the
+#     dependencies of the components asked for) and of HEADERS (paths
+#     relative to INCLUDE_DIR, e.g. emgyro/ode.h) under
+#     ${CMAKE_INSTALL_INCLUDEDIR};
 #   - with PC_NAME: a pkg-config file <pc>.pc giving -l<file>, Requires:
 #     PC_REQUIRES (other .pc names, e.g. "emgyro ode") and PC_LIBS (extra
 #     flags for Libs:, e.g. -lm).
@@ -64,7 +66,8 @@ function(emgyro_add_library target)
     $<BUILD_INTERFACE:${L_INCLUDE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   emgyro_warnings(${target})
-  install(TARGETS ${target} EXPORT emgyroTargets
+  set_property(GLOBAL APPEND PROPERTY EMGYRO_EXPORTED_COMPONENTS ${L_EXPORT_NAME})
+  install(TARGETS ${target} EXPORT emgyro-${L_EXPORT_NAME}-targets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} NAMELINK_COMPONENT Development
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

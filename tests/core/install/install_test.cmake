@@ -6,7 +6,9 @@
 #   2. build the README's C example ("Using the core from C") with the
 #      README's line: cc main.c $(pkg-config --cflags --libs emgyro);
 #   3. build and run one consumer per target through find_package(emgyro)
-#      (emgyro::core, emgyro::scenes, emgyro::ode, emgyro::bullet);
+#      (emgyro::core, emgyro::scenes, emgyro::ode, emgyro::bullet,
+#      emgyro::mujoco), and the MuJoCo one through COMPONENTS mujoco alone
+#      with ODE and Bullet out of pkg-config's reach;
 #   4. build and run the same consumers through each .pc file;
 #   5. build emgyro with add_subdirectory in a user's project: only the
 #      libraries are defined.
@@ -52,6 +54,7 @@ if(HAVE_BULLET)
 endif()
 if(HAVE_MUJOCO)
   list(APPEND libs emgyro_mujoco)
+  list(APPEND pcs emgyro-mujoco)
 endif()
 string(REGEX MATCH "^[0-9]+" major "${VERSION}")
 foreach(f include/emgyro/emgyro.h include/emgyro/torque.h include/emgyro/export.h include/emgyro/version.h
@@ -148,15 +151,34 @@ endif()
 if(HAVE_BULLET)
   list(APPEND consumers consumer_bullet)
 endif()
+if(HAVE_MUJOCO)
+  list(APPEND consumers consumer_mujoco)
+endif()
 foreach(c ${consumers})
   run(${WORK_DIR}/consumer/${c})
   string(STRIP "${last_out}" o)
   message(STATUS "find_package ${c}: ${o}")
 endforeach()
 
+# 3b. find_package(emgyro COMPONENTS mujoco) needs neither ODE nor Bullet:
+# configured with pkg-config searching only an empty folder (so neither
+# "ode" nor "bullet-float64" can be found), it must define emgyro::core and
+# emgyro::mujoco and nothing else, and its consumer must build and run.
+if(HAVE_MUJOCO)
+  file(MAKE_DIRECTORY ${WORK_DIR}/no-pkgconfig)
+  run(${CMAKE_COMMAND} -E env --unset=PKG_CONFIG_PATH PKG_CONFIG_LIBDIR=${WORK_DIR}/no-pkgconfig
+      ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/consumer-mujoco-only -DCMAKE_PREFIX_PATH=${prefix}
+      -DCMAKE_C_COMPILER=${CC} -DCMAKE_CXX_COMPILER=${CXX} -DONLY_MUJOCO=ON)
+  run(${CMAKE_COMMAND} --build ${WORK_DIR}/consumer-mujoco-only)
+  run(${WORK_DIR}/consumer-mujoco-only/consumer_mujoco)
+  string(STRIP "${last_out}" o)
+  message(STATUS "find_package COMPONENTS mujoco alone: ${o}")
+endif()
+
 # 4. the same consumers through each .pc file
 foreach(pair "emgyro;consumer.c;${CC}" "emgyro-scenes;consumer_scenes.c;${CC}"
-             "emgyro-ode;consumer_ode.c;${CC}" "emgyro-bullet;consumer_bullet.cpp;${CXX}")
+             "emgyro-ode;consumer_ode.c;${CC}" "emgyro-bullet;consumer_bullet.cpp;${CXX}"
+             "emgyro-mujoco;consumer_mujoco.c;${CC}")
   list(GET pair 0 pc)
   list(GET pair 1 src)
   list(GET pair 2 compiler)
