@@ -133,9 +133,6 @@ EMG_API int emg_traj_append(void *ctx, long step, double t, const emg_state *sta
 
 /* ---- metrics ----------------------------------------------------------- */
 
-/* World-frame symmetry axis R e_z of a state (unit vector). */
-EMG_API void emg_run_axis_world(const emg_state *state, double axis_world[3]);
-
 /* The axis error: the angle [rad, 0 to pi] between the world-frame symmetry
  * axes of two states, atan2(|a x b|, a . b). */
 EMG_API double emg_run_axis_error(const emg_state *a, const emg_state *b);

@@ -8,12 +8,6 @@
 #include "emgyro/run.h"
 #include "run_internal.h"
 
-void emg_run_axis_world(const emg_state *state, double axis_world[3])
-{
-    static const double z_body[3] = {0.0, 0.0, 1.0};
-    emg_quat_rotate(state->q, z_body, axis_world);
-}
-
 double emg_run_axis_error(const emg_state *a, const emg_state *b) { return emg_axis_angle(a->q, b->q); }
 
 double emg_run_w_body_error(const emg_state *a, const emg_state *b)
