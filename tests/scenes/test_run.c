@@ -96,6 +96,46 @@ static void test_errors_against_hand_values(void **unused)
     emg_scene_free(&scene);
 }
 
+/* The metric table: one row per field of emg_run_errors (as many rows as
+ * the struct has doubles), each naming its field by the JSON key and group
+ * and the table column of `emgyro compare`, and its unit, and reading that field (distinct values
+ * 1 .. 8 set by name, so a row reading another field fails). */
+static void test_metric_table_reads_each_field(void **unused)
+{
+    (void)unused;
+    const emg_run_errors e = {.axis = 1.0,
+                              .theta = 2.0,
+                              .psi = 3.0,
+                              .w_norm = 4.0,
+                              .w_body = 5.0,
+                              .d_energy = 6.0,
+                              .d_axial = 7.0,
+                              .d_p_psi = 8.0};
+    static const struct {
+        const char *key, *column, *group, *unit;
+    } want[] = {
+        {"axis_world", "err_axis_world[rad]", "max_error", "rad"},
+        {"theta", "err_theta[rad]", "max_error", "rad"},
+        {"psi", "err_psi[rad]", "max_error", "rad"},
+        {"w_norm", "err_|w|[rad/s]", "max_error", "rad/s"},
+        {"w_body", "err_w_body[rad/s]", "max_error", "rad/s"},
+        {"energy", "drift_energy[J]", "max_invariant_drift", "J"},
+        {"axial_momentum", "drift_C_wz", "max_invariant_drift", "kg m^2/s"},
+        {"p_psi", "drift_p_psi", "max_invariant_drift", "kg m^2/s"},
+    };
+    int count = -1;
+    const emg_metric *metrics = emg_metric_table(&count);
+    assert_int_equal(count, 8);
+    assert_int_equal(sizeof(emg_run_errors), (size_t)count * sizeof(double));
+    for (int i = 0; i < count; ++i) {
+        assert_string_equal(metrics[i].key, want[i].key);
+        assert_string_equal(metrics[i].column, want[i].column);
+        assert_string_equal(metrics[i].group, want[i].group);
+        assert_string_equal(metrics[i].unit, want[i].unit);
+        EMG_ASSERT_NEAR(emg_metric_value(&metrics[i], &e), (double)(i + 1), 0.0);
+    }
+}
+
 static void assert_rows_equal(const emg_compare_row *a, const emg_compare_row *b, int G)
 {
     assert_string_equal(a->engine->name, b->engine->name);
@@ -359,6 +399,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_axis_error_is_the_angle),
         cmocka_unit_test(test_errors_against_hand_values),
+        cmocka_unit_test(test_metric_table_reads_each_field),
         cmocka_unit_test(test_compare_jobs_bit_identical),
         cmocka_unit_test(test_converge_jobs_bit_identical),
         cmocka_unit_test(test_converge_flags_pre_asymptotic),

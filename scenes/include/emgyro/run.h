@@ -157,6 +157,25 @@ typedef struct emg_run_errors {
     double d_p_psi;  /* kg m^2/s */
 } emg_run_errors;
 
+/* One metric of emg_run_errors: how the command's table, its JSON and any
+ * other reader name it and read it (one row per metric, in table order). */
+typedef struct emg_metric {
+    const char *key;    /* its key in its JSON group: "axis_world", "energy" */
+    const char *column; /* its table column title: "err_axis_world[rad]" */
+    const char *group;  /* its JSON group: "max_error" or "max_invariant_drift" */
+    const char *unit;   /* SI unit of its value: "rad", "rad/s", "J", "kg m^2/s" */
+    size_t offset;      /* offsetof(emg_run_errors, the field that holds it) */
+} emg_metric;
+
+/* The metrics of emg_run_errors, one row each, in the order of the
+ * command's table and JSON; *count (required) gets their number. A static
+ * table: not owned, never freed. */
+EMG_API const emg_metric *emg_metric_table(int *count);
+
+/* The value of `metric` (a row of emg_metric_table) in `errors`, in the
+ * metric's unit. */
+EMG_API double emg_metric_value(const emg_metric *metric, const emg_run_errors *errors);
+
 /* Errors of a run against a reference sampled at the same instants,
  * accumulated sample by sample (so the run need not be stored). */
 typedef struct emg_run_errors_acc {

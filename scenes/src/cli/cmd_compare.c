@@ -97,9 +97,11 @@ static void compare_table(const emg_scene *scene, const emg_comparison *cmp, dou
     const char *names[EMG_COMPARE_MAX_ENGINES];
     for (int r = 0; r < cmp->row_count; ++r) names[r] = cmp->rows[r].engine->name;
     int w = cmp_name_width(names, cmp->row_count);
-    printf("%-*s %-23s %-23s %-23s %-23s %-23s %-23s %-23s %-23s %-10s %s\n", w, "engine", "err_axis_world[rad]",
-           "err_theta[rad]", "err_psi[rad]", "err_|w|[rad/s]", "err_w_body[rad/s]", "drift_energy[J]", "drift_C_wz",
-           "drift_p_psi", "steps", "wall_s/step");
+    int metric_count;
+    const emg_metric *metrics = emg_metric_table(&metric_count);
+    printf("%-*s", w, "engine");
+    for (int k = 0; k < metric_count; ++k) printf(" %-23s", metrics[k].column);
+    printf(" %-10s %s\n", "steps", "wall_s/step");
     for (int r = 0; r < cmp->row_count; ++r) {
         const emg_compare_row *row = &cmp->rows[r];
         if (!row->ok && row->samples <= 1) {
@@ -107,10 +109,9 @@ static void compare_table(const emg_scene *scene, const emg_comparison *cmp, dou
             if (row->warning[0]) printf("%-*s   warning: %s\n", w, "", row->warning);
             continue;
         }
-        const emg_run_errors *e = &row->errors;
-        const double v[8] = {e->axis, e->theta, e->psi, e->w_norm, e->w_body, e->d_energy, e->d_axial, e->d_p_psi};
         printf("%-*s", w, row->engine->name);
-        for (int k = 0; k < 8; ++k) printf(" %-23s", cli_fmt_shortest(v[k], a));
+        for (int k = 0; k < metric_count; ++k)
+            printf(" %-23s", cli_fmt_shortest(emg_metric_value(&metrics[k], &row->errors), a));
         printf(" %-10ld %.3g\n", row->steps, row->wall_per_step_s);
         if (!row->ok) printf("%-*s   (errors up to the failure) %s\n", w, "", row->reason);
         if (row->warning[0]) printf("%-*s   warning: %s\n", w, "", row->warning);

@@ -37,7 +37,8 @@ void cmp_help_common(FILE *f);
 /* Add the reference's description under "reference" of `root`. */
 void cmp_json_reference(struct cJSON *root, const emg_reference *ref);
 
-/* Add errors under "max_error" and "max_invariant_drift" of `obj`. */
+/* Add every metric of `e` (emg_metric_table) under its group ("max_error",
+ * "max_invariant_drift") of `obj`, in the table's order. */
 void cmp_json_errors(struct cJSON *obj, const emg_run_errors *e);
 
 /* Print `root` to stdout and free it. Returns 0, or -1 (said on stderr). */

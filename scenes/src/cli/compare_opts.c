@@ -108,16 +108,13 @@ void cmp_help_common(FILE *f)
 
 void cmp_json_errors(cJSON *o, const emg_run_errors *e)
 {
-    cJSON *x = cJSON_AddObjectToObject(o, "max_error");
-    cli_json_number(x, "axis_world", e->axis);
-    cli_json_number(x, "theta", e->theta);
-    cli_json_number(x, "psi", e->psi);
-    cli_json_number(x, "w_norm", e->w_norm);
-    cli_json_number(x, "w_body", e->w_body);
-    cJSON *d = cJSON_AddObjectToObject(o, "max_invariant_drift");
-    cli_json_number(d, "energy", e->d_energy);
-    cli_json_number(d, "axial_momentum", e->d_axial);
-    cli_json_number(d, "p_psi", e->d_p_psi);
+    int count;
+    const emg_metric *metrics = emg_metric_table(&count);
+    for (int i = 0; i < count; ++i) {
+        cJSON *group = cJSON_GetObjectItemCaseSensitive(o, metrics[i].group);
+        if (!group) group = cJSON_AddObjectToObject(o, metrics[i].group);
+        cli_json_number(group, metrics[i].key, emg_metric_value(&metrics[i], e));
+    }
 }
 
 void cmp_json_reference(cJSON *root, const emg_reference *ref)

@@ -1,5 +1,6 @@
 /* The error metrics of emgyro/run.h: one definition of each. */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -46,16 +47,39 @@ static void errors_add(const emg_model *m, const emg_state *se, const emg_state 
     out->d_p_psi = fmax(out->d_p_psi, fabs(ie.p_psi - ir.p_psi));
 }
 
+/* The one list of the metrics: a new metric is a field of emg_run_errors
+ * (run.h), its line in errors_add and its row here. */
+static const emg_metric k_metrics[] = {
+    {"axis_world", "err_axis_world[rad]", "max_error", "rad", offsetof(emg_run_errors, axis)},
+    {"theta", "err_theta[rad]", "max_error", "rad", offsetof(emg_run_errors, theta)},
+    {"psi", "err_psi[rad]", "max_error", "rad", offsetof(emg_run_errors, psi)},
+    {"w_norm", "err_|w|[rad/s]", "max_error", "rad/s", offsetof(emg_run_errors, w_norm)},
+    {"w_body", "err_w_body[rad/s]", "max_error", "rad/s", offsetof(emg_run_errors, w_body)},
+    {"energy", "drift_energy[J]", "max_invariant_drift", "J", offsetof(emg_run_errors, d_energy)},
+    {"axial_momentum", "drift_C_wz", "max_invariant_drift", "kg m^2/s", offsetof(emg_run_errors, d_axial)},
+    {"p_psi", "drift_p_psi", "max_invariant_drift", "kg m^2/s", offsetof(emg_run_errors, d_p_psi)},
+};
+enum { METRIC_COUNT = (int)(sizeof k_metrics / sizeof k_metrics[0]) };
+
+const emg_metric *emg_metric_table(int *count)
+{
+    *count = METRIC_COUNT;
+    return k_metrics;
+}
+
+double emg_metric_value(const emg_metric *metric, const emg_run_errors *errors)
+{
+    double value;
+    memcpy(&value, (const char *)errors + metric->offset, sizeof value);
+    return value;
+}
+
 static void errors_merge(const emg_run_errors *a, emg_run_errors *into)
 {
-    into->axis = fmax(into->axis, a->axis);
-    into->theta = fmax(into->theta, a->theta);
-    into->psi = fmax(into->psi, a->psi);
-    into->w_norm = fmax(into->w_norm, a->w_norm);
-    into->w_body = fmax(into->w_body, a->w_body);
-    into->d_energy = fmax(into->d_energy, a->d_energy);
-    into->d_axial = fmax(into->d_axial, a->d_axial);
-    into->d_p_psi = fmax(into->d_p_psi, a->d_p_psi);
+    for (int i = 0; i < METRIC_COUNT; ++i) {
+        double *field = (double *)((char *)into + k_metrics[i].offset);
+        *field = fmax(*field, emg_metric_value(&k_metrics[i], a));
+    }
 }
 
 emg_status emg_run_errors_acc_init(emg_run_errors_acc *acc, const emg_scene *scene, const emg_traj *ref, emg_error *err)
