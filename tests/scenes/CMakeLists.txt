@@ -12,8 +12,9 @@ target_compile_definitions(scenes_cli_outputs PRIVATE EMGYRO_SCENES_DIR="${PROJE
   EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
 add_dependencies(scenes_cli_outputs emgyro)
 
-# The plot's envelope and error range: the command's plot_env.c compiled in.
+# The plot's envelope, error range and script: the command's plot_env.c and plot_script.c compiled in.
 emgyro_add_test(scenes_plot_env SOURCES test_plot_env.c ${PROJECT_SOURCE_DIR}/scenes/src/cli/plot_env.c
+  ${PROJECT_SOURCE_DIR}/scenes/src/cli/plot_script.c
   ${PROJECT_SOURCE_DIR}/scenes/src/cli/numfmt.c
   ${PROJECT_SOURCE_DIR}/scenes/src/cli/output.c LIBS emgyro_scenes m LABELS scenes TIMEOUT 180)
 target_include_directories(scenes_plot_env PRIVATE ${PROJECT_SOURCE_DIR}/scenes/src/cli)

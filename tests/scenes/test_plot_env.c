@@ -1,4 +1,4 @@
-/* The plot's reduced data (scenes/src/cli/plot_env.c): a min/max envelope
+/* The plot's reduced data (scenes/src/cli/plot_env.c, written out by plot_script.c): a min/max envelope
  * per pixel column keeps a band that plain decimation turns into a line,
  * keeps a line a line, skips the missing values of an engine that stopped,
  * and the axis-error panel's range comes from the data. */
@@ -15,6 +15,37 @@
 #include "emg_test.h"
 #include "plot_env.h"
 
+/* The binary data plot_script_write writes for a single series drawn
+ * from `env` (4 values: one gyro's |w|, theta, psi, axis error; no
+ * reference), into *data (malloc'ed; rows of t and the value). Returns the
+ * rows. */
+static long script_data(const plot_env *env, double **data)
+{
+    const char *names[1] = {"rk4"};
+    plot_desc d = plot_desc_default();
+    d.png_path = "p.png";
+    d.data_path = "d.bin";
+    d.env = env;
+    d.zoom = env;
+    d.scene_name = "top";
+    d.t_end = env->t1;
+    d.t_zoom = env->t1;
+    d.gyro_count = d.gyro_shown = d.series_count = 1;
+    d.names = names;
+    d.no_reference = 1;
+    char *text = NULL, *bytes = NULL;
+    size_t size = 0, bytes_size = 0;
+    FILE *script = open_memstream(&text, &size), *out = open_memstream(&bytes, &bytes_size);
+    assert_non_null(script);
+    assert_non_null(out);
+    assert_int_equal(plot_script_write(script, out, &d), 0);
+    assert_int_equal(fclose(script), 0);
+    assert_int_equal(fclose(out), 0);
+    free(text);
+    *data = (double *)(void *)bytes;
+    return (long)(bytes_size / (2 * sizeof(double)));
+}
+
 /* 100 000 samples of sin(2 pi 100 t) over [0, 1] s (100 periods) in 100
  * columns: every column spans the whole band [-1, 1] (a column holds one
  * period), where keeping every 1000th sample (t about k / 100) would
@@ -24,33 +55,32 @@ static void test_band_and_line(void **state)
 {
     (void)state;
     plot_env env;
-    assert_int_equal(plot_env_init(&env, 100, 2, 0.0, 1.0), 0);
+    assert_int_equal(plot_env_init(&env, 100, 4, 0.0, 1.0), 0);
     const long n = 100000;
     for (long i = 0; i < n; ++i) {
         double t = (double)i / (double)(n - 1);
-        double v[2] = {sin(2.0 * 3.14159265358979323846 * 100.0 * t), t};
+        double v[4] = {sin(2.0 * 3.14159265358979323846 * 100.0 * t), t, 0.0, NAN};
         plot_env_add(&env, t, v);
     }
     for (int c = 0; c < 100; ++c) {
         assert_true(env.count[c] >= 999 && env.count[c] <= 1001);
-        assert_true(env.lo[c * 2] <= -0.99 && env.hi[c * 2] >= 0.99);
-        assert_true(env.lo[c * 2 + 1] >= c / 100.0 - 1e-12 && env.hi[c * 2 + 1] <= (c + 1) / 100.0 + 1e-12);
-        assert_true(env.hi[c * 2 + 1] - env.lo[c * 2 + 1] < 0.0101);
+        assert_true(env.lo[c * 4] <= -0.99 && env.hi[c * 4] >= 0.99);
+        assert_true(env.lo[c * 4 + 1] >= c / 100.0 - 1e-12 && env.hi[c * 4 + 1] <= (c + 1) / 100.0 + 1e-12);
+        assert_true(env.hi[c * 4 + 1] - env.lo[c * 4 + 1] < 0.0101);
     }
     /* written as a min row and a max row per column: 200 rows, centre times */
-    FILE *f = tmpfile();
-    assert_non_null(f);
-    assert_int_equal(plot_env_write(&env, f), 0);
-    rewind(f);
-    char line[256];
-    int rows = 0;
-    while (fgets(line, sizeof line, f)) {
-        double t = strtod(line, NULL);
-        EMG_ASSERT_NEAR(t, (rows / 2 + 0.5) / 100.0, 1e-12);
-        ++rows;
+    double *data = NULL;
+    long rows = script_data(&env, &data);
+    assert_true(rows >= 200);
+    for (long r = 0; r < 200; ++r) {
+        EMG_ASSERT_NEAR(data[2 * r], (r / 2 + 0.5) / 100.0, 1e-12);
+        if (r % 2 == 0) assert_true(data[2 * r + 1] <= -0.99);
+        else assert_true(data[2 * r + 1] >= 0.99);
     }
-    assert_int_equal(rows, 200);
-    fclose(f);
+    /* the next block is theta's (the second value): its first row is column 0's smallest t */
+    EMG_ASSERT_NEAR(data[2 * 200], 0.005, 1e-12);
+    assert_true(data[2 * 200 + 1] == env.lo[1]);
+    free(data);
     plot_env_free(&env);
 }
 
@@ -61,8 +91,8 @@ static void test_missing_values(void **state)
 {
     (void)state;
     plot_env env;
-    assert_int_equal(plot_env_init(&env, 4, 2, 0.0, 4.0), 0);
-    double a[2] = {1.0, NAN}, b[2] = {3.0, 7.0}, c[2] = {5.0, NAN}, out[2] = {100.0, 100.0};
+    assert_int_equal(plot_env_init(&env, 4, 4, 0.0, 4.0), 0);
+    double a[4] = {1.0, NAN, 0, 0}, b[4] = {3.0, 7.0, 0, 0}, c[4] = {5.0, NAN, 0, 0}, out[4] = {100.0, 100, 0, 0};
     plot_env_add(&env, 0.5, a);
     plot_env_add(&env, 0.7, a);
     plot_env_add(&env, 2.5, b);
@@ -70,15 +100,21 @@ static void test_missing_values(void **state)
     plot_env_add(&env, 5.0, out);
     plot_env_add(&env, -1.0, out);
     assert_true(env.lo[0] == 1.0 && env.hi[0] == 1.0 && isnan(env.lo[1]));
-    assert_true(env.lo[4] == 3.0 && env.hi[4] == 5.0 && env.lo[5] == 7.0 && env.hi[5] == 7.0);
-    FILE *f = tmpfile();
-    assert_int_equal(plot_env_write(&env, f), 0);
-    rewind(f);
-    char text[512];
-    size_t got = fread(text, 1, sizeof text - 1, f);
-    text[got] = '\0';
-    fclose(f);
-    assert_string_equal(text, "0.5,1,NaN\n0.5,1,NaN\n2.5,3,7\n2.5,5,7\n");
+    assert_true(env.lo[8] == 3.0 && env.hi[8] == 5.0 && env.lo[9] == 7.0 && env.hi[9] == 7.0);
+    /* the |w| block (the first value), then theta's (the second): a min and
+     * a max row per column holding samples, NaN where none had a value */
+    double *data = NULL;
+    long rows = script_data(&env, &data);
+    const double w_rows[4][2] = {{0.5, 1}, {0.5, 1}, {2.5, 3}, {2.5, 5}},
+                 theta_rows[4][2] = {{0.5, NAN}, {0.5, NAN}, {2.5, 7}, {2.5, 7}};
+    assert_true(rows >= 8);
+    for (int r = 0; r < 4; ++r) {
+        assert_true(data[2 * r] == w_rows[r][0] && data[2 * r + 1] == w_rows[r][1]);
+        assert_true(data[8 + 2 * r] == theta_rows[r][0]);
+        if (r < 2) assert_true(isnan(data[8 + 2 * r + 1]));
+        else assert_true(data[8 + 2 * r + 1] == theta_rows[r][1]);
+    }
+    free(data);
     plot_env_free(&env);
 }
 
@@ -99,6 +135,35 @@ static void test_error_range(void **state)
     const double none[2] = {0.0, 0.0};
     plot_error_range(none, 2, INFINITY, &lo, &hi);
     assert_true(lo == 1e-12 && hi == 1.0);
+}
+
+/* The plot of a scene "top" with one gyro, the reference and an engine
+ * (names[2]) from env and zoom, drawn into png from data. */
+static plot_desc test_desc(const char *png, const char *data, const plot_env *env, const plot_env *zoom,
+                           const char *const *names)
+{
+    plot_desc d = plot_desc_default();
+    d.png_path = png;
+    d.env = env;
+    d.zoom = zoom;
+    d.scene_name = "top";
+    d.ref_text = "RK4 h = 1e-05 s";
+    d.dt = 0.01;
+    d.t_end = 1.0;
+    d.t_zoom = 0.5;
+    d.zoom_why = "a test";
+    d.gyro_count = d.gyro_shown = 1;
+    d.series_count = 2;
+    d.names = names;
+    d.err_lo = 1e-4;
+    d.err_hi = 1e-2;
+    const double lo[3] = {1, 0.5, 0}, hi[3] = {2, 1.5, 2};
+    memcpy(d.lo, lo, sizeof lo);
+    memcpy(d.hi, hi, sizeof hi);
+    d.zoom_lo = 0.5;
+    d.zoom_hi = 1.5;
+    d.data_path = data;
+    return d;
 }
 
 /* The gnuplot script of a plot whose scene name and engine name hold a
@@ -154,8 +219,8 @@ static void test_script_text_is_data(void **state)
         snprintf(data_name, sizeof data_name, "d%02d.bin", k);
         snprintf(data_path, sizeof data_path, "%s/%s", dir, data_name);
         const char *names[2] = {"reference", engine_name[k]};
-        plot_desc d = {png,   &env, &zoom, scene_name[k], "RK4 h = 1e-05 s", 0.01, 1.0, 0.5, "a test",  1,   1, 2,
-                       names, 1e-4, 1e-2,  {1, 0.5, 0},   {2, 1.5, 2},       0.5,  1.5, 0,   data_name, NULL};
+        plot_desc d = test_desc(png, data_name, &env, &zoom, names);
+        d.scene_name = scene_name[k];
         char *text = NULL;
         size_t size = 0;
         FILE *script = open_memstream(&text, &size);
@@ -268,9 +333,7 @@ static void test_script_file_names_are_files(void **state)
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
         const char *names[2] = {"reference", "rk4"};
-        plot_desc d = {
-            cases[k].png, &env, &zoom, "top",       "RK4 h = 1e-05 s", 0.01, 1.0, 0.5, "a test",      1,   1, 2,
-            names,        1e-4, 1e-2,  {1, 0.5, 0}, {2, 1.5, 2},       0.5,  1.5, 0,   cases[k].data, NULL};
+        plot_desc d = test_desc(cases[k].png, cases[k].data, &env, &zoom, names);
         const int failed[2] = {0, 1}; /* rk4's run failed: its key says so */
         d.failed = failed;
         char *text = NULL, *bytes = NULL;

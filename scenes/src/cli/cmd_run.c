@@ -351,10 +351,19 @@ int cli_cmd_run(int argc, char **argv)
         }
         if (rc == CLI_EXIT_OK && plot_path) {
             const char *names[1] = {engine->name};
-            plot_desc d = {NULL,       NULL,     NULL, scene.name,    "",      dt,    (double)steps * dt,
-                           ctx.t_zoom, zoom_why, G,    G < 4 ? G : 4, 1,       names, 0.0,
-                           0.0,        {0},      {0},  ctx.zlo,       ctx.zhi, 1,     NULL,
-                           NULL};
+            plot_desc d = plot_desc_default();
+            d.scene_name = scene.name;
+            d.dt = dt;
+            d.t_end = (double)steps * dt;
+            d.t_zoom = ctx.t_zoom;
+            d.zoom_why = zoom_why;
+            d.gyro_count = G;
+            d.gyro_shown = G < 4 ? G : 4;
+            d.series_count = 1;
+            d.names = names;
+            d.zoom_lo = ctx.zlo;
+            d.zoom_hi = ctx.zhi;
+            d.no_reference = 1;
             memcpy(d.lo, ctx.lo, sizeof d.lo);
             memcpy(d.hi, ctx.hi, sizeof d.hi);
             /* a plot asked for and not drawn is a failure (exit 1); the other outputs stay */

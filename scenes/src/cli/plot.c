@@ -146,29 +146,14 @@ int plot_write_csv(const char *path, const plot_values *pv)
 
 /* ---- the picture ------------------------------------------------------------ */
 
-int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, const plot_values *pv,
-                    double t_end, plot_job *job)
+/* Every sample of pv into the envelopes (`zoom` over [0, d->t_zoom]), and
+ * from them the panels' data ranges into d (the series in range only) and
+ * each engine's largest axis error into max_err[ns - 1] with the smallest
+ * positive one in *min_pos. */
+static void draw_data(const plot_values *pv, plot_env *env, plot_env *zoom, plot_desc *d, double *max_err,
+                      double *min_pos)
 {
-    const emg_reference *ref = &cmp->ref;
-    int G = pv->G, ns = pv->ns;
-    double max_err[EMG_COMPARE_MAX_ENGINES] = {0}, min_pos = INFINITY, dt = 0.0;
-    for (int r = 0; r < cmp->row_count; ++r)
-        if (dt == 0.0 && cmp->rows[r].steps > 0 && cmp->rows[r].ok) dt = t_end / (double)cmp->rows[r].steps;
-    double t_zoom;
-    char zoom_why[96];
-    plot_zoom_window(&scene->gyros[0].model, &scene->gyros[0].state0, t_end, &t_zoom, zoom_why, sizeof zoom_why);
-    /* the envelopes, from every sample (a column per pixel of the plot's width, about 800) */
-    int nvals = ns * G * 4;
-    plot_env env, zoom;
-    memset(&env, 0, sizeof env);
-    memset(&zoom, 0, sizeof zoom);
-    if (plot_env_init(&env, 800, nvals, 0.0, t_end) != 0 || plot_env_init(&zoom, 800, nvals, 0.0, t_zoom) != 0) {
-        plot_env_free(&env);
-        fprintf(stderr, "emgyro: out of memory for the plot\n");
-        return -1;
-    }
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    double zlo = INFINITY, zhi = -INFINITY;
+    int G = pv->G, ns = pv->ns, nvals = ns * G * 4;
     for (long i = 0; i < pv->n; ++i) {
         double t = pv->t[i];
         const double *vals = &pv->v[(size_t)i * (size_t)nvals];
@@ -178,51 +163,62 @@ int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comp
                 const double *v = &vals[(s * G + g) * 4];
                 if (pv->in_range[s]) {
                     for (int q = 0; q < 3; ++q) {
-                        lo[q] = fmin(lo[q], v[q]);
-                        hi[q] = fmax(hi[q], v[q]);
+                        d->lo[q] = fmin(d->lo[q], v[q]);
+                        d->hi[q] = fmax(d->hi[q], v[q]);
                     }
-                    if (t <= t_zoom) {
-                        zlo = fmin(zlo, v[1]);
-                        zhi = fmax(zhi, v[1]);
+                    if (t <= d->t_zoom) {
+                        d->zoom_lo = fmin(d->zoom_lo, v[1]);
+                        d->zoom_hi = fmax(d->zoom_hi, v[1]);
                     }
                 }
                 if (s > 0) {
                     max_err[s - 1] = fmax(max_err[s - 1], v[3]);
-                    if (v[3] > 0.0) min_pos = fmin(min_pos, v[3]);
+                    if (v[3] > 0.0) *min_pos = fmin(*min_pos, v[3]);
                 }
             }
         }
-        plot_env_add(&env, t, vals);
-        plot_env_add(&zoom, t, vals);
+        plot_env_add(env, t, vals);
+        plot_env_add(zoom, t, vals);
     }
-    char ref_text[160];
+}
+
+int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, const plot_values *pv,
+                    double t_end, plot_job *job)
+{
+    const emg_reference *ref = &cmp->ref;
+    int G = pv->G, ns = pv->ns;
+    double dt = 0.0;
+    for (int r = 0; r < cmp->row_count; ++r)
+        if (dt == 0.0 && cmp->rows[r].steps > 0 && cmp->rows[r].ok) dt = t_end / (double)cmp->rows[r].steps;
+    char zoom_why[96], ref_text[160];
     if (ref->kind == EMG_REF_RK4_HALVING) snprintf(ref_text, sizeof ref_text, "RK4 h = %.3g s", ref->h);
     else snprintf(ref_text, sizeof ref_text, "DOP853, estimated error %.2g", ref->error_estimate);
-    plot_desc d = {NULL,
-                   NULL,
-                   NULL,
-                   scene->name,
-                   ref_text,
-                   dt,
-                   t_end,
-                   t_zoom,
-                   zoom_why,
-                   G,
-                   G < 4 ? G : 4,
-                   ns,
-                   pv->names,
-                   0.0,
-                   0.0,
-                   {lo[0], lo[1], lo[2]},
-                   {hi[0], hi[1], hi[2]},
-                   zlo,
-                   zhi,
-                   0,
-                   NULL,
-                   NULL};
     int failed[EMG_COMPARE_MAX_ENGINES + 1];
     for (int s = 0; s < ns && s <= EMG_COMPARE_MAX_ENGINES; ++s) failed[s] = !pv->in_range[s];
+    plot_desc d = plot_desc_default();
+    d.scene_name = scene->name;
+    d.ref_text = ref_text;
+    d.dt = dt;
+    d.t_end = t_end;
+    d.zoom_why = zoom_why;
+    d.gyro_count = G;
+    d.gyro_shown = G < 4 ? G : 4;
+    d.series_count = ns;
+    d.names = pv->names;
     d.failed = failed;
+    plot_zoom_window(&scene->gyros[0].model, &scene->gyros[0].state0, t_end, &d.t_zoom, zoom_why, sizeof zoom_why);
+    /* the envelopes, from every sample (a column per pixel of the plot's width, about 800) */
+    plot_env env, zoom;
+    memset(&env, 0, sizeof env);
+    memset(&zoom, 0, sizeof zoom);
+    if (plot_env_init(&env, 800, ns * G * 4, 0.0, t_end) != 0 ||
+        plot_env_init(&zoom, 800, ns * G * 4, 0.0, d.t_zoom) != 0) {
+        plot_env_free(&env);
+        fprintf(stderr, "emgyro: out of memory for the plot\n");
+        return -1;
+    }
+    double max_err[EMG_COMPARE_MAX_ENGINES] = {0}, min_pos = INFINITY;
+    draw_data(pv, &env, &zoom, &d, max_err, &min_pos);
     plot_error_range(max_err, ns - 1, min_pos, &d.err_lo, &d.err_hi);
     int rc = plot_render_start(png_path, &d, &env, &zoom, job);
     plot_env_free(&env);

@@ -30,15 +30,6 @@ int plot_env_init(plot_env *env, int ncols, int nvals, double t0, double t1);
  * value is skipped (an engine that stopped early). */
 void plot_env_add(plot_env *env, double t, const double *vals);
 
-/* Write the envelope as CSV rows "t,v1,...,vn" (no header): for each
- * column holding samples, its min row then its max row at the column's
- * centre time (a line through them draws the band); "NaN" where a value
- * had no sample. Returns 0, or -1 on a write error (errno set). */
-int plot_env_write(const plot_env *env, FILE *f);
-
-/* The same with only the values first .. first + count - 1 after t. */
-int plot_env_write_cols(const plot_env *env, int first, int count, FILE *f);
-
 /* Free what the envelope holds (safe on a zeroed one). */
 void plot_env_free(plot_env *env);
 
@@ -70,6 +61,12 @@ typedef struct plot_desc {
                                  "(failed)"), 0 otherwise */
 } plot_desc;
 
+/* A description with nothing to draw yet: every pointer NULL, every count
+ * 0, the data ranges empty (lo = +inf, hi = -inf: gnuplot's own range
+ * unless the caller sets them), the axis-error range [1e-12, 1]. Set the
+ * fields with designated names from here. */
+plot_desc plot_desc_default(void);
+
 /* Can `path` be given to gnuplot as a file name: 1 when it holds no
  * control character (0x01-0x1f, 0x7f; gnuplot's script is line-based and
  * the name is a string in it), 0 otherwise. */
@@ -81,6 +78,13 @@ int plot_path_ok(const char *path);
  * byte K (refused: ...)" on stderr (the caller exits 2 for a path given
  * on the command line). */
 int plot_path_refused(const char *who, const char *option, const char *path);
+
+/* Write the file name `path` (checked by plot_path_ok: no control
+ * character) to f as a gnuplot single-quoted string that names that file
+ * and nothing else: a relative name gets "./" before it, since gnuplot runs
+ * a name starting with '|' (set output) or '<' (load, plot) as a shell
+ * command and expands a leading '~'; a quote is doubled. */
+void plot_gp_path(FILE *f, const char *path);
 
 /* Write the gnuplot script for `d` to f and the data it draws to `data`
  * (binary: native doubles; d->png_path, data_path, env and zoom set).
