@@ -5,6 +5,7 @@
 emgyro_add_library(emgyro_scenes EXPORT_NAME scenes OUTPUT_NAME emgyro_scenes
   SOURCES
     src/scene/scene.c
+    src/scene/scene_keys.c
     src/scene/scene_text.c
     src/engines/engines.c
     src/engines/engine_rk4.c

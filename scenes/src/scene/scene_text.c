@@ -3,6 +3,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,6 +21,14 @@ void emg_scene_text_line_column(const char *text, size_t pos, int *line, int *co
     }
     *line = l;
     *column = c;
+}
+
+long emg_scene_text_control_at(const char *s)
+{
+    const unsigned char *u = (const unsigned char *)s;
+    for (long i = 0; u[i]; ++i)
+        if (u[i] < 0x20 || u[i] == 0x7F || (u[i] == 0xC2 && u[i + 1] >= 0x80 && u[i + 1] <= 0x9F)) return i;
+    return -1;
 }
 
 int emg_scene_text_blank(const char *text, size_t len)
@@ -104,6 +113,27 @@ static void path_text(const json_path *p, char *out, size_t size)
     }
 }
 
+/* emg_fail with "source:line:column: " before the message, at byte `pos` of `text`. */
+static emg_status fail_at(emg_error *err, emg_status status, const char *field, const char *text, size_t pos,
+                          const char *source, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 7, 8)))
+#endif
+    ;
+
+static emg_status fail_at(emg_error *err, emg_status status, const char *field, const char *text, size_t pos,
+                          const char *source, const char *fmt, ...)
+{
+    int line, column;
+    emg_scene_text_line_column(text, pos, &line, &column);
+    char body[sizeof err->message];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(body, sizeof body, fmt, ap);
+    va_end(ap);
+    return emg_fail(err, status, field, "%.200s:%d:%d: %s", source, line, column, body);
+}
+
 /* Refuse the number literal text[start, end) when it is not zero but its
  * magnitude is below the doubles' normal range. The literal is read whole
  * (any length) from a copy of its own size. */
@@ -123,19 +153,17 @@ static emg_status check_number(const char *text, size_t start, size_t end, const
     emg_status st = EMG_OK;
     /* (an overflow reads as inf, which the loader refuses as not finite) */
     if (!zero && fabs(v) < DBL_MIN) {
-        int line, column;
         char key[256], shown[64];
-        emg_scene_text_line_column(text, start, &line, &column);
         path_text(path, key, sizeof key);
         if (length <= 40) snprintf(shown, sizeof shown, "%s", literal);
         else snprintf(shown, sizeof shown, "%.20s...%s", literal, literal + length - 12);
         char size_note[64] = "";
         if (length > 40) snprintf(size_note, sizeof size_note, " (a literal of %zu characters)", length);
-        st = emg_fail(err, EMG_ERR_INVALID, key[0] ? key : "number",
-                      "%.200s:%d:%d: %.120s%s%s%s underflows: its magnitude is below the smallest normal double, "
-                      "2.2250738585072014e-308, and would be read as %s (allowed: 0, or a magnitude from "
-                      "2.2250738585072014e-308)",
-                      source, line, column, key, key[0] ? ": " : "", shown, size_note, v == 0.0 ? "0" : "a denormal");
+        st = fail_at(err, EMG_ERR_INVALID, key[0] ? key : "number", text, start, source,
+                     "%.120s%s%s%s underflows: its magnitude is below the smallest normal double, "
+                     "2.2250738585072014e-308, and would be read as %s (allowed: 0, or a magnitude from "
+                     "2.2250738585072014e-308)",
+                     key, key[0] ? ": " : "", shown, size_note, v == 0.0 ? "0" : "a denormal");
     }
     free(literal);
     return st;
@@ -149,34 +177,26 @@ emg_status emg_scene_text_check(const char *text, size_t len, const char *source
     size_t string_start = 0;
     for (size_t i = 0; i < len;) {
         size_t n = utf8_sequence(u + i, len - i);
-        if (n == 0) {
-            int line, column;
-            emg_scene_text_line_column(text, i, &line, &column);
-            return emg_fail(err, EMG_ERR_PARSE, "utf8",
-                            "%.200s:%d:%d: the byte 0x%02X is not UTF-8 (allowed: UTF-8 text, the encoding of JSON; "
-                            "re-save the file as UTF-8)",
-                            source, line, column, u[i]);
-        }
+        if (n == 0)
+            return fail_at(err, EMG_ERR_PARSE, "utf8", text, i, source,
+                           "the byte 0x%02X is not UTF-8 (allowed: UTF-8 text, the encoding of JSON; re-save the "
+                           "file as UTF-8)",
+                           u[i]);
         char c = text[i];
         int top = path.depth - 1;
         if (in_string) {
-            if (u[i] < 0x20) {
-                int line, column;
-                emg_scene_text_line_column(text, i, &line, &column);
-                return emg_fail(err, EMG_ERR_PARSE, "json",
-                                "%.200s:%d:%d: malformed JSON: the control character 0x%02X inside a string (JSON "
-                                "strings hold control characters only escaped, e.g. \\u%04X)",
-                                source, line, column, u[i], u[i]);
-            }
+            if (u[i] < 0x20)
+                return fail_at(err, EMG_ERR_PARSE, "json", text, i, source,
+                               "malformed JSON: the control character 0x%02X inside a string (JSON strings hold "
+                               "control characters only escaped, e.g. \\u%04X)",
+                               u[i], u[i]);
             if (c == '\\' && i + 5 < len && memcmp(text + i + 1, "u0000", 5) == 0) {
-                int line, column;
                 char key[256];
-                emg_scene_text_line_column(text, i, &line, &column);
                 path_text(&path, key, sizeof key);
-                return emg_fail(err, EMG_ERR_INVALID, key[0] ? key : "string",
-                                "%.200s:%d:%d: %.120s%sthe string holds \\u0000 (NUL), which would cut it short "
-                                "there (allowed: any character but NUL)",
-                                source, line, column, key, key[0] ? ": " : "");
+                return fail_at(err, EMG_ERR_INVALID, key[0] ? key : "string", text, i, source,
+                               "%.120s%sthe string holds \\u0000 (NUL), which would cut it short there (allowed: "
+                               "any character but NUL)",
+                               key, key[0] ? ": " : "");
             }
             if (c == '\\') {
                 n = 2;
@@ -211,12 +231,10 @@ emg_status emg_scene_text_check(const char *text, size_t len, const char *source
             if (st != EMG_OK) return st;
             n = end - i;
         } else if (u[i] < 0x20 && c != ' ' && c != '\t' && c != '\n' && c != '\r') {
-            int line, column;
-            emg_scene_text_line_column(text, i, &line, &column);
-            return emg_fail(err, EMG_ERR_PARSE, "json",
-                            "%.200s:%d:%d: malformed JSON: the control byte 0x%02X between tokens (allowed there: "
-                            "space, tab, line feed, carriage return)",
-                            source, line, column, u[i]);
+            return fail_at(err, EMG_ERR_PARSE, "json", text, i, source,
+                           "malformed JSON: the control byte 0x%02X between tokens (allowed there: space, tab, line "
+                           "feed, carriage return)",
+                           u[i]);
         }
         i += n;
     }

@@ -9,6 +9,11 @@
 /* Line and column (1-based) of byte offset `pos` in `text`. */
 void emg_scene_text_line_column(const char *text, size_t pos, int *line, int *column);
 
+/* Byte offset of the first control character in the NUL-terminated `s`
+ * (U+0000-U+001F, U+007F or a C1 control U+0080-U+009F, which a terminal
+ * may act on), or -1 when it holds none. */
+long emg_scene_text_control_at(const char *s);
+
 /* 1 when the `len` bytes of `text` are all JSON white space (or NUL). */
 int emg_scene_text_blank(const char *text, size_t len);
 

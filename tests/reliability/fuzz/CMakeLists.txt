@@ -93,7 +93,8 @@ endforeach()
 math(EXPR rel_scene_runs "${EMGYRO_FUZZ_RUNS} * 10")
 rel_fuzz_target(fuzz_scene_loader
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene_loader.c ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene.c
-          ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene_text.c ${rel_core_abs}
+          ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene_keys.c ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene_text.c
+          ${rel_core_abs}
   INCLUDES ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_BINARY_DIR}/generated/include ${PROJECT_SOURCE_DIR}/scenes/include
            ${PROJECT_BINARY_DIR}/scenes/generated ${CJSON_INCLUDE_DIRS}
   LIBS ${CJSON_LDFLAGS} -lm
@@ -108,7 +109,8 @@ rel_fuzz_target(fuzz_scene_loader
 if(TARGET emgyro)
   file(GLOB rel_cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/cli/*.c)
   file(GLOB rel_run_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/src/run/*.c)
-  set(rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene.c ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene_text.c
+  set(rel_cli_engine_sources ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene.c ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene_keys.c
+      ${PROJECT_SOURCE_DIR}/scenes/src/scene/scene_text.c
       ${PROJECT_SOURCE_DIR}/scenes/src/engines/engines.c
       ${PROJECT_SOURCE_DIR}/scenes/src/engines/engine_rk4.c ${PROJECT_SOURCE_DIR}/scenes/src/engines/engine_averaged.c
       ${rel_run_sources})
