@@ -5,6 +5,18 @@
 
 #include "cli.h"
 
+/* The commands, in the order usage lists them: name, one line of help, entry point. */
+static const struct command {
+    const char *name;
+    const char *summary;
+    int (*run)(int argc, char **argv);
+} k_commands[] = {
+    {"run", "integrate a scene with one engine, CSV of the states", cli_cmd_run},
+    {"compare", "every engine against a converged RK4 reference, one row each", cli_cmd_compare},
+    {"converge", "errors at H, H/2, ... and the observed order per engine", cli_cmd_converge},
+    {"oracle", "invariants and exact nutation bounds and period per gyro", cli_cmd_oracle},
+};
+
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -13,11 +25,13 @@ static void usage(FILE *f)
             "The electromagnetic gyroscope (Ismail et al. 2012) in physics engines,\n"
             "cross-validated against RK4 and the exact nutation oracle.\n"
             "\n"
-            "commands:\n"
-            "  run SCENE       integrate a scene with one engine, CSV of the states\n"
-            "  compare SCENE   every engine against a converged RK4 reference, one row each\n"
-            "  converge SCENE  errors at H, H/2, ... and the observed order per engine\n"
-            "  oracle SCENE    invariants and exact nutation bounds and period per gyro\n"
+            "commands:\n");
+    for (size_t i = 0; i < sizeof k_commands / sizeof k_commands[0]; ++i) {
+        char synopsis[32];
+        snprintf(synopsis, sizeof synopsis, "%s SCENE", k_commands[i].name);
+        fprintf(f, "  %-15s %s\n", synopsis, k_commands[i].summary);
+    }
+    fprintf(f,
             "\n"
             "With no command: the built-in default scene (paper-fig3, the paper's Figure 3)\n"
             "through compare; prints the table and writes emgyro-default.png here.\n"
@@ -50,12 +64,13 @@ static int dispatch(int argc, char **argv)
         printf("emgyro %s\n", emg_version());
         return CLI_EXIT_OK;
     }
-    if (strcmp(cmd, "run") == 0) return cli_cmd_run(argc - 1, argv + 1);
-    if (strcmp(cmd, "compare") == 0) return cli_cmd_compare(argc - 1, argv + 1);
-    if (strcmp(cmd, "converge") == 0) return cli_cmd_converge(argc - 1, argv + 1);
-    if (strcmp(cmd, "oracle") == 0) return cli_cmd_oracle(argc - 1, argv + 1);
-    fprintf(stderr, "emgyro: unknown command \"%s\" (commands: run, compare, converge, oracle; see emgyro --help)\n",
-            cmd);
+    size_t count = sizeof k_commands / sizeof k_commands[0];
+    for (size_t i = 0; i < count; ++i)
+        if (strcmp(cmd, k_commands[i].name) == 0) return k_commands[i].run(argc - 1, argv + 1);
+    char names[128] = "";
+    for (size_t i = 0, used = 0; i < count && used < sizeof names; ++i)
+        used += (size_t)snprintf(names + used, sizeof names - used, "%s%s", i ? ", " : "", k_commands[i].name);
+    fprintf(stderr, "emgyro: unknown command \"%s\" (commands: %s; see emgyro --help)\n", cmd, names);
     return CLI_EXIT_USAGE;
 }
 
