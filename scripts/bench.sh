@@ -11,7 +11,10 @@
 # Build folder: build-bench/ (override with EMGYRO_BENCH_BUILD); results
 # folder: build-bench/results/ (override with EMGYRO_BENCH_OUT). The
 # committed benchmarks/results/ is refreshed only with --update-results
-# (or EMGYRO_BENCH_OUT pointing there).
+# (or EMGYRO_BENCH_OUT pointing there). Build jobs: EMGYRO_BENCH_JOBS
+# (default nproc). Needs cmake, gnuplot and jq (scripts/install-deps.sh);
+# the profile also valgrind. The profile's functions are listed below
+# (profile_functions); one missing from the profile is an error.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${EMGYRO_BENCH_BUILD:-$here/build-bench}"
@@ -30,12 +33,16 @@ elif [ "$update" = 1 ]; then
 else
   out="$build/results"
 fi
-jobs=2
+# Build jobs: EMGYRO_BENCH_JOBS, else every online core.
+jobs="${EMGYRO_BENCH_JOBS:-$(nproc)}"
+case "$jobs" in
+  '' | *[!0-9]* | 0) echo "bench.sh: EMGYRO_BENCH_JOBS '$jobs' must be a whole number >= 1" >&2; exit 2 ;;
+esac
 start=$(date +%s)
 smoke=0
 for arg in "$@"; do [ "$arg" = --smoke ] && smoke=1; done
 
-for tool in cmake gnuplot; do
+for tool in cmake gnuplot jq; do
   if ! command -v "$tool" > /dev/null; then
     echo "bench.sh: '$tool' is not installed (scripts/install-deps.sh installs it)" >&2
     exit 1
@@ -58,7 +65,7 @@ mkdir -p "$out"
 # The chart: one line per engine found in the CSV.
 if [ -s "$out/precision.csv" ]; then
   engines=$(awk -F, 'NR > 1 && !seen[$2]++ { printf "%s ", $2 }' "$out/precision.csv")
-  machine=$(sed -n 's/.*"machine.cpu": *"\([^"]*\)".*/\1/p' "$out/summary.json" | head -n 1)
+  machine=$(jq -r '."machine.cpu" // "unknown"' "$out/summary.json")
   gnuplot -e "csv='$out/precision.csv'; png='$out/precision.png.tmp'; engines='${engines% }'; machine='$machine'" \
           "$here/benchmarks/precision.gp"
   mv "$out/precision.png.tmp" "$out/precision.png"
@@ -69,6 +76,21 @@ fi
 # counts per call of the functions that matter, and per gyro for the calls
 # that serve a whole world. Skipped without valgrind, for --smoke, or with
 # EMGYRO_BENCH_PROFILE=0.
+# The functions of the table, by the part of emgyro_bench that calls them (C++ names without their arguments; a
+# compiler clone such as rk4_step.part.0 counts as its function, see benchmarks/profile_table.awk). Every one
+# must be in the profile of the parts that ran: a function renamed, or inlined by the compiler at every call
+# (then it has no calls of its own), stops the script with its name, to be updated here.
+# profile_per_world: those that serve every gyro of a world at once (a step, an apply, a pre/post tick).
+declare -A profile_functions=(
+  [core]="emg_torque_gravity emg_torque_newtonian emg_torque_lorentz emg_torque_dissipative emg_torque_total
+          torque_lean_reference rk4_step emg_quat_rotate"
+  [ode]="dWorldStep dWorldQuickStep emg_ode_apply lean_apply"
+  [bullet]="btDiscreteDynamicsWorld::stepSimulation emg_bullet_pre_tick emg_bullet_post_tick"
+)
+declare -A profile_per_world=(
+  [ode]="dWorldStep dWorldQuickStep emg_ode_apply lean_apply"
+  [bullet]="btDiscreteDynamicsWorld::stepSimulation emg_bullet_pre_tick emg_bullet_post_tick"
+)
 profile_n=100
 if [ "${EMGYRO_BENCH_PROFILE:-1}" != 0 ] && [ "$smoke" = 0 ] && command -v valgrind > /dev/null \
    && command -v callgrind_annotate > /dev/null; then
@@ -77,37 +99,27 @@ if [ "${EMGYRO_BENCH_PROFILE:-1}" != 0 ] && [ "$smoke" = 0 ] && command -v valgr
     "$build/bin/emgyro_bench" --out "$build/profile-results" --parts core,ode,bullet --reps 1 \
     --gyros "$profile_n" --gyro-steps 2000 > "$build/bench-profile.log" 2>&1 \
     || { tail -n 20 "$build/bench-profile.log" >&2; exit 1; }
+  # The parts the profiled run measured (the first word of its figures' paths): a part that is not built
+  # (emgyro_bench prints why and skips it) has no function to find.
+  parts_run=" $(jq -r 'keys[] | split(".")[0]' "$build/profile-results/summary.json" | sort -u | tr '\n' ' ')"
+  want="" per_world=""
+  for part in core ode bullet; do
+    case "$parts_run" in *" $part "*) ;; *) continue ;; esac
+    # shellcheck disable=SC2086 # the unquoted lists split into their names (none has a glob character)
+    want="$want $(printf '%s ' ${profile_functions[$part]})"
+    # shellcheck disable=SC2086
+    per_world="$per_world $(printf '%s ' ${profile_per_world[$part]:-})"
+  done
+  callgrind_annotate --inclusive=yes --tree=calling --threshold=100 "$build/bench.callgrind" \
+    > "$build/bench.callgrind.txt" 2> /dev/null
   {
     echo "# emgyro_bench under valgrind --tool=callgrind (instructions, Ir), N = $profile_n gyros:"
     echo "#   $(realpath -m --relative-to="$here" "$build")/bin/emgyro_bench --parts core,ode,bullet --reps 1 --gyros $profile_n --gyro-steps 2000"
     echo "# Ir_per_call: inclusive instructions per call; Ir_per_gyro: the same over N for calls that serve"
     echo "# every gyro of a world at once (a step, an apply, a pre/post tick); calls: number of calls."
-    printf '%-58s %14s %14s %10s\n' function Ir_per_call Ir_per_gyro calls
-    callgrind_annotate --inclusive=yes --tree=calling --threshold=100 "$build/bench.callgrind" 2> /dev/null | awk -v n="$profile_n" '
-      /^ *[0-9,]+ .*>   / {
-        ir = $1; gsub(",", "", ir); line = $0
-        if (!match(line, /\(([0-9,]+)x\)/)) next
-        c = substr(line, RSTART + 1, RLENGTH - 3); gsub(",", "", c)
-        f = line; sub(/.*>   +(\?\?\?:)?/, "", f); sub(/ \([0-9,]+x\).*/, "", f); sub(/\(.*/, "", f)
-        tot[f] += ir; cnt[f] += c
-      }
-      END {
-        split("emg_torque_gravity emg_torque_newtonian emg_torque_lorentz emg_torque_dissipative emg_torque_total " \
-              "torque_lean_reference emg_rk4_step emg_rk4_step.part.0 emg_motion_rhs_quat emg_quat_rotate " \
-              "dWorldStep dWorldQuickStep emg_ode_apply lean_apply body_state couples_body " \
-              "btDiscreteDynamicsWorld::stepSimulation emg_bullet_pre_tick emg_bullet_post_tick", want, " ")
-        split("dWorldStep dWorldQuickStep emg_ode_apply lean_apply btDiscreteDynamicsWorld::stepSimulation " \
-              "emg_bullet_pre_tick emg_bullet_post_tick", world, " ")
-        for (i in world) per_world[world[i]] = 1
-        for (i = 1; i in want; ++i) {
-          f = want[i]
-          if (!(f in cnt) || cnt[f] == 0) continue
-          pc = tot[f] / cnt[f]
-          pg = (f in per_world) ? sprintf("%.1f", pc / n) : "-"
-          printf "%-58s %14.1f %14s %10d\n", f, pc, pg, cnt[f]
-        }
-      }'
-  } > "$out/profile.txt.tmp"
+    awk -v n="$profile_n" -v want="$want" -v per_world="$per_world" -f "$here/benchmarks/profile_table.awk" \
+      "$build/bench.callgrind.txt"
+  } > "$out/profile.txt.tmp" || { rm -f "$out/profile.txt.tmp"; echo "bench.sh: profile.txt not written" >&2; exit 1; }
   mv "$out/profile.txt.tmp" "$out/profile.txt"
   echo "bench.sh: wrote $out/profile.txt"
 fi

@@ -1,28 +1,29 @@
 #!/usr/bin/env bash
-# Check or apply the project's C/C++ formatting (.clang-format, clang-format 14).
-# Usage: scripts/format.sh --check   list the files that differ from the style, exit 1 if any (no file changed)
-#        scripts/format.sh --fix     reformat those files in place
-# The files are the tracked C and C++ sources and headers (git ls-files): core, plugin, scenes, tests,
-# benchmarks and examples. Generated files (emgyro/version.h, the embedded scene) live in the build folder,
-# are not tracked and so are not formatted.
+# Check or apply the project's C/C++ formatting (usage: below, or scripts/format.sh --help).
+usage() {
+  cat <<'EOF_USAGE'
+Check or apply the project's C/C++ formatting (.clang-format, clang-format 14).
+Usage: scripts/format.sh --check   list the files that differ from the style, exit 1 if any (no file changed)
+       scripts/format.sh --fix     reformat those files in place
+The files are the tracked C and C++ sources and headers (git ls-files): core, plugin, scenes, tests,
+benchmarks and examples. Generated files (emgyro/version.h, the embedded scene) live in the build folder,
+are not tracked and so are not formatted.
+EOF_USAGE
+}
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 mode="${1:-}"
 case "$mode" in
   --check|--fix) ;;
-  -h|--help) sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  -h|--help) usage; exit 0 ;;
   *) echo "format.sh: unknown or missing option '${mode}' (allowed: --check, --fix)" >&2; exit 2 ;;
 esac
 
-clang_format=""
-for c in clang-format-14 clang-format; do
-  if command -v "$c" >/dev/null 2>&1; then clang_format="$c"; break; fi
-done
-if [ -z "$clang_format" ]; then
-  echo "format.sh: clang-format not found (need clang-format 14: apt-get install clang-format, or scripts/install-deps.sh)" >&2
-  exit 2
-fi
+# shellcheck source=scripts/llvm-tool.sh
+. scripts/llvm-tool.sh
+find_llvm_tool format.sh clang-format
+clang_format="$llvm_tool"
 
 version="$("$clang_format" --version | grep -oE 'version [0-9]+' | grep -oE '[0-9]+' || true)"
 if [ "$version" != 14 ]; then

@@ -1,21 +1,27 @@
 #!/usr/bin/env bash
-# Run emgyro's libFuzzer targets longer than the ctest smoke tests, by hand.
-# Needs clang with libFuzzer (Debian: clang libclang-rt-14-dev; see
-# scripts/install-deps.sh).
-#
-# Usage: scripts/fuzz.sh [-t SECONDS] [-b BUILD_DIR] [TARGET...]
-#   -t SECONDS   time per target (default 300)
-#   -b BUILD_DIR build folder (default build-fuzz)
-#   TARGET       fuzz_scene_loader, fuzz_cli, fuzz_core (default: all three)
-#
-# The working corpus of each target is kept in BUILD_DIR/corpus-TARGET
-# between runs (it only grows); seeds come from scenes/*.json (the loader),
-# tests/reliability/fuzz/corpus_cli (the command line),
-# tests/reliability/fuzz/corpus_core (the core's numerics) and the committed
-# regressions. A crash, leak, timeout or broken contract writes the input to
-# BUILD_DIR/crashes/; make it a regression test by copying it to
-# tests/reliability/regressions/TARGET/ (rel_test_replay_* replays that
-# folder in every build), fixing the bug, and committing both.
+# Run emgyro's libFuzzer targets longer than the ctest smoke tests, by hand (usage: below, or scripts/fuzz.sh -h).
+usage() {
+  cat <<'EOF_USAGE'
+Run emgyro's libFuzzer targets longer than the ctest smoke tests, by hand.
+Needs clang with libFuzzer (Debian: clang libclang-rt-14-dev; see
+scripts/install-deps.sh).
+
+Usage: scripts/fuzz.sh [-t SECONDS] [-b BUILD_DIR] [TARGET...]
+  -t SECONDS   time per target (default 300)
+  -b BUILD_DIR build folder (default build-fuzz)
+  -h           print this help
+  TARGET       fuzz_scene_loader, fuzz_cli, fuzz_core (default: all three)
+
+The working corpus of each target is kept in BUILD_DIR/corpus-TARGET
+between runs (it only grows); seeds come from scenes/*.json (the loader),
+tests/reliability/fuzz/corpus_cli (the command line),
+tests/reliability/fuzz/corpus_core (the core's numerics) and the committed
+regressions. A crash, leak, timeout or broken contract writes the input to
+BUILD_DIR/crashes/; make it a regression test by copying it to
+tests/reliability/regressions/TARGET/ (rel_test_replay_* replays that
+folder in every build), fixing the bug, and committing both.
+EOF_USAGE
+}
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=300
@@ -24,7 +30,8 @@ while getopts "t:b:h" opt; do
   case "$opt" in
     t) seconds="$OPTARG" ;;
     b) build="$OPTARG" ;;
-    *) sed -n '2,20p' "$0"; exit 2 ;;
+    h) usage; exit 0 ;;
+    *) usage >&2; exit 2 ;;
   esac
 done
 shift $((OPTIND - 1))

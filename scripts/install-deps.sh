@@ -3,7 +3,7 @@
 # (Debian 12). Installs only what is missing; needs root (or sudo).
 set -euo pipefail
 packages=(build-essential cmake pkg-config libode-dev libccd-dev libbullet-dev
-          libcmocka-dev libcjson-dev gnuplot-nox
+          libcmocka-dev libcjson-dev gnuplot-nox jq
           clang libclang-rt-14-dev clang-format clang-tidy valgrind libmujoco-dev)
 missing=()
 for p in "${packages[@]}"; do

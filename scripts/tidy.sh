@@ -12,14 +12,10 @@ build="${1:-build-test}"
 db="$build/compile_commands.json"
 jobs="${TIDY_JOBS:-$(nproc)}"
 
-tidy=""
-for c in clang-tidy-14 clang-tidy; do
-  if command -v "$c" >/dev/null 2>&1; then tidy="$c"; break; fi
-done
-if [ -z "$tidy" ]; then
-  echo "tidy.sh: clang-tidy not found (need clang-tidy 14: apt-get install clang-tidy, or scripts/install-deps.sh)" >&2
-  exit 2
-fi
+# shellcheck source=scripts/llvm-tool.sh
+. scripts/llvm-tool.sh
+find_llvm_tool tidy.sh clang-tidy
+tidy="$llvm_tool"
 if [ ! -f "$db" ]; then
   echo "tidy.sh: $db not found (configure first: cmake -S . -B $build; CMAKE_EXPORT_COMPILE_COMMANDS is on)" >&2
   exit 2

@@ -1,3 +1,12 @@
+# scripts/bench.sh's profile table (benchmarks/profile_table.awk) on a hand-written callgrind_annotate text:
+# clones counted as their function, a missing function an error. Needs no benchmark build.
+if(EXISTS ${PROJECT_SOURCE_DIR}/benchmarks/profile_table.awk)
+  add_test(NAME bench_profile_table
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_profile_table.sh ${PROJECT_SOURCE_DIR}/benchmarks/profile_table.awk
+            ${CMAKE_CURRENT_SOURCE_DIR}/profile_sample.txt)
+  set_tests_properties(bench_profile_table PROPERTIES LABELS benchmarks TIMEOUT 60)
+endif()
+
 # Smoke test of the benchmarks: runs emgyro_bench once with tiny sizes
 # (--smoke: N = 1 and 10, a few steps, one repetition, one step size per
 # engine) so every benchmark keeps building and running, then checks the
