@@ -136,6 +136,25 @@ static void test_metric_table_reads_each_field(void **unused)
     }
 }
 
+/* The drift of the invariants over a run: the first sample's values are
+ * kept and each drift is the largest |I - I_first| whichever sample holds
+ * it (energy 1 -> 1.5 -> 0.2: 0.8 J; C wz 2 -> 1 -> 2: 1; p_psi 3 -> 3 ->
+ * 5: 2). */
+static void test_drift_is_the_largest_from_the_first(void **unused)
+{
+    (void)unused;
+    const emg_invariants samples[3] = {{1.0, 2.0, 3.0}, {1.5, 1.0, 3.0}, {0.2, 2.0, 5.0}};
+    emg_run_drift drift;
+    memset(&drift, 0, sizeof drift);
+    for (int i = 0; i < 3; ++i) emg_run_drift_add(&drift, &samples[i]);
+    assert_int_equal(drift.samples, 3);
+    EMG_ASSERT_NEAR(drift.first.energy, 1.0, 0.0);
+    EMG_ASSERT_NEAR(drift.first.p_psi, 3.0, 0.0);
+    EMG_ASSERT_NEAR(drift.max.energy, 0.8, 1e-15);
+    EMG_ASSERT_NEAR(drift.max.axial_momentum, 1.0, 0.0);
+    EMG_ASSERT_NEAR(drift.max.p_psi, 2.0, 0.0);
+}
+
 static void assert_rows_equal(const emg_compare_row *a, const emg_compare_row *b, int G)
 {
     assert_string_equal(a->engine->name, b->engine->name);
@@ -400,6 +419,7 @@ int main(void)
         cmocka_unit_test(test_axis_error_is_the_angle),
         cmocka_unit_test(test_errors_against_hand_values),
         cmocka_unit_test(test_metric_table_reads_each_field),
+        cmocka_unit_test(test_drift_is_the_largest_from_the_first),
         cmocka_unit_test(test_compare_jobs_bit_identical),
         cmocka_unit_test(test_converge_jobs_bit_identical),
         cmocka_unit_test(test_converge_flags_pre_asymptotic),

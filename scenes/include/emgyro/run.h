@@ -22,6 +22,7 @@
 
 #include <stddef.h>
 #include "emgyro/engine.h"
+#include "emgyro/oracle.h"
 #include "emgyro/scene.h"
 
 #ifdef __cplusplus
@@ -205,6 +206,19 @@ EMG_API int emg_run_errors_acc_add(void *ctx, long step, double t, const emg_sta
  * or EMG_ERR_NOMEM. */
 EMG_API emg_status emg_run_errors_eval(const emg_scene *scene, const emg_traj *run, const emg_traj *ref,
                                        emg_run_errors *per_gyro, emg_run_errors *merged, emg_error *err);
+
+/* The drift of one gyro's invariants over a run: their values at its first
+ * sample and the largest |I(t) - I(first)| of each since (what `emgyro
+ * run --json` reports as max_drift). Start from a zeroed struct. */
+typedef struct emg_run_drift {
+    long samples;         /* samples added */
+    emg_invariants first; /* at the first sample */
+    emg_invariants max;   /* max |I - I_first| of each: energy [J], C wz and p_psi [kg m^2/s] */
+} emg_run_drift;
+
+/* Add a sample of the gyro (its invariants, emg_invariants_eval of its
+ * state) to `drift`: the first sets drift->first. */
+EMG_API void emg_run_drift_add(emg_run_drift *drift, const emg_invariants *inv);
 
 /* Largest difference between two trajectories sampled at the same times:
  * the max over samples and gyros of the axis error [rad] and of

@@ -49,17 +49,11 @@ static void run_help(FILE *f)
     cli_print_engines(f);
 }
 
-/* What the summary (--json) keeps per gyro. */
-typedef struct gyro_summary {
-    emg_invariants inv0;  /* at t = 0 */
-    emg_invariants drift; /* max |I(t) - I(0)| over the rows */
-} gyro_summary;
-
 typedef struct run_ctx {
     cli_out *out; /* the CSV (NULL: none, with --json only) */
     const emg_scene *scene;
     double *prev_euler;                    /* 3 per gyro */
-    gyro_summary *summary;                 /* per gyro */
+    emg_run_drift *drift;                  /* per gyro: the invariants' drift over the rows */
     emg_state *last;                       /* per gyro: the state of the last row */
     double t_last;                         /* s */
     long every;                            /* steps between rows */
@@ -82,11 +76,7 @@ static int on_row(void *ctx_, long step, double t, const emg_state *states, int 
         double *e = &ctx->prev_euler[3 * g];
         emg_invariants inv;
         emg_invariants_eval(&ctx->scene->gyros[g].model, &states[g], &inv);
-        gyro_summary *sm = &ctx->summary[g];
-        if (step == 0) sm->inv0 = inv;
-        sm->drift.energy = fmax(sm->drift.energy, fabs(inv.energy - sm->inv0.energy));
-        sm->drift.axial_momentum = fmax(sm->drift.axial_momentum, fabs(inv.axial_momentum - sm->inv0.axial_momentum));
-        sm->drift.p_psi = fmax(sm->drift.p_psi, fabs(inv.p_psi - sm->inv0.p_psi));
+        emg_run_drift_add(&ctx->drift[g], &inv);
         ctx->last[g] = states[g];
         ctx->t_last = t;
         if (ctx->env) {
@@ -150,7 +140,7 @@ static cJSON *run_summary(const run_ctx *ctx, const emg_engine *engine, double d
     cJSON *arr = cJSON_AddArrayToObject(root, "final");
     for (int g = 0; g < scene->gyro_count; ++g) {
         const emg_state *s = &ctx->last[g];
-        const gyro_summary *sm = &ctx->summary[g];
+        const emg_invariants *drift = &ctx->drift[g].max;
         cJSON *o = cJSON_CreateObject();
         cli_json_number(o, "gyro", g);
         cli_json_number(o, "t", ctx->t_last);
@@ -164,9 +154,9 @@ static cJSON *run_summary(const run_ctx *ctx, const emg_engine *engine, double d
         cli_json_number(iv, "axial_momentum", inv.axial_momentum);
         cli_json_number(iv, "p_psi", inv.p_psi);
         cJSON *d = cJSON_AddObjectToObject(o, "max_drift");
-        cli_json_number(d, "energy", sm->drift.energy);
-        cli_json_number(d, "axial_momentum", sm->drift.axial_momentum);
-        cli_json_number(d, "p_psi", sm->drift.p_psi);
+        cli_json_number(d, "energy", drift->energy);
+        cli_json_number(d, "axial_momentum", drift->axial_momentum);
+        cli_json_number(d, "p_psi", drift->p_psi);
         cJSON_AddItemToArray(arr, o);
     }
     return root;
@@ -262,7 +252,7 @@ int cli_cmd_run(int argc, char **argv)
     run_ctx ctx = {want_csv ? &out : NULL,
                    &scene,
                    malloc(3 * sizeof(double) * (size_t)G),
-                   calloc((size_t)G, sizeof(gyro_summary)),
+                   calloc((size_t)G, sizeof(emg_run_drift)),
                    malloc((size_t)G * sizeof(emg_state)),
                    0.0,
                    every,
@@ -293,7 +283,7 @@ int cli_cmd_run(int argc, char **argv)
         ctx.env = &env;
         ctx.zoom = &zoom;
     }
-    if (!ctx.prev_euler || !ctx.summary || !ctx.last) {
+    if (!ctx.prev_euler || !ctx.drift || !ctx.last) {
         fprintf(stderr, "emgyro run: out of memory for %d gyros\n", G);
         rc = CLI_EXIT_FAILURE;
         goto done;
@@ -374,7 +364,7 @@ done:
     cli_out_abort(&out);
     cli_out_abort(&json_out);
     free(ctx.prev_euler);
-    free(ctx.summary);
+    free(ctx.drift);
     free(ctx.last);
     free(ctx.vals);
     plot_env_free(&env);

@@ -26,6 +26,22 @@ void emg_run_euler_unwrapped(const emg_state *state, double prev_euler[3])
     prev_euler[2] = emg_angle_unwrap(prev_euler[2], e[2]);
 }
 
+/* Fold |a - b| of each invariant into the maxima *energy, *axial, *p_psi. */
+static void invariants_diff_max(const emg_invariants *a, const emg_invariants *b, double *energy, double *axial,
+                                double *p_psi)
+{
+    *energy = fmax(*energy, fabs(a->energy - b->energy));
+    *axial = fmax(*axial, fabs(a->axial_momentum - b->axial_momentum));
+    *p_psi = fmax(*p_psi, fabs(a->p_psi - b->p_psi));
+}
+
+void emg_run_drift_add(emg_run_drift *drift, const emg_invariants *inv)
+{
+    if (drift->samples == 0) drift->first = *inv;
+    drift->samples += 1;
+    invariants_diff_max(inv, &drift->first, &drift->max.energy, &drift->max.axial_momentum, &drift->max.p_psi);
+}
+
 /* Fold the errors of one sample of one gyro into *out; euler_run and
  * euler_ref are that gyro's unwrapped angles so far (updated). */
 static void errors_add(const emg_model *m, const emg_state *se, const emg_state *sr, double euler_run[3],
@@ -42,9 +58,7 @@ static void errors_add(const emg_model *m, const emg_state *se, const emg_state 
     out->psi = fmax(out->psi, fabs(remainder(euler_run[0] - euler_ref[0], 2.0 * EMG_PI)));
     out->w_norm = fmax(out->w_norm, fabs(emg_vec3_norm(se->w_body) - emg_vec3_norm(sr->w_body)));
     out->w_body = fmax(out->w_body, emg_run_w_body_error(se, sr));
-    out->d_energy = fmax(out->d_energy, fabs(ie.energy - ir.energy));
-    out->d_axial = fmax(out->d_axial, fabs(ie.axial_momentum - ir.axial_momentum));
-    out->d_p_psi = fmax(out->d_p_psi, fabs(ie.p_psi - ir.p_psi));
+    invariants_diff_max(&ie, &ir, &out->d_energy, &out->d_axial, &out->d_p_psi);
 }
 
 /* The one list of the metrics: a new metric is a field of emg_run_errors
