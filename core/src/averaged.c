@@ -172,14 +172,14 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
                         "averaged: the model has a user perturbation torque; the closed form covers only "
                         "the built-in torques (weight, Newtonian, Lorentz, linear dissipation)");
     const double *B = model->field_world;
-    double b_horiz = hypot(B[0], B[1]);
-    if (def->charge != 0.0 && b_horiz > 1e-12 * fabs(B[2]) && b_horiz > 0.0)
+    unsigned tilt = emg_model_tilt(model);
+    if (tilt & EMG_TILT_FIELD)
         return emg_fail(err, EMG_ERR_REFUSED, "field_world",
                         "averaged: the field (%g, %g, %g) T is not along the vertical Z axis; the predictor "
                         "needs a vertical field",
                         B[0], B[1], B[2]);
     const double *dn = model->newtonian_dir_world;
-    if (model->N != 0.0 && hypot(dn[0], dn[1]) > 1e-12)
+    if (tilt & EMG_TILT_NEWTONIAN)
         return emg_fail(err, EMG_ERR_REFUSED, "newtonian_dir_world",
                         "averaged: the Newtonian centre direction (%g, %g, %g) is not along the Z axis; the "
                         "predictor needs the centre on the vertical through O",

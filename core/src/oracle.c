@@ -17,6 +17,18 @@ void emg_invariants_eval(const emg_model *model, const emg_state *state, emg_inv
     out->p_psi = A * (w[0] * gamma[0] + w[1] * gamma[1]) + C * w[2] * gamma[2] + m * (1.0 - gamma[2] * gamma[2]);
 }
 
+/* 1 when v is not vertical: its horizontal part above EMG_VERTICAL_TOL |v_z|. */
+static int off_vertical(const double v[3]) { return hypot(v[0], v[1]) > EMG_VERTICAL_TOL * fabs(v[2]); }
+
+unsigned emg_model_tilt(const emg_model *model)
+{
+    unsigned tilt = 0u;
+    if (model->def.charge != 0.0 && model->def.charge_offset != 0.0 && off_vertical(model->field_world))
+        tilt |= EMG_TILT_FIELD;
+    if (model->N != 0.0 && off_vertical(model->newtonian_dir_world)) tilt |= EMG_TILT_NEWTONIAN;
+    return tilt;
+}
+
 /* ---- exact nutation: roots of the quartic f(u) ---------------------------------------------- */
 
 static double poly_eval(const double *c, int deg, double x)
@@ -212,11 +224,12 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
     if (d->perturb)
         return emg_fail(err, EMG_ERR_INVALID, "perturb",
                         "the nutation oracle needs a model without a perturbation callback");
-    if (d->charge != 0.0 && (model->field_world[0] != 0.0 || model->field_world[1] != 0.0))
+    unsigned tilt = emg_model_tilt(model);
+    if (tilt & EMG_TILT_FIELD)
         return emg_fail(err, EMG_ERR_INVALID, "field_world",
                         "the nutation oracle needs a vertical field, got B = (%g, %g, %g) T", model->field_world[0],
                         model->field_world[1], model->field_world[2]);
-    if (model->N != 0.0 && (model->newtonian_dir_world[0] != 0.0 || model->newtonian_dir_world[1] != 0.0))
+    if (tilt & EMG_TILT_NEWTONIAN)
         return emg_fail(err, EMG_ERR_INVALID, "newtonian_dir_world",
                         "the nutation oracle needs the Newtonian centre on the Z axis, got direction (%g, %g, %g)",
                         model->newtonian_dir_world[0], model->newtonian_dir_world[1], model->newtonian_dir_world[2]);

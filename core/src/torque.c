@@ -62,14 +62,6 @@ void emg_lorentz_force_world(const emg_model *model, const double v_world[3], do
     for (int i = 0; i < 3; ++i) force_world[i] *= model->def.charge;
 }
 
-static emg_status require_vertical(const emg_model *model, int need_field, int need_newton)
-{
-    if (need_field && (model->field_world[0] != 0.0 || model->field_world[1] != 0.0)) return EMG_ERR_INVALID;
-    if (need_newton && (model->newtonian_dir_world[0] != 0.0 || model->newtonian_dir_world[1] != 0.0))
-        return EMG_ERR_INVALID;
-    return EMG_OK;
-}
-
 emg_status emg_torque_paper_gravity(const emg_model *model, double theta, double phi, double out[3])
 {
     out[0] = model->k * sin(theta) * cos(phi);
@@ -80,7 +72,7 @@ emg_status emg_torque_paper_gravity(const emg_model *model, double theta, double
 
 emg_status emg_torque_paper_newtonian(const emg_model *model, double theta, double phi, double out[3])
 {
-    if (require_vertical(model, 0, 1) != EMG_OK) return EMG_ERR_INVALID;
+    if (emg_model_tilt(model) & EMG_TILT_NEWTONIAN) return EMG_ERR_INVALID;
     double a = 0.5 * model->N * (model->def.C - model->def.A) * sin(2.0 * theta);
     out[0] = a * cos(phi);
     out[1] = -a * sin(phi);
@@ -90,7 +82,7 @@ emg_status emg_torque_paper_newtonian(const emg_model *model, double theta, doub
 
 emg_status emg_torque_paper_lorentz(const emg_model *model, double theta, const double w_body[3], double out[3])
 {
-    if (require_vertical(model, 1, 0) != EMG_OK) return EMG_ERR_INVALID;
+    if (emg_model_tilt(model) & EMG_TILT_FIELD) return EMG_ERR_INVALID;
     double l = model->def.charge_offset;
     double a = model->def.charge * model->field_world[2] * l * l * cos(theta);
     out[0] = a * w_body[1];

@@ -130,8 +130,8 @@ EMG_API emg_status emg_avg_init(emg_avg *out, const emg_model *model, const emg_
  * Returns EMG_OK; EMG_ERR_INVALID for a NULL argument, a non-finite state
  * or horizon, horizon < 0, or bad options; EMG_ERR_REFUSED (err->field
  * names the cause, the message the value and the limit) when an assumption
- * fails: "perturb" (a user perturbation is set), "field_world" (field not
- * along Z), "newtonian_dir_world" (centre not on the Z axis), "C" (A = C
+ * fails: "perturb" (a user perturbation is set), "field_world" and "newtonian_dir_world" (a tilt,
+ * emg_model_tilt: the field or the centre off the vertical), "C" (A = C
  * within inertia_rel_min), "theta" (sin(theta0) < sin_theta_min),
  * "beta" (C wz - q near zero or changing sign over the horizon),
  * "eps" (spin too slow: eps > eps_max; the message names the largest part),

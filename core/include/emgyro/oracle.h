@@ -2,8 +2,8 @@
  * (docs/physics.md sections 4-5), computed from a state with no time stepping.
  *
  * Valid without dissipation or perturbation (I1 = I3 = tau3 = 0), for a
- * vertical field and a Newtonian centre on the Z axis (p_psi and the
- * quartic need a common vertical axis). The energy and C wz are invariant
+ * vertical field and a Newtonian centre on the Z axis (emg_model_tilt 0:
+ * p_psi and the quartic need a common vertical axis). The energy and C wz are invariant
  * for any field direction.
  */
 #ifndef EMGYRO_ORACLE_H
@@ -16,6 +16,28 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* How far from the world vertical Z a field or a Newtonian direction may
+ * be and still count as vertical: its horizontal part hypot(x, y) at most
+ * this times |z| (a tilt of 1e-12 rad; 0 counts as vertical only when
+ * exactly so). */
+#define EMG_VERTICAL_TOL 1e-12
+
+/* What breaks a model's symmetry about the world vertical Z (bits of
+ * emg_model_tilt's result). */
+typedef enum emg_tilt {
+    EMG_TILT_FIELD = 1u << 0,    /* a Lorentz torque acts (charge != 0 and charge_offset != 0) and the field is
+                                    not vertical */
+    EMG_TILT_NEWTONIAN = 1u << 1 /* a Newtonian torque acts (N != 0) and its centre is not on the Z axis */
+} emg_tilt;
+
+/* The one test of "the field / the Newtonian centre along the vertical":
+ * an OR of emg_tilt, 0 when neither breaks the symmetry about Z (then p_psi
+ * is a first integral of the undamped motion, the nutation oracle and the
+ * averaged predictor apply, and the paper's vertical torque forms hold).
+ * A vector v is not vertical when hypot(v_x, v_y) > EMG_VERTICAL_TOL |v_z|
+ * (a field with no Z part and any horizontal one is not). */
+EMG_API unsigned emg_model_tilt(const emg_model *model);
 
 /* The three first integrals of the undamped motion. */
 typedef struct emg_invariants {
@@ -84,7 +106,8 @@ typedef struct emg_nutation {
  * (f / A^2), so a body scaled in size (A, C, mass and charge times any
  * factor from 1e-300 to 1e300) gives the same bounds and period.
  * Returns EMG_ERR_INVALID (field names the cause) when the model has
- * damping, a perturbation, a non-vertical field or Newtonian direction;
+ * damping, a perturbation, or a tilt (emg_model_tilt: a field or a
+ * Newtonian centre off the vertical);
  * EMG_ERR_SINGULAR when the bounds cannot be bracketed or there is no
  * period to give (f vanishes: e.g. no torque and no transverse spin);
  * EMG_OK with period 0 and small_nutation_period > 0 when theta is

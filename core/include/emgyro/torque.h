@@ -61,9 +61,10 @@ EMG_API void emg_lorentz_force_world(const emg_model *model, const double v_worl
  * weight k sin(theta) (cos phi, -sin phi, 0) (2.1); Newtonian
  * (N/2)(C-A) sin(2 theta) (cos phi, -sin phi, 0) (2.2); Lorentz
  * Q Bz l^2 cos(theta) (wy, -wx, 0) (2.2). The Lorentz form returns
- * EMG_ERR_INVALID when the field is not along Z, the Newtonian form when the
- * centre is not on the Z axis (torque_body is then left unwritten); the
- * weight form always returns EMG_OK. */
+ * EMG_ERR_INVALID when the field is not along Z (emg_model_tilt has
+ * EMG_TILT_FIELD), the Newtonian form when the centre is not on the Z axis
+ * (EMG_TILT_NEWTONIAN) (torque_body is then left unwritten); the weight
+ * form always returns EMG_OK. */
 EMG_API emg_status emg_torque_paper_gravity(const emg_model *model, double theta, double phi, double torque_body[3]);
 EMG_API emg_status emg_torque_paper_newtonian(const emg_model *model, double theta, double phi, double torque_body[3]);
 EMG_API emg_status emg_torque_paper_lorentz(const emg_model *model, double theta, const double w_body[3],

@@ -47,9 +47,9 @@ static void conservation_eval(const emg_model *m, conservation *c)
     memset(c, 0, sizeof *c);
     int damped = d->I1 != 0.0 || d->I3 != 0.0 || d->tau3 != 0.0;
     int axial = d->I3 != 0.0 || d->tau3 != 0.0;
-    int tilted_field = d->charge != 0.0 && d->charge_offset != 0.0 &&
-        (m->field_world[0] != 0.0 || m->field_world[1] != 0.0);
-    int tilted_centre = m->N != 0.0 && (m->newtonian_dir_world[0] != 0.0 || m->newtonian_dir_world[1] != 0.0);
+    unsigned tilt = emg_model_tilt(m);
+    int tilted_field = (tilt & EMG_TILT_FIELD) != 0;
+    int tilted_centre = (tilt & EMG_TILT_NEWTONIAN) != 0;
     const char *perturbed = d->perturb ? ", a user perturbation" : "";
     if (damped || d->perturb)
         snprintf(c->energy, sizeof c->energy,
