@@ -15,6 +15,7 @@ emgyro_add_library(emgyro_scenes EXPORT_NAME scenes OUTPUT_NAME emgyro_scenes
     src/run/run_compare.c
     src/run/run_reference.c
     src/run/run_jobs.c
+    src/run/run_series.c
   HEADERS emgyro/scene.h emgyro/engine.h emgyro/run.h
   PC_NAME emgyro-scenes PC_DESCRIPTION "emgyro's scene loader, engine interface and run layer (RK4, averaged, ODE, Bullet, MuJoCo)"
   PC_REQUIRES emgyro)

@@ -23,6 +23,10 @@ target_include_directories(scenes_plot_env PRIVATE ${PROJECT_SOURCE_DIR}/scenes/
 emgyro_add_test(scenes_run SOURCES test_run.c LIBS emgyro_scenes LABELS scenes TIMEOUT 120)
 target_compile_definitions(scenes_run PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
+# The series a plot draws (run_series.c): values, a comparison's series, the undamped nutation period.
+emgyro_add_test(scenes_run_series SOURCES test_run_series.c LIBS emgyro_scenes m LABELS scenes TIMEOUT 60)
+target_compile_definitions(scenes_run_series PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+
 # The command's printf-free %.17g (numfmt.c) against printf itself.
 emgyro_add_test(scenes_numfmt SOURCES test_numfmt.c ${PROJECT_SOURCE_DIR}/scenes/src/cli/numfmt.c LIBS m
   LABELS scenes TIMEOUT 60)

@@ -168,6 +168,41 @@ static void test_gnuplot_gone_or_failing(void **state)
     }
 }
 
+/* Every engine failed (rk4 at h = 0.5 s on lorentz-strong blows up in its
+ * first step; the DOP853 reference runs): the plot's title still gives the
+ * engines' step, 0.5 s (it said "dt = 0 s", a step taken from a row that
+ * ran to the end). The stand-in gnuplot keeps the script it is told to
+ * load. */
+static void test_title_step_when_every_engine_failed(void **state)
+{
+    (void)state;
+    char body[1024];
+    snprintf(body, sizeof body,
+             "while read -r l; do case \"$l\" in load*) f=${l#load \\'}; f=${f%%\\'}; /bin/cp \"$f\" '%s/kept.gp';; "
+             "esac; done; exit 0",
+             g_scratch);
+    fake_gnuplot(body);
+    char scene[1024];
+    snprintf(scene, sizeof scene, "%s/lorentz-strong.json", EMGYRO_SCENES_DIR);
+    proc_result r;
+    int left = 0;
+    assert_int_equal(run_in_group(&r,
+                                  (const char *[]){"compare", scene, "--engines", "rk4", "--dt", "0.5", "--t-end", "20",
+                                                   "--plot", "p.png", NULL},
+                                  &left),
+                     0);
+    assert_int_equal(r.exit_status, 1); /* the stand-in draws nothing */
+    char kept[4200];
+    snprintf(kept, sizeof kept, "%s/kept.gp", g_scratch);
+    char *text = proc_slurp(kept);
+    if (!strstr(text, ": engines at dt = 0.5 s against the reference"))
+        fail_msg("the title does not give dt = 0.5 s:\n%.600s", text);
+    free(text);
+    remove(kept);
+    proc_free(&r);
+    out_clear();
+}
+
 /* The real gnuplot's path, found on the test's own PATH ("" when none). */
 static void real_gnuplot(char *out, size_t size)
 {
@@ -423,6 +458,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_failed_comparison_stops_gnuplot),
+        cmocka_unit_test(test_title_step_when_every_engine_failed),
         cmocka_unit_test(test_gnuplot_gone_or_failing),
         cmocka_unit_test(test_truncated_png_kept_nowhere),
         cmocka_unit_test(test_plot_write_failures_say_why),

@@ -404,6 +404,62 @@ EMG_API emg_status emg_converge(const emg_scene *scene, const emg_engine *const 
 /* Free what a convergence study owns. */
 EMG_API void emg_convergence_free(emg_convergence *cv);
 
+/* ---- the series a plot draws (run_series.c) ------------------------------ */
+
+/* Where each quantity of a sample of one gyro is in the rows of
+ * emg_run_series_values and emg_run_series. */
+enum {
+    EMG_RUN_SERIES_W_NORM,   /* |w_body| [rad/s] */
+    EMG_RUN_SERIES_THETA,    /* theta [rad] */
+    EMG_RUN_SERIES_PSI,      /* psi, unwrapped [rad] */
+    EMG_RUN_SERIES_ERR_AXIS, /* the axis error against the reference, emg_run_axis_error [rad] */
+    EMG_RUN_SERIES_QUANTITIES
+};
+
+/* The quantities of `state` into v[EMG_RUN_SERIES_QUANTITIES]: |w_body|
+ * [rad/s], theta and psi from `euler` (psi, theta, phi [rad], as
+ * emg_run_euler_unwrapped left them for this state) and the axis error
+ * against `ref` [rad] (NAN when ref is NULL). */
+EMG_API void emg_run_series_values(const emg_state *state, const double euler[3], const emg_state *ref, double *v);
+
+/* A comparison's samples as a plot draws them: per series (the reference,
+ * then every engine row with a kept trajectory) and gyro, the quantities
+ * of emg_run_series_values at every sample (psi unwrapped sample by sample
+ * from the scene's angles; the reference's axis error is 0). */
+typedef struct emg_run_series {
+    int series_count, gyro_count;
+    long n;                                           /* samples (the reference's) */
+    const double *t;                                  /* [n] s: the sample times (the reference's, not owned) */
+    const char *names[EMG_COMPARE_MAX_ENGINES + 1];   /* "reference", then the engines' names (not owned) */
+    int ok[EMG_COMPARE_MAX_ENGINES + 1];              /* 0: an engine whose run failed */
+    long len[EMG_COMPARE_MAX_ENGINES + 1];            /* samples of each series (fewer after a failure) */
+    double max_err_axis[EMG_COMPARE_MAX_ENGINES + 1]; /* rad: each series' largest axis error over its samples
+                                                         and gyros (0 for the reference) */
+    double min_pos_err_axis; /* rad: the smallest positive axis error of any engine (INFINITY: none) */
+    double dt;               /* s: the engines' step */
+    double *v;               /* owned: sample i, series s, gyro g, quantity q at ((i series_count + s) gyro_count
+                                 + g) EMG_RUN_SERIES_QUANTITIES + q (NAN past len[s]) */
+} emg_run_series;
+
+/* Fill `out` from the comparison `cmp` of `scene` run with `opts` (opts->dt
+ * is the step; kept trajectories: opts->keep_trajectories), on two
+ * threads, half of the series each; out points into cmp, which must
+ * outlive it. Returns EMG_OK, or EMG_ERR_NOMEM (out empty, safe to free).
+ * Free with emg_run_series_free. */
+EMG_API emg_status emg_run_series_compute(const emg_scene *scene, const emg_comparison *cmp,
+                                          const emg_compare_opts *opts, emg_run_series *out, emg_error *err);
+
+/* Free what `series` owns (safe on a zeroed one). */
+EMG_API void emg_run_series_free(emg_run_series *series);
+
+/* The nutation period [s] of the undamped motion of `model` from `state`
+ * (the exact oracle's, emg_nutation_eval, with the model's damping I1, I3,
+ * tau3 set to 0) into *period, and into *damped 1 when the model has
+ * damping (the period is then its undamped initial motion's), 0 otherwise.
+ * Returns EMG_OK, or the oracle's error (a model it does not cover). */
+EMG_API emg_status emg_run_undamped_nutation_period(const emg_model *model, const emg_state *state, double *period,
+                                                    int *damped, emg_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -182,7 +182,7 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         t_phase = cli_profile_now();
         plot_values pv;
         int p = -1, csv_rc = -1;
-        if (plot_values_compute(scene, &cmp, &pv) == 0) {
+        if (plot_values_compute(scene, &cmp, &co, &pv) == 0) {
             cli_profile("plot: values", t_phase);
             t_phase = cli_profile_now();
             p = plot_draw_start(o->plot, scene, &cmp, &pv, t_end, &job);

@@ -81,10 +81,7 @@ static int on_row(void *ctx_, long step, double t, const emg_state *states, int 
         ctx->t_last = t;
         if (ctx->env) {
             double *v = &ctx->vals[4 * g];
-            v[0] = emg_vec3_norm(states[g].w_body);
-            v[1] = e[1];
-            v[2] = e[0];
-            v[3] = NAN;
+            emg_run_series_values(&states[g], e, NULL, v);
             for (int q = 0; q < 3; ++q) {
                 ctx->lo[q] = fmin(ctx->lo[q], v[q]);
                 ctx->hi[q] = fmax(ctx->hi[q], v[q]);

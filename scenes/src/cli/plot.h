@@ -10,26 +10,17 @@
 /* FILE.png -> FILE.csv (or FILE.png.csv when it does not end in .png). */
 void plot_csv_path_for(const char *png, char *out, size_t size);
 
-/* What the plot shows, from every sample: per series (the reference, then
- * every engine row with a kept trajectory) and gyro, w_norm [rad/s], theta,
- * psi (unwrapped) [rad] and err_axis (the axis error against the
- * reference, emg_run_axis_error [rad]; 0 for the reference). */
-typedef struct plot_values {
-    int ns, G;       /* series, gyros */
-    long n;          /* samples (the reference's) */
-    const double *t; /* [n] s: the sample times (the reference's, not owned) */
-    const emg_traj *series[EMG_COMPARE_MAX_ENGINES + 1];
-    const char *names[EMG_COMPARE_MAX_ENGINES + 1]; /* "reference", engine names */
-    int in_range[EMG_COMPARE_MAX_ENGINES + 1];      /* 0: an engine that failed (left out of the y ranges) */
-    long len[EMG_COMPARE_MAX_ENGINES + 1];          /* samples of each series (fewer after a failure) */
-    double *v; /* owned: sample i, series s, gyro g, quantity q at ((i ns + s) G + g) 4 + q
-                                 (NAN past len[s]) */
-} plot_values;
+/* What the plot shows, from every sample: the run layer's series of a
+ * comparison (emg_run_series: per series and gyro, w_norm [rad/s], theta,
+ * psi (unwrapped) [rad] and err_axis [rad], each engine's largest error,
+ * the step). */
+typedef emg_run_series plot_values;
 
-/* Fill pv from a comparison (on two threads, half of the series each; pv
+/* Fill pv from a comparison run with `opts` (emg_run_series_compute; pv
  * points into cmp, which must outlive it). Returns 0 or -1 (out of memory,
  * said on stderr). Free with plot_values_free. */
-int plot_values_compute(const emg_scene *scene, const emg_comparison *cmp, plot_values *pv);
+int plot_values_compute(const emg_scene *scene, const emg_comparison *cmp, const emg_compare_opts *opts,
+                        plot_values *pv);
 void plot_values_free(plot_values *pv);
 
 /* The plot data as a wide CSV at `path` (atomic, through cli_out): t, then
@@ -39,7 +30,8 @@ void plot_values_free(plot_values *pv);
 int plot_write_csv(const char *path, const plot_values *pv);
 
 /* Start drawing |w|(t), theta(t), psi(t) of every series and each engine's
- * axis error (log scale), from the min/max envelopes of pv's samples, into
+ * axis error (log scale), from the min/max envelopes of pv's samples (at
+ * pv->dt, to t_end [s]), into
  * png_path with gnuplot (pngcairo), through a temporary file; `job` is
  * plot_job_init'ed (gnuplot may be started already: plot_gnuplot_start).
  * Returns 0 (gnuplot drawing: plot_render_finish must follow), 1 when

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "emgyro/oracle.h"
+#include "emgyro/run.h"
 #include "plot_env.h"
 
 int plot_env_init(plot_env *env, int ncols, int nvals, double t0, double t1)
@@ -92,14 +92,12 @@ void plot_error_range(const double *max_err, int n, double min_pos, double *lo, 
 void plot_zoom_window(const struct emg_model *model, const struct emg_state *state0, double t_end, double *t_zoom,
                       char *why, size_t size)
 {
-    emg_model undamped = *model;
-    int damped = undamped.def.I1 != 0.0 || undamped.def.I3 != 0.0 || undamped.def.tau3 != 0.0;
-    undamped.def.I1 = undamped.def.I3 = undamped.def.tau3 = 0.0;
-    emg_nutation nut;
-    if (emg_nutation_eval(&undamped, state0, &nut, NULL) == EMG_OK && nut.period > 0.0 && 3.0 * nut.period < t_end) {
-        *t_zoom = 3.0 * nut.period;
-        snprintf(why, size, "3 nutation periods of %.3g s%s", nut.period,
-                 damped ? ", the undamped initial motion's" : "");
+    double period = 0.0;
+    int damped = 0;
+    if (emg_run_undamped_nutation_period(model, state0, &period, &damped, NULL) == EMG_OK && period > 0.0 &&
+        3.0 * period < t_end) {
+        *t_zoom = 3.0 * period;
+        snprintf(why, size, "3 nutation periods of %.3g s%s", period, damped ? ", the undamped initial motion's" : "");
     } else {
         *t_zoom = t_end / 10.0;
         snprintf(why, size, "the first tenth of the run");

@@ -104,7 +104,8 @@ void plot_error_range(const double *max_err, int n, double min_pos, double *lo, 
 struct emg_model;
 struct emg_state;
 /* The zoom window of theta: 3 nutation periods of the motion from `state0`
- * (the exact oracle's; for a damped model, its undamped initial motion's),
+ * (emg_run_undamped_nutation_period: for a damped model, its undamped
+ * initial motion's),
  * or the first tenth of [0, t_end] when there is no oracle. Sets *t_zoom
  * [s] and a few words saying which into why[size]. */
 void plot_zoom_window(const struct emg_model *model, const struct emg_state *state0, double t_end, double *t_zoom,
