@@ -2,10 +2,15 @@
 emgyro_add_test(scenes_load SOURCES test_scene_load.c LIBS emgyro_scenes LABELS scenes TIMEOUT 60)
 target_compile_definitions(scenes_load PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
-emgyro_add_test(scenes_cli SOURCES test_cli.c LIBS emgyro_scenes PkgConfig::CJSON LABELS scenes TIMEOUT 400)
-target_compile_definitions(scenes_cli PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
-  EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
-add_dependencies(scenes_cli emgyro)
+# One program per command (test_cli_<command>.c, sharing cli_test.h): run (with --help and the error paths),
+# compare (with the default command), converge (with both tables' layout and failed rows), oracle.
+foreach(command run compare converge oracle)
+  emgyro_add_test(scenes_cli_${command} SOURCES test_cli_${command}.c LIBS emgyro_scenes PkgConfig::CJSON
+    LABELS scenes TIMEOUT 300)
+  target_compile_definitions(scenes_cli_${command} PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
+  add_dependencies(scenes_cli_${command} emgyro)
+endforeach()
 
 emgyro_add_test(scenes_cli_outputs SOURCES test_cli_outputs.c LIBS emgyro_scenes LABELS scenes TIMEOUT 120)
 target_compile_definitions(scenes_cli_outputs PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"

@@ -127,7 +127,7 @@ static void scratch_remove(const char *dir)
 }
 
 /* Number of entries of `dir` whose name contains `needle`. */
-static int dir_count_matching(const char *dir, const char *needle)
+static inline int dir_count_matching(const char *dir, const char *needle)
 {
     DIR *d = opendir(dir);
     if (!d) return -1;
@@ -139,14 +139,14 @@ static int dir_count_matching(const char *dir, const char *needle)
     return n;
 }
 
-static int file_exists(const char *path)
+static inline int file_exists(const char *path)
 {
     struct stat sb;
     return stat(path, &sb) == 0;
 }
 
 /* Write `text` to `path`; returns 0 or -1. */
-static int write_text(const char *path, const char *text)
+static inline int write_text(const char *path, const char *text)
 {
     FILE *f = fopen(path, "wb");
     if (!f) return -1;

@@ -4,7 +4,7 @@
 cmake_minimum_required(VERSION 3.21)
 project(emgyro_subdir_user C)
 add_subdirectory(${EMGYRO_SOURCE_DIR} emgyro)
-foreach(t core_test_model scenes_cli emgyro_bench emgyro_ode_tops)
+foreach(t core_test_model scenes_cli_run emgyro_bench emgyro_ode_tops)
   if(TARGET ${t})
     message(FATAL_ERROR "add_subdirectory(emgyro) defined the top-level-only target ${t}")
   endif()
