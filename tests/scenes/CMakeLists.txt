@@ -12,10 +12,14 @@ foreach(command run compare converge oracle)
   add_dependencies(scenes_cli_${command} emgyro)
 endforeach()
 
-emgyro_add_test(scenes_cli_outputs SOURCES test_cli_outputs.c LIBS emgyro_scenes LABELS scenes TIMEOUT 120)
-target_compile_definitions(scenes_cli_outputs PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
-  EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
-add_dependencies(scenes_cli_outputs emgyro)
+# The command's outputs (sharing cli_outputs.h): what sits at an output path; the outputs refused and a failed
+# write to standard output.
+foreach(outputs outputs outputs_refused)
+  emgyro_add_test(scenes_cli_${outputs} SOURCES test_cli_${outputs}.c LIBS emgyro_scenes LABELS scenes TIMEOUT 120)
+  target_compile_definitions(scenes_cli_${outputs} PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
+  add_dependencies(scenes_cli_${outputs} emgyro)
+endforeach()
 
 # The plot's envelope, error range and script: the command's plot_env.c and plot_script.c compiled in.
 emgyro_add_test(scenes_plot_env SOURCES test_plot_env.c ${PROJECT_SOURCE_DIR}/scenes/src/cli/plot_env.c
