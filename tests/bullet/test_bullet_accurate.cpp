@@ -9,48 +9,16 @@
 //   contact whichever side of the manifold the gyro is (plain Bullet's push),
 //   a world's action (its impulses); a stepped copy steps bit for bit the
 //   same beside skipping, stepped and plain gyros;
-// - refusals of the constraints and bodies the mode cannot handle, at
-//   enable, at the next substep and in emg_bullet_validate;
-// - the averaged monitor in accurate mode reports the core's deviation.
+// - the averaged monitor in accurate mode reports the core's deviation;
+// - a free gyro's substeps and w_body by hand.
+// The refusals: test_bullet_accurate_refusals.cpp.
 #include <cstring>
 #include <memory>
 #include <vector>
 
-#include "bullet_fixture.h"
+#include "bullet_accurate_fixture.h"
 
 namespace {
-
-const double kDt60 = 1.0 / 60.0;
-
-emg_model top_model(double charge)
-{
-    emg_model_def d = emg_model_def_default();
-    d.A = 1.0;
-    d.C = 1.3;
-    d.mass = 1.0;
-    d.com_offset = 0.4;
-    d.gravity = 9.81;
-    d.charge = charge;
-    d.charge_offset = 0.3;
-    d.field_world[0] = 0.2;
-    d.field_world[2] = 1.0;
-    d.newtonian = EMG_NEWTONIAN_N;
-    d.newtonian_N = 3.0;
-    d.I1 = 0.01;
-    emg_model m;
-    emg_error err;
-    if (emg_model_init(&m, &d, &err) != EMG_OK) fail_msg("%s", err.message);
-    return m;
-}
-
-emg_state top_state(double spin)
-{
-    emg_state s;
-    const double e0[3] = {0.2, 0.6, 0.1}, w0[3] = {0.4, -0.3, spin};
-    emg_error err;
-    if (emg_state_from_euler(&s, 0.0, e0, w0, &err) != EMG_OK) fail_msg("%s", err.message);
-    return s;
-}
 
 // A world with a floor and boxes landing on it far from the gyros.
 struct BusyWorld {
@@ -81,34 +49,6 @@ struct BusyWorld {
         tw.world.removeRigidBody(floor.get());
     }
 };
-
-emg_bullet_built build_at(btDiscreteDynamicsWorld *world, const emg_model *m, const emg_state &s0, double x, int fixed)
-{
-    emg_bullet_build_def bd = emg_bullet_build_def_default();
-    bd.model = m;
-    bd.state0 = s0;
-    bd.fixed_point_world[0] = x;
-    bd.fixed = fixed;
-    bd.collision_group = 1;
-    bd.collision_mask = -1;  // it could collide: nothing comes near it
-    emg_bullet_built built{};
-    emg_error err;
-    if (emg_bullet_build_gyro(world, &bd, &built, &err) != EMG_OK) fail_msg("build: %s", err.message);
-    return built;
-}
-
-int attach_at(emg_bullet_gyros *set, const emg_model *m, btRigidBody *body, double x, int fixed)
-{
-    emg_bullet_attach_def ad = emg_bullet_attach_def_default();
-    ad.model = m;
-    ad.body = body;
-    ad.fixed = fixed;
-    ad.fixed_point_world[0] = x;
-    int index = -1;
-    emg_error err;
-    if (emg_bullet_attach(set, &ad, &index, &err) != EMG_OK) fail_msg("attach: %s: %s", err.field, err.message);
-    return index;
-}
 
 // The body's free state (centre of mass, orientation, w_body).
 emg_free_state free_state_of(const btRigidBody *body, double t)
@@ -509,151 +449,6 @@ void test_world_action_is_kept(void **)
     emg_bullet_destroy_gyro(world, &b);
 }
 
-void test_refusals(void **)
-{
-    emg_model m = top_model(0.0);
-    const emg_state s0 = top_state(20.0);
-    TestWorld tw(m.def.gravity);
-    btDiscreteDynamicsWorld *world = &tw.world;
-    emg_bullet_gyros *set = nullptr;
-    emg_error err;
-    assert_int_equal(emg_bullet_gyros_create(world, nullptr, &set, &err), EMG_OK);
-    emg_bullet_built b0 = build_at(world, &m, s0, 0.0, 1);
-    const int i0 = attach_at(set, &m, b0.body, 0.0, 1);
-    // a hinge to another body: refused, with the reason
-    btRigidBody other(1.0, nullptr, b0.shape, btVector3(1, 1, 1));
-    world->addRigidBody(&other, 0, 0);
-    btHingeConstraint hinge(*b0.body, other, btVector3(0, 0, 0), btVector3(0, 0, 1), btVector3(0, 0, 0),
-                            btVector3(0, 0, 1));
-    world->addConstraint(&hinge);
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.constraints");
-    assert_non_null(std::strstr(err.message, "constraint other than its point constraint"));
-    world->removeConstraint(&hinge);
-    // no point constraint for a fixed gyro
-    world->removeConstraint(b0.joint);
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.constraints");
-    assert_non_null(std::strstr(err.message, "no btPoint2PointConstraint"));
-    // a point constraint away from O
-    const double zg = m.def.com_offset;
-    btPoint2PointConstraint off(*b0.body, btVector3(0, 0, -zg + 0.1));
-    world->addConstraint(&off);
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_INVALID);
-    assert_string_equal(err.field, "gyros[0].fixed_point_world");
-    world->removeConstraint(&off);
-    world->addConstraint(b0.joint, true);
-    // bad settings
-    emg_accurate_settings bad = emg_accurate_settings_default();
-    bad.max_angle_per_substep = -1.0;
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, &bad, &err), EMG_ERR_INVALID);
-    assert_string_equal(err.field, "max_angle_per_substep");
-    // a body that may sleep
-    b0.body->forceActivationState(ACTIVE_TAG);
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.activation_state");
-    assert_non_null(std::strstr(err.message, "ISLAND_SLEEPING"));
-    b0.body->forceActivationState(DISABLE_DEACTIVATION);
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_OK);
-    assert_int_equal(emg_bullet_validate(set, &err), EMG_OK);
-    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
-    assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
-    assert_true(emg_bullet_accurate_substeps(set, i0) > 0);
-    // enabling again replaces the settings: the substeps follow emg_accurate_substeps with the new ones
-    emg_accurate_settings fine = emg_accurate_settings_default();
-    fine.max_angle_per_substep = 0.01;
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, &fine, &err), EMG_OK);
-    assert_int_equal(emg_bullet_accurate_substeps(set, i0), 0);
-    emg_bullet_reading before;
-    assert_int_equal(emg_bullet_read(set, i0, &before, &err), EMG_OK);
-    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
-    const int n_fine = emg_accurate_substeps(&fine, &m, before.state.w_body, kDt60);
-    assert_true(n_fine > 8);
-    assert_int_equal(emg_bullet_accurate_substeps(set, i0), n_fine);
-    // a constraint added after enable: validate reports it, the next substep records it
-    world->addConstraint(&hinge);
-    assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.constraints");
-    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
-    assert_int_equal(emg_bullet_status(set, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.constraints");
-    world->removeConstraint(&hinge);
-    emg_bullet_clear_status(set);
-    // deactivation allowed after enable
-    b0.body->forceActivationState(ACTIVE_TAG);
-    assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.activation_state");
-    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
-    assert_int_equal(emg_bullet_status(set, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.activation_state");
-    b0.body->forceActivationState(DISABLE_DEACTIVATION);
-    emg_bullet_clear_status(set);
-    // damping changed after enable
-    b0.body->setDamping(0.5, 0.0);
-    assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_INVALID);
-    assert_string_equal(err.field, "gyros[0].body.damping");  // attach's own check comes first
-    b0.body->setDamping(0.0, 0.0);
-    assert_int_equal(emg_bullet_validate(set, &err), EMG_OK);
-    // what plain Bullet does to the body and the core's step would drop (damping, velocity factors), set after
-    // enable: the next substep records it and the body keeps Bullet's step, never a silent undamped one
-    b0.body->setDamping(0.0, 0.2);
-    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
-    assert_int_equal(emg_bullet_status(set, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.damping");
-    assert_non_null(
-        std::strstr(err.message, "gyros[0].body.damping: linear 0, angular 0.2; the accurate mode needs 0"));
-    b0.body->setDamping(0.0, 0.0);
-    emg_bullet_clear_status(set);
-    b0.body->setAngularFactor(btVector3(1, 1, 0.5));
-    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
-    assert_int_equal(emg_bullet_status(set, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.angular_factor");
-    assert_non_null(std::strstr(err.message, "(1, 1, 0.5)"));
-    b0.body->setAngularFactor(btVector3(1, 1, 1));
-    emg_bullet_clear_status(set);
-    // the same at enable, set after attach
-    b0.body->setDamping(0.0, 0.2);
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.damping");
-    b0.body->setDamping(0.0, 0.0);
-    b0.body->setLinearFactor(btVector3(0, 1, 1));
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[0].body.linear_factor");
-    b0.body->setLinearFactor(btVector3(1, 1, 1));
-    assert_int_equal(emg_bullet_accurate_enable(set, i0, nullptr, &err), EMG_OK);
-    assert_int_equal(world->stepSimulation(kDt60, 1, kDt60), 1);
-    assert_int_equal(emg_bullet_status(set, &err), EMG_OK);
-    // a free gyro with a point constraint is refused; one with contacts only is not
-    emg_bullet_built b1 = build_at(world, &m, s0, 4.0, 1);
-    const int i1 = attach_at(set, &m, b1.body, 4.0, 0);
-    assert_int_equal(emg_bullet_accurate_enable(set, i1, nullptr, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[1].body.constraints");
-    assert_non_null(std::strstr(err.message, "is free"));
-    world->removeConstraint(b1.joint);
-    assert_int_equal(emg_bullet_accurate_enable(set, i1, nullptr, &err), EMG_OK);
-    assert_int_equal(emg_bullet_accurate_disable(set, i1, &err), EMG_OK);
-    assert_int_equal(emg_bullet_accurate_substeps(set, i1), 0);
-    // kinematic
-    b1.body->setCollisionFlags(b1.body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
-    assert_int_equal(emg_bullet_accurate_enable(set, i1, nullptr, &err), EMG_ERR_UNSUPPORTED);
-    assert_string_equal(err.field, "gyros[1].body");
-    b1.body->setCollisionFlags(b1.body->getCollisionFlags() & ~btCollisionObject::CF_KINEMATIC_OBJECT);
-    // bad indices
-    assert_int_equal(emg_bullet_accurate_enable(set, 9, nullptr, &err), EMG_ERR_INVALID);
-    assert_string_equal(err.field, "index");
-    assert_int_equal(emg_bullet_accurate_disable(set, -1, &err), EMG_ERR_INVALID);
-    assert_int_equal(emg_bullet_accurate_substeps(set, 9), 0);
-    assert_int_equal(emg_bullet_accurate_substeps(nullptr, 0), 0);
-    // detach releases the copy; destroy the rest
-    assert_int_equal(emg_bullet_detach(set, i0, &err), EMG_OK);
-    assert_int_equal(emg_bullet_accurate_substeps(set, i0), 0);
-    assert_int_equal(emg_bullet_accurate_enable(set, i1, nullptr, &err), EMG_OK);
-    emg_bullet_gyros_destroy(set);
-    world->removeRigidBody(&other);
-    emg_bullet_destroy_gyro(world, &b0);
-    emg_bullet_destroy_gyro(world, &b1);
-}
-
 // The averaged monitor keeps working in accurate mode: on lagrange-top at
 // 60 Hz the deviation it reports equals the deviation of the core's chain
 // from the same prediction (to 1e-9 rad), which plain Bullet's does not.
@@ -745,57 +540,9 @@ void test_free_substeps_by_hand(void **)
 
 }  // namespace
 
-// Bullet's additional damping (btRigidBodyConstructionInfo::m_additionalDamping, which has no getter and
-// scales a slow body's velocities down in applyDamping) would be dropped by the core's step: enable refuses a
-// body built with it, naming the field, and takes the same body built without it. Plain Bullet does damp such a
-// body: a slow free body (|w| = 0.05 rad/s, below the default threshold 0.1) spun 10 substeps loses w by the
-// factor 0.005 each substep.
-void test_additional_damping_refused(void **)
-{
-    emg_model m = top_model(0.0);
-    const emg_state s0 = top_state(20.0);
-    TestWorld tw(m.def.gravity);
-    btDiscreteDynamicsWorld *world = &tw.world;
-    emg_bullet_gyros *set = nullptr;
-    emg_error err;
-    assert_int_equal(emg_bullet_gyros_create(world, nullptr, &set, &err), EMG_OK);
-    emg_bullet_built built = build_at(world, &m, s0, 0.0, 0);
-    const btScalar mass = 1.0 / built.body->getInvMass();
-    const btVector3 inv = built.body->getInvInertiaDiagLocal(), inertia(1.0 / inv.x(), 1.0 / inv.y(), 1.0 / inv.z());
-    for (int damped = 0; damped < 2; ++damped) {
-        btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, built.shape, inertia);
-        info.m_additionalDamping = damped != 0;
-        info.m_startWorldTransform = built.body->getWorldTransform();
-        btRigidBody body(info);
-        body.setAngularVelocity(built.body->getAngularVelocity());
-        world->addRigidBody(&body, 0, 0);
-        const int index = attach_at(set, &m, &body, 0.0, 0);
-        const emg_status st = emg_bullet_accurate_enable(set, index, nullptr, &err);
-        if (damped) {
-            assert_int_equal(st, EMG_ERR_UNSUPPORTED);
-            char field[64];
-            std::snprintf(field, sizeof field, "gyros[%d].body.additional_damping", index);
-            assert_string_equal(err.field, field);
-            assert_non_null(std::strstr(err.message, "m_additionalDamping"));
-        } else {
-            assert_int_equal(st, EMG_OK);
-        }
-        assert_int_equal(emg_bullet_detach(set, index, &err), EMG_OK);
-        world->removeRigidBody(&body);
-        // what plain Bullet does to the same body when it is slow
-        btRigidBody slow(info);
-        slow.setAngularVelocity(btVector3(0, 0, 0.05));
-        slow.applyDamping(kDt60);
-        EMG_ASSERT_NEAR(slow.getAngularVelocity().z(), damped ? 0.05 * 0.005 : 0.05, 1e-15);
-    }
-    emg_bullet_gyros_destroy(set);
-    emg_bullet_destroy_gyro(world, &built);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_isolated_gyro_is_the_core_step_by_step),
         cmocka_unit_test(test_user_loads_are_kept),
         cmocka_unit_test(test_stepped_copy_is_independent_of_the_others),
@@ -803,7 +550,6 @@ int main(void)
         cmocka_unit_test(test_world_action_is_kept),
         cmocka_unit_test(test_monitor_in_accurate_mode),
         cmocka_unit_test(test_free_substeps_by_hand),
-        cmocka_unit_test(test_additional_damping_refused),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
