@@ -25,7 +25,8 @@ endforeach()
 emgyro_add_test(scenes_plot_env SOURCES test_plot_env.c ${PROJECT_SOURCE_DIR}/scenes/src/cli/plot_env.c
   ${PROJECT_SOURCE_DIR}/scenes/src/cli/plot_script.c
   ${PROJECT_SOURCE_DIR}/scenes/src/cli/numfmt.c
-  ${PROJECT_SOURCE_DIR}/scenes/src/cli/output.c LIBS emgyro_scenes m LABELS scenes TIMEOUT 180)
+  ${PROJECT_SOURCE_DIR}/scenes/src/cli/output.c ${PROJECT_SOURCE_DIR}/scenes/src/cli/output_cleanup.c
+  ${PROJECT_SOURCE_DIR}/scenes/src/cli/output_streams.c LIBS emgyro_scenes m LABELS scenes TIMEOUT 180)
 target_include_directories(scenes_plot_env PRIVATE ${PROJECT_SOURCE_DIR}/scenes/src/cli)
 
 # The run layer (emgyro/run.h) on its own: metrics, threads, checks, reference.

@@ -107,21 +107,16 @@ int numfmt_g(double value, int precision, char *out)
     return snprintf(out, 32, "%.*g", precision, value);
 }
 
-int numfmt_g_exact(double value, int precision, char *out)
+/* The leading `precision` digits of m 2^e2 (the double of biased exponent
+ * `biased`), rounded to nearest, ties to even (printf's rounding), into *q
+ * (10^(P-1) <= q < 10^P) and the decimal exponent of the first into *x;
+ * 0 when the value is outside the exact path. */
+static int leading_digits(uint64_t m, int e2, int biased, int precision, uint64_t *q_out, int *x_out)
 {
-    if (precision < 1 || precision > 17 || !isfinite(value) || value == 0.0) return -1;
-    uint64_t bits;
-    memcpy(&bits, &value, sizeof bits);
-    int negative = (int)(bits >> 63);
-    int biased = (int)((bits >> 52) & 0x7ff);
-    if (biased == 0) return -1; /* subnormal */
-    uint64_t m = (bits & ((1ULL << 52) - 1)) | (1ULL << 52);
-    int e2 = biased - 1075; /* |value| = m 2^e2 */
-    /* the decimal exponent of the leading digit, then q = the leading
-     * `precision` digits: 10^(P-1) <= q < 10^P. |value| = (1 + f)
-     * 2^(biased - 1023) with log2(1 + f) in [f, f + 0.087]: x starts at
-     * floor((biased - 1023 + f) log10(2)), the exponent or one below it
-     * (rarely); the loop moves it up when q has a digit too many. */
+    /* |value| = (1 + f) 2^(biased - 1023) with log2(1 + f) in [f, f +
+     * 0.087]: x starts at floor((biased - 1023 + f) log10(2)), the exponent
+     * or one below it (rarely); the loop moves it up when q has a digit too
+     * many. */
     double f = (double)(m - (1ULL << 52)) * 0x1p-52;
     int x = (int)floor(((double)(biased - 1023) + f) * 0.30102999566398119521);
     uint64_t q = 0;
@@ -133,22 +128,27 @@ int numfmt_g_exact(double value, int precision, char *out)
                 ++x;
                 continue;
             }
-            return -1;
+            return 0;
         }
         if (q >= k_pow10[precision]) ++x;
         else if (q < k_pow10[precision - 1]) --x;
         else found = 1;
     }
-    if (!found) return -1;
-    /* round to nearest, ties to even (printf's rounding) */
+    if (!found) return 0;
     if (half_cmp > 0 || (half_cmp == 0 && (q & 1u))) ++q;
     if (q == k_pow10[precision]) {
         q = k_pow10[precision - 1];
         ++x;
     }
-    /* q's `precision` digits, two at a time from the last (in 32 bits once
-     * eight are written) */
-    char digits[20];
+    *q_out = q;
+    *x_out = x;
+    return 1;
+}
+
+/* q's `precision` digits into digits, two at a time from the last (in 32
+ * bits once eight are written). */
+static void digits_of(uint64_t q, int precision, char digits[20])
+{
     int left = precision; /* digits still to write */
     if (left > 8) {
         uint32_t low = (uint32_t)(q % 100000000u);
@@ -159,10 +159,13 @@ int numfmt_g_exact(double value, int precision, char *out)
     uint32_t q32 = (uint32_t)q;
     for (; left >= 2; left -= 2, q32 /= 100u) memcpy(&digits[left - 2], &k_two_digits[(q32 % 100u) * 2], 2);
     if (left == 1) digits[0] = (char)('0' + (int)q32);
-    int nd = precision; /* significant digits kept: trailing zeros go (no '#') */
-    while (nd > 1 && digits[nd - 1] == '0') --nd;
-    char *p = out;
-    if (negative) *p++ = '-';
+}
+
+/* %g's layout at p of the `nd` significant digits with the leading one's
+ * decimal exponent x: exponent form when x < -4 or x >= precision, else
+ * fixed; returns the end (not terminated). */
+static char *lay_out(char *p, const char *digits, int nd, int x, int precision)
+{
     if (x < -4 || x >= precision) {
         *p++ = digits[0];
         if (nd > 1) {
@@ -191,6 +194,29 @@ int numfmt_g_exact(double value, int precision, char *out)
         memcpy(p, digits, (size_t)nd);
         p += nd;
     }
+    return p;
+}
+
+int numfmt_g_exact(double value, int precision, char *out)
+{
+    if (precision < 1 || precision > 17 || !isfinite(value) || value == 0.0) return -1;
+    uint64_t bits;
+    memcpy(&bits, &value, sizeof bits);
+    int negative = (int)(bits >> 63);
+    int biased = (int)((bits >> 52) & 0x7ff);
+    if (biased == 0) return -1; /* subnormal */
+    uint64_t m = (bits & ((1ULL << 52) - 1)) | (1ULL << 52);
+    int e2 = biased - 1075; /* |value| = m 2^e2 */
+    uint64_t q;
+    int x;
+    if (!leading_digits(m, e2, biased, precision, &q, &x)) return -1;
+    char digits[20];
+    digits_of(q, precision, digits);
+    int nd = precision; /* significant digits kept: trailing zeros go (no '#') */
+    while (nd > 1 && digits[nd - 1] == '0') --nd;
+    char *p = out;
+    if (negative) *p++ = '-';
+    p = lay_out(p, digits, nd, x, precision);
     *p = '\0';
     return (int)(p - out);
 }
