@@ -50,16 +50,16 @@ struct scene_key {
 /* Where the top level's values go. */
 typedef struct root_fields {
     emg_scene *scene;
-    char *name;                  /* "name" as read (freed by its check), NULL when absent */
-    char *description;           /* "description" as read (moved to the scene by its check) */
-    double dt, t_end, every;     /* s, s, steps */
-    emg_model_def world;         /* gravity, magnetic field, Newtonian centre */
+    char *name;              /* "name" as read (freed by its check), NULL when absent */
+    char *description;       /* "description" as read (moved to the scene by its check) */
+    double dt, t_end, every; /* s, s, steps */
+    emg_model_def world;     /* gravity, magnetic field, Newtonian centre */
 } root_fields;
 
 /* Where a gyro's values go. */
 typedef struct gyro_fields {
-    emg_model_def def;                            /* the world's settings, then the gyro's */
-    double fixed_point[3], euler[3], w_body[3];   /* m, rad, rad/s */
+    emg_model_def def;                          /* the world's settings, then the gyro's */
+    double fixed_point[3], euler[3], w_body[3]; /* m, rad, rad/s */
 } gyro_fields;
 
 static emg_status fail(const loader *ld, emg_status status, const char *path, const char *fmt, ...)
@@ -158,8 +158,7 @@ static emg_status check_keys(const loader *ld, const cJSON *obj, const char *pat
 }
 
 /* A finite number into *out; `allowed` follows the message for a non-finite one. */
-static emg_status read_finite(const loader *ld, const cJSON *item, const char *path, const char *allowed,
-                              double *out)
+static emg_status read_finite(const loader *ld, const cJSON *item, const char *path, const char *allowed, double *out)
 {
     if (!cJSON_IsNumber(item)) return fail_type(ld, path, item, "a number");
     if (!isfinite(item->valuedouble))
@@ -342,10 +341,7 @@ static emg_status check_gravity(const loader *ld, const char *path, const cJSON 
     return EMG_OK;
 }
 
-static int has_member(const cJSON *obj, const char *key)
-{
-    return cJSON_GetObjectItemCaseSensitive(obj, key) != NULL;
-}
+static int has_member(const cJSON *obj, const char *key) { return cJSON_GetObjectItemCaseSensitive(obj, key) != NULL; }
 
 /* "newtonian": "N" alone, or "lambda" with "distance"; "direction" non-zero. */
 static emg_status check_newtonian(const loader *ld, const char *path, const cJSON *item, void *fields)
@@ -480,8 +476,7 @@ static void model_field_path(char *out, size_t size, int gyro, const char *field
 }
 
 /* The gyro's model and initial state, refused when its energy overflows. */
-static emg_status build_gyro(const loader *ld, const char *path, int index, const gyro_fields *gf,
-                             emg_scene_gyro *out)
+static emg_status build_gyro(const loader *ld, const char *path, int index, const gyro_fields *gf, emg_scene_gyro *out)
 {
     emg_error merr;
     emg_error_clear(&merr);
