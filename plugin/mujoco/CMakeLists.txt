@@ -8,3 +8,5 @@ emgyro_add_library(emgyro_mujoco EXPORT_NAME mujoco OUTPUT_NAME emgyro_mujoco
   PC_NAME emgyro-mujoco PC_DESCRIPTION "emgyro's MuJoCo adapter: the gyro forces on MuJoCo bodies through mjcb_passive"
   PC_REQUIRES emgyro PC_LIBS -lmujoco)
 target_link_libraries(emgyro_mujoco PUBLIC emgyro_core mujoco::mujoco)
+# The body table shared with the ODE adapter (header-only, private to the adapters).
+target_include_directories(emgyro_mujoco PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
