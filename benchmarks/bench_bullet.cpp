@@ -162,16 +162,18 @@ int run_rep(BulletWorld &w, int on, long steps, Rep &rep)
     return 0;
 }
 
-int bullet_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model, int n)
+// The per-pair figures of one cell (reps entries each) and its allocation counts.
+struct CellSamples {
+    std::vector<double> off_step, on_step, apply, pct, diff;
+    long long apply_allocs = 0, step_allocs = 0;  // in the callbacks (on), in the steps (on and off)
+    explicit CellSamples(int reps)
+        : off_step(static_cast<size_t>(reps)), on_step(off_step), apply(off_step), pct(off_step), diff(off_step)
+    {}
+};
+
+// The pairs of one cell, off and on alternating after a warm-up pair; 0, or 1 when a repetition failed.
+int measure_cell(BulletWorld &w, long steps, int reps, CellSamples &s)
 {
-    const int reps = run->config->reps;
-    long steps = std::lround(run->config->gyro_steps / static_cast<double>(n));
-    if (steps < 2) steps = 2;
-    BulletWorld w;
-    if (build_world(w, model, n) != 0) return 1;
-    std::vector<double> off_step(static_cast<size_t>(reps)), on_step(off_step), apply(off_step), pct(off_step),
-        diff(off_step);
-    long long apply_allocs = 0, step_allocs = 0;
     for (int r = -1; r < reps; ++r) {
         Rep off, on;
         int failed;
@@ -181,20 +183,30 @@ int bullet_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model
         if (r < 0) continue;
         const double per = 1.0 / static_cast<double>(steps);
         const size_t i = static_cast<size_t>(r);
-        off_step[i] = (off.total_ns - off.cb_ns) * per;
-        on_step[i] = (on.total_ns - on.cb_ns) * per;
-        apply[i] = (on.cb_ns - off.cb_ns) * per;
-        pct[i] = 100.0 * apply[i] / off_step[i];
-        diff[i] = 100.0 * (on.total_ns - off.total_ns) / off.total_ns;
-        apply_allocs += on.cb_allocs;
-        step_allocs += on.step_allocs + off.step_allocs;
+        s.off_step[i] = (off.total_ns - off.cb_ns) * per;
+        s.on_step[i] = (on.total_ns - on.cb_ns) * per;
+        s.apply[i] = (on.cb_ns - off.cb_ns) * per;
+        s.pct[i] = 100.0 * s.apply[i] / s.off_step[i];
+        s.diff[i] = 100.0 * (on.total_ns - off.total_ns) / off.total_ns;
+        s.apply_allocs += on.cb_allocs;
+        s.step_allocs += on.step_allocs + off.step_allocs;
     }
-    bench_stats s_off = bench_stats_of(off_step.data(), reps), s_on = bench_stats_of(on_step.data(), reps);
-    bench_stats s_apply = bench_stats_of(apply.data(), reps), s_pct = bench_stats_of(pct.data(), reps);
-    bench_stats s_diff = bench_stats_of(diff.data(), reps);
+    return 0;
+}
+
+// One cell's figures into the summary (bullet.stepSimulation.N<n>.*), its row of bullet.csv and its line on stdout.
+void report_cell(bench_run *run, FILE *csv, int n, long steps, CellSamples &samples)
+{
+    const int reps = run->config->reps;
+    bench_stats s_off = bench_stats_of(samples.off_step.data(), reps),
+                s_on = bench_stats_of(samples.on_step.data(), reps);
+    bench_stats s_apply = bench_stats_of(samples.apply.data(), reps), s_pct = bench_stats_of(samples.pct.data(), reps);
+    bench_stats s_diff = bench_stats_of(samples.diff.data(), reps);
     const double apply_per_gyro = s_apply.median / n;
-    const double apply_allocs_per_step = static_cast<double>(apply_allocs) / (reps * static_cast<double>(steps));
-    const double step_allocs_per_step = static_cast<double>(step_allocs) / (2.0 * reps * static_cast<double>(steps));
+    const double apply_allocs_per_step = static_cast<double>(samples.apply_allocs) /
+        (reps * static_cast<double>(steps));
+    const double step_allocs_per_step = static_cast<double>(samples.step_allocs) /
+        (2.0 * reps * static_cast<double>(steps));
     const int alloc_active = bench_alloc_now().active;
 
     char p[160];
@@ -226,28 +238,44 @@ int bullet_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model
                 "overhead %6.2f%% [%.2f, %.2f] (on-off totals %+.2f%%), allocs/step in apply %g\n",
                 "stepSimulation", n, steps, reps, s_off.median, s_off.median / n, s_apply.median, apply_per_gyro,
                 s_pct.median, s_pct.min, s_pct.max, s_diff.median, alloc_active ? apply_allocs_per_step : NAN);
-    if (alloc_active) {
-        const double attach_b = static_cast<double>(w.attach_bytes) / n;
-        const double attach_a = static_cast<double>(w.attach_allocs) / n;
-        const double build_b = static_cast<double>(w.build_bytes) / n;
-        const double build_a = static_cast<double>(w.build_allocs) / n;
-        bench_alloc_counts before = bench_alloc_now();
-        emg_bullet_gyros_destroy(w.ctx.set);
-        w.ctx.set = nullptr;
-        bench_alloc_counts after = bench_alloc_now();
-        const double kept = static_cast<double>(w.attach_bytes) -
-            static_cast<double>(before.live_bytes - after.live_bytes);
-        bench_putf(run, attach_b, "memory.bullet.N%d.attach_bytes_per_gyro", n);
-        bench_putf(run, attach_a, "memory.bullet.N%d.attach_allocs_per_gyro", n);
-        bench_putf(run, build_b, "memory.bullet.N%d.bullet_body_constraint_bytes_per_gyro", n);
-        bench_putf(run, kept, "memory.bullet.N%d.bytes_kept_after_destroy", n);
-        if (mem_csv)
-            std::fprintf(mem_csv, "bullet,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", n, attach_b, attach_a, build_b, build_a,
-                         kept);
-        std::printf("  %-15s N=%-6d memory: %.1f bytes and %.3g allocations per attached gyro (set), "
-                    "%.1f bytes per Bullet body + constraint + shape\n",
-                    "", n, attach_b, attach_a, build_b);
-    }
+}
+
+// The memory figures of a world of n gyros (memory.bullet.N<n>.*, a row of memory_bullet.csv): what the set's
+// attaches took, and what destroying the set (done here) gives back.
+void report_memory(bench_run *run, FILE *mem_csv, BulletWorld &w, int n)
+{
+    const double attach_b = static_cast<double>(w.attach_bytes) / n;
+    const double attach_a = static_cast<double>(w.attach_allocs) / n;
+    const double build_b = static_cast<double>(w.build_bytes) / n;
+    const double build_a = static_cast<double>(w.build_allocs) / n;
+    bench_alloc_counts before = bench_alloc_now();
+    emg_bullet_gyros_destroy(w.ctx.set);
+    w.ctx.set = nullptr;
+    bench_alloc_counts after = bench_alloc_now();
+    const double kept = static_cast<double>(w.attach_bytes) - static_cast<double>(before.live_bytes - after.live_bytes);
+    bench_putf(run, attach_b, "memory.bullet.N%d.attach_bytes_per_gyro", n);
+    bench_putf(run, attach_a, "memory.bullet.N%d.attach_allocs_per_gyro", n);
+    bench_putf(run, build_b, "memory.bullet.N%d.bullet_body_constraint_bytes_per_gyro", n);
+    bench_putf(run, kept, "memory.bullet.N%d.bytes_kept_after_destroy", n);
+    if (mem_csv)
+        std::fprintf(mem_csv, "bullet,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", n, attach_b, attach_a, build_b, build_a,
+                     kept);
+    std::printf("  %-15s N=%-6d memory: %.1f bytes and %.3g allocations per attached gyro (set), "
+                "%.1f bytes per Bullet body + constraint + shape\n",
+                "", n, attach_b, attach_a, build_b);
+}
+
+int bullet_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model, int n)
+{
+    const int reps = run->config->reps;
+    long steps = std::lround(run->config->gyro_steps / static_cast<double>(n));
+    if (steps < 2) steps = 2;
+    BulletWorld w;
+    if (build_world(w, model, n) != 0) return 1;
+    CellSamples samples(reps);
+    if (measure_cell(w, steps, reps, samples) != 0) return 1;
+    report_cell(run, csv, n, steps, samples);
+    if (bench_alloc_now().active) report_memory(run, mem_csv, w, n);
     return 0;
 }
 

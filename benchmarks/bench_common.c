@@ -57,24 +57,30 @@ void bench_put_stats(bench_run *run, const char *path, bench_stats s)
     bench_put(run, key, s.max);
 }
 
-void bench_putf(bench_run *run, double value, const char *fmt, ...)
+/* bench_putf and bench_put_statsf: the path formatted from fmt and ap, then the number value (s == NULL) or the
+ * statistics *s under it. */
+static void put_formatted(bench_run *run, const bench_stats *s, double value, const char *fmt, va_list ap)
 {
     char key[256];
+    vsnprintf(key, sizeof key, fmt, ap);
+    if (s) bench_put_stats(run, key, *s);
+    else bench_put(run, key, value);
+}
+
+void bench_putf(bench_run *run, double value, const char *fmt, ...)
+{
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(key, sizeof key, fmt, ap);
+    put_formatted(run, NULL, value, fmt, ap);
     va_end(ap);
-    bench_put(run, key, value);
 }
 
 void bench_put_statsf(bench_run *run, bench_stats s, const char *fmt, ...)
 {
-    char key[256];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(key, sizeof key, fmt, ap);
+    put_formatted(run, &s, 0.0, fmt, ap);
     va_end(ap);
-    bench_put_stats(run, key, s);
 }
 
 FILE *bench_open_csv(const bench_run *run, const char *name)

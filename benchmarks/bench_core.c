@@ -176,21 +176,141 @@ static int bench_rk4(bench_run *run, FILE *csv, const emg_model *model, double *
     return 0;
 }
 
-/* The averaged predictor at t_far = the scene's t_end against RK4 with the
- * scene's dt to the same t, and both against a fine RK4 (dt / 10). */
+/* The cost [ns] of one emg_avg_init call (model, s0, t_far) into *avg, over the repetitions (values: scratch). */
+static bench_stats time_avg_init(const bench_run *run, const emg_model *model, const emg_state *s0, double t_far,
+                                 emg_avg *avg, double *values)
+{
+    int reps = run->config->reps;
+    for (int r = -1; r < reps; ++r) {
+        const long calls = run->config->smoke ? 2 : 2000;
+        double t0 = bench_now_ns();
+        for (long i = 0; i < calls; ++i) emg_avg_init(avg, model, s0, t_far, NULL);
+        double t1 = bench_now_ns();
+        if (r >= 0) values[r] = (t1 - t0) / (double)calls;
+    }
+    return bench_stats_of(values, reps);
+}
+
+/* The cost [ns] of one emg_avg_eval call at (about) t_far, over the repetitions (values: scratch). */
+static bench_stats time_avg_eval(const bench_run *run, const emg_avg *avg, double t_far, double *values)
+{
+    int reps = run->config->reps;
+    emg_avg_sample sample;
+    volatile double sink = 0.0;
+    for (int r = -1; r < reps; ++r) {
+        const long calls = run->config->smoke ? 2 : 20000;
+        double t0 = bench_now_ns();
+        for (long i = 0; i < calls; ++i) {
+            emg_avg_eval(avg, t_far * (1.0 - 1e-12 * (double)(i & 7)), &sample, NULL);
+            sink += sample.w_body[0];
+        }
+        double t1 = bench_now_ns();
+        if (r >= 0) values[r] = (t1 - t0) / (double)calls;
+    }
+    (void)sink;
+    return bench_stats_of(values, reps);
+}
+
+/* The cost [ns] of RK4 from s0 over `steps` steps of dt, over the repetitions (values: scratch), into *stats, and
+ * the state it ends in into *s_end; 0, or 1 after printing why RK4 failed. */
+static int time_rk4_to(const bench_run *run, const emg_model *model, const emg_state *s0, double dt, long steps,
+                       const char *scene_name, double *values, bench_stats *stats, emg_state *s_end)
+{
+    int reps = run->config->reps;
+    emg_error err;
+    *s_end = *s0;
+    for (int r = -1; r < reps; ++r) {
+        emg_state s = *s0;
+        double t0 = bench_now_ns();
+        emg_status st = emg_rk4_integrate(model, &s, dt, steps, &err);
+        double t1 = bench_now_ns();
+        if (st != EMG_OK) {
+            fprintf(stderr, "emgyro_bench: core: RK4 on %s failed: %s\n", scene_name, err.message);
+            return 1;
+        }
+        if (r >= 0) values[r] = t1 - t0;
+        *s_end = s;
+    }
+    *stats = bench_stats_of(values, reps);
+    return 0;
+}
+
+/* The averaged predictor's figures on one scene. */
+typedef struct avg_figures {
+    double t_far, dt;
+    long steps;
+    bench_stats init, eval, rk4;
+    double err_avg, err_rk4; /* axis errors at t_far against the fine RK4 [rad] */
+} avg_figures;
+
+/* One scene's figures into the summary (core.averaged.<scene>.*), its row of averaged.csv and its line on stdout. */
+static void report_averaged(bench_run *run, FILE *csv, const char *scene_name, const avg_figures *a)
+{
+    double speedup = a->rk4.median / a->eval.median;
+    double speedup_with_init = a->rk4.median / (a->eval.median + a->init.median);
+    bench_putf(run, a->t_far, "core.averaged.%s.t_far_s", scene_name);
+    bench_putf(run, a->dt, "core.averaged.%s.rk4_dt_s", scene_name);
+    bench_put_statsf(run, a->init, "core.averaged.%s.init_ns", scene_name);
+    bench_put_statsf(run, a->eval, "core.averaged.%s.eval_ns", scene_name);
+    bench_put_statsf(run, a->rk4, "core.averaged.%s.rk4_to_t_far_ns", scene_name);
+    bench_putf(run, speedup, "core.averaged.%s.speedup_eval_over_rk4", scene_name);
+    bench_putf(run, speedup_with_init, "core.averaged.%s.speedup_init_eval_over_rk4", scene_name);
+    bench_putf(run, a->err_avg, "core.averaged.%s.axis_error_avg_rad", scene_name);
+    bench_putf(run, a->err_rk4, "core.averaged.%s.axis_error_rk4_rad", scene_name);
+    if (csv)
+        fprintf(csv, "%s,%.17g,%.17g,%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                scene_name, a->t_far, a->dt, a->steps, a->init.median, a->init.min, a->init.max, a->eval.median,
+                a->eval.min, a->eval.max, a->rk4.median, a->rk4.min, a->rk4.max, speedup, a->err_avg, a->err_rk4);
+    printf("  %-15s t = %5.2f s: init %8.1f ns, eval %8.1f ns; RK4 (%ld steps of %g s) %12.0f ns; "
+           "speed-up %.3g (with init %.3g); axis error at t: averaged %.3g rad, RK4 %.3g rad\n",
+           scene_name, a->t_far, a->init.median, a->eval.median, a->steps, a->dt, a->rk4.median, speedup,
+           speedup_with_init, a->err_avg, a->err_rk4);
+}
+
+/* The averaged predictor at t_far = the scene's t_end against RK4 with the scene's dt to the same t, and both
+ * against a fine RK4 (dt / 10): the timings and accuracy of bench_averaged_scene (scene loaded); 0 or 1. */
+static int measure_averaged(const bench_run *run, const emg_scene *scene, const char *scene_name, double *values,
+                            avg_figures *a, emg_avg *avg)
+{
+    const emg_model *model = &scene->gyros[0].model;
+    const emg_state s0 = scene->gyros[0].state0;
+    emg_error err;
+    a->init = time_avg_init(run, model, &s0, a->t_far, avg, values);
+    a->eval = time_avg_eval(run, avg, a->t_far, values);
+    emg_avg_sample sample;
+    emg_status st = emg_avg_eval(avg, a->t_far, &sample, &err);
+    if (st != EMG_OK) {
+        fprintf(stderr, "emgyro_bench: core: averaged eval on %s failed: %s\n", scene_name, err.message);
+        return 1;
+    }
+    emg_state s_rk4;
+    if (time_rk4_to(run, model, &s0, a->dt, a->steps, scene_name, values, &a->rk4, &s_rk4) != 0) return 1;
+    /* accuracy of both at t_far against RK4 with dt / 10 */
+    emg_state truth = s0;
+    st = emg_rk4_integrate(model, &truth, a->dt / 10.0, 10 * a->steps, &err);
+    if (st != EMG_OK) {
+        fprintf(stderr, "emgyro_bench: core: RK4 truth on %s failed: %s\n", scene_name, err.message);
+        return 1;
+    }
+    a->err_avg = emg_run_axis_error(&sample.state, &truth);
+    a->err_rk4 = emg_run_axis_error(&s_rk4, &truth);
+    return 0;
+}
+
+/* The averaged predictor on one scene (measure_averaged), or a note that it refuses the scene. */
 static int bench_averaged_scene(bench_run *run, FILE *csv, const char *scene_name, double *values)
 {
     emg_scene scene;
     memset(&scene, 0, sizeof scene);
     if (bench_load_scene(run, scene_name, &scene) != EMG_OK) return 1;
-    const emg_model *model = &scene.gyros[0].model;
-    const emg_state s0 = scene.gyros[0].state0;
-    double t_far = run->config->smoke ? 10.0 * scene.dt : scene.t_end;
-    long steps = lround(t_far / scene.dt);
-    int reps = run->config->reps;
+    avg_figures a;
+    memset(&a, 0, sizeof a);
+    a.t_far = run->config->smoke ? 10.0 * scene.dt : scene.t_end;
+    a.dt = scene.dt;
+    a.steps = lround(a.t_far / scene.dt);
     emg_error err;
     emg_avg avg;
-    emg_status st = emg_avg_init(&avg, model, &s0, t_far, &err);
+    emg_status st = emg_avg_init(&avg, &scene.gyros[0].model, &scene.gyros[0].state0, a.t_far, &err);
     if (st != EMG_OK) {
         printf("  averaged on %s: skipped: the predictor refuses it (%s: %s)\n", scene_name, emg_status_name(st),
                err.message);
@@ -198,83 +318,10 @@ static int bench_averaged_scene(bench_run *run, FILE *csv, const char *scene_nam
         emg_scene_free(&scene);
         return 0;
     }
-    /* build cost */
-    for (int r = -1; r < reps; ++r) {
-        const long calls = run->config->smoke ? 2 : 2000;
-        double t0 = bench_now_ns();
-        for (long i = 0; i < calls; ++i) emg_avg_init(&avg, model, &s0, t_far, NULL);
-        double t1 = bench_now_ns();
-        if (r >= 0) values[r] = (t1 - t0) / (double)calls;
-    }
-    bench_stats s_init = bench_stats_of(values, reps);
-    /* evaluation at t_far */
-    emg_avg_sample sample;
-    volatile double sink = 0.0;
-    for (int r = -1; r < reps; ++r) {
-        const long calls = run->config->smoke ? 2 : 20000;
-        double t0 = bench_now_ns();
-        for (long i = 0; i < calls; ++i) {
-            emg_avg_eval(&avg, t_far * (1.0 - 1e-12 * (double)(i & 7)), &sample, NULL);
-            sink += sample.w_body[0];
-        }
-        double t1 = bench_now_ns();
-        if (r >= 0) values[r] = (t1 - t0) / (double)calls;
-    }
-    (void)sink;
-    bench_stats s_eval = bench_stats_of(values, reps);
-    st = emg_avg_eval(&avg, t_far, &sample, &err);
-    if (st != EMG_OK) {
-        fprintf(stderr, "emgyro_bench: core: averaged eval on %s failed: %s\n", scene_name, err.message);
-        emg_scene_free(&scene);
-        return 1;
-    }
-    /* RK4 to t_far with the scene's dt */
-    emg_state s_rk4 = s0;
-    for (int r = -1; r < reps; ++r) {
-        emg_state s = s0;
-        double t0 = bench_now_ns();
-        st = emg_rk4_integrate(model, &s, scene.dt, steps, &err);
-        double t1 = bench_now_ns();
-        if (st != EMG_OK) {
-            fprintf(stderr, "emgyro_bench: core: RK4 on %s failed: %s\n", scene_name, err.message);
-            emg_scene_free(&scene);
-            return 1;
-        }
-        if (r >= 0) values[r] = t1 - t0;
-        s_rk4 = s;
-    }
-    bench_stats s_rk = bench_stats_of(values, reps);
-    /* accuracy of both at t_far against RK4 with dt / 10 */
-    emg_state truth = s0;
-    st = emg_rk4_integrate(model, &truth, scene.dt / 10.0, 10 * steps, &err);
-    if (st != EMG_OK) {
-        fprintf(stderr, "emgyro_bench: core: RK4 truth on %s failed: %s\n", scene_name, err.message);
-        emg_scene_free(&scene);
-        return 1;
-    }
-    double err_avg = emg_run_axis_error(&sample.state, &truth);
-    double err_rk4 = emg_run_axis_error(&s_rk4, &truth);
-    double speedup = s_rk.median / s_eval.median;
-    double speedup_with_init = s_rk.median / (s_eval.median + s_init.median);
-    bench_putf(run, t_far, "core.averaged.%s.t_far_s", scene_name);
-    bench_putf(run, scene.dt, "core.averaged.%s.rk4_dt_s", scene_name);
-    bench_put_statsf(run, s_init, "core.averaged.%s.init_ns", scene_name);
-    bench_put_statsf(run, s_eval, "core.averaged.%s.eval_ns", scene_name);
-    bench_put_statsf(run, s_rk, "core.averaged.%s.rk4_to_t_far_ns", scene_name);
-    bench_putf(run, speedup, "core.averaged.%s.speedup_eval_over_rk4", scene_name);
-    bench_putf(run, speedup_with_init, "core.averaged.%s.speedup_init_eval_over_rk4", scene_name);
-    bench_putf(run, err_avg, "core.averaged.%s.axis_error_avg_rad", scene_name);
-    bench_putf(run, err_rk4, "core.averaged.%s.axis_error_rk4_rad", scene_name);
-    if (csv)
-        fprintf(csv, "%s,%.17g,%.17g,%ld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                scene_name, t_far, scene.dt, steps, s_init.median, s_init.min, s_init.max, s_eval.median, s_eval.min,
-                s_eval.max, s_rk.median, s_rk.min, s_rk.max, speedup, err_avg, err_rk4);
-    printf("  %-15s t = %5.2f s: init %8.1f ns, eval %8.1f ns; RK4 (%ld steps of %g s) %12.0f ns; "
-           "speed-up %.3g (with init %.3g); axis error at t: averaged %.3g rad, RK4 %.3g rad\n",
-           scene_name, t_far, s_init.median, s_eval.median, steps, scene.dt, s_rk.median, speedup, speedup_with_init,
-           err_avg, err_rk4);
+    int failed = measure_averaged(run, &scene, scene_name, values, &a, &avg);
+    if (!failed) report_averaged(run, csv, scene_name, &a);
     emg_scene_free(&scene);
-    return 0;
+    return failed;
 }
 
 int bench_core_run(bench_run *run)

@@ -72,18 +72,19 @@ static int mj_rep_run(const mjModel *m, mjData *d, emg_mujoco_gyros *set, int on
     return 0;
 }
 
-static int mj_cell(bench_run *run, FILE *csv, const emg_model *model, mjtIntegrator integrator, const char *key, int n)
+/* A MuJoCo model of n ball-jointed benchmark gyros with `integrator`, its data and an emgyro set with every gyro
+ * attached (*m, *d, *set: owned by the caller, NULL where not made); 0, or 1 after printing why. */
+static int mj_world_build(const emg_model *model, mjtIntegrator integrator, int n, mjModel **m, mjData **d,
+                          emg_mujoco_gyros **set)
 {
-    int reps = run->config->reps;
-    long steps = lround(run->config->gyro_steps / (double)n / (integrator == mjINT_RK4 ? 4.0 : 1.0));
-    if (steps < 2) steps = 2;
+    *m = NULL;
+    *d = NULL;
+    *set = NULL;
     emg_mujoco_build_gyro *bg = calloc((size_t)n, sizeof *bg);
     int *body = calloc((size_t)n, sizeof *body);
-    double *v = calloc((size_t)reps * 4, sizeof *v);
-    if (!bg || !body || !v) {
+    if (!bg || !body) {
         free(bg);
         free(body);
-        free(v);
         return 1;
     }
     for (int i = 0; i < n; ++i) {
@@ -98,27 +99,34 @@ static int mj_cell(bench_run *run, FILE *csv, const emg_model *model, mjtIntegra
     bd.gyro_count = n;
     bd.integrator = integrator;
     bd.timestep = MJ_H;
-    mjModel *m = NULL;
-    mjData *d = NULL;
-    emg_mujoco_gyros *set = NULL;
     emg_error err;
-    int failed = emg_mujoco_build(&bd, &m, &d, body, &err) != EMG_OK;
-    if (!failed) failed = emg_mujoco_gyros_create(m, d, &set, &err) != EMG_OK;
+    int failed = emg_mujoco_build(&bd, m, d, body, &err) != EMG_OK;
+    if (!failed) failed = emg_mujoco_gyros_create(*m, *d, set, &err) != EMG_OK;
     for (int i = 0; i < n && !failed; ++i) {
         emg_mujoco_attach_def ad = emg_mujoco_attach_def_default();
         ad.model = model;
         ad.body_id = body[i];
-        failed = emg_mujoco_attach(set, &ad, NULL, &err) != EMG_OK;
+        failed = emg_mujoco_attach(*set, &ad, NULL, &err) != EMG_OK;
     }
     if (failed) fprintf(stderr, "emgyro_bench: mujoco: %s\n", err.message);
     free(bg);
     free(body);
-    double *off_step = v, *apply = v + reps, *pct = v + 2 * reps, *diff_pct = v + 3 * reps;
-    long long allocs = 0;
-    if (!failed) {
-        g_dispatch = mjcb_passive;
-        mjcb_passive = timed_passive;
-    }
+    return failed;
+}
+
+/* The per-pair figures of one cell (reps entries each) and the allocations in the "on" repetitions. */
+typedef struct mj_samples {
+    double *off_step, *apply, *pct, *diff_pct;
+    long long allocs;
+} mj_samples;
+
+/* The pairs of one cell, off and on alternating after a warm-up pair, with the timing callback installed over
+ * the dispatcher for their duration; 0, or 1 when a repetition failed. */
+static int mj_measure(const mjModel *m, mjData *d, emg_mujoco_gyros *set, long steps, int reps, mj_samples *s)
+{
+    int failed = 0;
+    g_dispatch = mjcb_passive;
+    mjcb_passive = timed_passive;
     for (int r = -1; r < reps && !failed; ++r) {
         mj_rep res[2];
         int first = (r < 0 ? 0 : r) % 2;
@@ -127,24 +135,24 @@ static int mj_cell(bench_run *run, FILE *csv, const emg_model *model, mjtIntegra
         if (failed || r < 0) continue;
         const mj_rep *off = &res[0], *on = &res[1];
         const double per = 1.0 / (double)steps;
-        off_step[r] = (off->step_ns - off->callback_ns) * per;
-        apply[r] = (on->callback_ns - off->callback_ns) * per;
-        pct[r] = 100.0 * apply[r] / off_step[r];
-        diff_pct[r] = 100.0 * (on->step_ns - off->step_ns) / off->step_ns;
-        allocs += on->allocs;
+        s->off_step[r] = (off->step_ns - off->callback_ns) * per;
+        s->apply[r] = (on->callback_ns - off->callback_ns) * per;
+        s->pct[r] = 100.0 * s->apply[r] / s->off_step[r];
+        s->diff_pct[r] = 100.0 * (on->step_ns - off->step_ns) / off->step_ns;
+        s->allocs += on->allocs;
     }
-    if (set) mjcb_passive = g_dispatch;
-    emg_mujoco_gyros_destroy(set);
-    if (d) mj_deleteData(d);
-    if (m) mj_deleteModel(m);
-    if (failed) {
-        free(v);
-        return 1;
-    }
-    bench_stats s_off = bench_stats_of(off_step, reps), s_apply = bench_stats_of(apply, reps);
-    bench_stats s_pct = bench_stats_of(pct, reps), s_diff = bench_stats_of(diff_pct, reps);
+    mjcb_passive = g_dispatch;
+    return failed;
+}
+
+/* One cell's figures into the summary (under mujoco.<key>.N<n>), its row of mujoco.csv and its line on stdout. */
+static void mj_report(bench_run *run, FILE *csv, const char *key, int n, long steps, mj_samples *samples)
+{
+    int reps = run->config->reps;
+    bench_stats s_off = bench_stats_of(samples->off_step, reps), s_apply = bench_stats_of(samples->apply, reps);
+    bench_stats s_pct = bench_stats_of(samples->pct, reps), s_diff = bench_stats_of(samples->diff_pct, reps);
     double per_gyro = s_apply.median / (double)n;
-    double allocs_per_step = (double)allocs / ((double)reps * (double)steps);
+    double allocs_per_step = (double)samples->allocs / ((double)reps * (double)steps);
     int alloc_active = bench_alloc_now().active;
     char p[160];
     snprintf(p, sizeof p, "mujoco.%s.N%d", key, n);
@@ -168,8 +176,27 @@ static int mj_cell(bench_run *run, FILE *csv, const emg_model *model, mjtIntegra
            "overhead %6.2f%% [%.2f, %.2f] (on-off totals %+.2f%%), allocs/step %g\n",
            key, n, steps, reps, s_off.median, s_off.median / (double)n, s_apply.median, per_gyro, s_pct.median,
            s_pct.min, s_pct.max, s_diff.median, alloc_active ? allocs_per_step : NAN);
+}
+
+static int mj_cell(bench_run *run, FILE *csv, const emg_model *model, mjtIntegrator integrator, const char *key, int n)
+{
+    int reps = run->config->reps;
+    long steps = lround(run->config->gyro_steps / (double)n / (integrator == mjINT_RK4 ? 4.0 : 1.0));
+    if (steps < 2) steps = 2;
+    double *v = calloc((size_t)reps * 4, sizeof *v);
+    if (!v) return 1;
+    mj_samples samples = {v, v + reps, v + 2 * reps, v + 3 * reps, 0};
+    mjModel *m;
+    mjData *d;
+    emg_mujoco_gyros *set;
+    int failed = mj_world_build(model, integrator, n, &m, &d, &set);
+    if (!failed) failed = mj_measure(m, d, set, steps, reps, &samples);
+    emg_mujoco_gyros_destroy(set);
+    if (d) mj_deleteData(d);
+    if (m) mj_deleteModel(m);
+    if (!failed) mj_report(run, csv, key, n, steps, &samples);
     free(v);
-    return 0;
+    return failed;
 }
 
 int bench_mujoco_run(bench_run *run)

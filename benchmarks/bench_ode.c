@@ -242,6 +242,154 @@ static long steps_for(const bench_run *run, int n)
     return steps < 2 ? 2 : steps;
 }
 
+/* The per-repetition figures of one cell (reps entries each, in one owned block) and its allocation counts. */
+typedef struct ode_samples {
+    double *block; /* owned: every array below */
+    double *off_step, *on_step, *apply, *pct, *off_total, *on_total, *diff_pct, *lean, *lean_pct;
+    long long apply_allocs, step_allocs; /* in the plugin's apply (on) and in the steps (on and off) */
+} ode_samples;
+
+static int ode_samples_init(ode_samples *s, int reps)
+{
+    memset(s, 0, sizeof *s);
+    s->block = calloc((size_t)reps * 10, sizeof *s->block);
+    if (!s->block) return 1;
+    double *v = s->block;
+    s->off_step = v;
+    s->on_step = v + reps;
+    s->apply = v + 2 * reps;
+    s->pct = v + 3 * reps;
+    s->off_total = v + 4 * reps;
+    s->on_total = v + 5 * reps;
+    s->diff_pct = v + 6 * reps;
+    s->lean = v + 7 * reps;
+    s->lean_pct = v + 8 * reps;
+    return 0;
+}
+
+/* The repetitions of one cell: the plugin off, on and the lean reference in a rotating order after a warm-up;
+ * 0, or 1 when a step or an apply failed. */
+static int ode_measure(ode_world *w, int quick, long steps, int reps, ode_samples *s)
+{
+    static const int orders[3][3] = {
+        {MODE_OFF, MODE_ON, MODE_LEAN}, {MODE_ON, MODE_LEAN, MODE_OFF}, {MODE_LEAN, MODE_OFF, MODE_ON}};
+    int failed = 0;
+    for (int r = -1; r < reps && !failed; ++r) {
+        ode_rep res[3];
+        const int *order = orders[r < 0 ? 0 : r % 3];
+        for (int k = 0; k < 3 && !failed; ++k) failed |= ode_rep_run(w, quick, order[k], steps, &res[order[k]]);
+        if (failed || r < 0) continue; /* warm-up: ODE sizes its step memory on the first steps */
+        const ode_rep *off = &res[MODE_OFF], *on = &res[MODE_ON], *ln = &res[MODE_LEAN];
+        const double per = 1.0 / (double)steps;
+        s->off_step[r] = off->step_ns * per;
+        s->on_step[r] = on->step_ns * per;
+        s->apply[r] = (on->apply_ns - off->apply_ns) * per;
+        s->pct[r] = 100.0 * s->apply[r] / s->off_step[r];
+        s->lean[r] = (ln->apply_ns - off->apply_ns) * per;
+        s->lean_pct[r] = 100.0 * s->lean[r] / s->off_step[r];
+        s->off_total[r] = (off->apply_ns + off->step_ns) * per;
+        s->on_total[r] = (on->apply_ns + on->step_ns) * per;
+        s->diff_pct[r] = 100.0 * (s->on_total[r] - s->off_total[r]) / s->off_total[r];
+        s->apply_allocs += on->apply_allocs;
+        s->step_allocs += on->step_allocs + off->step_allocs;
+    }
+    return failed;
+}
+
+/* The statistics of one cell's samples. */
+typedef struct ode_cell_stats {
+    bench_stats off, on, apply, pct, diff, off_total, on_total, lean, lean_pct;
+    double apply_per_gyro, apply_allocs_per_step, step_allocs_per_step;
+    int alloc_active;
+} ode_cell_stats;
+
+static ode_cell_stats ode_cell_stats_of(ode_samples *s, int reps, long steps, int n)
+{
+    ode_cell_stats c;
+    c.off = bench_stats_of(s->off_step, reps);
+    c.on = bench_stats_of(s->on_step, reps);
+    c.apply = bench_stats_of(s->apply, reps);
+    c.pct = bench_stats_of(s->pct, reps);
+    c.diff = bench_stats_of(s->diff_pct, reps);
+    c.off_total = bench_stats_of(s->off_total, reps);
+    c.on_total = bench_stats_of(s->on_total, reps);
+    c.lean = bench_stats_of(s->lean, reps);
+    c.lean_pct = bench_stats_of(s->lean_pct, reps);
+    c.apply_per_gyro = c.apply.median / (double)n;
+    c.apply_allocs_per_step = (double)s->apply_allocs / ((double)reps * (double)steps);
+    c.step_allocs_per_step = (double)s->step_allocs / (2.0 * (double)reps * (double)steps);
+    c.alloc_active = bench_alloc_now().active;
+    return c;
+}
+
+/* One cell's figures into the summary (under ode.<stepper>.N<n>), its row of ode.csv and its lines on stdout. */
+static void ode_report(bench_run *run, FILE *csv, const char *stepper, int n, long steps, const ode_cell_stats *c,
+                       double lean_rel_diff)
+{
+    int reps = run->config->reps;
+    char p[160];
+    snprintf(p, sizeof p, "ode.%s.N%d", stepper, n);
+    bench_putf(run, (double)steps, "%s.steps_per_rep", p);
+    bench_putf(run, (double)reps, "%s.reps", p);
+    bench_put_statsf(run, c->off, "%s.step_off_ns", p);
+    bench_put_statsf(run, c->on, "%s.step_on_ns", p);
+    bench_put_statsf(run, c->apply, "%s.apply_ns", p);
+    bench_putf(run, c->off.median / (double)n, "%s.step_off_ns_per_gyro", p);
+    bench_putf(run, c->apply_per_gyro, "%s.overhead_ns_per_gyro", p);
+    bench_putf(run, c->apply_per_gyro, "%s.apply_ns_per_gyro", p); /* the same figure under its per-gyro key */
+    bench_putf(run, c->pct.median, "%s.overhead_pct", p);
+    bench_putf(run, c->pct.min, "%s.overhead_pct_min", p);
+    bench_putf(run, c->pct.max, "%s.overhead_pct_max", p);
+    bench_put_statsf(run, c->diff, "%s.total_diff_pct", p);
+    bench_putf(run, c->lean.median / (double)n, "%s.lean_reference_ns_per_gyro", p);
+    bench_put_statsf(run, c->lean_pct, "%s.lean_reference_pct", p);
+    bench_putf(run, lean_rel_diff, "%s.lean_reference_max_rel_diff", p);
+    if (c->alloc_active) {
+        bench_putf(run, c->apply_allocs_per_step, "%s.apply_allocs_per_step", p);
+        bench_putf(run, c->step_allocs_per_step, "%s.step_allocs_per_step", p);
+    }
+    double apply_allocs = c->alloc_active ? c->apply_allocs_per_step : NAN;
+    if (csv)
+        fprintf(csv,
+                "%s,%d,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+                "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                stepper, n, steps, reps, c->off.median, c->off.min, c->off.max, c->on.median, c->on.min, c->on.max,
+                c->apply.median, c->apply.min, c->apply.max, c->off.median / (double)n, c->apply_per_gyro,
+                c->pct.median, c->pct.min, c->pct.max, c->diff.median, c->off_total.median, c->on_total.median,
+                apply_allocs, c->alloc_active ? c->step_allocs_per_step : NAN, c->lean.median / (double)n,
+                c->lean_pct.median, lean_rel_diff);
+    printf("  %-15s N=%-6d %6ld steps x %2d: step %12.1f ns (%8.1f ns/gyro), apply %10.1f ns (%6.1f ns/gyro), "
+           "overhead %6.2f%% [%.2f, %.2f] (on-off totals %+.2f%%), allocs/step in apply %g\n",
+           stepper, n, steps, reps, c->off.median, c->off.median / (double)n, c->apply.median, c->apply_per_gyro,
+           c->pct.median, c->pct.min, c->pct.max, c->diff.median, apply_allocs);
+    printf("  %-15s N=%-6d lean reference apply: %6.1f ns/gyro, %6.2f%% of the step (same forces within %.1e)\n", "", n,
+           c->lean.median / (double)n, c->lean_pct.median, lean_rel_diff);
+}
+
+/* The memory figures of a world of n gyros (memory.ode.N<n>.*, a row of memory_ode.csv): what the set's create
+ * and attaches took, and what destroying the set (done here) gives back. */
+static void ode_memory_report(bench_run *run, FILE *mem_csv, ode_world *w, int n)
+{
+    double attach_b = (double)w->attach_bytes / (double)n, attach_a = (double)w->attach_allocs / (double)n;
+    double build_b = (double)w->build_bytes / (double)n, build_a = (double)w->build_allocs / (double)n;
+    /* leak check: destroying the set gives back what create + attach took */
+    bench_alloc_counts before = bench_alloc_now();
+    emg_ode_gyros_destroy(w->set);
+    w->set = NULL;
+    bench_alloc_counts after = bench_alloc_now();
+    double returned = (double)(before.live_bytes - after.live_bytes);
+    bench_putf(run, attach_b, "memory.ode.N%d.attach_bytes_per_gyro", n);
+    bench_putf(run, attach_a, "memory.ode.N%d.attach_allocs_per_gyro", n);
+    bench_putf(run, build_b, "memory.ode.N%d.ode_body_joint_bytes_per_gyro", n);
+    bench_putf(run, (double)w->attach_bytes - returned, "memory.ode.N%d.bytes_kept_after_destroy", n);
+    if (mem_csv)
+        fprintf(mem_csv, "ode,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", n, attach_b, attach_a, build_b, build_a,
+                (double)w->attach_bytes - returned);
+    printf("  %-15s N=%-6d memory: %.1f bytes and %.3g allocations per attached gyro (set), "
+           "%.1f bytes per ODE body + ball joint\n",
+           "", n, attach_b, attach_a, build_b);
+}
+
 /* One (stepper, N) cell of the sweep. */
 static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *model, int quick, int n)
 {
@@ -249,117 +397,21 @@ static int ode_cell(bench_run *run, FILE *csv, FILE *mem_csv, const emg_model *m
     int reps = run->config->reps;
     long steps = steps_for(run, n);
     ode_world w;
-    if (ode_world_build(&w, model, n) != 0) {
+    ode_samples samples;
+    if (ode_world_build(&w, model, n) != 0 || ode_samples_init(&samples, reps) != 0) {
         ode_world_destroy(&w);
         return 1;
     }
-    double *v = calloc((size_t)reps * 10, sizeof *v);
-    if (!v) {
-        ode_world_destroy(&w);
-        return 1;
-    }
-    double *off_step = v, *on_step = v + reps, *apply = v + 2 * reps, *pct = v + 3 * reps;
-    double *off_total = v + 4 * reps, *on_total = v + 5 * reps, *diff_pct = v + 6 * reps;
-    double *lean = v + 7 * reps, *lean_pct = v + 8 * reps;
     double lean_rel_diff = 0.0;
-    int failed = lean_check(&w, &lean_rel_diff);
-    long long apply_allocs = 0, step_allocs = 0;
-    static const int orders[3][3] = {
-        {MODE_OFF, MODE_ON, MODE_LEAN}, {MODE_ON, MODE_LEAN, MODE_OFF}, {MODE_LEAN, MODE_OFF, MODE_ON}};
-    for (int r = -1; r < reps && !failed; ++r) {
-        ode_rep res[3];
-        const int *order = orders[r < 0 ? 0 : r % 3];
-        for (int k = 0; k < 3 && !failed; ++k) failed |= ode_rep_run(&w, quick, order[k], steps, &res[order[k]]);
-        if (failed || r < 0) continue; /* warm-up: ODE sizes its step memory on the first steps */
-        const ode_rep *off = &res[MODE_OFF], *on = &res[MODE_ON], *ln = &res[MODE_LEAN];
-        const double per = 1.0 / (double)steps;
-        off_step[r] = off->step_ns * per;
-        on_step[r] = on->step_ns * per;
-        apply[r] = (on->apply_ns - off->apply_ns) * per;
-        pct[r] = 100.0 * apply[r] / off_step[r];
-        lean[r] = (ln->apply_ns - off->apply_ns) * per;
-        lean_pct[r] = 100.0 * lean[r] / off_step[r];
-        off_total[r] = (off->apply_ns + off->step_ns) * per;
-        on_total[r] = (on->apply_ns + on->step_ns) * per;
-        diff_pct[r] = 100.0 * (on_total[r] - off_total[r]) / off_total[r];
-        apply_allocs += on->apply_allocs;
-        step_allocs += on->step_allocs + off->step_allocs;
+    int failed = lean_check(&w, &lean_rel_diff) || ode_measure(&w, quick, steps, reps, &samples);
+    if (!failed) {
+        ode_cell_stats stats = ode_cell_stats_of(&samples, reps, steps, n);
+        ode_report(run, csv, stepper, n, steps, &stats, lean_rel_diff);
+        if (!quick && stats.alloc_active) ode_memory_report(run, mem_csv, &w, n);
     }
-    if (failed) {
-        free(v);
-        ode_world_destroy(&w);
-        return 1;
-    }
-    bench_stats s_off = bench_stats_of(off_step, reps), s_on = bench_stats_of(on_step, reps);
-    bench_stats s_apply = bench_stats_of(apply, reps), s_pct = bench_stats_of(pct, reps);
-    bench_stats s_diff = bench_stats_of(diff_pct, reps);
-    bench_stats s_off_total = bench_stats_of(off_total, reps), s_on_total = bench_stats_of(on_total, reps);
-    bench_stats s_lean = bench_stats_of(lean, reps), s_lean_pct = bench_stats_of(lean_pct, reps);
-    double apply_per_gyro = s_apply.median / (double)n;
-    double apply_allocs_per_step = (double)apply_allocs / ((double)reps * (double)steps);
-    double step_allocs_per_step = (double)step_allocs / (2.0 * (double)reps * (double)steps);
-    int alloc_active = bench_alloc_now().active;
-
-    char p[160];
-    snprintf(p, sizeof p, "ode.%s.N%d", stepper, n);
-    bench_putf(run, (double)steps, "%s.steps_per_rep", p);
-    bench_putf(run, (double)reps, "%s.reps", p);
-    bench_put_statsf(run, s_off, "%s.step_off_ns", p);
-    bench_put_statsf(run, s_on, "%s.step_on_ns", p);
-    bench_put_statsf(run, s_apply, "%s.apply_ns", p);
-    bench_putf(run, s_off.median / (double)n, "%s.step_off_ns_per_gyro", p);
-    bench_putf(run, apply_per_gyro, "%s.overhead_ns_per_gyro", p);
-    bench_putf(run, apply_per_gyro, "%s.apply_ns_per_gyro", p); /* the same figure under its per-gyro key */
-    bench_putf(run, s_pct.median, "%s.overhead_pct", p);
-    bench_putf(run, s_pct.min, "%s.overhead_pct_min", p);
-    bench_putf(run, s_pct.max, "%s.overhead_pct_max", p);
-    bench_put_statsf(run, s_diff, "%s.total_diff_pct", p);
-    bench_putf(run, s_lean.median / (double)n, "%s.lean_reference_ns_per_gyro", p);
-    bench_put_statsf(run, s_lean_pct, "%s.lean_reference_pct", p);
-    bench_putf(run, lean_rel_diff, "%s.lean_reference_max_rel_diff", p);
-    if (alloc_active) {
-        bench_putf(run, apply_allocs_per_step, "%s.apply_allocs_per_step", p);
-        bench_putf(run, step_allocs_per_step, "%s.step_allocs_per_step", p);
-    }
-    if (csv)
-        fprintf(csv,
-                "%s,%d,%ld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                stepper, n, steps, reps, s_off.median, s_off.min, s_off.max, s_on.median, s_on.min, s_on.max,
-                s_apply.median, s_apply.min, s_apply.max, s_off.median / (double)n, apply_per_gyro, s_pct.median,
-                s_pct.min, s_pct.max, s_diff.median, s_off_total.median, s_on_total.median,
-                alloc_active ? apply_allocs_per_step : NAN, alloc_active ? step_allocs_per_step : NAN,
-                s_lean.median / (double)n, s_lean_pct.median, lean_rel_diff);
-    printf("  %-15s N=%-6d %6ld steps x %2d: step %12.1f ns (%8.1f ns/gyro), apply %10.1f ns (%6.1f ns/gyro), "
-           "overhead %6.2f%% [%.2f, %.2f] (on-off totals %+.2f%%), allocs/step in apply %g\n",
-           stepper, n, steps, reps, s_off.median, s_off.median / (double)n, s_apply.median, apply_per_gyro,
-           s_pct.median, s_pct.min, s_pct.max, s_diff.median, alloc_active ? apply_allocs_per_step : NAN);
-    printf("  %-15s N=%-6d lean reference apply: %6.1f ns/gyro, %6.2f%% of the step (same forces within %.1e)\n", "", n,
-           s_lean.median / (double)n, s_lean_pct.median, lean_rel_diff);
-
-    if (!quick && alloc_active) {
-        double attach_b = (double)w.attach_bytes / (double)n, attach_a = (double)w.attach_allocs / (double)n;
-        double build_b = (double)w.build_bytes / (double)n, build_a = (double)w.build_allocs / (double)n;
-        /* leak check: destroying the set gives back what create + attach took */
-        bench_alloc_counts before = bench_alloc_now();
-        emg_ode_gyros_destroy(w.set);
-        w.set = NULL;
-        bench_alloc_counts after = bench_alloc_now();
-        double returned = (double)(before.live_bytes - after.live_bytes);
-        bench_putf(run, attach_b, "memory.ode.N%d.attach_bytes_per_gyro", n);
-        bench_putf(run, attach_a, "memory.ode.N%d.attach_allocs_per_gyro", n);
-        bench_putf(run, build_b, "memory.ode.N%d.ode_body_joint_bytes_per_gyro", n);
-        bench_putf(run, (double)w.attach_bytes - returned, "memory.ode.N%d.bytes_kept_after_destroy", n);
-        if (mem_csv)
-            fprintf(mem_csv, "ode,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", n, attach_b, attach_a, build_b, build_a,
-                    (double)w.attach_bytes - returned);
-        printf("  %-15s N=%-6d memory: %.1f bytes and %.3g allocations per attached gyro (set), "
-               "%.1f bytes per ODE body + ball joint\n",
-               "", n, attach_b, attach_a, build_b);
-    }
-    free(v);
+    free(samples.block);
     ode_world_destroy(&w);
-    return 0;
+    return failed;
 }
 
 int bench_ode_run(bench_run *run)

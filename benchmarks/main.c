@@ -234,17 +234,17 @@ static const char *str_of(const bench_run *run, const char *path)
     return cJSON_IsString(item) ? item->valuestring : "?";
 }
 
-/* The README's table, from the summary. */
-static int write_markdown(const bench_run *run)
+/* The number under the path `prefix` `suffix` (the two joined), or NaN if absent. */
+static double get_or_nan_at(const bench_run *run, const char *prefix, const char *suffix)
 {
-    FILE *f = bench_open_csv(run, "summary.md");
-    if (!f) return 1;
-    char k[256];
-    fprintf(f, "Machine: %s, %g cores online, %s, `%s` (%s), %s; load average at start %.2f.\n\n",
-            str_of(run, "machine.cpu"), get_or_nan(run, "machine.cores_online"), str_of(run, "machine.kernel"),
-            str_of(run, "machine.flags"), str_of(run, "machine.compiler"), str_of(run, "machine.date_utc"),
-            get_or_nan(run, "machine.loadavg_1min_start"));
-    fprintf(f, "| figure | median | min | max |\n|---|---:|---:|---:|\n");
+    char key[256];
+    snprintf(key, sizeof key, "%s%s", prefix, suffix);
+    return get_or_nan(run, key);
+}
+
+/* summary.md's first table, the core's rows: each figure with its min and max. */
+static void md_core_rows(FILE *f, const bench_run *run)
+{
     static const char *const core_rows[][2] = {
         {"core.torque.gravity.ns", "torque: weight (ns/call)"},
         {"core.torque.newtonian.ns", "torque: Newtonian (ns/call)"},
@@ -257,25 +257,51 @@ static int write_markdown(const bench_run *run)
     for (size_t i = 0; i < sizeof core_rows / sizeof core_rows[0]; ++i) {
         double med = get_or_nan(run, core_rows[i][0]);
         if (med != med) continue;
-        snprintf(k, sizeof k, "%s_min", core_rows[i][0]);
-        double mn = get_or_nan(run, k);
-        snprintf(k, sizeof k, "%s_max", core_rows[i][0]);
-        fprintf(f, "| %s | %.1f | %.1f | %.1f |\n", core_rows[i][1], med, mn, get_or_nan(run, k));
+        double mn = get_or_nan_at(run, core_rows[i][0], "_min");
+        double mx = get_or_nan_at(run, core_rows[i][0], "_max");
+        fprintf(f, "| %s | %.1f | %.1f | %.1f |\n", core_rows[i][1], med, mn, mx);
     }
+}
+
+/* summary.md's first table, the averaged predictor's rows (one per scene it ran on). */
+static void md_averaged_rows(FILE *f, const bench_run *run)
+{
     static const char *const scenes[] = {"lagrange-top", "lorentz-strong"};
     for (int s = 0; s < 2; ++s) {
-        snprintf(k, sizeof k, "core.averaged.%s.speedup_eval_over_rk4", scenes[s]);
-        double sp = get_or_nan(run, k);
+        char p[128];
+        snprintf(p, sizeof p, "core.averaged.%s", scenes[s]);
+        double sp = get_or_nan_at(run, p, ".speedup_eval_over_rk4");
         if (sp != sp) continue;
-        snprintf(k, sizeof k, "core.averaged.%s.eval_ns", scenes[s]);
-        double ev = get_or_nan(run, k);
-        snprintf(k, sizeof k, "core.averaged.%s.rk4_to_t_far_ns", scenes[s]);
-        double rk = get_or_nan(run, k);
-        snprintf(k, sizeof k, "core.averaged.%s.t_far_s", scenes[s]);
-        double tf = get_or_nan(run, k);
+        double ev = get_or_nan_at(run, p, ".eval_ns");
+        double rk = get_or_nan_at(run, p, ".rk4_to_t_far_ns");
+        double tf = get_or_nan_at(run, p, ".t_far_s");
         fprintf(f, "| averaged predictor on %s at t = %g s: eval %.0f ns vs RK4 %.3g ms: speed-up | %.3g | | |\n",
                 scenes[s], tf, ev, rk * 1e-6, sp);
     }
+}
+
+/* One row of summary.md's engine table: `engine`.`stepper` at N = n, whose overhead is `pct`. */
+static void md_engine_row(FILE *f, const bench_run *run, const char *const engine[3], int n, double pct)
+{
+    char p[160];
+    snprintf(p, sizeof p, "%s.%s.N%d", engine[0], engine[1], n);
+    double step = get_or_nan_at(run, p, ".step_off_ns_per_gyro");
+    double ov = get_or_nan_at(run, p, ".overhead_ns_per_gyro");
+    double mn = get_or_nan_at(run, p, ".overhead_pct_min");
+    double mx = get_or_nan_at(run, p, ".overhead_pct_max");
+    double df = get_or_nan_at(run, p, ".total_diff_pct");
+    double al = get_or_nan_at(run, p, ".apply_allocs_per_step");
+    double lean_ns = get_or_nan_at(run, p, ".lean_reference_ns_per_gyro");
+    double lean_pct = get_or_nan_at(run, p, ".lean_reference_pct");
+    char lean_text[64] = "";
+    if (lean_ns == lean_ns) snprintf(lean_text, sizeof lean_text, "%.1f (%.2f %%)", lean_ns, lean_pct);
+    fprintf(f, "| %s | %d | %.1f | %.1f | %.2f [%.2f, %.2f] | %+.2f | %g | %s |\n", engine[2], n, step, ov, pct, mn, mx,
+            df, al, lean_text);
+}
+
+/* summary.md's engine table: one row per engine and N that has an overhead figure (no table if none has). */
+static void md_engine_table(FILE *f, const bench_run *run)
+{
     static const char *const engines[][3] = {
         {"ode", "dWorldStep", "ODE dWorldStep"},
         {"ode", "dWorldQuickStep", "ODE dWorldQuickStep"},
@@ -287,8 +313,9 @@ static int write_markdown(const bench_run *run)
     int any = 0;
     for (size_t e = 0; e < sizeof engines / sizeof engines[0]; ++e) {
         for (int n = run->config->min_gyros; n <= run->config->max_gyros; n *= 10) {
-            snprintf(k, sizeof k, "%s.%s.N%d.overhead_pct", engines[e][0], engines[e][1], n);
-            double pct = get_or_nan(run, k);
+            char p[160];
+            snprintf(p, sizeof p, "%s.%s.N%d", engines[e][0], engines[e][1], n);
+            double pct = get_or_nan_at(run, p, ".overhead_pct");
             if (pct != pct) continue;
             if (!any) {
                 fprintf(f,
@@ -297,31 +324,15 @@ static int write_markdown(const bench_run *run)
                         "|\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
                 any = 1;
             }
-            char p[160];
-            snprintf(p, sizeof p, "%s.%s.N%d", engines[e][0], engines[e][1], n);
-            snprintf(k, sizeof k, "%s.step_off_ns_per_gyro", p);
-            double step = get_or_nan(run, k);
-            snprintf(k, sizeof k, "%s.overhead_ns_per_gyro", p);
-            double ov = get_or_nan(run, k);
-            snprintf(k, sizeof k, "%s.overhead_pct_min", p);
-            double mn = get_or_nan(run, k);
-            snprintf(k, sizeof k, "%s.overhead_pct_max", p);
-            double mx = get_or_nan(run, k);
-            snprintf(k, sizeof k, "%s.total_diff_pct", p);
-            double df = get_or_nan(run, k);
-            snprintf(k, sizeof k, "%s.apply_allocs_per_step", p);
-            double al = get_or_nan(run, k);
-            snprintf(k, sizeof k, "%s.lean_reference_ns_per_gyro", p);
-            double lean_ns = get_or_nan(run, k);
-            snprintf(k, sizeof k, "%s.lean_reference_pct", p);
-            double lean_pct = get_or_nan(run, k);
-            char lean_text[64] = "";
-            if (lean_ns == lean_ns) snprintf(lean_text, sizeof lean_text, "%.1f (%.2f %%)", lean_ns, lean_pct);
-            fprintf(f, "| %s | %d | %.1f | %.1f | %.2f [%.2f, %.2f] | %+.2f | %g | %s |\n", engines[e][2], n, step, ov,
-                    pct, mn, mx, df, al, lean_text);
+            md_engine_row(f, run, engines[e], n, pct);
         }
     }
     fprintf(f, "\n");
+}
+
+/* summary.md's closing list: the ratios, the memory per gyro and the targets. */
+static void md_ratios_and_targets(FILE *f, const bench_run *run)
+{
     static const char *const ratios[][2] = {
         {"ratio.ode_step_over_rk4_step.dWorldStep.N1", "ODE dWorldStep + plugin, N = 1, per gyro / RK4 step"},
         {"ratio.ode_step_over_rk4_step.dWorldStep.N1000", "ODE dWorldStep + plugin, N = 1000, per gyro / RK4 step"},
@@ -342,6 +353,22 @@ static int write_markdown(const bench_run *run)
     if (met == met)
         fprintf(f, "- target: RK4 step >= 5x cheaper than ODE's step for the same gyro (N = 1): %s (%.3g x)\n",
                 met ? "met" : "NOT met", get_or_nan(run, "ratio.ode_step_over_rk4_step.dWorldStep.N1"));
+}
+
+/* The README's table, from the summary. */
+static int write_markdown(const bench_run *run)
+{
+    FILE *f = bench_open_csv(run, "summary.md");
+    if (!f) return 1;
+    fprintf(f, "Machine: %s, %g cores online, %s, `%s` (%s), %s; load average at start %.2f.\n\n",
+            str_of(run, "machine.cpu"), get_or_nan(run, "machine.cores_online"), str_of(run, "machine.kernel"),
+            str_of(run, "machine.flags"), str_of(run, "machine.compiler"), str_of(run, "machine.date_utc"),
+            get_or_nan(run, "machine.loadavg_1min_start"));
+    fprintf(f, "| figure | median | min | max |\n|---|---:|---:|---:|\n");
+    md_core_rows(f, run);
+    md_averaged_rows(f, run);
+    md_engine_table(f, run);
+    md_ratios_and_targets(f, run);
     return bench_close_csv(run, f, "summary.md", 1);
 }
 
@@ -379,72 +406,97 @@ static int write_summary(const bench_run *run)
     return bench_close_csv(run, f, "summary.json", !failed) | failed;
 }
 
-int main(int argc, char **argv)
+/* Sets the option `opt` (one that takes a value) from `val`; 1, or 0 after printing why `val` is refused. */
+static int set_option(bench_config *cfg, int *parts, const char *opt, const char *val)
 {
-    bench_config cfg = {NULL, EMGYRO_SCENES_DIR, 0, -1, 1, -1, -1.0};
-    int parts = PART_ALL;
+    /* the options that take a whole number from 1 to `hi` */
+    static const struct {
+        const char *name;
+        long hi;
+    } k_numbers[] = {{"--reps", 1000}, {"--max-gyros", 100000}, {"--gyros", 100000}, {"--gyro-steps", 1000000000L}};
+    if (strcmp(opt, "--out") == 0) cfg->out_dir = val;
+    else if (strcmp(opt, "--scenes") == 0) cfg->scenes_dir = val;
+    else if (strcmp(opt, "--parts") == 0) return parse_parts(val, parts);
+    for (size_t i = 0; i < sizeof k_numbers / sizeof k_numbers[0]; ++i) {
+        long v;
+        if (strcmp(opt, k_numbers[i].name) != 0) continue;
+        if (!parse_long(opt, val, 1, k_numbers[i].hi, &v)) return 0;
+        if (i == 0) cfg->reps = (int)v;
+        else if (i == 1) cfg->max_gyros = (int)v;
+        else if (i == 2) cfg->min_gyros = cfg->max_gyros = (int)v;
+        else cfg->gyro_steps = (double)v;
+    }
+    return 1;
+}
+
+/* Reads the command line into *cfg and *parts: -1 to go on, else the exit status (0 after --help, 2 when refused). */
+static int parse_command_line(int argc, char **argv, bench_config *cfg, int *parts)
+{
+    static const char *const k_with_value[] = {"--out",   "--parts",      "--reps",  "--max-gyros",
+                                               "--gyros", "--gyro-steps", "--scenes"};
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *val = (i + 1 < argc) ? argv[i + 1] : NULL;
-        long v;
+        int takes_value = 0;
+        for (size_t k = 0; k < sizeof k_with_value / sizeof k_with_value[0]; ++k)
+            takes_value |= strcmp(a, k_with_value[k]) == 0;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage(stdout);
             return 0;
         } else if (strcmp(a, "--smoke") == 0) {
-            cfg.smoke = 1;
-        } else if (strcmp(a, "--out") == 0 || strcmp(a, "--parts") == 0 || strcmp(a, "--reps") == 0 ||
-                   strcmp(a, "--max-gyros") == 0 || strcmp(a, "--gyros") == 0 || strcmp(a, "--gyro-steps") == 0 ||
-                   strcmp(a, "--scenes") == 0) {
+            cfg->smoke = 1;
+        } else if (takes_value) {
             if (!val) {
                 fprintf(stderr, "emgyro_bench: %s needs a value\n", a);
                 usage(stderr);
                 return 2;
             }
             ++i;
-            if (strcmp(a, "--out") == 0) cfg.out_dir = val;
-            else if (strcmp(a, "--scenes") == 0) cfg.scenes_dir = val;
-            else if (strcmp(a, "--parts") == 0) {
-                if (!parse_parts(val, &parts)) return 2;
-            } else if (strcmp(a, "--reps") == 0) {
-                if (!parse_long(a, val, 1, 1000, &v)) return 2;
-                cfg.reps = (int)v;
-            } else if (strcmp(a, "--max-gyros") == 0) {
-                if (!parse_long(a, val, 1, 100000, &v)) return 2;
-                cfg.max_gyros = (int)v;
-            } else if (strcmp(a, "--gyros") == 0) {
-                if (!parse_long(a, val, 1, 100000, &v)) return 2;
-                cfg.min_gyros = cfg.max_gyros = (int)v;
-            } else {
-                if (!parse_long(a, val, 1, 1000000000L, &v)) return 2;
-                cfg.gyro_steps = (double)v;
-            }
+            if (!set_option(cfg, parts, a, val)) return 2;
         } else {
             fprintf(stderr, "emgyro_bench: unknown argument '%s'\n", a);
             usage(stderr);
             return 2;
         }
     }
-    if (!cfg.out_dir) {
+    return -1;
+}
+
+/* Checks the parsed options (the output folder made if missing) and fills the defaults: 1 if usable, else 0
+ * after printing why. */
+static int check_config(bench_config *cfg)
+{
+    if (!cfg->out_dir) {
         fprintf(stderr, "emgyro_bench: --out DIR is required\n");
         usage(stderr);
-        return 2;
+        return 0;
     }
-    if (mkdir(cfg.out_dir, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "emgyro_bench: --out '%s': cannot create the folder: %s\n", cfg.out_dir, strerror(errno));
-        return 2;
+    if (mkdir(cfg->out_dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "emgyro_bench: --out '%s': cannot create the folder: %s\n", cfg->out_dir, strerror(errno));
+        return 0;
     }
     struct stat sb;
-    if (stat(cfg.out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
-        fprintf(stderr, "emgyro_bench: --out '%s' is not a folder\n", cfg.out_dir);
-        return 2;
+    if (stat(cfg->out_dir, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
+        fprintf(stderr, "emgyro_bench: --out '%s' is not a folder\n", cfg->out_dir);
+        return 0;
     }
-    if (cfg.max_gyros >= 0 && cfg.min_gyros > cfg.max_gyros) {
-        fprintf(stderr, "emgyro_bench: --gyros %d is above --max-gyros %d\n", cfg.min_gyros, cfg.max_gyros);
-        return 2;
+    if (cfg->max_gyros >= 0 && cfg->min_gyros > cfg->max_gyros) {
+        fprintf(stderr, "emgyro_bench: --gyros %d is above --max-gyros %d\n", cfg->min_gyros, cfg->max_gyros);
+        return 0;
     }
-    if (cfg.reps < 0) cfg.reps = cfg.smoke ? 1 : 15;
-    if (cfg.max_gyros < 0) cfg.max_gyros = cfg.smoke ? 10 : 10000;
-    if (cfg.gyro_steps < 0) cfg.gyro_steps = cfg.smoke ? 4 : 20000;
+    if (cfg->reps < 0) cfg->reps = cfg->smoke ? 1 : 15;
+    if (cfg->max_gyros < 0) cfg->max_gyros = cfg->smoke ? 10 : 10000;
+    if (cfg->gyro_steps < 0) cfg->gyro_steps = cfg->smoke ? 4 : 20000;
+    return 1;
+}
+
+int main(int argc, char **argv)
+{
+    bench_config cfg = {NULL, EMGYRO_SCENES_DIR, 0, -1, 1, -1, -1.0};
+    int parts = PART_ALL;
+    int status = parse_command_line(argc, argv, &cfg, &parts);
+    if (status >= 0) return status;
+    if (!check_config(&cfg)) return 2;
 
     bench_run run;
     memset(&run, 0, sizeof run);
