@@ -23,6 +23,7 @@
 #include <ode/ode.h>
 #include "emgyro/emgyro.h"
 #include "emgyro/ode.h"
+#include "example_ode.h"
 
 #define H (1.0 / 60.0)
 #define TRUTH_DIVISIONS 64
@@ -38,19 +39,15 @@ typedef struct world {
     int pivoted_index, free_index;
 } world;
 
+/* The usual ODE near callback: contact joints with friction. */
 static void near_callback(void *data, dGeomID a, dGeomID b)
 {
     world *w = data;
-    dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
-    if (ba && bb && dAreConnected(ba, bb)) return;
-    dContact c[MAX_CONTACTS];
-    int n = dCollide(a, b, MAX_CONTACTS, &c[0].geom, sizeof c[0]);
-    for (int i = 0; i < n; ++i) {
-        memset(&c[i].surface, 0, sizeof c[i].surface);
-        c[i].surface.mode = dContactApprox1;
-        c[i].surface.mu = 0.5;
-        dJointAttach(dJointCreateContact(w->world, w->contacts, &c[i]), ba, bb);
-    }
+    dSurfaceParameters surface;
+    memset(&surface, 0, sizeof surface);
+    surface.mode = dContactApprox1;
+    surface.mu = 0.5;
+    example_ode_collide(w->world, w->contacts, a, b, MAX_CONTACTS, &surface);
 }
 
 static int fail(const char *what, const emg_error *err)
