@@ -16,6 +16,7 @@
 #include "emgyro/oracle.h"
 #include "emgyro/averaged.h"
 #include "emgyro/accurate.h"
+#include "emgyro/body.h"
 #include "emgyro/version.h"
 
 /* Version of the linked library as "MAJOR.MINOR.PATCH"; a static string.
