@@ -229,6 +229,10 @@ static void test_what_the_model_lacks_is_refused(void **unused)
     lacks.newtonian_lambda = 1.0;
     lacks.newtonian_centre_world[2] = 5.0 - 0.2; /* the pivot's world position at the pose */
     expect_not_a_top_model(&lacks, EMG_ERR_SINGULAR, "newtonian_centre_world", "R must be > 0");
+    /* a flat disc past C = 2A by a round-off the body allows (1e-6) and the model does not (1e-12) */
+    emg_body_def flat = emg_body_def_default();
+    flat.principal_moments[2] = 2.0 * (1.0 + 5e-7);
+    expect_not_a_top_model(&flat, EMG_ERR_INVALID, "model_def.C", "the symmetric top's model: C = 2.000001");
 }
 
 /* Three equal moments: the symmetry axis is the one through G and the charge. Without gravity the model's Z
