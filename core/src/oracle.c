@@ -1,4 +1,5 @@
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 #include "emgyro/emgyro.h"
 
@@ -27,6 +28,38 @@ unsigned emg_model_tilt(const emg_model *model)
         tilt |= EMG_TILT_FIELD;
     if (model->N != 0.0 && off_vertical(model->newtonian_dir_world)) tilt |= EMG_TILT_NEWTONIAN;
     return tilt;
+}
+
+void emg_conservation_eval(const emg_model *model, emg_conservation *out)
+{
+    const emg_model_def *d = &model->def;
+    memset(out, 0, sizeof *out);
+    int damped = d->I1 != 0.0 || d->I3 != 0.0 || d->tau3 != 0.0;
+    int axial = d->I3 != 0.0 || d->tau3 != 0.0;
+    unsigned tilt = emg_model_tilt(model);
+    int tilted_field = (tilt & EMG_TILT_FIELD) != 0;
+    int tilted_centre = (tilt & EMG_TILT_NEWTONIAN) != 0;
+    const char *perturbed = d->perturb ? ", a user perturbation" : "";
+    if (damped || d->perturb)
+        snprintf(out->energy, sizeof out->energy,
+                 "not conserved: damping or an axial torque (I1 = %g, I3 = %g N m s, "
+                 "tau3 = %g N m)%s",
+                 d->I1, d->I3, d->tau3, perturbed);
+    if (axial || d->perturb)
+        snprintf(out->axial_momentum, sizeof out->axial_momentum,
+                 "not conserved: axial damping or torque (I3 = %g N m s, tau3 = %g N m)%s", d->I3, d->tau3, perturbed);
+    if (damped || tilted_field || tilted_centre || d->perturb) {
+        char why[160] = "";
+        size_t n = 0;
+        if (tilted_field)
+            n += (size_t)snprintf(why + n, sizeof why - n, "the field is not vertical (B = (%g, %g, %g) T)",
+                                  model->field_world[0], model->field_world[1], model->field_world[2]);
+        if (tilted_centre && n < sizeof why)
+            n += (size_t)snprintf(why + n, sizeof why - n, "%sthe Newtonian centre is off the Z axis", n ? "; " : "");
+        if (damped && n < sizeof why) n += (size_t)snprintf(why + n, sizeof why - n, "%sdamping", n ? "; " : "");
+        if (d->perturb && n < sizeof why) snprintf(why + n, sizeof why - n, "%sa user perturbation", n ? "; " : "");
+        snprintf(out->p_psi, sizeof out->p_psi, "not conserved: %s (the value at t = 0 only)", why);
+    }
 }
 
 /* ---- exact nutation: roots of the quartic f(u) ---------------------------------------------- */

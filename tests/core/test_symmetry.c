@@ -1,6 +1,7 @@
 /* The one test of "the field / the Newtonian centre along the vertical"
  * (emg_model_tilt) against hand cases, its tolerance edge, and every core
- * function that depends on it agreeing with it. */
+ * function that depends on it agreeing with it; which invariants are first
+ * integrals (emg_conservation_eval) against the motion. */
 #include <math.h>
 #include <string.h>
 #include "emg_test.h"
@@ -158,12 +159,80 @@ static void test_untilted_oracle_is_the_vertical_one(void **unused)
     EMG_ASSERT_NEAR(b.theta_max, a.theta_max, 1e-11);
 }
 
+static void push_torque(const emg_model *model, const emg_state *state, double out_body[3], void *ctx)
+{
+    (void)model;
+    (void)state;
+    (void)ctx;
+    out_body[0] += 0.3;
+    out_body[2] += 0.2;
+}
+
+/* Which invariants are first integrals, by hand for each cause, and
+ * against the motion itself: RK4 (h = 1e-3 s) over 2 s keeps a conserved
+ * one within 1e-10 (relative; measured 2e-12 at most) and moves a
+ * non-conserved one by more than 1e-5 (measured 9e-5 at least). */
+static void test_conservation_against_the_motion(void **unused)
+{
+    (void)unused;
+    enum { CASES = 7 };
+    static const struct {
+        const char *what;
+        int energy, axial, p_psi; /* 1: conserved */
+        const char *p_psi_why;    /* a part of the p_psi note, or NULL */
+    } want[CASES] = {
+        {"none", 1, 1, 1, NULL},
+        {"I1", 0, 1, 0, "damping"},
+        {"I3", 0, 0, 0, "damping"},
+        {"tau3", 0, 0, 0, "damping"},
+        {"field", 1, 1, 0, "the field is not vertical (B = (0.3, 0, 2) T)"},
+        {"centre", 1, 1, 0, "the Newtonian centre is off the Z axis"},
+        {"perturb", 0, 0, 0, "a user perturbation"},
+    };
+    const double e[3] = {0.1, 0.6, 0.2}, w[3] = {0.5, 0.2, 20.0};
+    for (int c = 0; c < CASES; ++c) {
+        emg_model_def d = top_def();
+        if (c == 1) d.I1 = 0.05;
+        if (c == 2) d.I3 = 0.05;
+        if (c == 3) d.tau3 = 0.2;
+        if (c == 4) d.field_world[0] = 0.3;
+        if (c == 5) d.newtonian_dir_world[0] = 0.4;
+        if (c == 6) d.perturb = push_torque;
+        emg_model m = model_of(&d);
+        emg_conservation cons;
+        emg_conservation_eval(&m, &cons);
+        assert_int_equal(cons.energy[0] == '\0', want[c].energy);
+        assert_int_equal(cons.axial_momentum[0] == '\0', want[c].axial);
+        assert_int_equal(cons.p_psi[0] == '\0', want[c].p_psi);
+        if (want[c].p_psi_why) assert_non_null(strstr(cons.p_psi, want[c].p_psi_why));
+        if (!want[c].energy) assert_non_null(strstr(cons.energy, "not conserved: "));
+
+        emg_state s;
+        emg_state_from_euler(&s, 0.0, e, w, NULL);
+        emg_invariants i0, i1;
+        emg_invariants_eval(&m, &s, &i0);
+        assert_int_equal(emg_rk4_integrate(&m, &s, 1e-3, 2000, NULL), EMG_OK);
+        emg_invariants_eval(&m, &s, &i1);
+        const double moved[3] = {fabs(i1.energy - i0.energy) / fabs(i0.energy),
+                                 fabs(i1.axial_momentum - i0.axial_momentum) / fabs(i0.axial_momentum),
+                                 fabs(i1.p_psi - i0.p_psi) / fabs(i0.p_psi)};
+        const int conserved[3] = {want[c].energy, want[c].axial, want[c].p_psi};
+        for (int k = 0; k < 3; ++k) {
+            if (conserved[k] && !(moved[k] < 1e-10))
+                fail_msg("%s: invariant %d moved by %g", want[c].what, k, moved[k]);
+            if (!conserved[k] && !(moved[k] > 1e-5))
+                fail_msg("%s: invariant %d said not conserved moved by only %g", want[c].what, k, moved[k]);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_tilt_hand_cases),
         cmocka_unit_test(test_callers_agree_with_the_tilt),
         cmocka_unit_test(test_untilted_oracle_is_the_vertical_one),
+        cmocka_unit_test(test_conservation_against_the_motion),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -49,6 +49,22 @@ typedef struct emg_invariants {
                                gamma = Z in body axes, Bz the field's Z component */
 } emg_invariants;
 
+/* Which of the three invariants are first integrals of a model's motion,
+ * and why not: each field is "" when conserved, else a sentence starting
+ * "not conserved: " that names the cause and its value. The energy needs
+ * no damping and no axial torque (I1 = I3 = tau3 = 0); C wz no axial
+ * damping or torque (I3 = tau3 = 0); p_psi, the momentum about the
+ * vertical, no damping and no tilt (emg_model_tilt 0); a user perturbation
+ * conserves none of them. */
+typedef struct emg_conservation {
+    char energy[160];
+    char axial_momentum[160];
+    char p_psi[200];
+} emg_conservation;
+
+/* Fill `out` for `model` (its definition alone, no state). */
+EMG_API void emg_conservation_eval(const emg_model *model, emg_conservation *out);
+
 /* Evaluate the invariants at `state`. */
 EMG_API void emg_invariants_eval(const emg_model *model, const emg_state *state, emg_invariants *out);
 

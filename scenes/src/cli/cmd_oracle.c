@@ -31,48 +31,6 @@ static void oracle_help(FILE *f)
             "\"p_psi\"} true or false per gyro).\n");
 }
 
-/* Why each first integral of `m` is not conserved ("" when it is): the
- * energy needs no damping and no axial torque; C wz no axial damping or
- * torque (I3, tau3); p_psi, the momentum about the vertical, also a
- * vertical field (or no charge) and a Newtonian centre on the Z axis. */
-typedef struct conservation {
-    char energy[160];
-    char axial[160];
-    char p_psi[200];
-} conservation;
-
-static void conservation_eval(const emg_model *m, conservation *c)
-{
-    const emg_model_def *d = &m->def;
-    memset(c, 0, sizeof *c);
-    int damped = d->I1 != 0.0 || d->I3 != 0.0 || d->tau3 != 0.0;
-    int axial = d->I3 != 0.0 || d->tau3 != 0.0;
-    unsigned tilt = emg_model_tilt(m);
-    int tilted_field = (tilt & EMG_TILT_FIELD) != 0;
-    int tilted_centre = (tilt & EMG_TILT_NEWTONIAN) != 0;
-    const char *perturbed = d->perturb ? ", a user perturbation" : "";
-    if (damped || d->perturb)
-        snprintf(c->energy, sizeof c->energy,
-                 "not conserved: damping or an axial torque (I1 = %g, I3 = %g N m s, "
-                 "tau3 = %g N m)%s",
-                 d->I1, d->I3, d->tau3, perturbed);
-    if (axial || d->perturb)
-        snprintf(c->axial, sizeof c->axial, "not conserved: axial damping or torque (I3 = %g N m s, tau3 = %g N m)%s",
-                 d->I3, d->tau3, perturbed);
-    if (damped || tilted_field || tilted_centre || d->perturb) {
-        char why[160] = "";
-        size_t n = 0;
-        if (tilted_field)
-            n += (size_t)snprintf(why + n, sizeof why - n, "the field is not vertical (B = (%g, %g, %g) T)",
-                                  m->field_world[0], m->field_world[1], m->field_world[2]);
-        if (tilted_centre && n < sizeof why)
-            n += (size_t)snprintf(why + n, sizeof why - n, "%sthe Newtonian centre is off the Z axis", n ? "; " : "");
-        if (damped && n < sizeof why) n += (size_t)snprintf(why + n, sizeof why - n, "%sdamping", n ? "; " : "");
-        if (d->perturb && n < sizeof why) snprintf(why + n, sizeof why - n, "%sa user perturbation", n ? "; " : "");
-        snprintf(c->p_psi, sizeof c->p_psi, "not conserved: %s (the value at t = 0 only)", why);
-    }
-}
-
 int cli_cmd_oracle(int argc, char **argv)
 {
     const char *scene_path = NULL;
@@ -116,8 +74,8 @@ int cli_cmd_oracle(int argc, char **argv)
         emg_nutation nut;
         emg_error err;
         emg_status st = emg_nutation_eval(&gy->model, &gy->state0, &nut, &err);
-        conservation cons;
-        conservation_eval(&gy->model, &cons);
+        emg_conservation cons;
+        emg_conservation_eval(&gy->model, &cons);
         if (json) {
             cJSON *o = cJSON_CreateObject();
             cli_json_number(o, "gyro", g);
@@ -127,7 +85,7 @@ int cli_cmd_oracle(int argc, char **argv)
             /* which of the three are first integrals of this gyro's motion */
             cJSON *cj = cJSON_AddObjectToObject(o, "conserved");
             cJSON_AddBoolToObject(cj, "energy", !cons.energy[0]);
-            cJSON_AddBoolToObject(cj, "axial_momentum", !cons.axial[0]);
+            cJSON_AddBoolToObject(cj, "axial_momentum", !cons.axial_momentum[0]);
             cJSON_AddBoolToObject(cj, "p_psi", !cons.p_psi[0]);
             if (cons.p_psi[0]) cJSON_AddStringToObject(o, "p_psi_note", cons.p_psi);
             if (st == EMG_OK) {
@@ -145,7 +103,8 @@ int cli_cmd_oracle(int argc, char **argv)
         } else {
             printf("gyro %d:\n", g);
             printf("  energy          %.17g J%s%s\n", inv.energy, cons.energy[0] ? "  " : "", cons.energy);
-            printf("  axial_momentum  %.17g kg m^2/s%s%s\n", inv.axial_momentum, cons.axial[0] ? "  " : "", cons.axial);
+            printf("  axial_momentum  %.17g kg m^2/s%s%s\n", inv.axial_momentum, cons.axial_momentum[0] ? "  " : "",
+                   cons.axial_momentum);
             printf("  p_psi           %.17g kg m^2/s%s%s\n", inv.p_psi, cons.p_psi[0] ? "  " : "", cons.p_psi);
             if (st == EMG_OK) {
                 printf("  theta_min       %.17g rad\n", nut.theta_min);
