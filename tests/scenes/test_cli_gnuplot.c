@@ -168,39 +168,78 @@ static void test_gnuplot_gone_or_failing(void **state)
     }
 }
 
-/* Every engine failed (rk4 at h = 0.5 s on lorentz-strong blows up in its
- * first step; the DOP853 reference runs): the plot's title still gives the
- * engines' step, 0.5 s (it said "dt = 0 s", a step taken from a row that
- * ran to the end). The stand-in gnuplot keeps the script it is told to
- * load. */
-static void test_title_step_when_every_engine_failed(void **state)
+/* Run emgyro with `args` under a stand-in gnuplot that keeps the script
+ * it is told to load (and draws nothing: exit 1); returns that script
+ * (free it). */
+static char *kept_script(const char *const *args)
 {
-    (void)state;
     char body[1024];
     snprintf(body, sizeof body,
              "while read -r l; do case \"$l\" in load*) f=${l#load \\'}; f=${f%%\\'}; /bin/cp \"$f\" '%s/kept.gp';; "
              "esac; done; exit 0",
              g_scratch);
     fake_gnuplot(body);
-    char scene[1024];
-    snprintf(scene, sizeof scene, "%s/lorentz-strong.json", EMGYRO_SCENES_DIR);
     proc_result r;
     int left = 0;
-    assert_int_equal(run_in_group(&r,
-                                  (const char *[]){"compare", scene, "--engines", "rk4", "--dt", "0.5", "--t-end", "20",
-                                                   "--plot", "p.png", NULL},
-                                  &left),
-                     0);
+    assert_int_equal(run_in_group(&r, args, &left), 0);
     assert_int_equal(r.exit_status, 1); /* the stand-in draws nothing */
     char kept[4200];
     snprintf(kept, sizeof kept, "%s/kept.gp", g_scratch);
     char *text = proc_slurp(kept);
-    if (!strstr(text, ": engines at dt = 0.5 s against the reference"))
-        fail_msg("the title does not give dt = 0.5 s:\n%.600s", text);
-    free(text);
     remove(kept);
     proc_free(&r);
     out_clear();
+    return text;
+}
+
+/* Every engine failed (rk4 at h = 0.5 s on lorentz-strong blows up in its
+ * first step; the DOP853 reference runs): the plot's title still gives the
+ * engines' step, 0.5 s (it said "dt = 0 s", a step taken from a row that
+ * ran to the end). */
+static void test_title_step_when_every_engine_failed(void **state)
+{
+    (void)state;
+    char scene[1024];
+    snprintf(scene, sizeof scene, "%s/lorentz-strong.json", EMGYRO_SCENES_DIR);
+    char *text = kept_script((const char *[]){"compare", scene, "--engines", "rk4", "--dt", "0.5", "--t-end", "20",
+                                              "--plot", "p.png", NULL});
+    if (!strstr(text, ": engines at dt = 0.5 s against the reference"))
+        fail_msg("the title does not give dt = 0.5 s:\n%.600s", text);
+    free(text);
+}
+
+/* The rows of the first curve of the script's third panel (the zoom). */
+static long zoom_rows(const char *text)
+{
+    const char *p = text;
+    for (int k = 0; k < 3 && p; ++k) p = strstr(p + 1, "\nplot ");
+    assert_non_null(p);
+    const char *rec = strstr(p, "record=");
+    assert_non_null(rec);
+    return strtol(rec + 7, NULL, 10);
+}
+
+/* The zoom panel draws a sample at every step of its window (not the
+ * rows' or the comparison's samples, every 10 steps: a polyline of 5
+ * points a nutation period on paper-fig3): paper-fig3's window is 0.145 s,
+ * 146 samples at dt = 1 ms, each in a column of its own (0.18 ms wide):
+ * 292 rows (min and max), where every 10th step gave 30; lagrange-top's run
+ * over 0.731 s: 732 samples, 1464 rows (every 10th: 148). */
+static void test_zoom_every_step(void **state)
+{
+    (void)state;
+    char scene[1024];
+    snprintf(scene, sizeof scene, "%s/paper-fig3.json", EMGYRO_SCENES_DIR);
+    char *text = kept_script(
+        (const char *[]){"compare", scene, "--engines", "rk4", "--t-end", "1", "--plot", "p.png", NULL});
+    long rows = zoom_rows(text);
+    if (rows != 292) fail_msg("compare's zoom has %ld rows, not 292:\n%.3000s", rows, text);
+    free(text);
+    snprintf(scene, sizeof scene, "%s/lagrange-top.json", EMGYRO_SCENES_DIR);
+    text = kept_script((const char *[]){"run", scene, "--t-end", "1", "--plot", "p.png", NULL});
+    rows = zoom_rows(text);
+    if (rows != 1464) fail_msg("run's zoom has %ld rows, not 1464:\n%.3000s", rows, text);
+    free(text);
 }
 
 /* The real gnuplot's path, found on the test's own PATH ("" when none). */
@@ -459,6 +498,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_failed_comparison_stops_gnuplot),
         cmocka_unit_test(test_title_step_when_every_engine_failed),
+        cmocka_unit_test(test_zoom_every_step),
         cmocka_unit_test(test_gnuplot_gone_or_failing),
         cmocka_unit_test(test_truncated_png_kept_nowhere),
         cmocka_unit_test(test_plot_write_failures_say_why),

@@ -17,8 +17,8 @@
 
 /* The binary data plot_script_write writes for a single series drawn
  * from `env` (4 values: one gyro's |w|, theta, psi, axis error; no
- * reference), into *data (malloc'ed; rows of t and the value). Returns the
- * rows. */
+ * reference), into *data (malloc'ed; rows of a time and a value). Returns
+ * the rows. */
 static long script_data(const plot_env *env, double **data)
 {
     const char *names[1] = {"rk4"};
@@ -68,7 +68,9 @@ static void test_band_and_line(void **state)
         assert_true(env.lo[c * 4 + 1] >= c / 100.0 - 1e-12 && env.hi[c * 4 + 1] <= (c + 1) / 100.0 + 1e-12);
         assert_true(env.hi[c * 4 + 1] - env.lo[c * 4 + 1] < 0.0101);
     }
-    /* written as a min row and a max row per column: 200 rows, centre times */
+    /* written as a min row and a max row per column: 200 rows at the
+     * column's centre time (1000 samples each: a band), one at most -0.99
+     * and one at least 0.99 */
     double *data = NULL;
     long rows = script_data(&env, &data);
     assert_true(rows >= 200);
@@ -102,17 +104,18 @@ static void test_missing_values(void **state)
     assert_true(env.lo[0] == 1.0 && env.hi[0] == 1.0 && isnan(env.lo[1]));
     assert_true(env.lo[8] == 3.0 && env.hi[8] == 5.0 && env.lo[9] == 7.0 && env.hi[9] == 7.0);
     /* the |w| block (the first value), then theta's (the second): a min and
-     * a max row per column holding samples, NaN where none had a value */
+     * a max row per column holding samples, each at the time it was reached
+     * (2 samples a column at most: the samples themselves), NaN where none
+     * had a value */
     double *data = NULL;
     long rows = script_data(&env, &data);
-    const double w_rows[4][2] = {{0.5, 1}, {0.5, 1}, {2.5, 3}, {2.5, 5}},
-                 theta_rows[4][2] = {{0.5, NAN}, {0.5, NAN}, {2.5, 7}, {2.5, 7}};
+    const double w_rows[4][2] = {{0.5, 1}, {0.5, 1}, {2.5, 3}, {2.6, 5}};
+    const double theta_rows[2][2] = {{2.5, 7}, {2.5, 7}};
     assert_true(rows >= 8);
     for (int r = 0; r < 4; ++r) {
         assert_true(data[2 * r] == w_rows[r][0] && data[2 * r + 1] == w_rows[r][1]);
-        assert_true(data[8 + 2 * r] == theta_rows[r][0]);
-        if (r < 2) assert_true(isnan(data[8 + 2 * r + 1]));
-        else assert_true(data[8 + 2 * r + 1] == theta_rows[r][1]);
+        if (r < 2) assert_true(isnan(data[8 + 2 * r]) && isnan(data[8 + 2 * r + 1]));
+        else assert_true(data[8 + 2 * r] == theta_rows[r - 2][0] && data[8 + 2 * r + 1] == theta_rows[r - 2][1]);
     }
     free(data);
     plot_env_free(&env);
@@ -356,6 +359,68 @@ static void test_script_file_names_are_files(void **state)
     plot_env_free(&zoom);
 }
 
+/* Occurrences of `what` in `text`. */
+static int count_of(const char *text, const char *what)
+{
+    int n = 0;
+    for (const char *p = strstr(text, what); p; p = strstr(p + 1, what)) ++n;
+    return n;
+}
+
+/* The key is drawn once per figure: one `set key`, across the top, and
+ * `unset key` after the first panel; a compare plot of 2 gyros names each
+ * series once (its gyros share its colour, "notitle" after the first: 5
+ * panels for rk4, 4 for the reference, which has no error panel), a
+ * run's plot each gyro in a colour of its own; every curve a line, no
+ * markers (placed every N rows they alias with the nutation); the panels
+ * the full width (rmargin 0.97, not the 0.62 a key beside them took). */
+static void test_script_key_once_lines_only(void **state)
+{
+    (void)state;
+    plot_env env, zoom;
+    assert_int_equal(plot_env_init(&env, 4, 16, 0.0, 1.0), 0);
+    assert_int_equal(plot_env_init(&zoom, 4, 16, 0.0, 0.5), 0);
+    for (int i = 0; i <= 10; ++i) {
+        double v[16];
+        for (int k = 0; k < 16; ++k) v[k] = 1.0 + k + 0.1 * i;
+        plot_env_add(&env, i / 10.0, v);
+        plot_env_add(&zoom, i / 20.0, v);
+    }
+    for (int run = 0; run < 2; ++run) {
+        const char *names[2] = {run ? "rk4" : "reference", "rk4"};
+        plot_desc d = test_desc("p.png", "d.bin", &env, &zoom, run ? names + 1 : names);
+        d.gyro_count = d.gyro_shown = 2;
+        d.series_count = run ? 1 : 2;
+        d.no_reference = run;
+        char *text = NULL, *bytes = NULL;
+        size_t size = 0, bytes_size = 0;
+        FILE *script = open_memstream(&text, &size), *data = open_memstream(&bytes, &bytes_size);
+        assert_non_null(script);
+        assert_non_null(data);
+        assert_int_equal(plot_script_write(script, data, &d), 0);
+        assert_int_equal(fclose(script), 0);
+        assert_int_equal(fclose(data), 0);
+        if (count_of(text, "\nset key") != 1 || count_of(text, "unset key") != 1 ||
+            strstr(text, "unset key") < strstr(text, "plot ") || !strstr(text, "set rmargin at screen 0.97"))
+            fail_msg("not one key across the top, or not the full width:\n%s", text);
+        if (strstr(text, "points") || strstr(text, " pi ") || strstr(text, " pt "))
+            fail_msg("markers in the script:\n%s", text);
+        int panels = run ? 4 : 5;
+        if (run) {
+            if (count_of(text, "title 'gyro 0'") != panels || count_of(text, "title 'gyro 1'") != panels ||
+                count_of(text, "lc rgb '#1f77b4'") != panels || count_of(text, "lc rgb '#d62728'") != panels)
+                fail_msg("a run's gyros not each in a colour of its own:\n%s", text);
+        } else if (count_of(text, "title 'rk4'") != panels || count_of(text, "notitle") != 2 * panels - 1 ||
+                   strstr(text, "gyro 1")) {
+            fail_msg("a series not named once per panel:\n%s", text);
+        }
+        free(text);
+        free(bytes);
+    }
+    plot_env_free(&env);
+    plot_env_free(&zoom);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -364,6 +429,7 @@ int main(void)
         cmocka_unit_test(test_error_range),
         cmocka_unit_test(test_script_text_is_data),
         cmocka_unit_test(test_script_file_names_are_files),
+        cmocka_unit_test(test_script_key_once_lines_only),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -96,7 +96,8 @@ static void test_series_of_a_comparison(void **state)
         assert_true(ref[EMG_RUN_SERIES_ERR_AXIS] == 0.0);
         EMG_ASSERT_NEAR(ref[EMG_RUN_SERIES_W_NORM], 50.0, 1e-12);
         if (i < 2) EMG_ASSERT_NEAR(eng[EMG_RUN_SERIES_ERR_AXIS], tilt[i], 1e-12);
-        else for (int q = 0; q < Q; ++q) assert_true(isnan(eng[q]));
+        else
+            for (int q = 0; q < Q; ++q) assert_true(isnan(eng[q]));
     }
     EMG_ASSERT_NEAR(series.v[(size_t)(2 * 2) * Q + EMG_RUN_SERIES_PSI], 2.0 * k_pi - 3.0, 1e-12);
     assert_true(series.max_err_axis[0] == 0.0);
@@ -121,16 +122,16 @@ static void test_undamped_nutation_period(void **state)
     double period = 0.0;
     int damped = -1;
     emg_error err;
-    assert_int_equal(emg_run_undamped_nutation_period(&scene.gyros[0].model, &scene.gyros[0].state0, &period,
-                                                      &damped, &err),
-                     EMG_OK);
+    assert_int_equal(
+        emg_run_undamped_nutation_period(&scene.gyros[0].model, &scene.gyros[0].state0, &period, &damped, &err),
+        EMG_OK);
     assert_int_equal(damped, 1);
     EMG_ASSERT_NEAR(period, 2.0 * k_pi * 1.0 / (1.3 * 100.0), 0.01 * 2.0 * k_pi / 130.0);
     emg_scene_free(&scene);
     scene_load("lagrange-top", &scene);
-    assert_int_equal(emg_run_undamped_nutation_period(&scene.gyros[0].model, &scene.gyros[0].state0, &period,
-                                                      &damped, &err),
-                     EMG_OK);
+    assert_int_equal(
+        emg_run_undamped_nutation_period(&scene.gyros[0].model, &scene.gyros[0].state0, &period, &damped, &err),
+        EMG_OK);
     assert_int_equal(damped, 0);
     assert_true(period > 0.0);
     emg_scene_free(&scene);

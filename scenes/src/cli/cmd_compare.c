@@ -185,7 +185,7 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         if (plot_values_compute(scene, &cmp, &co, &pv) == 0) {
             cli_profile("plot: values", t_phase);
             t_phase = cli_profile_now();
-            p = plot_draw_start(o->plot, scene, &cmp, &pv, t_end, &job);
+            p = plot_draw_start(o->plot, scene, &cmp, &co, &pv, t_end, &job);
             cli_profile("plot: envelope, gnuplot drawing", t_phase);
             t_phase = cli_profile_now();
             csv_rc = plot_write_csv(csv_path, &pv);

@@ -7,7 +7,7 @@
 #include <cjson/cJSON.h>
 
 #include "cli.h"
-#include "plot_env.h"
+#include "plot.h"
 
 static void run_help(FILE *f)
 {
@@ -36,9 +36,10 @@ static void run_help(FILE *f)
             "wall time [s], and per gyro the final state (q, w_body, unwrapped Euler\n"
             "angles), its invariants and the largest drift |I(t) - I(0)| of each over\n"
             "the rows.\n"
-            "--plot FILE.png draws |w|, theta (and theta over its first 3 nutation periods)\n"
-            "and psi of the first 4 gyros against t with gnuplot, from the min/max of the\n"
-            "rows in each pixel column. When the plot cannot be drawn (no gnuplot) the\n"
+            "--plot FILE.png draws |w|, theta and psi of the first 4 gyros against t with\n"
+            "gnuplot, from the min/max of the rows in each pixel column, and theta over its\n"
+            "first 3 nutation periods from a sample at every step (the engine run again\n"
+            "over them). When the plot cannot be drawn (no gnuplot) the\n"
             "command says so and exits 1; its other outputs are still written. gnuplot may\n"
             "draw for at most S s (--plot-timeout; default 30 s plus 30 s per million\n"
             "numbers it reads), then it is stopped and the command exits 1.\n"
@@ -353,6 +354,8 @@ int cli_cmd_run(int argc, char **argv)
             d.no_reference = 1;
             memcpy(d.lo, ctx.lo, sizeof d.lo);
             memcpy(d.hi, ctx.hi, sizeof d.hi);
+            /* the zoom from every step of its window (the rows' samples when that fails) */
+            plot_run_zoom(engine, &scene, dt, &zoom, &d.zoom_lo, &d.zoom_hi);
             /* a plot asked for and not drawn is a failure (exit 1); the other outputs stay */
             if (plot_render(plot_path, &d, &env, &zoom, plot_timeout) != 0) rc = CLI_EXIT_FAILURE;
         }

@@ -31,13 +31,21 @@ int plot_write_csv(const char *path, const plot_values *pv);
 
 /* Start drawing |w|(t), theta(t), psi(t) of every series and each engine's
  * axis error (log scale), from the min/max envelopes of pv's samples (at
- * pv->dt, to t_end [s]), into
+ * pv->dt, to t_end [s]; the zoom of theta from a sample at every step of
+ * its window: the comparison run again with `opts` over the window), into
  * png_path with gnuplot (pngcairo), through a temporary file; `job` is
  * plot_job_init'ed (gnuplot may be started already: plot_gnuplot_start).
  * Returns 0 (gnuplot drawing: plot_render_finish must follow), 1 when
  * gnuplot is missing (said on stderr), -1 on failure (said on stderr);
  * plot_render_abort on `job` is always safe and needed when not 0. */
-int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp, const plot_values *pv,
-                    double t_end, plot_job *job);
+int plot_draw_start(const char *png_path, const emg_scene *scene, const emg_comparison *cmp,
+                    const emg_compare_opts *opts, const plot_values *pv, double t_end, plot_job *job);
+
+/* A run's zoom of theta from a sample at every step of its window: `engine`
+ * run again on `scene` at dt over [zoom->t0 = 0, zoom->t1], its samples
+ * replacing what `zoom` held and [*lo, *hi] (theta's range over the
+ * window [rad]). Returns 0, or -1 when that run failed or memory ran out
+ * (zoom, lo and hi left as they were). */
+int plot_run_zoom(const emg_engine *engine, const emg_scene *scene, double dt, plot_env *zoom, double *lo, double *hi);
 
 #endif

@@ -19,12 +19,14 @@ int plot_env_init(plot_env *env, int ncols, int nvals, double t0, double t1)
     size_t n = (size_t)ncols * (size_t)nvals;
     env->lo = malloc(n * sizeof *env->lo);
     env->hi = malloc(n * sizeof *env->hi);
+    env->t_lo = malloc(n * sizeof *env->t_lo);
+    env->t_hi = malloc(n * sizeof *env->t_hi);
     env->count = calloc((size_t)ncols, sizeof *env->count);
-    if (!env->lo || !env->hi || !env->count) {
+    if (!env->lo || !env->hi || !env->t_lo || !env->t_hi || !env->count) {
         plot_env_free(env);
         return -1;
     }
-    for (size_t i = 0; i < n; ++i) env->lo[i] = env->hi[i] = NAN;
+    for (size_t i = 0; i < n; ++i) env->lo[i] = env->hi[i] = env->t_lo[i] = env->t_hi[i] = NAN;
     return 0;
 }
 
@@ -35,12 +37,19 @@ void plot_env_add(plot_env *env, double t, const double *vals)
     if (c >= env->ncols) c = env->ncols - 1;
     if (c < 0) c = 0;
     env->count[c] += 1;
-    double *lo = &env->lo[(size_t)c * (size_t)env->nvals], *hi = &env->hi[(size_t)c * (size_t)env->nvals];
+    size_t at = (size_t)c * (size_t)env->nvals;
+    double *lo = &env->lo[at], *hi = &env->hi[at], *t_lo = &env->t_lo[at], *t_hi = &env->t_hi[at];
     for (int k = 0; k < env->nvals; ++k) {
         double v = vals[k];
         if (isnan(v)) continue;
-        if (isnan(lo[k]) || v < lo[k]) lo[k] = v;
-        if (isnan(hi[k]) || v > hi[k]) hi[k] = v;
+        if (isnan(lo[k]) || v < lo[k]) {
+            lo[k] = v;
+            t_lo[k] = t;
+        }
+        if (isnan(hi[k]) || v > hi[k]) {
+            hi[k] = v;
+            t_hi[k] = t;
+        }
     }
 }
 
@@ -48,6 +57,8 @@ void plot_env_free(plot_env *env)
 {
     free(env->lo);
     free(env->hi);
+    free(env->t_lo);
+    free(env->t_hi);
     free(env->count);
     memset(env, 0, sizeof *env);
 }

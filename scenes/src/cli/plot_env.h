@@ -17,9 +17,10 @@
  * time range [t0, t1]. */
 typedef struct plot_env {
     int ncols, nvals;
-    double t0, t1;   /* s */
-    double *lo, *hi; /* [ncols * nvals]: smallest / largest value seen (NaN: none yet) */
-    long *count;     /* [ncols]: samples that fell in the column */
+    double t0, t1;       /* s */
+    double *lo, *hi;     /* [ncols * nvals]: smallest / largest value seen (NaN: none yet) */
+    double *t_lo, *t_hi; /* [ncols * nvals] s: the time of each (NaN: none yet) */
+    long *count;         /* [ncols]: samples that fell in the column */
 } plot_env;
 
 /* Allocate an empty envelope (t1 > t0, ncols >= 1, nvals >= 1). Returns 0,
@@ -27,7 +28,8 @@ typedef struct plot_env {
 int plot_env_init(plot_env *env, int ncols, int nvals, double t0, double t1);
 
 /* Add the sample `vals` [nvals] at time t: ignored outside [t0, t1]; a NaN
- * value is skipped (an engine that stopped early). */
+ * value is skipped (an engine that stopped early); a new smallest or
+ * largest value keeps its time. */
 void plot_env_add(plot_env *env, double t, const double *vals);
 
 /* Free what the envelope holds (safe on a zeroed one). */

@@ -112,8 +112,21 @@ typedef struct block_ref {
     int cols;
 } block_ref;
 
+/* A colour per gyro of a run's plot (one series): the first gyros of the
+ * engine table's palette. */
+static const char *gyro_rgb(int g)
+{
+    static const char *const k[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e"};
+    return k[g % 4];
+}
+
 /* One panel: quantity q (0 |w|, 1 theta, 2 psi, 3 axis error) of every
- * series from its block refs[s * 4 + q] of the data file. */
+ * series from its block refs[s * 4 + q] of the data file, as lines (a
+ * series is dense: markers placed every N rows would draw a slow pattern
+ * that is not in the data, aliasing with the nutation). A compare plot
+ * gives each series its colour and dash (the gyros of a series share
+ * them), a run's plot each gyro its colour; the key (drawn once, by the
+ * first panel) names each series once, or each gyro. */
 static void panel(FILE *f, const plot_desc *d, const block_ref *refs, int q)
 {
     fprintf(f, "plot ");
@@ -122,7 +135,7 @@ static void panel(FILE *f, const plot_desc *d, const block_ref *refs, int q)
         if (q == 3 && s == 0 && !d->no_reference) continue; /* the reference has no error */
         engine_style st = style_of(d->names[s], s);
         for (int g = 0; g < d->gyro_shown; ++g) {
-            int col = 2 + g;
+            int tcol = 1 + 2 * g, col = 2 + 2 * g;
             if (!first) fprintf(f, ", \\\n     ");
             first = 0;
             const block_ref *b = &refs[s * 4 + q];
@@ -133,18 +146,19 @@ static void panel(FILE *f, const plot_desc *d, const block_ref *refs, int q)
             char title[160];
             const char *label = s == 0 && !d->no_reference ? "reference" : d->names[s];
             const char *failed = d->failed && d->failed[s] ? " (failed)" : "";
-            if (d->gyro_count > 1) snprintf(title, sizeof title, "%s gyro %d%s", label, g, failed);
+            if (d->no_reference && d->gyro_count > 1) snprintf(title, sizeof title, "gyro %d%s", g, failed);
             else snprintf(title, sizeof title, "%s%s", label, failed);
-            if (s == 0 && !d->no_reference) {
-                fprintf(f, " using 1:%d with lines lw 5 lc rgb '#c8c8c8' title ", col);
-            } else {
-                /* a point every 40 rows: each engine its own shape, visible where curves coincide */
-                const char *y = q == 3 ? "($%d > 0 ? $%d : 1/0)" : "%d";
-                char ycol[64];
-                snprintf(ycol, sizeof ycol, y, col, col);
-                fprintf(f, " using 1:%s with linespoints lw 1.5 lc rgb '%s' dt %d pt %d ps 0.9 pi 40 title ", ycol,
-                        st.rgb, st.dash, st.point + g);
+            const char *y = q == 3 ? "($%d > 0 ? $%d : 1/0)" : "%d";
+            char ycol[64];
+            snprintf(ycol, sizeof ycol, y, col, col);
+            if (s == 0 && !d->no_reference) fprintf(f, " using %d:%s with lines lw 5 lc rgb '#c8c8c8'", tcol, ycol);
+            else if (d->no_reference) fprintf(f, " using %d:%s with lines lw 1.5 lc rgb '%s'", tcol, ycol, gyro_rgb(g));
+            else fprintf(f, " using %d:%s with lines lw 1.5 lc rgb '%s' dt %d", tcol, ycol, st.rgb, st.dash);
+            if (g > 0 && !d->no_reference) {
+                fprintf(f, " notitle");
+                continue;
             }
+            fprintf(f, " title ");
             gp_quoted(f, title);
             fprintf(f, " noenhanced");
         }
@@ -155,17 +169,20 @@ static void panel(FILE *f, const plot_desc *d, const block_ref *refs, int q)
 
 /* The envelope `env` into the binary data file (native doubles, gnuplot's
  * default), one block per series s and quantity q of `quantities`, its
- * place in refs[s * 4 + q]: a row per column holding samples and side (its
- * min, then its max, at the column's centre time: a line through them
- * draws the band), t and q of each gyro shown, NaN where a value had no
- * sample (gnuplot reads the rows as they are: no text to parse). A block
- * without a row gets one row of NaN (gnuplot refuses an empty record).
- * *offset: the file's length so far. */
+ * place in refs[s * 4 + q]: two rows per column holding samples, and per
+ * gyro shown a time and a value in each: the column's min and max, at its
+ * centre time when it holds more than 2 samples (a line through them draws
+ * the band, a stroke in every column), otherwise its samples themselves at
+ * their times, the earlier first (a resolved curve is drawn where it is,
+ * not moved to the column centres); NaN where a
+ * value had no sample (gnuplot reads the rows as they are: no text to
+ * parse). A block without a row gets one row of NaN (gnuplot refuses an
+ * empty record). *offset: the file's length so far. */
 static int write_blocks(FILE *data, const plot_desc *d, const plot_env *env, const int *quantities, int nq,
                         block_ref *refs, long *offset)
 {
-    int per_series = d->gyro_count * 4, cols = 1 + d->gyro_shown;
-    double row[5];
+    int per_series = d->gyro_count * 4, cols = 2 * d->gyro_shown;
+    double rows[2][8];
     for (int s = 0; s < d->series_count; ++s)
         for (int iq = 0; iq < nq; ++iq) {
             int q = quantities[iq];
@@ -176,29 +193,74 @@ static int write_blocks(FILE *data, const plot_desc *d, const plot_env *env, con
             b->cols = cols;
             for (int c = 0; c < env->ncols; ++c) {
                 if (env->count[c] == 0) continue;
-                row[0] = env->t0 + (c + 0.5) * (env->t1 - env->t0) / env->ncols;
-                for (int side = 0; side < 2; ++side) {
-                    const double *v = &(side ? env->hi : env->lo)[(size_t)c * (size_t)env->nvals];
-                    for (int g = 0; g < d->gyro_shown; ++g) row[1 + g] = v[s * per_series + g * 4 + q];
-                    if (fwrite(row, sizeof row[0], (size_t)cols, data) != (size_t)cols) return -1;
-                    b->rows += 1;
+                size_t at = (size_t)c * (size_t)env->nvals;
+                double centre = env->t0 + (c + 0.5) * (env->t1 - env->t0) / env->ncols;
+                int exact = env->count[c] <= 2; /* its min and max are its samples */
+                for (int g = 0; g < d->gyro_shown; ++g) {
+                    size_t k = at + (size_t)(s * per_series + g * 4 + q);
+                    int max_first = exact && env->t_hi[k] < env->t_lo[k];
+                    rows[max_first][2 * g] = exact || isnan(env->lo[k]) ? env->t_lo[k] : centre;
+                    rows[max_first][2 * g + 1] = env->lo[k];
+                    rows[!max_first][2 * g] = exact || isnan(env->hi[k]) ? env->t_hi[k] : centre;
+                    rows[!max_first][2 * g + 1] = env->hi[k];
                 }
+                if (fwrite(rows[0], sizeof rows[0][0], (size_t)cols, data) != (size_t)cols ||
+                    fwrite(rows[1], sizeof rows[1][0], (size_t)cols, data) != (size_t)cols)
+                    return -1;
+                b->rows += 2;
             }
             if (b->rows == 0) {
-                for (int k = 0; k < cols; ++k) row[k] = NAN;
-                if (fwrite(row, sizeof row[0], (size_t)cols, data) != (size_t)cols) return -1;
+                for (int k = 0; k < cols; ++k) rows[0][k] = NAN;
+                if (fwrite(rows[0], sizeof rows[0][0], (size_t)cols, data) != (size_t)cols) return -1;
                 b->rows = 1;
             }
-            *offset += b->rows * cols * (long)sizeof row[0];
+            *offset += b->rows * cols * (long)sizeof rows[0][0];
         }
     return ferror(data) ? -1 : 0;
+}
+
+/* Entries in the key: each series once (compare), or each gyro shown (a
+ * run's plot). */
+static int key_entries(const plot_desc *d) { return d->no_reference ? d->gyro_shown : d->series_count; }
+
+/* The key goes under the title across the figure, 4 entries a row; where
+ * it ends [screen fraction]. */
+static double key_bottom(const plot_desc *d)
+{
+    int rows = (key_entries(d) + 3) / 4;
+    return 0.972 - 0.0115 * rows;
+}
+
+/* The script's start: the terminal, the output, the figure's title and
+ * its one key (the first panel's, across the top), the margins every
+ * panel shares. */
+static void script_head(FILE *f, const plot_desc *d)
+{
+    fprintf(f, "set terminal pngcairo size 1200,1900 enhanced font 'Sans,11'\nset output ");
+    plot_gp_path(f, d->png_path);
+    fprintf(f, "\nset key at screen 0.5,0.972 center top horizontal maxcols 4 samplen 3 width 2\nset grid\n");
+    /* the same plot width in every panel, and room for tick labels of up
+     * to 8 characters (%.6g) beside the y label */
+    fprintf(f, "set lmargin at screen 0.09\nset rmargin at screen 0.97\n");
+    fprintf(f, "set format y '%%.6g'\nset format x '%%g'\n");
+    char title[768];
+    if (d->no_reference)
+        snprintf(title, sizeof title,
+                 "%s: %s at dt = %.3g s, t = 0 to %g s%s; min/max of every sample per pixel column", d->scene_name,
+                 d->names[0], d->dt, d->t_end, d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
+    else
+        snprintf(title, sizeof title, "%s: engines at dt = %.3g s against the reference (%s), t = 0 to %g s%s",
+                 d->scene_name, d->dt, d->ref_text, d->t_end, d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
+    fprintf(f, "set multiplot title ");
+    gp_quoted(f, title);
+    fprintf(f, " noenhanced\nset xrange [0:%.17g]\n", d->t_end);
 }
 
 int plot_script_write(FILE *f, FILE *data, const plot_desc *d)
 {
     static const int all[4] = {0, 1, 2, 3}, theta[1] = {1};
-    if (!plot_path_ok(d->png_path) || !plot_path_ok(d->data_path)) {
-        errno = EINVAL; /* a file name gnuplot could not be given as data */
+    if (!plot_path_ok(d->png_path) || !plot_path_ok(d->data_path) || d->gyro_shown < 0 || d->gyro_shown > 4) {
+        errno = EINVAL; /* a file name gnuplot could not be given as data, or more gyros than a row holds */
         return -1;
     }
     block_ref *refs = calloc((size_t)d->series_count * 8, sizeof *refs); /* the envelope's, then the zoom's */
@@ -210,51 +272,39 @@ int plot_script_write(FILE *f, FILE *data, const plot_desc *d)
         return -1;
     }
     const block_ref *env_refs = refs, *zoom_refs = refs + (size_t)d->series_count * 4;
-    fprintf(f, "set terminal pngcairo size 1200,1900 enhanced font 'Sans,11'\nset output ");
-    plot_gp_path(f, d->png_path);
-    fprintf(f, "\nset key outside right top\nset grid\n");
-    /* the same plot width in every panel whatever the key's width, and room
-     * for tick labels of up to 8 characters (%.6g) beside the y label */
-    fprintf(f, "set lmargin at screen 0.12\nset rmargin at screen %s\n", d->gyro_count > 1 ? "0.62" : "0.80");
-    fprintf(f, "set format y '%%.6g'\nset format x '%%g'\n");
-    char title[768];
-    if (d->no_reference)
-        snprintf(title, sizeof title,
-                 "%s: %s at dt = %.3g s, t = 0 to %g s%s; min/max of every sample per pixel column", d->scene_name,
-                 d->names[0], d->dt, d->t_end, d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
-    else
-        snprintf(title, sizeof title, "%s: engines at dt = %.3g s against the reference (%s), t = 0 to %g s%s",
-                 d->scene_name, d->dt, d->ref_text, d->t_end, d->gyro_count > d->gyro_shown ? " (first 4 gyros)" : "");
-    fprintf(f, "set multiplot layout %d,1 title ", d->no_reference ? 4 : 5);
-    gp_quoted(f, title);
-    fprintf(f, " noenhanced\n");
-    fprintf(f, "set xrange [0:%.17g]\nset ylabel '|w| [rad/s]'\n", d->t_end);
-    yrange(f, d->lo[0], d->hi[0]);
-    panel(f, d, env_refs, 0);
-    fprintf(f, "set ylabel 'theta [rad]'\n");
-    yrange(f, d->lo[1], d->hi[1]);
-    panel(f, d, env_refs, 1);
-    fprintf(f, "set xrange [0:%.17g]\nset ylabel 'theta [rad]'\nset title ", d->t_zoom);
-    char zt[200];
-    snprintf(zt, sizeof zt, "theta, zoomed: t = 0 to %.3g s (%s)", d->t_zoom, d->zoom_why);
-    gp_quoted(f, zt);
-    fprintf(f, "\n");
-    yrange(f, d->zoom_lo, d->zoom_hi);
-    panel(f, d, zoom_refs, 1);
-    fprintf(f, "unset title\nset xrange [0:%.17g]\nset ylabel 'psi [rad]'\n", d->t_end);
-    yrange(f, d->lo[2], d->hi[2]);
-    if (d->no_reference) fprintf(f, "set xlabel 't [s]'\n");
-    panel(f, d, env_refs, 2);
-    if (d->no_reference) {
-        fprintf(f, "unset multiplot\nset output\n");
-        free(refs);
-        return ferror(f) ? -1 : 0;
+    script_head(f, d);
+    int panels = d->no_reference ? 4 : 5;
+    /* the panels under the title and the key, the full width each, the
+     * same height, a gap under each for its t ticks (and the zoom's title) */
+    double top = key_bottom(d) - 0.012, slot = (top - 0.005) / panels;
+    for (int k = 0; k < panels; ++k) {
+        fprintf(f, "set tmargin at screen %.4f\nset bmargin at screen %.4f\n", top - k * slot,
+                top - (k + 1) * slot + 0.035);
+        if (k == 2) {
+            fprintf(f, "set xrange [0:%.17g]\nset ylabel 'theta [rad]'\nset title ", d->t_zoom);
+            char zt[200];
+            snprintf(zt, sizeof zt, "theta, zoomed: t = 0 to %.3g s (%s)", d->t_zoom, d->zoom_why);
+            gp_quoted(f, zt);
+            fprintf(f, "\n");
+            yrange(f, d->zoom_lo, d->zoom_hi);
+            panel(f, d, zoom_refs, 1);
+            fprintf(f, "unset title\nset xrange [0:%.17g]\n", d->t_end);
+            continue;
+        }
+        static const char *const ylabel[4] = {"|w| [rad/s]", "theta [rad]", "", "psi [rad]"};
+        int q = k < 2 ? k : k - 1; /* the quantity: |w|, theta, (zoom), psi, axis error */
+        if (k == panels - 1) fprintf(f, "set xlabel 't [s]'\n");
+        if (q == 3) {
+            fprintf(f,
+                    "set ylabel 'axis error [rad]'\nset logscale y\nset format y '10^{%%L}'\nset yrange [%.3g:%.3g]\n",
+                    d->err_lo, d->err_hi);
+        } else {
+            fprintf(f, "set ylabel '%s'\n", ylabel[k < 2 ? k : 3]);
+            yrange(f, d->lo[q], d->hi[q]);
+        }
+        panel(f, d, env_refs, q);
+        if (k == 0) fprintf(f, "unset key\n"); /* the key once, at the top */
     }
-    fprintf(f,
-            "set ylabel 'axis error [rad]'\nset logscale y\nset format y '10^{%%L}'\nset yrange [%.3g:%.3g]\n"
-            "set xlabel 't [s]'\n",
-            d->err_lo, d->err_hi);
-    panel(f, d, env_refs, 3);
     fprintf(f, "unset multiplot\nset output\n");
     free(refs);
     return ferror(f) ? -1 : 0;

@@ -39,8 +39,8 @@ static void *series_fill(void *arg)
             double e[3];
             memcpy(e, part->scene->gyros[g].euler0, sizeof e);
             for (long i = 0; i < out->n; ++i) {
-                double *v = &out->v[(((size_t)i * (size_t)ns + (size_t)s) * (size_t)G + (size_t)g) *
-                                    EMG_RUN_SERIES_QUANTITIES];
+                double *v =
+                    &out->v[(((size_t)i * (size_t)ns + (size_t)s) * (size_t)G + (size_t)g) * EMG_RUN_SERIES_QUANTITIES];
                 if (i >= out->len[s]) {
                     for (int q = 0; q < EMG_RUN_SERIES_QUANTITIES; ++q) v[q] = NAN;
                     continue;
@@ -63,9 +63,9 @@ static void series_max_errors(emg_run_series *out)
         for (int s = 1; s < ns; ++s) {
             if (i >= out->len[s]) continue;
             for (int g = 0; g < G; ++g) {
-                double e = out->v[(((size_t)i * (size_t)ns + (size_t)s) * (size_t)G + (size_t)g) *
-                                      EMG_RUN_SERIES_QUANTITIES +
-                                  EMG_RUN_SERIES_ERR_AXIS];
+                double e =
+                    out->v[(((size_t)i * (size_t)ns + (size_t)s) * (size_t)G + (size_t)g) * EMG_RUN_SERIES_QUANTITIES +
+                           EMG_RUN_SERIES_ERR_AXIS];
                 out->max_err_axis[s] = fmax(out->max_err_axis[s], e);
                 if (e > 0.0) out->min_pos_err_axis = fmin(out->min_pos_err_axis, e);
             }
@@ -97,8 +97,7 @@ emg_status emg_run_series_compute(const emg_scene *scene, const emg_comparison *
         out->names[s] = row->engine->name;
     }
     int ns = out->series_count;
-    out->v = malloc((size_t)out->n * (size_t)ns * (size_t)out->gyro_count * EMG_RUN_SERIES_QUANTITIES *
-                    sizeof *out->v);
+    out->v = malloc((size_t)out->n * (size_t)ns * (size_t)out->gyro_count * EMG_RUN_SERIES_QUANTITIES * sizeof *out->v);
     if (!out->v) return emg_fail(err, EMG_ERR_NOMEM, "series", "out of memory for the plot's values");
     /* two threads, half of the series each (the engines are done: both
      * cores are free) */
@@ -118,8 +117,8 @@ void emg_run_series_free(emg_run_series *series)
     memset(series, 0, sizeof *series);
 }
 
-emg_status emg_run_undamped_nutation_period(const emg_model *model, const emg_state *state, double *period,
-                                            int *damped, emg_error *err)
+emg_status emg_run_undamped_nutation_period(const emg_model *model, const emg_state *state, double *period, int *damped,
+                                            emg_error *err)
 {
     emg_model undamped = *model;
     *damped = undamped.def.I1 != 0.0 || undamped.def.I3 != 0.0 || undamped.def.tau3 != 0.0;
