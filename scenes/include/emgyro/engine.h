@@ -1,5 +1,6 @@
 /* emgyro/engine.h: one interface that every engine implements (rk4,
- * averaged, ode, ode-quick, bullet, mujoco-euler, mujoco-implicit, mujoco-rk4), so the runner, the tests and the
+ * averaged; with ODE: ode, ode-quick, ode-accurate, ode-quick-accurate; with Bullet: bullet, bullet-accurate; with
+ * MuJoCo: mujoco-euler, mujoco-implicit, mujoco-rk4), so the runner, the tests and the
  * benchmarks drive them all the same way. A struct of named callbacks, each
  * marked required or optional (MuJoCo's mjpPlugin is the model).
  */

@@ -57,7 +57,7 @@ extern "C" {
 typedef int emg_sample_fn(void *ctx, long step, double t, const emg_state *states, int gyro_count, emg_error *err);
 
 /* Progress hooks of a long run (all optional, NULL: none). `begin` is
- * called when a run starts with a label ("engine rk4", "reference h=dt/4"),
+ * called when a run starts with a label ("engine rk4", "reference dop853", "reference h=dt/4"),
  * `update` with the fraction done in [0, 1] every 1024 steps, `end` when
  * the run ends. When engines run in threads only the calls of one thread at
  * a time are made (under a lock), so the hooks need not be thread-safe. */

@@ -1,5 +1,5 @@
-/* emgyro compare and emgyro (no arguments): engines against a converged RK4
- * reference, through the run layer (emgyro/run.h). */
+/* emgyro compare and emgyro (no arguments): engines against one reference
+ * (DOP853, or RK4 halved with --ref rk4), through the run layer (emgyro/run.h). */
 #include <stdlib.h>
 #include <string.h>
 

@@ -1,5 +1,6 @@
-/* Shared pieces of the `emgyro` command: the progress hooks of the run
- * layer, JSON numbers, the shortest round-trip form of a double. */
+/* Shared pieces of the `emgyro` command: MuJoCo's messages, the progress
+ * hooks of the run layer, the profile's times, JSON numbers (%.17g; the
+ * tables' shortest round-trip form is the run layer's emg_run_fmt_shortest). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>

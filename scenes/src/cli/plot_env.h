@@ -46,7 +46,7 @@ typedef struct plot_desc {
     const struct plot_env *env;  /* the envelope over [0, t_end] */
     const struct plot_env *zoom; /* the envelope over [0, t_zoom] */
     const char *scene_name;
-    const char *ref_text; /* the reference, e.g. "RK4 h = 3.1e-05 s" */
+    const char *ref_text; /* the reference, e.g. "DOP853, estimated error 5.6e-11" or "RK4 h = 3.1e-05 s" */
     double dt;            /* s: the engines' step */
     double t_end, t_zoom; /* s */
     const char *zoom_why; /* what t_zoom is, e.g. "3 nutation periods" */
