@@ -25,6 +25,13 @@ static void test_version_and_help(void **state)
     assert_non_null(strstr(r.out, "usage: emgyro [COMMAND]"));
     /* every built-in engine is listed */
     for (int i = 0; i < emg_engine_count(); ++i) assert_non_null(strstr(r.out, emg_engine_at(i)->name));
+    /* compare's reference is DOP853 unless --ref rk4 asks for RK4 halved (its JSON says "dop853":
+     * scenes_cli_compare), and no engine is it: the help says so, and no engine's line calls itself the reference */
+    assert_non_null(strstr(r.out, "compare SCENE   every engine against one reference (DOP853 by default)"));
+    for (int i = 0; i < emg_engine_count(); ++i)
+        if (strstr(emg_engine_at(i)->description, "reference"))
+            fail_msg("engine %s is described as the reference: %s", emg_engine_at(i)->name,
+                     emg_engine_at(i)->description);
     proc_free(&r);
 }
 

@@ -12,7 +12,7 @@ static const struct command {
     int (*run)(int argc, char **argv);
 } k_commands[] = {
     {"run", "integrate a scene with one engine, CSV of the states", cli_cmd_run},
-    {"compare", "every engine against a converged RK4 reference, one row each", cli_cmd_compare},
+    {"compare", "every engine against one reference (DOP853 by default), one row each", cli_cmd_compare},
     {"converge", "errors at H, H/2, ... and the observed order per engine", cli_cmd_converge},
     {"oracle", "invariants and exact nutation bounds and period per gyro", cli_cmd_oracle},
 };

@@ -83,7 +83,7 @@ static void rk4_stats(void *instance, emg_engine_stats *stats_out) { *stats_out 
 
 const emg_engine emg_engine_rk4 = {
     .name = "rk4",
-    .description = "emgyro's fixed-step fourth-order Runge-Kutta (quaternion form), the reference",
+    .description = "emgyro's fixed-step fourth-order Runge-Kutta (quaternion form)",
     .create = rk4_create,
     .step = rk4_step,
     .read = rk4_read,
