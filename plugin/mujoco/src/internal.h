@@ -9,6 +9,12 @@
  * field becomes "<prefix><field>" and the message starts with `fn`. */
 emg_status emg_mujoco_validate_model(const emg_model *model, const char *fn, const char *prefix, emg_error *err);
 
+/* Check that body b of m can carry the gyro md with the weight mode
+ * `weight` (check.c; what emg_mujoco_attach requires of the body, its
+ * joint and the model's options): EMG_OK, or EMG_ERR_INVALID naming the
+ * MuJoCo field (body_mass, jnt_type, opt.gravity, ...) and the value. */
+emg_status mj_priv_check_body(const mjModel *m, int b, const emg_model *md, emg_mujoco_weight weight, emg_error *err);
+
 /* The writers' lock (registry.c): create, destroy and attach hold it
  * while they change the list of sets or the table of bodies; an
  * evaluation never takes it. */
