@@ -31,7 +31,10 @@ typedef struct body_table {
     size_t count;
 } body_table;
 
-#define BODY_TABLE_INIT {ATOMIC_FLAG_INIT, NULL, 0, 0}
+#define BODY_TABLE_INIT                                                                                                \
+    {                                                                                                                  \
+        ATOMIC_FLAG_INIT, NULL, 0, 0                                                                                   \
+    }
 
 /* Take the table's lock (spins; writers only, never an evaluation). */
 static inline void body_table_lock(body_table *t)
@@ -79,8 +82,7 @@ static inline int body_table_grow(body_table *t)
 }
 
 /* 1 and the set and gyro index holding (owner, id), or 0 when absent. */
-static inline int body_table_find(const body_table *t, const void *owner, long id, const void **set_out,
-                                  int *index_out)
+static inline int body_table_find(const body_table *t, const void *owner, long id, const void **set_out, int *index_out)
 {
     if (!t->cap) return 0;
     size_t i = body_table_slot(t, owner, id);
