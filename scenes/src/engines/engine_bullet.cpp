@@ -151,36 +151,37 @@ const char *bullet_warning(void *instance)
     return emg_bullet_warning(static_cast<BulletInstance *>(instance)->gyros);
 }
 
+/* A Bullet engine's descriptor, field by field (C++17 has no designated
+ * initializers): its name, description, create and relative cost, the
+ * rest shared. constexpr, so the descriptors are constant-initialized. */
+constexpr emg_engine bullet_engine(const char *name, const char *description,
+                                   emg_status (*create)(const emg_scene *, void **, emg_error *),
+                                   double relative_cost) noexcept
+{
+    emg_engine engine{};
+    engine.name = name;
+    engine.description = description;
+    engine.create = create;
+    engine.step = bullet_step;
+    engine.read = bullet_read;
+    engine.stats = bullet_stats;
+    engine.warning = bullet_warning;
+    engine.destroy = bullet_destroy;
+    engine.thread_begin = nullptr;
+    engine.thread_end = nullptr;
+    engine.one_at_a_time = 0;
+    engine.relative_cost = relative_cost;
+    engine.setup_work = nullptr;
+    return engine;
+}
+
 }  // namespace
 
-extern "C" const emg_engine emg_engine_bullet = {
-    "bullet",
-    "Bullet 3 btDiscreteDynamicsWorld (double), point constraint at O, implicit gyroscopic term, first order",
-    bullet_create,
-    bullet_step,
-    bullet_read,
-    bullet_stats,
-    bullet_warning,
-    bullet_destroy,
-    nullptr,
-    nullptr,
-    0,
-    15.0,    /* relative_cost */
-    nullptr, /* setup_work */
-};
+extern "C" const emg_engine emg_engine_bullet = bullet_engine(
+    "bullet", "Bullet 3 btDiscreteDynamicsWorld (double), point constraint at O, implicit gyroscopic term, first order",
+    bullet_create, 15.0);
 
-extern "C" const emg_engine emg_engine_bullet_accurate = {
+extern "C" const emg_engine emg_engine_bullet_accurate = bullet_engine(
     "bullet-accurate",
     "Bullet 3 with emgyro's accurate mode: each internal substep corrected to the core's RK4 with substeps",
-    bullet_accurate_create,
-    bullet_step,
-    bullet_read,
-    bullet_stats,
-    bullet_warning,
-    bullet_destroy,
-    nullptr,
-    nullptr,
-    0,
-    19.1,    /* relative_cost */
-    nullptr, /* setup_work */
-};
+    bullet_accurate_create, 19.1);

@@ -245,30 +245,25 @@ static void mujoco_stats(void *instance, emg_engine_stats *stats_out)
     *stats_out = ((mujoco_instance *)instance)->stats;
 }
 
+/* The hooks the three MuJoCo engines share. */
+#define MUJOCO_ENGINE_COMMON                                                                                           \
+    .step = mujoco_step, .read = mujoco_read, .stats = mujoco_stats, .warning = mujoco_warning,                        \
+    .destroy = mujoco_destroy, .setup_work = mujoco_setup_work
+
 const emg_engine emg_engine_mujoco_euler = {
     .name = "mujoco-euler",
     .description = "MuJoCo mj_step, semi-implicit Euler (first order), ball joint at the fixed point, emgyro forces",
     .create = mujoco_euler_create,
-    .step = mujoco_step,
-    .read = mujoco_read,
-    .stats = mujoco_stats,
-    .warning = mujoco_warning,
-    .destroy = mujoco_destroy,
+    MUJOCO_ENGINE_COMMON,
     .relative_cost = 8.3,
-    .setup_work = mujoco_setup_work,
 };
 
 const emg_engine emg_engine_mujoco_implicit = {
     .name = "mujoco-implicit",
     .description = "MuJoCo mj_step, implicit in velocity (first order), ball joint at the fixed point, emgyro forces",
     .create = mujoco_implicit_create,
-    .step = mujoco_step,
-    .read = mujoco_read,
-    .stats = mujoco_stats,
-    .warning = mujoco_warning,
-    .destroy = mujoco_destroy,
+    MUJOCO_ENGINE_COMMON,
     .relative_cost = 17.9,
-    .setup_work = mujoco_setup_work,
 };
 
 const emg_engine emg_engine_mujoco_rk4 = {
@@ -276,11 +271,6 @@ const emg_engine emg_engine_mujoco_rk4 = {
     .description = "MuJoCo mj_step, RK4 (forces at every stage; order measured in docs/mujoco.md), ball joint, "
                    "emgyro forces",
     .create = mujoco_rk4_create,
-    .step = mujoco_step,
-    .read = mujoco_read,
-    .stats = mujoco_stats,
-    .warning = mujoco_warning,
-    .destroy = mujoco_destroy,
+    MUJOCO_ENGINE_COMMON,
     .relative_cost = 30.0,
-    .setup_work = mujoco_setup_work,
 };

@@ -67,6 +67,66 @@ static void ode_destroy(void *instance)
     free(self);
 }
 
+/* The instance's world, its threading and its set; gravity (0, 0, -g) when
+ * every gyro of the scene has the same g (*same_g_out 1), else zero. The
+ * caller destroys the instance on an error. */
+static emg_status ode_world_init(ode_instance *self, const emg_scene *scene, int *same_g_out, emg_error *err)
+{
+    self->gyro_count = scene->gyro_count;
+    self->index = calloc((size_t)scene->gyro_count, sizeof *self->index);
+    self->world = dWorldCreate();
+    /* a self-threaded implementation per world: ODE's default one is a
+     * process-wide object that two worlds stepping in two threads would
+     * share (and break) */
+    self->threading = dThreadingAllocateSelfThreadedImplementation();
+    if (!self->index || !self->world || !self->threading)
+        return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: out of memory for %d gyros", self->name, scene->gyro_count);
+    dWorldSetStepThreadingImplementation(self->world, dThreadingImplementationGetFunctions(self->threading),
+                                         self->threading);
+    double g0 = scene->gyros[0].model.def.gravity;
+    int same_g = 1;
+    for (int i = 1; i < scene->gyro_count; ++i)
+        if (scene->gyros[i].model.def.gravity != g0) same_g = 0;
+    dWorldSetGravity(self->world, 0, 0, same_g ? -g0 : 0.0);
+    dWorldSetQuickStepNumIterations(self->world, ENGINE_QUICK_ITERATIONS);
+    /* dWorldQuickStep shuffles its rows with ODE's process-wide random
+     * generator: start it from a fixed seed, so every ode-quick run of a
+     * scene is the same run (the run layer never runs two at once:
+     * one_at_a_time) */
+    if (self->quick) dRandSetSeed(0);
+    *same_g_out = same_g;
+    return emg_ode_gyros_create(self->world, &self->set, err);
+}
+
+/* Gyro i of the scene: its body and ball joint built, attached with the
+ * world's weight mode, and in accurate mode when the engine is. Errors
+ * carry "NAME: gyro i: " before the adapter's message. */
+static emg_status ode_add_gyro(ode_instance *self, const emg_scene_gyro *sg, int i, int same_g, emg_error *err)
+{
+    emg_ode_build_def bd = emg_ode_build_def_default();
+    bd.model = &sg->model;
+    bd.state0 = sg->state0;
+    for (int k = 0; k < 3; ++k) bd.fixed_point_world[k] = sg->fixed_point[k];
+    bd.fixed = 1;
+    bd.joint_erp = ENGINE_JOINT_ERP;
+    bd.joint_cfm = ENGINE_JOINT_CFM;
+    dBodyID body = NULL;
+    dJointID joint = NULL;
+    emg_status st = emg_ode_build_gyro(self->world, &bd, &body, &joint, err);
+    if (st == EMG_OK) {
+        emg_ode_attach_def ad = emg_ode_attach_def_default();
+        ad.model = &sg->model;
+        ad.body = body;
+        ad.fixed = 1;
+        for (int k = 0; k < 3; ++k) ad.fixed_point_world[k] = sg->fixed_point[k];
+        ad.weight = same_g ? EMG_ODE_WEIGHT_WORLD_GRAVITY : EMG_ODE_WEIGHT_FORCE;
+        st = emg_ode_attach(self->set, &ad, &self->index[i], err);
+    }
+    if (st == EMG_OK && self->accurate) st = emg_ode_accurate_enable(self->set, self->index[i], NULL, err);
+    if (st != EMG_OK) emg_error_prefix(err, st, NULL, "%s: gyro %d: ", self->name, i);
+    return st;
+}
+
 static emg_status ode_create_common(const emg_scene *scene, int quick, int accurate, void **instance_out,
                                     emg_error *err)
 {
@@ -84,67 +144,14 @@ static emg_status ode_create_common(const emg_scene *scene, int quick, int accur
         return emg_fail(err, EMG_ERR_UNSUPPORTED, "ode", "%s: dInitODE2 failed", name);
     }
     self->ode_initialized = 1;
+    int same_g = 0;
     emg_status st = emg_ode_check_build(err);
+    if (st == EMG_OK) st = ode_world_init(self, scene, &same_g, err);
+    for (int i = 0; st == EMG_OK && i < scene->gyro_count; ++i)
+        st = ode_add_gyro(self, &scene->gyros[i], i, same_g, err);
     if (st != EMG_OK) {
         ode_destroy(self);
         return st;
-    }
-    self->gyro_count = scene->gyro_count;
-    self->index = calloc((size_t)scene->gyro_count, sizeof *self->index);
-    self->world = dWorldCreate();
-    /* a self-threaded implementation per world: ODE's default one is a
-     * process-wide object that two worlds stepping in two threads would
-     * share (and break) */
-    self->threading = dThreadingAllocateSelfThreadedImplementation();
-    if (!self->index || !self->world || !self->threading) {
-        ode_destroy(self);
-        return emg_fail(err, EMG_ERR_NOMEM, NULL, "%s: out of memory for %d gyros", name, scene->gyro_count);
-    }
-    dWorldSetStepThreadingImplementation(self->world, dThreadingImplementationGetFunctions(self->threading),
-                                         self->threading);
-    double g0 = scene->gyros[0].model.def.gravity;
-    int same_g = 1;
-    for (int i = 1; i < scene->gyro_count; ++i)
-        if (scene->gyros[i].model.def.gravity != g0) same_g = 0;
-    dWorldSetGravity(self->world, 0, 0, same_g ? -g0 : 0.0);
-    dWorldSetQuickStepNumIterations(self->world, ENGINE_QUICK_ITERATIONS);
-    /* dWorldQuickStep shuffles its rows with ODE's process-wide random
-     * generator: start it from a fixed seed, so every ode-quick run of a
-     * scene is the same run (the run layer never runs two at once:
-     * one_at_a_time) */
-    if (quick) dRandSetSeed(0);
-    st = emg_ode_gyros_create(self->world, &self->set, err);
-    if (st != EMG_OK) {
-        ode_destroy(self);
-        return st;
-    }
-    for (int i = 0; i < scene->gyro_count; ++i) {
-        const emg_scene_gyro *sg = &scene->gyros[i];
-        emg_ode_build_def bd = emg_ode_build_def_default();
-        bd.model = &sg->model;
-        bd.state0 = sg->state0;
-        for (int k = 0; k < 3; ++k) bd.fixed_point_world[k] = sg->fixed_point[k];
-        bd.fixed = 1;
-        bd.joint_erp = ENGINE_JOINT_ERP;
-        bd.joint_cfm = ENGINE_JOINT_CFM;
-        dBodyID body = NULL;
-        dJointID joint = NULL;
-        st = emg_ode_build_gyro(self->world, &bd, &body, &joint, err);
-        if (st == EMG_OK) {
-            emg_ode_attach_def ad = emg_ode_attach_def_default();
-            ad.model = &sg->model;
-            ad.body = body;
-            ad.fixed = 1;
-            for (int k = 0; k < 3; ++k) ad.fixed_point_world[k] = sg->fixed_point[k];
-            ad.weight = same_g ? EMG_ODE_WEIGHT_WORLD_GRAVITY : EMG_ODE_WEIGHT_FORCE;
-            st = emg_ode_attach(self->set, &ad, &self->index[i], err);
-        }
-        if (st == EMG_OK && accurate) st = emg_ode_accurate_enable(self->set, self->index[i], NULL, err);
-        if (st != EMG_OK) {
-            emg_error_prefix(err, st, NULL, "%s: gyro %d: ", name, i);
-            ode_destroy(self);
-            return st;
-        }
     }
     self->t = scene->gyros[0].state0.t;
     *instance_out = self;
@@ -245,18 +252,16 @@ static void ode_thread_end(void)
     t_ode_thread_ready = 0;
 }
 
+/* The hooks and flags the four ODE engines share. */
+#define ODE_ENGINE_COMMON                                                                                              \
+    .step = ode_step, .read = ode_read, .stats = ode_stats, .warning = ode_warning, .destroy = ode_destroy,            \
+    .thread_begin = ode_thread_begin, .thread_end = ode_thread_end, .one_at_a_time = 1
+
 const emg_engine emg_engine_ode = {
     .name = "ode",
     .description = "ODE dWorldStep (first order, direct solver), ball joint at the fixed point, emgyro forces",
     .create = ode_create,
-    .step = ode_step,
-    .read = ode_read,
-    .stats = ode_stats,
-    .warning = ode_warning,
-    .destroy = ode_destroy,
-    .thread_begin = ode_thread_begin,
-    .thread_end = ode_thread_end,
-    .one_at_a_time = 1,
+    ODE_ENGINE_COMMON,
     .relative_cost = 7.8,
 };
 
@@ -264,14 +269,7 @@ const emg_engine emg_engine_ode_quick = {
     .name = "ode-quick",
     .description = "ODE dWorldQuickStep (first order, iterative solver), ball joint at the fixed point, emgyro forces",
     .create = ode_quick_create,
-    .step = ode_step,
-    .read = ode_read,
-    .stats = ode_stats,
-    .warning = ode_warning,
-    .destroy = ode_destroy,
-    .thread_begin = ode_thread_begin,
-    .thread_end = ode_thread_end,
-    .one_at_a_time = 1,
+    ODE_ENGINE_COMMON,
     .relative_cost = 13.6,
 };
 
@@ -279,14 +277,7 @@ const emg_engine emg_engine_ode_accurate = {
     .name = "ode-accurate",
     .description = "ODE dWorldStep with emgyro's accurate mode: each step corrected to the core's RK4 with substeps",
     .create = ode_accurate_create,
-    .step = ode_step,
-    .read = ode_read,
-    .stats = ode_stats,
-    .warning = ode_warning,
-    .destroy = ode_destroy,
-    .thread_begin = ode_thread_begin,
-    .thread_end = ode_thread_end,
-    .one_at_a_time = 1,
+    ODE_ENGINE_COMMON,
     .relative_cost = 11.3,
 };
 
@@ -295,13 +286,6 @@ const emg_engine emg_engine_ode_quick_accurate = {
     .description =
         "ODE dWorldQuickStep with emgyro's accurate mode: each step corrected to the core's RK4 with substeps",
     .create = ode_quick_accurate_create,
-    .step = ode_step,
-    .read = ode_read,
-    .stats = ode_stats,
-    .warning = ode_warning,
-    .destroy = ode_destroy,
-    .thread_begin = ode_thread_begin,
-    .thread_end = ode_thread_end,
-    .one_at_a_time = 1,
+    ODE_ENGINE_COMMON,
     .relative_cost = 17.4,
 };
