@@ -11,6 +11,13 @@
 /* Relative tolerance for matching opt.gravity to a model's g. */
 #define GRAVITY_REL_TOL 1e-12
 
+/* 1 when the inertial frame's quaternion iq is the identity (within MASS_REL_TOL, either sign). */
+static int is_identity(const mjtNum iq[4])
+{
+    return !(fabs(fabs(iq[0]) - 1.0) > MASS_REL_TOL || fabs(iq[1]) > MASS_REL_TOL || fabs(iq[2]) > MASS_REL_TOL ||
+             fabs(iq[3]) > MASS_REL_TOL);
+}
+
 static int rel_differ(double a, double b, double scale, double tol) { return !(fabs(a - b) <= tol * scale); }
 
 /* Body b's joint: one, ball or free, at the body origin, a child of the
@@ -91,8 +98,7 @@ static emg_status check_mass(const mjModel *m, int b, const emg_model *md, const
                         "in the body frame; the model needs (0, 0, z_G = %.17g)",
                         fn, b, ip[0], ip[1], ip[2], zg);
     const mjtNum *iq = m->body_iquat + 4 * b;
-    if (fabs(fabs(iq[0]) - 1.0) > MASS_REL_TOL || fabs(iq[1]) > MASS_REL_TOL || fabs(iq[2]) > MASS_REL_TOL ||
-        fabs(iq[3]) > MASS_REL_TOL)
+    if (!is_identity(iq))
         return emg_fail(err, EMG_ERR_INVALID, "body_iquat",
                         "%s: body %d's inertial frame is rotated (iquat %g %g %g "
                         "%g); it must be the body frame (identity), the symmetry axis along body z",
@@ -172,8 +178,7 @@ emg_status emg_mujoco_model_def_from_body(const mjModel *m, int body_id, emg_mod
                         "%s: body %d's centre of mass (%.17g, %.17g, %.17g) m is "
                         "not on its z axis",
                         fn, body_id, ip[0], ip[1], ip[2]);
-    if (fabs(fabs(iq[0]) - 1.0) > MASS_REL_TOL || fabs(iq[1]) > MASS_REL_TOL || fabs(iq[2]) > MASS_REL_TOL ||
-        fabs(iq[3]) > MASS_REL_TOL)
+    if (!is_identity(iq))
         return emg_fail(err, EMG_ERR_INVALID, "body_iquat",
                         "%s: body %d's inertial frame is rotated (iquat %g %g %g "
                         "%g); the symmetry axis must be body z",
