@@ -27,15 +27,17 @@ static emg_state state_of(double psi, double theta, double phi, const double w[3
 
 static emg_compare_opts opts_for(const emg_scene *scene, double t_end, long every, int jobs)
 {
-    emg_compare_opts o;
-    memset(&o, 0, sizeof o);
+    emg_compare_opts o = emg_compare_opts_default();
+    /* the documented defaults: DOP853 at 1e-10, rk4 halvings 1 to 10, nothing kept, no hooks */
+    assert_int_equal(o.ref_kind, EMG_REF_DOP853);
+    assert_int_equal(o.ref_k_min, 1);
+    assert_int_equal(o.ref_k_max, 10);
+    EMG_ASSERT_NEAR(o.ref_tol, 1e-10, 0.0);
+    assert_int_equal(o.keep_trajectories, 0);
+    assert_null(o.hooks);
     o.dt = scene->dt;
     o.steps = emg_run_steps_for(t_end, scene->dt);
     o.every = every;
-    o.ref_kind = EMG_REF_DOP853;
-    o.ref_k_min = 1;
-    o.ref_k_max = 10;
-    o.ref_tol = 1e-10;
     o.jobs = jobs;
     return o;
 }

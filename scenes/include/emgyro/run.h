@@ -294,6 +294,12 @@ typedef struct emg_compare_opts {
     const emg_run_hooks *hooks;  /* may be NULL */
 } emg_compare_opts;
 
+/* The options of a comparison with every field at its default: no step
+ * (dt = 0 and steps = 0, to be set), every = 1, the DOP853 reference at
+ * ref_tol = 1e-10, rk4 halvings 1 to 10, no trajectories kept, jobs = 0
+ * (the online CPUs), no hooks. */
+EMG_API emg_compare_opts emg_compare_opts_default(void);
+
 /* One engine of a comparison. */
 typedef struct emg_compare_row {
     const emg_engine *engine;

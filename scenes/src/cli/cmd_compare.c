@@ -118,6 +118,53 @@ static void compare_table(const emg_scene *scene, const emg_comparison *cmp, dou
     }
 }
 
+/* Check the --plot paths of `o` and write the CSV's path beside the plot
+ * into csv_path (cap bytes): the plot and its CSV may be neither the scene
+ * nor each other, and must be writable. Returns CLI_EXIT_OK, or the exit
+ * status of the refusal (said on stderr). */
+static int compare_plot_paths(const cmp_opts *o, char *csv_path, size_t cap)
+{
+    if (plot_path_refused("emgyro compare", "--plot", o->plot) != 0) return CLI_EXIT_USAGE;
+    plot_csv_path_for(o->plot, csv_path, cap);
+    const char *inputs[] = {o->scene_path}, *outputs[] = {o->plot, csv_path};
+    if (cli_out_check_distinct("compare", inputs, 1, outputs, 2) != 0 ||
+        cli_out_check_stdout("compare", o->plot, 1) != 0)
+        return CLI_EXIT_USAGE;
+    if (cli_out_probe(o->plot) != 0 || cli_out_probe(csv_path) != 0) return CLI_EXIT_FAILURE;
+    return CLI_EXIT_OK;
+}
+
+/* Draw the --plot of a comparison that ran (gnuplot started in `job`) and
+ * write its CSV. Returns CLI_EXIT_OK, or CLI_EXIT_FAILURE when the CSV
+ * could not be written or the plot was not drawn (docs/cli.md). */
+static int compare_plot(const cmp_opts *o, const emg_scene *scene, const emg_comparison *cmp,
+                        const emg_compare_opts *co, double t_end, const char *csv_path, plot_job *job)
+{
+    /* gnuplot draws (its own process) while the CSV is written */
+    double t_phase = cli_profile_now();
+    plot_values pv;
+    int p = -1, csv_rc = -1;
+    if (plot_values_compute(scene, cmp, co, &pv) == 0) {
+        cli_profile("plot: values", t_phase);
+        t_phase = cli_profile_now();
+        p = plot_draw_start(o->plot, scene, cmp, co, &pv, t_end, job);
+        cli_profile("plot: envelope, gnuplot drawing", t_phase);
+        t_phase = cli_profile_now();
+        csv_rc = plot_write_csv(csv_path, &pv);
+        cli_profile("csv", t_phase);
+    }
+    plot_values_free(&pv);
+    t_phase = cli_profile_now();
+    if (csv_rc != 0) return CLI_EXIT_FAILURE;
+    if (p == 0) p = plot_render_finish(job);
+    cli_profile("plot: waited for gnuplot", t_phase);
+    if (!o->json) {
+        if (p == 0) printf("plot: %s (|w|, theta, psi against t), data: %s\n", o->plot, csv_path);
+        else printf("plot: %s not drawn; wrote only %s\n", o->plot, csv_path);
+    }
+    return p == 0 ? CLI_EXIT_OK : CLI_EXIT_FAILURE; /* a plot asked for and not drawn is a failure */
+}
+
 /* Compare with options `o`; `scene` is owned by the caller. `note` (may be
  * NULL) is printed under the header. */
 static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *note)
@@ -132,26 +179,16 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         return CLI_EXIT_USAGE;
     cli_run_progress progress;
     cli_run_progress_init(&progress, o->json);
-    emg_compare_opts co = {dt,         steps,           every,        o->ref_kind,    1, (int)o->ref_max_halvings,
-                           o->ref_tol, o->plot != NULL, (int)o->jobs, &progress.hooks};
+    emg_compare_opts co = cmp_run_opts(o, dt, steps, every, 1, (int)o->ref_max_halvings, &progress.hooks);
     emg_error err;
     if (emg_compare_check(scene, ne, &co, &err) != EMG_OK) {
         fprintf(stderr, "emgyro compare: %s\n", err.message);
         return CLI_EXIT_USAGE;
     }
-
     /* open the outputs first: an unwritable path fails before any work */
     char csv_path[4200] = "";
-    if (o->plot) {
-        if (plot_path_refused("emgyro compare", "--plot", o->plot) != 0) return CLI_EXIT_USAGE;
-        plot_csv_path_for(o->plot, csv_path, sizeof csv_path);
-        /* the plot and its CSV may be neither the scene nor each other (exit 2 before any work) */
-        const char *inputs[] = {o->scene_path}, *outputs[] = {o->plot, csv_path};
-        if (cli_out_check_distinct("compare", inputs, 1, outputs, 2) != 0 ||
-            cli_out_check_stdout("compare", o->plot, 1) != 0)
-            return CLI_EXIT_USAGE;
-        if (cli_out_probe(o->plot) != 0 || cli_out_probe(csv_path) != 0) return CLI_EXIT_FAILURE;
-    }
+    int rc = o->plot ? compare_plot_paths(o, csv_path, sizeof csv_path) : CLI_EXIT_OK;
+    if (rc != CLI_EXIT_OK) return rc;
 
     /* gnuplot starts now, its set-up beside the comparison */
     plot_job job;
@@ -168,7 +205,6 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
     }
     cli_profile("compare (reference and engines)", t_phase);
     t_phase = cli_profile_now();
-    int rc = CLI_EXIT_OK;
     if (o->json) {
         cJSON *root = cJSON_CreateObject();
         compare_json(scene, &cmp, dt, t_end, every, note, root);
@@ -177,34 +213,7 @@ static int compare_scene(const emg_scene *scene, const cmp_opts *o, const char *
         compare_table(scene, &cmp, dt, t_end, steps, every, note);
     }
     cli_profile("table", t_phase);
-    if (o->plot) {
-        /* gnuplot draws (its own process) while the CSV is written */
-        t_phase = cli_profile_now();
-        plot_values pv;
-        int p = -1, csv_rc = -1;
-        if (plot_values_compute(scene, &cmp, &co, &pv) == 0) {
-            cli_profile("plot: values", t_phase);
-            t_phase = cli_profile_now();
-            p = plot_draw_start(o->plot, scene, &cmp, &co, &pv, t_end, &job);
-            cli_profile("plot: envelope, gnuplot drawing", t_phase);
-            t_phase = cli_profile_now();
-            csv_rc = plot_write_csv(csv_path, &pv);
-            cli_profile("csv", t_phase);
-        }
-        plot_values_free(&pv);
-        t_phase = cli_profile_now();
-        if (csv_rc != 0) {
-            rc = CLI_EXIT_FAILURE;
-        } else {
-            if (p == 0) p = plot_render_finish(&job);
-            cli_profile("plot: waited for gnuplot", t_phase);
-            if (p != 0) rc = CLI_EXIT_FAILURE; /* a plot asked for and not drawn is a failure (docs/cli.md) */
-            if (!o->json) {
-                if (p == 0) printf("plot: %s (|w|, theta, psi against t), data: %s\n", o->plot, csv_path);
-                else printf("plot: %s not drawn; wrote only %s\n", o->plot, csv_path);
-            }
-        }
-    }
+    if (o->plot && compare_plot(o, scene, &cmp, &co, t_end, csv_path, &job) != CLI_EXIT_OK) rc = CLI_EXIT_FAILURE;
     plot_render_abort(&job); /* after plot_render_finish: nothing left to do */
     /* a comparison that ran is a result (the failed rows are marked); --strict makes them a failure */
     int failed = 0;

@@ -148,7 +148,7 @@ int cli_cmd_converge(int argc, char **argv)
     if (kmax < K + 1) kmax = K + 1;
     cli_run_progress progress;
     cli_run_progress_init(&progress, o.json);
-    emg_compare_opts co = {H, steps, every, o.ref_kind, K, kmax, o.ref_tol, 0, (int)o.jobs, &progress.hooks};
+    emg_compare_opts co = cmp_run_opts(&o, H, steps, every, K, kmax, &progress.hooks);
     emg_error err;
     if (emg_converge_check(&scene, ne, K, &co, &err) != EMG_OK) {
         fprintf(stderr, "emgyro converge: %s\n", err.message);

@@ -27,6 +27,13 @@ typedef struct cmp_opts {
 /* Defaults of cmp_opts (no scene). */
 void cmp_opts_default(cmp_opts *o);
 
+/* The run layer's options of the command's comparison or convergence
+ * study: steps dt [s] over `steps`, sampled every `every`, the rk4
+ * reference's halvings ref_k_min .. ref_k_max, the trajectories kept when
+ * o has a plot, progress through `hooks` (kept, not copied). */
+emg_compare_opts cmp_run_opts(const cmp_opts *o, double dt, long steps, long every, int ref_k_min, int ref_k_max,
+                              const emg_run_hooks *hooks);
+
 /* Parse the options of compare (converge = 0) or converge (1) into *o.
  * Returns 0, 1 after printing help (to stdout), or -1 after an error. */
 int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FILE *));

@@ -17,6 +17,23 @@ void cmp_opts_default(cmp_opts *o)
     o->jobs = 0;
 }
 
+emg_compare_opts cmp_run_opts(const cmp_opts *o, double dt, long steps, long every, int ref_k_min, int ref_k_max,
+                              const emg_run_hooks *hooks)
+{
+    emg_compare_opts co = emg_compare_opts_default();
+    co.dt = dt;
+    co.steps = steps;
+    co.every = every;
+    co.ref_kind = o->ref_kind;
+    co.ref_k_min = ref_k_min;
+    co.ref_k_max = ref_k_max;
+    co.ref_tol = o->ref_tol;
+    co.keep_trajectories = o->plot != NULL;
+    co.jobs = (int)o->jobs;
+    co.hooks = hooks;
+    return co;
+}
+
 int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FILE *))
 {
     cmp_opts_default(o);

@@ -157,6 +157,21 @@ static double compare_job_cost(void *ctx_, int job)
     return emg_run_job_cost(c->out->rows[row].engine, steps, G);
 }
 
+emg_compare_opts emg_compare_opts_default(void)
+{
+    emg_compare_opts o = {.dt = 0.0,
+                          .steps = 0,
+                          .every = 1,
+                          .ref_kind = EMG_REF_DOP853,
+                          .ref_k_min = 1,
+                          .ref_k_max = 10,
+                          .ref_tol = 1e-10,
+                          .keep_trajectories = 0,
+                          .jobs = 0,
+                          .hooks = NULL};
+    return o;
+}
+
 emg_status emg_compare(const emg_scene *scene, const emg_engine *const *engines, int engine_count,
                        const emg_compare_opts *opts, emg_comparison *out, emg_error *err)
 {
