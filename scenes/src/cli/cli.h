@@ -104,10 +104,6 @@ typedef struct cli_run_progress {
 /* Set up `rp` (its hooks point into it: do not copy it afterwards). */
 void cli_run_progress_init(cli_run_progress *rp, int quiet);
 
-/* Euler angles of a state with psi and phi unwrapped against prev[3]
- * (emg_run_euler_unwrapped). */
-#define cli_euler_unwrapped emg_run_euler_unwrapped
-
 /* ---- the phase profile (EMGYRO_PROFILE=1, docs/cli.md) ------------------ */
 
 /* Start the profile clock when EMGYRO_PROFILE is set (and pass it on to the
@@ -124,10 +120,6 @@ struct cJSON;
 /* Add `value` to JSON object `obj` under `key`, printed with %.17g (cJSON's
  * own printer may drop the last digit); a non-finite value becomes null. */
 void cli_json_number(struct cJSON *obj, const char *key, double value);
-
-/* `value` in its shortest round-trip form (emg_run_fmt_shortest), for
- * tables; CSV and JSON keep %.17g. */
-#define cli_fmt_shortest emg_run_fmt_shortest
 
 /* ---- subcommands ------------------------------------------------------- */
 

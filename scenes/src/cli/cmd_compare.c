@@ -88,8 +88,8 @@ static void compare_table(const emg_scene *scene, const emg_comparison *cmp, dou
 {
     char a[32], b[32];
     printf("scene %s: %d gyro%s, dt = %s s, t_end = %s s, %ld steps, sampled every %ld steps (%ld samples)\n",
-           scene->name, scene->gyro_count, scene->gyro_count == 1 ? "" : "s", cli_fmt_shortest(dt, a),
-           cli_fmt_shortest(t_end, b), steps, every, cmp->ref.tr.n);
+           scene->name, scene->gyro_count, scene->gyro_count == 1 ? "" : "s", emg_run_fmt_shortest(dt, a),
+           emg_run_fmt_shortest(t_end, b), steps, every, cmp->ref.tr.n);
     if (note) printf("note: %s\n", note);
     cmp_print_reference(&cmp->ref, dt);
     printf("max over the run, against the reference; err_axis_world = angle between the symmetry axes; "
@@ -111,7 +111,7 @@ static void compare_table(const emg_scene *scene, const emg_comparison *cmp, dou
         }
         printf("%-*s", w, row->engine->name);
         for (int k = 0; k < metric_count; ++k)
-            printf(" %-23s", cli_fmt_shortest(emg_metric_value(&metrics[k], &row->errors), a));
+            printf(" %-23s", emg_run_fmt_shortest(emg_metric_value(&metrics[k], &row->errors), a));
         printf(" %-10ld %.3g\n", row->steps, row->wall_per_step_s);
         if (!row->ok) printf("%-*s   (errors up to the failure) %s\n", w, "", row->reason);
         if (row->warning[0]) printf("%-*s   warning: %s\n", w, "", row->warning);

@@ -86,8 +86,8 @@ static void converge_table(const emg_scene *scene, const emg_convergence *cv, do
 {
     char a[32], b[32];
     printf("scene %s: %d gyro%s, H = %s s, t_end = %s s, %d levels H ... H/%ld\n", scene->name, scene->gyro_count,
-           scene->gyro_count == 1 ? "" : "s", cli_fmt_shortest(H, a), cli_fmt_shortest(t_end, b), cv->level_count,
-           1L << (cv->level_count - 1));
+           scene->gyro_count == 1 ? "" : "s", emg_run_fmt_shortest(H, a), emg_run_fmt_shortest(t_end, b),
+           cv->level_count, 1L << (cv->level_count - 1));
     cmp_print_reference(&cv->ref, H);
     const char *names[EMG_COMPARE_MAX_ENGINES];
     for (int r = 0; r < cv->row_count; ++r) names[r] = cv->rows[r].engine->name;
@@ -100,7 +100,7 @@ static void converge_table(const emg_scene *scene, const emg_convergence *cv, do
         for (int j = 0; j < row->levels_done; ++j) {
             const emg_converge_level *l = &row->levels[j];
             if (l->failed) {
-                printf("%-*s %-23s FAILED: %s\n", w, name, cli_fmt_shortest(l->h, a), l->reason);
+                printf("%-*s %-23s FAILED: %s\n", w, name, emg_run_fmt_shortest(l->h, a), l->reason);
                 continue;
             }
             char so[32] = "-", sw[32] = "-", c[32];
@@ -108,14 +108,16 @@ static void converge_table(const emg_scene *scene, const emg_convergence *cv, do
                 snprintf(so, sizeof so, "%.3f", l->order_axis);
                 snprintf(sw, sizeof sw, "%.3f", l->order_w_body);
             }
-            printf("%-*s %-23s %-23s %-8s ", w, name, cli_fmt_shortest(l->h, a), cli_fmt_shortest(l->err_axis, b), so);
-            printf("%-23s %-8s %-10ld %.3g\n", cli_fmt_shortest(l->err_w_body, c), sw, l->steps, l->wall_per_step_s);
+            printf("%-*s %-23s %-23s %-8s ", w, name, emg_run_fmt_shortest(l->h, a),
+                   emg_run_fmt_shortest(l->err_axis, b), so);
+            printf("%-23s %-8s %-10ld %.3g\n", emg_run_fmt_shortest(l->err_w_body, c), sw, l->steps,
+                   l->wall_per_step_s);
         }
         if (strcmp(row->status, "unavailable") == 0)
-            printf("%-*s %-23s unavailable: %s\n", w, name, cli_fmt_shortest(row->failed_h, a), row->reason);
+            printf("%-*s %-23s unavailable: %s\n", w, name, emg_run_fmt_shortest(row->failed_h, a), row->reason);
         else if (strcmp(row->status, "ok") != 0)
-            printf("%-*s first failure at h = %s s: %s%s\n", w, name, cli_fmt_shortest(row->failed_h, a), row->reason,
-                   row->has_order ? "" : " (no two successive levels ran: no order)");
+            printf("%-*s first failure at h = %s s: %s%s\n", w, name, emg_run_fmt_shortest(row->failed_h, a),
+                   row->reason, row->has_order ? "" : " (no two successive levels ran: no order)");
         if (row->h_independent)
             printf("%-*s the error does not depend on h (|order| < 0.05): no order of convergence to observe\n", w,
                    name);

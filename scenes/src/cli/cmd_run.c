@@ -71,7 +71,7 @@ typedef struct run_ctx {
 static int on_row(void *ctx_, long step, double t, const emg_state *states, int gyro_count, emg_error *err)
 {
     run_ctx *ctx = ctx_;
-    for (int g = 0; g < gyro_count; ++g) cli_euler_unwrapped(&states[g], &ctx->prev_euler[3 * g]);
+    for (int g = 0; g < gyro_count; ++g) emg_run_euler_unwrapped(&states[g], &ctx->prev_euler[3 * g]);
     if (step % ctx->every != 0 && step != ctx->steps) return 0;
     for (int g = 0; g < gyro_count; ++g) {
         double *e = &ctx->prev_euler[3 * g];

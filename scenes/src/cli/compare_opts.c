@@ -171,8 +171,8 @@ int cmp_print_json(cJSON *root)
 void cmp_print_reference(const emg_reference *ref, double dt)
 {
     char h[32], d[32];
-    cli_fmt_shortest(ref->h, h);
-    cli_fmt_shortest(dt, d);
+    emg_run_fmt_shortest(ref->h, h);
+    emg_run_fmt_shortest(dt, d);
     if (ref->kind == EMG_REF_DOP853) {
         printf("reference: DOP853 (rtol = atol = %.3g, %ld steps, h from %.3g to %.3g s, dense output at the samples): "
                "estimated error %.3g (from a check run at %g x rtol, which differs by %.3g)%s\n",
