@@ -237,6 +237,9 @@ static const bad_case k_bad[] = {
     {"{\"gyros\": [{\"A\": 1e999, \"C\": 1.3, \"mass\": 1}]}", EMG_ERR_INVALID, "gyros[0].A", "not a finite number"},
     {"{\"gyros\": []}", EMG_ERR_INVALID, "gyros", "0 gyros (allowed: 1 to 100000)"},
     {G1 "\"dt\": 1e-9, \"t_end\": 1e3}", EMG_ERR_INVALID, "t_end", "steps (allowed: at most"},
+    /* a world value emg_model_init refuses: named by its top-level key, not as a gyro's */
+    {G1 "\"newtonian\": {\"lambda\": 1e300, \"distance\": 1e-100}}", EMG_ERR_INVALID, "newtonian.lambda",
+     "t.json: newtonian.lambda: the derived coefficients overflow"},
 };
 
 static void test_bad_inputs(void **state)
