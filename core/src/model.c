@@ -99,6 +99,28 @@ emg_status emg_model_validate(const emg_model_def *def, emg_error *err)
     return EMG_OK;
 }
 
+/* The field to name when a derived coefficient of `m` overflows: for N the
+ * Newtonian field of the def's mode; for k = m g z_G and Q |B| l^2 the
+ * factor of largest magnitude (the one a user most likely mistyped). */
+static const char *overflow_field(const emg_model_def *def, const emg_model *m)
+{
+    if (!isfinite(m->N)) return def->newtonian == EMG_NEWTONIAN_N ? "newtonian_N" : "newtonian_lambda";
+    if (!isfinite(m->k)) {
+        const double f[3] = {fabs(def->mass), fabs(def->gravity), fabs(def->com_offset)};
+        static const char *const names[3] = {"mass", "gravity", "com_offset"};
+        int at = 0;
+        for (int i = 1; i < 3; ++i)
+            if (f[i] > f[at]) at = i;
+        return names[at];
+    }
+    const double f[3] = {fabs(def->charge), emg_vec3_norm(def->field_world), fabs(def->charge_offset)};
+    static const char *const names[3] = {"charge", "field_world", "charge_offset"};
+    int at = 0;
+    for (int i = 1; i < 3; ++i)
+        if (f[i] > f[at]) at = i;
+    return names[at];
+}
+
 emg_status emg_model_init(emg_model *model_out, const emg_model_def *def, emg_error *err)
 {
     emg_error_clear(err);
@@ -129,7 +151,7 @@ emg_status emg_model_init(emg_model *model_out, const emg_model_def *def, emg_er
     m.com_body[2] = def->com_offset;
     m.lorentz_coeff = def->charge * emg_vec3_norm(def->field_world) * def->charge_offset * def->charge_offset;
     if (!isfinite(m.N) || !isfinite(m.k) || !isfinite(m.lorentz_coeff))
-        return emg_fail(err, EMG_ERR_INVALID, "newtonian_lambda",
+        return emg_fail(err, EMG_ERR_INVALID, overflow_field(def, &m),
                         "the derived coefficients overflow (N = %g, k = %g, Q B l^2 = %g)", m.N, m.k, m.lorentz_coeff);
     *model_out = m;
     return EMG_OK;

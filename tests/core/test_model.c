@@ -35,6 +35,31 @@ static void m_distance_zero(emg_model_def *d)
     d->newtonian_distance = 0.0;
 }
 static void m_spec_bad(emg_model_def *d) { d->newtonian = (emg_newtonian_spec)7; }
+/* derived coefficients that overflow name the factor a user most likely mistyped */
+static void m_lorentz_overflow(emg_model_def *d)
+{
+    d->charge = 1e10;
+    d->charge_offset = 0.5;
+    d->field_world[2] = 1e300; /* Q |B| l^2 = 2.5e309 */
+}
+static void m_lorentz_charge_overflow(emg_model_def *d)
+{
+    d->charge = 1e305;
+    d->charge_offset = 0.5;
+    d->field_world[2] = 1e5;
+}
+static void m_weight_overflow(emg_model_def *d)
+{
+    d->gravity = 1e308;
+    d->mass = 1e6;
+    d->com_offset = 5e-4; /* at the limit sqrt((A - C/2) / mass); k = 5e310 */
+}
+static void m_newtonian_N_overflow(emg_model_def *d)
+{
+    d->newtonian = EMG_NEWTONIAN_LAMBDA;
+    d->newtonian_lambda = 1e300;
+    d->newtonian_distance = 1e-10; /* N = 3e330 */
+}
 
 static const bad_case k_bad[] = {
     {"A", "must be > 0", m_A_zero},
@@ -75,6 +100,29 @@ static void test_invalid_models_are_refused(void **unused)
             fail_msg("case %zu: message '%s' lacks '%s'", i, err.message, k_bad[i].needle);
         assert_memory_equal(&m, &before, sizeof m);                      /* untouched on failure */
         assert_int_equal(emg_model_validate(&d, NULL), EMG_ERR_INVALID); /* NULL err is fine */
+    }
+}
+
+/* each field valid, the product emg_model_init forms not (validate accepts them) */
+static const bad_case k_overflow[] = {
+    {"field_world", "Q B l^2 = inf", m_lorentz_overflow},
+    {"charge", "Q B l^2 = inf", m_lorentz_charge_overflow},
+    {"gravity", "k = inf", m_weight_overflow},
+    {"newtonian_lambda", "N = inf", m_newtonian_N_overflow},
+};
+
+static void test_overflowing_coefficients_name_their_factor(void **unused)
+{
+    (void)unused;
+    for (size_t i = 0; i < sizeof k_overflow / sizeof k_overflow[0]; ++i) {
+        emg_model_def d = emg_model_def_default();
+        k_overflow[i].mutate(&d);
+        assert_int_equal(emg_model_validate(&d, NULL), EMG_OK);
+        emg_model m;
+        emg_error err;
+        assert_int_equal(emg_model_init(&m, &d, &err), EMG_ERR_INVALID);
+        if (strcmp(err.field, k_overflow[i].field) != 0 || !strstr(err.message, k_overflow[i].needle))
+            fail_msg("case %zu: field '%s', expected '%s' (%s)", i, err.field, k_overflow[i].field, err.message);
     }
 }
 
@@ -142,6 +190,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_invalid_models_are_refused),
+        cmocka_unit_test(test_overflowing_coefficients_name_their_factor),
         cmocka_unit_test(test_derived_coefficients),
         cmocka_unit_test(test_state_from_euler),
     };
