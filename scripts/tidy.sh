@@ -40,7 +40,7 @@ if [ ${#files[@]} -eq 0 ]; then
 fi
 
 # The analyzer's budget per function: 75000 exploded-graph nodes (the budget of its "shallow" mode), not the
-# default 225000, which takes about 3 times as long on the command's largest files (scenes/src/cli/output.c).
+# default 225000, which takes about 3 times as long on the command's largest files.
 analyzer_args="--extra-arg=-Xclang --extra-arg=-analyzer-config --extra-arg=-Xclang --extra-arg=max-nodes=75000"
 
 out="$(mktemp -d)"
