@@ -1,5 +1,6 @@
 /* The engine-neutral part of the accurate mode (emgyro/accurate.h). */
 #include <math.h>
+#include <string.h>
 #include "emgyro/emgyro.h"
 #include "emgyro/accurate.h"
 
@@ -234,4 +235,122 @@ void emg_accurate_correct_vec3(const double engine[3], const double free_step[3]
 {
     /* core + (engine - free): exactly core when the engine did what the free step did */
     for (int i = 0; i < 3; ++i) out[i] = core[i] + (engine[i] - free_step[i]);
+}
+
+static void rotation_to_world(const emg_accurate_rotation *rotation, const emg_accurate_pose *pose,
+                              const double v_body[3], double v_world[3])
+{
+    if (rotation) rotation->to_world(pose, v_body, v_world);
+    else emg_quat_rotate(pose->q, v_body, v_world);
+}
+
+static void rotation_to_body(const emg_accurate_rotation *rotation, const emg_accurate_pose *pose,
+                             const double v_world[3], double v_body[3])
+{
+    if (rotation) rotation->to_body(pose, v_world, v_body);
+    else emg_quat_rotate_inv(pose->q, v_world, v_body);
+}
+
+static void rotation_set(const emg_accurate_rotation *rotation, emg_accurate_pose *pose, const double q[4])
+{
+    if (rotation) rotation->set(pose, q);
+    else memcpy(pose->q, q, sizeof pose->q);
+}
+
+int emg_accurate_contact_load(const emg_model *model, int fixed, const emg_accurate_rotation *rotation,
+                              const emg_accurate_pose *before, const emg_accurate_pose *engine,
+                              const emg_accurate_pose *free_step, double h, emg_accurate_load *load)
+{
+    double inertia[3] = {model->def.A, model->def.A, model->def.C};
+    if (!fixed) emg_free_inertia_cm(model, inertia);
+    /* a difference at round-off (the world and the copy are stepped by the
+     * same code, but not always bit for bit) is no contact */
+    double w_norm = emg_vec3_norm(free_step->w), v_norm = emg_vec3_norm(free_step->v_cm), dw_max = 0.0, dv_max = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        dw_max = fmax(dw_max, fabs(engine->w[k] - free_step->w[k]));
+        dv_max = fmax(dv_max, fabs(engine->v_cm[k] - free_step->v_cm[k]));
+    }
+    if (dw_max <= EMG_LOAD_ROUNDOFF * w_norm && dv_max <= EMG_LOAD_ROUNDOFF * v_norm) {
+        memset(load, 0, sizeof *load);
+        return 0;
+    }
+    double dw[3], dw_body[3], torque_body[3];
+    for (int k = 0; k < 3; ++k) {
+        load->force_world[k] = fixed ? 0.0 : model->def.mass * (engine->v_cm[k] - free_step->v_cm[k]) / h;
+        dw[k] = (engine->w[k] - free_step->w[k]) / h;
+    }
+    rotation_to_body(rotation, before, dw, dw_body);
+    for (int k = 0; k < 3; ++k) torque_body[k] = inertia[k] * dw_body[k];
+    rotation_to_world(rotation, before, torque_body, load->torque_world);
+    return !load_is_zero(load);
+}
+
+emg_status emg_accurate_step(const emg_model *model, const emg_accurate_settings *settings,
+                             const emg_accurate_rotation *rotation, const double *fixed_point_world,
+                             const emg_accurate_pose *before, double t, double h, const emg_accurate_load *load,
+                             emg_accurate_pose *core, int *substeps_out, emg_error *err)
+{
+    double w_body[3], q_out[4], w_out[3];
+    rotation_to_body(rotation, before, before->w, w_body);
+    emg_accurate_pose out = *before;
+    if (!fixed_point_world) {
+        emg_free_state fs;
+        fs.t = t;
+        memcpy(fs.x_cm_world, before->x_cm, sizeof fs.x_cm_world);
+        memcpy(fs.v_cm_world, before->v_cm, sizeof fs.v_cm_world);
+        memcpy(fs.q, before->q, sizeof fs.q);
+        memcpy(fs.w_body, w_body, sizeof fs.w_body);
+        emg_status st = emg_accurate_advance_free_loaded(model, settings, &fs, h, load, substeps_out, err);
+        if (st != EMG_OK) return st;
+        memcpy(out.x_cm, fs.x_cm_world, sizeof out.x_cm);
+        memcpy(out.v_cm, fs.v_cm_world, sizeof out.v_cm);
+        memcpy(q_out, fs.q, sizeof q_out);
+        memcpy(w_out, fs.w_body, sizeof w_out);
+    } else {
+        emg_state s;
+        s.t = t;
+        memcpy(s.q, before->q, sizeof s.q);
+        memcpy(s.w_body, w_body, sizeof s.w_body);
+        emg_status st = emg_accurate_advance_loaded(model, settings, &s, h, load, substeps_out, err);
+        if (st != EMG_OK) return st;
+        memcpy(q_out, s.q, sizeof q_out);
+        memcpy(w_out, s.w_body, sizeof w_out);
+    }
+    rotation_set(rotation, &out, q_out);
+    rotation_to_world(rotation, &out, w_out, out.w);
+    if (fixed_point_world) {
+        /* the arm through O: the centre of mass at O + R (0, 0, z_G), turning with w */
+        const double com_body[3] = {0.0, 0.0, model->def.com_offset};
+        double arm[3];
+        rotation_to_world(rotation, &out, com_body, arm);
+        for (int k = 0; k < 3; ++k) out.x_cm[k] = fixed_point_world[k] + arm[k];
+        emg_vec3_cross(out.w, arm, out.v_cm);
+    }
+    *core = out;
+    return EMG_OK;
+}
+
+static int all_finite(const double *v, int count)
+{
+    for (int i = 0; i < count; ++i)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+int emg_accurate_correct(const emg_accurate_rotation *rotation, const emg_accurate_pose *engine,
+                         const emg_accurate_pose *free_step, const emg_accurate_pose *core, emg_accurate_pose *out)
+{
+    if (!engine || !free_step) {
+        *out = *core; /* engine(x_n) = free(x_n): the correction is the core's step */
+    } else {
+        double q[4];
+        *out = *core;
+        emg_accurate_correct_quat(engine->q, free_step->q, core->q, q);
+        rotation_set(rotation, out, q);
+        emg_accurate_correct_vec3(engine->w, free_step->w, core->w, out->w);
+        emg_accurate_correct_vec3(engine->x_cm, free_step->x_cm, core->x_cm, out->x_cm);
+        emg_accurate_correct_vec3(engine->v_cm, free_step->v_cm, core->v_cm, out->v_cm);
+    }
+    return all_finite(out->q, 4) && all_finite(out->w, 3) && all_finite(out->x_cm, 3) && all_finite(out->v_cm, 3) &&
+        (!rotation || all_finite(&out->R[0][0], 9));
 }

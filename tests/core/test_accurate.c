@@ -1,7 +1,9 @@
 /* The accurate mode's engine-neutral part (emgyro/accurate.h): the settings'
  * refusals, the substep rule against a hand-computed count, the advance equal
  * to RK4 at h/n, its error falling as the 4th power of the angle setting,
- * and the orientation correction on the rotation group. */
+ * the orientation correction on the rotation group, and the pose functions
+ * the adapters share: the contact load by hand, the step against the
+ * advance with the arm through O, the correction of a known composition. */
 #include <string.h>
 #include "emg_test.h"
 #include "emgyro/emgyro.h"
@@ -356,6 +358,185 @@ static void test_free_loaded_advance_is_rk4_with_the_load(void **unused)
     }
 }
 
+/* The strike model of the contact tests: A = 0.2, C = 0.15, m = 0.5, z_G = 0.3 (A_cm = 0.155). */
+static emg_model pose_model(void)
+{
+    emg_model_def d = emg_model_def_default();
+    d.A = 0.2;
+    d.C = 0.15;
+    d.mass = 0.5;
+    d.com_offset = 0.3;
+    emg_model m;
+    emg_error err;
+    if (emg_model_init(&m, &d, &err) != EMG_OK) fail_msg("%s", err.message);
+    return m;
+}
+
+static emg_accurate_pose pose_at(const double q[4], const double w[3], const double v[3])
+{
+    emg_accurate_pose p;
+    memset(&p, 0, sizeof p);
+    memcpy(p.q, q, sizeof p.q);
+    memcpy(p.w, w, sizeof p.w);
+    memcpy(p.v_cm, v, sizeof p.v_cm);
+    return p;
+}
+
+/* An engine that rotates by the pose's matrix R (not by q), and sets R to 90 degrees about x. */
+static int matrix_sets;
+static void matrix_to_world(const emg_accurate_pose *p, const double v[3], double out[3])
+{
+    for (int i = 0; i < 3; ++i) out[i] = p->R[i][0] * v[0] + p->R[i][1] * v[1] + p->R[i][2] * v[2];
+}
+static void matrix_to_body(const emg_accurate_pose *p, const double v[3], double out[3])
+{
+    for (int i = 0; i < 3; ++i) out[i] = p->R[0][i] * v[0] + p->R[1][i] * v[1] + p->R[2][i] * v[2];
+}
+static void matrix_set(emg_accurate_pose *p, const double q[4])
+{
+    static const double x90[3][3] = {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}};
+    memcpy(p->q, q, sizeof p->q);
+    memcpy(p->R, x90, sizeof p->R);
+    matrix_sets += 1;
+}
+static const emg_accurate_rotation matrix_rotation = {matrix_to_world, matrix_to_body, matrix_set};
+
+/* The load by hand at h = 0.5 s, before = 180 degrees about x (R = diag(1, -1, -1)):
+ * dw = (w_eng - w_free) / h = (2, 4, 4), R^T dw = (2, -4, -4), so T = R I R^T dw =
+ * (2 I_xx, 4 I_xx, 4 C); F = m dv / h. Below the round-off rule: zero; by the matrix R of
+ * 90 degrees about x: R^T dw = (2, 4, -4), T = (2 A, 4 C, 4 A). */
+static void test_contact_load_by_hand(void **unused)
+{
+    (void)unused;
+    const emg_model m = pose_model();
+    const double q_x180[4] = {0, 1, 0, 0}, one[4] = {1, 0, 0, 0};
+    const double we[3] = {1, 2, 3}, wf[3] = {0, 0, 1}, ve[3] = {0.1, 0, 0}, vf[3] = {0, 0, -0.2};
+    const emg_accurate_pose before = pose_at(q_x180, wf, vf), eng = pose_at(q_x180, we, ve),
+                            fr = pose_at(q_x180, wf, vf);
+    emg_accurate_load load;
+    assert_int_equal(emg_accurate_contact_load(&m, 1, NULL, &before, &eng, &fr, 0.5, &load), 1);
+    const double fixed_t[3] = {0.4, 0.8, 0.6}, free_t[3] = {0.31, 0.62, 0.6}, free_f[3] = {0.1, 0, 0.2};
+    for (int k = 0; k < 3; ++k) {
+        EMG_ASSERT_NEAR(load.torque_world[k], fixed_t[k], 1e-15);
+        EMG_ASSERT_NEAR(load.force_world[k], 0.0, 0.0);
+    }
+    assert_int_equal(emg_accurate_contact_load(&m, 0, NULL, &before, &eng, &fr, 0.5, &load), 1);
+    for (int k = 0; k < 3; ++k) {
+        EMG_ASSERT_NEAR(load.torque_world[k], free_t[k], 1e-15);
+        EMG_ASSERT_NEAR(load.force_world[k], free_f[k], 1e-15);
+    }
+    /* within EMG_LOAD_ROUNDOFF of the free step's velocities: no contact */
+    const double wr[3] = {0, 0, 1 + 5e-13}, vr[3] = {0, 0, -0.2 * (1 + 5e-13)};
+    const emg_accurate_pose near = pose_at(q_x180, wr, vr);
+    memset(&load, 0x7f, sizeof load);
+    assert_int_equal(emg_accurate_contact_load(&m, 0, NULL, &before, &near, &fr, 0.5, &load), 0);
+    for (int k = 0; k < 3; ++k) assert_true(load.torque_world[k] == 0.0 && load.force_world[k] == 0.0);
+    /* the engine's own rotation arithmetic: by R, not q (identity here) */
+    emg_accurate_pose b2 = pose_at(one, wf, vf);
+    matrix_set(&b2, one);
+    const double x90_t[3] = {0.4, 0.6, 0.8};
+    assert_int_equal(emg_accurate_contact_load(&m, 1, &matrix_rotation, &b2, &eng, &fr, 0.5, &load), 1);
+    for (int k = 0; k < 3; ++k) EMG_ASSERT_NEAR(load.torque_world[k], x90_t[k], 1e-15);
+}
+
+/* The fixed-point step is emg_accurate_advance from (q, R^T w), bit for bit, then
+ * w = R w_body and the arm through O: x_cm = O + z_G (third column of R), v_cm = w x arm,
+ * against emg_mat_from_quat. The free step is emg_accurate_advance_free, bit for bit. */
+static void test_step_is_the_advance_with_the_arm(void **unused)
+{
+    (void)unused;
+    const emg_model m = model_all_terms();
+    const emg_accurate_settings s = emg_accurate_settings_default();
+    const double h = 1.0 / 60.0, O[3] = {1.0, -2.0, 0.5}, zero[3] = {0, 0, 0};
+    emg_state ref = start();
+    double w_world[3];
+    emg_quat_rotate(ref.q, ref.w_body, w_world);
+    const emg_accurate_pose before = pose_at(ref.q, w_world, zero);
+    emg_quat_rotate_inv(ref.q, w_world, ref.w_body);
+    emg_accurate_pose core;
+    int n = 0, n_ref = 0;
+    assert_int_equal(emg_accurate_step(&m, &s, NULL, O, &before, ref.t, h, NULL, &core, &n, NULL), EMG_OK);
+    assert_int_equal(emg_accurate_advance(&m, &s, &ref, h, &n_ref, NULL), EMG_OK);
+    assert_int_equal(n, n_ref);
+    assert_memory_equal(core.q, ref.q, sizeof core.q);
+    double R[9], w_ref[3], arm[3];
+    emg_mat_from_quat(ref.q, R);
+    for (int i = 0; i < 3; ++i) {
+        w_ref[i] = R[3 * i] * ref.w_body[0] + R[3 * i + 1] * ref.w_body[1] + R[3 * i + 2] * ref.w_body[2];
+        EMG_ASSERT_NEAR(core.w[i], w_ref[i], 1e-13);
+        arm[i] = core.x_cm[i] - O[i];
+        EMG_ASSERT_NEAR(arm[i], 0.4 * R[3 * i + 2], 1e-15);
+    }
+    EMG_ASSERT_NEAR(emg_vec3_dot(arm, core.v_cm), 0.0, 1e-13);
+    const double v_ref[3] = {w_ref[1] * arm[2] - w_ref[2] * arm[1], w_ref[2] * arm[0] - w_ref[0] * arm[2],
+                             w_ref[0] * arm[1] - w_ref[1] * arm[0]};
+    for (int i = 0; i < 3; ++i) EMG_ASSERT_NEAR(core.v_cm[i], v_ref[i], 1e-12);
+    /* the free body from x_cm, v_cm */
+    const emg_model fm = pose_model();
+    const double q0[4] = {1, 0, 0, 0}, w0[3] = {0.3, -0.2, 20.0}, v0[3] = {0.5, 0.1, 2.0};
+    emg_accurate_pose fb = pose_at(q0, w0, v0);
+    fb.x_cm[2] = 1.0;
+    emg_free_state fs = {0};
+    memcpy(fs.q, q0, sizeof fs.q);
+    memcpy(fs.w_body, w0, sizeof fs.w_body);
+    memcpy(fs.v_cm_world, v0, sizeof fs.v_cm_world);
+    fs.x_cm_world[2] = 1.0;
+    assert_int_equal(emg_accurate_step(&fm, &s, NULL, NULL, &fb, 0.0, h, NULL, &core, NULL, NULL), EMG_OK);
+    assert_int_equal(emg_accurate_advance_free(&fm, &s, &fs, h, NULL, NULL), EMG_OK);
+    assert_memory_equal(core.q, fs.q, sizeof core.q);
+    assert_memory_equal(core.x_cm, fs.x_cm_world, sizeof core.x_cm);
+    assert_memory_equal(core.v_cm, fs.v_cm_world, sizeof core.v_cm);
+    /* a failure leaves *core as it was */
+    emg_accurate_pose kept = core;
+    emg_error err;
+    assert_int_equal(emg_accurate_step(&fm, &s, NULL, NULL, &fb, 0.0, -1.0, NULL, &core, NULL, &err), EMG_ERR_INVALID);
+    assert_memory_equal(&kept, &core, sizeof core);
+}
+
+/* The correction: w, x_cm, v_cm = core + (engine - free) by hand; the rotation the body-frame
+ * difference of the engine's step (Rz(0.2) after Rx(0.3)) on top of the core's Ry(0.5); no engine
+ * step: the core's pose; a NaN: 0; the engine's rotation `set` gives R. */
+static void test_correct_a_known_composition(void **unused)
+{
+    (void)unused;
+    double rx[4], rz[4], ry[4], q_eng[4], q_want[4];
+    const double ax[3] = {1, 0, 0}, ay[3] = {0, 1, 0}, az[3] = {0, 0, 1};
+    quat_axis_angle(ax, 0.3, rx);
+    quat_axis_angle(az, 0.2, rz);
+    quat_axis_angle(ay, 0.5, ry);
+    emg_quat_mul(rx, rz, q_eng);
+    emg_quat_mul(ry, rz, q_want);
+    const double we[3] = {1, 2, 3}, wf[3] = {0.5, 0.5, 0.5}, wc[3] = {10, 20, 30};
+    const double ve[3] = {-1, 0, 4}, vf[3] = {0, 0, 1}, vc[3] = {0.25, 0.5, 0.75};
+    emg_accurate_pose eng = pose_at(q_eng, we, ve), fr = pose_at(rx, wf, vf), core = pose_at(ry, wc, vc), out;
+    eng.x_cm[0] = 3.0;
+    fr.x_cm[0] = 1.0;
+    core.x_cm[0] = 0.5;
+    assert_int_equal(emg_accurate_correct(NULL, &eng, &fr, &core, &out), 1);
+    const double w_want[3] = {10.5, 21.5, 32.5}, v_want[3] = {-0.75, 0.5, 3.75};
+    for (int k = 0; k < 4; ++k) EMG_ASSERT_NEAR(out.q[k], q_want[k], 1e-15);
+    for (int k = 0; k < 3; ++k) {
+        EMG_ASSERT_NEAR(out.w[k], w_want[k], 0.0);
+        EMG_ASSERT_NEAR(out.v_cm[k], v_want[k], 0.0);
+    }
+    EMG_ASSERT_NEAR(out.x_cm[0], 2.5, 0.0);
+    assert_int_equal(emg_accurate_correct(NULL, NULL, NULL, &core, &out), 1);
+    assert_memory_equal(out.q, core.q, sizeof out.q);
+    assert_memory_equal(out.w, core.w, sizeof out.w);
+    assert_memory_equal(out.v_cm, core.v_cm, sizeof out.v_cm);
+    matrix_sets = 0;
+    assert_int_equal(emg_accurate_correct(&matrix_rotation, &eng, &fr, &core, &out), 1);
+    assert_int_equal(matrix_sets, 1);
+    EMG_ASSERT_NEAR(out.R[1][2], -1.0, 0.0);
+    out.R[2][2] = NAN; /* R is read with an engine's rotation only */
+    core = out;
+    assert_int_equal(emg_accurate_correct(NULL, NULL, NULL, &core, &out), 1);
+    assert_int_equal(emg_accurate_correct(&matrix_rotation, NULL, NULL, &core, &out), 0);
+    core.R[2][2] = 1.0;
+    core.w[1] = NAN;
+    assert_int_equal(emg_accurate_correct(NULL, NULL, NULL, &core, &out), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -367,6 +548,9 @@ int main(void)
         cmocka_unit_test(test_free_substeps_scaled_by_a_over_acm),
         cmocka_unit_test(test_loaded_advance_is_rk4_with_the_load),
         cmocka_unit_test(test_free_loaded_advance_is_rk4_with_the_load),
+        cmocka_unit_test(test_contact_load_by_hand),
+        cmocka_unit_test(test_step_is_the_advance_with_the_arm),
+        cmocka_unit_test(test_correct_a_known_composition),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -27,6 +27,7 @@
 
 #include "emgyro/free_body.h"
 #include "emgyro/model.h"
+#include "emgyro/tolerance.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -123,6 +124,66 @@ EMG_API void emg_accurate_correct_quat(const double q_engine[4], const double q_
  * velocity or angular velocity, all in the same frame). out may alias engine. */
 EMG_API void emg_accurate_correct_vec3(const double engine[3], const double free_step[3], const double core[3],
                                        double out[3]);
+
+/* A body's pose as the accurate mode corrects it, engine-neutral (world
+ * frame): what an adapter converts its engine's body to and from. */
+typedef struct emg_accurate_pose {
+    double q[4];    /* body to world, unit (w, x, y, z) */
+    double R[3][3]; /* body to world, R[row][column]: the engine's own matrix of q, read only through an
+                       emg_accurate_rotation (unused, may be anything, with the core's quaternion arithmetic) */
+    double w[3];    /* rad/s, world: angular velocity */
+    double x_cm[3]; /* m, world: the centre of mass */
+    double v_cm[3]; /* m/s, world: the centre of mass's velocity */
+} emg_accurate_pose;
+
+/* How an engine turns vectors between a pose's body axes and the world, and
+ * sets a pose's rotation from a quaternion, in its own arithmetic (so its
+ * corrected states stay what its adapter computed before, bit for bit). A
+ * NULL emg_accurate_rotation everywhere below is the core's quaternion
+ * arithmetic: emg_quat_rotate / emg_quat_rotate_inv by pose->q, and `set`
+ * copies q. All three members are required in a non-NULL one. */
+typedef struct emg_accurate_rotation {
+    void (*to_world)(const emg_accurate_pose *pose, const double v_body[3], double v_world[3]);
+    void (*to_body)(const emg_accurate_pose *pose, const double v_world[3], double v_body[3]);
+    void (*set)(emg_accurate_pose *pose, const double q[4]); /* pose->q (and R) from the unit quaternion q */
+} emg_accurate_rotation;
+
+/* The load of the engine's contacts (and any joint the core does not model)
+ * over one step of h [s] (> 0) from its effect on the velocities: with
+ * engine = engine(x_n) and free_step = engine_free(x_n),
+ * F = m (v_eng - v_free) / h (zero for a fixed gyro: `fixed` 1) and
+ * T = R I R^T (w_eng - w_free) / h, I = diag(A, A, C) about O (fixed) or
+ * emg_free_inertia_cm (free), R the rotation of `before` (x_n). A
+ * difference at round-off (every |component| of w_eng - w_free within
+ * EMG_LOAD_ROUNDOFF |w_free|, and the same for v) is no contact: *load
+ * all zero. Returns 1 if *load is not zero, else 0. */
+EMG_API int emg_accurate_contact_load(const emg_model *model, int fixed, const emg_accurate_rotation *rotation,
+                                      const emg_accurate_pose *before, const emg_accurate_pose *engine,
+                                      const emg_accurate_pose *free_step, double h, emg_accurate_load *load);
+
+/* core(x_n) as a pose: from `before` (x_n) at time t [s], the gyro's
+ * w_body = R^T w, then emg_accurate_advance_loaded about the fixed point
+ * (fixed_point_world [m, world] non-NULL) or emg_accurate_advance_free_loaded
+ * (NULL: a free gyro, from x_cm, v_cm) under `load` (NULL: none) over h [s];
+ * *core gets the new rotation (rotation->set), w = R w_body and, for a fixed
+ * gyro, x_cm = O + R (0, 0, z_G) and v_cm = w x R (0, 0, z_G): the arm
+ * through O. *substeps_out (may be NULL) receives n. Returns as
+ * emg_accurate_advance; on a failure *core is unchanged. `before` and
+ * `core` may not alias. */
+EMG_API emg_status emg_accurate_step(const emg_model *model, const emg_accurate_settings *settings,
+                                     const emg_accurate_rotation *rotation, const double *fixed_point_world,
+                                     const emg_accurate_pose *before, double t, double h, const emg_accurate_load *load,
+                                     emg_accurate_pose *core, int *substeps_out, emg_error *err);
+
+/* The correction of one step: *out = engine + (core - free_step), the
+ * rotation by emg_accurate_correct_quat (then rotation->set), w, x_cm and
+ * v_cm by emg_accurate_correct_vec3. engine and free_step both NULL: the
+ * engine did what the free step would, *out = *core. Returns 1 if *out is
+ * finite (q, w, x_cm, v_cm, and R with a non-NULL rotation), else 0. out
+ * may alias no input. */
+EMG_API int emg_accurate_correct(const emg_accurate_rotation *rotation, const emg_accurate_pose *engine,
+                                 const emg_accurate_pose *free_step, const emg_accurate_pose *core,
+                                 emg_accurate_pose *out);
 
 #ifdef __cplusplus
 }

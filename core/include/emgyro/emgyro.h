@@ -15,6 +15,7 @@
 #include "emgyro/dop853.h"
 #include "emgyro/oracle.h"
 #include "emgyro/averaged.h"
+#include "emgyro/tolerance.h"
 #include "emgyro/accurate.h"
 #include "emgyro/body.h"
 #include "emgyro/version.h"

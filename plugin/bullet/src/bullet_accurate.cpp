@@ -49,9 +49,6 @@ void PrivateWorldDeleter::operator()(PrivateWorld *w) const { delete w; }
 
 namespace {
 
-// Relative difference of the world's and the copy's velocities below which
-// they count as equal (no contact load): the rule of the ODE adapter.
-constexpr double kLoadRoundoff = 1e-12;
 // How far [m] the point constraint's pivot may be from the gyro's fixed point, times (1 + |O|).
 constexpr double kPivotTol = 1e-9;
 
@@ -185,81 +182,65 @@ template <class Selected> void load_copies(emg_bullet_gyros *set, bool with_load
 // private world's local time is back at 0 after each).
 void step_copies(emg_bullet_gyros *set, double dt) { set->private_world->world.stepSimulation(dt, 1, dt); }
 
-// The contacts' load over the substep from the engine's and the free step's
-// velocities: F = m (v_eng - v_free) / h, and the torque I (w_eng - w_free) / h
-// with the inertia at x_n in the world frame, about O (fixed) or the centre
-// of mass (free). Returns true if it is not zero.
+// Bullet's rotation arithmetic for the core's accurate step: by the pose's
+// matrix (its btTransform's basis), a rotation set as btMatrix3x3(q) with q
+// read back by getRotation(), as the adapter stores and reads a body.
+btMatrix3x3 basis_of(const emg_accurate_pose *pose)
+{
+    const double(&R)[3][3] = pose->R;
+    return btMatrix3x3(R[0][0], R[0][1], R[0][2], R[1][0], R[1][1], R[1][2], R[2][0], R[2][1], R[2][2]);
+}
+
+void set_basis(emg_accurate_pose *pose, const btMatrix3x3 &basis)
+{
+    for (int i = 0; i < 3; ++i) from_bt(basis[i], pose->R[i]);
+    btQuaternion q;
+    basis.getRotation(q);
+    quat_from_bt(q, pose->q);
+}
+
+void rotate_to_world(const emg_accurate_pose *pose, const double v_body[3], double v_world[3])
+{
+    from_bt(basis_of(pose) * to_bt(v_body), v_world);
+}
+
+void rotate_to_body(const emg_accurate_pose *pose, const double v_world[3], double v_body[3])
+{
+    from_bt(basis_of(pose).transpose() * to_bt(v_world), v_body);
+}
+
+void rotation_set(emg_accurate_pose *pose, const double q[4]) { set_basis(pose, btMatrix3x3(quat_to_bt(q))); }
+
+const emg_accurate_rotation kBulletRotation = {rotate_to_world, rotate_to_body, rotation_set};
+
+// A body's Pose as the core's pose, and back.
+emg_accurate_pose neutral(const Pose &p)
+{
+    emg_accurate_pose out;
+    set_basis(&out, p.transform.getBasis());
+    from_bt(p.transform.getOrigin(), out.x_cm);
+    from_bt(p.v, out.v_cm);
+    from_bt(p.w, out.w);
+    return out;
+}
+
+Pose from_neutral(const emg_accurate_pose &p)
+{
+    Pose out;
+    out.transform.setBasis(basis_of(&p));
+    out.transform.setOrigin(to_bt(p.x_cm));
+    out.v = to_bt(p.v_cm);
+    out.w = to_bt(p.w);
+    return out;
+}
+
+// The contacts' load over the substep (emg_accurate_contact_load). Returns
+// true if it is not zero.
 bool contact_load(Gyro &g, const Pose &eng, const Pose &fr, double h)
 {
-    emg_accurate_load &l = g.acc.load;
-    const double dw_norm = (eng.w - fr.w).length(), dv_norm = (eng.v - fr.v).length();
-    if (dw_norm <= kLoadRoundoff * fr.w.length() && dv_norm <= kLoadRoundoff * fr.v.length()) {
-        l = emg_accurate_load{};
-        return false;
-    }
-    const double I_xx = g.fixed ? g.model.def.A : g.inertia_cm[0];
-    const btVector3 inertia(I_xx, I_xx, g.model.def.C);
-    const btMatrix3x3 &R = g.acc.before.transform.getBasis();
-    const btVector3 dw_body = R.transpose() * ((eng.w - fr.w) / h);
-    from_bt(R * (inertia * dw_body), l.torque_world);
-    const btVector3 force = g.fixed ? btVector3(0, 0, 0) : (g.model.def.mass / h) * (eng.v - fr.v);
-    from_bt(force, l.force_world);
-    return true;
-}
-
-// The core's step from x_n under the held load: the pose of the body (its
-// origin is the centre of mass) at the substep's end.
-emg_status core_step(Gyro &g, double t, double h, Pose *core, emg_error *err)
-{
-    const Pose &x = g.acc.before;
-    double q[4], w_body[3];
-    quat_from_bt(x.transform.getRotation(), q);
-    from_bt(x.transform.getBasis().transpose() * x.w, w_body);
-    double q_out[4], w_out[3];
-    if (!g.fixed) {
-        emg_free_state fs;
-        fs.t = t;
-        from_bt(x.transform.getOrigin(), fs.x_cm_world);
-        from_bt(x.v, fs.v_cm_world);
-        std::memcpy(fs.q, q, sizeof q);
-        std::memcpy(fs.w_body, w_body, sizeof w_body);
-        const emg_status st = emg_accurate_advance_free_loaded(&g.model, &g.acc.settings, &fs, h, &g.acc.load,
-                                                               &g.acc.last_substeps, err);
-        if (st != EMG_OK) return st;
-        std::memcpy(q_out, fs.q, sizeof q_out);
-        std::memcpy(w_out, fs.w_body, sizeof w_out);
-        core->transform.setOrigin(to_bt(fs.x_cm_world));
-        core->v = to_bt(fs.v_cm_world);
-    } else {
-        emg_state s;
-        s.t = t;
-        std::memcpy(s.q, q, sizeof q);
-        std::memcpy(s.w_body, w_body, sizeof w_body);
-        const emg_status st = emg_accurate_advance_loaded(&g.model, &g.acc.settings, &s, h, &g.acc.load,
-                                                          &g.acc.last_substeps, err);
-        if (st != EMG_OK) return st;
-        std::memcpy(q_out, s.q, sizeof q_out);
-        std::memcpy(w_out, s.w_body, sizeof w_out);
-    }
-    const btMatrix3x3 R(quat_to_bt(q_out));
-    core->transform.setBasis(R);
-    core->w = R * to_bt(w_out);
-    if (g.fixed) {
-        const btVector3 com_rel = R * btVector3(0, 0, g.model.def.com_offset);
-        core->transform.setOrigin(g.fixed_point_world + com_rel);
-        core->v = core->w.cross(com_rel);
-    }
-    return EMG_OK;
-}
-
-bool pose_finite(const Pose &p)
-{
-    double s = 0;
-    const btMatrix3x3 &R = p.transform.getBasis();
-    for (int i = 0; i < 3; ++i)
-        s += nan_if_not_finite(R[i].x()) + nan_if_not_finite(R[i].y()) + nan_if_not_finite(R[i].z()) +
-            nan_if_not_finite(p.transform.getOrigin()[i]) + nan_if_not_finite(p.v[i]) + nan_if_not_finite(p.w[i]);
-    return s == 0;
+    const emg_accurate_pose before = neutral(g.acc.before), engine = neutral(eng), free_step = neutral(fr);
+    return emg_accurate_contact_load(&g.model, g.fixed, &kBulletRotation, &before, &engine, &free_step, h,
+                                     &g.acc.load) != 0;
 }
 
 // Body i from the engine's step, its copy's free step and the core's step
@@ -267,12 +248,15 @@ bool pose_finite(const Pose &p)
 // engine = free); a failure is recorded and the body keeps the engine's step.
 void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
 {
-    Pose core;
-    const Pose &fr = g.acc.free_pose;
+    emg_accurate_pose core, out;
     emg_error err;
     char field[48], msg[400];
     std::snprintf(field, sizeof field, "gyros[%d]", gyro_handle(set, i));
-    if (core_step(g, set->t, h, &core, &err) != EMG_OK) {
+    const emg_accurate_pose before = neutral(g.acc.before);
+    double fixed_point[3];
+    from_bt(g.fixed_point_world, fixed_point);
+    if (emg_accurate_step(&g.model, &g.acc.settings, &kBulletRotation, g.fixed ? fixed_point : nullptr, &before, set->t,
+                          h, &g.acc.load, &core, &g.acc.last_substeps, &err) != EMG_OK) {
         std::snprintf(msg, sizeof msg,
                       "bullet: accurate gyro %d at t = %.17g s: the core's step failed (%.40s: %.200s); "
                       "the body keeps Bullet's step",
@@ -280,32 +264,14 @@ void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
         record(set, err.status, field, msg);
         return;
     }
-    Pose out = core;  // with no free step the correction is zero
+    bool finite;
     if (g.acc.free_step) {
-        const Pose &eng = g.acc.after;
-        double q_eng[4], q_free[4], q_core[4], q_out[4], a[3], b[3], c[3], o[3];
-        quat_from_bt(eng.transform.getRotation(), q_eng);
-        quat_from_bt(fr.transform.getRotation(), q_free);
-        quat_from_bt(core.transform.getRotation(), q_core);
-        emg_accurate_correct_quat(q_eng, q_free, q_core, q_out);
-        out.transform.setRotation(quat_to_bt(q_out));
-        const btVector3 *vecs[3][3] = {
-            {&eng.transform.getOrigin(), &fr.transform.getOrigin(), &core.transform.getOrigin()},
-            {&eng.v, &fr.v, &core.v},
-            {&eng.w, &fr.w, &core.w}};
-        btVector3 res[3];
-        for (int k = 0; k < 3; ++k) {
-            from_bt(*vecs[k][0], a);
-            from_bt(*vecs[k][1], b);
-            from_bt(*vecs[k][2], c);
-            emg_accurate_correct_vec3(a, b, c, o);
-            res[k] = to_bt(o);
-        }
-        out.transform.setOrigin(res[0]);
-        out.v = res[1];
-        out.w = res[2];
+        const emg_accurate_pose engine = neutral(g.acc.after), free_step = neutral(g.acc.free_pose);
+        finite = emg_accurate_correct(&kBulletRotation, &engine, &free_step, &core, &out) != 0;
+    } else {
+        finite = emg_accurate_correct(&kBulletRotation, nullptr, nullptr, &core, &out) != 0;
     }
-    if (!pose_finite(out)) {
+    if (!finite) {
         std::snprintf(msg, sizeof msg,
                       "bullet: accurate gyro %d's corrected state is not finite at t = %.17g s "
                       "(%s); the body keeps Bullet's step",
@@ -313,7 +279,7 @@ void correct_one(emg_bullet_gyros *set, Gyro &g, size_t i, double h)
         record(set, EMG_ERR_NONFINITE, field, msg);
         return;
     }
-    pose_set(g.body, out);
+    pose_set(g.body, from_neutral(out));
 }
 
 // The copies' steps of the gyros that need one: free(x_n), the contacts'

@@ -10,9 +10,6 @@
 #include <string.h>
 #include "ode_internal.h"
 
-/* Relative difference of the world's and the copy's velocities below which
- * they count as equal (no contact load). */
-#define LOAD_ROUNDOFF 1e-12
 /* How far [m] the ball joint's static anchor may be from the gyro's fixed point. */
 #define ANCHOR_TOL 1e-9
 
@@ -154,7 +151,7 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
                 return emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_ode_accurate_enable: ODE could not create a world");
         }
         dBodyID clone = dBodyCreate(set->clone_world);
-        ode_pose pose;
+        emg_accurate_pose pose;
         ode_priv_pose_get(g->body, &pose);
         ode_priv_pose_set(clone, &pose);
         copy_body_params(g->body, clone);
@@ -321,104 +318,28 @@ static void load_clones(emg_ode_gyros *set, int with_load)
     }
 }
 
-/* The contacts' load over the step from the engine's and the free step's
- * velocities: F = m (v_eng - v_free) / h, and the torque I (w_eng - w_free) / h
- * with the inertia at x_n in the world frame, about O (fixed) or the centre
- * of mass (free). Returns 1 if it is not zero. */
-static int contact_load(ode_gyro *g, const ode_pose *eng, const ode_pose *fr, double h)
-{
-    emg_accurate_load *l = &g->acc.load;
-    const double *q = g->acc.before.q;
-    double I[3] = {g->fixed ? g->model.def.A : g->inertia_cm[0], 0.0, g->model.def.C};
-    I[1] = I[0];
-    double dw[3], dwb[3], Tb[3];
-    /* a difference at round-off (the world's islands and the copy's are
-     * stepped by the same code, but not always bit for bit) is no contact */
-    double wn = emg_vec3_norm(fr->w), vn = emg_vec3_norm(fr->v), dwn = 0.0, dvn = 0.0;
-    for (int k = 0; k < 3; ++k) {
-        dwn = fmax(dwn, fabs(eng->w[k] - fr->w[k]));
-        dvn = fmax(dvn, fabs(eng->v[k] - fr->v[k]));
-    }
-    if (dwn <= LOAD_ROUNDOFF * wn && dvn <= LOAD_ROUNDOFF * vn) {
-        memset(l, 0, sizeof *l);
-        return 0;
-    }
-    for (int k = 0; k < 3; ++k) {
-        l->force_world[k] = g->fixed ? 0.0 : g->model.def.mass * (eng->v[k] - fr->v[k]) / h;
-        dw[k] = (eng->w[k] - fr->w[k]) / h;
-    }
-    emg_quat_rotate_inv(q, dw, dwb);
-    for (int k = 0; k < 3; ++k) Tb[k] = I[k] * dwb[k];
-    emg_quat_rotate(q, Tb, l->torque_world);
-    for (int k = 0; k < 3; ++k)
-        if (l->force_world[k] != 0.0 || l->torque_world[k] != 0.0) return 1;
-    return 0;
-}
-
-/* The core's step from x_n: orientation q_core, and the world-frame angular
- * velocity, position and velocity of the body origin (the centre of mass). */
-static emg_status core_step(ode_gyro *g, double t, double h, ode_pose *core, emg_error *err)
-{
-    const ode_pose *x = &g->acc.before;
-    double w_body[3];
-    emg_quat_rotate_inv(x->q, x->w, w_body);
-    if (!g->fixed) {
-        emg_free_state fs;
-        fs.t = t;
-        memcpy(fs.x_cm_world, x->p, sizeof fs.x_cm_world);
-        memcpy(fs.v_cm_world, x->v, sizeof fs.v_cm_world);
-        memcpy(fs.q, x->q, sizeof fs.q);
-        memcpy(fs.w_body, w_body, sizeof fs.w_body);
-        emg_status st = emg_accurate_advance_free_loaded(&g->model, &g->acc.settings, &fs, h, &g->acc.load,
-                                                         &g->acc.last_substeps, err);
-        if (st != EMG_OK) return st;
-        memcpy(core->p, fs.x_cm_world, sizeof core->p);
-        memcpy(core->v, fs.v_cm_world, sizeof core->v);
-        memcpy(core->q, fs.q, sizeof core->q);
-        emg_quat_rotate(fs.q, fs.w_body, core->w);
-        return EMG_OK;
-    }
-    emg_state st_core;
-    st_core.t = t;
-    memcpy(st_core.q, x->q, sizeof st_core.q);
-    memcpy(st_core.w_body, w_body, sizeof w_body);
-    emg_status st = emg_accurate_advance_loaded(&g->model, &g->acc.settings, &st_core, h, &g->acc.load,
-                                                &g->acc.last_substeps, err);
-    if (st != EMG_OK) return st;
-    double com_rel[3];
-    const double com_body[3] = {0.0, 0.0, g->model.def.com_offset};
-    memcpy(core->q, st_core.q, sizeof core->q);
-    emg_quat_rotate(st_core.q, st_core.w_body, core->w);
-    emg_quat_rotate(st_core.q, com_body, com_rel);
-    for (int k = 0; k < 3; ++k) core->p[k] = g->fixed_point_world[k] + com_rel[k];
-    emg_vec3_cross(core->w, com_rel, core->v);
-    return EMG_OK;
-}
-
-/* Body g from the engine's step, its copy's free step and the core's step from x_n. */
+/* Body g from the engine's step, its copy's free step and the core's step
+ * from x_n (emgyro/accurate.h: emg_accurate_step, emg_accurate_correct). */
 static emg_status correct_one(ode_gyro *g, int index, double t, double h, emg_error *err)
 {
-    ode_pose core, out;
+    emg_accurate_pose core, out;
     if (!g->acc.replay) memset(&g->acc.load, 0, sizeof g->acc.load);
-    emg_status st = core_step(g, t, h, &core, err);
+    emg_status st = emg_accurate_step(&g->model, &g->acc.settings, NULL, g->fixed ? g->fixed_point_world : NULL,
+                                      &g->acc.before, t, h, &g->acc.load, &core, &g->acc.last_substeps, err);
     if (st != EMG_OK) {
         char prefix[32];
         snprintf(prefix, sizeof prefix, "gyros[%d].", index);
         return emg_error_prefix(err, st, prefix, "emg_ode_accurate_finish: gyro %d: ", index);
     }
+    int finite;
     if (g->acc.replay) {
-        ode_pose fr;
-        const ode_pose eng = g->acc.after;
+        emg_accurate_pose fr;
         ode_priv_pose_get(g->acc.clone, &fr);
-        emg_accurate_correct_quat(eng.q, fr.q, core.q, out.q);
-        emg_accurate_correct_vec3(eng.w, fr.w, core.w, out.w);
-        emg_accurate_correct_vec3(eng.p, fr.p, core.p, out.p);
-        emg_accurate_correct_vec3(eng.v, fr.v, core.v, out.v);
+        finite = emg_accurate_correct(NULL, &g->acc.after, &fr, &core, &out);
     } else {
-        out = core; /* engine(x_n) = free(x_n): the correction is the core's step */
+        finite = emg_accurate_correct(NULL, NULL, NULL, &core, &out);
     }
-    if (!(isfinite(out.q[0]) && vec3_finite(out.q + 1) && vec3_finite(out.w) && vec3_finite(out.p) &&
-          vec3_finite(out.v)))
+    if (!finite)
         return gyro_fail(err, EMG_ERR_NONFINITE, index, "state",
                          "emg_ode_accurate_finish: gyro %d's corrected state is not finite (the engine's step blew up)",
                          index);
@@ -461,10 +382,11 @@ emg_status emg_ode_accurate_finish(emg_ode_gyros *set, double h, emg_ode_stepper
         for (int i = 0; i < set->capacity; ++i) {
             ode_gyro *g = &set->gyros[i];
             if (!g->used || !g->acc.on || !g->acc.replay) continue;
-            ode_pose fr;
+            emg_accurate_pose fr;
             ode_priv_pose_get(g->body, &g->acc.after);
             ode_priv_pose_get(g->acc.clone, &fr);
-            loaded |= contact_load(g, &g->acc.after, &fr, h);
+            loaded |= emg_accurate_contact_load(&g->model, g->fixed, NULL, &g->acc.before, &g->acc.after, &fr, h,
+                                                &g->acc.load);
         }
     }
     if (loaded) {

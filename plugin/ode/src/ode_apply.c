@@ -44,24 +44,24 @@ static void couples_body(const ode_gyro *g, const emg_state *st, unsigned terms,
     }
 }
 
-void ode_priv_pose_get(dBodyID body, ode_pose *out)
+void ode_priv_pose_get(dBodyID body, emg_accurate_pose *out)
 {
     const dReal *p = dBodyGetPosition(body), *q = dBodyGetQuaternion(body);
     const dReal *v = dBodyGetLinearVel(body), *w = dBodyGetAngularVel(body);
     for (int i = 0; i < 3; ++i) {
-        out->p[i] = (double)p[i];
-        out->v[i] = (double)v[i];
+        out->x_cm[i] = (double)p[i];
+        out->v_cm[i] = (double)v[i];
         out->w[i] = (double)w[i];
     }
     for (int i = 0; i < 4; ++i) out->q[i] = (double)q[i];
 }
 
-void ode_priv_pose_set(dBodyID body, const ode_pose *s)
+void ode_priv_pose_set(dBodyID body, const emg_accurate_pose *s)
 {
     dQuaternion q = {s->q[0], s->q[1], s->q[2], s->q[3]};
-    dBodySetPosition(body, s->p[0], s->p[1], s->p[2]);
+    dBodySetPosition(body, s->x_cm[0], s->x_cm[1], s->x_cm[2]);
     dBodySetQuaternion(body, q);
-    dBodySetLinearVel(body, s->v[0], s->v[1], s->v[2]);
+    dBodySetLinearVel(body, s->v_cm[0], s->v_cm[1], s->v_cm[2]);
     dBodySetAngularVel(body, s->w[0], s->w[1], s->w[2]);
 }
 

@@ -17,7 +17,7 @@
 #define ODE_DEF_COOKIE 0x656d6731
 
 /* What emg_ode_apply reads per gyro: the set's compact array `hot`, indexed
- * like `gyros` (168 bytes a slot, apart from the ~900-byte record, so the
+ * like `gyros` (168 bytes a slot, apart from the ~1100-byte record, so the
  * apply pass walks contiguous memory). */
 typedef struct ode_hot {
     dBodyID body; /* the gyro's body (not owned), NULL for a free slot */
@@ -32,23 +32,18 @@ typedef struct ode_hot {
     int perturb;             /* 1: the model has a user perturbation (read from the record) */
 } ode_hot;
 
-/* A body's pose and velocity (world frame), as ODE stores it. */
-typedef struct ode_pose {
-    double p[3], q[4], v[3], w[3];
-} ode_pose;
-
 /* Accurate mode of one gyro (ode_accurate.c). */
 typedef struct ode_accurate {
     int on; /* 1 while the gyro is in accurate mode */
     emg_accurate_settings settings;
-    dBodyID clone;          /* its copy in the set's private world (owned by that world) */
-    dJointID clone_joint;   /* the copy's ball joint (fixed gyros), or NULL */
-    dJointID joint;         /* the gyro's own ball joint in the user's world (fixed gyros), or NULL */
-    ode_pose before;        /* x_n, saved by emg_ode_apply */
-    ode_pose after;         /* engine(x_n): the world's step, kept while the copy steps again */
-    emg_accurate_load load; /* the contacts' load over the step, from engine(x_n) - engine_free(x_n) */
-    int last_substeps;      /* substeps of the last corrected step */
-    int replay;             /* 1 if this step's copy is stepped: contacts, or the user's own loads on the body */
+    dBodyID clone;            /* its copy in the set's private world (owned by that world) */
+    dJointID clone_joint;     /* the copy's ball joint (fixed gyros), or NULL */
+    dJointID joint;           /* the gyro's own ball joint in the user's world (fixed gyros), or NULL */
+    emg_accurate_pose before; /* x_n, saved by emg_ode_apply */
+    emg_accurate_pose after;  /* engine(x_n): the world's step, kept while the copy steps again */
+    emg_accurate_load load;   /* the contacts' load over the step, from engine(x_n) - engine_free(x_n) */
+    int last_substeps;        /* substeps of the last corrected step */
+    int replay;               /* 1 if this step's copy is stepped: contacts, or the user's own loads on the body */
 } ode_accurate;
 
 /* A gyro's index (handle): its slot in the low ODE_SLOT_BITS bits and
@@ -126,9 +121,10 @@ int ode_priv_body_state(const ode_gyro *g, double t, emg_state *st);
 /* Add the forces and couples of the set's gyro `slot` at time t to `body`
  * (the gyro's body or its accurate-mode clone), read at that body's state. */
 void ode_priv_apply_one(const emg_ode_gyros *set, int slot, dBodyID body, double t);
-/* Save pose and velocity of `body` / set them. */
-void ode_priv_pose_get(dBodyID body, ode_pose *out);
-void ode_priv_pose_set(dBodyID body, const ode_pose *pose);
+/* Read the pose of `body` (ODE's body origin is its centre of mass; R not
+ * set: ODE's pose rotates by q) / set the body's from a pose. */
+void ode_priv_pose_get(dBodyID body, emg_accurate_pose *out);
+void ode_priv_pose_set(dBodyID body, const emg_accurate_pose *pose);
 /* The rate [rad/s] at which the Lorentz term turns gyro g's velocities:
  * |Q B l^2| / A about a fixed point, |Q B| ((l - z_G)^2 / A_cm + 1 / m)
  * for a free body (its rotation about the centre of mass and the
