@@ -49,9 +49,6 @@ void PrivateWorldDeleter::operator()(PrivateWorld *w) const { delete w; }
 
 namespace {
 
-// How far [m] the point constraint's pivot may be from the gyro's fixed point, times (1 + |O|).
-constexpr double kPivotTol = 1e-9;
-
 emg_status gyro_fail(emg_error *err, emg_status st, int index, const char *what, const char *fmt, int a)
 {
     char field[64];
@@ -527,7 +524,7 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
     btVector3 pivot_body(0, 0, 0), pivot_world(0, 0, 0);
     if (g.fixed) {
         pivots(p2p, body, &pivot_body, &pivot_world);
-        const double tol = kPivotTol * (1 + g.fixed_point_world.length());
+        const double tol = EMG_POSITION_REL_TOL * (1 + g.fixed_point_world.length());
         const btVector3 o_body(0, 0, -g.model.def.com_offset);
         if (!((pivot_world - g.fixed_point_world).length() <= tol && (pivot_body - o_body).length() <= tol))
             return gyro_fail(err, EMG_ERR_INVALID, index, "fixed_point_world",

@@ -22,13 +22,6 @@ namespace emg_bullet_detail {
 
 // Set by every emg_bullet_*_def_default(); a def without it is refused.
 constexpr int kDefCookie = 0x454d4731;
-// Relative tolerance of the body's mass and inertia against the model's.
-constexpr double kMassRelTol = 1e-9;
-// The centre of mass must be within kComTol (1 + |z_G|) m of O + R (0,0,z_G).
-constexpr double kComTol = 1e-9;
-// Each component of a body's gravity within kGravityRelTol max(g, 1e-300)
-// of (0, 0, -g): the rule of the ODE adapter's world-gravity check.
-constexpr double kGravityRelTol = 1e-12;
 
 // A body's pose and velocities (centre of mass, world).
 struct Pose {
@@ -134,10 +127,11 @@ inline bool body_in_world(const btRigidBody *body, const btDiscreteDynamicsWorld
     return i >= 0 && i < world->getNumCollisionObjects() && world->getCollisionObjectArray()[i] == body;
 }
 
-// True if `gravity` is (0, 0, -g) by the kGravityRelTol rule.
+// True if `gravity` is (0, 0, -g) by the EMG_GRAVITY_REL_TOL rule: each component within
+// EMG_GRAVITY_REL_TOL max(g, 1e-300).
 inline bool gravity_matches(const btVector3 &gravity, double g)
 {
-    const double tol = kGravityRelTol * std::fmax(g, 1e-300);
+    const double tol = EMG_GRAVITY_REL_TOL * std::fmax(g, 1e-300);
     return std::fabs(gravity.x()) <= tol && std::fabs(gravity.y()) <= tol && std::fabs(gravity.z() + g) <= tol;
 }
 

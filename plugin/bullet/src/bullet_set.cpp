@@ -123,7 +123,7 @@ emg_status check_body_matches(const btRigidBody *body, const emg_model *model, c
     const double a_cm = model->inertia_body[0] - mass * zg * zg;
     const double c_cm = model->inertia_body[2];
     const double inv_mass = body->getInvMass();
-    if (!(std::fabs(1.0 / inv_mass - mass) <= kMassRelTol * mass)) {
+    if (!(std::fabs(1.0 / inv_mass - mass) <= EMG_MASS_REL_TOL * mass)) {
         std::snprintf(field, sizeof field, "%sbody.mass", prefix);
         return emg_fail(err, EMG_ERR_INVALID, field, "%s: the body's mass is %.17g kg but the model's is %.17g kg",
                         caller, inv_mass > 0 ? 1.0 / inv_mass : 0.0, mass);
@@ -131,7 +131,7 @@ emg_status check_body_matches(const btRigidBody *body, const emg_model *model, c
     const btVector3 inv_i = body->getInvInertiaDiagLocal();
     const double want[3] = {a_cm, a_cm, c_cm};
     for (int i = 0; i < 3; ++i)
-        if (!(std::fabs(1.0 / inv_i[i] - want[i]) <= kMassRelTol * want[i])) {
+        if (!(std::fabs(1.0 / inv_i[i] - want[i]) <= EMG_MASS_REL_TOL * want[i])) {
             std::snprintf(field, sizeof field, "%sbody.inertia", prefix);
             return emg_fail(err, EMG_ERR_INVALID, field,
                             "%s: the body's inertia about its centre of mass is (%.17g, %.17g, %.17g) kg m^2 but "
@@ -305,7 +305,7 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
     if (def->fixed) {
         const btVector3 com_want = o_world + tr.getBasis() * btVector3(0, 0, zg);
         const double com_off = (tr.getOrigin() - com_want).length();
-        if (com_off > kComTol * (1 + std::fabs(zg)))
+        if (com_off > EMG_POSITION_REL_TOL * (1 + std::fabs(zg)))
             return emg_fail(err, EMG_ERR_INVALID, "body.com",
                             "emg_bullet_attach: the body's centre of mass is %.17g m from O + R (0,0,z_G) "
                             "(z_G = %.17g m); Bullet's body origin must be the centre of mass",

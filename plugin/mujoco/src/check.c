@@ -6,10 +6,9 @@
 #include "emgyro/mujoco.h"
 #include "internal.h"
 
-/* Relative tolerance for matching a body's mass to its model. */
-#define MASS_REL_TOL 1e-9
-/* Relative tolerance for matching opt.gravity to a model's g. */
-#define GRAVITY_REL_TOL 1e-12
+/* The body's mass and the gravity against the model's: emgyro/tolerance.h. */
+#define MASS_REL_TOL EMG_MASS_REL_TOL
+#define GRAVITY_REL_TOL EMG_GRAVITY_REL_TOL
 
 /* 1 when the inertial frame's quaternion iq is the identity (within MASS_REL_TOL, either sign). */
 static int is_identity(const mjtNum iq[4])

@@ -10,9 +10,6 @@
 #include <string.h>
 #include "ode_internal.h"
 
-/* How far [m] the ball joint's static anchor may be from the gyro's fixed point. */
-#define ANCHOR_TOL 1e-9
-
 static emg_status gyro_fail(emg_error *err, emg_status st, int index, const char *what, const char *fmt, int a)
 {
     char field[64];
@@ -141,7 +138,8 @@ emg_status emg_ode_accurate_enable(emg_ode_gyros *set, int index, const emg_accu
                          "(emg_ode_build_gyro makes one)",
                          index);
     if (g->fixed &&
-        !(anchor_distance(ball, g->fixed_point_world) <= ANCHOR_TOL * (1.0 + emg_vec3_norm(g->fixed_point_world))))
+        !(anchor_distance(ball, g->fixed_point_world) <=
+          EMG_POSITION_REL_TOL * (1.0 + emg_vec3_norm(g->fixed_point_world))))
         return gyro_fail(err, EMG_ERR_INVALID, index, "fixed_point_world",
                          "emg_ode_accurate_enable: gyro %d's ball joint is not anchored at its fixed point O", index);
     if (!g->acc.on) {

@@ -92,7 +92,7 @@ emg_status emg_ode_model_def_from_body(dBodyID body, double com_offset, emg_mode
     double ixx = (double)m.I[0], iyy = (double)m.I[5], izz = (double)m.I[10];
     double scale = fmax(fabs(ixx), fabs(izz));
     double off = fmax(fmax(fabs((double)m.I[1]), fabs((double)m.I[2])), fabs((double)m.I[6]));
-    if (!(scale > 0.0) || fabs(ixx - iyy) > MASS_REL_TOL * scale || off > MASS_REL_TOL * scale)
+    if (!(scale > 0.0) || fabs(ixx - iyy) > EMG_MASS_REL_TOL * scale || off > EMG_MASS_REL_TOL * scale)
         return emg_fail(err, EMG_ERR_INVALID, "body.inertia",
                         "emg_ode_model_def_from_body: the body's inertia (Ixx %.17g, Iyy %.17g, Izz %.17g, largest "
                         "product %.17g kg m^2) is not diag(I, I, C) in body axes (symmetry axis = body z)",

@@ -9,10 +9,6 @@
 #include "emgyro/emgyro.h"
 #include "emgyro/ode.h"
 
-/* Relative tolerance for matching a body's mass to its model. */
-#define MASS_REL_TOL 1e-9
-/* Relative tolerance for matching the world's gravity to a model's g. */
-#define GRAVITY_REL_TOL 1e-12
 /* The value the _default() functions put in a def's `cookie`. */
 #define ODE_DEF_COOKIE 0x656d6731
 
@@ -112,7 +108,7 @@ static inline int ode_priv_handle(const emg_ode_gyros *set, int slot)
 emg_status ode_priv_bad_index(const emg_ode_gyros *set, int index, const char *fn, emg_error *err);
 /* emg_model_validate of `model`, the field prefixed "model.", the caller named. */
 emg_status ode_priv_validate_model(const emg_model *model, const char *caller, emg_error *err);
-/* EMG_OK if the world's gravity `grav` is (0, 0, -g) to GRAVITY_REL_TOL. */
+/* EMG_OK if the world's gravity `grav` is (0, 0, -g) to EMG_GRAVITY_REL_TOL. */
 emg_status ode_priv_check_world_gravity(const dVector3 grav, double g, emg_error *err);
 /* The body's mass against the model's (m, CM at origin, diag(A_cm, A_cm, C)); fields "body.*". */
 emg_status ode_priv_check_body_mass(dBodyID body, const emg_model *model, emg_error *err);

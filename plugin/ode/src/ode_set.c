@@ -78,12 +78,12 @@ emg_status ode_priv_validate_model(const emg_model *model, const char *caller, e
     return emg_error_prefix(err, EMG_ERR_INVALID, "model.", "%s: invalid model: ", caller);
 }
 
-/* EMG_OK if the world's gravity `grav` (read by the caller) is (0, 0, -g) to GRAVITY_REL_TOL. */
+/* EMG_OK if the world's gravity `grav` (read by the caller) is (0, 0, -g) to EMG_GRAVITY_REL_TOL. */
 emg_status ode_priv_check_world_gravity(const dVector3 grav, double g, emg_error *err)
 {
     double want[3] = {0.0, 0.0, -g};
     for (int i = 0; i < 3; ++i) {
-        double tol = GRAVITY_REL_TOL * fmax(g, 1e-300);
+        double tol = EMG_GRAVITY_REL_TOL * fmax(g, 1e-300);
         if (!(fabs((double)grav[i] - want[i]) <= tol))
             return emg_fail(err, EMG_ERR_INVALID, "world.gravity",
                             "the world's gravity is (%.17g, %.17g, %.17g) m/s^2 but the gyro's weight needs "
@@ -103,7 +103,7 @@ emg_status ode_priv_check_body_mass(dBodyID body, const emg_model *model, emg_er
     double zg = model->def.com_offset;
     double a_cm = model->def.A - mass * zg * zg;
     double c_cm = model->def.C;
-    if (!rel_close((double)m.mass, mass, MASS_REL_TOL))
+    if (!rel_close((double)m.mass, mass, EMG_MASS_REL_TOL))
         return emg_fail(err, EMG_ERR_INVALID, "body.mass",
                         "the body's mass %.17g kg differs from the model's mass %.17g kg", (double)m.mass, mass);
     double cnorm = sqrt((double)(m.c[0] * m.c[0] + m.c[1] * m.c[1] + m.c[2] * m.c[2]));
@@ -118,7 +118,7 @@ emg_status ode_priv_check_body_mass(dBodyID body, const emg_model *model, emg_er
         for (int j = 0; j < 3; ++j) {
             double have = (double)m.I[4 * i + j];
             double expect = i == j ? want[i] : 0.0;
-            if (!(fabs(have - expect) <= MASS_REL_TOL * scale))
+            if (!(fabs(have - expect) <= EMG_MASS_REL_TOL * scale))
                 return emg_fail(err, EMG_ERR_INVALID, "body.inertia",
                                 "the body's inertia about its centre of mass has I[%d][%d] = %.17g kg m^2 but the "
                                 "model needs diag(A - m z_G^2, A - m z_G^2, C) = diag(%.17g, %.17g, %.17g) in body "
