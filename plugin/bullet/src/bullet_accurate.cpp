@@ -12,7 +12,6 @@
 #include <limits>
 #include <new>
 
-#include "LinearMath/btSerializer.h"
 #include "bullet_internal.h"
 #include "emgyro/rotation.h"
 
@@ -48,42 +47,6 @@ void PrivateWorldDeleter::operator()(PrivateWorld *w) const { delete w; }
 }  // namespace emg_bullet_detail
 
 namespace {
-
-emg_status gyro_fail(emg_error *err, emg_status st, int index, const char *what, const char *fmt, int a)
-{
-    char field[64];
-    std::snprintf(field, sizeof field, "gyros[%d].%s", index, what);
-    return emg_fail(err, st, field, fmt, a);
-}
-
-// The body's point constraint to a static body in `world` (NULL if none);
-// *others counts every other constraint of the world on it. The world's
-// list, not the body's constraint refs: addConstraint records a ref only
-// when it disables collisions between the linked bodies.
-const btTypedConstraint *find_point_constraint(const btDiscreteDynamicsWorld *world, const btRigidBody *body,
-                                               int *others)
-{
-    const btTypedConstraint *p2p = nullptr;
-    *others = 0;
-    for (int k = 0; k < world->getNumConstraints(); ++k) {
-        const btTypedConstraint *c = world->getConstraint(k);
-        if (&c->getRigidBodyA() != body && &c->getRigidBodyB() != body) continue;
-        const btRigidBody &other = &c->getRigidBodyA() == body ? c->getRigidBodyB() : c->getRigidBodyA();
-        if (c->getConstraintType() == POINT2POINT_CONSTRAINT_TYPE && other.isStaticObject() && !p2p) p2p = c;
-        else *others += 1;
-    }
-    return p2p;
-}
-
-// The pivot of point constraint c in the gyro body's frame and in the world (on the static body).
-void pivots(const btTypedConstraint *c, const btRigidBody *body, btVector3 *in_body, btVector3 *world)
-{
-    const btPoint2PointConstraint *p = static_cast<const btPoint2PointConstraint *>(c);
-    const bool gyro_is_a = &p->getRigidBodyA() == body;
-    *in_body = gyro_is_a ? p->getPivotInA() : p->getPivotInB();
-    const btRigidBody &other = gyro_is_a ? p->getRigidBodyB() : p->getRigidBodyA();
-    *world = other.getCenterOfMassTransform() * (gyro_is_a ? p->getPivotInB() : p->getPivotInA());
-}
 
 // A mass M whose inverse is exactly `inverse` (so the copy's inverse mass,
 // gravity force and solver terms are the body's bit for bit).
@@ -301,91 +264,43 @@ void free_steps(emg_bullet_gyros *set, double dt)
         if (g.attached && g.acc.on && g.acc.saved && g.acc.loaded) pose_get(g.acc.copy, &g.acc.free_pose);
 }
 
-// What plain Bullet does to the body besides integrating it, which the
-// core's step would drop: a static or kinematic body (not integrated),
-// linear or angular damping (applyDamping), a linear or angular factor other
-// than (1, 1, 1) (scales the velocities the solver and the integration
-// change). False with the field "gyros[i].body[.<what>]" and the reason
-// (naming `fn` and the value) when the body has one. A few reads: enable
-// and every substep of an accurate gyro call it.
-bool body_extras_problem(const btRigidBody *body, int i, const char *fn, char (&field)[64], char (&msg)[300])
+// Gyro g's copy (slot `slot`) in the set's private world (created with the
+// first copy), at the body's pose, with its point constraint at the same
+// pivots for a fixed gyro, and its entry in accurate_bodies.
+emg_status make_copy(emg_bullet_gyros *set, Gyro &g, int slot, const btTypedConstraint *p2p,
+                     const btVector3 &pivot_body, const btVector3 &pivot_world, emg_error *err)
 {
-    if (body->isStaticOrKinematicObject()) {
-        std::snprintf(field, sizeof field, "gyros[%d].body", i);
-        std::snprintf(msg, sizeof msg, "%s: gyro %d's body is static or kinematic (Bullet does not integrate it)", fn,
-                      i);
-        return true;
+    btRigidBody *body = g.body;
+    try {
+        if (!set->private_world) set->private_world.reset(new PrivateWorld);
+        auto &bodies = set->accurate_bodies;
+        if (bodies.size() == bodies.capacity()) bodies.reserve(2 * bodies.size() + 8);  // the insert cannot throw
+        PrivateWorld &pw = *set->private_world;
+        std::unique_ptr<btRigidBody> copy(new btRigidBody(1, nullptr, &pw.shape, btVector3(1, 1, 1)));
+        std::unique_ptr<btPoint2PointConstraint> cj;
+        copy_body_params(body, copy.get());
+        copy->forceActivationState(DISABLE_DEACTIVATION);
+        Pose now;
+        pose_get(body, &now);
+        pose_set(copy.get(), now);
+        if (g.fixed) {
+            cj.reset(new btPoint2PointConstraint(*copy, pivot_body));
+            cj->setPivotB(pivot_world);
+            copy_joint_params(p2p, cj.get());
+        }
+        pw.world.addRigidBody(copy.get(), 0, 0);
+        copy->setGravity(body->getGravity());
+        if (cj) pw.world.addConstraint(cj.get(), true);
+        g.acc.in_world = true;
+        g.acc.copy = copy.release();
+        g.acc.copy_joint = cj.release();
+        bodies.insert(accurate_body_at(bodies, body), AccurateBody(body, slot));
+    } catch (const std::bad_alloc &) {
+        if (set->accurate_count == 0) set->private_world.reset();
+        return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_accurate_enable: out of memory");
     }
-    const double linear = body->getLinearDamping(), angular = body->getAngularDamping();
-    if (linear != 0 || angular != 0) {
-        std::snprintf(field, sizeof field, "gyros[%d].body.damping", i);
-        std::snprintf(msg, sizeof msg,
-                      "%s: %s: linear %g, angular %g; the accurate mode needs 0 (its step has no Bullet damping; "
-                      "the model's damping is I1, I3)",
-                      fn, field, linear, angular);
-        return true;
-    }
-    const btVector3 one(1, 1, 1), lf = body->getLinearFactor(), af = body->getAngularFactor();
-    if (lf != one || af != one) {
-        const bool lin = lf != one;
-        const btVector3 &f = lin ? lf : af;
-        std::snprintf(field, sizeof field, "gyros[%d].body.%s", i, lin ? "linear_factor" : "angular_factor");
-        std::snprintf(msg, sizeof msg, "%s: %s: (%g, %g, %g); the accurate mode needs (1, 1, 1)", fn, field, f.x(),
-                      f.y(), f.z());
-        return true;
-    }
-    return false;
-}
-
-// Is Bullet's "additional damping" on for `body`
-// (btRigidBodyConstructionInfo::m_additionalDamping: applyDamping scales a
-// slow body's velocities down each substep)? btRigidBody keeps the flag
-// private, with no getter, and sets it only at construction; its serialized
-// form is the one public read of it. One serializer's set-up (Bullet's DNA
-// tables) a call: enable calls it, once per gyro.
-static bool additional_damping_on(const btRigidBody *body)
-{
-    btDefaultSerializer serializer;
-    btRigidBodyData data;
-    std::memset(&data, 0, sizeof data);
-    body->serialize(&data, &serializer);
-    return data.m_additionalDamping != 0;
-}
-
-// True if the gyro's body still has what enable checked (its point
-// constraint and nothing else, no deactivation, nothing of
-// body_extras_problem); records the problem otherwise.
-bool still_valid(emg_bullet_gyros *set, const Gyro &g, size_t i, bool scan_constraints)
-{
-    int others = 0;
-    const btTypedConstraint *p2p = scan_constraints ? find_point_constraint(set->world, g.body, &others) : g.acc.joint;
-    char field[64], msg[300];
-    if (others > 0 || p2p != g.acc.joint) {
-        std::snprintf(field, sizeof field, "gyros[%d].body.constraints", gyro_handle(set, i));
-        std::snprintf(msg, sizeof msg,
-                      "bullet: accurate gyro %d's body has a constraint other than its point "
-                      "constraint, or lost it, at t = %.17g s (disable the accurate mode before changing its "
-                      "constraints); the body keeps Bullet's step",
-                      gyro_handle(set, i), set->t);
-        record(set, EMG_ERR_UNSUPPORTED, field, msg);
-        return false;
-    }
-    if (g.body->getActivationState() != DISABLE_DEACTIVATION) {
-        std::snprintf(field, sizeof field, "gyros[%d].body.activation_state", gyro_handle(set, i));
-        std::snprintf(msg, sizeof msg,
-                      "bullet: accurate gyro %d's body may sleep again (activation state %d at "
-                      "t = %.17g s, not DISABLE_DEACTIVATION); the body keeps Bullet's step",
-                      gyro_handle(set, i), g.body->getActivationState(), set->t);
-        record(set, EMG_ERR_UNSUPPORTED, field, msg);
-        return false;
-    }
-    if (body_extras_problem(g.body, gyro_handle(set, i), "bullet", field, msg)) {
-        const size_t used = std::strlen(msg);
-        std::snprintf(msg + used, sizeof msg - used, " at t = %.17g s; the body keeps Bullet's step", set->t);
-        record(set, EMG_ERR_UNSUPPORTED, field, msg);
-        return false;
-    }
-    return true;
+    set->accurate_count += 1;
+    return EMG_OK;
 }
 
 }  // namespace
@@ -420,7 +335,7 @@ void accurate_post_tick(emg_bullet_gyros *set, double dt)
     for (size_t i = 0; i < set->gyros.size(); ++i) {
         Gyro &g = set->gyros[i];
         if (!g.attached || !g.acc.on || !g.acc.saved) continue;
-        if (!still_valid(set, g, i, scan)) {
+        if (!accurate_still_valid(set, g, i, scan)) {
             g.acc.saved = false;
             all_valid = false;
             continue;
@@ -437,37 +352,6 @@ void accurate_post_tick(emg_bullet_gyros *set, double dt)
     }
 }
 
-emg_status accurate_validate(const emg_bullet_gyros *set, const Gyro &g, const char *prefix, emg_error *err)
-{
-    if (!g.acc.on) return EMG_OK;
-    char field[64];
-    int others = 0;
-    const btTypedConstraint *p2p = find_point_constraint(set->world, g.body, &others);
-    if (others > 0 || p2p != g.acc.joint) {
-        std::snprintf(field, sizeof field, "%sbody.constraints", prefix);
-        return emg_fail(err, EMG_ERR_UNSUPPORTED, field,
-                        "emg_bullet_validate: an accurate gyro's body has constraints other than its point "
-                        "constraint, or lost it");
-    }
-    const btRigidBody *c = g.acc.copy;
-    if (c->getInvMass() != g.body->getInvMass() || c->getInvInertiaDiagLocal() != g.body->getInvInertiaDiagLocal() ||
-        (c->getFlags() & ~BT_DISABLE_WORLD_GRAVITY) != (g.body->getFlags() & ~BT_DISABLE_WORLD_GRAVITY) ||
-        c->getLinearDamping() != g.body->getLinearDamping() || c->getAngularDamping() != g.body->getAngularDamping()) {
-        std::snprintf(field, sizeof field, "%sbody", prefix);
-        return emg_fail(err, EMG_ERR_INVALID, field,
-                        "emg_bullet_validate: an accurate gyro's body changed its mass, inertia, flags or damping "
-                        "after emg_bullet_accurate_enable (call it again)");
-    }
-    if (g.body->getActivationState() != DISABLE_DEACTIVATION) {
-        std::snprintf(field, sizeof field, "%sbody.activation_state", prefix);
-        return emg_fail(err, EMG_ERR_UNSUPPORTED, field,
-                        "emg_bullet_validate: an accurate gyro's body may sleep (activation state %d, not "
-                        "DISABLE_DEACTIVATION)",
-                        g.body->getActivationState());
-    }
-    return EMG_OK;
-}
-
 }  // namespace emg_bullet_detail
 
 extern "C" {
@@ -482,88 +366,11 @@ emg_status emg_bullet_accurate_enable(emg_bullet_gyros *set, int index, const em
     const emg_accurate_settings s = settings ? *settings : emg_accurate_settings_default();
     emg_status st = emg_accurate_settings_validate(&s, err);
     if (st != EMG_OK) return st;
-    btRigidBody *body = g.body;
-    char extras_field[64], extras_msg[300];
-    if (body_extras_problem(body, index, fn, extras_field, extras_msg))
-        return emg_fail(err, EMG_ERR_UNSUPPORTED, extras_field, "%s", extras_msg);
-    if (additional_damping_on(body))
-        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.additional_damping",
-                         "emg_bullet_accurate_enable: gyro %d's body has Bullet's additional damping on "
-                         "(btRigidBodyConstructionInfo::m_additionalDamping: a slow body's velocities are scaled "
-                         "down each substep), which the core's step would drop; the accurate mode needs it off (the "
-                         "model's damping is I1, I3)",
-                         index);
-    if (body->getActivationState() != DISABLE_DEACTIVATION)
-        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.activation_state",
-                         "emg_bullet_accurate_enable: gyro %d's body may sleep: Bullet stops integrating a body "
-                         "that stays slow for 2 s (ISLAND_SLEEPING) while the correction would still move it "
-                         "(forceActivationState(DISABLE_DEACTIVATION), as attach does)",
-                         index);
-    if (set->world->getConstraintSolver()->getSolverType() != BT_SEQUENTIAL_IMPULSE_SOLVER)
-        return gyro_fail(
-            err, EMG_ERR_UNSUPPORTED, index, "world.solver",
-            "emg_bullet_accurate_enable: gyro %d's world does not use btSequentialImpulseConstraintSolver, "
-            "the solver the private copy is stepped with",
-            index);
-    int others = 0;
-    const btTypedConstraint *p2p = find_point_constraint(set->world, body, &others);
-    if (!g.fixed && p2p) others += 1;
-    if (others > 0)
-        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.constraints",
-                         g.fixed ? "emg_bullet_accurate_enable: gyro %d's body has a constraint other than its "
-                                   "point constraint to the static world; the accurate mode cannot replay it in "
-                                   "the free step"
-                                 : "emg_bullet_accurate_enable: gyro %d is free but its body has a constraint; the "
-                                   "accurate mode cannot replay it in the free step",
-                         index);
-    if (g.fixed && !p2p)
-        return gyro_fail(err, EMG_ERR_UNSUPPORTED, index, "body.constraints",
-                         "emg_bullet_accurate_enable: gyro %d is fixed but its body has no btPoint2PointConstraint "
-                         "to a static body (emg_bullet_build_gyro makes one)",
-                         index);
-    btVector3 pivot_body(0, 0, 0), pivot_world(0, 0, 0);
-    if (g.fixed) {
-        pivots(p2p, body, &pivot_body, &pivot_world);
-        const double tol = EMG_POSITION_REL_TOL * (1 + g.fixed_point_world.length());
-        const btVector3 o_body(0, 0, -g.model.def.com_offset);
-        if (!((pivot_world - g.fixed_point_world).length() <= tol && (pivot_body - o_body).length() <= tol))
-            return gyro_fail(err, EMG_ERR_INVALID, index, "fixed_point_world",
-                             "emg_bullet_accurate_enable: gyro %d's point constraint does not hold the body's point "
-                             "O at its fixed point O",
-                             index);
-    }
+    const btTypedConstraint *p2p = nullptr;
+    btVector3 pivot_body, pivot_world;
+    if ((st = accurate_check_enable(set, g, index, &p2p, &pivot_body, &pivot_world, err)) != EMG_OK) return st;
     accurate_release(set, g);  // enabling again starts from the body as it is now
-    {
-        try {
-            if (!set->private_world) set->private_world.reset(new PrivateWorld);
-            auto &bodies = set->accurate_bodies;
-            if (bodies.size() == bodies.capacity()) bodies.reserve(2 * bodies.size() + 8);  // the insert cannot throw
-            PrivateWorld &pw = *set->private_world;
-            std::unique_ptr<btRigidBody> copy(new btRigidBody(1, nullptr, &pw.shape, btVector3(1, 1, 1)));
-            std::unique_ptr<btPoint2PointConstraint> cj;
-            copy_body_params(body, copy.get());
-            copy->forceActivationState(DISABLE_DEACTIVATION);
-            Pose now;
-            pose_get(body, &now);
-            pose_set(copy.get(), now);
-            if (g.fixed) {
-                cj.reset(new btPoint2PointConstraint(*copy, pivot_body));
-                cj->setPivotB(pivot_world);
-                copy_joint_params(p2p, cj.get());
-            }
-            pw.world.addRigidBody(copy.get(), 0, 0);
-            copy->setGravity(body->getGravity());
-            if (cj) pw.world.addConstraint(cj.get(), true);
-            g.acc.in_world = true;
-            g.acc.copy = copy.release();
-            g.acc.copy_joint = cj.release();
-            bodies.insert(accurate_body_at(bodies, body), AccurateBody(body, slot));
-        } catch (const std::bad_alloc &) {
-            if (set->accurate_count == 0) set->private_world.reset();
-            return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_accurate_enable: out of memory");
-        }
-        set->accurate_count += 1;
-    }
+    if ((st = make_copy(set, g, slot, p2p, pivot_body, pivot_world, err)) != EMG_OK) return st;
     g.acc.joint = p2p;
     set->accurate_constraints_seen = -1;  // scan at the next substep
     g.acc.settings = s;

@@ -3,7 +3,8 @@
 // the substep callbacks and the status; bullet_read.cpp: readings, model
 // torque, monitor; bullet_build.cpp: the build check, build and destroy;
 // bullet_accurate.cpp: the accurate mode and its private world;
-// bullet_accurate_skip.cpp: which copies a substep steps).
+// bullet_accurate_check.cpp: its checks; bullet_accurate_skip.cpp: which
+// copies a substep steps).
 #ifndef EMGYRO_BULLET_INTERNAL_H
 #define EMGYRO_BULLET_INTERNAL_H
 
@@ -197,8 +198,22 @@ inline std::vector<AccurateBody>::iterator accurate_body_at(std::vector<Accurate
         return std::less<const btCollisionObject *>()(e.first, b);
     });
 }
-// emg_bullet_validate's part for an accurate gyro i (field prefix `prefix`).
+// emg_bullet_validate's part for an accurate gyro i (field prefix `prefix`;
+// bullet_accurate_check.cpp, as the two below).
 emg_status accurate_validate(const emg_bullet_gyros *set, const Gyro &g, const char *prefix, emg_error *err);
+// emg_bullet_accurate_enable's checks of gyro g (index `index`) and its body:
+// what the core's step would drop (fields "gyros[index].body.*",
+// "gyros[index].world.solver"), and its point constraint to the static world
+// (*p2p_out, NULL for a free gyro) holding O at the fixed point
+// ("gyros[index].fixed_point_world"), with its pivots in the body and in the world.
+emg_status accurate_check_enable(const emg_bullet_gyros *set, const Gyro &g, int index,
+                                 const btTypedConstraint **p2p_out, btVector3 *pivot_body, btVector3 *pivot_world,
+                                 emg_error *err);
+// True if accurate gyro g (slot i) still has what enable checked (its point
+// constraint and nothing else, scanned again when scan_constraints, no
+// deactivation, nothing enable refuses on the body); records the problem
+// (the body keeps Bullet's step) otherwise.
+bool accurate_still_valid(emg_bullet_gyros *set, const Gyro &g, size_t i, bool scan_constraints);
 
 // The private world of the accurate mode: one copy per accurate gyro.
 struct PrivateWorld;

@@ -194,6 +194,125 @@ void remove_callbacks(emg_bullet_gyros *set)
 
 }  // namespace emg_bullet_detail
 
+namespace {
+
+// emg_bullet_attach's checks of `def` and its body against the set: every
+// refusal attach makes before it changes anything.
+emg_status check_attach(const emg_bullet_gyros *set, const emg_bullet_attach_def *def, emg_error *err)
+{
+    const char *fn = "emg_bullet_attach";
+    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_bullet_attach: set is NULL");
+    if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "emg_bullet_attach: def is NULL");
+    emg_status st = check_cookie(def->cookie, fn, "emg_bullet_attach_def_default", err);
+    if (st != EMG_OK) return st;
+    if (!def->model) return emg_fail(err, EMG_ERR_INVALID, "model", "emg_bullet_attach: def->model is NULL");
+    if (!def->body) return emg_fail(err, EMG_ERR_INVALID, "body", "emg_bullet_attach: def->body is NULL");
+    if ((st = validate_model(def->model, fn, err)) != EMG_OK) return st;
+    const emg_model &m = *def->model;
+    const btRigidBody *body = def->body;
+    if (body->isStaticOrKinematicObject() || body->getInvMass() == 0)
+        return emg_fail(err, EMG_ERR_INVALID, "body",
+                        "emg_bullet_attach: the body is static or kinematic; a gyro must be a dynamic body");
+    if (!body_in_world(body, set->world))
+        return emg_fail(err, EMG_ERR_INVALID, "body.world",
+                        "emg_bullet_attach: the body is not in the set's world (addRigidBody it first)");
+    if (def->fixed != 0 && def->fixed != 1)
+        return emg_fail(err, EMG_ERR_INVALID, "fixed",
+                        "emg_bullet_attach: fixed = %d must be 0 (free body) or 1 (fixed point)", def->fixed);
+    for (int i = 0; def->fixed && i < 3; ++i)
+        if (!std::isfinite(def->fixed_point_world[i]))
+            return emg_fail(err, EMG_ERR_INVALID, "fixed_point_world",
+                            "emg_bullet_attach: fixed_point_world[%d] = %g is not finite", i,
+                            def->fixed_point_world[i]);
+    if (def->weight != EMG_BULLET_WEIGHT_WORLD_GRAVITY && def->weight != EMG_BULLET_WEIGHT_BODY_GRAVITY)
+        return emg_fail(err, EMG_ERR_INVALID, "weight",
+                        "emg_bullet_attach: weight = %d is not EMG_BULLET_WEIGHT_WORLD_GRAVITY (0) or "
+                        "EMG_BULLET_WEIGHT_BODY_GRAVITY (1)",
+                        static_cast<int>(def->weight));
+    if (!body_finite(body))
+        return emg_fail(err, EMG_ERR_NONFINITE, "body", "emg_bullet_attach: the body's pose or velocity is not finite");
+    if ((st = check_body_matches(body, &m, "", fn, err)) != EMG_OK) return st;
+    const double zg = m.com_body[2];
+    const btTransform &tr = body->getCenterOfMassTransform();
+    if (def->fixed) {
+        const btVector3 o_world = to_bt(def->fixed_point_world);
+        const btVector3 com_want = o_world + tr.getBasis() * btVector3(0, 0, zg);
+        const double com_off = (tr.getOrigin() - com_want).length();
+        if (com_off > EMG_POSITION_REL_TOL * (1 + std::fabs(zg)))
+            return emg_fail(err, EMG_ERR_INVALID, "body.com",
+                            "emg_bullet_attach: the body's centre of mass is %.17g m from O + R (0,0,z_G) "
+                            "(z_G = %.17g m); Bullet's body origin must be the centre of mass",
+                            com_off, zg);
+    }
+    if (def->weight == EMG_BULLET_WEIGHT_WORLD_GRAVITY && !gravity_matches(body->getGravity(), m.def.gravity)) {
+        const btVector3 g = body->getGravity();
+        return emg_fail(err, EMG_ERR_INVALID, "body.gravity",
+                        "emg_bullet_attach: the body's gravity is (%.17g, %.17g, %.17g) m/s^2 but the "
+                        "model needs (0, 0, %.17g) (world Z up); set the world's gravity or use "
+                        "EMG_BULLET_WEIGHT_BODY_GRAVITY",
+                        g.x(), g.y(), g.z(), -m.def.gravity);
+    }
+    return EMG_OK;
+}
+
+// Room for one more gyro in `set` (so nothing changes on a later failure).
+// Both vectors grow geometrically (amortised O(1)); free_slots always has
+// room for every slot, so detach's push_back never allocates.
+emg_status reserve_slot(emg_bullet_gyros *set, emg_error *err)
+{
+    if (set->free_slots.empty() && set->gyros.size() > static_cast<size_t>(kSlotMask))
+        return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_attach: a set holds at most %d gyro slots",
+                        kSlotMask + 1);
+    if (set->free_slots.empty() && set->gyros.size() == set->gyros.capacity()) {
+        try {
+            const size_t cap = set->gyros.capacity() < 8 ? 16 : 2 * set->gyros.capacity();
+            set->gyros.reserve(cap);
+            set->free_slots.reserve(cap);
+        } catch (const std::bad_alloc &) {
+            return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_attach: out of memory");
+        }
+    }
+    return EMG_OK;
+}
+
+// Gyro g from `def` (checked by check_attach): every field set here (no
+// whole-record reset: it is 768 bytes), then what attach changes on the body.
+void fill_gyro(Gyro &g, const emg_bullet_attach_def *def)
+{
+    const emg_model &m = *def->model;
+    btRigidBody *body = def->body;
+    const double zg = m.com_body[2];
+    g.attached = true;
+    g.applied = false;
+    g.has_avg = false;
+    g.acc = Accurate{};
+    g.fixed = def->fixed != 0;
+    g.model = m;
+    g.body = body;
+    g.fixed_point_world = g.fixed ? to_bt(def->fixed_point_world) : btVector3(0, 0, 0);
+    g.weight = def->weight;
+    g.inertia_cm[0] = g.inertia_cm[1] = m.inertia_body[0] - m.def.mass * zg * zg;
+    g.inertia_cm[2] = m.inertia_body[2];
+    emg_apply_coeffs_init(&g.coeffs, &g.model, g.fixed ? 1 : 0, 0);
+    // A fixed gyro's charge at O (l = 0) has no moment about O; a free body's
+    // charge pushes the centre of mass wherever it sits.
+    const bool field = m.field_world[0] != 0 || m.field_world[1] != 0 || m.field_world[2] != 0;
+    g.lorentz = m.def.charge != 0 && field && (!g.fixed || m.lorentz_coeff != 0);
+    if (!g.lorentz)
+        g.coeffs.charge_field_world[0] = g.coeffs.charge_field_world[1] = g.coeffs.charge_field_world[2] = 0;
+    g.couples = g.coeffs.newton_coeff != 0 || m.def.I1 != 0 || m.def.I3 != 0 || m.def.tau3 != 0 || m.def.perturb;
+    g.saved_activation_state = body->getActivationState();
+    g.saved_flags = body->getFlags();
+    g.saved_gravity = body->getGravity();
+    body->forceActivationState(DISABLE_DEACTIVATION);
+    if (def->weight == EMG_BULLET_WEIGHT_BODY_GRAVITY) {
+        body->setFlags(g.saved_flags | BT_DISABLE_WORLD_GRAVITY);
+        body->setGravity(btVector3(0, 0, -m.def.gravity));
+    }
+}
+
+}  // namespace
+
 extern "C" {
 
 emg_bullet_gyros_def emg_bullet_gyros_def_default(void)
@@ -267,73 +386,11 @@ void emg_bullet_gyros_destroy(emg_bullet_gyros *set)
 
 emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def *def, int *index_out, emg_error *err)
 {
-    const char *fn = "emg_bullet_attach";
-    if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_bullet_attach: set is NULL");
-    if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "emg_bullet_attach: def is NULL");
-    emg_status st = check_cookie(def->cookie, fn, "emg_bullet_attach_def_default", err);
+    emg_status st = check_attach(set, def, err);
     if (st != EMG_OK) return st;
-    if (!def->model) return emg_fail(err, EMG_ERR_INVALID, "model", "emg_bullet_attach: def->model is NULL");
-    if (!def->body) return emg_fail(err, EMG_ERR_INVALID, "body", "emg_bullet_attach: def->body is NULL");
-    if ((st = validate_model(def->model, fn, err)) != EMG_OK) return st;
-    const emg_model &m = *def->model;
-    btRigidBody *body = def->body;
-    if (body->isStaticOrKinematicObject() || body->getInvMass() == 0)
-        return emg_fail(err, EMG_ERR_INVALID, "body",
-                        "emg_bullet_attach: the body is static or kinematic; a gyro must be a dynamic body");
-    if (!body_in_world(body, set->world))
-        return emg_fail(err, EMG_ERR_INVALID, "body.world",
-                        "emg_bullet_attach: the body is not in the set's world (addRigidBody it first)");
-    if (def->fixed != 0 && def->fixed != 1)
-        return emg_fail(err, EMG_ERR_INVALID, "fixed",
-                        "emg_bullet_attach: fixed = %d must be 0 (free body) or 1 (fixed point)", def->fixed);
-    for (int i = 0; def->fixed && i < 3; ++i)
-        if (!std::isfinite(def->fixed_point_world[i]))
-            return emg_fail(err, EMG_ERR_INVALID, "fixed_point_world",
-                            "emg_bullet_attach: fixed_point_world[%d] = %g is not finite", i,
-                            def->fixed_point_world[i]);
-    if (def->weight != EMG_BULLET_WEIGHT_WORLD_GRAVITY && def->weight != EMG_BULLET_WEIGHT_BODY_GRAVITY)
-        return emg_fail(err, EMG_ERR_INVALID, "weight",
-                        "emg_bullet_attach: weight = %d is not EMG_BULLET_WEIGHT_WORLD_GRAVITY (0) or "
-                        "EMG_BULLET_WEIGHT_BODY_GRAVITY (1)",
-                        static_cast<int>(def->weight));
-    if (!body_finite(body))
-        return emg_fail(err, EMG_ERR_NONFINITE, "body", "emg_bullet_attach: the body's pose or velocity is not finite");
-    if ((st = check_body_matches(body, &m, "", fn, err)) != EMG_OK) return st;
-    const double zg = m.com_body[2];
-    const btTransform &tr = body->getCenterOfMassTransform();
-    const btVector3 o_world = def->fixed ? to_bt(def->fixed_point_world) : btVector3(0, 0, 0);
-    if (def->fixed) {
-        const btVector3 com_want = o_world + tr.getBasis() * btVector3(0, 0, zg);
-        const double com_off = (tr.getOrigin() - com_want).length();
-        if (com_off > EMG_POSITION_REL_TOL * (1 + std::fabs(zg)))
-            return emg_fail(err, EMG_ERR_INVALID, "body.com",
-                            "emg_bullet_attach: the body's centre of mass is %.17g m from O + R (0,0,z_G) "
-                            "(z_G = %.17g m); Bullet's body origin must be the centre of mass",
-                            com_off, zg);
-    }
-    if (def->weight == EMG_BULLET_WEIGHT_WORLD_GRAVITY && !gravity_matches(body->getGravity(), m.def.gravity)) {
-        const btVector3 g = body->getGravity();
-        return emg_fail(err, EMG_ERR_INVALID, "body.gravity",
-                        "emg_bullet_attach: the body's gravity is (%.17g, %.17g, %.17g) m/s^2 but the "
-                        "model needs (0, 0, %.17g) (world Z up); set the world's gravity or use "
-                        "EMG_BULLET_WEIGHT_BODY_GRAVITY",
-                        g.x(), g.y(), g.z(), -m.def.gravity);
-    }
     // Room first (so nothing changes on failure), then the claim, then the callbacks.
-    // Both vectors grow geometrically (amortised O(1)); free_slots always has
-    // room for every slot, so detach's push_back never allocates.
-    if (set->free_slots.empty() && set->gyros.size() > static_cast<size_t>(kSlotMask))
-        return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_attach: a set holds at most %d gyro slots",
-                        kSlotMask + 1);
-    if (set->free_slots.empty() && set->gyros.size() == set->gyros.capacity()) {
-        try {
-            const size_t cap = set->gyros.capacity() < 8 ? 16 : 2 * set->gyros.capacity();
-            set->gyros.reserve(cap);
-            set->free_slots.reserve(cap);
-        } catch (const std::bad_alloc &) {
-            return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_attach: out of memory");
-        }
-    }
+    if ((st = reserve_slot(set, err)) != EMG_OK) return st;
+    btRigidBody *body = def->body;
     if ((st = registry_claim(body, set, err)) != EMG_OK) return st;
     if (set->attached_count == 0 && (st = install_callbacks(set, err)) != EMG_OK) {
         registry_release(body);
@@ -347,34 +404,7 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
         slot = set->gyros.size();
         set->gyros.emplace_back();  // capacity reserved above: no throw
     }
-    Gyro &g = set->gyros[slot];  // every field is set here (no whole-record reset: it is 768 bytes)
-    g.attached = true;
-    g.applied = false;
-    g.has_avg = false;
-    g.acc = Accurate{};
-    g.fixed = def->fixed != 0;
-    g.model = m;
-    g.body = body;
-    g.fixed_point_world = o_world;
-    g.weight = def->weight;
-    g.inertia_cm[0] = g.inertia_cm[1] = m.inertia_body[0] - m.def.mass * zg * zg;
-    g.inertia_cm[2] = m.inertia_body[2];
-    emg_apply_coeffs_init(&g.coeffs, &g.model, g.fixed ? 1 : 0, 0);
-    // A fixed gyro's charge at O (l = 0) has no moment about O; a free body's
-    // charge pushes the centre of mass wherever it sits.
-    const bool field = m.field_world[0] != 0 || m.field_world[1] != 0 || m.field_world[2] != 0;
-    g.lorentz = m.def.charge != 0 && field && (!g.fixed || m.lorentz_coeff != 0);
-    if (!g.lorentz)
-        g.coeffs.charge_field_world[0] = g.coeffs.charge_field_world[1] = g.coeffs.charge_field_world[2] = 0;
-    g.couples = g.coeffs.newton_coeff != 0 || m.def.I1 != 0 || m.def.I3 != 0 || m.def.tau3 != 0 || m.def.perturb;
-    g.saved_activation_state = body->getActivationState();
-    g.saved_flags = body->getFlags();
-    g.saved_gravity = body->getGravity();
-    body->forceActivationState(DISABLE_DEACTIVATION);
-    if (def->weight == EMG_BULLET_WEIGHT_BODY_GRAVITY) {
-        body->setFlags(g.saved_flags | BT_DISABLE_WORLD_GRAVITY);
-        body->setGravity(btVector3(0, 0, -m.def.gravity));
-    }
+    fill_gyro(set->gyros[slot], def);
     set->attached_count += 1;
     if (index_out) *index_out = gyro_handle(set, slot);
     emg_error_clear(err);
