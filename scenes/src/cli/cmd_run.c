@@ -160,12 +160,18 @@ static cJSON *run_summary(const run_ctx *ctx, const emg_engine *engine, double d
     return root;
 }
 
-int cli_cmd_run(int argc, char **argv)
+/* The command line of run. */
+typedef struct run_args {
+    const char *scene_path, *engine_name, *csv_path, *json_path, *plot_path;
+    double plot_timeout; /* s; 0: plot_timeout_default */
+    cli_step_opts step;
+} run_args;
+
+/* Parse run's command line into *a. Returns -1 (go on), or the exit status:
+ * CLI_EXIT_OK after --help, CLI_EXIT_USAGE after an error (said on stderr). */
+static int run_parse(int argc, char **argv, run_args *a)
 {
-    const char *scene_path = NULL, *engine_name = "rk4", *csv_path = NULL, *json_path = NULL, *plot_path = NULL;
-    double plot_timeout = 0.0; /* s; 0: plot_timeout_default */
-    cli_step_opts step_opts;
-    memset(&step_opts, 0, sizeof step_opts);
+    *a = (run_args){.engine_name = "rk4"};
     for (int i = 1; i < argc;) {
         const char *v;
         int r;
@@ -175,200 +181,270 @@ int cli_cmd_run(int argc, char **argv)
         }
         if ((r = cli_take_value(argc, argv, &i, "--engine", &v))) {
             if (r < 0) return CLI_EXIT_USAGE;
-            engine_name = v;
-        } else if ((r = cli_take_step_option(argc, argv, &i, &step_opts))) {
+            a->engine_name = v;
+        } else if ((r = cli_take_step_option(argc, argv, &i, &a->step))) {
             if (r < 0) return CLI_EXIT_USAGE;
         } else if ((r = cli_take_value(argc, argv, &i, "--csv", &v))) {
             if (r < 0) return CLI_EXIT_USAGE;
-            csv_path = v;
+            a->csv_path = v;
         } else if ((r = cli_take_value(argc, argv, &i, "--json", &v))) {
             if (r < 0) return CLI_EXIT_USAGE;
-            json_path = v;
+            a->json_path = v;
         } else if ((r = cli_take_value(argc, argv, &i, "--plot", &v))) {
             if (r < 0 || cli_check_plot_path("run", v) != 0) return CLI_EXIT_USAGE;
-            plot_path = v;
+            a->plot_path = v;
         } else if ((r = cli_take_value(argc, argv, &i, "--plot-timeout", &v))) {
-            if (r < 0 || cli_parse_positive("--plot-timeout", v, 0, &plot_timeout)) return CLI_EXIT_USAGE;
+            if (r < 0 || cli_parse_positive("--plot-timeout", v, 0, &a->plot_timeout)) return CLI_EXIT_USAGE;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             fprintf(stderr, "emgyro run: unknown option \"%s\" (see emgyro run --help)\n", argv[i]);
             return CLI_EXIT_USAGE;
-        } else if (!scene_path) {
-            scene_path = argv[i++];
+        } else if (!a->scene_path) {
+            a->scene_path = argv[i++];
         } else {
-            fprintf(stderr, "emgyro run: one scene only (got \"%s\" and \"%s\")\n", scene_path, argv[i]);
+            fprintf(stderr, "emgyro run: one scene only (got \"%s\" and \"%s\")\n", a->scene_path, argv[i]);
             return CLI_EXIT_USAGE;
         }
     }
-    if (plot_path && plot_path_refused("emgyro run", "--plot", plot_path) != 0) return CLI_EXIT_USAGE;
-    if (!scene_path) {
+    if (a->plot_path && plot_path_refused("emgyro run", "--plot", a->plot_path) != 0) return CLI_EXIT_USAGE;
+    if (!a->scene_path) {
         fprintf(stderr, "emgyro run: no scene file given (usage: emgyro run SCENE ...; see --help)\n");
         return CLI_EXIT_USAGE;
     }
-    const emg_engine *engine = emg_engine_find(engine_name);
-    if (!engine) {
-        fprintf(stderr, "emgyro run: --engine: unknown engine \"%s\"; the engines built in are:\n", engine_name);
-        cli_print_engines(stderr);
-        return CLI_EXIT_USAGE;
-    }
-    emg_scene scene;
-    if (cli_load_scene(scene_path, &scene) != 0) return CLI_EXIT_USAGE;
-    double dt, t_end;
-    long steps, every;
-    if (cli_resolve_steps("run", &scene, &step_opts, 1.0, &dt, &steps, &t_end, &every) != 0 ||
-        cli_check_setup_work("run", &scene, &engine, 1, 1, (double)steps * scene.gyro_count) != 0) {
-        emg_scene_free(&scene);
-        return CLI_EXIT_USAGE;
-    }
+    return -1;
+}
 
+/* A run set up: its engine, scene, steps and open outputs. */
+typedef struct run_plan {
+    const emg_engine *engine;
+    emg_scene scene;
+    double dt, t_end; /* s */
+    long steps, every;
+    int want_csv; /* a CSV is written (with --json or --plot only, none) */
+    cli_out out, json_out;
+} run_plan;
+
+/* Check the outputs of `a` against each other and the scene, then open
+ * them (an unwritable one fails before any work). Returns CLI_EXIT_OK or
+ * the exit status (said on stderr; nothing left open). */
+static int run_open_outputs(const run_args *a, run_plan *p)
+{
     /* with --json or --plot only, no CSV; both on standard output would mix */
-    int want_csv = csv_path || (!json_path && !plot_path);
-    int csv_stdout = want_csv && (!csv_path || strcmp(csv_path, "-") == 0);
-    if (json_path && csv_stdout && strcmp(json_path, "-") == 0) {
+    p->want_csv = a->csv_path || (!a->json_path && !a->plot_path);
+    int csv_stdout = p->want_csv && (!a->csv_path || strcmp(a->csv_path, "-") == 0);
+    if (a->json_path && csv_stdout && strcmp(a->json_path, "-") == 0) {
         fprintf(stderr,
                 "emgyro run: the CSV and the --json summary cannot both go to standard output (give "
                 "--csv FILE, or --json FILE)\n");
-        emg_scene_free(&scene);
         return CLI_EXIT_USAGE;
     }
-    const char *inputs[] = {scene_path}, *outputs[] = {want_csv ? csv_path : NULL, json_path, plot_path};
-    if (cli_out_check_distinct("run", inputs, 1, outputs, 3) != 0 || cli_out_check_stdout("run", plot_path, 1) != 0) {
-        emg_scene_free(&scene);
+    const char *inputs[] = {a->scene_path}, *outputs[] = {p->want_csv ? a->csv_path : NULL, a->json_path, a->plot_path};
+    if (cli_out_check_distinct("run", inputs, 1, outputs, 3) != 0 || cli_out_check_stdout("run", a->plot_path, 1) != 0)
         return CLI_EXIT_USAGE;
-    }
-    /* every output opened before any work: an unwritable one fails now */
-    cli_out out, json_out;
-    memset(&out, 0, sizeof out);
-    memset(&json_out, 0, sizeof json_out);
-    if ((want_csv && cli_out_open(&out, csv_path) != 0) || (json_path && cli_out_open(&json_out, json_path) != 0) ||
-        (plot_path && cli_out_probe(plot_path) != 0)) {
-        cli_out_abort(&out);
-        cli_out_abort(&json_out);
-        emg_scene_free(&scene);
+    if ((p->want_csv && cli_out_open(&p->out, a->csv_path) != 0) ||
+        (a->json_path && cli_out_open(&p->json_out, a->json_path) != 0) ||
+        (a->plot_path && cli_out_probe(a->plot_path) != 0)) {
+        cli_out_abort(&p->out);
+        cli_out_abort(&p->json_out);
         return CLI_EXIT_FAILURE;
     }
-    int G = scene.gyro_count;
-    run_ctx ctx = {want_csv ? &out : NULL,
-                   &scene,
-                   malloc(3 * sizeof(double) * (size_t)G),
-                   calloc((size_t)G, sizeof(emg_run_drift)),
-                   malloc((size_t)G * sizeof(emg_state)),
-                   0.0,
-                   every,
-                   steps,
-                   NULL,
-                   NULL,
-                   NULL,
-                   {INFINITY, INFINITY, INFINITY},
-                   {-INFINITY, -INFINITY, -INFINITY},
-                   INFINITY,
-                   -INFINITY,
-                   0.0};
-    plot_env env, zoom;
-    memset(&env, 0, sizeof env);
-    memset(&zoom, 0, sizeof zoom);
-    char zoom_why[96] = "";
-    int rc = CLI_EXIT_OK;
+    return CLI_EXIT_OK;
+}
+
+/* Find the engine, load the scene, resolve the steps and open the outputs.
+ * Returns CLI_EXIT_OK (p filled: free its scene) or the exit status (p
+ * holds nothing). */
+static int run_plan_init(const run_args *a, run_plan *p)
+{
+    memset(p, 0, sizeof *p);
+    p->engine = emg_engine_find(a->engine_name);
+    if (!p->engine) {
+        fprintf(stderr, "emgyro run: --engine: unknown engine \"%s\"; the engines built in are:\n", a->engine_name);
+        cli_print_engines(stderr);
+        return CLI_EXIT_USAGE;
+    }
+    if (cli_load_scene(a->scene_path, &p->scene) != 0) return CLI_EXIT_USAGE;
+    int rc = CLI_EXIT_USAGE;
+    if (cli_resolve_steps("run", &p->scene, &a->step, 1.0, &p->dt, &p->steps, &p->t_end, &p->every) == 0 &&
+        cli_check_setup_work("run", &p->scene, &p->engine, 1, 1, (double)p->steps * p->scene.gyro_count) == 0)
+        rc = run_open_outputs(a, p);
+    if (rc != CLI_EXIT_OK) emg_scene_free(&p->scene);
+    return rc;
+}
+
+/* The per-gyro storage of a run's context (3 angles, a drift, a state per
+ * gyro), the plot's envelopes when `plot_path`. Returns 0, or -1 out of
+ * memory (said on stderr; run_ctx_free frees what was made). */
+static int run_ctx_init(run_ctx *ctx, run_plan *p, const char *plot_path, plot_env *env, plot_env *zoom, char *zoom_why,
+                        size_t zoom_why_cap)
+{
+    const emg_scene *scene = &p->scene;
+    int G = scene->gyro_count;
+    *ctx = (run_ctx){.out = p->want_csv ? &p->out : NULL,
+                     .scene = scene,
+                     .prev_euler = malloc(3 * sizeof(double) * (size_t)G),
+                     .drift = calloc((size_t)G, sizeof(emg_run_drift)),
+                     .last = malloc((size_t)G * sizeof(emg_state)),
+                     .every = p->every,
+                     .steps = p->steps,
+                     .lo = {INFINITY, INFINITY, INFINITY},
+                     .hi = {-INFINITY, -INFINITY, -INFINITY},
+                     .zlo = INFINITY,
+                     .zhi = -INFINITY};
     if (plot_path) {
-        double t_run = (double)steps * dt;
-        plot_zoom_window(&scene.gyros[0].model, &scene.gyros[0].state0, t_run, &ctx.t_zoom, zoom_why, sizeof zoom_why);
-        ctx.vals = malloc(4 * sizeof(double) * (size_t)G);
-        if (!ctx.vals || plot_env_init(&env, 800, 4 * G, 0.0, t_run) != 0 ||
-            plot_env_init(&zoom, 800, 4 * G, 0.0, ctx.t_zoom) != 0) {
+        double t_run = (double)p->steps * p->dt;
+        plot_zoom_window(&scene->gyros[0].model, &scene->gyros[0].state0, t_run, &ctx->t_zoom, zoom_why, zoom_why_cap);
+        ctx->vals = malloc(4 * sizeof(double) * (size_t)G);
+        if (!ctx->vals || plot_env_init(env, 800, 4 * G, 0.0, t_run) != 0 ||
+            plot_env_init(zoom, 800, 4 * G, 0.0, ctx->t_zoom) != 0) {
             fprintf(stderr, "emgyro run: out of memory for the plot\n");
-            rc = CLI_EXIT_FAILURE;
-            goto done;
+            return -1;
         }
-        ctx.env = &env;
-        ctx.zoom = &zoom;
+        ctx->env = env;
+        ctx->zoom = zoom;
     }
-    if (!ctx.prev_euler || !ctx.drift || !ctx.last) {
+    if (!ctx->prev_euler || !ctx->drift || !ctx->last) {
         fprintf(stderr, "emgyro run: out of memory for %d gyros\n", G);
-        rc = CLI_EXIT_FAILURE;
-        goto done;
+        return -1;
     }
-    for (int g = 0; g < G; ++g) memcpy(&ctx.prev_euler[3 * g], scene.gyros[g].euler0, 3 * sizeof(double));
-    if (ctx.out && fprintf(out.f, "t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n") < 0)
-        cli_out_write_failed(&out, errno);
+    for (int g = 0; g < G; ++g) memcpy(&ctx->prev_euler[3 * g], scene->gyros[g].euler0, 3 * sizeof(double));
+    return 0;
+}
+
+static void run_ctx_free(run_ctx *ctx)
+{
+    free(ctx->prev_euler);
+    free(ctx->drift);
+    free(ctx->last);
+    free(ctx->vals);
+}
+
+/* Run the engine over the plan with the rows written by on_row. The engine
+ * is read (its states checked, psi and phi unwrapped) every `sample` steps,
+ * the scene's sampling interval that divides the row interval:
+ * gcd(every, output_every), as compare samples. */
+static emg_status run_steps(run_plan *p, run_ctx *ctx, emg_run_info *info, emg_error *err)
+{
+    if (ctx->out && fprintf(p->out.f, "t,gyro,wx,wy,wz,psi,theta,phi,energy,axial_momentum,p_psi\n") < 0)
+        cli_out_write_failed(&p->out, errno);
     cli_run_progress progress;
     cli_run_progress_init(&progress, 0);
     char label[64];
-    snprintf(label, sizeof label, "run %s", engine->name);
+    snprintf(label, sizeof label, "run %s", p->engine->name);
     progress.hooks.begin(progress.hooks.ctx, label);
-    emg_run_info info;
-    emg_error err;
-    /* the engine is read (and its states checked, and psi and phi
-     * unwrapped) every `sample` steps, the scene's sampling interval that
-     * divides the row interval: gcd(every, output_every), as compare samples */
-    long sample = every, other = scene.output_every > 0 ? scene.output_every : 1;
+    long sample = p->every, other = p->scene.output_every > 0 ? p->scene.output_every : 1;
     while (other != 0) {
         long r = sample % other;
         sample = other;
         other = r;
     }
-    emg_status st = emg_run_engine(engine, &scene, dt, steps, sample, on_row, &ctx, &progress.hooks, &info, &err);
+    emg_status st = emg_run_engine(p->engine, &p->scene, p->dt, p->steps, sample, on_row, ctx, &progress.hooks, info,
+                                   err);
     progress.hooks.end(progress.hooks.ctx);
-    if (out.write_errno) {
-        /* the output failed, not the engine: blame it, with the system's reason */
-        fprintf(stderr, "emgyro run: cannot write %s: %s (stopped at t = %.17g s)\n", cli_out_name(&out),
-                strerror(out.write_errno), (double)info.steps_done * dt);
+    return st;
+}
+
+/* Write the --json summary of a run that completed. Returns CLI_EXIT_OK or
+ * CLI_EXIT_FAILURE (said on stderr). */
+static int run_write_summary(run_plan *p, const run_ctx *ctx, const emg_run_info *info)
+{
+    int rc = CLI_EXIT_OK;
+    cJSON *root = run_summary(ctx, p->engine, p->dt, info);
+    char *text = root ? cJSON_Print(root) : NULL;
+    if (!text) {
+        fprintf(stderr, "emgyro run: out of memory for the --json summary\n");
         rc = CLI_EXIT_FAILURE;
-    } else if (st != EMG_OK) {
-        if (!info.created)
-            fprintf(stderr, "emgyro run: engine %s cannot run %s: %s\n", engine->name, scene_path, err.message);
+    } else if (fprintf(p->json_out.f, "%s\n", text) < 0) {
+        cli_out_write_failed(&p->json_out, errno);
+    }
+    cJSON_free(text);
+    cJSON_Delete(root);
+    if (rc == CLI_EXIT_OK && cli_out_commit(&p->json_out) != 0) rc = CLI_EXIT_FAILURE;
+    return rc;
+}
+
+/* Draw run --plot from the envelopes. Returns CLI_EXIT_OK, or
+ * CLI_EXIT_FAILURE when it was not drawn (the other outputs stay). */
+static int run_draw(const run_args *a, const run_plan *p, const run_ctx *ctx, const char *zoom_why)
+{
+    const char *names[1] = {p->engine->name};
+    int G = p->scene.gyro_count;
+    plot_desc d = plot_desc_default();
+    d.scene_name = p->scene.name;
+    d.dt = p->dt;
+    d.t_end = (double)p->steps * p->dt;
+    d.t_zoom = ctx->t_zoom;
+    d.zoom_why = zoom_why;
+    d.gyro_count = G;
+    d.gyro_shown = G < 4 ? G : 4;
+    d.series_count = 1;
+    d.names = names;
+    d.zoom_lo = ctx->zlo;
+    d.zoom_hi = ctx->zhi;
+    d.no_reference = 1;
+    memcpy(d.lo, ctx->lo, sizeof d.lo);
+    memcpy(d.hi, ctx->hi, sizeof d.hi);
+    /* the zoom from every step of its window (the rows' samples when that fails) */
+    plot_run_zoom(p->engine, &p->scene, p->dt, ctx->zoom, &d.zoom_lo, &d.zoom_hi);
+    return plot_render(a->plot_path, &d, ctx->env, ctx->zoom, a->plot_timeout) != 0 ? CLI_EXIT_FAILURE : CLI_EXIT_OK;
+}
+
+/* Say how a run ended and write what it leaves: the CSV committed, the
+ * summary, the plot. Returns the command's exit status. */
+static int run_finish(const run_args *a, run_plan *p, const run_ctx *ctx, emg_status st, const emg_run_info *info,
+                      const emg_error *err, const char *zoom_why)
+{
+    const char *name = p->engine->name;
+    if (p->out.write_errno) {
+        /* the output failed, not the engine: blame it, with the system's reason */
+        fprintf(stderr, "emgyro run: cannot write %s: %s (stopped at t = %.17g s)\n", cli_out_name(&p->out),
+                strerror(p->out.write_errno), (double)info->steps_done * p->dt);
+        return CLI_EXIT_FAILURE;
+    }
+    if (st != EMG_OK) {
+        if (!info->created)
+            fprintf(stderr, "emgyro run: engine %s cannot run %s: %s\n", name, a->scene_path, err->message);
         else
-            fprintf(stderr, "emgyro run: engine %s failed after %ld steps (t = %.17g s): %s\n", engine->name,
-                    info.steps_done, (double)info.steps_done * dt, err.message);
+            fprintf(stderr, "emgyro run: engine %s failed after %ld steps (t = %.17g s): %s\n", name, info->steps_done,
+                    (double)info->steps_done * p->dt, err->message);
         /* the engine's warning often says why it failed (a step too large) */
-        if (info.warning[0]) fprintf(stderr, "emgyro run: warning from %s: %s\n", engine->name, info.warning);
+        if (info->warning[0]) fprintf(stderr, "emgyro run: warning from %s: %s\n", name, info->warning);
+        return CLI_EXIT_FAILURE;
+    }
+    if (info->warning[0]) fprintf(stderr, "emgyro run: warning from %s: %s\n", name, info->warning);
+    int rc = CLI_EXIT_OK;
+    if (p->want_csv && cli_out_commit(&p->out) != 0) rc = CLI_EXIT_FAILURE;
+    if (rc == CLI_EXIT_OK && a->json_path) rc = run_write_summary(p, ctx, info);
+    /* a plot asked for and not drawn is a failure (exit 1); the other outputs stay */
+    if (rc == CLI_EXIT_OK && a->plot_path) rc = run_draw(a, p, ctx, zoom_why);
+    return rc;
+}
+
+int cli_cmd_run(int argc, char **argv)
+{
+    run_args a;
+    int rc = run_parse(argc, argv, &a);
+    if (rc >= 0) return rc;
+    run_plan p;
+    rc = run_plan_init(&a, &p);
+    if (rc != CLI_EXIT_OK) return rc;
+    run_ctx ctx;
+    plot_env env, zoom;
+    memset(&env, 0, sizeof env);
+    memset(&zoom, 0, sizeof zoom);
+    char zoom_why[96] = "";
+    if (run_ctx_init(&ctx, &p, a.plot_path, &env, &zoom, zoom_why, sizeof zoom_why) != 0) {
         rc = CLI_EXIT_FAILURE;
     } else {
-        if (info.warning[0]) fprintf(stderr, "emgyro run: warning from %s: %s\n", engine->name, info.warning);
-        if (want_csv && cli_out_commit(&out) != 0) rc = CLI_EXIT_FAILURE;
-        if (rc == CLI_EXIT_OK && json_path) {
-            cJSON *root = run_summary(&ctx, engine, dt, &info);
-            char *text = root ? cJSON_Print(root) : NULL;
-            if (!text) {
-                fprintf(stderr, "emgyro run: out of memory for the --json summary\n");
-                rc = CLI_EXIT_FAILURE;
-            } else if (fprintf(json_out.f, "%s\n", text) < 0) {
-                cli_out_write_failed(&json_out, errno);
-            }
-            cJSON_free(text);
-            cJSON_Delete(root);
-            if (rc == CLI_EXIT_OK && cli_out_commit(&json_out) != 0) rc = CLI_EXIT_FAILURE;
-        }
-        if (rc == CLI_EXIT_OK && plot_path) {
-            const char *names[1] = {engine->name};
-            plot_desc d = plot_desc_default();
-            d.scene_name = scene.name;
-            d.dt = dt;
-            d.t_end = (double)steps * dt;
-            d.t_zoom = ctx.t_zoom;
-            d.zoom_why = zoom_why;
-            d.gyro_count = G;
-            d.gyro_shown = G < 4 ? G : 4;
-            d.series_count = 1;
-            d.names = names;
-            d.zoom_lo = ctx.zlo;
-            d.zoom_hi = ctx.zhi;
-            d.no_reference = 1;
-            memcpy(d.lo, ctx.lo, sizeof d.lo);
-            memcpy(d.hi, ctx.hi, sizeof d.hi);
-            /* the zoom from every step of its window (the rows' samples when that fails) */
-            plot_run_zoom(engine, &scene, dt, &zoom, &d.zoom_lo, &d.zoom_hi);
-            /* a plot asked for and not drawn is a failure (exit 1); the other outputs stay */
-            if (plot_render(plot_path, &d, &env, &zoom, plot_timeout) != 0) rc = CLI_EXIT_FAILURE;
-        }
+        emg_run_info info;
+        emg_error err;
+        emg_status st = run_steps(&p, &ctx, &info, &err);
+        rc = run_finish(&a, &p, &ctx, st, &info, &err, zoom_why);
     }
-done:
-    cli_out_abort(&out);
-    cli_out_abort(&json_out);
-    free(ctx.prev_euler);
-    free(ctx.drift);
-    free(ctx.last);
-    free(ctx.vals);
+    cli_out_abort(&p.out);
+    cli_out_abort(&p.json_out);
+    run_ctx_free(&ctx);
     plot_env_free(&env);
     plot_env_free(&zoom);
-    emg_scene_free(&scene);
+    emg_scene_free(&p.scene);
     return rc;
 }
