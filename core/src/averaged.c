@@ -133,19 +133,31 @@ static int all_finite(const double *v, int n)
     return 1;
 }
 
-emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
-                             const emg_avg_options *opts, emg_error *err)
+/* The forced part of w_perp, i X exp(-i phi) with X = K s / (beta + i I1)
+ * (the regular precession), into *re, *im [rad/s]. */
+static void avg_forced(double K, double s, double beta, double I1, double phi, double *re, double *im)
 {
-    emg_error_clear(err);
+    double den = beta * beta + I1 * I1;
+    double x_re = K * s * beta / den, x_im = -K * s * I1 / den;
+    double ix_re = -x_im, ix_im = x_re; /* i X */
+    double cp = cos(phi), sp = sin(phi);
+    *re = ix_re * cp + ix_im * sp; /* (i X) (cos phi - i sin phi) */
+    *im = ix_im * cp - ix_re * sp;
+}
+
+/* The arguments of emg_avg_init_with and the options in force `o`:
+ * non-NULL, finite, in range. */
+static emg_status avg_check_inputs(const emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
+                                   const emg_avg_options *o, emg_error *err)
+{
     if (!out || !model || !state0)
         return emg_fail(err, EMG_ERR_INVALID, NULL, "averaged: NULL predictor, model or state");
-    emg_avg_options o = opts ? *opts : emg_avg_options_default();
-    if (!(o.eps_max > 0.0) || !(o.sin_theta_min > 0.0 && o.sin_theta_min < 1.0) || !(o.inertia_rel_min > 0.0) ||
-        !(o.beta_rel_min > 0.0 && o.beta_rel_min < 1.0) || !isfinite(o.eps_max) || !isfinite(o.inertia_rel_min))
+    if (!(o->eps_max > 0.0) || !(o->sin_theta_min > 0.0 && o->sin_theta_min < 1.0) || !(o->inertia_rel_min > 0.0) ||
+        !(o->beta_rel_min > 0.0 && o->beta_rel_min < 1.0) || !isfinite(o->eps_max) || !isfinite(o->inertia_rel_min))
         return emg_fail(err, EMG_ERR_INVALID, "options",
                         "averaged: options must be finite with eps_max > 0, 0 < sin_theta_min < 1, "
                         "inertia_rel_min > 0, 0 < beta_rel_min < 1 (got %g, %g, %g, %g)",
-                        o.eps_max, o.sin_theta_min, o.inertia_rel_min, o.beta_rel_min);
+                        o->eps_max, o->sin_theta_min, o->inertia_rel_min, o->beta_rel_min);
     if (!isfinite(state0->t) || !all_finite(state0->q, 4) || !all_finite(state0->w_body, 3))
         return emg_fail(err, EMG_ERR_INVALID, "state", "averaged: the initial state is not finite");
     emg_invariants inv0;
@@ -157,7 +169,13 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
     if (!isfinite(horizon) || horizon < 0.0)
         return emg_fail(err, EMG_ERR_INVALID, "horizon", "averaged: horizon = %.17g s must be finite and >= 0",
                         horizon);
+    return EMG_OK;
+}
 
+/* What the closed form needs of the model: an exp that does not overflow
+ * over the horizon, no perturbation, no tilt, A != C. */
+static emg_status avg_check_model(const emg_model *model, double horizon, const emg_avg_options *o, emg_error *err)
+{
     const emg_model_def *def = &model->def;
     const double A = model->inertia_body[0], C = model->inertia_body[2];
     /* the closed form uses expm1(I3 tau / C): it overflows past ~709 (the
@@ -184,12 +202,80 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
                         "averaged: the Newtonian centre direction (%g, %g, %g) is not along the Z axis; the "
                         "predictor needs the centre on the vertical through O",
                         dn[0], dn[1], dn[2]);
-    if (fabs(C - A) < o.inertia_rel_min * A)
+    if (fabs(C - A) < o->inertia_rel_min * A)
         return emg_fail(err, EMG_ERR_REFUSED, "C",
                         "averaged: |C - A| / A = %.3g is below %.3g (A = %.17g, C = %.17g kg m^2): with A = C "
                         "there is no nutation frequency to average over",
-                        fabs(C - A) / A, o.inertia_rel_min, A, C);
+                        fabs(C - A) / A, o->inertia_rel_min, A, C);
+    return EMG_OK;
+}
 
+/* C wz - q must stay away from zero, with one sign, from t0 (beta0) to the
+ * horizon (end): else there is no steady precession. */
+static emg_status avg_check_beta(double beta0, double beta_scale, const avg_slow *end, double wz0, double q,
+                                 double horizon, const emg_avg_options *o, emg_error *err)
+{
+    if (!(beta_scale > 0.0) || fabs(beta0) < o->beta_rel_min * beta_scale)
+        return emg_fail(err, EMG_ERR_REFUSED, "beta",
+                        "averaged: C wz0 - q = %.6g kg m^2/s is near zero (below %.3g of C |wz0| + |q| = %.6g; "
+                        "wz0 = %.17g rad/s, q = Q Bz l^2 cos(theta0) = %.17g): no steady precession",
+                        beta0, o->beta_rel_min, beta_scale, wz0, q);
+    if (!(end->one_plus_y > 0.0) || end->beta * beta0 <= 0.0)
+        return emg_fail(err, EMG_ERR_REFUSED, "beta",
+                        "averaged: C wz - q changes sign within the horizon (%.6g at t0, %.6g at t0 + %.17g s): "
+                        "the spin passes through C wz = q, where there is no steady precession",
+                        beta0, end->beta, horizon);
+    if (fabs(end->beta) < o->beta_rel_min * beta_scale)
+        return emg_fail(err, EMG_ERR_REFUSED, "beta",
+                        "averaged: C wz - q falls to %.6g kg m^2/s at t0 + %.17g s, below %.3g of %.6g: too "
+                        "near C wz = q, where there is no steady precession",
+                        end->beta, horizon, o->beta_rel_min, beta_scale);
+    return EMG_OK;
+}
+
+/* The parts of the small parameter (each a ratio to the nutation
+ * frequency nu), their largest into *eps and its name into *worst_name. */
+static void avg_eps_eval(const emg_model *model, const emg_state *state0, double K, double qbl2, double beta_min,
+                         double nu, emg_avg_eps_parts *e, double *eps, const char **worst_name)
+{
+    const emg_model_def *def = &model->def;
+    const double A = model->inertia_body[0], C = model->inertia_body[2];
+    const double wx0 = state0->w_body[0], wy0 = state0->w_body[1], wz0 = state0->w_body[2];
+    e->transverse = hypot(wx0, wy0) / nu;
+    e->precession = fabs(K) / (beta_min * nu);
+    e->newtonian = fabs(model->N * (C - A)) / (beta_min * nu);
+    e->lorentz = fabs(qbl2) * e->precession / beta_min;
+    e->damping = def->I1 / (A * nu);
+    e->axial = wz0 != 0.0 ? (def->I3 * fabs(wz0) + fabs(def->tau3)) / (C * fabs(wz0) * nu) : INFINITY;
+    struct {
+        const char *name;
+        double v;
+    } parts[] = {
+        {"transverse |w_perp(0)|/nu", e->transverse},
+        {"precession |psi'|/nu", e->precession},
+        {"Newtonian |N (C-A)|/(|C wz - q| nu)", e->newtonian},
+        {"Lorentz |Q Bz l^2 psi'|/(|C wz - q| nu)", e->lorentz},
+        {"damping I1/(A nu)", e->damping},
+        {"axial (I3 |wz0| + |tau3|)/(C |wz0| nu)", e->axial},
+    };
+    int worst = 0;
+    for (int i = 1; i < (int)(sizeof parts / sizeof parts[0]); ++i)
+        if (!(parts[i].v <= parts[worst].v)) worst = i;
+    *eps = parts[worst].v;
+    *worst_name = parts[worst].name;
+}
+
+emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_state *state0, double horizon,
+                             const emg_avg_options *opts, emg_error *err)
+{
+    emg_error_clear(err);
+    emg_avg_options o = opts ? *opts : emg_avg_options_default();
+    emg_status st = avg_check_inputs(out, model, state0, horizon, &o, err);
+    if (st == EMG_OK) st = avg_check_model(model, horizon, &o, err);
+    if (st != EMG_OK) return st;
+
+    const emg_model_def *def = &model->def;
+    const double A = model->inertia_body[0], C = model->inertia_body[2];
     double euler[3];
     emg_euler_from_quat(state0->q, euler);
     const double psi0 = euler[0], theta0 = euler[1], phi0 = euler[2];
@@ -202,100 +288,59 @@ emg_status emg_avg_init_with(emg_avg *out, const emg_model *model, const emg_sta
 
     const double wx0 = state0->w_body[0], wy0 = state0->w_body[1], wz0 = state0->w_body[2];
     const double I1 = def->I1, I3 = def->I3, tau3 = def->tau3;
-    const double qbl2 = def->charge * B[2] * def->charge_offset * def->charge_offset;
+    const double qbl2 = def->charge * model->field_world[2] * def->charge_offset * def->charge_offset;
     const double q = qbl2 * u;
     const double K = model->k + model->N * (C - A) * u;
     const double beta0 = C * wz0 - q;
-    const double beta_scale = C * fabs(wz0) + fabs(q);
-
     avg_slow end;
     avg_slow_eval(C, q, I3, tau3, wz0, horizon, &end);
-    if (!(beta_scale > 0.0) || fabs(beta0) < o.beta_rel_min * beta_scale)
-        return emg_fail(err, EMG_ERR_REFUSED, "beta",
-                        "averaged: C wz0 - q = %.6g kg m^2/s is near zero (below %.3g of C |wz0| + |q| = %.6g; "
-                        "wz0 = %.17g rad/s, q = Q Bz l^2 cos(theta0) = %.17g): no steady precession",
-                        beta0, o.beta_rel_min, beta_scale, wz0, q);
-    if (!(end.one_plus_y > 0.0) || end.beta * beta0 <= 0.0)
-        return emg_fail(err, EMG_ERR_REFUSED, "beta",
-                        "averaged: C wz - q changes sign within the horizon (%.6g at t0, %.6g at t0 + %.17g s): "
-                        "the spin passes through C wz = q, where there is no steady precession",
-                        beta0, end.beta, horizon);
-    if (fabs(end.beta) < o.beta_rel_min * beta_scale)
-        return emg_fail(err, EMG_ERR_REFUSED, "beta",
-                        "averaged: C wz - q falls to %.6g kg m^2/s at t0 + %.17g s, below %.3g of %.6g: too "
-                        "near C wz = q, where there is no steady precession",
-                        end.beta, horizon, o.beta_rel_min, beta_scale);
+    st = avg_check_beta(beta0, C * fabs(wz0) + fabs(q), &end, wz0, q, horizon, &o, err);
+    if (st != EMG_OK) return st;
 
     const double beta_min = fmin(fabs(beta0), fabs(end.beta));
     const double nu = beta_min / A;
-
     /* forced part at t0: i X0 exp(-i phi0), X0 = K s / (beta0 + i I1) */
-    double den = beta0 * beta0 + I1 * I1;
-    double x_re = K * s * beta0 / den, x_im = -K * s * I1 / den;
-    double ix_re = -x_im, ix_im = x_re; /* i X0 */
-    double cp = cos(phi0), sp = sin(phi0);
-    double f_re = ix_re * cp + ix_im * sp; /* (i X0) (cos phi0 - i sin phi0) */
-    double f_im = ix_im * cp - ix_re * sp;
+    double f_re, f_im;
+    avg_forced(K, s, beta0, I1, phi0, &f_re, &f_im);
     double c0_re = wx0 - f_re, c0_im = wy0 - f_im;
     /* centre of the nutation: theta_c = theta0 - Im(c0 exp(i phi0)) A / beta0 */
-    double cn_im = c0_re * sp + c0_im * cp;
+    double cn_im = c0_re * sin(phi0) + c0_im * cos(phi0);
     double theta_c = theta0 - cn_im * A / beta0;
 
     emg_avg_eps_parts e;
-    e.transverse = hypot(wx0, wy0) / nu;
-    e.precession = fabs(K) / (beta_min * nu);
-    e.newtonian = fabs(model->N * (C - A)) / (beta_min * nu);
-    e.lorentz = fabs(qbl2) * e.precession / beta_min;
-    e.damping = I1 / (A * nu);
-    e.axial = wz0 != 0.0 ? (I3 * fabs(wz0) + fabs(tau3)) / (C * fabs(wz0) * nu) : INFINITY;
-    struct {
-        const char *name;
-        double v;
-    } parts[] = {
-        {"transverse |w_perp(0)|/nu", e.transverse},
-        {"precession |psi'|/nu", e.precession},
-        {"Newtonian |N (C-A)|/(|C wz - q| nu)", e.newtonian},
-        {"Lorentz |Q Bz l^2 psi'|/(|C wz - q| nu)", e.lorentz},
-        {"damping I1/(A nu)", e.damping},
-        {"axial (I3 |wz0| + |tau3|)/(C |wz0| nu)", e.axial},
-    };
-    int worst = 0;
-    for (int i = 1; i < (int)(sizeof parts / sizeof parts[0]); ++i)
-        if (!(parts[i].v <= parts[worst].v)) worst = i;
-    double eps = parts[worst].v;
+    double eps;
+    const char *worst_name;
+    avg_eps_eval(model, state0, K, qbl2, beta_min, nu, &e, &eps, &worst_name);
     if (!(eps <= o.eps_max))
         return emg_fail(err, EMG_ERR_REFUSED, "eps",
                         "averaged: spin too slow for the averaged model: eps = %.3g exceeds %.3g (largest "
                         "part: %s; nutation frequency nu = %.6g rad/s, wz0 = %.17g rad/s)",
-                        eps, o.eps_max, parts[worst].name, nu, wz0);
+                        eps, o.eps_max, worst_name, nu, wz0);
 
-    emg_avg a;
-    a.A = A;
-    a.C = C;
-    a.K = K;
-    a.N = model->N;
-    a.qbl2 = qbl2;
-    a.q = q;
-    a.q_c = qbl2 * cos(theta_c);
-    a.I1 = I1;
-    a.I3 = I3;
-    a.tau3 = tau3;
-    a.t0 = state0->t;
-    a.psi0 = psi0;
-    a.theta0 = theta0;
-    a.phi0 = phi0;
-    a.wz0 = wz0;
-    a.sin_theta0 = s;
-    a.cos_theta0 = u;
-    a.theta_c = theta_c;
-    a.c0[0] = c0_re;
-    a.c0[1] = c0_im;
-    a.beta0 = beta0;
-    a.horizon = horizon;
-    a.nu = nu;
-    a.eps = eps;
-    a.eps_parts = e;
-    *out = a;
+    *out = (emg_avg){.A = A,
+                     .C = C,
+                     .K = K,
+                     .N = model->N,
+                     .qbl2 = qbl2,
+                     .q = q,
+                     .q_c = qbl2 * cos(theta_c),
+                     .I1 = I1,
+                     .I3 = I3,
+                     .tau3 = tau3,
+                     .t0 = state0->t,
+                     .psi0 = psi0,
+                     .theta0 = theta0,
+                     .phi0 = phi0,
+                     .wz0 = wz0,
+                     .sin_theta0 = s,
+                     .cos_theta0 = u,
+                     .theta_c = theta_c,
+                     .c0 = {c0_re, c0_im},
+                     .beta0 = beta0,
+                     .horizon = horizon,
+                     .nu = nu,
+                     .eps = eps,
+                     .eps_parts = e};
     return EMG_OK;
 }
 
@@ -319,12 +364,8 @@ emg_status emg_avg_eval(const emg_avg *avg, double t, emg_avg_sample *out, emg_e
     double phi = avg->phi0 + sl.wz_int - u * dpsi;
 
     /* forced part i X exp(-i phi), X = K s / (beta + i I1) */
-    double den = sl.beta * sl.beta + avg->I1 * avg->I1;
-    double x_re = avg->K * s * sl.beta / den, x_im = -avg->K * s * avg->I1 / den;
-    double ix_re = -x_im, ix_im = x_re;
-    double cp = cos(phi), sp = sin(phi);
-    double f_re = ix_re * cp + ix_im * sp;
-    double f_im = ix_im * cp - ix_re * sp;
+    double f_re, f_im;
+    avg_forced(avg->K, s, sl.beta, avg->I1, phi, &f_re, &f_im);
 
     /* free part c0 exp(i Gamma - I1 tau / A) */
     double m = 0.5 * avg->qbl2;
