@@ -246,9 +246,10 @@ static emg_status nutation_period(const double f[5], double x1, double x2, doubl
     return EMG_OK;
 }
 
-emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out, emg_error *err)
+/* What the oracle needs of the model: no damping, no perturbation, no
+ * tilt (emg_model_tilt). */
+static emg_status nutation_check_model(const emg_model *model, emg_error *err)
 {
-    emg_error_clear(err);
     const emg_model_def *d = &model->def;
     if (d->I1 != 0.0 || d->I3 != 0.0 || d->tau3 != 0.0)
         return emg_fail(err, EMG_ERR_INVALID, d->I1 != 0.0 ? "I1" : (d->I3 != 0.0 ? "I3" : "tau3"),
@@ -266,120 +267,171 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
         return emg_fail(err, EMG_ERR_INVALID, "newtonian_dir_world",
                         "the nutation oracle needs the Newtonian centre on the Z axis, got direction (%g, %g, %g)",
                         model->newtonian_dir_world[0], model->newtonian_dir_world[1], model->newtonian_dir_world[2]);
+    return EMG_OK;
+}
 
-    /* In units of A (every quantity divided by A): f / A^2 = 2 (1-u^2)(E'/A - (k/A) u - (n/A) u^2)
-     * - (p/A - (b/A) u - (m/A)(1-u^2))^2, all of order w^2 whatever the body's size, so the quartic
-     * neither underflows for a tiny body nor overflows for a huge one (its raw coefficients scale
-     * as A^2). */
-    const double A = d->A, Cr = d->C / A, kr = model->k / A;
+/* The quartic's constants, in units of A (every quantity divided by A). */
+typedef struct quartic_consts {
+    double Cr, kr; /* C / A, k / A */
+    double b;      /* C wz / A */
+    double mq;     /* Q Bz l^2 / (2 A) */
+    double nn;     /* N (C/A - 1) / 2 */
+} quartic_consts;
+
+/* f(u) / A^2 = 2 (1-u^2)(E'/A - (k/A) u - (n/A) u^2) - (p/A - (b/A) u - (m/A)(1-u^2))^2 into f[5], all of
+ * order w^2 whatever the body's size, so the quartic neither underflows for a tiny body nor overflows for a
+ * huge one (its raw coefficients scale as A^2); its constants into *qc. EMG_ERR_NONFINITE on overflow. */
+static emg_status nutation_quartic(const emg_model *model, const emg_state *state, double f[5], quartic_consts *qc,
+                                   emg_error *err)
+{
+    const emg_model_def *d = &model->def;
+    const double A = d->A;
+    qc->Cr = d->C / A;
+    qc->kr = model->k / A;
     emg_invariants inv;
     emg_invariants_eval(model, state, &inv);
-    double b = inv.axial_momentum / A;
+    qc->b = inv.axial_momentum / A;
     double l = d->charge_offset;
-    double mq = 0.5 * d->charge * model->field_world[2] * l * l / A;
-    double nn = 0.5 * model->N * (Cr - 1.0);
-    double Ep = inv.energy / A - b * b / (2.0 * Cr);
+    qc->mq = 0.5 * d->charge * model->field_world[2] * l * l / A;
+    qc->nn = 0.5 * model->N * (qc->Cr - 1.0);
+    double Ep = inv.energy / A - qc->b * qc->b / (2.0 * qc->Cr);
     double p = inv.p_psi / A;
     /* f(u) = 2 (E' - k u - (n + E') u^2 + k u^3 + n u^4) - (c0 + c1 u + c2 u^2)^2 */
-    double c0 = p - mq, c1 = -b, c2 = mq;
-    double f[5];
+    double c0 = p - qc->mq, c1 = -qc->b, c2 = qc->mq;
     f[0] = 2.0 * Ep - c0 * c0;
-    f[1] = -2.0 * kr - 2.0 * c0 * c1;
-    f[2] = -2.0 * (nn + Ep) - (c1 * c1 + 2.0 * c0 * c2);
-    f[3] = 2.0 * kr - 2.0 * c1 * c2;
-    f[4] = 2.0 * nn - c2 * c2;
+    f[1] = -2.0 * qc->kr - 2.0 * c0 * c1;
+    f[2] = -2.0 * (qc->nn + Ep) - (c1 * c1 + 2.0 * c0 * c2);
+    f[3] = 2.0 * qc->kr - 2.0 * c1 * c2;
+    f[4] = 2.0 * qc->nn - c2 * c2;
     for (int i = 0; i < 5; ++i)
         if (!isfinite(f[i]))
             return emg_fail(err, EMG_ERR_NONFINITE, "state",
                             "the nutation quartic overflows (coefficient u^%d = %g; energy %g J, p_psi %g kg m^2/s): "
                             "the state is too large for the oracle",
                             i, f[i], inv.energy, inv.p_psi);
+    return EMG_OK;
+}
 
+/* The nutation found: bounds in u and theta, the periods. */
+typedef struct nutation_found {
+    double u1, u2;               /* cos(theta_max), cos(theta_min) */
+    double theta_min, theta_max; /* rad */
+    double period, small_period; /* s */
+} nutation_found;
+
+/* The start of the motion the pole passes need: gamma, u' at t = 0 and
+ * the size of w. */
+typedef struct nutation_start {
     double gamma[3];
-    emg_state_gamma(state, gamma);
-    double u0 = fmin(1.0, fmax(-1.0, gamma[2]));
-    /* theta' sin(theta) = -u'; w . (gamma x e_z-ish): u' = d(gamma3)/dt = (gamma x w)_3 */
-    double du0 = gamma[0] * state->w_body[1] - gamma[1] * state->w_body[0];
-    double wscale = emg_vec3_norm(state->w_body) + 1e-300;
+    double du0, wscale;
+} nutation_start;
 
-    double u1, u2;
-    bracket(f, u0, fabs(du0) <= 1e-13 * wscale, 1e-12, -1.0, 1.0, &u1, &u2);
+/* One pole pass of emg_nutation_eval: pass 0 near theta = 0 (v =
+ * sin^2(theta/2)), pass 1 near pi (v = cos^2(theta/2)); the first pass
+ * solved (`*solved` 0) also sets the period and u1, u2 (its status into
+ * *period_status). Returns EMG_ERR_SINGULAR when the bounds cannot be
+ * bracketed, else EMG_OK. */
+static emg_status nutation_pole_pass(int pass, const emg_state *state, const quartic_consts *qc,
+                                     const nutation_start *st0, int near_north, int *solved, nutation_found *r,
+                                     emg_status *period_status, emg_error *err)
+{
+    const double *qv = state->q, *w = state->w_body, *gamma = st0->gamma;
+    double qn = qv[0] * qv[0] + qv[1] * qv[1] + qv[2] * qv[2] + qv[3] * qv[3];
+    double s0 = (qv[1] * qv[1] + qv[2] * qv[2]) / qn; /* sin^2(theta0/2) */
+    double t0 = (qv[0] * qv[0] + qv[3] * qv[3]) / qn; /* cos^2(theta0/2) */
+    double sigma = pass == 0 ? 1.0 : -1.0;
+    /* u = sigma (1 - 2v): 1 - u^2 = 4 v (1 - v); the energy and momentum terms about the pole */
+    double v0 = pass == 0 ? s0 : t0;
+    double w_perp2 = w[0] * w[0] + w[1] * w[1];
+    double lift = 4.0 * v0 * (1.0 - v0);                                   /* 1 - u0^2 */
+    double a0 = 0.5 * w_perp2 - 2.0 * sigma * qc->kr * v0 - qc->nn * lift; /* E' - sigma k - n */
+    double a1 = 2.0 * sigma * qc->kr + 4.0 * qc->nn, a2 = -4.0 * qc->nn;
+    double d0 = w[0] * gamma[0] + w[1] * gamma[1] - 2.0 * sigma * qc->Cr * w[2] * v0 + qc->mq * lift; /* p - sigma b */
+    double d1 = 2.0 * sigma * qc->b - 4.0 * qc->mq, d2 = 4.0 * qc->mq;
+    double F[5];
+    F[0] = -d0 * d0;
+    F[1] = 8.0 * a0 - 2.0 * d0 * d1;
+    F[2] = 8.0 * (a1 - a0) - (d1 * d1 + 2.0 * d0 * d2);
+    F[3] = 8.0 * (a2 - a1) - 2.0 * d1 * d2;
+    F[4] = -8.0 * a2 - d2 * d2;
+    double sin_theta0 = 2.0 * sqrt(v0 * (1.0 - v0));
+    double v1, v2;
+    /* (a double root within 1e-12 of v0 relative: theta0 = 1e-9 nutates by 2e-12 rad) */
+    bracket(F, v0, fabs(st0->du0) <= 1e-13 * st0->wscale * sin_theta0, 1e-12 * v0, 0.0, 1.0, &v1, &v2);
+    if (!(v1 <= v2) || !isfinite(v1) || !isfinite(v2) || v1 < 0.0 || v2 > 1.0)
+        return emg_fail(err, EMG_ERR_SINGULAR, "state",
+                        "the nutation bounds could not be bracketed near theta = %s (v1 = %g, v2 = %g)",
+                        pass == 0 ? "0" : "pi", v1, v2);
+    double near_theta = 2.0 * asin(sqrt(v1)), far_theta = 2.0 * asin(sqrt(v2));
+    if (pass == 0) {
+        r->theta_min = near_theta;
+        r->theta_max = far_theta;
+    } else {
+        r->theta_max = EMG_PI - near_theta;
+        if (!near_north) r->theta_min = EMG_PI - far_theta;
+    }
+    if (!*solved) {
+        /* u' = -2 sigma v': the period is twice the quadrature in v */
+        *period_status = nutation_period(F, v1, v2, 2.0, r->theta_min, r->theta_max, &r->period, &r->small_period, err);
+        r->u1 = pass == 0 ? 1.0 - 2.0 * v2 : -1.0 + 2.0 * v1;
+        r->u2 = pass == 0 ? 1.0 - 2.0 * v1 : -1.0 + 2.0 * v2;
+        *solved = 1;
+    }
+    return EMG_OK;
+}
+
+emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out, emg_error *err)
+{
+    emg_error_clear(err);
+    double f[5];
+    quartic_consts qc;
+    emg_status st = nutation_check_model(model, err);
+    if (st == EMG_OK) st = nutation_quartic(model, state, f, &qc, err);
+    if (st != EMG_OK) return st;
+
+    nutation_start st0;
+    emg_state_gamma(state, st0.gamma);
+    double u0 = fmin(1.0, fmax(-1.0, st0.gamma[2]));
+    /* theta' sin(theta) = -u'; w . (gamma x e_z-ish): u' = d(gamma3)/dt = (gamma x w)_3 */
+    st0.du0 = st0.gamma[0] * state->w_body[1] - st0.gamma[1] * state->w_body[0];
+    st0.wscale = emg_vec3_norm(state->w_body) + 1e-300;
+
+    nutation_found r = {0};
+    bracket(f, u0, fabs(st0.du0) <= 1e-13 * st0.wscale, 1e-12, -1.0, 1.0, &r.u1, &r.u2);
 
     /* Near a pole u = cos(theta) keeps too few digits of theta (1 - u = theta^2/2 is below the
      * rounding of u for theta < 1e-8, and a bound there is off by ~1e-8 rad): solve again in
      * v = sin^2(theta/2) = (1 - u)/2 near theta = 0 and v = cos^2(theta/2) = (1 + u)/2 near pi,
      * with the coefficients taken from the state without the cancellation. */
     const double near_pole = 1e-2;
-    int near_north = 1.0 - u0 < near_pole || 1.0 - u2 < near_pole;
-    int near_south = 1.0 + u0 < near_pole || 1.0 + u1 < near_pole;
-    double theta_min = acos(u2), theta_max = acos(u1);
-    double period = 0.0, small_period = 0.0;
-    emg_status st = EMG_OK;
+    int near_north = 1.0 - u0 < near_pole || 1.0 - r.u2 < near_pole;
+    int near_south = 1.0 + u0 < near_pole || 1.0 + r.u1 < near_pole;
+    r.theta_min = acos(r.u2);
+    r.theta_max = acos(r.u1);
     if (near_north || near_south) {
-        const double *qv = state->q;
-        double qn = qv[0] * qv[0] + qv[1] * qv[1] + qv[2] * qv[2] + qv[3] * qv[3];
-        double s0 = (qv[1] * qv[1] + qv[2] * qv[2]) / qn; /* sin^2(theta0/2) */
-        double t0 = (qv[0] * qv[0] + qv[3] * qv[3]) / qn; /* cos^2(theta0/2) */
         int solved = 0;
         for (int pass = 0; pass < 2; ++pass) {
-            double sigma = pass == 0 ? 1.0 : -1.0;
             if (pass == 0 ? !near_north : !near_south) continue;
-            /* u = sigma (1 - 2v): 1 - u^2 = 4 v (1 - v); the energy and momentum terms about the pole */
-            double v0 = pass == 0 ? s0 : t0;
-            double w_perp2 = state->w_body[0] * state->w_body[0] + state->w_body[1] * state->w_body[1];
-            double lift = 4.0 * v0 * (1.0 - v0);                           /* 1 - u0^2 */
-            double a0 = 0.5 * w_perp2 - 2.0 * sigma * kr * v0 - nn * lift; /* E' - sigma k - n */
-            double a1 = 2.0 * sigma * kr + 4.0 * nn, a2 = -4.0 * nn;
-            double d0 = state->w_body[0] * gamma[0] + state->w_body[1] * gamma[1] -
-                2.0 * sigma * Cr * state->w_body[2] * v0 + mq * lift; /* p - sigma b */
-            double d1 = 2.0 * sigma * b - 4.0 * mq, d2 = 4.0 * mq;
-            double F[5];
-            F[0] = -d0 * d0;
-            F[1] = 8.0 * a0 - 2.0 * d0 * d1;
-            F[2] = 8.0 * (a1 - a0) - (d1 * d1 + 2.0 * d0 * d2);
-            F[3] = 8.0 * (a2 - a1) - 2.0 * d1 * d2;
-            F[4] = -8.0 * a2 - d2 * d2;
-            double sin_theta0 = 2.0 * sqrt(v0 * (1.0 - v0));
-            double v1, v2;
-            /* (a double root within 1e-12 of v0 relative: theta0 = 1e-9 nutates by 2e-12 rad) */
-            bracket(F, v0, fabs(du0) <= 1e-13 * wscale * sin_theta0, 1e-12 * v0, 0.0, 1.0, &v1, &v2);
-            if (!(v1 <= v2) || !isfinite(v1) || !isfinite(v2) || v1 < 0.0 || v2 > 1.0)
-                return emg_fail(err, EMG_ERR_SINGULAR, "state",
-                                "the nutation bounds could not be bracketed near theta = %s (v1 = %g, v2 = %g)",
-                                pass == 0 ? "0" : "pi", v1, v2);
-            double near_theta = 2.0 * asin(sqrt(v1)), far_theta = 2.0 * asin(sqrt(v2));
-            if (pass == 0) {
-                theta_min = near_theta;
-                theta_max = far_theta;
-            } else {
-                theta_max = EMG_PI - near_theta;
-                if (!near_north) theta_min = EMG_PI - far_theta;
-            }
-            if (!solved) {
-                /* u' = -2 sigma v': the period is twice the quadrature in v */
-                st = nutation_period(F, v1, v2, 2.0, theta_min, theta_max, &period, &small_period, err);
-                u1 = pass == 0 ? 1.0 - 2.0 * v2 : -1.0 + 2.0 * v1;
-                u2 = pass == 0 ? 1.0 - 2.0 * v1 : -1.0 + 2.0 * v2;
-                solved = 1;
-            }
+            emg_status bad = nutation_pole_pass(pass, state, &qc, &st0, near_north, &solved, &r, &st, err);
+            if (bad != EMG_OK) return bad;
         }
         if (near_north && near_south) {
-            u1 = cos(theta_max);
-            u2 = cos(theta_min);
+            r.u1 = cos(r.theta_max);
+            r.u2 = cos(r.theta_min);
         }
     } else {
-        if (!(u1 <= u2) || !isfinite(u1) || !isfinite(u2))
+        if (!(r.u1 <= r.u2) || !isfinite(r.u1) || !isfinite(r.u2))
             return emg_fail(err, EMG_ERR_SINGULAR, "state",
-                            "the nutation bounds could not be bracketed (u1 = %g, u2 = %g)", u1, u2);
-        st = nutation_period(f, u1, u2, 1.0, theta_min, theta_max, &period, &small_period, err);
+                            "the nutation bounds could not be bracketed (u1 = %g, u2 = %g)", r.u1, r.u2);
+        st = nutation_period(f, r.u1, r.u2, 1.0, r.theta_min, r.theta_max, &r.period, &r.small_period, err);
     }
     if (st != EMG_OK) return st;
-    out->u_min = u1;
-    out->u_max = u2;
-    out->theta_min = theta_min;
-    out->theta_max = theta_max;
-    out->period = period;
-    out->small_nutation_period = small_period;
+    out->u_min = r.u1;
+    out->u_max = r.u2;
+    out->theta_min = r.theta_min;
+    out->theta_max = r.theta_max;
+    out->period = r.period;
+    out->small_nutation_period = r.small_period;
     for (int i = 0; i < 5; ++i) out->poly[i] = f[i];
     return EMG_OK;
 }
