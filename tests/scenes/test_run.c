@@ -1,9 +1,14 @@
 /* The run layer (emgyro/run.h): the metrics against hand-computed values,
+ * the metric table, the invariants' drift, the phase profile's start,
  * the results of concurrent jobs identical bit for bit to a serial run, the
  * work and storage checks, the DOP853 reference against RK4's refinement,
  * and the flags of a convergence study. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "emg_test.h"
 #include "emgyro/emgyro.h"
@@ -155,6 +160,52 @@ static void test_drift_is_the_largest_from_the_first(void **unused)
     EMG_ASSERT_NEAR(drift.max.energy, 0.8, 1e-15);
     EMG_ASSERT_NEAR(drift.max.axial_momentum, 1.0, 0.0);
     EMG_ASSERT_NEAR(drift.max.p_psi, 2.0, 0.0);
+}
+
+/* The phase profile counts from the start the command gives
+ * (emg_run_profile_start), not from the first phase: a child with
+ * EMGYRO_PROFILE=1 and its stderr in a file sets the start 100 s back and
+ * runs a comparison; every line it prints starts at 100 s or later, and a
+ * comparison of rk4 has both reference lines and the engine's. */
+static void test_profile_counts_from_the_given_start(void **unused)
+{
+    (void)unused;
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    int fd = fileno(f);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        if (dup2(fd, STDERR_FILENO) < 0 || setenv("EMGYRO_PROFILE", "1", 1) != 0) _exit(3);
+        if (emg_run_profile_start(emg_run_now_s() - 100.0) != 1) _exit(4);
+        emg_scene scene;
+        if (emg_scene_load_file(EMGYRO_SCENES_DIR "/lagrange-top.json", &scene, NULL) != EMG_OK) _exit(5);
+        emg_compare_opts o = opts_for(&scene, 0.5, 10, 1);
+        const emg_engine *engines[1] = {emg_engine_find("rk4")};
+        emg_comparison cmp;
+        if (emg_compare(&scene, engines, 1, &o, &cmp, NULL) != EMG_OK) _exit(6);
+        emg_comparison_free(&cmp);
+        emg_scene_free(&scene);
+        _exit(0);
+    }
+    int status = 0;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+    rewind(f);
+    char line[256];
+    int lines = 0;
+    while (fgets(line, sizeof line, f)) {
+        const char *thread = strstr(line, " thread ");
+        assert_non_null(thread);
+        double start = -1.0, end = -1.0;
+        int n = 0;
+        assert_int_equal(sscanf(thread, " thread %d %lf .. %lf", &n, &start, &end), 3);
+        if (!(start >= 100.0 && end >= start)) fail_msg("a profile line counts from elsewhere: %s", line);
+        ++lines;
+    }
+    fclose(f);
+    assert_int_equal(lines, 3); /* reference dop853, its check run, engine rk4 */
 }
 
 static void assert_rows_equal(const emg_compare_row *a, const emg_compare_row *b, int G)
@@ -422,6 +473,7 @@ int main(void)
         cmocka_unit_test(test_errors_against_hand_values),
         cmocka_unit_test(test_metric_table_reads_each_field),
         cmocka_unit_test(test_drift_is_the_largest_from_the_first),
+        cmocka_unit_test(test_profile_counts_from_the_given_start),
         cmocka_unit_test(test_compare_jobs_bit_identical),
         cmocka_unit_test(test_converge_jobs_bit_identical),
         cmocka_unit_test(test_converge_flags_pre_asymptotic),

@@ -96,6 +96,19 @@ EMG_API emg_status emg_run_engine(const emg_engine *engine, const emg_scene *sce
                                   long sample_every, emg_sample_fn *on_sample, void *ctx, const emg_run_hooks *hooks,
                                   emg_run_info *info, emg_error *err);
 
+/* The run layer's monotonic clock [s] (CLOCK_MONOTONIC, any origin): the
+ * one clock of its wall times and of the phase profile. */
+EMG_API double emg_run_now_s(void);
+
+/* The phase profile: with the environment variable EMGYRO_PROFILE set (to
+ * anything but "0") every run of an engine or a reference prints one line
+ * on stderr, "emgyro profile: <what> thread <n> <start> .. <end> s (<length>
+ * s)", its times [s] counted from t0_s (an emg_run_now_s() value: the
+ * command's start), or from the first phase when this is never called.
+ * Call it before any run starts. Returns 1 when the profile is on, 0 when
+ * not. */
+EMG_API int emg_run_profile_start(double t0_s);
+
 /* `value` in the shortest of %.15g, %.16g, %.17g that strtod reads back as
  * the same double (0.0005, not 0.00050000000000000001; 20000004, not
  * 2e+07): the form of every number in a table or a message that must not

@@ -106,10 +106,11 @@ void cli_run_progress_init(cli_run_progress *rp, int quiet);
 
 /* ---- the phase profile (EMGYRO_PROFILE=1, docs/cli.md) ------------------ */
 
-/* Start the profile clock when EMGYRO_PROFILE is set (and pass it on to the
- * run layer through EMGYRO_PROFILE_T0). */
+/* Start the profile clock when EMGYRO_PROFILE is set (the run layer's
+ * emg_run_now_s; its phases count from the same start,
+ * emg_run_profile_start). */
 void cli_profile_init(void);
-/* The clock [s] (0 when off). */
+/* The clock [s] (emg_run_now_s; 0 when off). */
 double cli_profile_now(void);
 /* One line on stderr for the phase `what` begun at t_start_s and ending now. */
 void cli_profile(const char *what, double t_start_s);

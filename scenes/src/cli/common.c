@@ -3,9 +3,7 @@
  * tables' shortest round-trip form is the run layer's emg_run_fmt_shortest). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -81,29 +79,18 @@ void cli_run_progress_init(cli_run_progress *rp, int quiet)
 
 static double g_profile_t0 = -1.0; /* < 0: off */
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 void cli_profile_init(void)
 {
-    const char *on = getenv("EMGYRO_PROFILE");
-    if (!on || !on[0] || strcmp(on, "0") == 0) return;
-    g_profile_t0 = now_s();
-    char text[40];
-    snprintf(text, sizeof text, "%.9f", g_profile_t0);
-    setenv("EMGYRO_PROFILE_T0", text, 1); /* the run layer's times count from here too */
+    double t0 = emg_run_now_s();
+    if (emg_run_profile_start(t0)) g_profile_t0 = t0; /* the run layer's times count from here too */
 }
 
-double cli_profile_now(void) { return g_profile_t0 < 0.0 ? 0.0 : now_s(); }
+double cli_profile_now(void) { return g_profile_t0 < 0.0 ? 0.0 : emg_run_now_s(); }
 
 void cli_profile(const char *what, double t_start_s)
 {
     if (g_profile_t0 < 0.0) return;
-    double t_end_s = now_s();
+    double t_end_s = emg_run_now_s();
     fprintf(stderr, "emgyro profile: %-34s main     %8.3f .. %8.3f s (%.3f s)\n", what, t_start_s - g_profile_t0,
             t_end_s - g_profile_t0, t_end_s - t_start_s);
 }

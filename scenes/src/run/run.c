@@ -26,21 +26,29 @@ static pthread_once_t g_profile_once = PTHREAD_ONCE_INIT;
 static int g_profile_on;
 static double g_profile_t0;
 static int g_profile_threads;
-static pthread_mutex_t g_profile_lock = PTHREAD_MUTEX_INITIALIZER;
-static _Thread_local int t_profile_thread; /* 1-based once numbered */
+static pthread_mutex_t g_profile_lock = PTHREAD_MUTEX_INITIALIZER; /* the output, g_profile_t0 once set */
+static _Thread_local int t_profile_thread;                         /* 1-based once numbered */
 
 static void profile_init(void)
 {
     const char *on = getenv("EMGYRO_PROFILE");
     g_profile_on = on && on[0] && strcmp(on, "0") != 0;
-    const char *t0 = getenv("EMGYRO_PROFILE_T0");
-    g_profile_t0 = t0 ? strtod(t0, NULL) : emg_run_now_s();
+    g_profile_t0 = emg_run_now_s();
 }
 
 int emg_run_profiling(void)
 {
     pthread_once(&g_profile_once, profile_init);
     return g_profile_on;
+}
+
+int emg_run_profile_start(double t0_s)
+{
+    int on = emg_run_profiling();
+    pthread_mutex_lock(&g_profile_lock);
+    g_profile_t0 = t0_s;
+    pthread_mutex_unlock(&g_profile_lock);
+    return on;
 }
 
 void emg_run_profile(const char *what, double t_start_s, double t_end_s)

@@ -6,13 +6,10 @@
 
 #include "emgyro/run.h"
 
-/* Monotonic wall clock [s]. */
-double emg_run_now_s(void);
-
 /* With the environment variable EMGYRO_PROFILE set (not "0"): one line on
  * stderr per phase, "emgyro profile: <what> thread <n> <start> .. <end> s",
- * the times [s] from EMGYRO_PROFILE_T0 (the command's start, set by the
- * command) or from the first phase. Costs nothing otherwise. */
+ * the times [s] from the start given to emg_run_profile_start (the
+ * command's) or from the first phase. Costs nothing otherwise. */
 int emg_run_profiling(void);
 void emg_run_profile(const char *what, double t_start_s, double t_end_s);
 
