@@ -421,6 +421,41 @@ static void test_script_key_once_lines_only(void **state)
     plot_env_free(&zoom);
 }
 
+/* The tick labels' digits follow each panel's range: |w| of 50.0005 to
+ * 50.000501 rad/s (padded by 5 %: a span of 1.1e-6, 7.7 decades under 50)
+ * gets %.10g, where %.6g wrote every tick as 50.0005; theta over 0.5 to
+ * 1.5 keeps %.6g. */
+static void test_tick_digits_follow_the_range(void **state)
+{
+    (void)state;
+    plot_env env, zoom;
+    assert_int_equal(plot_env_init(&env, 4, 8, 0.0, 1.0), 0);
+    assert_int_equal(plot_env_init(&zoom, 4, 8, 0.0, 0.5), 0);
+    const char *names[2] = {"reference", "rk4"};
+    plot_desc d = test_desc("p.png", "d.bin", &env, &zoom, names);
+    d.lo[0] = 50.0005;
+    d.hi[0] = 50.000501;
+    char *text = NULL, *bytes = NULL;
+    size_t size = 0, bytes_size = 0;
+    FILE *script = open_memstream(&text, &size), *data = open_memstream(&bytes, &bytes_size);
+    assert_non_null(script);
+    assert_non_null(data);
+    assert_int_equal(plot_script_write(script, data, &d), 0);
+    assert_int_equal(fclose(script), 0);
+    assert_int_equal(fclose(data), 0);
+    const char *w = strstr(text, "set ylabel '|w| [rad/s]'"), *theta = strstr(text, "set ylabel 'theta [rad]'");
+    assert_non_null(w);
+    assert_non_null(theta);
+    const char *w_format = strstr(w, "set format y "), *theta_format = strstr(theta, "set format y ");
+    if (!w_format || strncmp(w_format, "set format y '%.10g'", 20) != 0 || !theta_format ||
+        strncmp(theta_format, "set format y '%.6g'", 19) != 0)
+        fail_msg("the tick digits do not follow the ranges:\n%s", text);
+    free(text);
+    free(bytes);
+    plot_env_free(&env);
+    plot_env_free(&zoom);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -430,6 +465,7 @@ int main(void)
         cmocka_unit_test(test_script_text_is_data),
         cmocka_unit_test(test_script_file_names_are_files),
         cmocka_unit_test(test_script_key_once_lines_only),
+        cmocka_unit_test(test_tick_digits_follow_the_range),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -93,16 +93,24 @@ static engine_style style_of(const char *name, int index)
 }
 
 /* "set yrange [lo:hi]" padded by 5 % of the span (a flat curve: by 1e-3
- * of its size), or autoscale when the range is unknown. */
+ * of its size), or autoscale when the range is unknown; and the tick
+ * labels' digits: %.6g, or as many as tell ticks a tenth of the span apart
+ * (2 beyond the digits the span is down from the values' size, at most
+ * 12: |w| of 50.0005 varying by 1e-6 gets %.10g, not six ticks all
+ * reading 50.0005). */
 static void yrange(FILE *f, double lo, double hi)
 {
     if (!isfinite(lo) || !isfinite(hi) || lo > hi) {
-        fprintf(f, "set autoscale y\n");
+        fprintf(f, "set autoscale y\nset format y '%%.6g'\n");
         return;
     }
     double pad = 0.05 * (hi - lo);
     if (!(pad > 0.0)) pad = fmax(1e-3 * fabs(hi), 1e-12);
-    fprintf(f, "set yrange [%.17g:%.17g]\n", lo - pad, hi + pad);
+    double size = fmax(fabs(lo - pad), fabs(hi + pad)), span = (hi - lo) + 2.0 * pad;
+    int digits = size > 0.0 ? (int)ceil(log10(size / span)) + 2 : 6;
+    if (digits < 6) digits = 6;
+    if (digits > 12) digits = 12;
+    fprintf(f, "set yrange [%.17g:%.17g]\nset format y '%%.%dg'\n", lo - pad, hi + pad, digits);
 }
 
 /* Where a block of the binary data file is: its first byte, rows, and
