@@ -1,3 +1,4 @@
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -154,6 +155,27 @@ static int real_roots(const double *c, int deg, double lo, double hi, double *ro
  * root there (f / (x - x0) below double_root_tol times its coefficients'
  * size at x0) gives x1 = x2 = x0 (theta constant); otherwise the nearest
  * roots on either side of x0 (lo or hi when there is none). */
+/* The motion's interval for a moving start x0, given f's real roots in
+ * [lo, hi] (ascending) and the interval [*x1, *x2] between the roots
+ * around x0: where f < 0 inside it (at its middle) a root within `tol` of
+ * x0 was put on the wrong side of it by rounding (a top released at rest
+ * to within 1e-12 rad/s has a root 1e-25 from x0), so take instead the
+ * neighbouring interval that holds x0 within `tol` and has f > 0 inside. */
+static void moving_interval(const double f[5], double x0, double tol, double lo, double hi, const double *roots, int nr,
+                            double *x1, double *x2)
+{
+    if (*x1 >= *x2 || poly_eval(f, 4, 0.5 * (*x1 + *x2)) > 0.0) return;
+    for (int i = 0; i <= nr; ++i) {
+        const double a = i == 0 ? lo : roots[i - 1], b = i == nr ? hi : roots[i];
+        if (!(a < b) || x0 < a - tol || x0 > b + tol || (a == *x1 && b == *x2)) continue;
+        if (poly_eval(f, 4, 0.5 * (a + b)) > 0.0) {
+            *x1 = a;
+            *x2 = b;
+            return;
+        }
+    }
+}
+
 static void bracket(const double f[5], double x0, int turning, double double_root_tol, double lo, double hi, double *x1,
                     double *x2)
 {
@@ -197,6 +219,7 @@ static void bracket(const double f[5], double x0, int turning, double double_roo
                 break;
             }
         }
+        moving_interval(f, x0, double_root_tol, lo, hi, roots, nr, x1, x2);
     }
 }
 
@@ -380,6 +403,21 @@ static emg_status nutation_pole_pass(int pass, const emg_state *state, const qua
     return EMG_OK;
 }
 
+/* Whether the motion stops at u1 and u2: just outside each bound (by
+ * 1e-3 of the interval, at least 1e-6; not past u = +-1) f must not be
+ * positive beyond its rounding (64 eps of its coefficients' sum), or the
+ * top would move on past it: a bound the root finder made up. */
+static int motion_stops_at(const double f[5], double u1, double u2)
+{
+    const double scale = fabs(f[0]) + fabs(f[1]) + fabs(f[2]) + fabs(f[3]) + fabs(f[4]);
+    const double delta = fmax(1e-6, 1e-3 * (u2 - u1));
+    const double probes[2] = {u1 - delta, u2 + delta};
+    const double allowed = fmax(1e-10 * scale * delta, 64.0 * DBL_EPSILON * scale);
+    for (int i = 0; i < 2; ++i)
+        if (probes[i] > -1.0 && probes[i] < 1.0 && poly_eval(f, 4, probes[i]) > allowed) return 0;
+    return 1;
+}
+
 emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg_nutation *out, emg_error *err)
 {
     emg_error_clear(err);
@@ -426,6 +464,18 @@ emg_status emg_nutation_eval(const emg_model *model, const emg_state *state, emg
         st = nutation_period(f, r.u1, r.u2, 1.0, r.theta_min, r.theta_max, &r.period, &r.small_period, err);
     }
     if (st != EMG_OK) return st;
+    /* The bounds must be ordered and hold the start: a root the finder put on the wrong side of a
+     * start within rounding of it, or two pole passes that picked different roots, give bounds that
+     * are not (a top at rest with C/A = 1e-115 gave [7e-13, 0]); refuse them rather than return them. */
+    const double *q0 = state->q; /* theta0 from the quaternion: acos(u0) keeps 1e-8 rad near a pole */
+    const double theta0 = 2.0 * atan2(sqrt(q0[1] * q0[1] + q0[2] * q0[2]), sqrt(q0[0] * q0[0] + q0[3] * q0[3]));
+    const double slack = 1e-9 * (1.0 + theta0);
+    if (!(r.theta_min <= r.theta_max) || theta0 < r.theta_min - slack || theta0 > r.theta_max + slack ||
+        !motion_stops_at(f, r.u1, r.u2))
+        return emg_fail(err, EMG_ERR_SINGULAR, "state",
+                        "the nutation bounds could not be bracketed consistently (theta in [%.17g, %.17g] rad, "
+                        "theta0 = %.17g rad)",
+                        r.theta_min, r.theta_max, theta0);
     out->u_min = r.u1;
     out->u_max = r.u2;
     out->theta_min = r.theta_min;

@@ -278,6 +278,37 @@ static void test_sleeping_top_has_theta_constant(void **unused)
     EMG_ASSERT_NEAR(nut.small_nutation_period, expected, 1e-12 * expected);
 }
 
+/* A top released at rest to within rounding: |w| = 1e-12 ... 1e-9 rad/s,
+ * the transverse part along the line of nodes so that u' = (gamma x w)_3
+ * is of the size of w. Without spin the quartic's roots in [-1, 1] are
+ * u0 and -1 (the top falls over, through the bottom), so theta runs from
+ * theta0 to pi, less the miss the spin makes at the bottom (1.35e-9 rad
+ * at |w| = 1e-9 rad/s: within 10 |w| s).
+ * Before, with u' not small against |w| the start was not taken for a
+ * turning point, the root 1e-25 from u0 fell on the wrong side, and the
+ * bounds came out [theta0, theta0] (theta_max < theta_min by 3e-16). */
+static void test_released_at_rest_falls_over(void **unused)
+{
+    (void)unused;
+    const oracle_case c = {"at rest", 0.0, 1.0, {0.0, 0.0}, 0.0, 0.0};
+    emg_model m = case_model(&c);
+    const double speeds[] = {1e-12, 1e-10, 1e-9}, thetas[] = {1.0, 1.2970175425633079, 2.5};
+    for (size_t i = 0; i < sizeof speeds / sizeof speeds[0]; ++i)
+        for (size_t j = 0; j < sizeof thetas / sizeof thetas[0]; ++j) {
+            const double euler[3] = {1e-12, thetas[j], 1.5};
+            const double w_body[3] = {0.0, speeds[i], speeds[i]};
+            emg_state s;
+            assert_int_equal(emg_state_from_euler(&s, 0.0, euler, w_body, NULL), EMG_OK);
+            emg_nutation nut;
+            emg_error err;
+            assert_int_equal(emg_nutation_eval(&m, &s, &nut, &err), EMG_OK);
+            if (!(fabs(nut.theta_min - thetas[j]) <= 1e-12 && nut.theta_max >= EMG_PI - 10.0 * speeds[i] &&
+                  nut.theta_max <= EMG_PI && nut.period > 0.0))
+                fail_msg("|w| = %g, theta0 = %.17g: theta in [%.17g, %.17g], period %g", speeds[i], thetas[j],
+                         nut.theta_min, nut.theta_max, nut.period);
+        }
+}
+
 static void test_refusals(void **unused)
 {
     (void)unused;
@@ -369,6 +400,7 @@ int main(void)
         cmocka_unit_test(test_period_limit_of_steady_precession),
         cmocka_unit_test(test_bounds_near_the_poles),
         cmocka_unit_test(test_sleeping_top_has_theta_constant),
+        cmocka_unit_test(test_released_at_rest_falls_over),
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_scaled_bodies_give_the_same_nutation),
     };

@@ -124,8 +124,11 @@ typedef struct emg_nutation {
  * Returns EMG_ERR_INVALID (field names the cause) when the model has
  * damping, a perturbation, or a tilt (emg_model_tilt: a field or a
  * Newtonian centre off the vertical);
- * EMG_ERR_SINGULAR when the bounds cannot be bracketed or there is no
- * period to give (f vanishes: e.g. no torque and no transverse spin);
+ * EMG_ERR_SINGULAR when the bounds cannot be bracketed, when the bounds
+ * found are not ordered, do not hold theta0 or are not where the motion
+ * stops (f > 0 just outside one: checked rather than returned; seen only
+ * for states at rounding's edge, e.g. C/A = 1e-115 at a pole), or there is
+ * no period to give (f vanishes: e.g. no torque and no transverse spin);
  * EMG_OK with period 0 and small_nutation_period > 0 when theta is
  * constant (e.g. a sleeping top at theta = 0); EMG_ERR_NONFINITE
  * when the quartic's coefficients overflow (an absurdly large state);
