@@ -95,6 +95,15 @@ static void test_errors_against_hand_values(void **unused)
     EMG_ASSERT_NEAR(merged.theta, 0.3, 1e-14);
     EMG_ASSERT_NEAR(merged.w_body, 0.5, 1e-14);
     EMG_ASSERT_NEAR(merged.axis, fmax(per[1].axis, per[2].axis), 0.0);
+    /* every metric of the table merged: the largest over the gyros */
+    int count;
+    const emg_metric *metrics = emg_metric_table(&count);
+    for (int k = 0; k < count; ++k) {
+        double largest = 0.0;
+        for (int g = 0; g < G; ++g) largest = fmax(largest, emg_metric_value(&metrics[k], &per[g]));
+        assert_true(largest > 0.0);
+        EMG_ASSERT_NEAR(emg_metric_value(&metrics[k], &merged), largest, 0.0);
+    }
     emg_run_errors self;
     assert_int_equal(emg_run_errors_eval(&scene, &ref, &ref, NULL, &self, NULL), EMG_OK);
     EMG_ASSERT_NEAR(self.axis + self.theta + self.psi + self.w_body + self.d_energy + self.d_p_psi, 0.0, 0.0);

@@ -62,7 +62,7 @@ static void errors_add(const emg_model *m, const emg_state *se, const emg_state 
 }
 
 /* The one list of the metrics: a new metric is a field of emg_run_errors
- * (run.h), its line in errors_add and its row here. */
+ * (run.h), its lines in errors_add and errors_merge and its row here. */
 static const emg_metric k_metrics[] = {
     {"axis_world", "err_axis_world[rad]", "max_error", "rad", offsetof(emg_run_errors, axis)},
     {"theta", "err_theta[rad]", "max_error", "rad", offsetof(emg_run_errors, theta)},
@@ -88,12 +88,18 @@ double emg_metric_value(const emg_metric *metric, const emg_run_errors *errors)
     return value;
 }
 
+/* Field by field (not through the table's offsets: clang's analyzer then
+ * loses track of the accumulator's allocations). */
 static void errors_merge(const emg_run_errors *a, emg_run_errors *into)
 {
-    for (int i = 0; i < METRIC_COUNT; ++i) {
-        double *field = (double *)((char *)into + k_metrics[i].offset);
-        *field = fmax(*field, emg_metric_value(&k_metrics[i], a));
-    }
+    into->axis = fmax(into->axis, a->axis);
+    into->theta = fmax(into->theta, a->theta);
+    into->psi = fmax(into->psi, a->psi);
+    into->w_norm = fmax(into->w_norm, a->w_norm);
+    into->w_body = fmax(into->w_body, a->w_body);
+    into->d_energy = fmax(into->d_energy, a->d_energy);
+    into->d_axial = fmax(into->d_axial, a->d_axial);
+    into->d_p_psi = fmax(into->d_p_psi, a->d_p_psi);
 }
 
 emg_status emg_run_errors_acc_init(emg_run_errors_acc *acc, const emg_scene *scene, const emg_traj *ref, emg_error *err)
