@@ -219,7 +219,7 @@ void cli_progress_update(cli_progress *p, double fraction);
 /* Erase the bar (if drawn). p may be NULL. */
 void cli_progress_end(cli_progress *p);
 
-/* Monotonic wall clock [s]. */
+/* Monotonic wall clock [s]: emg_run_now_s, the run layer's clock (the profile's and the wall times'). */
 double cli_now_s(void);
 
 #endif

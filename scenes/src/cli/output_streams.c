@@ -90,12 +90,7 @@ void cli_progress_set_quiet(int quiet) { g_progress_quiet = quiet != 0; }
 
 int cli_progress_is_on(void) { return !g_progress_quiet; }
 
-double cli_now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+double cli_now_s(void) { return emg_run_now_s(); /* the run layer's one monotonic clock */ }
 
 void cli_progress_start(cli_progress *p, const char *label)
 {
