@@ -1,5 +1,5 @@
 foreach(t test_model test_rotation test_torque test_motion test_rk4 test_oracle test_symmetry test_status test_free_body
-          test_accurate test_apply test_body test_body_top test_dop853)
+          test_accurate test_apply test_body test_body_top test_body_inertia test_dop853)
   emgyro_add_test(core_${t} SOURCES ${t}.c LIBS emgyro_core LABELS core)
 endforeach()
 # emgyro/version.h against emg_version() and project(VERSION)

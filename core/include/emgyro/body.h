@@ -122,6 +122,19 @@ typedef struct emg_body_top {
  * applied by the engine, and the guard. */
 EMG_API emg_body_def emg_body_def_default(void);
 
+/* Fill def->principal_moments [kg m^2] and def->principal_axes_body (a
+ * rotation, determinant +1: column i is e_i in the body frame) from a
+ * symmetric inertia tensor about G, body frame, row-major [kg m^2] (what
+ * engines that store the whole tensor give), by the cyclic Jacobi method:
+ * E diag(I) E^T is the tensor to round-off. For equal moments the axes are
+ * one of the valid choices (the body axes for a diagonal tensor). Other
+ * fields are left as they are. Refuses with EMG_ERR_INVALID (field "def" or
+ * "inertia_body", the entries in the message) a NULL pointer, a non-finite
+ * entry, a tensor not symmetric within EMG_BODY_ROUNDOFF of its largest
+ * entry, or one with a principal moment <= 0; *def is then left as it was.
+ * The triangle inequality is emg_body_validate's. */
+EMG_API emg_status emg_body_def_set_inertia(emg_body_def *def, const double inertia_body[9], emg_error *err);
+
 /* Validate `def` without building a body. Refuses (EMG_ERR_INVALID, with
  * `err->field` naming the def field and the message its value and the
  * allowed range): a def not made by emg_body_def_default (field "def");
