@@ -1,7 +1,7 @@
 # libemgyro_ode: the C adapter that applies the core's forces and torques to
 # ODE bodies (emgyro/ode.h). Arrows: plugin -> core.
 emgyro_add_library(emgyro_ode EXPORT_NAME ode OUTPUT_NAME emgyro_ode
-  SOURCES src/ode_set.c src/ode_registry.c src/ode_apply.c src/ode_build.c src/ode_accurate.c
+  SOURCES src/ode_set.c src/ode_registry.c src/ode_apply.c src/ode_build.c src/ode_accurate.c src/ode_body.c
   HEADERS emgyro/ode.h
   PC_NAME emgyro-ode PC_DESCRIPTION "emgyro's ODE adapter: the gyro torques on ODE bodies"
   PC_REQUIRES emgyro ode)

@@ -199,6 +199,13 @@ emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err)
         dBodyAddForce(h->body, l[0], l[1], l[2]);
         dBodyAddTorque(h->body, l[3], l[4], l[5]);
     }
+    if (set->body_slots > 0) { /* the any-body path (ode_body.c) */
+        const emg_status st = ode_priv_bodies_apply(set, t, err);
+        if (st != EMG_OK) {
+            restore_accumulators(set, set->capacity);
+            return st;
+        }
+    }
     if (set->accurate_count > 0)
         for (int i = 0; i < set->capacity; ++i) {
             ode_gyro *g = &set->gyros[i];

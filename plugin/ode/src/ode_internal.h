@@ -66,6 +66,14 @@ typedef struct ode_gyro {
     ode_accurate acc;       /* accurate mode */
 } ode_gyro;
 
+/* A body on the any-body path (ode_body.c). */
+typedef struct ode_body_entry {
+    int used;        /* 1 while attached */
+    dBodyID body;    /* not owned */
+    emg_body model;  /* built from the copied def at attach */
+    double saved[6]; /* the body's force and torque accumulators before apply added [N, N m, world] */
+} ode_body_entry;
+
 struct emg_ode_gyros {
     dWorldID world; /* not owned */
     int capacity;
@@ -89,6 +97,8 @@ struct emg_ode_gyros {
     double lorentz_warn_t, lorentz_warn_h;
     double lorentz_warn_ratio; /* the largest ratio of those steps */
     char warning[400];         /* what emg_ode_warning returns */
+    ode_body_entry *bodies;    /* body_slots entries (of body_capacity): the any-body path, in attach order */
+    int body_capacity, body_slots, body_count; /* body_count: attached now */
 };
 
 static inline int vec3_finite(const double v[3]) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
@@ -136,10 +146,18 @@ emg_status ode_priv_accurate_validate(const emg_ode_gyros *set, const ode_gyro *
 
 /* The process-wide table of attached bodies (ode_registry.c), guarded by a
  * lock: a body is in at most one set. */
-/* Insert body -> (set, index). Returns EMG_OK, EMG_ERR_INVALID (field
- * "body") if the body is already there (naming its set's index), or
- * EMG_ERR_NOMEM. */
-emg_status ode_priv_registry_insert(dBodyID body, const emg_ode_gyros *set, int index, emg_error *err);
+/* Insert body -> (set, index): a gyro's index, or -(i + 1) for body entry i
+ * of the any-body path. Returns EMG_OK, EMG_ERR_INVALID (field `field`) if
+ * the body is already there (naming its set's index), or EMG_ERR_NOMEM; the
+ * messages name `fn`. */
+emg_status ode_priv_registry_insert(dBodyID body, const emg_ode_gyros *set, int index, const char *fn,
+                                    const char *field, emg_error *err);
+/* The any-body path (ode_body.c): add every attached body's loads at time
+ * t; on a failure puts back the accumulators of the bodies before it and
+ * returns the failure (the caller puts back the gyros'). */
+emg_status ode_priv_bodies_apply(emg_ode_gyros *set, double t, emg_error *err);
+/* Forget every body entry of the set (the table's entries too) and free them. */
+void ode_priv_bodies_destroy(emg_ode_gyros *set);
 /* Remove body (nothing if absent). */
 void ode_priv_registry_remove(dBodyID body);
 /* Remove every body of `set` in one locked pass. */

@@ -63,6 +63,7 @@ void emg_ode_gyros_destroy(emg_ode_gyros *set)
      * the set's own memory, its entries in the body table, and its private
      * world when it has accurate gyros */
     ode_priv_registry_remove_set(set);
+    ode_priv_bodies_destroy(set);
     ode_priv_accurate_destroy(set);
     free(set->gyros);
     free(set->hot);
@@ -250,7 +251,7 @@ emg_status emg_ode_attach(emg_ode_gyros *set, const emg_ode_attach_def *def, int
     }
     int slot = set->free_slots[set->free_count - 1];
     /* refuses a body already in this set or in another one */
-    st = ode_priv_registry_insert(def->body, set, ode_priv_handle(set, slot), err);
+    st = ode_priv_registry_insert(def->body, set, ode_priv_handle(set, slot), "emg_ode_attach", "body", err);
     if (st != EMG_OK) return st;
     set->free_count -= 1;
     ode_gyro *g = &set->gyros[slot];

@@ -74,6 +74,7 @@
 #include <ode/ode.h>
 #include "emgyro/accurate.h"
 #include "emgyro/averaged.h"
+#include "emgyro/body.h"
 #include "emgyro/model.h"
 #include "emgyro/oracle.h"
 #include "emgyro/status.h"
@@ -391,6 +392,63 @@ EMG_API emg_status emg_ode_build_gyro(dWorldID world, const emg_ode_build_def *d
  * body origin or an inertia that is not diag(I, I, C) in body axes
  * (relative 1e-9). The result still goes through emg_model_init. */
 EMG_API emg_status emg_ode_model_def_from_body(dBodyID body, double com_offset, emg_model_def *def, emg_error *err);
+
+/* Any body (emgyro/body.h, docs/ode.md): the EM effects on an
+ * ODE body with any mass, inertia, joints and world gravity direction. */
+
+/* What to attach on the any-body path: fill from emg_ode_body_def_default(). */
+typedef struct emg_ode_body_def {
+    dBodyID ode_body;         /* required: the body; not owned, must outlive the attachment */
+    const emg_body_def *body; /* required: the body's definition, engine-known fields from
+                                  emg_ode_body_def_from_body; copied at attach (not retained; its perturb_ctx
+                                  must outlive the attachment) */
+    int guard;                /* set by emg_ode_body_def_default(); attach refuses a def without it ("def") */
+} emg_ode_body_def;
+
+/* Defaults: ode_body and body NULL, and the guard. */
+EMG_API emg_ode_body_def emg_ode_body_def_default(void);
+
+/* Fill the engine-known fields of *def (made by emg_body_def_default) from
+ * an ODE body: mass (dBodyGetMass), principal moments and axes of its
+ * inertia tensor about the centre of mass (emg_body_def_set_inertia), com_body
+ * = 0 (ODE keeps the centre of mass at the body origin), and the weight:
+ * with the body's gravity mode on, gravity_world the world's gravity
+ * (dWorldGetGravity) and engine_applies_weight = 1 (ODE applies m g); with
+ * it off, gravity_world = 0 and engine_applies_weight = 1 (the body has no
+ * weight and the loads add none). Other fields are left as they are.
+ * EMG_ERR_INVALID naming the field: NULL body ("body") or def ("def"), a def
+ * not made by emg_body_def_default ("def"), a dMass with its centre c away
+ * from the body origin ("body.com", its value), an inertia that is not
+ * symmetric positive definite ("body.inertia"); EMG_ERR_UNSUPPORTED for
+ * single-precision ODE. *def is left as it was on failure. */
+EMG_API emg_status emg_ode_body_def_from_body(dBodyID body, emg_body_def *def, emg_error *err);
+
+/* Attach a body on the any-body path: copies def->body (emg_body_init) and
+ * remembers def->ode_body; from then on emg_ode_apply adds, before each
+ * step, the loads of emg_body_loads_all at the body's pose (position,
+ * quaternion, linear and angular velocity, time t): the force at the centre
+ * of mass (the body origin, dBodyAddForce) and the couple about it
+ * (dBodyAddTorque). A disabled body gets nothing (as a gyro's). *index_out
+ * (may be NULL) receives the entry's index (0, 1, 2, ... in attach order,
+ * never issued twice in a set). Refuses with EMG_ERR_INVALID, nothing
+ * changed: NULL set ("set"), def ("def"), ode_body ("ode_body") or body
+ * ("body"); a def not made by emg_ode_body_def_default ("def"); a body of
+ * another world or a kinematic one (a force does nothing: "ode_body"), one
+ * with gyroscopic mode off ("ode_body.gyroscopic_mode"), one already
+ * attached in any set as a gyro or a body ("ode_body"); a def emg_body_init
+ * refuses ("body.<field>"); engine-known fields that differ from what
+ * emg_ode_body_def_from_body reads ("body.mass", "body.principal_moments"
+ * for the inertia tensor, "body.com_body", "body.gravity_world",
+ * "body.engine_applies_weight": relative 1e-9, both values in the message).
+ * EMG_ERR_UNSUPPORTED for single-precision ODE; EMG_ERR_NOMEM. */
+EMG_API emg_status emg_ode_attach_body(emg_ode_gyros *set, const emg_ode_body_def *def, int *index_out, emg_error *err);
+
+/* Detach body entry `index` (its index stays invalid). EMG_ERR_INVALID
+ * ("index") for an index that is not attached. */
+EMG_API emg_status emg_ode_detach_body(emg_ode_gyros *set, int index, emg_error *err);
+
+/* Number of bodies attached on the any-body path now (0 for NULL). */
+EMG_API int emg_ode_body_count(const emg_ode_gyros *set);
 
 #ifdef __cplusplus
 }
