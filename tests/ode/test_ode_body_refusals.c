@@ -194,6 +194,52 @@ static void test_apply_refusal_restores(void **unused)
     dWorldDestroy(s.other_world);
 }
 
+/* emg_ode_validate on a body changed after attach: each change named by field, with both values; undone, OK. */
+static void test_validate_after_changes(void **unused)
+{
+    (void)unused;
+    scene s;
+    scene_make(&s);
+    emg_error err;
+    emg_ode_body_def ad = emg_ode_body_def_default();
+    ad.ode_body = s.body;
+    ad.body = &s.def;
+    assert_int_equal(emg_ode_attach_body(s.set, &ad, NULL, &err), EMG_OK);
+    assert_int_equal(emg_ode_validate(s.set, &err), EMG_OK);
+    dMass m, heavier;
+    dBodyGetMass(s.body, &m);
+    heavier = m;
+    dMassAdjust(&heavier, 3.0);
+    dBodySetMass(s.body, &heavier);
+    assert_int_equal(emg_ode_validate(s.set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "bodies[0].body.mass");
+    assert_non_null(strstr(err.message, "body.mass = 2 kg but the ODE body's mass is 3 kg"));
+    dBodySetMass(s.body, &m);
+    assert_int_equal(emg_ode_validate(s.set, &err), EMG_OK);
+    dWorldSetGravity(s.world, 0, 0, -9.81);
+    assert_int_equal(emg_ode_validate(s.set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "bodies[0].body.gravity_world");
+    dWorldSetGravity(s.world, 0, -9.81, 0);
+    dBodySetGravityMode(s.body, 0);
+    assert_int_equal(emg_ode_validate(s.set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "bodies[0].body.gravity_world");
+    dBodySetGravityMode(s.body, 1);
+    dBodySetGyroscopicMode(s.body, 0);
+    assert_int_equal(emg_ode_validate(s.set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "bodies[0].ode_body.gyroscopic_mode");
+    dBodySetGyroscopicMode(s.body, 1);
+    dBodySetKinematic(s.body);
+    assert_int_equal(emg_ode_validate(s.set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "bodies[0].ode_body");
+    assert_non_null(strstr(err.message, "kinematic"));
+    dBodySetDynamic(s.body);
+    dBodySetMass(s.body, &m);
+    assert_int_equal(emg_ode_validate(s.set, &err), EMG_OK);
+    emg_ode_gyros_destroy(s.set);
+    dWorldDestroy(s.world);
+    dWorldDestroy(s.other_world);
+}
+
 static void test_from_body_refusals(void **unused)
 {
     (void)unused;
@@ -234,6 +280,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_attach_refusals),
         cmocka_unit_test(test_apply_refusal_restores),
+        cmocka_unit_test(test_validate_after_changes),
         cmocka_unit_test(test_from_body_refusals),
     };
     const int failed = cmocka_run_group_tests(tests, NULL, NULL);

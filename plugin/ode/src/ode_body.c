@@ -78,9 +78,9 @@ static void def_tensor(const emg_body_def *d, double out[9])
 }
 
 /* The engine-known fields of `user` against the engine's (`engine`), both values in the message. */
-static emg_status check_engine_fields(const emg_body_def *user, const emg_body_def *engine, emg_error *err)
+static emg_status check_engine_fields(const emg_body_def *user, const emg_body_def *engine, const char *fn,
+                                      emg_error *err)
 {
-    static const char *fn = "emg_ode_attach_body";
     if (!rel_close(user->mass, engine->mass, EMG_MASS_REL_TOL))
         return emg_fail(err, EMG_ERR_INVALID, "body.mass",
                         "%s: body.mass = %.17g kg but the ODE body's mass is %.17g kg", fn, user->mass, engine->mass);
@@ -149,7 +149,7 @@ static emg_status check_attach(const emg_ode_gyros *set, const emg_ode_body_def 
     emg_body_def engine = emg_body_def_default();
     st = emg_ode_body_def_from_body(def->ode_body, &engine, err);
     if (st != EMG_OK) return st;
-    return check_engine_fields(def->body, &engine, err);
+    return check_engine_fields(def->body, &engine, fn, err);
 }
 
 /* Room for one more body entry. */
@@ -269,6 +269,42 @@ emg_status ode_priv_bodies_apply(emg_ode_gyros *set, double t, emg_error *err)
         /* G is the body origin (com_body = 0, checked at attach): the force there and the couple about it */
         dBodyAddForce(e->body, loads.force_world[0], loads.force_world[1], loads.force_world[2]);
         dBodyAddTorque(e->body, loads.couple_world[0], loads.couple_world[1], loads.couple_world[2]);
+    }
+    return EMG_OK;
+}
+
+/* One attached body against what attach checked (its world, kinematic and gyroscopic modes, the engine-known
+ * fields as ODE has them now). */
+static emg_status validate_one(const emg_ode_gyros *set, const ode_body_entry *e, emg_error *err)
+{
+    static const char *fn = "emg_ode_validate";
+    if (dBodyGetWorld(e->body) != set->world)
+        return emg_fail(err, EMG_ERR_INVALID, "ode_body", "%s: the body belongs to another world than the set's", fn);
+    if (dBodyIsKinematic(e->body))
+        return emg_fail(err, EMG_ERR_INVALID, "ode_body",
+                        "%s: the body became kinematic (dBodySetKinematic after attach): a force does nothing", fn);
+    if (!dBodyGetGyroscopicMode(e->body))
+        return emg_fail(err, EMG_ERR_INVALID, "ode_body.gyroscopic_mode", "%s: the body's gyroscopic mode is off", fn);
+    emg_body_def engine = emg_body_def_default();
+    const emg_status st = emg_ode_body_def_from_body(e->body, &engine, err);
+    if (st != EMG_OK) return st;
+    return check_engine_fields(&e->model.def, &engine, fn, err);
+}
+
+emg_status ode_priv_bodies_validate(const emg_ode_gyros *set, emg_error *err)
+{
+    for (int i = 0; i < set->body_slots; ++i) {
+        const ode_body_entry *e = &set->bodies[i];
+        if (!e->used) continue;
+        const emg_status st = validate_one(set, e, err);
+        if (st != EMG_OK) {
+            char prefix[32];
+            snprintf(prefix, sizeof prefix, "bodies[%d].", i);
+            return emg_error_prefix(err, st, prefix,
+                                    "body %d (dBodySetMass or dWorldSetGravity after attach? detach and attach "
+                                    "again with a new def): ",
+                                    i);
+        }
     }
     return EMG_OK;
 }

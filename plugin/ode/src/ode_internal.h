@@ -156,6 +156,8 @@ emg_status ode_priv_registry_insert(dBodyID body, const emg_ode_gyros *set, int 
  * t; on a failure puts back the accumulators of the bodies before it and
  * returns the failure (the caller puts back the gyros'). */
 emg_status ode_priv_bodies_apply(emg_ode_gyros *set, double t, emg_error *err);
+/* emg_ode_validate's part for the body entries (fields "bodies[i].*"). */
+emg_status ode_priv_bodies_validate(const emg_ode_gyros *set, emg_error *err);
 /* Forget every body entry of the set (the table's entries too) and free them. */
 void ode_priv_bodies_destroy(emg_ode_gyros *set);
 /* Remove body (nothing if absent). */

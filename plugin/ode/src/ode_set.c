@@ -436,5 +436,5 @@ emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err)
         st = ode_priv_accurate_validate(set, g, err);
         if (st != EMG_OK) return st;
     }
-    return EMG_OK;
+    return ode_priv_bodies_validate(set, err); /* the any-body path (ode_body.c) */
 }

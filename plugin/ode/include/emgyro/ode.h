@@ -199,7 +199,10 @@ EMG_API int emg_ode_gyro_count(const emg_ode_gyros *set);
  * or a FORCE gyro's body has its gravity mode on again (its weight would be
  * applied twice), or a non-finite t. These checks cost a few ns per gyro;
  * emg_ode_validate has the rest. Saves the state of accurate gyros (x_n)
- * for emg_ode_accurate_finish. */
+ * for emg_ode_accurate_finish. Then adds the loads of the bodies attached
+ * by emg_ode_attach_body; a body whose pose is refused by emg_body_loads_all
+ * fails the whole apply (field "bodies[i].pose.<field>", every accumulator
+ * put back). */
 EMG_API emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err);
 
 /* Check every gyro of the set against what attach checked and its body may
@@ -213,7 +216,12 @@ EMG_API emg_status emg_ode_apply(emg_ode_gyros *set, double t, emg_error *err);
  * the mode cannot handle) or what emg_ode_accurate_enable refuses, set
  * after enable ("gyros[i].body.angular_damping", ...). Costs about one dBodyGetMass and a few reads
  * per gyro: call it after changing bodies, or once per frame in a debug
- * build, not necessarily every step. EMG_OK when every gyro matches. */
+ * build, not necessarily every step. Then every body of emg_ode_attach_body:
+ * "bodies[i].ode_body" (another world, or kinematic now),
+ * "bodies[i].ode_body.gyroscopic_mode", and its engine-known fields as
+ * attach checks them ("bodies[i].body.mass", ".body.principal_moments",
+ * ".body.gravity_world", ...: dBodySetMass, dBodySetGravityMode or
+ * dWorldSetGravity after attach). EMG_OK when every gyro and body matches. */
 EMG_API emg_status emg_ode_validate(const emg_ode_gyros *set, emg_error *err);
 
 /* The core's torque about O [N m, body axes] that emg_ode_apply stands for
