@@ -175,6 +175,17 @@ static void test_demo_buggy(void **unused)
     }
     dBodyAddForce(chassis, 0.5, -0.25, 2.0);
     dBodyAddTorque(chassis, -0.125, 0.0625, 1.0);
+    /* what apply will add, read without adding: the loads by hand */
+    emg_body_loads read;
+    double f_hand[3], c_hand[3];
+    assert_int_equal(emg_ode_body_loads(set, 0, 0.2, &read, &err), EMG_OK);
+    loads_by_hand(chassis, &dc, identity, f_hand, c_hand);
+    for (int i = 0; i < 3; ++i) {
+        EMG_ASSERT_NEAR(read.force_world[i], f_hand[i], 1e-12);
+        EMG_ASSERT_NEAR(read.couple_world[i], c_hand[i], 1e-12);
+        EMG_ASSERT_NEAR(read.com_world[i], (double)dBodyGetPosition(chassis)[i], 0.0);
+    }
+    EMG_ASSERT_NEAR((double)dBodyGetForce(chassis)[0], 0.5, 0.0); /* not added */
     assert_int_equal(emg_ode_apply(set, 0.2, &err), EMG_OK);
     const double user[6] = {0.5, -0.25, 2.0, -0.125, 0.0625, 1.0}, none[6] = {0};
     check_accumulators(chassis, &dc, identity, user, 1e-12);
@@ -184,6 +195,11 @@ static void test_demo_buggy(void **unused)
     assert_int_equal(emg_ode_detach_body(set, 0, &err), EMG_OK);
     assert_int_equal(emg_ode_detach_body(set, 0, &err), EMG_ERR_INVALID);
     assert_string_equal(err.field, "index");
+    assert_int_equal(emg_ode_body_loads(set, 0, 0.2, &read, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "index");
+    assert_non_null(strstr(err.message, "emg_ode_body_loads: bodies[0]: index 0 is not attached"));
+    assert_int_equal(emg_ode_body_loads(set, 2, 0.2, &read, &err), EMG_ERR_INVALID);
+    assert_int_equal(emg_ode_body_loads(NULL, 0, 0.2, &read, &err), EMG_ERR_INVALID);
     assert_int_equal(emg_ode_apply(set, 0.21, &err), EMG_OK);
     for (int i = 0; i < 3; ++i) EMG_ASSERT_NEAR((double)dBodyGetForce(chassis)[i], 0.0, 0.0);
     emg_ode_gyros_destroy(set);

@@ -193,13 +193,21 @@ emg_status emg_ode_attach_body(emg_ode_gyros *set, const emg_ode_body_def *def, 
     return EMG_OK;
 }
 
-emg_status emg_ode_detach_body(emg_ode_gyros *set, int index, emg_error *err)
+/* EMG_ERR_INVALID ("index") naming `fn` unless `index` is an attached body entry of `set`. */
+static emg_status check_index(const emg_ode_gyros *set, int index, const char *fn, emg_error *err)
 {
     if (!set || index < 0 || index >= set->body_slots || !set->bodies[index].used)
         return emg_fail(err, EMG_ERR_INVALID, "index",
-                        "emg_ode_detach_body: bodies[%d]: index %d is not attached (the set has issued %d body "
-                        "indices, %d attached now)",
-                        index, index, set ? set->body_slots : 0, set ? set->body_count : 0);
+                        "%s: bodies[%d]: index %d is not attached (the set has issued %d body indices, %d attached "
+                        "now)",
+                        fn, index, index, set ? set->body_slots : 0, set ? set->body_count : 0);
+    return EMG_OK;
+}
+
+emg_status emg_ode_detach_body(emg_ode_gyros *set, int index, emg_error *err)
+{
+    const emg_status st = check_index(set, index, "emg_ode_detach_body", err);
+    if (st != EMG_OK) return st;
     ode_body_entry *e = &set->bodies[index];
     ode_priv_registry_remove(e->body);
     e->used = 0;
@@ -242,6 +250,20 @@ static void body_pose(dBodyID body, double t, emg_body_pose *pose)
         pose->w_world[k] = (double)w[k];
     }
     for (int k = 0; k < 4; ++k) pose->q[k] = (double)q[k];
+}
+
+emg_status emg_ode_body_loads(const emg_ode_gyros *set, int index, double t, emg_body_loads *loads_out, emg_error *err)
+{
+    emg_status st = check_index(set, index, "emg_ode_body_loads", err);
+    if (st != EMG_OK) return st;
+    const ode_body_entry *e = &set->bodies[index];
+    emg_body_pose pose;
+    body_pose(e->body, t, &pose);
+    st = emg_body_loads_all(&e->model, &pose, loads_out, err);
+    if (st == EMG_OK) return EMG_OK;
+    char prefix[32];
+    snprintf(prefix, sizeof prefix, "bodies[%d].", index);
+    return emg_error_prefix(err, st, prefix, "emg_ode_body_loads: body %d at t = %.17g s: ", index, t);
 }
 
 emg_status ode_priv_bodies_apply(emg_ode_gyros *set, double t, emg_error *err)

@@ -455,6 +455,16 @@ EMG_API emg_status emg_ode_attach_body(emg_ode_gyros *set, const emg_ode_body_de
  * ("index") for an index that is not attached. */
 EMG_API emg_status emg_ode_detach_body(emg_ode_gyros *set, int index, emg_error *err);
 
+/* The loads emg_ode_apply would add now to body entry `index`, at its
+ * current pose and time t [s] (emg_body_loads_all: the force [N, world] at
+ * G, the body origin, and the couple [N m, world] about G), into
+ * *loads_out; the accumulators are not touched. No allocation.
+ * EMG_ERR_INVALID ("index") for an index that is not attached, or
+ * emg_body_loads_all's refusal ("bodies[i].pose.<field>"); *loads_out is
+ * then left unwritten. */
+EMG_API emg_status emg_ode_body_loads(const emg_ode_gyros *set, int index, double t, emg_body_loads *loads_out,
+                                      emg_error *err);
+
 /* Number of bodies attached on the any-body path now (0 for NULL). */
 EMG_API int emg_ode_body_count(const emg_ode_gyros *set);
 
