@@ -4,7 +4,8 @@
 set -euo pipefail
 packages=(build-essential cmake pkg-config libode-dev libccd-dev libbullet-dev
           libcmocka-dev libcjson-dev gnuplot-nox jq
-          clang libclang-rt-14-dev clang-format clang-tidy valgrind libmujoco-dev)
+          clang libclang-rt-14-dev clang-format clang-tidy valgrind libmujoco-dev
+          libmujoco-samples)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

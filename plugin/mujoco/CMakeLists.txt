@@ -3,8 +3,8 @@
 # Its pkg-config file, emgyro-mujoco.pc, names -lmujoco itself: Debian's
 # MuJoCo ships no mujoco.pc to require.
 emgyro_add_library(emgyro_mujoco EXPORT_NAME mujoco OUTPUT_NAME emgyro_mujoco
-  SOURCES src/mujoco.c src/check.c src/build.c src/registry.c
-  HEADERS emgyro/mujoco.h
+  SOURCES src/mujoco.c src/check.c src/build.c src/registry.c src/attach_body.c
+  HEADERS emgyro/mujoco.h emgyro/mujoco_body.h
   PC_NAME emgyro-mujoco PC_DESCRIPTION "emgyro's MuJoCo adapter: the gyro forces on MuJoCo bodies through mjcb_passive"
   PC_REQUIRES emgyro PC_LIBS -lmujoco)
 target_link_libraries(emgyro_mujoco PUBLIC emgyro_core mujoco::mujoco)

@@ -16,36 +16,6 @@
  * single-precision MuJoCo at compile time. */
 _Static_assert(sizeof(mjtNum) == sizeof(double), "emgyro's MuJoCo adapter needs mjtNum = double (mjUSEDOUBLE)");
 
-/* What the dispatcher needs per gyro, fixed at attach. */
-typedef struct mj_gyro {
-    emg_model model; /* copy of the attached model */
-    int body_id;
-    int free;                /* 1: free joint, 0: ball joint */
-    int qpos_adr, dof_adr;   /* the joint's first qpos and dof */
-    int body_quat_identity;  /* ball joint: body_quat is the identity (world rotation = qpos) */
-    double body_quat[4];     /* ball joint: the body's rotation in the world before the joint's */
-    double point_o_world[3]; /* m: ball joint: O (the body origin, fixed) */
-    unsigned terms;          /* ball joint: the core terms the dispatcher adds (0: nothing to do) */
-    double newton_coeff;     /* free: N (C - A_cm), the couple's coefficient about the centre of mass */
-    int weight_force;        /* 1: EMG_MUJOCO_WEIGHT_FORCE */
-    double lorentz_rate;     /* 1/s: |Q| |B| l^2 / A (A_cm for a free joint), the Lorentz term's rate */
-} mj_gyro;
-
-struct emg_mujoco_gyros {
-    const mjModel *m; /* not owned */
-    mjData *d;        /* not owned */
-    mj_gyro *gyros;   /* count used of capacity, owned */
-    int count, capacity;
-    long evaluations;
-    emg_error pending;  /* first problem met by an evaluation (status EMG_OK if none) */
-    double eval_time;   /* d->time at the last evaluation */
-    double reset_time;  /* d->time before MuJoCo reset the mjData (time went back), NAN if not seen */
-    int broken;         /* 1 after a MuJoCo error jumped out of emg_mujoco_step */
-    int fastest;        /* the gyro with the largest lorentz_rate (-1: none) */
-    double worst_ratio; /* largest opt.timestep x lorentz_rate seen by a check, 0 if none */
-    char warning[400];  /* emg_mujoco_warning's text ("" if none) */
-};
-
 /* ---- the dispatcher ------------------------------------------------------ */
 
 /* The list of live sets the dispatcher reads, replaced whole (never
@@ -183,6 +153,7 @@ static void set_apply(emg_mujoco_gyros *set, mjData *d)
                      i, g->body_id, d->time);
         }
     }
+    if (set->body_count) mj_priv_bodies_apply(set, d);
 }
 
 /* The one mjcb_passive of the process while a set exists. */
@@ -380,8 +351,10 @@ void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set)
      * kept: a small leak rather than an evaluation reading freed memory */
     set_list *next = count > 1 ? malloc(sizeof *next + (size_t)(count - 1) * sizeof(emg_mujoco_gyros *)) : NULL;
     for (int i = 0; i < set->count; ++i) mj_priv_registry_remove(set->d, set->gyros[i].body_id);
+    for (int i = 0; i < set->body_count; ++i) mj_priv_registry_remove(set->d, set->bodies[i].body_id);
     if (count > 1 && !next) {
         set->count = 0;
+        set->body_count = 0;
         mj_priv_unlock();
         return;
     }
@@ -396,6 +369,7 @@ void emg_mujoco_gyros_destroy(emg_mujoco_gyros *set)
     }
     mj_priv_unlock();
     free(set->gyros);
+    free(set->bodies);
     free(set);
 }
 
@@ -471,25 +445,6 @@ static emg_status check_with_message(emg_mujoco_gyros *set, const char *mujoco_m
 
 emg_status emg_mujoco_check(emg_mujoco_gyros *set, emg_error *err) { return check_with_message(set, NULL, err); }
 
-/* EMG_OK if body b of the set's mjData is in no set yet, else
- * EMG_ERR_INVALID naming the set holding it (call with the lock held). One
- * set per body of an mjData: a second would add its forces again. */
-static emg_status body_taken(const emg_mujoco_gyros *set, int b, emg_error *err)
-{
-    const emg_mujoco_gyros *holder = NULL;
-    int holder_index = -1;
-    if (!mj_priv_registry_find(set->d, b, &holder, &holder_index)) return EMG_OK;
-    const mjModel *m = set->m;
-    const char *name = m->names + m->name_bodyadr[b];
-    if (holder == set)
-        return emg_fail(err, EMG_ERR_INVALID, "body_id",
-                        "emg_mujoco_attach: body %d (\"%s\") is already gyro %d of this set", b, name, holder_index);
-    return emg_fail(err, EMG_ERR_INVALID, "body_id",
-                    "emg_mujoco_attach: body %d (\"%s\") of this mjData is already gyro %d of another set (%p) "
-                    "created for the same mjData; a body in two sets would get its forces twice",
-                    b, name, holder_index, (const void *)holder);
-}
-
 emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def *def, int *index_out, emg_error *err)
 {
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "emg_mujoco_attach: the set is NULL");
@@ -503,7 +458,7 @@ emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def 
         return emg_fail(err, EMG_ERR_INVALID, "body_id", "emg_mujoco_attach: body_id = %d is out of range [1, %d)", b,
                         m->nbody);
     mj_priv_lock();
-    st = body_taken(set, b, err);
+    st = mj_priv_body_taken(set, b, "emg_mujoco_attach", err);
     mj_priv_unlock();
     if (st != EMG_OK) return st;
     st = mj_priv_check_body(m, b, def->model, def->weight, err);
@@ -516,7 +471,7 @@ emg_status emg_mujoco_attach(emg_mujoco_gyros *set, const emg_mujoco_attach_def 
         set->capacity = cap;
     }
     mj_priv_lock();
-    st = body_taken(set, b, err);
+    st = mj_priv_body_taken(set, b, "emg_mujoco_attach", err);
     if (st == EMG_OK && !mj_priv_registry_insert(set->d, b, set, set->count))
         st = emg_fail(err, EMG_ERR_NOMEM, NULL, "emg_mujoco_attach: out of memory for the table of attached bodies");
     mj_priv_unlock();

@@ -4,6 +4,7 @@
  * (core/src/body_table.h, the table ODE's adapter keeps too). */
 #include "body_table.h"
 #include "internal.h"
+#include "emgyro/status.h"
 
 static body_table g_bodies = BODY_TABLE_INIT;
 
@@ -25,3 +26,22 @@ int mj_priv_registry_insert(const mjData *d, int body, const emg_mujoco_gyros *s
 }
 
 void mj_priv_registry_remove(const mjData *d, int body) { body_table_remove(&g_bodies, d, body); }
+
+emg_status mj_priv_body_taken(const emg_mujoco_gyros *set, int b, const char *fn, emg_error *err)
+{
+    const emg_mujoco_gyros *holder = NULL;
+    int holder_index = -1;
+    if (!mj_priv_registry_find(set->d, b, &holder, &holder_index)) return EMG_OK;
+    const mjModel *m = set->m;
+    const char *name = m->names + m->name_bodyadr[b];
+    /* a body of emg_mujoco_attach_body is kept as index -2 - k (MJ_BODY_INDEX) */
+    const char *kind = holder_index < -1 ? "attached body" : "gyro";
+    int index = holder_index < -1 ? MJ_BODY_INDEX(holder_index) : holder_index;
+    if (holder == set)
+        return emg_fail(err, EMG_ERR_INVALID, "body_id", "%s: body %d (\"%s\") is already %s %d of this set", fn, b,
+                        name, kind, index);
+    return emg_fail(err, EMG_ERR_INVALID, "body_id",
+                    "%s: body %d (\"%s\") of this mjData is already %s %d of another set (%p) "
+                    "created for the same mjData; a body in two sets would get its forces twice",
+                    fn, b, name, kind, index, (const void *)holder);
+}
