@@ -84,8 +84,8 @@ static double check_body(const mjModel *m, const char *body, int point_type, con
         base_scale = fmax(base_scale, fabs(base[i]));
         worst = fmax(worst, fabs(d->qfrc_passive[i] - base[i] - truth[i]));
     }
-    printf("%-10s nv %2d: max |qfrc - J^T f| = %.3g, J^T f scale %.3g, MuJoCo's own passive %.3g\n", body, m->nv,
-           worst, scale, base_scale);
+    printf("%-10s nv %2d: max |qfrc - J^T f| = %.3g, J^T f scale %.3g, MuJoCo's own passive %.3g\n", body, m->nv, worst,
+           scale, base_scale);
     assert_true(scale > 1e-3);
     assert_true(worst <= 1e-12 * (scale + base_scale));
     emg_mujoco_gyros_destroy(set);
@@ -135,12 +135,56 @@ static void test_humanoid_limbs(void **state)
     mj_deleteModel(m);
 }
 
+/* MuJoCo's gravity disabled (mjDSBL_GRAVITY): a def with engine_applies_weight = 0 gets its own weight m g at
+ * G from the dispatcher, J^T (m g) of mj_applyFT at xipos; with MuJoCo's gravity on the def is refused. */
+static void test_weight_by_the_dispatcher(void **state)
+{
+    (void)state;
+    mjModel *m = mj_load_mjcf(k_gimbal_xml);
+    m->opt.disableflags |= mjDSBL_GRAVITY;
+    mjData *d = mj_makeData(m);
+    mjb_set_state(m, d);
+    int b = mj_name2id(m, mjOBJ_BODY, "rotor");
+    emg_body_def def = emg_body_def_default();
+    emg_error err;
+    assert_int_equal(emg_mujoco_body_def_from_body(m, b, &def, &err), EMG_OK);
+    assert_true(def.gravity_world[2] == 0.0 && def.engine_applies_weight == 1);
+    double g[3] = {0.5, -1.0, -9.5}, weight[3];
+    for (int k = 0; k < 3; ++k) {
+        def.gravity_world[k] = g[k];
+        weight[k] = m->body_mass[b] * g[k];
+    }
+    def.engine_applies_weight = 0;
+    emg_mujoco_gyros *set = NULL;
+    assert_int_equal(emg_mujoco_gyros_create(m, d, &set, &err), EMG_OK);
+    emg_mujoco_body_def bd = emg_mujoco_body_def_default();
+    bd.body_id = b;
+    bd.body = &def;
+    if (emg_mujoco_attach_body(set, &bd, NULL, &err) != EMG_OK) fail_msg("%s: %s", err.field, err.message);
+    mj_forward(m, d);
+    mjtNum *truth = calloc((size_t)m->nv, sizeof *truth);
+    assert_non_null(truth);
+    mj_applyFT(m, d, weight, NULL, d->xipos + 3 * b, b, truth);
+    double scale = 0.0, worst = 0.0;
+    for (int i = 0; i < m->nv; ++i) {
+        scale = fmax(scale, fabs(truth[i]));
+        worst = fmax(worst, fabs(d->qfrc_passive[i] - truth[i]));
+    }
+    printf("weight by the dispatcher: max |qfrc - J^T m g| = %.3g, scale %.3g\n", worst, scale);
+    assert_true(scale > 0.1 && worst <= 1e-12 * scale);
+    emg_mujoco_gyros_destroy(set);
+    free(truth);
+    mj_deleteData(d);
+    mj_deleteModel(m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_joints),
         cmocka_unit_test(test_gimbal_welded_and_free),
         cmocka_unit_test(test_humanoid_limbs),
+        cmocka_unit_test(test_weight_by_the_dispatcher),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

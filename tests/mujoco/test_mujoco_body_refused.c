@@ -71,7 +71,8 @@ static void test_refusals_name_body_field_and_values(void **state)
            (const char *[]){"\"wheel\"", "body_iquat", NULL});
     bad = body;
     bad.com_body[1] = 0.2;
-    expect(attach(set, m, "wheel", &bad, &err), &err, "body.com_body", (const char *[]){"\"wheel\"", "0.2", "0.1", NULL});
+    expect(attach(set, m, "wheel", &bad, &err), &err, "body.com_body",
+           (const char *[]){"\"wheel\"", "0.2", "0.1", NULL});
     bad = body;
     bad.gravity_world[1] = 0.0;
     bad.gravity_world[2] = -9.81;
@@ -110,8 +111,7 @@ static void test_def_from_body_and_passive_off(void **state)
     emg_error err;
     assert_int_equal(emg_mujoco_body_def_from_body(m, 0, &def, &err), EMG_ERR_INVALID);
     assert_string_equal(err.field, "body_id");
-    assert_int_equal(emg_mujoco_body_def_from_body(m, mj_name2id(m, mjOBJ_BODY, "ghost"), &def, &err),
-                     EMG_ERR_INVALID);
+    assert_int_equal(emg_mujoco_body_def_from_body(m, mj_name2id(m, mjOBJ_BODY, "ghost"), &def, &err), EMG_ERR_INVALID);
     assert_string_equal(err.field, "body_mass");
     assert_non_null(strstr(err.message, "\"ghost\""));
     /* the wheel: the inertial frame turned 73.74 deg about y: e_1 = (0.28, 0, -0.96) in the body frame */
@@ -136,11 +136,39 @@ static void test_def_from_body_and_passive_off(void **state)
     mj_deleteModel(m);
 }
 
+/* A non-finite state: the dispatcher adds nothing for the body and emg_mujoco_check reports it once. */
+static void test_non_finite_state_reported(void **state)
+{
+    (void)state;
+    mjModel *m = mj_load_mjcf(k_xml);
+    mjData *d = mj_makeData(m);
+    emg_mujoco_gyros *set = NULL;
+    emg_error err;
+    assert_int_equal(emg_mujoco_gyros_create(m, d, &set, &err), EMG_OK);
+    emg_body_def body = emg_body_def_default();
+    int wheel = mj_name2id(m, mjOBJ_BODY, "wheel");
+    assert_int_equal(emg_mujoco_body_def_from_body(m, wheel, &body, &err), EMG_OK);
+    body.charge = 1.0;
+    body.field_world[2] = 1.0;
+    assert_int_equal(attach(set, m, "wheel", &body, &err), EMG_OK);
+    d->qvel[m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "axle")]] = NAN;
+    mj_forward(m, d);
+    assert_int_equal(emg_mujoco_check(set, &err), EMG_ERR_NONFINITE);
+    printf("%s: %s\n", err.field, err.message);
+    assert_string_equal(err.field, "bodies");
+    assert_non_null(strstr(err.message, "\"wheel\""));
+    assert_int_equal(emg_mujoco_check(set, &err), EMG_OK);
+    emg_mujoco_gyros_destroy(set);
+    mj_deleteData(d);
+    mj_deleteModel(m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_refusals_name_body_field_and_values),
         cmocka_unit_test(test_def_from_body_and_passive_off),
+        cmocka_unit_test(test_non_finite_state_reported),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -214,8 +214,8 @@ static emg_status check_engine_fields(const mjModel *m, int b, const emg_body_de
 }
 
 /* Every check of attach that needs no lock: *b_out the body, *last_dof_out where the walk starts. */
-static emg_status check_def(const emg_mujoco_gyros *set, const emg_mujoco_body_def *def, int *b_out,
-                            int *last_dof_out, emg_error *err)
+static emg_status check_def(const emg_mujoco_gyros *set, const emg_mujoco_body_def *def, int *b_out, int *last_dof_out,
+                            emg_error *err)
 {
     const char *fn = "emg_mujoco_attach_body";
     if (!set) return emg_fail(err, EMG_ERR_INVALID, "set", "%s: the set is NULL", fn);
@@ -237,8 +237,7 @@ static emg_status check_def(const emg_mujoco_gyros *set, const emg_mujoco_body_d
     return check_engine_fields(m, *b_out, def->body, err);
 }
 
-emg_status emg_mujoco_attach_body(emg_mujoco_gyros *set, const emg_mujoco_body_def *def, int *index_out,
-                                  emg_error *err)
+emg_status emg_mujoco_attach_body(emg_mujoco_gyros *set, const emg_mujoco_body_def *def, int *index_out, emg_error *err)
 {
     int b = -1, last_dof = -1;
     emg_status st = check_def(set, def, &b, &last_dof, err);
@@ -301,8 +300,7 @@ static void add_generalized(const mjModel *m, mjData *d, const mj_body *mb, cons
     const double *f = loads->force_world;
     double r[3] = {loads->com_world[0] - c[0], loads->com_world[1] - c[1], loads->com_world[2] - c[2]}, rxf[3];
     emg_vec3_cross(r, f, rxf);
-    double tau[3] = {loads->couple_world[0] + rxf[0], loads->couple_world[1] + rxf[1],
-                     loads->couple_world[2] + rxf[2]};
+    double tau[3] = {loads->couple_world[0] + rxf[0], loads->couple_world[1] + rxf[1], loads->couple_world[2] + rxf[2]};
     for (int j = mb->last_dof; j >= 0; j = m->dof_parentid[j]) {
         const mjtNum *cd = d->cdof + 6 * j;
         d->qfrc_passive[j] += cd[0] * tau[0] + cd[1] * tau[1] + cd[2] * tau[2] + cd[3] * f[0] + cd[4] * f[1] +

@@ -198,7 +198,9 @@ EMG_API int emg_mujoco_body(const emg_mujoco_gyros *set, int index);
  * the next reset is reported again. Else a problem of an evaluation (a
  * non-finite qpos or qvel of a gyro's body: the dispatcher then adds
  * nothing for that gyro in that evaluation): EMG_ERR_NONFINITE (field
- * "gyros", naming the gyro and the time). EMG_OK when there was none;
+ * "gyros", naming the gyro and the time; for a body of
+ * emg_mujoco_attach_body (emgyro/mujoco_body.h) whose pose or loads the
+ * core refuses, field "bodies", naming the body). EMG_OK when there was none;
  * EMG_ERR_INVALID for a NULL set. */
 EMG_API emg_status emg_mujoco_check(emg_mujoco_gyros *set, emg_error *err);
 
