@@ -14,6 +14,12 @@
  * kinds alternate (off,on / on,off ...) so that slow drifts of a shared
  * machine hit both alike. Figures are medians over the pairs, with min
  * and max. Keys mujoco.<euler|implicit|rk4>.N<n>.*.
+ *
+ * Tree depth (emg_mujoco_attach_body): MJ_TREE_NV hinge dofs as chains of
+ * depth d = 1, 4, 16 (MJ_TREE_NV / d chains from the world), a charged body
+ * at the end of each of the first MJ_TREE_BODIES chains, Euler; the
+ * dispatcher's time per body at fixed nv grows with d (the walk of the
+ * ancestor dofs), not with nv. Keys mujoco.tree.depth<d>.ns_per_gyro.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -23,6 +29,7 @@
 #ifdef EMGYRO_BENCH_HAVE_MUJOCO
 #include <mujoco/mujoco.h>
 #include "emgyro/mujoco.h"
+#include "emgyro/mujoco_body.h"
 
 #define MJ_H 1e-3                 /* s: the step */
 #define MJ_MAX_GYROS 1000         /* the sweep's largest N */
@@ -199,6 +206,106 @@ static int mj_cell(bench_run *run, FILE *csv, const emg_model *model, mjtIntegra
     return failed;
 }
 
+#define MJ_TREE_NV 192    /* hinge dofs of the tree models */
+#define MJ_TREE_BODIES 12 /* attached bodies, one per chain, at its end */
+
+/* MJCF of MJ_TREE_NV / depth chains of `depth` hinged bodies; malloc'd, or NULL. */
+static char *mj_tree_xml(int depth)
+{
+    size_t cap = 4096 + (size_t)MJ_TREE_NV * 200, len = 0;
+    char *xml = malloc(cap);
+    if (!xml) return NULL;
+    len += (size_t)snprintf(xml + len, cap - len,
+                            "<mujoco><option timestep='%g' gravity='0 0 -9.81'><flag contact='disable'/></option>"
+                            "<size njmax='0' nconmax='0'/><worldbody>",
+                            MJ_H);
+    for (int c = 0; c < MJ_TREE_NV / depth; ++c) {
+        len += (size_t)snprintf(xml + len, cap - len, "<body name='c%d' pos='%d 0 0'>", c, c);
+        for (int k = 0; k < depth; ++k)
+            len += (size_t)snprintf(xml + len, cap - len,
+                                    "%s<joint type='hinge' axis='%d %d 1'/><inertial pos='0 0.02 0.05' mass='0.1' "
+                                    "diaginertia='0.001 0.002 0.0025'/>",
+                                    k ? "<body pos='0 0 0.1'>" : "", k % 2, (k + 1) % 2);
+        for (int k = 0; k < depth; ++k) len += (size_t)snprintf(xml + len, cap - len, "</body>");
+    }
+    snprintf(xml + len, cap - len, "</worldbody></mujoco>");
+    return xml;
+}
+
+/* The tree model of `depth`, its data and a set with the end of each of the first MJ_TREE_BODIES chains
+ * attached (owned by the caller, NULL where not made); 0, or 1 after printing why. */
+static int mj_tree_build(int depth, mjModel **m, mjData **d, emg_mujoco_gyros **set)
+{
+    *m = NULL;
+    *d = NULL;
+    *set = NULL;
+    char *xml = mj_tree_xml(depth), msg[300] = "";
+    mjVFS *vfs = xml ? malloc(sizeof *vfs) : NULL;
+    if (vfs) {
+        mj_defaultVFS(vfs);
+        if (mj_makeEmptyFileVFS(vfs, "tree.xml", (int)strlen(xml)) == 0) {
+            /* NOLINTNEXTLINE(bugprone-not-null-terminated-result): a VFS file holds its bytes, not a C string */
+            memcpy(vfs->filedata[mj_findFileVFS(vfs, "tree.xml")], xml, strlen(xml));
+            *m = mj_loadXML("tree.xml", vfs, msg, (int)sizeof msg);
+        }
+        mj_deleteVFS(vfs);
+    }
+    free(vfs);
+    free(xml);
+    emg_error err;
+    int failed = !*m || !(*d = mj_makeData(*m)) || emg_mujoco_gyros_create(*m, *d, set, &err) != EMG_OK;
+    for (int c = 0; !failed && c < MJ_TREE_BODIES; ++c) {
+        int b = mj_name2id(*m, mjOBJ_BODY, "c0") + c * depth + depth - 1; /* a chain's bodies are consecutive */
+        emg_body_def body = emg_body_def_default();
+        failed = emg_mujoco_body_def_from_body(*m, b, &body, &err) != EMG_OK;
+        body.charge = 1e-3;
+        body.charge_body[0] = 0.05;
+        body.field_world[2] = 1.0;
+        body.damping[2] = 1e-4;
+        emg_mujoco_body_def def = emg_mujoco_body_def_default();
+        def.body_id = b;
+        def.body = &body;
+        if (!failed) failed = emg_mujoco_attach_body(*set, &def, NULL, &err) != EMG_OK;
+    }
+    if (failed) fprintf(stderr, "emgyro_bench: mujoco tree depth %d: %s\n", depth, *m ? err.message : msg);
+    return failed;
+}
+
+/* Keys mujoco.tree.depth<d>.*: the dispatcher's time per attached body at nv = MJ_TREE_NV. */
+static int mj_tree_run(bench_run *run)
+{
+    int reps = run->config->reps, failed = 0;
+    long steps = lround(run->config->gyro_steps / (double)MJ_TREE_NV);
+    if (steps < 2) steps = 2;
+    printf("\n# mujoco: any body at the end of a chain of depth d, nv = %d, %d bodies, Euler, h = %g s\n", MJ_TREE_NV,
+           MJ_TREE_BODIES, MJ_H);
+    static const int depths[3] = {1, 4, 16};
+    double *v = calloc((size_t)reps * 4, sizeof *v);
+    if (!v) return 1;
+    for (int i = 0; i < 3 && !failed; ++i) {
+        mj_samples samples = {v, v + reps, v + 2 * reps, v + 3 * reps, 0};
+        mjModel *m;
+        mjData *d;
+        emg_mujoco_gyros *set;
+        failed = mj_tree_build(depths[i], &m, &d, &set);
+        if (!failed) failed = mj_measure(m, d, set, steps, reps, &samples);
+        if (!failed) {
+            bench_stats s_apply = bench_stats_of(samples.apply, reps), s_off = bench_stats_of(samples.off_step, reps);
+            double per = s_apply.median / MJ_TREE_BODIES;
+            bench_putf(run, per, "mujoco.tree.depth%d.ns_per_gyro", depths[i]);
+            bench_putf(run, (double)m->nv, "mujoco.tree.depth%d.nv", depths[i]);
+            bench_putf(run, s_off.median, "mujoco.tree.depth%d.step_off_ns", depths[i]);
+            printf("  depth %-2d nv %d: step %10.1f ns, dispatcher %8.1f ns (%6.1f ns per body)\n", depths[i], m->nv,
+                   s_off.median, s_apply.median, per);
+        }
+        emg_mujoco_gyros_destroy(set);
+        if (d) mj_deleteData(d);
+        if (m) mj_deleteModel(m);
+    }
+    free(v);
+    return failed;
+}
+
 int bench_mujoco_run(bench_run *run)
 {
     emg_model model;
@@ -239,6 +346,7 @@ int bench_mujoco_run(bench_run *run)
             failed |= mj_cell(run, csv, &model, ints[i], keys[i], n);
         }
     failed |= bench_close_csv(run, csv, "mujoco.csv", !failed);
+    if (!failed) failed = mj_tree_run(run);
     return failed;
 }
 #else
