@@ -114,7 +114,9 @@ static emg_status check_movable(const mjModel *m, int b, int *last_dof_out, emg_
     return EMG_OK;
 }
 
-static int differ(double a, double b, double scale) { return !(fabs(a - b) <= EMG_MUJOCO_BODY_MATCH_TOL * scale); }
+static int differ_tol(double a, double b, double scale, double tol) { return !(fabs(a - b) <= tol * scale); }
+
+static int differ(double a, double b, double scale) { return differ_tol(a, b, scale, EMG_MUJOCO_BODY_MATCH_TOL); }
 
 static double max3(const double v[3]) { return fmax(fmax(fabs(v[0]), fabs(v[1])), fabs(v[2])); }
 
@@ -203,13 +205,15 @@ static emg_status check_engine_fields(const mjModel *m, int b, const emg_body_de
                         "mjDSBL_GRAVITY)",
                         fn, name, b, ge[0], ge[1], ge[2]);
     }
-    if (g_scale == 0.0 ? max3(gu) != 0.0 : differ3(gu, ge, g_scale))
+    int g_bad = 0;
+    for (int k = 0; k < 3; ++k) g_bad |= differ_tol(gu[k], ge[k], g_scale, EMG_GRAVITY_REL_TOL);
+    if (g_scale == 0.0 ? max3(gu) != 0.0 : g_bad)
         return emg_fail(err, EMG_ERR_INVALID, "body.gravity_world",
                         "%s: body \"%s\" (id %d): gravity_world (%.12g, %.12g, %.12g) m/s^2 but MuJoCo applies "
                         "(%.12g, %.12g, %.12g) (opt.gravity%s; relative %g)",
                         fn, name, b, gu[0], gu[1], gu[2], ge[0], ge[1], ge[2],
                         m->opt.disableflags & mjDSBL_GRAVITY ? ", disabled by mjDSBL_GRAVITY" : "",
-                        EMG_MUJOCO_BODY_MATCH_TOL);
+                        EMG_GRAVITY_REL_TOL);
     return EMG_OK;
 }
 

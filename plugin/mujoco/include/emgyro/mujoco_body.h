@@ -29,14 +29,16 @@
 
 #include "emgyro/body.h"
 #include "emgyro/mujoco.h"
+#include "emgyro/tolerance.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-/* Relative tolerance with which attach compares the def's engine-known
- * fields (mass, inertia tensor, centre of mass, gravity) to the model's. */
-#define EMG_MUJOCO_BODY_MATCH_TOL 1e-9
+/* Relative tolerance with which attach compares the def's mass, inertia
+ * tensor and centre of mass to the model's (gravity: EMG_GRAVITY_REL_TOL
+ * of |opt.gravity|). */
+#define EMG_MUJOCO_BODY_MATCH_TOL EMG_MASS_REL_TOL
 
 /* What emg_mujoco_attach_body attaches: fill from
  * emg_mujoco_body_def_default() (which sets `guard`). */
@@ -75,7 +77,7 @@ EMG_API emg_status emg_mujoco_body_def_from_body(const mjModel *m, int body_id, 
  * the world); passive forces disabled ("opt.disableflags": mjcb_passive is
  * then never called); a def emg_body_validate refuses ("body.<field>"); an
  * engine-known field that differs from the model's beyond
- * EMG_MUJOCO_BODY_MATCH_TOL ("body.mass", "body.principal_moments" (the
+ * EMG_MUJOCO_BODY_MATCH_TOL or EMG_GRAVITY_REL_TOL ("body.mass", "body.principal_moments" (the
  * inertia tensor differs, its moments too), "body.principal_axes_body" (the
  * same moments, other axes), "body.com_body", "body.gravity_world", both
  * values in the message); engine_applies_weight = 0 while MuJoCo's gravity
