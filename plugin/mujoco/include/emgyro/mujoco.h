@@ -45,7 +45,9 @@
  * with the centre of mass at O + (0, 0, z_G) in body axes; mass m and
  * inertia (A - m z_G^2, A - m z_G^2, C); no joint stiffness, dof damping,
  * armature or friction loss (those would change the gyro's equations).
- * emg_mujoco_build writes such a model for the paper's gyros.
+ * emg_mujoco_build writes such a model for the paper's gyros. Any other
+ * body (any joints, anywhere in the tree) takes the general-body effects
+ * through emgyro/mujoco_body.h, in the same sets.
  *
  * Thread-safety: mjcb_passive is one pointer for the whole process. The
  * dispatcher stays installed while any set lives; its list of sets is
