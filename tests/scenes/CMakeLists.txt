@@ -8,7 +8,7 @@ foreach(command run compare converge oracle)
   emgyro_add_test(scenes_cli_${command} SOURCES test_cli_${command}.c LIBS emgyro_scenes PkgConfig::CJSON
     LABELS scenes TIMEOUT 300)
   target_compile_definitions(scenes_cli_${command} PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
-    EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>")
+    EMGYRO_CLI_EXE="$<TARGET_FILE:emgyro>" EMGYRO_CLI_DIR="$<TARGET_FILE_DIR:emgyro>")
   add_dependencies(scenes_cli_${command} emgyro)
 endforeach()
 

@@ -206,6 +206,84 @@ static void test_oracle_conservation_notes(void **state)
     }
 }
 
+/* A scene by name from any folder: the shipped scenes beside the command
+ * (<build>/share/emgyro/scenes, as an install's <prefix>/share/emgyro/scenes),
+ * $EMGYRO_SCENES before them, a file of the current folder before both; a
+ * name found nowhere says where it was looked for (exit 2); an output over
+ * the scene found by name is refused as over any input. */
+static void test_scene_by_name(void **state)
+{
+    (void)state;
+    char path[512], dir_a[512], dir_b[512], mine[600], here[600];
+    scene_path(path, sizeof path, "lagrange-top");
+    proc_result by_path, by_name;
+    run_ok(&by_path, (const char *const[]){"oracle", path, "--json", NULL});
+    assert_int_equal(
+        proc_run(&by_name, g_scratch, g_scratch, NULL, (const char *const[]){"oracle", "lagrange-top", "--json", NULL}),
+        0);
+    if (by_name.exit_status != 0) fail_msg("oracle lagrange-top: exit %d: %s", by_name.exit_status, by_name.err);
+    assert_string_equal(by_name.out, by_path.out);
+    /* $EMGYRO_SCENES: the first of its folders that has the name; its copy of lagrange-top wins over the shipped one */
+    scratch_file(dir_a, sizeof dir_a, "a");
+    scratch_file(dir_b, sizeof dir_b, "b");
+    assert_int_equal(mkdir(dir_a, 0700), 0);
+    assert_int_equal(mkdir(dir_b, 0700), 0);
+    char *text = proc_slurp(path);
+    assert_non_null(text);
+    char *renamed = strstr(text, "\"lagrange-top\"");
+    assert_non_null(renamed);
+    memcpy(renamed, "\"my-top-12345\"", strlen("\"my-top-12345\""));
+    snprintf(mine, sizeof mine, "%s/lagrange-top.json", dir_b);
+    assert_int_equal(write_text(mine, text), 0);
+    char list[1100];
+    snprintf(list, sizeof list, "%s::%s", dir_a, dir_b);
+    setenv("EMGYRO_SCENES", list, 1);
+    proc_result from_env;
+    assert_int_equal(
+        proc_run(&from_env, g_scratch, g_scratch, NULL, (const char *const[]){"oracle", "lagrange-top", NULL}), 0);
+    if (from_env.exit_status != 0) fail_msg("EMGYRO_SCENES=%s: exit %d: %s", list, from_env.exit_status, from_env.err);
+    assert_non_null(strstr(from_env.out, "scene my-top-12345"));
+    /* a file of the current folder comes first */
+    memcpy(renamed, "\"cwd-top-1234\"", strlen("\"cwd-top-1234\""));
+    snprintf(here, sizeof here, "%s/lagrange-top", g_scratch);
+    assert_int_equal(write_text(here, text), 0);
+    proc_result from_cwd;
+    assert_int_equal(
+        proc_run(&from_cwd, g_scratch, g_scratch, NULL, (const char *const[]){"oracle", "lagrange-top", NULL}), 0);
+    assert_non_null(strstr(from_cwd.out, "scene cwd-top-1234"));
+    remove(here);
+    /* found nowhere */
+    proc_result missing;
+    assert_int_equal(
+        proc_run(&missing, g_scratch, g_scratch, NULL, (const char *const[]){"oracle", "no-such-scene", NULL}), 0);
+    assert_int_equal(missing.exit_status, 2);
+    assert_non_null(strstr(missing.err, "no scene \"no-such-scene\" (nor no-such-scene.json) in the current folder"));
+    assert_non_null(strstr(missing.err, list));
+    unsetenv("EMGYRO_SCENES");
+    /* the scene found by name is an input: writing the CSV over it is refused, the file kept */
+    char shipped[1200];
+    snprintf(shipped, sizeof shipped, "%s/../share/emgyro/scenes/lagrange-top.json", EMGYRO_CLI_DIR);
+    char *before = proc_slurp(shipped);
+    assert_non_null(before);
+    proc_result over;
+    assert_int_equal(proc_run(&over, g_scratch, g_scratch, NULL,
+                              (const char *const[]){"run", "lagrange-top", "--t-end", "0.01", "--csv", shipped, NULL}),
+                     0);
+    assert_int_equal(over.exit_status, 2);
+    assert_non_null(strstr(over.err, "is the same file as the input"));
+    char *after = proc_slurp(shipped);
+    assert_string_equal(after, before);
+    free(before);
+    free(after);
+    free(text);
+    proc_free(&by_path);
+    proc_free(&by_name);
+    proc_free(&from_env);
+    proc_free(&from_cwd);
+    proc_free(&missing);
+    proc_free(&over);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -213,6 +291,7 @@ int main(void)
         cmocka_unit_test(test_oracle_agrees_with_run),
         cmocka_unit_test(test_oracle_conservation_notes),
         cmocka_unit_test(test_oracle_sleeping_top),
+        cmocka_unit_test(test_scene_by_name),
     };
     /* EMG_TEST_FILTER=NAME: one test (to repeat it under load) */
     if (getenv("EMG_TEST_FILTER")) cmocka_set_test_filter(getenv("EMG_TEST_FILTER"));

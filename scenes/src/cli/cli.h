@@ -42,8 +42,22 @@ int cli_parse_positive(const char *name, const char *text, int allow_zero, doubl
 int cli_parse_long(const char *name, const char *text, long lo, long hi, long *out);
 
 /* Load the scene named on the command line ("-" is not accepted); prints
- * "emgyro: <message>" and returns -1 on failure. */
+ * "emgyro: <message>" and returns -1 on failure. A name without a '/' that
+ * is no file (cli_find_scene found it nowhere) says where it was looked for. */
 int cli_load_scene(const char *path, emg_scene *scene_out);
+
+/* The scene a command-line name means: `name` itself when it has a '/' or
+ * is a file (of any type) in the current folder; else the first regular
+ * file NAME or NAME.json in the folders of $EMGYRO_SCENES (':'-separated),
+ * then in the installed scenes (cli_installed_scenes_dir); else `name`
+ * (the loader then reports it missing). The path returned is `name` or a
+ * static buffer (one per process: the command loads one scene). */
+const char *cli_find_scene(const char *name);
+
+/* The installed scenes' folder, <the command's folder>/../share/emgyro/scenes
+ * (the install's relative layout, so a moved prefix keeps working), into
+ * out[cap]. Returns 0, or -1 when the command's own path is unknown. */
+int cli_installed_scenes_dir(char *out, size_t cap);
 
 /* Resolve a comma-separated engine list ("all" or NULL: every built-in
  * engine) into out[] (at most `cap`). Returns the count, or -1 after

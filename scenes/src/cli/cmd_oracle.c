@@ -114,7 +114,7 @@ static int oracle_parse(int argc, char **argv, const char **scene_path, int *jso
             fprintf(stderr, "emgyro oracle: unknown option \"%s\" (see emgyro oracle --help)\n", argv[i]);
             return CLI_EXIT_USAGE;
         } else if (!*scene_path) {
-            *scene_path = argv[i];
+            *scene_path = cli_find_scene(argv[i]);
         } else {
             fprintf(stderr, "emgyro oracle: one scene only (got \"%s\" and \"%s\")\n", *scene_path, argv[i]);
             return CLI_EXIT_USAGE;

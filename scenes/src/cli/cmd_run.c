@@ -199,7 +199,7 @@ static int run_parse(int argc, char **argv, run_args *a)
             fprintf(stderr, "emgyro run: unknown option \"%s\" (see emgyro run --help)\n", argv[i]);
             return CLI_EXIT_USAGE;
         } else if (!a->scene_path) {
-            a->scene_path = argv[i++];
+            a->scene_path = cli_find_scene(argv[i++]);
         } else {
             fprintf(stderr, "emgyro run: one scene only (got \"%s\" and \"%s\")\n", a->scene_path, argv[i]);
             return CLI_EXIT_USAGE;

@@ -83,7 +83,7 @@ int cmp_parse(int argc, char **argv, int converge, cmp_opts *o, void (*help)(FIL
             fprintf(stderr, "emgyro %s: unknown option \"%s\" (see emgyro %s --help)\n", cmd, argv[i], cmd);
             return -1;
         } else if (!o->scene_path) {
-            o->scene_path = argv[i++];
+            o->scene_path = cli_find_scene(argv[i++]);
         } else {
             fprintf(stderr, "emgyro %s: one scene only (got \"%s\" and \"%s\")\n", cmd, o->scene_path, argv[i]);
             return -1;

@@ -1,9 +1,12 @@
 /* Option parsing shared by the `emgyro` subcommands. */
+#define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <limits.h>
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 
@@ -91,6 +94,15 @@ int cli_load_scene(const char *path, emg_scene *scene_out)
     emg_error err;
     if (emg_scene_load_file(path, scene_out, &err) != EMG_OK) {
         fprintf(stderr, "emgyro: %s\n", err.message);
+        if (path && !strchr(path, '/') && access(path, F_OK) != 0) {
+            const char *list = getenv("EMGYRO_SCENES");
+            char installed[PATH_MAX];
+            if (cli_installed_scenes_dir(installed, sizeof installed) != 0) snprintf(installed, sizeof installed, "?");
+            fprintf(stderr,
+                    "emgyro: no scene \"%s\" (nor %s.json) in the current folder, in $EMGYRO_SCENES (%s) or in the "
+                    "installed scenes (%s)\n",
+                    path, path, list && *list ? list : "not set", installed);
+        }
         return -1;
     }
     return 0;

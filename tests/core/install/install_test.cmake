@@ -1,7 +1,8 @@
 # ctest script (core_install): install the build tree into a scratch prefix,
 # then, from that prefix alone:
 #   1. check the layout: headers (version.h too), shared libraries with
-#      SONAME symlinks, the CMake package, the .pc files, the command;
+#      SONAME symlinks, the CMake package, the .pc files, the command, the
+#      shipped scenes (found by name from another folder);
 #      only emg_* symbols are exported;
 #   2. build the README's C example ("Using the core from C") with the
 #      README's line: cc main.c $(pkg-config --cflags --libs emgyro);
@@ -107,6 +108,17 @@ foreach(l ${libs})
     message(STATUS "lib${l}: ${count} exported functions and objects, all emg_*")
   endif()
 endforeach()
+# the shipped scenes are installed and the installed command finds them by name from any folder
+if(NOT EXISTS ${prefix}/share/emgyro/scenes/lagrange-top.json)
+  message(FATAL_ERROR "install did not put share/emgyro/scenes/lagrange-top.json")
+endif()
+file(MAKE_DIRECTORY ${WORK_DIR}/elsewhere)
+execute_process(COMMAND ${prefix}/bin/emgyro -q oracle lagrange-top WORKING_DIRECTORY ${WORK_DIR}/elsewhere
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "^scene lagrange-top:")
+  message(FATAL_ERROR "the installed emgyro does not find the scene lagrange-top by name (exit ${rc}): ${out}${err}")
+endif()
+message(STATUS "installed emgyro finds lagrange-top by name")
 run(${prefix}/bin/emgyro --version)
 string(STRIP "${last_out}" o)
 if(NOT o STREQUAL "emgyro ${VERSION}")
