@@ -53,8 +53,8 @@ endif()
 message(STATUS "emgyro: Bullet ${BULLET64_VERSION} double precision found, the Bullet adapter is built")
 
 emgyro_add_library(emgyro_bullet EXPORT_NAME bullet OUTPUT_NAME emgyro_bullet
-  SOURCES src/bullet_set.cpp src/bullet_tick.cpp src/bullet_read.cpp src/bullet_build.cpp src/bullet_accurate.cpp src/bullet_accurate_check.cpp src/bullet_accurate_skip.cpp
-  HEADERS emgyro/bullet.h
+  SOURCES src/bullet_set.cpp src/bullet_tick.cpp src/bullet_read.cpp src/bullet_build.cpp src/bullet_accurate.cpp src/bullet_accurate_check.cpp src/bullet_accurate_skip.cpp src/bullet_body.cpp
+  HEADERS emgyro/bullet.h emgyro/bullet_body.h
   PC_NAME emgyro-bullet PC_DESCRIPTION "emgyro's Bullet adapter (C++17, Bullet double precision)"
   PC_REQUIRES emgyro bullet-float64)
 set_target_properties(emgyro_bullet PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)

@@ -1,7 +1,7 @@
 # Tests of the Bullet adapter (plugin/bullet) and the "bullet" engine.
 # Without Bullet (no bullet-float64, or EMGYRO_WITH_BULLET=OFF) every test
 # is still registered, as a stub that ctest reports as SKIPPED (not passed).
-set(EMG_BULLET_TESTS bullet_accurate bullet_accurate_refusals bullet_accurate_scenes bullet_accurate_contact bullet_reliability bullet_free bullet_substeps bullet_torque bullet_crossval bullet_cap bullet_averaged bullet_engine bullet_api)
+set(EMG_BULLET_TESTS bullet_accurate bullet_accurate_refusals bullet_accurate_scenes bullet_accurate_contact bullet_reliability bullet_free bullet_substeps bullet_torque bullet_crossval bullet_cap bullet_averaged bullet_engine bullet_api bullet_body bullet_body_energy bullet_body_refusals)
 
 if(TARGET emgyro_bullet)
   foreach(name IN LISTS EMG_BULLET_TESTS)

@@ -17,6 +17,7 @@
 
 #include "emgyro/accurate.h"
 #include "emgyro/apply.h"
+#include "emgyro/body.h"
 #include "emgyro/bullet.h"
 
 namespace emg_bullet_detail {
@@ -81,6 +82,16 @@ struct Gyro {
     // The averaged predictor's monitor (emg_bullet_monitor_start).
     bool has_avg = false;
     emg_avg avg{};
+};
+
+// One body attached by emg_bullet_attach_body (bullet_body.cpp; `used` false when detached).
+struct BodyEntry {
+    bool used = false;
+    bool applied = false;  // this substep's pre-tick saved the accumulators
+    btRigidBody *body = nullptr;
+    emg_body model{};
+    btVector3 saved_force{0, 0, 0};  // the accumulators as they were before this substep's pre-tick
+    btVector3 saved_torque{0, 0, 0};
 };
 
 inline btVector3 to_bt(const double v[3]) { return btVector3(v[0], v[1], v[2]); }
@@ -167,6 +178,20 @@ emg_status check_body_matches(const btRigidBody *body, const emg_model *model, c
 emg_status install_callbacks(emg_bullet_gyros *set, emg_error *err);
 void remove_callbacks(emg_bullet_gyros *set);
 
+// Claim `body` for `set` in the process-wide table that keeps a body in one
+// set (either path); `caller` names the function in the refusal, `field` the
+// field. EMG_OK, EMG_ERR_INVALID (held by a set) or EMG_ERR_NOMEM.
+emg_status registry_claim_as(const btRigidBody *body, const emg_bullet_gyros *set, const char *caller,
+                             const char *field, emg_error *err);
+void registry_release(const btRigidBody *body);
+
+// The any-body path's share of the substep (bullet_body.cpp): save the
+// accumulators and add each attached body's loads; put them back; release
+// every body (destroy).
+void bodies_pre_tick(emg_bullet_gyros *set);
+void bodies_post_tick(emg_bullet_gyros *set);
+void bodies_destroy(emg_bullet_gyros *set);
+
 // Record the set's first problem (later ones are dropped).
 void record(emg_bullet_gyros *set, emg_status status, const char *field, const char *message);
 
@@ -231,7 +256,9 @@ struct emg_bullet_gyros {
     std::vector<emg_bullet_detail::Gyro> gyros;
     std::vector<int> free_slots;  // detached slots, reused last-in first-out (not the retired ones)
     int attached_count = 0;
-    int accurate_count = 0;              // gyros in accurate mode
+    std::vector<emg_bullet_detail::BodyEntry> bodies;  // emg_bullet_attach_body's entries, by index
+    int body_count = 0;                                // of them attached now
+    int accurate_count = 0;                            // gyros in accurate mode
     int accurate_constraints_seen = -1;  // the world's constraint count at the last scan that found them valid
     std::unique_ptr<emg_bullet_detail::PrivateWorld, emg_bullet_detail::PrivateWorldDeleter> private_world;
     // The accurate gyros' bodies and slots, sorted by the body's address (the contact scan's look-up).

@@ -26,20 +26,24 @@ Registry &registry()
     return r;
 }
 
-// Claim `body` for `set`. EMG_OK, EMG_ERR_INVALID (held by a set) or EMG_ERR_NOMEM.
-emg_status registry_claim(const btRigidBody *body, const emg_bullet_gyros *set, emg_error *err)
+}  // namespace
+
+namespace emg_bullet_detail {
+
+emg_status registry_claim_as(const btRigidBody *body, const emg_bullet_gyros *set, const char *caller,
+                             const char *field, emg_error *err)
 {
     Registry &r = registry();
     std::lock_guard<std::mutex> lock(r.mutex);
     try {
         auto [it, inserted] = r.owner.emplace(body, set);
         if (!inserted)
-            return emg_fail(err, EMG_ERR_INVALID, "body",
-                            "emg_bullet_attach: this body is already attached to %s (a body takes its forces "
+            return emg_fail(err, EMG_ERR_INVALID, field,
+                            "%s: this body is already attached to %s (a body takes its forces "
                             "from one set only; detach it there first)",
-                            it->second == set ? "this set" : "another set");
+                            caller, it->second == set ? "this set" : "another set");
     } catch (const std::bad_alloc &) {
-        return emg_fail(err, EMG_ERR_NOMEM, nullptr, "emg_bullet_attach: out of memory");
+        return emg_fail(err, EMG_ERR_NOMEM, nullptr, "%s: out of memory", caller);
     }
     return EMG_OK;
 }
@@ -53,6 +57,10 @@ void registry_release(const btRigidBody *body)
     // so a program whose sets are all destroyed keeps nothing.
     if (r.owner.empty()) std::unordered_map<const btRigidBody *, const emg_bullet_gyros *>().swap(r.owner);
 }
+
+}  // namespace emg_bullet_detail
+
+namespace {
 
 void pre_tick_cb(btDynamicsWorld *world, btScalar dt)
 {
@@ -380,7 +388,8 @@ void emg_bullet_gyros_destroy(emg_bullet_gyros *set)
             restore_body(g);
             registry_release(g.body);
         }
-    remove_callbacks(set);  // installed only while a gyro is attached
+    bodies_destroy(set);
+    remove_callbacks(set);  // installed only while a gyro or a body is attached
     delete set;
 }
 
@@ -391,8 +400,8 @@ emg_status emg_bullet_attach(emg_bullet_gyros *set, const emg_bullet_attach_def 
     // Room first (so nothing changes on failure), then the claim, then the callbacks.
     if ((st = reserve_slot(set, err)) != EMG_OK) return st;
     btRigidBody *body = def->body;
-    if ((st = registry_claim(body, set, err)) != EMG_OK) return st;
-    if (set->attached_count == 0 && (st = install_callbacks(set, err)) != EMG_OK) {
+    if ((st = registry_claim_as(body, set, "emg_bullet_attach", "body", err)) != EMG_OK) return st;
+    if (set->attached_count + set->body_count == 0 && (st = install_callbacks(set, err)) != EMG_OK) {
         registry_release(body);
         return st;
     }
@@ -432,7 +441,7 @@ emg_status emg_bullet_detach(emg_bullet_gyros *set, int index, emg_error *err)
         g.generation = kGenerationMax + 1;
     }
     set->attached_count -= 1;
-    if (set->attached_count == 0) remove_callbacks(set);
+    if (set->attached_count + set->body_count == 0) remove_callbacks(set);
     emg_error_clear(err);
     return EMG_OK;
 }

@@ -173,6 +173,7 @@ void emg_bullet_pre_tick(emg_bullet_gyros *set, double dt)
             g.acc.saved = true;
         }
     }
+    if (!set->bodies.empty()) bodies_pre_tick(set);
 }
 
 void emg_bullet_post_tick(emg_bullet_gyros *set, double dt)
@@ -201,6 +202,7 @@ void emg_bullet_post_tick(emg_bullet_gyros *set, double dt)
             g.applied = false;
         }
     }
+    if (!set->bodies.empty()) bodies_post_tick(set);
     // The accurate gyros' correction (their copies never touch the bodies' accumulators).
     if (set->accurate_count > 0) accurate_post_tick(set, dt);
     for (size_t i = 0; i < set->gyros.size(); ++i) {
