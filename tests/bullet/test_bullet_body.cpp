@@ -16,7 +16,8 @@
 
 namespace {
 
-const btVector3 k_inertia(0.3, 0.5, 0.7);
+// The box's principal moments [kg m^2].
+btVector3 box_inertia() { return btVector3(0.3, 0.5, 0.7); }
 constexpr double k_mass = 2.0;
 
 // What the callbacks saw in the last substep.
@@ -76,8 +77,8 @@ void hand_loads(const btRigidBody *rb, const emg_body_def &bd, btVector3 &force,
         G;
     const double dist = d.length();
     const btVector3 n = d / dist;
-    const btMatrix3x3 I_world = R * btMatrix3x3(k_inertia.x(), 0, 0, 0, k_inertia.y(), 0, 0, 0, k_inertia.z()) *
-        R.transpose();
+    const btVector3 I = box_inertia();
+    const btMatrix3x3 I_world = R * btMatrix3x3(I.x(), 0, 0, 0, I.y(), 0, 0, 0, I.z()) * R.transpose();
     couple += 3 * bd.newtonian_lambda / (dist * dist * dist) * n.cross(I_world * n);
     for (int i = 0; i < 3; ++i) {
         const btVector3 e = R.getColumn(i);
@@ -96,7 +97,7 @@ void assert_vec_near(const btVector3 &a, const btVector3 &b, double scale, const
 void test_def_from_body(void **)
 {
     YUpWorld yw;
-    btRigidBody *rb = yw.add(k_mass, k_inertia, btVector3(0, 0, 0), btVector3(0, 0, 0));
+    btRigidBody *rb = yw.add(k_mass, box_inertia(), btVector3(0, 0, 0), btVector3(0, 0, 0));
     emg_body_def bd = emg_body_def_default();
     bd.charge = 0.25;  // the user's fields stay
     emg_error err;
@@ -118,7 +119,7 @@ void test_def_from_body(void **)
 void test_loads_one_substep(void **)
 {
     YUpWorld yw;
-    btRigidBody *rb = yw.add(k_mass, k_inertia, btVector3(1.0, 0.5, -0.3), btVector3(2.0, -3.0, 4.0));
+    btRigidBody *rb = yw.add(k_mass, box_inertia(), btVector3(1.0, 0.5, -0.3), btVector3(2.0, -3.0, 4.0));
     rb->setDamping(0.1, 0.2);  // Bullet's own damping: applied by Bullet, nothing to refuse
     emg_bullet_gyros_def gdef = emg_bullet_gyros_def_default();
     gdef.install_callbacks = 0;
@@ -157,7 +158,7 @@ void run_substeps(int calls, int k, double out[13])
 {
     const double h = 1.0 / 1024;
     YUpWorld yw;
-    btRigidBody *rb = yw.add(k_mass, k_inertia, btVector3(1.0, 0.5, -0.3), btVector3(2.0, -3.0, 4.0));
+    btRigidBody *rb = yw.add(k_mass, box_inertia(), btVector3(1.0, 0.5, -0.3), btVector3(2.0, -3.0, 4.0));
     emg_bullet_gyros *set = nullptr;
     emg_error err;
     assert_int_equal(emg_bullet_gyros_create(&yw.world, nullptr, &set, &err), EMG_OK);

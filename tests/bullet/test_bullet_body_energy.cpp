@@ -11,7 +11,8 @@
 
 namespace {
 
-const btVector3 k_inertia(0.3, 0.5, 0.7);
+// The box's principal moments [kg m^2].
+btVector3 box_inertia() { return btVector3(0.3, 0.5, 0.7); }
 constexpr double k_mass = 2.0;
 
 double energy(const btRigidBody *rb)
@@ -19,8 +20,9 @@ double energy(const btRigidBody *rb)
     const btMatrix3x3 &R = rb->getCenterOfMassTransform().getBasis();
     const btVector3 w_body = R.transpose() * rb->getAngularVelocity();
     const btVector3 v = rb->getLinearVelocity();
-    const double rot = 0.5 * (k_inertia.x() * w_body.x() * w_body.x() + k_inertia.y() * w_body.y() * w_body.y() +
-                              k_inertia.z() * w_body.z() * w_body.z());
+    const btVector3 I = box_inertia();
+    const double rot = 0.5 *
+        (I.x() * w_body.x() * w_body.x() + I.y() * w_body.y() * w_body.y() + I.z() * w_body.z() * w_body.z());
     return 0.5 * k_mass * v.length2() + rot + k_mass * 10 * rb->getCenterOfMassTransform().getOrigin().y();
 }
 
@@ -28,7 +30,7 @@ double energy(const btRigidBody *rb)
 double drift(double h)
 {
     YUpWorld yw;
-    btRigidBody *rb = yw.add(k_mass, k_inertia, btVector3(1.0, 0.5, -0.3), btVector3(2.0, -3.0, 4.0));
+    btRigidBody *rb = yw.add(k_mass, box_inertia(), btVector3(1.0, 0.5, -0.3), btVector3(2.0, -3.0, 4.0));
     emg_bullet_gyros *set = nullptr;
     emg_error err;
     assert_int_equal(emg_bullet_gyros_create(&yw.world, nullptr, &set, &err), EMG_OK);
