@@ -185,6 +185,7 @@ void test_gyro_body_refused(void **)
     assert_int_equal(index, -1);
     assert_int_equal(emg_bullet_body_count(g.set), 0);
     assert_int_equal(emg_bullet_gyro_count(g.set), 1);
+    emg_scene_free(&scene);  // g holds its own copy of the model
 }
 
 }  // namespace

@@ -37,8 +37,8 @@ emg_status check_engine_fields(const emg_body_def *user, const emg_body_def *eng
     const double tol = EMG_MASS_REL_TOL;
     if (!close(user->mass, engine->mass, tol, 0))
         return emg_fail(err, EMG_ERR_INVALID, "body.mass",
-                        "%s: body.mass = %.17g kg but the Bullet body's is %.17g kg (1 / getInvMass())", fn,
-                        user->mass, engine->mass);
+                        "%s: body.mass = %.17g kg but the Bullet body's is %.17g kg (1 / getInvMass())", fn, user->mass,
+                        engine->mass);
     const double *iu = user->principal_moments, *ie = engine->principal_moments;
     const double i_max = std::fmax(ie[0], std::fmax(ie[1], ie[2]));
     for (int i = 0; i < 3; ++i)
@@ -209,8 +209,8 @@ emg_status emg_bullet_body_def_from_body(const btRigidBody *rigid_body, emg_body
     if (!rigid_body) return emg_fail(err, EMG_ERR_INVALID, "body", "%s: the body is NULL", fn);
     if (!def) return emg_fail(err, EMG_ERR_INVALID, "def", "%s: the def is NULL", fn);
     if (def->guard != emg_body_def_default().guard)
-        return emg_fail(err, EMG_ERR_INVALID, "def", "%s: the def was not made by emg_body_def_default() (start from it)",
-                        fn);
+        return emg_fail(err, EMG_ERR_INVALID, "def",
+                        "%s: the def was not made by emg_body_def_default() (start from it)", fn);
     if (rigid_body->isStaticOrKinematicObject() || !(rigid_body->getInvMass() > 0))
         return emg_fail(err, EMG_ERR_INVALID, "body",
                         "%s: the body is static or kinematic (inverse mass %.17g, collision flags 0x%x): a force "
@@ -228,8 +228,7 @@ emg_status emg_bullet_body_def_from_body(const btRigidBody *rigid_body, emg_body
     return EMG_OK;
 }
 
-emg_status emg_bullet_attach_body(emg_bullet_gyros *set, const emg_bullet_body_def *def, int *index_out,
-                                  emg_error *err)
+emg_status emg_bullet_attach_body(emg_bullet_gyros *set, const emg_bullet_body_def *def, int *index_out, emg_error *err)
 {
     const char *fn = "emg_bullet_attach_body";
     if (index_out) *index_out = -1;
