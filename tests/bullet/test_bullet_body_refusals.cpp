@@ -165,6 +165,36 @@ void test_already_attached(void **)
     emg_bullet_gyros_destroy(set);
 }
 
+// emg_bullet_validate names a body whose engine-known fields changed after attach (both values), OK once undone.
+void test_validate_bodies(void **)
+{
+    YUpWorld yw;
+    btRigidBody *rb = yw.add(2.0, btVector3(0.3, 0.5, 0.7), btVector3(0, 0, 0), btVector3(0, 0, 0));
+    emg_bullet_gyros *set = nullptr;
+    emg_error err;
+    assert_int_equal(emg_bullet_gyros_create(&yw.world, nullptr, &set, &err), EMG_OK);
+    emg_body_def bd = emg_body_def_default();
+    assert_int_equal(emg_bullet_body_def_from_body(rb, &bd, &err), EMG_OK);
+    attach_or_fail(set, rb, &bd);
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_OK);
+    rb->setMassProps(3.0, btVector3(0.3, 0.5, 0.7));
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "bodies[0].body.mass");
+    assert_non_null(std::strstr(err.message, "body.mass = 2 kg but the Bullet body's is 3 kg"));
+    rb->setMassProps(2.0, btVector3(0.3, 0.5, 0.7));
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_OK);
+    rb->setGravity(btVector3(0, 0, -10));
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "bodies[0].body.gravity_world");
+    rb->setGravity(btVector3(0, -10, 0));
+    rb->setAngularFactor(btVector3(1, 0.5, 1));
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_ERR_INVALID);
+    assert_string_equal(err.field, "bodies[0].rigid_body.factor");
+    rb->setAngularFactor(btVector3(1, 1, 1));
+    assert_int_equal(emg_bullet_validate(set, &err), EMG_OK);
+    emg_bullet_gyros_destroy(set);
+}
+
 // A gyro's body is refused by the any-body path (one table for both paths).
 void test_gyro_body_refused(void **)
 {
@@ -193,10 +223,9 @@ void test_gyro_body_refused(void **)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_refusals_table),
-        cmocka_unit_test(test_def_from_body_refusals),
-        cmocka_unit_test(test_already_attached),
-        cmocka_unit_test(test_gyro_body_refused),
+        cmocka_unit_test(test_refusals_table),   cmocka_unit_test(test_def_from_body_refusals),
+        cmocka_unit_test(test_already_attached), cmocka_unit_test(test_gyro_body_refused),
+        cmocka_unit_test(test_validate_bodies),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

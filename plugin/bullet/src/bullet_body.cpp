@@ -182,6 +182,37 @@ void bodies_post_tick(emg_bullet_gyros *set)
     }
 }
 
+emg_status bodies_validate(const emg_bullet_gyros *set, emg_error *err)
+{
+    const char *fn = "emg_bullet_validate";
+    for (size_t i = 0; i < set->bodies.size(); ++i) {
+        const BodyEntry &e = set->bodies[i];
+        if (!e.used) continue;
+        const btRigidBody *rb = e.body;
+        emg_status st = EMG_OK;
+        emg_body_def engine = emg_body_def_default();
+        if (!body_in_world(rb, set->world))
+            st = emg_fail(err, EMG_ERR_INVALID, "rigid_body", "%s: the body is no longer in the set's world", fn);
+        else if (rb->isStaticOrKinematicObject() || !(rb->getInvMass() > 0))
+            st = emg_fail(err, EMG_ERR_INVALID, "rigid_body",
+                          "%s: the body became static or kinematic (a force does not move it)", fn);
+        else if (!zero_one(rb->getLinearFactor()) || !zero_one(rb->getAngularFactor()))
+            st = emg_fail(err, EMG_ERR_INVALID, "rigid_body.factor",
+                          "%s: the body's linear or angular factor has a component other than 0 or 1", fn);
+        else if ((st = emg_bullet_body_def_from_body(rb, &engine, err)) == EMG_OK)
+            st = check_engine_fields(&e.model.def, &engine, fn, err);
+        if (st != EMG_OK) {
+            char prefix[48];
+            std::snprintf(prefix, sizeof prefix, "bodies[%zu].", i);
+            return emg_error_prefix(err, st, prefix,
+                                    "body %zu (setMassProps or setGravity after attach? detach and attach again "
+                                    "with a new def): ",
+                                    i);
+        }
+    }
+    return EMG_OK;
+}
+
 void bodies_destroy(emg_bullet_gyros *set)
 {
     for (BodyEntry &e : set->bodies)

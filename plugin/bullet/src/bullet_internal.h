@@ -191,6 +191,9 @@ void registry_release(const btRigidBody *body);
 void bodies_pre_tick(emg_bullet_gyros *set);
 void bodies_post_tick(emg_bullet_gyros *set);
 void bodies_destroy(emg_bullet_gyros *set);
+// emg_bullet_validate's part for the bodies: what attach checked, as Bullet
+// has it now (field "bodies[i]." + the attach field, both values).
+emg_status bodies_validate(const emg_bullet_gyros *set, emg_error *err);
 
 // Record the set's first problem (later ones are dropped).
 void record(emg_bullet_gyros *set, emg_status status, const char *field, const char *message);

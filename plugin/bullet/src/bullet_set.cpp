@@ -483,6 +483,8 @@ emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err)
         }
         if ((st = accurate_validate(set, g, prefix, err)) != EMG_OK) return st;
     }
+    const emg_status bodies_status = bodies_validate(set, err);  // emgyro/bullet_body.h's bodies
+    if (bodies_status != EMG_OK) return bodies_status;
     emg_error_clear(err);
     return EMG_OK;
 }

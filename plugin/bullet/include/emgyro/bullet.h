@@ -272,7 +272,10 @@ EMG_API int emg_bullet_gyro_count(const emg_bullet_gyros *set);
  * inertia, flags and damping against its copy's (EMG_ERR_INVALID
  * "gyros[i].body": changed after emg_bullet_accurate_enable). Returns EMG_OK
  * or the first mismatch, the field prefixed "gyros[i]." ("gyros[i].body.mass",
- * ...; EMG_ERR_NONFINITE "gyros[i]"). Records nothing. */
+ * ...; EMG_ERR_NONFINITE "gyros[i]"). Then, for every body attached by
+ * emg_bullet_attach_body (emgyro/bullet_body.h), what that attach checked as
+ * Bullet has it now: in the world, dynamic, factors 0 or 1, the engine-known
+ * fields (field "bodies[i]." + the attach field, both values). Records nothing. */
 EMG_API emg_status emg_bullet_validate(const emg_bullet_gyros *set, emg_error *err);
 
 /* The pre-tick work for one internal substep of dt [s]: for every gyro,

@@ -56,7 +56,8 @@ EMG_API emg_status emg_bullet_body_def_from_body(const btRigidBody *rigid_body, 
  * the body's pose (getCenterOfMassTransform, getLinearVelocity at G,
  * getAngularVelocity) and the set's time, by applyCentralForce and
  * applyTorque; the post-tick puts the accumulators back. A sleeping body
- * gets nothing (Bullet does not step it). Refuses with EMG_ERR_INVALID,
+ * gets nothing (Bullet does not step it); emg_bullet_validate checks again
+ * what attach checked. Refuses with EMG_ERR_INVALID,
  * changing nothing: a NULL set ("set") or def ("def"), a def not made by
  * emg_bullet_body_def_default ("def"), a NULL rigid_body ("rigid_body") or
  * body ("body"), a static or kinematic body or one not in the set's world
