@@ -4,7 +4,7 @@
 # or EMGYRO_WITH_MUJOCO=OFF) every test is still registered, as a stub that
 # ctest reports as SKIPPED (not passed).
 set(EMG_MUJOCO_TESTS mujoco_order mujoco_force mujoco_sets mujoco_crossval mujoco_flags mujoco_threads
-  mujoco_body mujoco_body_energy mujoco_body_refused)
+  mujoco_body mujoco_body_energy mujoco_body_refused mujoco_gimbal_top)
 
 if(TARGET emgyro_mujoco)
   foreach(name IN LISTS EMG_MUJOCO_TESTS)
