@@ -13,6 +13,10 @@ if(TARGET emgyro_mujoco)
   add_executable(emgyro_mujoco_tops mujoco_tops.c)
   target_link_libraries(emgyro_mujoco_tops PRIVATE emgyro_mujoco)
   emgyro_warnings(emgyro_mujoco_tops)
+  # Example: a gimbal gyroscope in MJCF, its charged rotor attached by name (built and run by tests/mujoco).
+  add_executable(emgyro_mujoco_gimbal mujoco_gimbal.c)
+  target_link_libraries(emgyro_mujoco_gimbal PRIVATE emgyro_mujoco)
+  emgyro_warnings(emgyro_mujoco_gimbal)
 endif()
 # Example: adding emgyro to an existing Bullet program (built and run by tests/bullet).
 if(TARGET emgyro_bullet)
