@@ -7,6 +7,10 @@ if(TARGET emgyro_ode)
   add_executable(emgyro_ode_accurate ode_accurate.c)
   target_link_libraries(emgyro_ode_accurate PRIVATE emgyro_ode)
   emgyro_warnings(emgyro_ode_accurate)
+  # Example: demo_buggy's car with a charged front wheel on a hinge2, the any-body path (built and run by tests/ode).
+  add_executable(emgyro_ode_car ode_car.c)
+  target_link_libraries(emgyro_ode_car PRIVATE emgyro_ode)
+  emgyro_warnings(emgyro_ode_car)
 endif()
 # Example: adding emgyro to an existing MuJoCo program (built and run by tests/mujoco).
 if(TARGET emgyro_mujoco)
