@@ -2,7 +2,7 @@
 if(NOT TARGET emgyro_ode)
   return()
 endif()
-foreach(n crossval torque world monitor set accurate contact apply body body_energy body_refusals)
+foreach(n crossval torque world monitor set accurate contact apply body body_energy body_refusals gimbal_top)
   emgyro_add_test(ode_${n} SOURCES test_ode_${n}.c LIBS emgyro_scenes emgyro_ode LABELS ode TIMEOUT 120)
   target_compile_definitions(ode_${n} PRIVATE EMGYRO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 endforeach()
