@@ -206,6 +206,12 @@ static void test_oracle_conservation_notes(void **state)
     }
 }
 
+/* Write the characters of `text` over dst's (no terminator: dst goes on). */
+static void overwrite(char *dst, const char *text)
+{
+    for (size_t k = 0; text[k]; ++k) dst[k] = text[k];
+}
+
 /* A scene by name from any folder: the shipped scenes beside the command
  * (<build>/share/emgyro/scenes, as an install's <prefix>/share/emgyro/scenes),
  * $EMGYRO_SCENES before them, a file of the current folder before both; a
@@ -232,7 +238,7 @@ static void test_scene_by_name(void **state)
     assert_non_null(text);
     char *renamed = strstr(text, "\"lagrange-top\"");
     assert_non_null(renamed);
-    memcpy(renamed, "\"my-top-12345\"", strlen("\"my-top-12345\""));
+    overwrite(renamed, "\"my-top-12345\"");
     snprintf(mine, sizeof mine, "%s/lagrange-top.json", dir_b);
     assert_int_equal(write_text(mine, text), 0);
     char list[1100];
@@ -244,7 +250,7 @@ static void test_scene_by_name(void **state)
     if (from_env.exit_status != 0) fail_msg("EMGYRO_SCENES=%s: exit %d: %s", list, from_env.exit_status, from_env.err);
     assert_non_null(strstr(from_env.out, "scene my-top-12345"));
     /* a file of the current folder comes first */
-    memcpy(renamed, "\"cwd-top-1234\"", strlen("\"cwd-top-1234\""));
+    overwrite(renamed, "\"cwd-top-1234\"");
     snprintf(here, sizeof here, "%s/lagrange-top", g_scratch);
     assert_int_equal(write_text(here, text), 0);
     proc_result from_cwd;
