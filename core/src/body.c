@@ -180,6 +180,11 @@ emg_status emg_body_validate(const emg_body_def *def, emg_error *err)
     return EMG_OK;
 }
 
+void emg_body_def_inertia_tensor(const emg_body_def *def, double inertia_body[9])
+{
+    tensor_from_principal(def->principal_axes_body, def->principal_moments, inertia_body);
+}
+
 emg_status emg_body_init(emg_body *body_out, const emg_body_def *def, emg_error *err)
 {
     emg_status st = emg_body_validate(def, err);

@@ -78,6 +78,9 @@ static void test_rotated_box(void **unused)
     double back[9];
     reconstruct(d.principal_axes_body, d.principal_moments, back);
     assert_true(rel_diff9(back, tensor) <= 1e-14);
+    double api[9];
+    emg_body_def_inertia_tensor(&d, api);
+    assert_true(rel_diff9(api, tensor) <= 1e-14);
     for (int i = 0; i < 3; ++i) {
         int match = -1;
         for (int k = 0; k < 3; ++k)

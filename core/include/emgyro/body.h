@@ -135,6 +135,13 @@ EMG_API emg_body_def emg_body_def_default(void);
  * The triangle inequality is emg_body_validate's. */
 EMG_API emg_status emg_body_def_set_inertia(emg_body_def *def, const double inertia_body[9], emg_error *err);
 
+/* The inertia tensor about G [kg m^2, body frame, row-major] of `def`:
+ * E diag(I) E^T from its principal_moments and principal_axes_body (the
+ * tensor emg_body_init stores as inertia_com_body). No check: an adapter
+ * compares a user's def with the engine's by it, as moments and axes are
+ * not unique where moments are equal. */
+EMG_API void emg_body_def_inertia_tensor(const emg_body_def *def, double inertia_body[9]);
+
 /* Validate `def` without building a body. Refuses (EMG_ERR_INVALID, with
  * `err->field` naming the def field and the message its value and the
  * allowed range): a def not made by emg_body_def_default (field "def");

@@ -126,18 +126,6 @@ static int differ3(const double a[3], const double b[3], double scale)
     return differ(a[0], b[0], scale) || differ(a[1], b[1], scale) || differ(a[2], b[2], scale);
 }
 
-/* The inertia tensor E diag(I) E^T [kg m^2, body frame] of a def. */
-static void def_tensor(const emg_body_def *d, double out[9])
-{
-    const double *E = d->principal_axes_body;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-            double s = 0.0;
-            for (int k = 0; k < 3; ++k) s += E[3 * i + k] * d->principal_moments[k] * E[3 * j + k];
-            out[3 * i + j] = s;
-        }
-}
-
 /* The three moments in increasing order. */
 static void sorted3(const double v[3], double out[3])
 {
@@ -152,8 +140,8 @@ static emg_status check_inertia(const mjModel *m, int b, const emg_body_def *use
                                 emg_error *err)
 {
     double tu[9], te[9], su[3], se[3], scale = max3(eng->principal_moments);
-    def_tensor(user, tu);
-    def_tensor(eng, te);
+    emg_body_def_inertia_tensor(user, tu);
+    emg_body_def_inertia_tensor(eng, te);
     int bad = 0;
     for (int k = 0; k < 9; ++k) bad |= differ(tu[k], te[k], scale);
     if (!bad) return EMG_OK;

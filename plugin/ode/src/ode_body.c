@@ -66,17 +66,6 @@ static int close_n(const double *a, const double *b, int n, double floor)
     return 1;
 }
 
-/* The inertia tensor E diag(I) E^T of a def, row-major. */
-static void def_tensor(const emg_body_def *d, double out[9])
-{
-    const double *E = d->principal_axes_body;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-            out[3 * i + j] = 0.0;
-            for (int k = 0; k < 3; ++k) out[3 * i + j] += E[3 * i + k] * d->principal_moments[k] * E[3 * j + k];
-        }
-}
-
 /* The engine-known fields of `user` against the engine's (`engine`), both values in the message. */
 static emg_status check_engine_fields(const emg_body_def *user, const emg_body_def *engine, const char *fn,
                                       emg_error *err)
@@ -85,8 +74,8 @@ static emg_status check_engine_fields(const emg_body_def *user, const emg_body_d
         return emg_fail(err, EMG_ERR_INVALID, "body.mass",
                         "%s: body.mass = %.17g kg but the ODE body's mass is %.17g kg", fn, user->mass, engine->mass);
     double tu[9], te[9];
-    def_tensor(user, tu);
-    def_tensor(engine, te);
+    emg_body_def_inertia_tensor(user, tu);
+    emg_body_def_inertia_tensor(engine, te);
     if (!close_n(tu, te, 9, 0.0))
         return emg_fail(
             err, EMG_ERR_INVALID, "body.principal_moments",
